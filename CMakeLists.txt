@@ -1,0 +1,39 @@
+cmake_minimum_required(VERSION 3.25)
+project(glint VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(GLINT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GLINT_BUILD_TESTS "Build the test suite" ON)
+option(GLINT_BUILD_BENCH "Build the benchmarks in bench/" OFF)
+
+if(GLINT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
+
+# Debian's OpenImageIO config names /usr/include/opencv4 as an include dir; scripts/ install
+# libopencv-core-dev so that it exists.
+find_package(OpenImageIO CONFIG REQUIRED)
+find_package(nlohmann_json CONFIG REQUIRED)
+find_package(TinyGLTF CONFIG REQUIRED)
+find_package(TBB CONFIG REQUIRED)
+find_package(glm CONFIG REQUIRED)
+find_package(CLI11 CONFIG REQUIRED)
+find_package(fmt CONFIG REQUIRED)
+find_package(embree 3 CONFIG REQUIRED)
+
+add_subdirectory(src)
+if(GLINT_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(GLINT_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,33 @@
+# The stages, in the order data flows through them (docs/ARCHITECTURE.md).
+add_library(glint_core STATIC
+  core/diagnostics.cpp
+  core/memory.cpp
+  scene/json_source.cpp
+  scene/json_reader.cpp
+  scene/overrides.cpp
+  scene/transform_parser.cpp
+  scene/builtin_shapes.cpp
+  scene/mesh_repair.cpp
+  scene/gltf_import.cpp
+  scene/scene_parser.cpp
+  scene/scene_from_model.cpp
+  plan/render_plan.cpp
+  raster/clipper.cpp
+  raster/triangle_setup.cpp
+  raster/rasterizer.cpp
+  shading/shade_pass.cpp
+  film/film.cpp
+  film/exr_writer.cpp
+  app/renderer.cpp
+  app/progress.cpp
+  app/stats.cpp
+)
+target_include_directories(glint_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(glint_core PUBLIC GLINT_VERSION="${PROJECT_VERSION}"
+  GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
+target_link_libraries(glint_core PUBLIC
+  OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
+  TBB::tbb glm::glm fmt::fmt)
+
+add_executable(glint app/main.cpp)
+target_link_libraries(glint PRIVATE glint_core CLI11::CLI11)

@@ -1,0 +1,180 @@
+// glint: command-line entry point. Subcommands: render, validate, scene-from.
+// Exit codes: 0 success, 1 render failure, 2 bad input or usage.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include "app/progress.h"
+#include "app/renderer.h"
+#include "app/stats.h"
+#include "film/exr_writer.h"
+#include "scene/scene_from_model.h"
+#include "scene/scene_parser.h"
+
+namespace fs = std::filesystem;
+using namespace glint;
+
+namespace {
+
+constexpr int kExitOk = 0, kExitRenderFailure = 1, kExitBadInput = 2;
+
+double secondsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+std::vector<Override> parseDefines(const std::vector<std::string>& defines) {
+  std::vector<Override> out;
+  for (const auto& d : defines) out.push_back(parseOverride(d));
+  return out;
+}
+
+void checkOutputPath(const std::string& path, const std::string& ext, const std::string& what) {
+  fs::path p(path);
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), ::tolower);
+  if (e != ext) throw InputError(fmt::format("{} must end in {}: {}", what, ext, path));
+  fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(fmt::format("the folder for {} does not exist: {}", what, dir.string()));
+}
+
+void printWarnings(const Scene& scene, bool quiet) {
+  if (quiet) return;
+  for (const auto& w : scene.warnings.messages) std::cerr << "warning: " << w << "\n";
+}
+
+int cmdRender(const std::string& scenePath, const std::string& output, const std::vector<std::string>& defines, int threads,
+              const std::string& statsPath, const std::string& previewPath, bool quiet) {
+  checkOutputPath(output, ".exr", "the output (-o)");
+  if (!previewPath.empty()) checkOutputPath(previewPath, ".png", "the preview (--preview)");
+  if (!statsPath.empty()) checkOutputPath(statsPath, ".json", "the statistics file (--stats)");
+  std::vector<std::pair<std::string, double>> phases;
+  auto t0 = std::chrono::steady_clock::now();
+  ParseOptions opts{parseDefines(defines)};
+  Scene scene = loadScene(scenePath, opts);
+  phases.emplace_back("parse+load", secondsSince(t0));
+  printWarnings(scene, quiet);
+
+  Progress progress("render", !quiet);
+  RenderOptions ro;
+  ro.threads = threads;
+  ro.progress = [&](double f) { progress.update(f); };
+  auto tr = std::chrono::steady_clock::now();
+  RenderResult result = renderScene(scene, ro);
+  double renderSeconds = secondsSince(tr);
+  progress.finish();
+
+  auto tw = std::chrono::steady_clock::now();
+  ExrMetadata meta;
+  meta.strings.emplace_back("glint:version", GLINT_VERSION);
+  meta.strings.emplace_back("glint:scene", scenePath);
+  std::string settings;
+  for (const auto& d : defines) settings += (settings.empty() ? "" : " ") + ("-D " + d);
+  meta.strings.emplace_back("glint:overrides", settings);
+  meta.floats.emplace_back("glint:renderSeconds", static_cast<float>(renderSeconds));
+  writeExr(result.film, scene.film.pixelType, output, meta);
+  if (!previewPath.empty()) writePreviewPng(result.film, previewPath);
+  phases.emplace_back("write", secondsSince(tw));
+  if (!statsPath.empty()) {
+    std::string text = statsToJson(result.stats, phases).dump(2) + "\n";
+    writeAtomically(statsPath, [&](const std::string& tmp) {
+      std::ofstream o(tmp);
+      o << text;
+      if (!o) throw RenderError("cannot write " + tmp);
+    });
+  }
+  if (!quiet)
+    std::cerr << fmt::format("wrote {} ({}×{}, {} triangles, {:.3f}s)\n", output, scene.film.width, scene.film.height,
+                             result.stats.trianglesIn, renderSeconds);
+  return kExitOk;
+}
+
+int cmdValidate(const std::string& scenePath, const std::vector<std::string>& defines, bool quiet) {
+  Scene scene = loadScene(scenePath, ParseOptions{parseDefines(defines)});
+  printWarnings(scene, quiet);
+  if (!quiet)
+    std::cout << fmt::format("{}: valid ({} instances, {} triangles, {} lights, {} materials)\n", scenePath, scene.instances.size(),
+                             scene.triangleCount(), scene.lights.size(), scene.materials.size());
+  return kExitOk;
+}
+
+int cmdSceneFrom(const std::string& model, const std::string& output) {
+  checkOutputPath(output, ".json", "the scene (-o)");
+  fs::path outDir = fs::absolute(fs::path(output)).parent_path();
+  std::string rel = fs::relative(fs::absolute(model), outDir).generic_string();
+  std::string text = sceneFromModel(model, rel).dump(2) + "\n";
+  writeAtomically(output, [&](const std::string& tmp) {
+    std::ofstream o(tmp);
+    o << text;
+    if (!o) throw RenderError("cannot write " + tmp);
+  });
+  std::cout << "wrote " << output << "\n";
+  return kExitOk;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Glint: an offline rasterizer that measures its approximations against Embree ray tracing"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("glint ") + GLINT_VERSION);
+
+  std::string scenePath, output, statsPath, previewPath, model;
+  std::vector<std::string> defines;
+  int threads = 0;
+  bool quiet = false;
+
+  auto* render = app.add_subcommand("render", "render a scene to OpenEXR");
+  render->add_option("scene", scenePath, "scene file (.json)")->required();
+  render->add_option("-o,--output", output, "output image (.exr)")->required();
+  render->add_option("-D,--define", defines, "override a scene value: -D key.path=value (repeatable)");
+  render->add_option("--threads", threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+  render->add_option("--stats", statsPath, "write timings, counters and the render plan as JSON");
+  render->add_option("--preview", previewPath, "also write a tone-mapped sRGB PNG");
+  render->add_flag("-q,--quiet", quiet, "print nothing but errors");
+
+  auto* validate = app.add_subcommand("validate", "check a scene file without rendering it");
+  validate->add_option("scene", scenePath, "scene file (.json)")->required();
+  validate->add_option("-D,--define", defines, "override a scene value: -D key.path=value (repeatable)");
+  validate->add_flag("-q,--quiet", quiet, "print nothing but errors");
+
+  auto* sceneFrom = app.add_subcommand("scene-from", "write a starting scene around a glTF model");
+  sceneFrom->add_option("model", model, "model (.gltf or .glb)")->required();
+  sceneFrom->add_option("-o,--output", output, "scene file to write (.json)")->required();
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  }
+
+  try {
+    if (*render) return cmdRender(scenePath, output, defines, threads, statsPath, previewPath, quiet);
+    if (*validate) return cmdValidate(scenePath, defines, quiet);
+    if (*sceneFrom) return cmdSceneFrom(model, output);
+  } catch (const InputError& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const RenderError& e) {
+    std::cerr << "render failed: " << e.what() << "\n";
+    return kExitRenderFailure;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "render failed: out of memory\n";
+    return kExitRenderFailure;
+  } catch (const std::exception& e) {
+    std::cerr << "render failed: " << e.what() << "\n";
+    return kExitRenderFailure;
+  }
+  return kExitBadInput;
+}

@@ -1,0 +1,84 @@
+#include "app/renderer.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <atomic>
+#include <chrono>
+
+#include "raster/rasterizer.h"
+#include "raster/triangle_setup.h"
+#include "shading/shade_pass.h"
+
+namespace glint {
+
+double RenderStats::phase(const std::string& name) const {
+  for (const auto& [n, s] : phaseSeconds)
+    if (n == name) return s;
+  return 0.0;
+}
+
+namespace {
+struct Stopwatch {
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  double lap() {
+    auto now = std::chrono::steady_clock::now();
+    double s = std::chrono::duration<double>(now - start).count();
+    start = now;
+    return s;
+  }
+};
+}  // namespace
+
+RenderResult renderScene(const Scene& scene, const RenderOptions& options) {
+  RenderResult result;
+  RenderStats& stats = result.stats;
+  int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+  stats.threads = threads;
+  tbb::task_arena arena(threads);
+  arena.execute([&] {
+    Stopwatch sw;
+    RenderPlan plan = makeRenderPlan(scene);
+    stats.passes = plan.passes;
+    stats.rayTracing = plan.rayTracingReason;
+    stats.instancesCulled = plan.instancesCulled;
+    stats.addPhase("plan", sw.lap());
+
+    SetupCounters counters;
+    TriangleBins bins = setupAndBin(plan.draws, plan.visibilityState, plan.viewport, counters);
+    stats.trianglesIn = counters.trianglesIn;
+    stats.frustumCulled = counters.frustumCulled;
+    stats.backfaceCulled = counters.backfaceCulled;
+    stats.degenerate = counters.degenerate;
+    stats.clipped = counters.clipped;
+    stats.trianglesSetup = counters.setup;
+    stats.addPhase("setup+bin", sw.lap());
+
+    result.film = Film(scene.film);
+    VisibilityTarget vis;
+    vis.resize(plan.viewport.width, plan.viewport.height);
+    std::vector<DrawShading> shading = prepareShading(scene, plan);
+    stats.addPhase("allocate", sw.lap());
+
+    // Rasterize and shade tile by tile: a tile's depth and ids are still in cache when shaded.
+    std::atomic<uint64_t> rasterized{0}, shaded{0}, nonFinite{0};
+    std::atomic<int> tilesDone{0};
+    const int tiles = bins.grid.count();
+    tbb::parallel_for(0, tiles, [&](int tile) {
+      rasterized += rasterizeTile(bins, tile, plan.visibilityState, vis);
+      ShadeCounts c = shadeTile(scene, plan, shading, bins, vis, tile, result.film);
+      shaded += c.shaded;
+      nonFinite += c.nonFinite;
+      int done = ++tilesDone;
+      if (options.progress) options.progress(static_cast<double>(done) / tiles);
+    });
+    stats.fragmentsRasterized = rasterized;
+    stats.fragmentsShaded = shaded;
+    stats.nonFinitePixels = nonFinite;
+    result.film.nonFiniteRepaired = nonFinite;
+    stats.addPhase("raster+shade", sw.lap());
+  });
+  return result;
+}
+
+}  // namespace glint

@@ -1,0 +1,39 @@
+// The driver: Scene → RenderPlan → passes → Film, with timings and counters for --stats.
+// Threads come from one oneTBB arena; the output does not depend on their number.
+#pragma once
+#include <functional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "film/film.h"
+#include "plan/render_plan.h"
+
+namespace glint {
+
+struct RenderOptions {
+  int threads = 0;                                 // 0: all hardware threads
+  std::function<void(double fraction)> progress;   // called from worker threads, throttled by the callee
+};
+
+struct RenderStats {
+  std::vector<std::pair<std::string, double>> phaseSeconds;  // in execution order
+  uint64_t trianglesIn = 0, instancesCulled = 0, frustumCulled = 0, backfaceCulled = 0, degenerate = 0, clipped = 0,
+           trianglesSetup = 0, fragmentsRasterized = 0, fragmentsShaded = 0, nonFinitePixels = 0;
+  int threads = 0;
+  bool embreeDeviceCreated = false;
+  std::vector<PlannedPass> passes;
+  std::string rayTracing;
+
+  void addPhase(const std::string& name, double seconds) { phaseSeconds.emplace_back(name, seconds); }
+  double phase(const std::string& name) const;
+};
+
+struct RenderResult {
+  Film film;
+  RenderStats stats;
+};
+
+RenderResult renderScene(const Scene& scene, const RenderOptions& options = {});
+
+}  // namespace glint

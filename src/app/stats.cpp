@@ -1,0 +1,32 @@
+#include "app/stats.h"
+
+#include "core/memory.h"
+
+namespace glint {
+
+nlohmann::json statsToJson(const RenderStats& s, const std::vector<std::pair<std::string, double>>& outerPhases) {
+  nlohmann::json j;
+  j["glint_version"] = GLINT_VERSION;
+  j["threads"] = s.threads;
+  nlohmann::json phases = nlohmann::json::array();
+  double total = 0.0;
+  auto add = [&](const std::string& n, double sec) { phases.push_back({{"name", n}, {"seconds", sec}}); total += sec; };
+  for (const auto& [n, sec] : outerPhases)
+    if (n != "write") add(n, sec);
+  for (const auto& [n, sec] : s.phaseSeconds) add(n, sec);
+  for (const auto& [n, sec] : outerPhases)
+    if (n == "write") add(n, sec);
+  j["phases"] = phases;
+  j["total_seconds"] = total;
+  j["triangles"] = {{"in", s.trianglesIn},          {"instances_culled", s.instancesCulled}, {"frustum_culled", s.frustumCulled},
+                    {"backface_culled", s.backfaceCulled}, {"degenerate_or_no_samples", s.degenerate}, {"clipped", s.clipped},
+                    {"setup", s.trianglesSetup}};
+  j["fragments"] = {{"rasterized", s.fragmentsRasterized}, {"shaded", s.fragmentsShaded}, {"non_finite_repaired", s.nonFinitePixels}};
+  j["peak_memory_bytes"] = peakResidentBytes();
+  nlohmann::json passes = nlohmann::json::array();
+  for (const auto& p : s.passes) passes.push_back({{"name", p.name}, {"reason", p.reason}});
+  j["plan"] = {{"passes", passes}, {"embree_device_created", s.embreeDeviceCreated}, {"ray_tracing", s.rayTracing}};
+  return j;
+}
+
+}  // namespace glint

@@ -1,0 +1,86 @@
+#include "film/exr_writer.h"
+
+#include <OpenImageIO/imageio.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <functional>
+
+#include "core/diagnostics.h"
+
+namespace glint {
+namespace fs = std::filesystem;
+
+std::string temporaryPathFor(const std::string& path) {
+  fs::path p(path);
+  std::string name = "." + p.stem().string() + ".glint-tmp-" + std::to_string(::getpid()) + p.extension().string();
+  return (p.parent_path() / name).string();
+}
+
+void writeAtomically(const std::string& path, const std::function<void(const std::string&)>& write) {
+  std::string tmp = temporaryPathFor(path);
+  try {
+    write(tmp);
+    std::error_code ec;
+    fs::rename(tmp, path, ec);
+    if (ec) throw RenderError("cannot move " + tmp + " to " + path + ": " + ec.message());
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+}
+
+static void writeImage(const std::string& path, const OIIO::ImageSpec& spec, const std::vector<float>& pixels) {
+  auto out = OIIO::ImageOutput::create(path);
+  if (!out) throw RenderError("cannot create an image writer for " + path + ": " + OIIO::geterror());
+  if (!out->open(path, spec)) throw RenderError("cannot open " + path + " for writing: " + out->geterror());
+  if (!out->write_image(OIIO::TypeDesc::FLOAT, pixels.data())) throw RenderError("cannot write " + path + ": " + out->geterror());
+  if (!out->close()) throw RenderError("cannot finish writing " + path + ": " + out->geterror());
+}
+
+void writeExr(const Film& film, PixelType type, const std::string& path, const ExrMetadata& meta) {
+  std::vector<std::string> names = {"R", "G", "B"};
+  if (!film.depth.empty()) names.push_back("Z");
+  if (!film.normal.empty()) names.insert(names.end(), {"N.X", "N.Y", "N.Z"});
+  const int nch = static_cast<int>(names.size());
+  const bool half = type == PixelType::Half;
+  const float limit = half ? 65504.0f : std::numeric_limits<float>::max();
+  const size_t n = static_cast<size_t>(film.width) * film.height;
+  std::vector<float> pixels(n * nch);
+  for (size_t i = 0; i < n; ++i) {
+    float* o = &pixels[i * nch];
+    int k = 0;
+    for (int c = 0; c < 3; ++c) o[k++] = film.color[i][c];
+    if (!film.depth.empty()) o[k++] = film.depth[i];
+    if (!film.normal.empty())
+      for (int c = 0; c < 3; ++c) o[k++] = film.normal[i][c];
+    for (int c = 0; c < nch; ++c) o[c] = std::isfinite(o[c]) ? std::clamp(o[c], -limit, limit) : 0.0f;
+  }
+  OIIO::ImageSpec spec(film.width, film.height, nch, half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+  spec.channelnames = names;
+  spec.alpha_channel = -1;
+  if (!film.depth.empty()) spec.z_channel = 3;
+  spec.attribute("compression", "zip");
+  spec.attribute("Software", std::string("Glint ") + GLINT_VERSION);
+  for (const auto& [k, v] : meta.strings) spec.attribute(k, v);
+  for (const auto& [k, v] : meta.floats) spec.attribute(k, v);
+  writeAtomically(path, [&](const std::string& tmp) { writeImage(tmp, spec, pixels); });
+}
+
+void writePreviewPng(const Film& film, const std::string& path) {
+  const size_t n = static_cast<size_t>(film.width) * film.height;
+  std::vector<float> pixels(n * 3);
+  for (size_t i = 0; i < n; ++i)
+    for (int c = 0; c < 3; ++c) {
+      float v = film.color[i][c];
+      v = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
+      // sRGB transfer function (IEC 61966-2-1).
+      pixels[i * 3 + c] = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+    }
+  OIIO::ImageSpec spec(film.width, film.height, 3, OIIO::TypeDesc::UINT8);
+  spec.attribute("oiio:ColorSpace", "sRGB");
+  writeAtomically(path, [&](const std::string& tmp) { writeImage(tmp, spec, pixels); });
+}
+
+}  // namespace glint

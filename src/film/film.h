@@ -1,0 +1,22 @@
+// The film: linear RGB radiance per pixel plus the AOVs a scene asked for.
+#pragma once
+#include <vector>
+
+#include "core/math.h"
+#include "scene/scene.h"
+
+namespace glint {
+
+struct Film {
+  int width = 0, height = 0;
+  std::vector<Rgb> color;
+  std::vector<float> depth;    // empty unless the depth AOV is on
+  std::vector<Vec3> normal;    // empty unless the normal AOV is on
+  uint64_t nonFiniteRepaired = 0;  // pixels whose shading produced NaN/Inf, written as 0
+
+  Film() = default;
+  Film(const FilmSettings& s);
+  size_t index(int x, int y) const { return static_cast<size_t>(y) * width + x; }
+};
+
+}  // namespace glint

@@ -1,0 +1,32 @@
+// Which passes a scene needs, and why: the flattened, immutable description the renderer
+// executes (Tungsten's Scene → TraceableScene step). Nothing is built that no pass uses: no
+// Embree device or BVH without ray-traced effects, no shadow map for a light that casts none.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "plan/view.h"
+#include "raster/pass_state.h"
+#include "scene/scene.h"
+
+namespace glint {
+
+struct PlannedPass {
+  std::string name;    // e.g. "raster.visibility"
+  std::string reason;  // why the scene needs it
+};
+
+struct RenderPlan {
+  View view;
+  Viewport viewport;
+  std::vector<DrawItem> draws;       // instances that survived instance-level frustum culling
+  size_t instancesCulled = 0;
+  PassState visibilityState;
+  std::vector<PlannedPass> passes;
+  bool needsRayTracing = false;      // builds an Embree BVH when true (R2)
+  std::string rayTracingReason;
+};
+
+RenderPlan makeRenderPlan(const Scene& scene);
+
+}  // namespace glint

@@ -1,0 +1,76 @@
+#include "raster/clipper.h"
+
+#include <tuple>
+
+namespace glint {
+
+uint32_t frustumOutcode(const Vec4& c) {
+  uint32_t code = 0;
+  if (c.x < -c.w) code |= 1;
+  if (c.x > c.w) code |= 2;
+  if (c.y < -c.w) code |= 4;
+  if (c.y > c.w) code |= 8;
+  if (c.z > c.w) code |= 16;   // nearer than the near plane
+  if (c.z < 0.0f) code |= 32;  // beyond the far plane
+  return code;
+}
+
+uint32_t clipOutcode(const Vec4& c, const ClipPlanes& p) {
+  uint32_t code = 0;
+  float gx = static_cast<float>(p.guardX), gy = static_cast<float>(p.guardY);
+  if (c.x < -gx * c.w) code |= 1;
+  if (c.x > gx * c.w) code |= 2;
+  if (c.y < -gy * c.w) code |= 4;
+  if (c.y > gy * c.w) code |= 8;
+  if (c.z > c.w) code |= 16;
+  if (c.z < 0.0f) code |= 32;
+  if (!(c.w > 0.0f)) code |= 64;  // behind the eye, or NaN
+  return code;
+}
+
+namespace {
+// Signed distance of v to plane i (≥ 0 is inside).
+double planeDistance(int i, const DVec4& v, const ClipPlanes& p) {
+  switch (i) {
+    case 0: return v.w - v.z;          // near
+    case 1: return v.z;                // far
+    case 2: return p.guardX * v.w + v.x;
+    case 3: return p.guardX * v.w - v.x;
+    case 4: return p.guardY * v.w + v.y;
+    default: return p.guardY * v.w - v.y;
+  }
+}
+}  // namespace
+
+ClipPolygon clipTriangle(const DVec4& a, const DVec4& b, const DVec4& c, const ClipPlanes& planes) {
+  ClipPolygon poly;
+  poly.v[0] = {a, DVec3(1, 0, 0), 0};
+  poly.v[1] = {b, DVec3(0, 1, 0), 1};
+  poly.v[2] = {c, DVec3(0, 0, 1), 2};
+  poly.count = 3;
+  for (int plane = 0; plane < 6 && poly.count > 0; ++plane) {
+    ClipPolygon out;
+    for (int i = 0; i < poly.count; ++i) {
+      const ClipVertex& p = poly.v[i];
+      const ClipVertex& q = poly.v[(i + 1) % poly.count];
+      double dp = planeDistance(plane, p.clip, planes), dq = planeDistance(plane, q.clip, planes);
+      if (dp >= 0.0 && out.count < 12) out.v[out.count++] = p;
+      if ((dp >= 0.0) != (dq >= 0.0) && out.count < 12) {
+        // dp and dq have opposite signs, so the denominator is non-zero and t ∈ [0, 1]. The
+        // point is computed from the same end of the edge whichever way the polygon walks it,
+        // so the neighbour sharing this edge gets a bit-identical vertex (no cracks).
+        bool fromP = std::tie(p.clip.x, p.clip.y, p.clip.z, p.clip.w) < std::tie(q.clip.x, q.clip.y, q.clip.z, q.clip.w);
+        const ClipVertex& s = fromP ? p : q;
+        const ClipVertex& e = fromP ? q : p;
+        double ds = fromP ? dp : dq, de = fromP ? dq : dp;
+        double t = ds / (ds - de);
+        out.v[out.count++] = {s.clip + t * (e.clip - s.clip), s.bary + t * (e.bary - s.bary), -1};
+      }
+    }
+    poly = out;
+  }
+  if (poly.count < 3) poly.count = 0;
+  return poly;
+}
+
+}  // namespace glint

@@ -1,0 +1,38 @@
+// Homogeneous clipping (Sutherland–Hodgman in clip space, double precision so that vertices
+// as far as 1e30 stay finite). Clipped vertices carry barycentric coordinates with respect to
+// the original triangle, so attributes are always interpolated from the original vertices.
+#pragma once
+#include <array>
+
+#include "core/math.h"
+
+namespace glint {
+
+struct ClipVertex {
+  DVec4 clip;   // x, y, z, w
+  DVec3 bary;   // weights of the original triangle's corners
+  int corner;   // 0, 1, 2 for an original vertex, −1 for one made by clipping
+};
+
+// A convex polygon: a triangle clipped by at most 6 planes has at most 9 vertices.
+struct ClipPolygon {
+  std::array<ClipVertex, 12> v;
+  int count = 0;
+};
+
+// Clip planes, each as a·(x,y,z,w) ≥ 0. Reversed-Z clip space: near is z ≤ w, far is z ≥ 0;
+// x and y are clipped against a guard band |x| ≤ gx·w, |y| ≤ gy·w, far outside the viewport,
+// so that only triangles that would overflow fixed point are clipped there.
+struct ClipPlanes {
+  double guardX = 1.0, guardY = 1.0;
+};
+
+// Out-code bits of a vertex against the view frustum proper (not the guard band).
+uint32_t frustumOutcode(const Vec4& c);
+// Out-code bits against near, far and the guard band: a triangle with none needs no clipping.
+uint32_t clipOutcode(const Vec4& c, const ClipPlanes& planes);
+
+// Clips triangle (a, b, c) against near, far and the guard band.
+ClipPolygon clipTriangle(const DVec4& a, const DVec4& b, const DVec4& c, const ClipPlanes& planes);
+
+}  // namespace glint

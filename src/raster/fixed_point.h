@@ -1,0 +1,20 @@
+// Fixed-point screen coordinates: 8 sub-pixel bits (1/256 pixel), as most GPUs use. Vertices
+// are snapped once; every coverage decision after that is exact integer arithmetic, which is
+// what makes shared edges watertight.
+#pragma once
+#include <cstdint>
+
+namespace glint {
+
+constexpr int kSubpixelBits = 8;
+constexpr int64_t kSubpixelOne = int64_t(1) << kSubpixelBits;
+constexpr int64_t kSubpixelHalf = kSubpixelOne / 2;
+
+// Floor and ceiling of a / b for b > 0, exact for negative a.
+inline int64_t floorDiv(int64_t a, int64_t b) { int64_t q = a / b; return (a % b != 0 && a < 0) ? q - 1 : q; }
+inline int64_t ceilDiv(int64_t a, int64_t b) { int64_t q = a / b; return (a % b != 0 && a > 0) ? q + 1 : q; }
+
+// The sample point of pixel p (its centre) in fixed point.
+inline int64_t sampleCoord(int p) { return int64_t(p) * kSubpixelOne + kSubpixelHalf; }
+
+}  // namespace glint

@@ -1,0 +1,44 @@
+// What a raster pass draws and with which fixed-function state. Each pass owns its state, so
+// later passes (depth-only shadow maps, stencil volumes, blended passes) add state here rather
+// than special cases in the rasterizer.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "core/math.h"
+#include "scene/scene.h"
+
+namespace glint {
+
+// Reversed-Z: depth 1 at the near plane, 0 at the far plane, so nearer means greater.
+enum class DepthTest { Always, Greater };
+
+struct PassState {
+  DepthTest depthTest = DepthTest::Greater;
+  bool depthWrite = true;
+  bool cullBackFaces = true;  // per draw, a two-sided material turns culling off
+};
+
+// One mesh drawn with one transform. `instance` indexes Scene::instances.
+struct DrawItem {
+  const Mesh* mesh = nullptr;
+  Mat4 clipFromObject{1.0f};
+  uint32_t instance = 0;
+  bool twoSided = false;
+};
+
+struct Viewport {
+  int width = 0, height = 0;
+};
+
+// Screen tiles: the unit of parallel work and of binning.
+struct TileGrid {
+  static constexpr int kTileSize = 64;
+  int width = 0, height = 0;  // in pixels
+  int tilesX = 0, tilesY = 0;
+  TileGrid() = default;
+  TileGrid(int w, int h) : width(w), height(h), tilesX((w + kTileSize - 1) / kTileSize), tilesY((h + kTileSize - 1) / kTileSize) {}
+  int count() const { return tilesX * tilesY; }
+};
+
+}  // namespace glint

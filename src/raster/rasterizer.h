@@ -1,0 +1,113 @@
+// The "rast" stage: for one screen tile, walk its bin in submission order and visit every
+// pixel centre each triangle covers, row by row (span traversal), with a depth test.
+//
+// Coverage rule: a pixel is covered when its centre is strictly inside all three edges, or on
+// an edge that is a top or a left edge (D3D/OpenGL top-left rule). With the vertex order of
+// SetupTriangle (positive area, y down) an edge a→b is
+//   top  when it is horizontal and runs towards +x (dy = 0, dx > 0),
+//   left when it runs upwards on screen (dy < 0).
+// Two triangles sharing an edge see it with opposite orientation, so exactly one of them owns
+// the pixels on it: no gaps, no double writes.
+#pragma once
+#include <algorithm>
+
+#include "raster/fixed_point.h"
+#include "raster/triangle_setup.h"
+
+namespace glint {
+
+// Edge function E(p) = dx·(p.y − a.y) − dy·(p.x − a.x), biased by −1 off top-left edges so
+// that "covered" is E ≥ 0 in integers.
+struct EdgeFunction {
+  int64_t dx, dy, ax, ay, bias;
+  static EdgeFunction make(int32_t ax, int32_t ay, int32_t bx, int32_t by) {
+    int64_t dx = int64_t(bx) - ax, dy = int64_t(by) - ay;
+    bool topLeft = dy < 0 || (dy == 0 && dx > 0);
+    return {dx, dy, ax, ay, topLeft ? 0 : 1};
+  }
+  int64_t at(int64_t sx, int64_t sy) const { return dx * (sy - ay) - dy * (sx - ax) - bias; }
+  // Clamps [lo, hi] (pixel columns) to the columns covered on the row with sample y `sy`.
+  void clampSpan(int64_t sy, int64_t& lo, int64_t& hi) const {
+    // covered ⇔ dy·sx ≤ K with K = dx·(sy − ay) + dy·ax − bias, sx = 256·px + 128.
+    int64_t k = dx * (sy - ay) + dy * ax - bias;
+    if (dy > 0) hi = std::min(hi, floorDiv(k - kSubpixelHalf * dy, kSubpixelOne * dy));
+    else if (dy < 0) lo = std::max(lo, ceilDiv(k - kSubpixelHalf * dy, kSubpixelOne * dy));
+    else if (k < 0) hi = lo - 1;  // horizontal edge with the row outside it
+  }
+};
+
+// Depth plane d(x, y) in pixel-centre coordinates, from the three vertices.
+struct DepthPlane {
+  float d0, ddx, ddy, x0, y0;
+  static DepthPlane make(const SetupTriangle& t) {
+    double x[3], y[3];
+    for (int i = 0; i < 3; ++i) { x[i] = t.x[i] / double(kSubpixelOne); y[i] = t.y[i] / double(kSubpixelOne); }
+    double e1x = x[1] - x[0], e1y = y[1] - y[0], e2x = x[2] - x[0], e2y = y[2] - y[0];
+    double det = e1x * e2y - e2x * e1y;  // > 0: setup dropped zero-area triangles
+    double dd1 = double(t.depth[1]) - t.depth[0], dd2 = double(t.depth[2]) - t.depth[0];
+    DepthPlane p;
+    p.ddx = static_cast<float>((dd1 * e2y - dd2 * e1y) / det);
+    p.ddy = static_cast<float>((dd2 * e1x - dd1 * e2x) / det);
+    p.d0 = t.depth[0];
+    p.x0 = static_cast<float>(x[0]);
+    p.y0 = static_cast<float>(y[0]);
+    return p;
+  }
+};
+
+struct TileRect {
+  int x0, y0, x1, y1;  // pixels, half-open
+};
+
+inline TileRect tileRect(const TileGrid& g, int tile) {
+  int tx = tile % g.tilesX, ty = tile / g.tilesX;
+  int x0 = tx * TileGrid::kTileSize, y0 = ty * TileGrid::kTileSize;
+  return {x0, y0, std::min(x0 + TileGrid::kTileSize, g.width), std::min(y0 + TileGrid::kTileSize, g.height)};
+}
+
+// Visits the covered pixels of triangle `t` inside `rect`: visit(px, py, depth) per pixel.
+template <class Visit>
+inline void rasterizeTriangle(const SetupTriangle& t, const TileRect& rect, Visit&& visit) {
+  EdgeFunction e0 = EdgeFunction::make(t.x[0], t.y[0], t.x[1], t.y[1]);
+  EdgeFunction e1 = EdgeFunction::make(t.x[1], t.y[1], t.x[2], t.y[2]);
+  EdgeFunction e2 = EdgeFunction::make(t.x[2], t.y[2], t.x[0], t.y[0]);
+  int64_t minX = std::min({t.x[0], t.x[1], t.x[2]}), maxX = std::max({t.x[0], t.x[1], t.x[2]});
+  int64_t minY = std::min({t.y[0], t.y[1], t.y[2]}), maxY = std::max({t.y[0], t.y[1], t.y[2]});
+  int64_t px0 = std::max<int64_t>(rect.x0, ceilDiv(minX - kSubpixelHalf, kSubpixelOne));
+  int64_t px1 = std::min<int64_t>(rect.x1 - 1, floorDiv(maxX - kSubpixelHalf, kSubpixelOne));
+  int64_t py0 = std::max<int64_t>(rect.y0, ceilDiv(minY - kSubpixelHalf, kSubpixelOne));
+  int64_t py1 = std::min<int64_t>(rect.y1 - 1, floorDiv(maxY - kSubpixelHalf, kSubpixelOne));
+  if (px0 > px1 || py0 > py1) return;
+  DepthPlane dp = DepthPlane::make(t);
+  for (int64_t py = py0; py <= py1; ++py) {
+    int64_t sy = sampleCoord(static_cast<int>(py));
+    int64_t lo = px0, hi = px1;
+    e0.clampSpan(sy, lo, hi);
+    e1.clampSpan(sy, lo, hi);
+    e2.clampSpan(sy, lo, hi);
+    if (lo > hi) continue;
+    float rowDepth = dp.d0 + dp.ddy * (static_cast<float>(py) + 0.5f - dp.y0) + dp.ddx * (static_cast<float>(lo) + 0.5f - dp.x0);
+    for (int64_t px = lo; px <= hi; ++px) {
+      float d = rowDepth + dp.ddx * static_cast<float>(px - lo);
+      visit(static_cast<int>(px), static_cast<int>(py), d);
+    }
+  }
+}
+
+// Per-tile depth and visibility (triangle id) targets, row-major within the full frame.
+struct VisibilityTarget {
+  int width = 0, height = 0;
+  std::vector<float> depth;    // reversed-Z, cleared to kClearDepth
+  std::vector<uint32_t> id;    // kNoTriangle where nothing was drawn
+  static constexpr float kClearDepth = -1.0f;  // below any depth in [0, 1]
+  void resize(int w, int h) {
+    width = w; height = h;
+    depth.assign(size_t(w) * h, kClearDepth);
+    id.assign(size_t(w) * h, kNoTriangle);
+  }
+};
+
+// Rasterizes one tile of `bins` into `target` with `state`; returns fragments that passed.
+uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& state, VisibilityTarget& target);
+
+}  // namespace glint

@@ -1,0 +1,209 @@
+#include "raster/triangle_setup.h"
+
+#include <tbb/parallel_for.h>
+
+#include "raster/fixed_point.h"
+
+namespace glint {
+
+size_t TriangleBins::triangleCount() const {
+  size_t n = 0;
+  for (const auto& c : chunks) n += c.triangles.size();
+  return n;
+}
+
+namespace {
+
+// A vertex after the vertex stage. x, y, depth and invW are valid only when `clipCode` is 0.
+struct ScreenVertex {
+  int32_t x, y;
+  float depth, invW;
+  uint32_t clipCode;     // near, far, guard band: non-zero means the triangle needs clipping
+  uint32_t frustumCode;  // the view frustum proper, for culling
+};
+
+struct Projector {
+  double halfW, halfH;
+  // Snap an NDC point to fixed-point screen coordinates (y down). Callers guarantee the
+  // result fits: inside the guard band |x|, |y| < 2^19 pixels.
+  void snap(double ndcX, double ndcY, int32_t& x, int32_t& y) const {
+    x = static_cast<int32_t>(std::llround((ndcX + 1.0) * halfW * kSubpixelOne));
+    y = static_cast<int32_t>(std::llround((1.0 - ndcY) * halfH * kSubpixelOne));
+  }
+};
+
+// Guard band: ±2^18 pixels around the viewport keeps fixed-point products within int64.
+ClipPlanes guardBand(const Viewport& vp) {
+  ClipPlanes p;
+  p.guardX = std::max(1.0, 262144.0 / vp.width);
+  p.guardY = std::max(1.0, 262144.0 / vp.height);
+  return p;
+}
+
+struct ChunkWriter {
+  TriangleChunk& chunk;
+  const TileGrid& grid;
+  const Viewport& vp;
+  SetupCounters& counters;
+  uint64_t culledBack = 0, degenerate = 0, setupCount = 0;
+
+  // Files a triangle whose vertices are already snapped. Returns false if it was dropped.
+  void emit(SetupTriangle t, bool cullBack, const ClipRecord* clip) {
+    int64_t ax = t.x[1] - t.x[0], ay = t.y[1] - t.y[0], bx = t.x[2] - t.x[0], by = t.y[2] - t.y[0];
+    int64_t area = ax * by - bx * ay;
+    if (area == 0) { ++degenerate; return; }
+    ClipRecord rec;
+    if (clip) rec = *clip;
+    if (area < 0) {  // counter-clockwise in y-up NDC: a front face; reorder to positive area
+      std::swap(t.x[1], t.x[2]); std::swap(t.y[1], t.y[2]);
+      std::swap(t.depth[1], t.depth[2]); std::swap(t.invW[1], t.invW[2]);
+      std::swap(t.corner[1], t.corner[2]);
+      std::swap(rec.bary[1], rec.bary[2]);
+      t.backFacing = 0;
+    } else {
+      t.backFacing = 1;
+      if (cullBack) { ++culledBack; return; }
+    }
+    // Pixels whose centre lies in the bounding box.
+    int64_t minX = std::min({t.x[0], t.x[1], t.x[2]}), maxX = std::max({t.x[0], t.x[1], t.x[2]});
+    int64_t minY = std::min({t.y[0], t.y[1], t.y[2]}), maxY = std::max({t.y[0], t.y[1], t.y[2]});
+    int64_t px0 = std::max<int64_t>(0, ceilDiv(minX - kSubpixelHalf, kSubpixelOne));
+    int64_t px1 = std::min<int64_t>(vp.width - 1, floorDiv(maxX - kSubpixelHalf, kSubpixelOne));
+    int64_t py0 = std::max<int64_t>(0, ceilDiv(minY - kSubpixelHalf, kSubpixelOne));
+    int64_t py1 = std::min<int64_t>(vp.height - 1, floorDiv(maxY - kSubpixelHalf, kSubpixelOne));
+    if (px0 > px1 || py0 > py1) { ++degenerate; return; }  // covers no pixel centre
+    if (clip) {
+      t.clip = static_cast<uint32_t>(chunk.clips.size());
+      chunk.clips.push_back(rec);
+    } else {
+      t.clip = kNotClipped;
+    }
+    uint32_t index = static_cast<uint32_t>(chunk.triangles.size());
+    chunk.triangles.push_back(t);
+    ++setupCount;
+    int tx0 = static_cast<int>(px0 / TileGrid::kTileSize), tx1 = static_cast<int>(px1 / TileGrid::kTileSize);
+    int ty0 = static_cast<int>(py0 / TileGrid::kTileSize), ty1 = static_cast<int>(py1 / TileGrid::kTileSize);
+    for (int ty = ty0; ty <= ty1; ++ty)
+      for (int tx = tx0; tx <= tx1; ++tx) chunk.bins[ty * grid.tilesX + tx].push_back(index);
+  }
+};
+
+}  // namespace
+
+TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& state, const Viewport& vp, SetupCounters& counters) {
+  TriangleBins out;
+  out.grid = TileGrid(vp.width, vp.height);
+  const ClipPlanes planes = guardBand(vp);
+  const Projector proj{0.5 * vp.width, 0.5 * vp.height};
+
+  // Vertex stage: clip-space position, out-codes and, where no clipping is needed, the snapped
+  // screen position — once per vertex rather than once per triangle corner.
+  std::vector<std::vector<ScreenVertex>> screen(draws.size());
+  for (size_t d = 0; d < draws.size(); ++d) {
+    const Mesh& mesh = *draws[d].mesh;
+    const Mat4 m = draws[d].clipFromObject;
+    auto& sv = screen[d];
+    sv.resize(mesh.positions.size());
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, sv.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t i = r.begin(); i != r.end(); ++i) {
+        Vec4 c = m * Vec4(mesh.positions[i], 1.0f);
+        ScreenVertex& v = sv[i];
+        v.clipCode = clipOutcode(c, planes);
+        v.frustumCode = frustumOutcode(c);
+        if (v.clipCode == 0) {
+          double iw = 1.0 / static_cast<double>(c.w);  // w > 0: ensured by the near-plane code
+          proj.snap(c.x * iw, c.y * iw, v.x, v.y);
+          v.depth = static_cast<float>(c.z * iw);
+          v.invW = static_cast<float>(iw);
+        } else {
+          v.x = v.y = 0;
+          v.depth = v.invW = 0.0f;
+        }
+      }
+    });
+  }
+
+  // Triangle order across all draws; chunks are fixed ranges of it.
+  std::vector<uint64_t> drawStart(draws.size() + 1, 0);
+  for (size_t d = 0; d < draws.size(); ++d) drawStart[d + 1] = drawStart[d] + draws[d].mesh->triangleCount();
+  const uint64_t total = drawStart.back();
+  counters.trianglesIn += total;
+  uint32_t numChunks = static_cast<uint32_t>(std::clamp<uint64_t>((total + 8191) / 8192, 1, kMaxChunks));
+  out.chunks.resize(numChunks);
+
+  tbb::parallel_for(uint32_t(0), numChunks, [&](uint32_t c) {
+    TriangleChunk& chunk = out.chunks[c];
+    chunk.bins.assign(out.grid.count(), {});
+    uint64_t begin = total * c / numChunks, end = total * (c + 1) / numChunks;
+    chunk.triangles.reserve(end - begin);
+    ChunkWriter writer{chunk, out.grid, vp, counters};
+    uint64_t culledFrustum = 0, clipped = 0;
+    size_t d = std::upper_bound(drawStart.begin(), drawStart.end(), begin) - drawStart.begin() - 1;
+    for (uint64_t g = begin; g < end; ++g) {
+      while (g >= drawStart[d + 1]) ++d;
+      const DrawItem& draw = draws[d];
+      const Mesh& mesh = *draw.mesh;
+      const auto& sv = screen[d];
+      uint32_t prim = static_cast<uint32_t>(g - drawStart[d]);
+      uint32_t i0 = mesh.indices[3 * prim], i1 = mesh.indices[3 * prim + 1], i2 = mesh.indices[3 * prim + 2];
+      const ScreenVertex &a = sv[i0], &b = sv[i1], &cc = sv[i2];
+      if (a.frustumCode & b.frustumCode & cc.frustumCode) { ++culledFrustum; continue; }
+      bool cullBack = state.cullBackFaces && !draw.twoSided;
+      SetupTriangle t{};
+      t.draw = static_cast<uint32_t>(d);
+      t.primitive = prim;
+      t.corner[0] = 0; t.corner[1] = 1; t.corner[2] = 2;
+      if ((a.clipCode | b.clipCode | cc.clipCode) == 0) {
+        const ScreenVertex* v[3] = {&a, &b, &cc};
+        for (int k = 0; k < 3; ++k) { t.x[k] = v[k]->x; t.y[k] = v[k]->y; t.depth[k] = v[k]->depth; t.invW[k] = v[k]->invW; }
+        writer.emit(t, cullBack, nullptr);
+        continue;
+      }
+      // Clipping path: redo the transform in double so that huge or non-finite float clip
+      // coordinates do not poison the intersection points.
+      ++clipped;
+      DMat4 dm(draw.clipFromObject);
+      DVec4 p0 = dm * DVec4(DVec3(mesh.positions[i0]), 1.0), p1 = dm * DVec4(DVec3(mesh.positions[i1]), 1.0),
+            p2 = dm * DVec4(DVec3(mesh.positions[i2]), 1.0);
+      ClipPolygon poly = clipTriangle(p0, p1, p2, planes);
+      if (poly.count < 3) continue;
+      int32_t sx[12], sy[12];
+      float sd[12], siw[12];
+      bool ok = true;
+      const ScreenVertex* orig[3] = {&a, &b, &cc};
+      for (int k = 0; k < poly.count; ++k) {
+        // An original vertex inside every plane keeps the vertex stage's snapped position, so
+        // that it matches the unclipped neighbours that share it exactly.
+        if (poly.v[k].corner >= 0 && orig[poly.v[k].corner]->clipCode == 0) {
+          const ScreenVertex& o = *orig[poly.v[k].corner];
+          sx[k] = o.x; sy[k] = o.y; sd[k] = o.depth; siw[k] = o.invW;
+          continue;
+        }
+        const DVec4& q = poly.v[k].clip;
+        if (!(q.w > 0.0) || !std::isfinite(q.x + q.y + q.z + q.w)) { ok = false; break; }
+        double iw = 1.0 / q.w;
+        proj.snap(q.x * iw, q.y * iw, sx[k], sy[k]);
+        sd[k] = static_cast<float>(std::clamp(q.z * iw, 0.0, 1.0));
+        siw[k] = static_cast<float>(iw);
+      }
+      if (!ok) { ++writer.degenerate; continue; }
+      for (int k = 1; k + 1 < poly.count; ++k) {
+        int idx[3] = {0, k, k + 1};
+        ClipRecord rec;
+        for (int j = 0; j < 3; ++j) {
+          t.x[j] = sx[idx[j]]; t.y[j] = sy[idx[j]]; t.depth[j] = sd[idx[j]]; t.invW[j] = siw[idx[j]];
+          rec.bary[j] = Vec3(poly.v[idx[j]].bary);
+        }
+        writer.emit(t, cullBack, &rec);
+      }
+    }
+    counters.frustumCulled += culledFrustum;
+    counters.clipped += clipped;
+    counters.backfaceCulled += writer.culledBack;
+    counters.degenerate += writer.degenerate;
+    counters.setup += writer.setupCount;
+  });
+  return out;
+}
+
+}  // namespace glint

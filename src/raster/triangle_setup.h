@@ -1,0 +1,65 @@
+// Setup and binning (the "setup" and "bins" of llvmpipe's split): transforms vertices to clip
+// space, culls, clips, snaps triangles to fixed point, and files each one in the screen tiles
+// its bounding box touches. The result is consumed by the per-tile rasterizer and by the
+// shading pass, which looks triangles up by id.
+//
+// Work is split into chunks by position in the submission order, never by thread, so the bins
+// and therefore the image are identical for any number of threads.
+#pragma once
+#include <atomic>
+#include <vector>
+
+#include "raster/clipper.h"
+#include "raster/pass_state.h"
+
+namespace glint {
+
+constexpr uint32_t kNoTriangle = 0xffffffffu;
+constexpr uint32_t kNotClipped = 0xffffffffu;
+
+// A triangle ready to rasterize. Vertices are ordered so that the signed area is positive
+// (edge functions are ≥ 0 inside); `corner` maps them back to the original triangle.
+struct SetupTriangle {
+  int32_t x[3], y[3];  // fixed point, y down
+  float depth[3];      // reversed-Z depth z/w
+  float invW[3];       // 1/w, for perspective-correct interpolation
+  uint32_t draw;       // index into the pass's draw list
+  uint32_t primitive;  // triangle index in the mesh
+  uint32_t clip;       // kNotClipped, or index into the chunk's clip records
+  uint8_t corner[3];   // which original corner each vertex is (unclipped triangles)
+  uint8_t backFacing;
+};
+
+// Barycentric coordinates, with respect to the original triangle, of a clipped triangle's vertices.
+struct ClipRecord {
+  Vec3 bary[3];
+};
+
+struct SetupCounters {
+  std::atomic<uint64_t> trianglesIn{0}, frustumCulled{0}, backfaceCulled{0}, degenerate{0}, clipped{0}, setup{0};
+};
+
+// Triangle ids in the visibility buffer: chunk in the top 8 bits, index within the chunk below.
+constexpr int kChunkShift = 24;
+constexpr uint32_t kMaxChunks = 256;
+constexpr uint32_t kMaxTrianglesPerChunk = 1u << kChunkShift;
+
+struct TriangleChunk {
+  std::vector<SetupTriangle> triangles;
+  std::vector<ClipRecord> clips;
+  std::vector<std::vector<uint32_t>> bins;  // per tile: indices into `triangles`, in order
+};
+
+struct TriangleBins {
+  TileGrid grid;
+  std::vector<TriangleChunk> chunks;
+
+  const SetupTriangle& triangle(uint32_t id) const { return chunks[id >> kChunkShift].triangles[id & (kMaxTrianglesPerChunk - 1)]; }
+  const ClipRecord& clipRecord(uint32_t id, uint32_t clip) const { return chunks[id >> kChunkShift].clips[clip]; }
+  size_t triangleCount() const;
+};
+
+// Runs vertex transform, culling, clipping, setup and binning for `draws` (parallel, deterministic).
+TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& state, const Viewport& viewport, SetupCounters& counters);
+
+}  // namespace glint

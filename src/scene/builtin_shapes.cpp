@@ -1,0 +1,96 @@
+#include "scene/builtin_shapes.h"
+
+#include <numbers>
+
+namespace glint {
+
+static void finishBounds(Mesh& m) {
+  m.bounds = Bounds3{};
+  for (const auto& p : m.positions) m.bounds.extend(p);
+}
+
+Mesh makePlane(float sizeX, float sizeZ, int subdivisions) {
+  Mesh m;
+  m.name = "plane";
+  int n = std::max(1, subdivisions);
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      float u = static_cast<float>(i) / n, v = static_cast<float>(j) / n;
+      m.positions.push_back(Vec3((u - 0.5f) * sizeX, 0.0f, (v - 0.5f) * sizeZ));
+      m.normals.push_back(Vec3(0, 1, 0));
+      m.uvs.push_back(Vec2(u, 1.0f - v));
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      uint32_t a = j * (n + 1) + i, b = a + 1, c = a + (n + 1), d = c + 1;
+      // Counter-clockwise seen from +Y.
+      m.indices.insert(m.indices.end(), {a, c, b, b, c, d});
+    }
+  finishBounds(m);
+  return m;
+}
+
+Mesh makeBox(Vec3 size) {
+  Mesh m;
+  m.name = "box";
+  Vec3 h = 0.5f * size;
+  // For each face: normal, and two tangent axes whose cross product is the normal.
+  const Vec3 normals[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+  for (const Vec3& n : normals) {
+    Vec3 t = std::abs(n.y) > 0.5f ? Vec3(1, 0, 0) : Vec3(0, 1, 0);
+    Vec3 b = glm::cross(n, t);  // b × t = n orientation: (t, b) right-handed around n
+    uint32_t base = static_cast<uint32_t>(m.positions.size());
+    const float corners[4][2] = {{-1, -1}, {1, -1}, {1, 1}, {-1, 1}};
+    for (auto& c : corners) {
+      Vec3 p = n + c[0] * b + c[1] * t;
+      m.positions.push_back(p * h);
+      m.normals.push_back(n);
+      m.uvs.push_back(Vec2(0.5f * (c[0] + 1), 0.5f * (c[1] + 1)));
+    }
+    // b × t = -n... choose winding so that the triangle faces along n.
+    Vec3 e1 = m.positions[base + 1] - m.positions[base], e2 = m.positions[base + 2] - m.positions[base];
+    if (glm::dot(glm::cross(e1, e2), n) > 0)
+      m.indices.insert(m.indices.end(), {base, base + 1, base + 2, base, base + 2, base + 3});
+    else
+      m.indices.insert(m.indices.end(), {base, base + 2, base + 1, base, base + 3, base + 2});
+  }
+  finishBounds(m);
+  return m;
+}
+
+Mesh makeSphere(float radius, int tessellation) {
+  Mesh m;
+  m.name = "sphere";
+  int segments = std::max(3, tessellation);
+  int rings = std::max(2, tessellation / 2);
+  const float pi = std::numbers::pi_v<float>;
+  for (int j = 0; j <= rings; ++j) {
+    float theta = pi * j / rings;  // from +Y down to −Y
+    for (int i = 0; i <= segments; ++i) {
+      float phi = 2.0f * pi * i / segments;
+      Vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta), -std::sin(theta) * std::sin(phi));
+      if (j == 0 || j == rings) n = Vec3(0, j == 0 ? 1.0f : -1.0f, 0);  // exact poles
+      m.positions.push_back(radius * n);
+      m.normals.push_back(n);
+      m.uvs.push_back(Vec2(static_cast<float>(i) / segments, 1.0f - static_cast<float>(j) / rings));
+    }
+  }
+  for (int j = 0; j < rings; ++j)
+    for (int i = 0; i < segments; ++i) {
+      uint32_t a = j * (segments + 1) + i, b = a + 1, c = a + (segments + 1), d = c + 1;
+      // Skip the zero-area triangles at the poles.
+      if (j != 0) m.indices.insert(m.indices.end(), {a, c, b});
+      if (j != rings - 1) m.indices.insert(m.indices.end(), {b, c, d});
+    }
+  // Check the winding faces outward; flip everything if not (keeps the code independent of
+  // the sign conventions of phi above).
+  {
+    Vec3 p0 = m.positions[m.indices[0]], p1 = m.positions[m.indices[1]], p2 = m.positions[m.indices[2]];
+    if (glm::dot(glm::cross(p1 - p0, p2 - p0), p0 + p1 + p2) < 0)
+      for (size_t t = 0; t < m.indices.size(); t += 3) std::swap(m.indices[t + 1], m.indices[t + 2]);
+  }
+  finishBounds(m);
+  return m;
+}
+
+}  // namespace glint

@@ -1,0 +1,115 @@
+// The editable scene: plain data produced by the parser (scene file → Scene) and read by the
+// render plan and the passes. Units are the scene's own; angles are degrees in the file and
+// radians here only where named so.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/diagnostics.h"
+#include "core/math.h"
+
+namespace glint {
+
+enum class Projection { Perspective, Orthographic };
+
+struct Camera {
+  Projection projection = Projection::Perspective;
+  float fovYDegrees = 45.0f;  // perspective: full vertical field of view
+  float orthoHeight = 2.0f;   // orthographic: height of the view volume in world units
+  float near = 0.1f;
+  float far = 1000.0f;
+  Mat4 worldFromCamera{1.0f};  // camera looks down its −Z with +Y up (OpenGL convention)
+};
+
+enum class PixelType { Half, Float };
+
+struct FilmSettings {
+  int width = 640;
+  int height = 480;
+  PixelType pixelType = PixelType::Half;
+  Rgb background{0.0f};
+  bool depthAov = false;   // channel Z: eye-space depth along the view axis
+  bool normalAov = false;  // channels N.X N.Y N.Z: world-space shading normal
+};
+
+struct Material {
+  std::string name;
+  Rgb ambient{0.1f};
+  Rgb diffuse{0.8f};
+  Rgb specular{0.0f};
+  float shininess = 32.0f;  // Blinn specular exponent
+  Rgb emission{0.0f};
+  bool twoSided = false;
+};
+
+enum class LightType { Ambient, Point, Spot, Directional };
+
+// OpenGL's attenuation 1 / (constant + linear·d + quadratic·d²).
+struct Attenuation {
+  float constant = 1.0f;
+  float linear = 0.0f;
+  float quadratic = 0.0f;
+};
+
+struct Light {
+  std::string name;
+  LightType type = LightType::Point;
+  Rgb diffuse{1.0f};   // I_D (and I_A for an ambient light)
+  Rgb specular{1.0f};  // I_S
+  Vec3 position{0.0f};                 // point, spot
+  Vec3 direction{0.0f, -1.0f, 0.0f};   // spot axis s, or the direction light travels (directional); unit
+  float cutoffDegrees = 180.0f;        // spot: half-angle of the cone
+  float spotExponent = 0.0f;
+  Attenuation attenuation;
+};
+
+enum class FogMode { None, Linear, Exp, Exp2 };
+
+struct Fog {
+  FogMode mode = FogMode::None;
+  float density = 1.0f;  // exp, exp2
+  float start = 0.0f;    // linear
+  float end = 1.0f;      // linear
+  Rgb color{0.0f};
+};
+
+// A triangle mesh in its own object space. Shared by every instance that places it.
+struct Mesh {
+  std::string name;
+  std::vector<Vec3> positions;
+  std::vector<Vec3> normals;   // one per position (computed at load when absent)
+  std::vector<Vec2> uvs;       // TEXCOORD_0 when present, else empty
+  std::vector<uint32_t> indices;  // three per triangle
+  Bounds3 bounds;
+
+  size_t triangleCount() const { return indices.size() / 3; }
+};
+
+// One placement of a mesh: instancing draws the same Mesh several times without copying it.
+struct Instance {
+  std::string name;
+  uint32_t mesh = 0;
+  uint32_t material = 0;
+  Mat4 worldFromObject{1.0f};
+};
+
+struct Scene {
+  std::string sourceFile;  // the scene file, for metadata and messages
+  Camera camera;
+  FilmSettings film;
+  std::vector<Material> materials;
+  std::vector<Light> lights;
+  Fog fog;
+  std::vector<std::shared_ptr<const Mesh>> meshes;
+  std::vector<Instance> instances;
+  Warnings warnings;
+
+  size_t triangleCount() const {
+    size_t n = 0;
+    for (const auto& i : instances) n += meshes[i.mesh]->triangleCount();
+    return n;
+  }
+};
+
+}  // namespace glint

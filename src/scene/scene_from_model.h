@@ -1,0 +1,10 @@
+// `glint scene-from MODEL.gltf`: a valid starting scene around a model — a camera framing its
+// bounds, a key light, a fill (ambient) light and a ground plane under it.
+#pragma once
+#include <nlohmann/json.hpp>
+#include <string>
+
+namespace glint {
+// `modelPathFromScene` is how the scene file will name the model (relative to the scene).
+nlohmann::ordered_json sceneFromModel(const std::string& modelPath, const std::string& modelPathFromScene);
+}  // namespace glint

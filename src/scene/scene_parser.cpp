@@ -1,0 +1,357 @@
+#include "scene/scene_parser.h"
+
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <map>
+
+#include "scene/builtin_shapes.h"
+#include "scene/gltf_import.h"
+#include "scene/json_reader.h"
+#include "scene/mesh_repair.h"
+#include "scene/transform_parser.h"
+
+namespace glint {
+namespace fs = std::filesystem;
+
+namespace {
+
+// A shape once loaded: the meshes it adds (each with the model's own material or −1) and lights.
+struct ShapeDef {
+  LoadedModel model;
+  bool loaded = false;
+  JsonNode node;
+};
+
+class SceneParser {
+ public:
+  SceneParser(JsonSource& doc, std::string baseDir) : doc_(doc), baseDir_(std::move(baseDir)) {}
+
+  Scene parse() {
+    scene_.sourceFile = doc_.origin();
+    JsonNode root{&doc_, &doc_.root(), ""};
+    ObjectReader top(root);
+    top.has("$schema");
+    top.has("description");
+    auto version = top.get("glint");
+    if (!version) root.fail("missing required key \"glint\": the scene format version (write \"glint\": 1)");
+    int64_t v = version->integer(0, 1 << 30);
+    if (v != kSceneFormatVersion)
+      version->fail(fmt::format("unsupported scene format version {}; this Glint reads version {}", v, kSceneFormatVersion));
+
+    if (auto n = top.get("film")) parseFilm(*n);
+    if (auto n = top.get("camera")) parseCamera(*n);
+    else scene_.camera.worldFromCamera = lookAtTransform(root, Vec3(0, 0, 5), Vec3(0, 0, 0), Vec3(0, 1, 0));
+    if (auto n = top.get("materials")) parseMaterials(*n);
+    if (auto n = top.get("shapes")) collectShapes(*n);
+    if (auto n = top.get("objects")) parseObjects(*n);
+    if (auto n = top.get("lights")) parseLights(*n);
+    if (auto n = top.get("fog")) parseFog(*n);
+    top.finish("the scene");
+    if (scene_.camera.near >= scene_.camera.far)
+      root.fail(fmt::format("camera.near ({:g}) must be smaller than camera.far ({:g})", scene_.camera.near, scene_.camera.far));
+    return std::move(scene_);
+  }
+
+ private:
+  JsonSource& doc_;
+  std::string baseDir_;
+  Scene scene_;
+  std::map<std::string, uint32_t> materialIndex_;
+  std::map<std::string, ShapeDef> shapes_;
+  int defaultMaterial_ = -1;
+
+  std::string resolvePath(const JsonNode& n) {
+    const std::string& p = n.string();
+    if (p.empty()) n.fail("expected a file path, found an empty string");
+    fs::path fp(p);
+    return (fp.is_absolute() ? fp : fs::path(baseDir_) / fp).lexically_normal().string();
+  }
+
+  void parseFilm(const JsonNode& n) {
+    ObjectReader r(n);
+    FilmSettings& f = scene_.film;
+    f.width = static_cast<int>(r.integer("width", f.width, 1, kMaxFilmSide));
+    f.height = static_cast<int>(r.integer("height", f.height, 1, kMaxFilmSide));
+    f.pixelType = r.choice("pixel_type", {"half", "float"}, "half") == "float" ? PixelType::Float : PixelType::Half;
+    f.background = r.rgb("background", f.background);
+    if (auto a = r.get("aovs")) {
+      for (size_t i = 0; i < a->size(); ++i) {
+        std::string s = (*a)[i].choice({"depth", "normal"});
+        (s == "depth" ? f.depthAov : f.normalAov) = true;
+      }
+    }
+    r.finish("film");
+  }
+
+  void parseCamera(const JsonNode& n) {
+    ObjectReader r(n);
+    Camera& c = scene_.camera;
+    c.projection = r.choice("type", {"perspective", "orthographic"}, "perspective") == "orthographic" ? Projection::Orthographic : Projection::Perspective;
+    if (c.projection == Projection::Perspective) c.fovYDegrees = static_cast<float>(r.number("fov", 45.0, 1e-3, 179.0));
+    else c.orthoHeight = static_cast<float>(r.number("height", 2.0, 1e-30, 1e30));
+    c.near = static_cast<float>(r.number("near", 0.1, c.projection == Projection::Perspective ? 1e-30 : -1e30, 1e30));
+    c.far = static_cast<float>(r.number("far", 1000.0, -1e30, 1e30));
+    auto la = r.get("look_at");
+    auto tr = r.get("transform");
+    if (la && tr) n.fail("a camera has either \"look_at\" or \"transform\", not both");
+    if (la) {
+      ObjectReader l(*la);
+      Vec3 eye = l.vec3("eye", Vec3(0, 0, 5)), target = l.vec3("target", Vec3(0)), up = l.vec3("up", Vec3(0, 1, 0));
+      l.finish("look_at (eye, target, up)");
+      c.worldFromCamera = lookAtTransform(*la, eye, target, up);
+    } else if (tr) {
+      c.worldFromCamera = parseTransform(*tr);
+      if (std::abs(glm::determinant(Mat3(c.worldFromCamera))) < 1e-30f) tr->fail("the camera transform is singular");
+    } else {
+      c.worldFromCamera = lookAtTransform(n, Vec3(0, 0, 5), Vec3(0), Vec3(0, 1, 0));
+    }
+    r.finish(c.projection == Projection::Perspective ? "a perspective camera" : "an orthographic camera");
+  }
+
+  Material parseMaterial(const std::string& name, const JsonNode& n) {
+    ObjectReader r(n);
+    Material m;
+    m.name = name;
+    m.ambient = r.rgb("ambient", m.ambient);
+    m.diffuse = r.rgb("diffuse", m.diffuse);
+    m.specular = r.rgb("specular", m.specular);
+    m.shininess = static_cast<float>(r.number("shininess", m.shininess, 0.0, 1e30));
+    m.emission = r.rgb("emission", m.emission);
+    m.twoSided = r.boolean("two_sided", m.twoSided);
+    r.finish("a material");
+    return m;
+  }
+
+  void parseMaterials(const JsonNode& n) {
+    ObjectReader r(n);
+    for (auto it = n.value->begin(); it != n.value->end(); ++it) {
+      auto child = r.get(it.key());
+      materialIndex_[it.key()] = static_cast<uint32_t>(scene_.materials.size());
+      scene_.materials.push_back(parseMaterial(it.key(), *child));
+    }
+  }
+
+  uint32_t materialByName(const JsonNode& n) {
+    const std::string& name = n.string();
+    auto it = materialIndex_.find(name);
+    if (it == materialIndex_.end()) {
+      std::vector<std::string> names;
+      for (auto& [k, v] : materialIndex_) names.push_back(k);
+      n.fail("unknown material \"" + name + "\"" + suggestChoices(name, names));
+    }
+    return it->second;
+  }
+
+  uint32_t defaultMaterial() {
+    if (defaultMaterial_ < 0) {
+      Material m;
+      m.name = "<default>";
+      defaultMaterial_ = static_cast<int>(scene_.materials.size());
+      scene_.materials.push_back(m);
+    }
+    return static_cast<uint32_t>(defaultMaterial_);
+  }
+
+  void collectShapes(const JsonNode& n) {
+    ObjectReader r(n);
+    for (auto it = n.value->begin(); it != n.value->end(); ++it) shapes_[it.key()] = ShapeDef{{}, false, *r.get(it.key())};
+  }
+
+  uint32_t addMesh(Mesh&& m, const JsonNode& where) {
+    RepairReport rep = repairMesh(m);
+    if (rep.anything()) scene_.warnings.add(where.source->locate(where.path).format() + " repaired mesh: " + rep.describe());
+    scene_.meshes.push_back(std::make_shared<const Mesh>(std::move(m)));
+    return static_cast<uint32_t>(scene_.meshes.size() - 1);
+  }
+
+  LoadedModel loadShape(const JsonNode& n, const std::string& name) {
+    ObjectReader r(n);
+    std::string type = r.require("type", "one of plane, box, sphere, mesh, gltf").choice({"plane", "box", "sphere", "mesh", "gltf"});
+    LoadedModel model;
+    auto single = [&](Mesh&& m) {
+      m.name = name;
+      uint32_t id = addMesh(std::move(m), n);
+      const Mesh& mesh = *scene_.meshes[id];
+      model.parts.push_back({id, -1, Mat4(1.0f), name});
+      model.bounds = mesh.bounds;
+      model.triangles = mesh.triangleCount();
+    };
+    if (type == "plane") {
+      float sx = 1, sz = 1;
+      if (auto s = r.get("size")) {
+        if (s->isNumber()) sx = sz = static_cast<float>(s->number(1e-30, 1e30));
+        else { Vec2 v = s->vec2(); sx = v.x; sz = v.y; }
+      }
+      int sub = static_cast<int>(r.integer("subdivisions", 1, 1, 4096));
+      single(makePlane(sx, sz, sub));
+    } else if (type == "box") {
+      Vec3 size(1.0f);
+      if (auto s = r.get("size")) size = s->isNumber() ? Vec3(static_cast<float>(s->number(1e-30, 1e30))) : s->vec3();
+      single(makeBox(size));
+    } else if (type == "sphere") {
+      float radius = static_cast<float>(r.number("radius", 1.0, 1e-30, 1e30));
+      int tess = static_cast<int>(r.integer("tessellation", 32, 3, 16384));
+      single(makeSphere(radius, tess));
+    } else if (type == "mesh") {
+      Mesh m;
+      auto pos = r.require("positions", "flat array of x, y, z").floats();
+      if (pos.size() % 3 != 0) r.get("positions")->fail(fmt::format("positions: expected a multiple of 3 numbers, found {}", pos.size()));
+      for (size_t i = 0; i < pos.size(); i += 3) m.positions.push_back(Vec3(pos[i], pos[i + 1], pos[i + 2]));
+      if (auto nn = r.get("normals")) {
+        auto v = nn->floats();
+        if (v.size() != pos.size()) nn->fail(fmt::format("normals: expected {} numbers (one normal per position), found {}", pos.size(), v.size()));
+        for (size_t i = 0; i < v.size(); i += 3) m.normals.push_back(Vec3(v[i], v[i + 1], v[i + 2]));
+      }
+      if (auto uv = r.get("uvs")) {
+        auto v = uv->floats();
+        if (v.size() != pos.size() / 3 * 2) uv->fail(fmt::format("uvs: expected {} numbers (one u, v per position), found {}", pos.size() / 3 * 2, v.size()));
+        for (size_t i = 0; i < v.size(); i += 2) m.uvs.push_back(Vec2(v[i], v[i + 1]));
+      }
+      if (auto ix = r.get("indices")) {
+        size_t count = ix->size();
+        if (count % 3 != 0) ix->fail(fmt::format("indices: expected a multiple of 3 (triangles), found {}", count));
+        for (size_t i = 0; i < count; ++i) {
+          int64_t k = (*ix)[i].integer(0, 0xffffffffll);
+          if (static_cast<size_t>(k) >= m.positions.size())
+            (*ix)[i].fail(fmt::format("index {} is out of range: the mesh has {} positions", k, m.positions.size()));
+          m.indices.push_back(static_cast<uint32_t>(k));
+        }
+      } else {
+        if (m.positions.size() % 3 != 0) n.fail("a mesh without indices needs a multiple of 3 positions (one triangle per three)");
+        for (uint32_t i = 0; i < m.positions.size(); ++i) m.indices.push_back(i);
+      }
+      single(std::move(m));
+    } else {  // gltf
+      JsonNode file = r.require("file", "path of a .gltf or .glb file, relative to the scene");
+      std::string path = resolvePath(file);
+      bool lights = r.boolean("import_lights", true);
+      model = loadGltf(path, name, scene_, file.source->locate(file.path));
+      if (!lights) model.lights.clear();
+    }
+    r.finish("a " + type + " shape");
+    return model;
+  }
+
+  const LoadedModel& shapeByName(const JsonNode& ref) {
+    const std::string& name = ref.string();
+    auto it = shapes_.find(name);
+    if (it == shapes_.end()) {
+      std::vector<std::string> names;
+      for (auto& [k, v] : shapes_) names.push_back(k);
+      ref.fail("unknown shape \"" + name + "\"" + suggestChoices(name, names));
+    }
+    if (!it->second.loaded) {  // loaded once, however many objects place it
+      it->second.model = loadShape(it->second.node, name);
+      it->second.loaded = true;
+    }
+    return it->second.model;
+  }
+
+  void parseObjects(const JsonNode& n) {
+    size_t count = n.size();
+    std::vector<LoadedModel> inlineModels;  // keeps inline shapes alive for this loop
+    for (size_t i = 0; i < count; ++i) {
+      JsonNode o = n[i];
+      ObjectReader r(o);
+      std::string name = r.string("name", fmt::format("object{}", i));
+      JsonNode shapeNode = r.require("shape", "the name of an entry in \"shapes\", or a shape object");
+      const LoadedModel* model;
+      LoadedModel inlineModel;
+      if (shapeNode.isString()) model = &shapeByName(shapeNode);
+      else { inlineModel = loadShape(shapeNode, name); model = &inlineModel; }
+      std::optional<uint32_t> material;
+      if (auto m = r.get("material")) material = materialByName(*m);
+      Mat4 worldFromModel(1.0f);
+      if (auto t = r.get("transform")) worldFromModel = parseTransform(*t);
+      bool visible = r.boolean("visible", true);
+      r.finish("an object");
+      if (!visible) continue;
+      for (const auto& part : model->parts) {
+        uint32_t mat = material ? *material : (part.material >= 0 ? static_cast<uint32_t>(part.material) : defaultMaterial());
+        Mat4 m = worldFromModel * part.modelFromMesh;
+        if (!isFinite(m)) o.fail("the object's transform combined with the model's is not finite");
+        scene_.instances.push_back({model->parts.size() == 1 ? name : name + "/" + part.name, part.mesh, mat, m});
+      }
+      for (Light l : model->lights) {
+        l.position = Vec3(worldFromModel * Vec4(l.position, 1.0f));
+        Vec3 d = Mat3(worldFromModel) * l.direction;
+        float len = glm::length(d);
+        l.direction = len > 0.0f ? d / len : l.direction;
+        l.name = name + "/" + l.name;
+        scene_.lights.push_back(l);
+      }
+    }
+  }
+
+  void parseLights(const JsonNode& n) {
+    size_t count = n.size();
+    for (size_t i = 0; i < count; ++i) {
+      JsonNode ln = n[i];
+      ObjectReader r(ln);
+      Light l;
+      l.name = r.string("name", fmt::format("light{}", i));
+      std::string type = r.require("type", "ambient, point, spot or directional").choice({"ambient", "point", "spot", "directional"});
+      l.type = type == "ambient" ? LightType::Ambient : type == "point" ? LightType::Point : type == "spot" ? LightType::Spot : LightType::Directional;
+      l.diffuse = r.rgb("intensity", Rgb(1.0f));
+      l.specular = r.rgb("specular", l.diffuse);
+      if (l.type == LightType::Point || l.type == LightType::Spot) {
+        l.position = r.vec3("position", Vec3(0.0f));
+        if (auto a = r.get("attenuation")) {
+          ObjectReader ar(*a);
+          l.attenuation.constant = static_cast<float>(ar.number("constant", 1.0, 0.0, 1e30));
+          l.attenuation.linear = static_cast<float>(ar.number("linear", 0.0, 0.0, 1e30));
+          l.attenuation.quadratic = static_cast<float>(ar.number("quadratic", 0.0, 0.0, 1e30));
+          ar.finish("attenuation (constant, linear, quadratic)");
+          if (l.attenuation.constant + l.attenuation.linear + l.attenuation.quadratic <= 0.0f)
+            a->fail("attenuation: at least one of constant, linear, quadratic must be positive");
+        }
+      }
+      if (l.type == LightType::Spot || l.type == LightType::Directional) {
+        auto d = r.get("direction");
+        auto t = r.get("target");
+        if (d && t) ln.fail("a light has either \"direction\" or \"target\", not both");
+        Vec3 dir = d ? d->vec3() : t ? t->vec3() - l.position : Vec3(0, -1, 0);
+        float len = glm::length(dir);
+        if (!(len > 0.0f) || !std::isfinite(len)) (d ? *d : t ? *t : ln).fail("the light direction must be a non-zero vector");
+        l.direction = dir / len;
+      }
+      if (l.type == LightType::Spot) {
+        l.cutoffDegrees = static_cast<float>(r.number("cutoff", 45.0, 0.0, 90.0));
+        l.spotExponent = static_cast<float>(r.number("exponent", 0.0, 0.0, 1e30));
+      }
+      r.finish("a " + type + " light");
+      scene_.lights.push_back(l);
+    }
+  }
+
+  void parseFog(const JsonNode& n) {
+    ObjectReader r(n);
+    Fog& f = scene_.fog;
+    std::string mode = r.choice("mode", {"none", "linear", "exp", "exp2"}, "none");
+    f.mode = mode == "linear" ? FogMode::Linear : mode == "exp" ? FogMode::Exp : mode == "exp2" ? FogMode::Exp2 : FogMode::None;
+    f.color = r.rgb("color", f.color);
+    if (f.mode == FogMode::Exp || f.mode == FogMode::Exp2) f.density = static_cast<float>(r.number("density", 1.0, 0.0, 1e30));
+    if (f.mode == FogMode::Linear) {
+      f.start = static_cast<float>(r.number("start", 0.0, 0.0, 1e30));
+      f.end = static_cast<float>(r.number("end", 1.0, 0.0, 1e30));
+      if (!(f.end > f.start)) n.fail(fmt::format("fog: end ({:g}) must be greater than start ({:g})", f.end, f.start));
+    }
+    r.finish(mode == "none" ? "fog" : "fog with mode " + mode);
+  }
+};
+
+}  // namespace
+
+Scene parseScene(JsonSource& doc, const std::string& baseDir, const ParseOptions& options) {
+  applyOverrides(doc, options.overrides);
+  return SceneParser(doc, baseDir).parse();
+}
+
+Scene loadScene(const std::string& path, const ParseOptions& options) {
+  JsonSource doc = JsonSource::load(path);
+  std::string dir = fs::path(path).parent_path().string();
+  return parseScene(doc, dir.empty() ? "." : dir, options);
+}
+
+}  // namespace glint

@@ -1,0 +1,25 @@
+// Scene file (JSON, format version 1, schema/scene.schema.json) → Scene.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "scene/overrides.h"
+#include "scene/scene.h"
+
+namespace glint {
+
+constexpr int kSceneFormatVersion = 1;
+// Film limits: beyond these a scene is refused before anything is allocated.
+constexpr int kMaxFilmSide = 16384;
+
+struct ParseOptions {
+  std::vector<Override> overrides;
+};
+
+// Reads, overrides, validates and loads everything the scene names (glTF files). Throws
+// InputError naming file:line:column and the JSON path on the first problem.
+Scene loadScene(const std::string& path, const ParseOptions& options = {});
+// Same for a document already in memory; `origin` names it in messages, `baseDir` resolves paths.
+Scene parseScene(JsonSource& doc, const std::string& baseDir, const ParseOptions& options = {});
+
+}  // namespace glint

@@ -1,0 +1,34 @@
+// The shading pass (a deferred resolve of the visibility buffer): for each pixel the
+// rasterizer kept, reconstruct the surface point from the triangle id with perspective-correct
+// barycentrics, shade it with Blinn-Phong and fog, and write the film and AOVs. Every visible
+// pixel is shaded exactly once, whatever the overdraw.
+#pragma once
+#include "film/film.h"
+#include "plan/render_plan.h"
+#include "raster/rasterizer.h"
+
+namespace glint {
+
+// Per-draw data the shader needs, resolved once per frame.
+struct DrawShading {
+  const Mesh* mesh;
+  const Material* material;
+  Mat4 worldFromObject;
+  Mat3 normalFromObject;
+};
+
+std::vector<DrawShading> prepareShading(const Scene& scene, const RenderPlan& plan);
+
+struct ShadeCounts {
+  uint64_t shaded = 0;
+  uint64_t nonFinite = 0;  // pixels whose shading gave NaN/Inf, written as 0 (tests keep it 0)
+};
+
+// Shades the pixels of `tile`.
+ShadeCounts shadeTile(const Scene& scene, const RenderPlan& plan, const std::vector<DrawShading>& draws, const TriangleBins& bins,
+                   const VisibilityTarget& vis, int tile, Film& film);
+
+// Perspective-correct barycentrics of the original triangle at pixel (px, py).
+Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, int px, int py);
+
+}  // namespace glint
