@@ -17,19 +17,21 @@ InputError::InputError(const SourceLocation& where, const std::string& message)
     : std::runtime_error(where.format() + " " + message) {}
 
 int editDistance(std::string_view a, std::string_view b) {
-  std::vector<int> row(b.size() + 1);
-  std::iota(row.begin(), row.end(), 0);
-  for (size_t i = 1; i <= a.size(); ++i) {
-    int diag = row[0];
-    row[0] = static_cast<int>(i);
-    for (size_t j = 1; j <= b.size(); ++j) {
-      int up = row[j];
-      int cost = (std::tolower(a[i - 1]) == std::tolower(b[j - 1])) ? 0 : 1;
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + cost});
-      diag = up;
+  // Optimal-string-alignment distance: insertions, deletions, substitutions and adjacent
+  // transpositions ("fvo" → "fov" is one edit), case-insensitive.
+  const size_t n = a.size(), m = b.size();
+  std::vector<std::vector<int>> d(n + 1, std::vector<int>(m + 1));
+  for (size_t i = 0; i <= n; ++i) d[i][0] = static_cast<int>(i);
+  for (size_t j = 0; j <= m; ++j) d[0][j] = static_cast<int>(j);
+  auto lower = [](char c) { return static_cast<char>(std::tolower(static_cast<unsigned char>(c))); };
+  for (size_t i = 1; i <= n; ++i)
+    for (size_t j = 1; j <= m; ++j) {
+      int cost = lower(a[i - 1]) == lower(b[j - 1]) ? 0 : 1;
+      d[i][j] = std::min({d[i - 1][j] + 1, d[i][j - 1] + 1, d[i - 1][j - 1] + cost});
+      if (i > 1 && j > 1 && lower(a[i - 1]) == lower(b[j - 2]) && lower(a[i - 2]) == lower(b[j - 1]))
+        d[i][j] = std::min(d[i][j], d[i - 2][j - 2] + 1);
     }
-  }
-  return row[b.size()];
+  return d[n][m];
 }
 
 std::string suggestChoices(std::string_view given, const std::vector<std::string>& choices) {
@@ -39,9 +41,14 @@ std::string suggestChoices(std::string_view given, const std::vector<std::string
   int bestDistance = 1 << 30;
   for (const auto& c : choices) {
     int d = editDistance(given, c);
+    // A choice that is a prefix of what was written ("spotlight" → "spot"), or the reverse,
+    // counts as close.
+    bool prefix = c.size() >= 3 && given.size() >= 3 &&
+                  (given.substr(0, c.size()) == c || std::string_view(c).substr(0, given.size()) == given);
+    if (prefix) d = std::min(d, 1);
     if (d < bestDistance) { bestDistance = d; best = &c; }
   }
-  // Close enough to be a typo: at most a third of the word changed (and at least one edit).
+  // Close enough to be a typo: at most a third of the word changed (at least 2 edits allowed).
   int limit = std::max<int>(2, static_cast<int>(given.size()) / 3);
   if (best && bestDistance <= limit) out += "; did you mean \"" + *best + "\"?";
   std::vector<std::string> sorted = choices;

@@ -11,7 +11,7 @@ std::string JsonNode::describe() const {
   switch (value->type()) {
     case Json::value_t::null: return "null";
     case Json::value_t::object: return "an object";
-    case Json::value_t::array: return "an array";
+    case Json::value_t::array: return "an array of " + std::to_string(value->size()) + (value->size() == 1 ? " element" : " elements");
     case Json::value_t::string: return "the string \"" + value->get<std::string>() + "\"";
     case Json::value_t::boolean: return value->get<bool>() ? "true" : "false";
     default: return "the number " + value->dump();

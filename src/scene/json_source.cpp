@@ -117,7 +117,7 @@ struct LocatingSax {
     size_t start = tokenStart();
     Frame& f = stack.back();
     if (f.value->contains(k)) {
-      error = "duplicate key \"" + k + "\" in the same object";
+      error = "duplicate key \"" + k + "\" in " + (f.path.empty() ? std::string("the scene") : f.path);
       errorOffset = start;
       return false;
     }
@@ -140,9 +140,14 @@ struct LocatingSax {
     // nlohmann's message reads "[json.exception.parse_error.101] parse error at line 3, column 5:
     // syntax error while parsing object - ..."; keep the part after the position.
     std::string what = ex.what();
-    auto colon = what.find(": ", what.find("parse error"));
-    error = colon == std::string::npos ? what : what.substr(colon + 2);
-    errorOffset = position > 0 ? position - 1 : 0;
+    if (what.rfind("[json.exception.", 0) == 0) what = what.substr(what.find(']') + 2);  // drop the id prefix
+    if (auto p = what.find("parse error at line"); p != std::string::npos) {
+      auto colon = what.find(": ", p);
+      if (colon != std::string::npos) what = what.substr(colon + 2);
+    }
+    error = what;
+    // A number that overflows is reported at its start; syntax errors where the lexer stopped.
+    errorOffset = ex.id == 406 ? tokenStart() : (position > 0 ? position - 1 : 0);
     return false;
   }
 };

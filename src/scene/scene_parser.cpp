@@ -48,8 +48,9 @@ class SceneParser {
     if (auto n = top.get("lights")) parseLights(*n);
     if (auto n = top.get("fog")) parseFog(*n);
     top.finish("the scene");
-    if (scene_.camera.near >= scene_.camera.far)
-      root.fail(fmt::format("camera.near ({:g}) must be smaller than camera.far ({:g})", scene_.camera.near, scene_.camera.far));
+    if (auto shapes = top.get("shapes"))
+      for (auto& [name, def] : shapes_)
+        if (!def.loaded) scene_.warnings.add(def.node.source->locate(def.node.path, true).format() + " shape \"" + name + "\" is never used (not loaded)");
     return std::move(scene_);
   }
 
@@ -107,6 +108,10 @@ class SceneParser {
       c.worldFromCamera = lookAtTransform(n, Vec3(0, 0, 5), Vec3(0), Vec3(0, 1, 0));
     }
     r.finish(c.projection == Projection::Perspective ? "a perspective camera" : "an orthographic camera");
+    if (c.near >= c.far) {
+      auto where = r.get("near") ? *r.get("near") : r.get("far") ? *r.get("far") : n;
+      where.fail(fmt::format("camera.near ({:g}) must be smaller than camera.far ({:g})", c.near, c.far));
+    }
   }
 
   Material parseMaterial(const std::string& name, const JsonNode& n) {
