@@ -1,1 +1,25 @@
-# placeholder, filled below
+find_package(GTest CONFIG REQUIRED)
+include(GoogleTest)
+
+add_executable(glint_tests
+  unit/test_helpers.cpp
+  unit/test_shading.cpp
+  unit/test_raster.cpp
+  unit/test_parser.cpp
+  unit/test_gltf.cpp
+  unit/test_render.cpp
+  unit/test_cli.cpp
+)
+target_link_libraries(glint_tests PRIVATE glint_core GTest::gtest GTest::gtest_main)
+target_compile_definitions(glint_tests PRIVATE
+  GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  GLINT_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/test-output"
+  GLINT_EXE="$<TARGET_FILE:glint>")
+add_dependencies(glint_tests glint)
+gtest_discover_tests(glint_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
+
+# The schema is checked with a real JSON Schema validator (Debian's python3-jsonschema).
+add_test(NAME schema.validates_scenes_and_rejects_broken
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/schema_test.py ${PROJECT_SOURCE_DIR})
+add_test(NAME docs.format_md_is_generated_from_schema
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/gen_format_doc.py --check)

@@ -40,6 +40,16 @@ double planeDistance(int i, const DVec4& v, const ClipPlanes& p) {
     default: return p.guardY * v.w - v.y;
   }
 }
+void snapToPlane(int i, DVec4& v, const ClipPlanes& p) {
+  switch (i) {
+    case 0: v.z = v.w; break;
+    case 1: v.z = 0.0; break;
+    case 2: v.x = -p.guardX * v.w; break;
+    case 3: v.x = p.guardX * v.w; break;
+    case 4: v.y = -p.guardY * v.w; break;
+    default: v.y = p.guardY * v.w; break;
+  }
+}
 }  // namespace
 
 ClipPolygon clipTriangle(const DVec4& a, const DVec4& b, const DVec4& c, const ClipPlanes& planes) {
@@ -57,14 +67,22 @@ ClipPolygon clipTriangle(const DVec4& a, const DVec4& b, const DVec4& c, const C
       if (dp >= 0.0 && out.count < 12) out.v[out.count++] = p;
       if ((dp >= 0.0) != (dq >= 0.0) && out.count < 12) {
         // dp and dq have opposite signs, so the denominator is non-zero and t ∈ [0, 1]. The
-        // point is computed from the same end of the edge whichever way the polygon walks it,
-        // so the neighbour sharing this edge gets a bit-identical vertex (no cracks).
-        bool fromP = std::tie(p.clip.x, p.clip.y, p.clip.z, p.clip.w) < std::tie(q.clip.x, q.clip.y, q.clip.z, q.clip.w);
+        // point is interpolated from the endpoint nearer the plane (accurate even when the
+        // other one is at 1e30), and that choice does not depend on which way the polygon
+        // walks the edge, so the neighbour sharing it gets a bit-identical vertex (no cracks).
+        bool fromP = std::abs(dp) != std::abs(dq)
+                         ? std::abs(dp) < std::abs(dq)
+                         : std::tie(p.clip.x, p.clip.y, p.clip.z, p.clip.w) < std::tie(q.clip.x, q.clip.y, q.clip.z, q.clip.w);
         const ClipVertex& s = fromP ? p : q;
         const ClipVertex& e = fromP ? q : p;
         double ds = fromP ? dp : dq, de = fromP ? dq : dp;
         double t = ds / (ds - de);
-        out.v[out.count++] = {s.clip + t * (e.clip - s.clip), s.bary + t * (e.bary - s.bary), -1};
+        ClipVertex nv{s.clip + t * (e.clip - s.clip), s.bary + t * (e.bary - s.bary), -1};
+        // Put the new vertex exactly on the plane. With far-away endpoints (1e30) the
+        // interpolation cancels catastrophically (an absolute error of ~1e14) and would land
+        // the point anywhere, even inside the other planes' half-spaces.
+        snapToPlane(plane, nv.clip, planes);
+        out.v[out.count++] = nv;
       }
     }
     poly = out;

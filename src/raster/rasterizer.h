@@ -31,7 +31,7 @@ struct EdgeFunction {
     // covered ⇔ dy·sx ≤ K with K = dx·(sy − ay) + dy·ax − bias, sx = 256·px + 128.
     int64_t k = dx * (sy - ay) + dy * ax - bias;
     if (dy > 0) hi = std::min(hi, floorDiv(k - kSubpixelHalf * dy, kSubpixelOne * dy));
-    else if (dy < 0) lo = std::max(lo, ceilDiv(k - kSubpixelHalf * dy, kSubpixelOne * dy));
+    else if (dy < 0) lo = std::max(lo, ceilDiv(kSubpixelHalf * dy - k, -kSubpixelOne * dy));  // divisor made positive
     else if (k < 0) hi = lo - 1;  // horizontal edge with the row outside it
   }
 };

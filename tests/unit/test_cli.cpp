@@ -1,0 +1,111 @@
+// The glint executable: exit codes, output files written atomically, metadata and channels.
+#include <gtest/gtest.h>
+#include <OpenImageIO/imageio.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "test_helpers.h"
+
+namespace fs = std::filesystem;
+using namespace glint::test;
+
+namespace {
+struct RunResult { int code; std::string output; };
+RunResult run(const std::string& args) {
+  std::string cmd = std::string(GLINT_EXE) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  std::string out;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof buf, p)) > 0) out.append(buf, n);
+  int status = pclose(p);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, out};
+}
+std::string slurp(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+TEST(Cli, RenderWritesHalfExrWithMetadata) {
+  std::string out = outputPath("cli-minimal.exr"), stats = outputPath("cli-minimal.stats.json"), png = outputPath("cli-minimal.png");
+  RunResult r = run("render " + sourcePath("scenes/minimal.json") + " -o " + out + " --stats " + stats + " --preview " + png + " -q -D film.width=64 -D film.height=48");
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_TRUE(r.output.empty()) << "--quiet printed: " << r.output;
+  auto in = OIIO::ImageInput::open(out);
+  ASSERT_TRUE(in);
+  const auto& spec = in->spec();
+  EXPECT_EQ(spec.width, 64);
+  EXPECT_EQ(spec.format, OIIO::TypeDesc::HALF);
+  EXPECT_EQ(spec.get_string_attribute("glint:version"), GLINT_VERSION);
+  EXPECT_NE(spec.get_string_attribute("glint:scene").find("minimal.json"), std::string::npos);
+  EXPECT_NE(spec.get_string_attribute("glint:overrides").find("film.width=64"), std::string::npos);
+  EXPECT_EQ(spec.get_string_attribute("compression"), "zip");
+  EXPECT_TRUE(fs::exists(png));
+  std::string s = slurp(stats);
+  for (const char* key : {"\"phases\"", "\"setup+bin\"", "\"embree_device_created\": false", "\"fragments\"", "\"peak_memory_bytes\"", "raster.visibility"})
+    EXPECT_NE(s.find(key), std::string::npos) << key;
+  // No temporary files are left next to the output.
+  for (const auto& e : fs::directory_iterator(fs::path(out).parent_path()))
+    EXPECT_EQ(e.path().filename().string().find(".glint-tmp-"), std::string::npos) << e.path();
+}
+
+TEST(Cli, AovChannels) {
+  std::string out = outputPath("cli-aovs.exr");
+  ASSERT_EQ(run("render " + sourcePath("scenes/film-aovs.json") + " -o " + out + " -q").code, 0);
+  auto in = OIIO::ImageInput::open(out);
+  ASSERT_TRUE(in);
+  std::vector<std::string> names = in->spec().channelnames;
+  for (const char* c : {"R", "G", "B", "Z", "N.X", "N.Y", "N.Z"})
+    EXPECT_NE(std::find(names.begin(), names.end(), c), names.end()) << c;
+  EXPECT_EQ(in->spec().format, OIIO::TypeDesc::FLOAT);
+}
+
+TEST(Cli, BadInputExits2AndLeavesExistingOutputUntouched) {
+  std::string out = outputPath("cli-keep.exr");
+  ASSERT_EQ(run("render " + sourcePath("scenes/minimal.json") + " -o " + out + " -q -D film.width=16 -D film.height=16").code, 0);
+  std::string before = slurp(out);
+  for (const char* broken : {"syntax-error.json", "dangling-material.json", "missing-file.json", "absurd-resolution.json"}) {
+    RunResult r = run("render " + sourcePath(std::string("tests/broken/") + broken) + " -o " + out);
+    EXPECT_EQ(r.code, 2) << broken << ": " << r.output;
+    EXPECT_NE(r.output.find(broken), std::string::npos) << r.output;
+  }
+  RunResult bad = run("render " + sourcePath("scenes/minimal.json") + " -o " + out + " -D camera.fov=400");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("-D camera.fov=400"), std::string::npos) << bad.output;
+  EXPECT_EQ(slurp(out), before);
+}
+
+TEST(Cli, UsageErrorsExit2) {
+  EXPECT_EQ(run("").code, 2);
+  EXPECT_EQ(run("render").code, 2);
+  EXPECT_EQ(run("frobnicate x").code, 2);
+  EXPECT_EQ(run("render " + sourcePath("scenes/minimal.json") + " -o out.png").code, 2);
+  EXPECT_EQ(run("render " + sourcePath("scenes/minimal.json") + " -o /no/such/dir/x.exr").code, 2);
+  EXPECT_EQ(run("--help").code, 0);
+}
+
+TEST(Cli, ValidateReportsAndExits) {
+  RunResult ok = run("validate " + sourcePath("scenes/showcase.json"));
+  EXPECT_EQ(ok.code, 0) << ok.output;
+  EXPECT_NE(ok.output.find("valid"), std::string::npos);
+  RunResult bad = run("validate " + sourcePath("tests/broken/unknown-key.json"));
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_NE(bad.output.find("did you mean \"fov\"?"), std::string::npos) << bad.output;
+}
+
+TEST(Cli, SceneFromModelRenders) {
+  std::string scene = outputPath("scene-from.json");
+  RunResult r = run("scene-from " + sourcePath("scenes/assets/suzanne/Suzanne.gltf") + " -o " + scene);
+  ASSERT_EQ(r.code, 0) << r.output;
+  RunResult v = run("validate " + scene);
+  EXPECT_EQ(v.code, 0) << v.output;
+  RunResult render = run("render " + scene + " -o " + outputPath("scene-from.exr") + " -q -D film.width=80 -D film.height=60");
+  EXPECT_EQ(render.code, 0) << render.output;
+  // The schema test also validates this file when present (tests/schema_test.py).
+}

@@ -1,0 +1,135 @@
+// glTF through tinygltf: real models render; malformed ones give a clear error or a
+// documented repair, never a crash.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "scene/gltf_import.h"
+#include "test_helpers.h"
+
+namespace fs = std::filesystem;
+using namespace glint;
+using namespace glint::test;
+
+namespace {
+const std::string kAssimp = "/usr/share/assimp/models/glTF2/";
+
+std::string sceneAround(const std::string& file) {
+  return R"({"glint": 1, "film": {"width": 96, "height": 72},
+    "camera": {"look_at": {"eye": [3, 2, 4], "target": [0, 0, 0]}, "near": 0.01, "far": 1000},
+    "objects": [{"shape": {"type": "gltf", "file": ")" + file + R"("}}],
+    "lights": [{"type": "ambient", "intensity": 0.5}, {"type": "directional", "direction": [-1, -1, -1]}]})";
+}
+
+void expectFinite(const Film& f) {
+  for (const auto& c : f.color) ASSERT_TRUE(isFinite(c));
+  EXPECT_EQ(f.nonFiniteRepaired, 0u);
+}
+}  // namespace
+
+TEST(Gltf, AssimpTestModelsRender) {
+  if (!fs::exists(kAssimp)) GTEST_SKIP() << "assimp-testmodels is not installed (" << kAssimp << ")";
+  const char* models[] = {"BoxTextured-glTF/BoxTextured.gltf", "BoxTextured-glTF-Binary/BoxTextured.glb",
+                          "BoxTextured-glTF-Embedded/BoxTextured.gltf", "2CylinderEngine-glTF-Binary/2CylinderEngine.glb",
+                          "cameras/Cameras.gltf", "BoxTexcoords-glTF/boxTexcoords.gltf", "textureTransform/TextureTransformTest.gltf"};
+  for (const char* m : models) {
+    SCOPED_TRACE(m);
+    Scene s = sceneFromText(sceneAround(kAssimp + m));
+    ASSERT_GT(s.triangleCount(), 0u);
+    RenderResult r = renderScene(s);
+    expectFinite(r.film);
+  }
+}
+
+TEST(Gltf, BoxTexturedFormsAgree) {
+  // .gltf + .bin, .glb and data-URI embedded are the same model: identical renders.
+  if (!fs::exists(kAssimp)) GTEST_SKIP() << "assimp-testmodels is not installed";
+  Film a = renderScene(sceneFromText(sceneAround(kAssimp + "BoxTextured-glTF/BoxTextured.gltf"))).film;
+  Film b = renderScene(sceneFromText(sceneAround(kAssimp + "BoxTextured-glTF-Binary/BoxTextured.glb"))).film;
+  Film c = renderScene(sceneFromText(sceneAround(kAssimp + "BoxTextured-glTF-Embedded/BoxTextured.gltf"))).film;
+  EXPECT_EQ(a.color, b.color);
+  EXPECT_EQ(a.color, c.color);
+  size_t covered = 0;
+  for (const auto& px : a.color) covered += px != Rgb(0.0f);
+  EXPECT_GT(covered, 300u);  // the box covers about 440 of 96×72 pixels
+}
+
+// Each malformed model: either an InputError naming the file, or a load whose repair is
+// reported as a warning, and then a finite render.
+TEST(Gltf, MalformedModelsFailCleanlyOrAreRepaired) {
+  if (!fs::exists(kAssimp)) GTEST_SKIP() << "assimp-testmodels is not installed";
+  struct Case { const char* file; bool error; const char* text; };
+  const Case cases[] = {
+      {"IndexOutOfRange/IndexOutOfRange.gltf", false, "index out of range dropped"},
+      {"IndexOutOfRange/AllIndicesOutOfRange.gltf", false, "12 triangles with an index out of range dropped"},
+      {"MissingBin/BoxTextured.gltf", true, "BoxTextured0.bin"},
+      {"RecursiveNodes/RecursiveNodes.gltf", true, "cycle"},
+      {"BoxWithInfinites-glTF-Binary/BoxWithInfinites.glb", false, "NaN/Inf vertex dropped"},
+      {"BoxBadNormals-glTF-Binary/BoxBadNormals.glb", false, "normals recomputed"},
+      {"SchemaFailures/sceneWrongType.gltf", true, "sceneWrongType.gltf"},
+      {"TestNoRootNode/SceneWithoutNodes.gltf", false, ""},
+      {"TestNoRootNode/NoScene.gltf", false, ""},
+      {"IncorrectVertexArrays/Cube.gltf", false, "primitives skipped"},
+      // Ill-typed optional properties (a number for a name, a string for a scale): tinygltf
+      // ignores them and the defaults apply.
+      {"wrongTypes/badNumber.gltf", false, ""},
+      {"wrongTypes/badString.gltf", false, ""},
+      {"wrongTypes/badArray.gltf", false, ""},
+      {"wrongTypes/badObject.gltf", false, ""},
+      {"wrongTypes/badUint.gltf", false, ""},
+      {"wrongTypes/badExtension.gltf", false, ""},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.file);
+    try {
+      Scene s = sceneFromText(sceneAround(kAssimp + c.file));
+      EXPECT_FALSE(c.error) << "expected an error";
+      if (*c.text) {
+        bool found = false;
+        for (const auto& w : s.warnings.messages) found |= w.find(c.text) != std::string::npos;
+        EXPECT_TRUE(found) << "no warning containing \"" << c.text << "\"";
+      }
+      expectFinite(renderScene(s).film);
+    } catch (const InputError& e) {
+      EXPECT_TRUE(c.error) << "unexpected error: " << e.what();
+      EXPECT_NE(std::string(e.what()).find(c.text), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("objects[0].shape.file"), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(Gltf, SharedDataModelsRender) {
+  const std::string root = sourcePath("../shared/data/models");
+  if (!fs::exists(root)) GTEST_SKIP() << "../shared/data is absent on this machine: skipping the shared models";
+  int rendered = 0;
+  for (const auto& e : fs::recursive_directory_iterator(root)) {
+    auto ext = e.path().extension();
+    if (ext != ".gltf" && ext != ".glb") continue;
+    if (e.path().string().find("MetalRoughSpheres") != std::string::npos) continue;  // 1 M triangles: the benchmark's
+    SCOPED_TRACE(e.path().string());
+    Scene s = sceneFromText(sceneAround(e.path().string()));
+    EXPECT_GT(s.triangleCount(), 0u);
+    expectFinite(renderScene(s).film);
+    ++rendered;
+  }
+  EXPECT_GT(rendered, 10);
+}
+
+TEST(Gltf, InstancesShareMeshes) {
+  Scene s = loadScene(sourcePath("scenes/instancing.json"));
+  // Three placements of Suzanne and three of the ball: 2 meshes for them, plus the plane.
+  EXPECT_EQ(s.meshes.size(), 3u);
+  EXPECT_EQ(s.instances.size(), 7u);
+}
+
+TEST(Gltf, MaterialMapping) {
+  Material m = materialFromPbr("x", Rgb(0.8f, 0.4f, 0.2f), 0.0f, 0.5f, Rgb(0.0f), true);
+  EXPECT_EQ(m.diffuse, Rgb(0.8f, 0.4f, 0.2f));
+  EXPECT_EQ(m.specular, Rgb(0.04f));
+  EXPECT_NEAR(m.shininess, 2.0f / 0.0625f - 2.0f, 1e-3f);  // α = 0.25
+  EXPECT_TRUE(m.twoSided);
+  Material metal = materialFromPbr("y", Rgb(0.9f, 0.6f, 0.3f), 1.0f, 0.0f, Rgb(0.0f), false);
+  EXPECT_EQ(metal.diffuse, Rgb(0.0f));
+  EXPECT_EQ(metal.specular, Rgb(0.9f, 0.6f, 0.3f));
+  EXPECT_TRUE(std::isfinite(metal.shininess));
+}

@@ -1,0 +1,35 @@
+// Shared helpers for the test suite: paths, rendering a scene file, image comparison.
+#pragma once
+#include <string>
+#include <vector>
+
+#include "app/renderer.h"
+#include "scene/scene_parser.h"
+
+namespace glint::test {
+
+inline std::string sourcePath(const std::string& rel) { return std::string(GLINT_SOURCE_DIR) + "/" + rel; }
+std::string outputPath(const std::string& name);  // under build/test-output, created on demand
+std::vector<std::string> sceneFiles();           // scenes/*.json, sorted
+
+Scene sceneFromText(const std::string& json, const std::vector<std::string>& defines = {});
+RenderResult renderText(const std::string& json, int threads = 2);
+
+// An RGB image read from an EXR.
+struct Image {
+  int width = 0, height = 0;
+  std::vector<float> rgb;
+};
+Image readExrRgb(const std::string& path);
+Image filmImage(const Film& film, bool quantizeToHalf);
+
+// Golden-image metric: mean absolute error over all channels, and the fraction of pixels whose
+// largest channel error exceeds `pixelThreshold`.
+struct ImageDiff {
+  double meanAbs = 0.0, maxAbs = 0.0, fractionAbove = 0.0;
+};
+ImageDiff compareImages(const Image& a, const Image& b, double pixelThreshold);
+// Writes a, b and |a − b| (scaled ×10) as EXRs named <stem>.{actual,reference,diff}.exr.
+void writeFailureImages(const std::string& stem, const Image& actual, const Image& reference);
+
+}  // namespace glint::test

@@ -1,0 +1,238 @@
+// Rasterizer coverage: every pixel centre a mesh covers is written exactly once (top-left
+// rule, fixed-point snapping), for shared-edge grids, sliver fans, sub-pixel triangles, huge
+// triangles and triangles crossing the near plane.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "plan/view.h"
+#include "raster/rasterizer.h"
+
+using namespace glint;
+
+namespace {
+
+// Counts, per pixel, how many triangles cover it (no depth test, no culling).
+std::vector<int> coverageCounts(const Mesh& mesh, const Mat4& clipFromObject, int w, int h, SetupCounters* countersOut = nullptr) {
+  DrawItem d{&mesh, clipFromObject, 0, true};
+  PassState state;
+  state.cullBackFaces = false;
+  SetupCounters counters;
+  TriangleBins bins = setupAndBin({d}, state, Viewport{w, h}, counters);
+  std::vector<int> counts(size_t(w) * h, 0);
+  for (int tile = 0; tile < bins.grid.count(); ++tile) {
+    TileRect rect = tileRect(bins.grid, tile);
+    for (const auto& chunk : bins.chunks)
+      for (uint32_t local : chunk.bins[tile])
+        rasterizeTriangle(chunk.triangles[local], rect, [&](int x, int y, float depth) {
+          EXPECT_TRUE(std::isfinite(depth));
+          EXPECT_GE(depth, -1e-6f);
+          EXPECT_LE(depth, 1.0f + 1e-6f);
+          ++counts[size_t(y) * w + x];
+        });
+  }
+  if (countersOut) {
+    countersOut->clipped = counters.clipped.load();
+    countersOut->setup = counters.setup.load();
+  }
+  return counts;
+}
+
+// An n×n grid over [x0,x1]×[y0,y1] in the z = 0 plane, interior vertices jittered.
+Mesh gridMesh(int n, float x0, float y0, float x1, float y1, float jitter, unsigned seed) {
+  Mesh m;
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<float> u(-jitter, jitter);
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= n; ++i) {
+      float fx = float(i) / n, fy = float(j) / n;
+      Vec3 p(x0 + (x1 - x0) * fx, y0 + (y1 - y0) * fy, 0.0f);
+      if (i > 0 && i < n && j > 0 && j < n) p += Vec3(u(rng) * (x1 - x0) / n, u(rng) * (y1 - y0) / n, 0.0f);
+      m.positions.push_back(p);
+      m.normals.push_back(Vec3(0, 0, 1));
+    }
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      uint32_t a = j * (n + 1) + i, b = a + 1, c = a + n + 1, d = c + 1;
+      // Alternate the diagonal so edges run in every direction.
+      if ((i + j) % 2) m.indices.insert(m.indices.end(), {a, b, d, a, d, c});
+      else m.indices.insert(m.indices.end(), {a, b, c, b, d, c});
+    }
+  for (auto& p : m.positions) m.bounds.extend(p);
+  return m;
+}
+
+void expectAllOnce(const std::vector<int>& counts, int w, int h) {
+  int holes = 0, doubles = 0;
+  for (int i = 0; i < w * h; ++i) {
+    holes += counts[i] == 0;
+    doubles += counts[i] > 1;
+  }
+  EXPECT_EQ(holes, 0) << "pixels never written";
+  EXPECT_EQ(doubles, 0) << "pixels written more than once";
+}
+
+}  // namespace
+
+// Identity clip transform: object x, y are NDC; the grid overshoots the viewport on all sides.
+TEST(Raster, SharedEdgeGridWritesEveryPixelOnce) {
+  const int w = 203, h = 157;  // not multiples of the tile size
+  for (unsigned seed : {1u, 2u, 3u}) {
+    Mesh m = gridMesh(37, -1.3f, -1.2f, 1.25f, 1.3f, 0.2f, seed);  // small enough that no triangle folds over
+    Mat4 clip(1.0f);
+    clip[3][2] = 0.5f;  // z = 0.5, inside the reversed-Z depth range
+    expectAllOnce(coverageCounts(m, clip, w, h), w, h);
+  }
+}
+
+TEST(Raster, VertexOnPixelCentresGridIsWatertight) {
+  // Vertices exactly on pixel centres and edges through them: the top-left rule decides.
+  const int w = 64, h = 64;
+  Mesh m = gridMesh(16, -1.0f - 1.0f / 64, -1.0f - 1.0f / 64, 1.0f + 3.0f / 64, 1.0f + 3.0f / 64, 0.0f, 0);
+  Mat4 clip(1.0f);
+  clip[3][2] = 0.5f;
+  expectAllOnce(coverageCounts(m, clip, w, h), w, h);
+}
+
+TEST(Raster, SliverFanCoversQuadOnce) {
+  // A fan of 2000 slivers around an off-centre point covering a quad larger than the screen.
+  const int w = 128, h = 96;
+  Mesh m;
+  m.positions.push_back(Vec3(0.123f, -0.077f, 0.0f));
+  const int perSide = 500;
+  std::vector<Vec3> ring;
+  for (int s = 0; s < 4; ++s)
+    for (int i = 0; i < perSide; ++i) {
+      float t = float(i) / perSide * 2.4f - 1.2f;
+      Vec3 p = s == 0 ? Vec3(t, -1.2f, 0) : s == 1 ? Vec3(1.2f, t, 0) : s == 2 ? Vec3(-t, 1.2f, 0) : Vec3(-1.2f, -t, 0);
+      ring.push_back(p);
+    }
+  for (auto& p : ring) m.positions.push_back(p);
+  for (uint32_t i = 0; i < ring.size(); ++i) {
+    uint32_t a = 1 + i, b = 1 + (i + 1) % static_cast<uint32_t>(ring.size());
+    m.indices.insert(m.indices.end(), {0u, a, b});
+  }
+  m.normals.assign(m.positions.size(), Vec3(0, 0, 1));
+  for (auto& p : m.positions) m.bounds.extend(p);
+  Mat4 clip(1.0f);
+  clip[3][2] = 0.5f;
+  expectAllOnce(coverageCounts(m, clip, w, h), w, h);
+}
+
+TEST(Raster, SubPixelTrianglesAreWatertight) {
+  // 400×400 quads over a 64×64 screen: most triangles cover no pixel centre at all.
+  const int w = 64, h = 64;
+  Mesh m = gridMesh(400, -1.05f, -1.05f, 1.05f, 1.05f, 0.3f, 7);
+  Mat4 clip(1.0f);
+  clip[3][2] = 0.5f;
+  expectAllOnce(coverageCounts(m, clip, w, h), w, h);
+}
+
+TEST(Raster, HugeTrianglesAreClippedWithoutCracks) {
+  // Two triangles with vertices at ±1e30 covering the screen; guard-band clipping must keep
+  // the shared diagonal watertight.
+  const int w = 96, h = 80;
+  Mesh m;
+  float big = 1e30f;
+  m.positions = {Vec3(-big, -big, 0), Vec3(big, -big * 0.7f, 0), Vec3(-big * 0.9f, big, 0), Vec3(big, big, 0)};
+  m.indices = {0, 1, 2, 1, 3, 2};
+  m.normals.assign(4, Vec3(0, 0, 1));
+  for (auto& p : m.positions) m.bounds.extend(p);
+  Mat4 clip(1.0f);
+  clip[2][2] = 0.0f;
+  clip[3][2] = 0.5f;
+  SetupCounters c;
+  auto counts = coverageCounts(m, clip, w, h, &c);
+  EXPECT_EQ(c.clipped.load(), 2u);
+  expectAllOnce(counts, w, h);
+}
+
+TEST(Raster, GroundPlaneCrossingNearPlaneHasNoCracks) {
+  // A camera looking along a ground grid that extends behind it: every pixel below the
+  // horizon is covered exactly once, none above it.
+  const int w = 160, h = 120;
+  Mesh m = gridMesh(40, -50.0f, -50.0f, 50.0f, 50.0f, 0.3f, 11);
+  // Rotate the grid from z = 0 to the y = −1 plane.
+  for (auto& p : m.positions) p = Vec3(p.x, -1.0f, p.y);
+  m.bounds = {};
+  for (auto& p : m.positions) m.bounds.extend(p);
+  Camera cam;
+  cam.fovYDegrees = 60.0f;
+  cam.near = 0.1f;
+  cam.far = 1000.0f;
+  View v = makeView(cam, w, h);
+  SetupCounters c;
+  auto counts = coverageCounts(m, v.clipFromWorld, w, h, &c);
+  EXPECT_GT(c.clipped.load(), 0u);
+  int doubles = 0, holesBelow = 0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      int k = counts[size_t(y) * w + x];
+      doubles += k > 1;
+      // Rows clearly below the horizon (which is the middle row) within the grid's extent.
+      if (y > h / 2 + 3 && k == 0) ++holesBelow;
+    }
+  EXPECT_EQ(doubles, 0);
+  EXPECT_EQ(holesBelow, 0);
+}
+
+TEST(Raster, TriangleBehindCameraAndAt1e30) {
+  // One vertex behind the eye, one at 1e30 in front: clipped, finite, no crash.
+  const int w = 64, h = 48;
+  Mesh m;
+  m.positions = {Vec3(0, -1, 5), Vec3(-1, -1, -1e30f), Vec3(1, -1, -1)};
+  m.indices = {0, 1, 2};
+  m.normals.assign(3, Vec3(0, 1, 0));
+  for (auto& p : m.positions) m.bounds.extend(p);
+  Camera cam;
+  View v = makeView(cam, w, h);
+  SetupCounters c;
+  auto counts = coverageCounts(m, v.clipFromWorld, w, h, &c);
+  int covered = 0;
+  for (int k : counts) {
+    EXPECT_LE(k, 1);
+    covered += k;
+  }
+  EXPECT_GT(covered, 0);
+}
+
+TEST(Raster, TopLeftRuleOwnsSharedEdgeOnce) {
+  // Two triangles sharing a vertical edge exactly through a column of pixel centres.
+  const int w = 8, h = 8;
+  Mesh m;
+  // NDC x = 0 is the boundary between pixels 3 and 4; x = 1/8 passes through centres of column 4.
+  float e = 1.0f / 8.0f;
+  m.positions = {Vec3(e, -1, 0), Vec3(e, 1, 0), Vec3(-1, -1, 0), Vec3(1, 1, 0), Vec3(1, -1, 0)};
+  m.indices = {0, 1, 2, 0, 4, 1};
+  m.normals.assign(5, Vec3(0, 0, 1));
+  for (auto& p : m.positions) m.bounds.extend(p);
+  Mat4 clip(1.0f);
+  clip[3][2] = 0.5f;
+  auto counts = coverageCounts(m, clip, w, h);
+  for (int y = 0; y < h; ++y) EXPECT_EQ(counts[size_t(y) * w + 4], 1) << "row " << y;
+}
+
+TEST(Raster, EdgeFunctionSpanMatchesPointTest) {
+  // The per-row span (exact integer division) equals testing every pixel centre.
+  std::mt19937 rng(5);
+  std::uniform_int_distribution<int32_t> coord(-2000, 40 * 256);
+  for (int iter = 0; iter < 3000; ++iter) {
+    SetupTriangle t{};
+    for (int k = 0; k < 3; ++k) { t.x[k] = coord(rng); t.y[k] = coord(rng); }
+    int64_t area = int64_t(t.x[1] - t.x[0]) * (t.y[2] - t.y[0]) - int64_t(t.x[2] - t.x[0]) * (t.y[1] - t.y[0]);
+    if (area == 0) continue;
+    if (area < 0) { std::swap(t.x[1], t.x[2]); std::swap(t.y[1], t.y[2]); }
+    TileRect rect{0, 0, 40, 40};
+    std::vector<int> span(1600, 0), point(1600, 0);
+    rasterizeTriangle(t, rect, [&](int x, int y, float) { ++span[y * 40 + x]; });
+    EdgeFunction e0 = EdgeFunction::make(t.x[0], t.y[0], t.x[1], t.y[1]);
+    EdgeFunction e1 = EdgeFunction::make(t.x[1], t.y[1], t.x[2], t.y[2]);
+    EdgeFunction e2 = EdgeFunction::make(t.x[2], t.y[2], t.x[0], t.y[0]);
+    for (int y = 0; y < 40; ++y)
+      for (int x = 0; x < 40; ++x) {
+        int64_t sx = sampleCoord(x), sy = sampleCoord(y);
+        point[y * 40 + x] = e0.at(sx, sy) >= 0 && e1.at(sx, sy) >= 0 && e2.at(sx, sy) >= 0;
+      }
+    ASSERT_EQ(span, point) << "iteration " << iter;
+  }
+}

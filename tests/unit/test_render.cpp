@@ -1,0 +1,109 @@
+// Whole-render tests: analytic images, determinism across thread counts, golden images.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "test_helpers.h"
+
+namespace fs = std::filesystem;
+using namespace glint;
+using namespace glint::test;
+
+// An orthographic camera looking straight at a plane lit head-on by a directional light:
+// every pixel is exactly M_A·I_A + M_D·I_D·1 = 0.25·0.4 + 0.5·1 = 0.6 (pbrt-style analytic test).
+TEST(Render, AnalyticLitPlane) {
+  RenderResult r = renderText(R"({"glint": 1, "film": {"width": 40, "height": 30},
+    "camera": {"type": "orthographic", "height": 1, "near": 0.5, "far": 10, "look_at": {"eye": [0, 5, 0], "target": [0, 0, 0], "up": [0, 0, -1]}},
+    "materials": {"m": {"ambient": 0.25, "diffuse": 0.5, "specular": 0}},
+    "objects": [{"shape": {"type": "plane", "size": 4}, "material": "m"}],
+    "lights": [{"type": "ambient", "intensity": 0.4}, {"type": "directional", "direction": [0, -1, 0]}]})");
+  for (const auto& c : r.film.color) {
+    ASSERT_NEAR(c.x, 0.6f, 1e-6f);
+    ASSERT_EQ(c.x, c.y);
+  }
+  EXPECT_EQ(r.stats.fragmentsShaded, 40u * 30u);
+}
+
+// A sphere seen by an orthographic camera covers the pixels whose centres lie within its
+// projected disk (up to tessellation): count them against π r² in pixels.
+TEST(Render, SphereCoverageMatchesDiskArea) {
+  RenderResult r = renderText(R"({"glint": 1, "film": {"width": 200, "height": 200, "background": 0},
+    "camera": {"type": "orthographic", "height": 4, "near": 0.1, "far": 10, "look_at": {"eye": [0, 0, 5], "target": [0, 0, 0]}},
+    "materials": {"white": {"ambient": 1, "diffuse": 0}},
+    "objects": [{"shape": {"type": "sphere", "radius": 1, "tessellation": 512}, "material": "white"}],
+    "lights": [{"type": "ambient", "intensity": 1}]})");
+  size_t covered = 0;
+  for (const auto& c : r.film.color) covered += c.x > 0.5f;
+  double expected = 3.14159265358979 * 50.0 * 50.0;  // radius 1 = 50 pixels
+  EXPECT_NEAR(double(covered), expected, expected * 0.002);
+}
+
+TEST(Render, DeterministicAcrossThreadCounts) {
+  for (const auto& f : sceneFiles()) {
+    SCOPED_TRACE(f);
+    Scene s = loadScene(f);
+    RenderOptions one, two, three;
+    one.threads = 1;
+    two.threads = 2;
+    three.threads = 3;
+    Film a = renderScene(s, one).film, b = renderScene(s, two).film, c = renderScene(s, three).film;
+    ASSERT_EQ(a.color.size(), b.color.size());
+    EXPECT_TRUE(std::memcmp(a.color.data(), b.color.data(), a.color.size() * sizeof(Rgb)) == 0) << "1 vs 2 threads differ";
+    EXPECT_TRUE(std::memcmp(a.color.data(), c.color.data(), a.color.size() * sizeof(Rgb)) == 0) << "1 vs 3 threads differ";
+    EXPECT_EQ(a.depth, b.depth);
+    EXPECT_EQ(a.normal.size(), b.normal.size());
+  }
+}
+
+TEST(Render, NoNonFinitePixelsInShippedScenes) {
+  for (const auto& f : sceneFiles()) {
+    SCOPED_TRACE(f);
+    RenderResult r = renderScene(loadScene(f));
+    EXPECT_EQ(r.stats.nonFinitePixels, 0u);
+    for (const auto& c : r.film.color) ASSERT_TRUE(isFinite(c));
+  }
+}
+
+TEST(Render, PlainSceneBuildsNoRayTracing) {
+  RenderResult r = renderScene(loadScene(sourcePath("scenes/showcase.json")));
+  EXPECT_FALSE(r.stats.embreeDeviceCreated);
+  ASSERT_GE(r.stats.passes.size(), 2u);
+  EXPECT_EQ(r.stats.passes[0].name, "raster.visibility");
+  EXPECT_GT(r.stats.trianglesIn, 3000u);
+  EXPECT_GT(r.stats.backfaceCulled, 0u);
+}
+
+TEST(Render, EmptySceneAndTinyFilm) {
+  RenderResult empty = renderText(R"({"glint": 1, "film": {"width": 8, "height": 4, "background": [0.5, 0.25, 1]}})");
+  for (const auto& c : empty.film.color) EXPECT_EQ(c, Rgb(0.5f, 0.25f, 1.0f));
+  RenderResult tiny = renderText(R"({"glint": 1, "film": {"width": 1, "height": 1}, "objects": [{"shape": {"type": "sphere"}}],
+    "lights": [{"type": "point", "position": [0, 0, 5]}]})");
+  EXPECT_EQ(tiny.film.color.size(), 1u);
+  EXPECT_GT(tiny.film.color[0].x, 0.0f);
+}
+
+// Golden images: each scene against reference_renders/<scene>.exr. Metric: mean absolute
+// error over all channels ≤ 1e-3, and at most 0.1 % of pixels with a channel error > 0.02
+// (a few silhouette pixels may flip between compilers' float rounding). The reference is
+// half-float, so the render is quantized to half before comparing. A failure writes
+// actual, reference and 10×|difference| EXRs to build/test-output/.
+TEST(Render, GoldenImages) {
+  for (const auto& f : sceneFiles()) {
+    std::string stem = fs::path(f).stem().string();
+    SCOPED_TRACE(stem);
+    std::string ref = sourcePath("reference_renders/" + stem + ".exr");
+    RenderResult r = renderScene(loadScene(f));
+    Image actual = filmImage(r.film, true);
+    if (!fs::exists(ref)) {
+      writeFailureImages(stem, actual, Image{});
+      ADD_FAILURE() << "no reference " << ref << ": run scripts/make-references (deliberately) to create it";
+      continue;
+    }
+    Image reference = readExrRgb(ref);
+    ImageDiff d = compareImages(actual, reference, 0.02);
+    bool ok = d.meanAbs <= 1e-3 && d.fractionAbove <= 0.001;
+    if (!ok) writeFailureImages(stem, actual, reference);
+    EXPECT_TRUE(ok) << "mean abs " << d.meanAbs << ", max abs " << d.maxAbs << ", pixels above 0.02: " << d.fractionAbove * 100
+                    << " % (images in " << outputPath("") << ")";
+  }
+}
