@@ -1,0 +1,11 @@
+# Benchmarks (not tests): built with -DGLINT_BUILD_BENCH=ON, run by scripts/bench.
+find_path(OSMESA_INCLUDE_DIR GL/osmesa.h)
+find_library(OSMESA_LIBRARY OSMesa)
+if(OSMESA_INCLUDE_DIR AND OSMESA_LIBRARY)
+  add_executable(raster_vs_llvmpipe raster_vs_llvmpipe.cpp)
+  target_compile_definitions(raster_vs_llvmpipe PRIVATE GL_GLEXT_PROTOTYPES)
+  target_include_directories(raster_vs_llvmpipe PRIVATE ${OSMESA_INCLUDE_DIR})
+  target_link_libraries(raster_vs_llvmpipe PRIVATE glint_core ${OSMESA_LIBRARY})
+else()
+  message(STATUS "OSMesa not found: the llvmpipe comparison is not built (apt-get install libosmesa6-dev)")
+endif()

@@ -1,0 +1,242 @@
+// Glint's rasterizer vs Mesa's llvmpipe (OSMesa), side by side in one run: the same UV sphere,
+// the same per-pixel Blinn-Phong with a spotlight (exponent 15, quadratic attenuation) and exp
+// fog, the same resolution, a float colour target and 2 threads (LP_NUM_THREADS=2). Prints
+// median times, triangles/s, fragments/s, Glint's 1→2 thread scaling, the glint/llvmpipe
+// ratio, and the mean difference between the two images as a check that both did the same work.
+//
+//   raster_vs_llvmpipe [--repeats N] [--sizes 40000,1000000] [--width 1920 --height 1080]
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "app/renderer.h"
+#include "scene/builtin_shapes.h"
+#include "scene/transform_parser.h"
+
+using namespace glint;
+
+namespace {
+
+double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+double median(std::vector<double> v) { std::sort(v.begin(), v.end()); return v[v.size() / 2]; }
+
+// The shared scene, in Glint's terms; the GLSL below mirrors it.
+Scene benchScene(int tessellation, int width, int height) {
+  Scene s;
+  s.film.width = width;
+  s.film.height = height;
+  s.film.pixelType = PixelType::Float;
+  s.film.background = Rgb(0.0f);
+  s.camera.fovYDegrees = 45.0f;
+  s.camera.near = 0.1f;
+  s.camera.far = 100.0f;
+  Mat4 m(1.0f);
+  m[3] = Vec4(0, 0, 3.3f, 1);  // eye at (0, 0, 3.3) looking down −Z: the sphere fills ~25 % of the frame
+  s.camera.worldFromCamera = m;
+  Material mat;
+  mat.ambient = Rgb(0.1f);
+  mat.diffuse = Rgb(0.7f, 0.6f, 0.5f);
+  mat.specular = Rgb(0.5f);
+  mat.shininess = 32.0f;
+  s.materials.push_back(mat);
+  Light amb;
+  amb.type = LightType::Ambient;
+  amb.diffuse = Rgb(0.2f);
+  Light spot;
+  spot.type = LightType::Spot;
+  spot.position = Vec3(2, 3, 4);
+  spot.direction = glm::normalize(-spot.position);
+  spot.cutoffDegrees = 40.0f;
+  spot.spotExponent = 15.0f;
+  spot.attenuation = {1.0f, 0.0f, 0.05f};
+  s.lights = {amb, spot};
+  s.fog.mode = FogMode::Exp;
+  s.fog.density = 0.1f;
+  s.fog.color = Rgb(0.0f);
+  s.meshes.push_back(std::make_shared<const Mesh>(makeSphere(1.0f, tessellation)));
+  s.instances.push_back({"sphere", 0, 0, Mat4(1.0f)});
+  return s;
+}
+
+const char* kVertexShader = R"(#version 330 core
+layout(location = 0) in vec3 position;
+layout(location = 1) in vec3 normal;
+uniform mat4 clipFromWorld;
+out vec3 worldPos;
+out vec3 worldNormal;
+void main() { worldPos = position; worldNormal = normal; gl_Position = clipFromWorld * vec4(position, 1.0); })";
+
+const char* kFragmentShader = R"(#version 330 core
+in vec3 worldPos;
+in vec3 worldNormal;
+uniform vec3 eye, lightPos, spotDir;
+out vec4 color;
+void main() {
+  vec3 n = normalize(worldNormal);
+  vec3 v = normalize(eye - worldPos);
+  vec3 toL = lightPos - worldPos;
+  float d = length(toL);
+  vec3 l = toL / d;
+  float att = 1.0 / (1.0 + 0.05 * d * d);
+  float cosA = dot(-l, spotDir);
+  float spot = cosA >= cos(radians(40.0)) ? pow(max(cosA, 0.0), 15.0) : 0.0;
+  vec3 h = normalize(l + v);
+  vec3 c = vec3(0.2) * vec3(0.1)
+         + (vec3(0.7, 0.6, 0.5) * max(dot(n, l), 0.0) + vec3(0.5) * pow(max(dot(n, h), 0.0), 32.0)) * att * spot;
+  float z = dot(worldPos - eye, vec3(0.0, 0.0, -1.0));
+  float f = clamp(exp(-0.1 * z), 0.0, 1.0);
+  color = vec4(c * f, 1.0);
+})";
+
+GLuint compile(GLenum type, const char* src) {
+  GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &src, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) { char log[2048]; glGetShaderInfoLog(s, sizeof log, nullptr, log); std::fprintf(stderr, "shader: %s\n", log); std::exit(1); }
+  return s;
+}
+
+struct LlvmpipeRun { double seconds; std::vector<float> rgba; };
+
+LlvmpipeRun runLlvmpipe(const Scene& scene, int repeats) {
+  const int w = scene.film.width, h = scene.film.height;
+  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  OSMesaContext ctx = OSMesaCreateContextAttribs(attribs, nullptr);
+  if (!ctx) { std::fprintf(stderr, "OSMesaCreateContextAttribs failed\n"); std::exit(1); }
+  std::vector<unsigned char> dummy(size_t(w) * h * 4);
+  OSMesaMakeCurrent(ctx, dummy.data(), GL_UNSIGNED_BYTE, w, h);
+
+  GLuint fbo, colorTex, depthRb;
+  glGenFramebuffers(1, &fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  glGenTextures(1, &colorTex);
+  glBindTexture(GL_TEXTURE_2D, colorTex);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, nullptr);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, colorTex, 0);
+  glGenRenderbuffers(1, &depthRb);
+  glBindRenderbuffer(GL_RENDERBUFFER, depthRb);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depthRb);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) { std::fprintf(stderr, "FBO incomplete\n"); std::exit(1); }
+
+  GLuint prog = glCreateProgram();
+  glAttachShader(prog, compile(GL_VERTEX_SHADER, kVertexShader));
+  glAttachShader(prog, compile(GL_FRAGMENT_SHADER, kFragmentShader));
+  glLinkProgram(prog);
+  glUseProgram(prog);
+
+  const Mesh& mesh = *scene.meshes[0];
+  std::vector<float> interleaved;
+  interleaved.reserve(mesh.positions.size() * 6);
+  for (size_t i = 0; i < mesh.positions.size(); ++i)
+    for (int k = 0; k < 6; ++k) interleaved.push_back(k < 3 ? mesh.positions[i][k] : mesh.normals[i][k - 3]);
+  GLuint vao, vbo, ibo;
+  glGenVertexArrays(1, &vao);
+  glBindVertexArray(vao);
+  glGenBuffers(1, &vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo);
+  glBufferData(GL_ARRAY_BUFFER, interleaved.size() * sizeof(float), interleaved.data(), GL_STATIC_DRAW);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+  glEnableVertexAttribArray(0);
+  glEnableVertexAttribArray(1);
+  glGenBuffers(1, &ibo);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, mesh.indices.size() * 4, mesh.indices.data(), GL_STATIC_DRAW);
+
+  // Standard OpenGL projection (depth test LESS) for the same camera.
+  Mat4 proj = glm::perspective(glm::radians(scene.camera.fovYDegrees), float(w) / h, scene.camera.near, scene.camera.far);
+  Mat4 clipFromWorld = proj * glm::inverse(scene.camera.worldFromCamera);
+  glUniformMatrix4fv(glGetUniformLocation(prog, "clipFromWorld"), 1, GL_FALSE, &clipFromWorld[0][0]);
+  Vec3 eye(scene.camera.worldFromCamera[3]);
+  glUniform3fv(glGetUniformLocation(prog, "eye"), 1, &eye[0]);
+  glUniform3fv(glGetUniformLocation(prog, "lightPos"), 1, &scene.lights[1].position[0]);
+  glUniform3fv(glGetUniformLocation(prog, "spotDir"), 1, &scene.lights[1].direction[0]);
+  glViewport(0, 0, w, h);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glEnable(GL_CULL_FACE);
+  glCullFace(GL_BACK);
+  glClearColor(0, 0, 0, 1);
+
+  LlvmpipeRun run;
+  run.rgba.resize(size_t(w) * h * 4);
+  std::vector<double> times;
+  for (int r = 0; r < repeats + 1; ++r) {  // the first frame warms up (shader JIT)
+    double t0 = now();
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.indices.size()), GL_UNSIGNED_INT, nullptr);
+    glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, run.rgba.data());
+    glFinish();
+    if (r > 0) times.push_back(now() - t0);
+  }
+  run.seconds = median(times);
+  OSMesaDestroyContext(ctx);
+  return run;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int repeats = 5, width = 1920, height = 1080;
+  std::vector<long> sizes = {40000, 1000000};
+  for (int i = 1; i + 1 < argc; i += 2) {
+    std::string a = argv[i];
+    if (a == "--repeats") repeats = std::atoi(argv[i + 1]);
+    else if (a == "--width") width = std::atoi(argv[i + 1]);
+    else if (a == "--height") height = std::atoi(argv[i + 1]);
+    else if (a == "--sizes") {
+      sizes.clear();
+      std::string s = argv[i + 1];
+      for (size_t p = 0; p < s.size();) { size_t q = s.find(',', p); sizes.push_back(std::atol(s.substr(p, q - p).c_str())); p = q == std::string::npos ? s.size() : q + 1; }
+    }
+  }
+  setenv("LP_NUM_THREADS", "2", 1);  // llvmpipe's rasterizer threads, read at context creation
+  std::printf("%-10s %-11s %12s %12s %12s %10s %12s %12s %10s %10s\n", "triangles", "resolution", "glint2 ms", "glint1 ms", "llvmpipe ms",
+              "ratio", "Mtri/s", "Mfrag/s", "1→2 thr", "mean|Δ|");
+  for (long target : sizes) {
+    int tess = std::max(3, static_cast<int>(std::lround(std::sqrt(double(target)))));
+    Scene scene = benchScene(tess, width, height);
+    auto timeGlint = [&](int threads, RenderResult* keep) {
+      std::vector<double> t;
+      for (int r = 0; r < repeats + 1; ++r) {
+        RenderOptions o;
+        o.threads = threads;
+        double t0 = now();
+        RenderResult res = renderScene(scene, o);
+        if (r > 0) t.push_back(now() - t0);
+        if (keep && r == repeats) *keep = std::move(res);
+      }
+      return median(t);
+    };
+    RenderResult glintImage;
+    double g2 = timeGlint(2, &glintImage);
+    double g1 = timeGlint(1, nullptr);
+    LlvmpipeRun lp = runLlvmpipe(scene, repeats);
+    // Compare the images (llvmpipe's rows are bottom-up).
+    double diff = 0.0;
+    for (int y = 0; y < height; ++y)
+      for (int x = 0; x < width; ++x) {
+        const Rgb& a = glintImage.film.color[size_t(y) * width + x];
+        const float* b = &lp.rgba[(size_t(height - 1 - y) * width + x) * 4];
+        for (int c = 0; c < 3; ++c) diff += std::abs(a[c] - b[c]);
+      }
+    diff /= 3.0 * width * height;
+    size_t tris = scene.meshes[0]->triangleCount();
+    std::printf("%-10zu %4dx%-6d %12.2f %12.2f %12.2f %10.3f %12.1f %12.1f %9.2fx %10.5f\n", tris, width, height, g2 * 1e3, g1 * 1e3,
+                lp.seconds * 1e3, g2 / lp.seconds, tris / g2 / 1e6, glintImage.stats.fragmentsShaded / g2 / 1e6, g1 / g2, diff);
+    std::fflush(stdout);
+  }
+  return 0;
+}
