@@ -208,34 +208,42 @@ int main(int argc, char** argv) {
   for (long target : sizes) {
     int tess = std::max(3, static_cast<int>(std::lround(std::sqrt(double(target)))));
     Scene scene = benchScene(tess, width, height);
-    auto timeGlint = [&](int threads, RenderResult* keep) {
+    // Like llvmpipe's framebuffer, the film is allocated once and reused across frames; the
+    // first (warm-up) frame pays its page faults and is not timed.
+    Film film;
+    RenderStats stats;
+    auto timeGlint = [&](int threads) {
       std::vector<double> t;
       for (int r = 0; r < repeats + 1; ++r) {
         RenderOptions o;
         o.threads = threads;
         double t0 = now();
-        RenderResult res = renderScene(scene, o);
+        stats = renderInto(scene, o, film);
         if (r > 0) t.push_back(now() - t0);
-        if (keep && r == repeats) *keep = std::move(res);
       }
       return median(t);
     };
-    RenderResult glintImage;
-    double g2 = timeGlint(2, &glintImage);
-    double g1 = timeGlint(1, nullptr);
+    double g1 = timeGlint(1);
+    double g2 = timeGlint(2);
     LlvmpipeRun lp = runLlvmpipe(scene, repeats);
     // Compare the images (llvmpipe's rows are bottom-up).
     double diff = 0.0;
     for (int y = 0; y < height; ++y)
       for (int x = 0; x < width; ++x) {
-        const Rgb& a = glintImage.film.color[size_t(y) * width + x];
+        const Rgb& a = film.color[size_t(y) * width + x];
         const float* b = &lp.rgba[(size_t(height - 1 - y) * width + x) * 4];
         for (int c = 0; c < 3; ++c) diff += std::abs(a[c] - b[c]);
       }
     diff /= 3.0 * width * height;
+    size_t litGlint = 0, litLlvmpipe = 0;
+    for (size_t i = 0; i < size_t(width) * height; ++i) {
+      litGlint += film.color[i].x > 0.0f;
+      litLlvmpipe += lp.rgba[4 * i] > 0.0f;
+    }
+    if (litGlint == 0 || litLlvmpipe == 0) std::printf("warning: an image is empty (glint %zu, llvmpipe %zu lit pixels)\n", litGlint, litLlvmpipe);
     size_t tris = scene.meshes[0]->triangleCount();
-    std::printf("%-10zu %4dx%-6d %12.2f %12.2f %12.2f %10.3f %12.1f %12.1f %9.2fx %10.5f\n", tris, width, height, g2 * 1e3, g1 * 1e3,
-                lp.seconds * 1e3, g2 / lp.seconds, tris / g2 / 1e6, glintImage.stats.fragmentsShaded / g2 / 1e6, g1 / g2, diff);
+    std::printf("%-10zu %4dx%-6d %12.2f %12.2f %12.2f %10.3f %12.1f %12.1f %9.2fx %10.2e\n", tris, width, height, g2 * 1e3, g1 * 1e3,
+                lp.seconds * 1e3, g2 / lp.seconds, tris / g2 / 1e6, stats.fragmentsShaded / g2 / 1e6, g1 / g2, diff);
     std::fflush(stdout);
   }
   return 0;

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <memory>
 
 #include "raster/rasterizer.h"
 #include "raster/triangle_setup.h"
@@ -32,7 +33,12 @@ struct Stopwatch {
 
 RenderResult renderScene(const Scene& scene, const RenderOptions& options) {
   RenderResult result;
-  RenderStats& stats = result.stats;
+  result.stats = renderInto(scene, options, result.film);
+  return result;
+}
+
+RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& film) {
+  RenderStats stats;
   int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
   stats.threads = threads;
   tbb::task_arena arena(threads);
@@ -54,9 +60,10 @@ RenderResult renderScene(const Scene& scene, const RenderOptions& options) {
     stats.trianglesSetup = counters.setup;
     stats.addPhase("setup+bin", sw.lap());
 
-    result.film = Film(scene.film);
-    VisibilityTarget vis;
-    vis.resize(plan.viewport.width, plan.viewport.height);
+    const size_t pixels = size_t(scene.film.width) * scene.film.height;
+    if (film.width != scene.film.width || film.height != scene.film.height || film.depth.size() != (scene.film.depthAov ? pixels : 0) ||
+        film.normal.size() != (scene.film.normalAov ? pixels : 0))
+      film = Film(scene.film);
     std::vector<DrawShading> shading = prepareShading(scene, plan);
     stats.addPhase("allocate", sw.lap());
 
@@ -65,8 +72,9 @@ RenderResult renderScene(const Scene& scene, const RenderOptions& options) {
     std::atomic<int> tilesDone{0};
     const int tiles = bins.grid.count();
     tbb::parallel_for(0, tiles, [&](int tile) {
-      rasterized += rasterizeTile(bins, tile, plan.visibilityState, vis);
-      ShadeCounts c = shadeTile(scene, plan, shading, bins, vis, tile, result.film);
+      auto vis = std::make_unique<TileTarget>();  // 32 KiB; too big for some worker stacks
+      rasterized += rasterizeTile(bins, tile, plan.visibilityState, *vis);
+      ShadeCounts c = shadeTile(scene, plan, shading, bins, *vis, film);
       shaded += c.shaded;
       nonFinite += c.nonFinite;
       int done = ++tilesDone;
@@ -75,10 +83,10 @@ RenderResult renderScene(const Scene& scene, const RenderOptions& options) {
     stats.fragmentsRasterized = rasterized;
     stats.fragmentsShaded = shaded;
     stats.nonFinitePixels = nonFinite;
-    result.film.nonFiniteRepaired = nonFinite;
+    film.nonFiniteRepaired = nonFinite;
     stats.addPhase("raster+shade", sw.lap());
   });
-  return result;
+  return stats;
 }
 
 }  // namespace glint

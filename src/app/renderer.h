@@ -35,5 +35,8 @@ struct RenderResult {
 };
 
 RenderResult renderScene(const Scene& scene, const RenderOptions& options = {});
+// Renders into `film`, reusing its storage when it already has the scene's size and channels
+// (repeated frames then pay no page faults, as a GPU-style renderer reusing its framebuffer).
+RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& film);
 
 }  // namespace glint

@@ -2,6 +2,7 @@
 #pragma once
 #include <vector>
 
+#include "core/large_buffer.h"
 #include "core/math.h"
 #include "scene/scene.h"
 
@@ -9,9 +10,10 @@ namespace glint {
 
 struct Film {
   int width = 0, height = 0;
-  std::vector<Rgb> color;
-  std::vector<float> depth;    // empty unless the depth AOV is on
-  std::vector<Vec3> normal;    // empty unless the normal AOV is on
+  // Every pixel is written by the shade pass (background included); storage starts uninitialised.
+  FrameVector<Rgb> color;
+  FrameVector<float> depth;    // empty unless the depth AOV is on
+  FrameVector<Vec3> normal;    // empty unless the normal AOV is on
   uint64_t nonFiniteRepaired = 0;  // pixels whose shading produced NaN/Inf, written as 0
 
   Film() = default;

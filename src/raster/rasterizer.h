@@ -94,20 +94,24 @@ inline void rasterizeTriangle(const SetupTriangle& t, const TileRect& rect, Visi
   }
 }
 
-// Per-tile depth and visibility (triangle id) targets, row-major within the full frame.
-struct VisibilityTarget {
-  int width = 0, height = 0;
-  std::vector<float> depth;    // reversed-Z, cleared to kClearDepth
-  std::vector<uint32_t> id;    // kNoTriangle where nothing was drawn
+// Depth and visibility (triangle id) of one tile, kept per tile so that it stays in cache and
+// no frame-sized depth buffer is allocated. Pixel (x, y) of the frame is at
+// (y − rect.y0)·kTileSize + (x − rect.x0).
+struct TileTarget {
+  static constexpr int kPixels = TileGrid::kTileSize * TileGrid::kTileSize;
   static constexpr float kClearDepth = -1.0f;  // below any depth in [0, 1]
-  void resize(int w, int h) {
-    width = w; height = h;
-    depth.assign(size_t(w) * h, kClearDepth);
-    id.assign(size_t(w) * h, kNoTriangle);
+  TileRect rect;
+  float depth[kPixels];
+  uint32_t id[kPixels];
+  void clear(const TileRect& r) {
+    rect = r;
+    std::fill(depth, depth + kPixels, kClearDepth);
+    std::fill(id, id + kPixels, kNoTriangle);
   }
+  size_t index(int x, int y) const { return size_t(y - rect.y0) * TileGrid::kTileSize + size_t(x - rect.x0); }
 };
 
 // Rasterizes one tile of `bins` into `target` with `state`; returns fragments that passed.
-uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& state, VisibilityTarget& target);
+uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& state, TileTarget& target);
 
 }  // namespace glint

@@ -43,17 +43,20 @@ Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, int px, int py)
 }
 
 ShadeCounts shadeTile(const Scene& scene, const RenderPlan& plan, const std::vector<DrawShading>& draws, const TriangleBins& bins,
-                   const VisibilityTarget& vis, int tile, Film& film) {
-  const TileRect rect = tileRect(bins.grid, tile);
+                      const TileTarget& vis, Film& film) {
+  const TileRect& rect = vis.rect;
+  const Rgb background = scene.film.background;
   const View& view = plan.view;
   const bool ortho = view.projection == Projection::Orthographic;
   ShadeCounts counts;
   for (int py = rect.y0; py < rect.y1; ++py) {
     for (int px = rect.x0; px < rect.x1; ++px) {
       const size_t i = film.index(px, py);
-      const uint32_t id = vis.id[i];
+      const uint32_t id = vis.id[vis.index(px, py)];
       if (id == kNoTriangle) {
+        film.color[i] = background;
         if (!film.depth.empty()) film.depth[i] = view.far;  // background: the far plane
+        if (!film.normal.empty()) film.normal[i] = Vec3(0.0f);
         continue;
       }
       const SetupTriangle& t = bins.triangle(id);

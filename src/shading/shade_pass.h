@@ -24,9 +24,9 @@ struct ShadeCounts {
   uint64_t nonFinite = 0;  // pixels whose shading gave NaN/Inf, written as 0 (tests keep it 0)
 };
 
-// Shades the pixels of `tile`.
+// Shades the pixels of the tile `vis` holds (background included).
 ShadeCounts shadeTile(const Scene& scene, const RenderPlan& plan, const std::vector<DrawShading>& draws, const TriangleBins& bins,
-                   const VisibilityTarget& vis, int tile, Film& film);
+                   const TileTarget& vis, Film& film);
 
 // Perspective-correct barycentrics of the original triangle at pixel (px, py).
 Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, int px, int py);
