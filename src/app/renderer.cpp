@@ -64,21 +64,27 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
     if (film.width != scene.film.width || film.height != scene.film.height || film.depth.size() != (scene.film.depthAov ? pixels : 0) ||
         film.normal.size() != (scene.film.normalAov ? pixels : 0))
       film = Film(scene.film);
-    std::vector<DrawShading> shading = prepareShading(scene, plan);
+    ShadeContext shading = prepareShading(scene, plan);
     stats.addPhase("allocate", sw.lap());
 
     // Rasterize and shade tile by tile: a tile's depth and ids are still in cache when shaded.
     std::atomic<uint64_t> rasterized{0}, shaded{0}, nonFinite{0};
     std::atomic<int> tilesDone{0};
     const int tiles = bins.grid.count();
-    tbb::parallel_for(0, tiles, [&](int tile) {
-      auto vis = std::make_unique<TileTarget>();  // 32 KiB; too big for some worker stacks
-      rasterized += rasterizeTile(bins, tile, plan.visibilityState, *vis);
-      ShadeCounts c = shadeTile(scene, plan, shading, bins, *vis, film);
-      shaded += c.shaded;
-      nonFinite += c.nonFinite;
-      int done = ++tilesDone;
-      if (options.progress) options.progress(static_cast<double>(done) / tiles);
+    tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& range) {
+      auto vis = std::make_unique<TileTarget>();  // 32 KiB, reused for the tiles of this range
+      for (int tile = range.begin(); tile != range.end(); ++tile) {
+        if (bins.tileIsEmpty(tile)) {
+          fillBackground(shading, tileRect(bins.grid, tile), film);
+        } else {
+          rasterized += rasterizeTile(bins, tile, plan.visibilityState, *vis);
+          ShadeCounts c = shadeTile(shading, bins, *vis, film);
+          shaded += c.shaded;
+          nonFinite += c.nonFinite;
+        }
+        int done = ++tilesDone;
+        if (options.progress) options.progress(static_cast<double>(done) / tiles);
+      }
     });
     stats.fragmentsRasterized = rasterized;
     stats.fragmentsShaded = shaded;

@@ -98,7 +98,7 @@ TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& st
 
   // Vertex stage: clip-space position, out-codes and, where no clipping is needed, the snapped
   // screen position — once per vertex rather than once per triangle corner.
-  std::vector<std::vector<ScreenVertex>> screen(draws.size());
+  std::vector<FrameVector<ScreenVertex>> screen(draws.size());
   for (size_t d = 0; d < draws.size(); ++d) {
     const Mesh& mesh = *draws[d].mesh;
     const Mat4 m = draws[d].clipFromObject;

@@ -9,6 +9,7 @@
 #include <atomic>
 #include <vector>
 
+#include "core/large_buffer.h"
 #include "raster/clipper.h"
 #include "raster/pass_state.h"
 
@@ -45,7 +46,7 @@ constexpr uint32_t kMaxChunks = 256;
 constexpr uint32_t kMaxTrianglesPerChunk = 1u << kChunkShift;
 
 struct TriangleChunk {
-  std::vector<SetupTriangle> triangles;
+  FrameVector<SetupTriangle> triangles;
   std::vector<ClipRecord> clips;
   std::vector<std::vector<uint32_t>> bins;  // per tile: indices into `triangles`, in order
 };
@@ -57,6 +58,11 @@ struct TriangleBins {
   const SetupTriangle& triangle(uint32_t id) const { return chunks[id >> kChunkShift].triangles[id & (kMaxTrianglesPerChunk - 1)]; }
   const ClipRecord& clipRecord(uint32_t id, uint32_t clip) const { return chunks[id >> kChunkShift].clips[clip]; }
   size_t triangleCount() const;
+  bool tileIsEmpty(int tile) const {
+    for (const auto& c : chunks)
+      if (!c.bins[tile].empty()) return false;
+    return true;
+  }
 };
 
 // Runs vertex transform, culling, clipping, setup and binning for `draws` (parallel, deterministic).

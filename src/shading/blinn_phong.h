@@ -27,6 +27,26 @@ using TVec3 = glm::vec<3, T, glm::defaultp>;
 // float (1/1e-30 = 1e30 < FLT_MAX) for any light intensity up to ~1e8.
 constexpr double kMinAttenuationDenominator = 1e-30;
 
+// A light with the constants the shading loop needs, computed once per frame.
+struct ShadingLight {
+  Light light;
+  double cosCutoff = -1.0;  // spot: cos(cutoff); −1 otherwise
+  bool hasSpecular = true;  // I_S ≠ 0
+};
+
+inline std::vector<ShadingLight> prepareLights(const std::vector<Light>& lights) {
+  std::vector<ShadingLight> out;
+  out.reserve(lights.size());
+  for (const Light& l : lights) {
+    ShadingLight s;
+    s.light = l;
+    if (l.type == LightType::Spot) s.cosCutoff = std::cos(glm::radians(static_cast<double>(l.cutoffDegrees)));
+    s.hasSpecular = l.specular != Rgb(0.0f);
+    out.push_back(s);
+  }
+  return out;
+}
+
 template <class T>
 struct SurfacePoint {
   TVec3<T> position;
@@ -36,8 +56,22 @@ struct SurfacePoint {
 
 template <class T>
 inline T clampedPow(T base, T exponent) {
-  // base ∈ [0, 1]; std::pow(0, 0) = 1 by IEEE/C. Exponent ≥ 0 by schema.
-  return std::pow(std::clamp(base, T(0), T(1)), exponent);
+  // base ∈ [0, 1]; pow(0, 0) = 1 as in IEEE/C. Exponent ≥ 0 by schema. Integer exponents up to
+  // 2^20 (the usual shininess and spot exponents) use binary exponentiation, several times
+  // faster than libm's pow and within a few ulps of it; products of numbers in [0, 1] can only
+  // underflow, never overflow.
+  base = std::clamp(base, T(0), T(1));
+  if (exponent <= T(1 << 20) && exponent == std::floor(exponent)) {
+    uint32_t e = static_cast<uint32_t>(exponent);
+    T result = T(1);
+    while (e) {
+      if (e & 1u) result *= base;
+      base *= base;
+      e >>= 1;
+    }
+    return result;
+  }
+  return std::pow(base, exponent);
 }
 
 // Distance attenuation; d ≥ 0.
@@ -49,17 +83,18 @@ inline T attenuation(const Attenuation& a, T d) {
 
 // Spot factor for the unit direction l from the surface to the light.
 template <class T>
-inline T spotFactor(const Light& light, const TVec3<T>& l) {
+inline T spotFactor(const ShadingLight& sl, const TVec3<T>& l) {
+  const Light& light = sl.light;
   if (light.type != LightType::Spot) return T(1);
   T cosAngle = -glm::dot(l, TVec3<T>(light.direction));
-  T cosCutoff = std::cos(glm::radians(T(light.cutoffDegrees)));
-  if (cosAngle < cosCutoff) return T(0);
-  return clampedPow(cosAngle, T(light.spotExponent));
+  if (cosAngle < T(sl.cosCutoff)) return T(0);
+  return light.spotExponent == 0.0f ? T(1) : clampedPow(cosAngle, T(light.spotExponent));
 }
 
 // Direction to the light (unit) and the attenuation·spot weight; weight 0 means unlit.
 template <class T>
-inline T lightDirection(const Light& light, const SurfacePoint<T>& s, TVec3<T>& l) {
+inline T lightDirection(const ShadingLight& sl, const SurfacePoint<T>& s, TVec3<T>& l) {
+  const Light& light = sl.light;
   if (light.type == LightType::Directional) {
     l = -TVec3<T>(light.direction);
     return T(1);
@@ -70,28 +105,38 @@ inline T lightDirection(const Light& light, const SurfacePoint<T>& s, TVec3<T>& 
   // magnitude, so it scales with the scene.
   T tiny = std::numeric_limits<T>::epsilon() * std::max(T(1), glm::length(s.position));
   l = d > tiny ? toLight / d : s.normal;
-  return attenuation(light.attenuation, d) * spotFactor(light, l);
+  return attenuation(light.attenuation, d) * spotFactor(sl, l);
 }
 
 template <class T>
-inline TVec3<T> shadeBlinnPhong(const Material& m, const std::vector<Light>& lights, const SurfacePoint<T>& s) {
+inline TVec3<T> shadeBlinnPhong(const Material& m, const std::vector<ShadingLight>& lights, const SurfacePoint<T>& s) {
   TVec3<T> c = TVec3<T>(m.emission);
-  for (const Light& light : lights) {
+  const bool materialSpecular = m.specular != Rgb(0.0f);
+  for (const ShadingLight& sl : lights) {
+    const Light& light = sl.light;
     if (light.type == LightType::Ambient) {
       c += TVec3<T>(light.diffuse) * TVec3<T>(m.ambient);
       continue;
     }
     TVec3<T> l;
-    T weight = lightDirection(light, s, l);
+    T weight = lightDirection(sl, s, l);
     if (!(weight > T(0))) continue;
     T nl = std::max(T(0), glm::dot(s.normal, l));
-    TVec3<T> hv = l + s.toViewer;
-    T hlen = glm::length(hv);
     T spec = T(0);
-    if (hlen > std::numeric_limits<T>::epsilon()) spec = clampedPow(glm::dot(s.normal, hv / hlen), T(m.shininess));
+    if (materialSpecular && sl.hasSpecular) {  // the pow is the costliest term: skip it when it is multiplied by 0
+      TVec3<T> hv = l + s.toViewer;
+      T hlen = glm::length(hv);
+      if (hlen > std::numeric_limits<T>::epsilon()) spec = clampedPow(glm::dot(s.normal, hv / hlen), T(m.shininess));
+    }
     c += (TVec3<T>(light.diffuse) * TVec3<T>(m.diffuse) * nl + TVec3<T>(light.specular) * TVec3<T>(m.specular) * spec) * weight;
   }
   return c;
+}
+
+// Convenience for tests and one-off evaluations: prepares the lights first.
+template <class T>
+inline TVec3<T> shadeBlinnPhong(const Material& m, const std::vector<Light>& lights, const SurfacePoint<T>& s) {
+  return shadeBlinnPhong(m, prepareLights(lights), s);
 }
 
 }  // namespace glint

@@ -1,87 +1,151 @@
 #include "shading/shade_pass.h"
 
-#include "shading/blinn_phong.h"
 #include "shading/fog.h"
 
 namespace glint {
 
-std::vector<DrawShading> prepareShading(const Scene& scene, const RenderPlan& plan) {
-  std::vector<DrawShading> out;
-  out.reserve(plan.draws.size());
+ShadeContext prepareShading(const Scene& scene, const RenderPlan& plan) {
+  ShadeContext ctx;
+  ctx.scene = &scene;
+  ctx.view = &plan.view;
+  ctx.draws.reserve(plan.draws.size());
   for (const DrawItem& d : plan.draws) {
     const Instance& inst = scene.instances[d.instance];
-    out.push_back({d.mesh, &scene.materials[inst.material], inst.worldFromObject, normalMatrix(inst.worldFromObject)});
+    ctx.draws.push_back({d.mesh, &scene.materials[inst.material], inst.worldFromObject, normalMatrix(inst.worldFromObject)});
   }
-  return out;
+  ctx.lights = prepareLights(scene.lights);
+  return ctx;
 }
 
 Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, int px, int py) {
   const SetupTriangle& t = bins.triangle(id);
   const int64_t sx = sampleCoord(px), sy = sampleCoord(py);
-  // Screen-space barycentrics from exact integer edge functions: λ_i is the edge function of
-  // the edge opposite vertex i, over twice the area (> 0 after setup).
+  // Screen-space barycentrics: λ_i is the edge function of the edge opposite vertex i, over
+  // twice the area (> 0 after setup).
   auto edge = [&](int a, int b) {
     return double(int64_t(t.x[b]) - t.x[a]) * double(sy - t.y[a]) - double(int64_t(t.y[b]) - t.y[a]) * double(sx - t.x[a]);
   };
-  double l0 = edge(1, 2), l1 = edge(2, 0), l2 = edge(0, 1);
-  // Perspective correction: weights λ_i / w_i, renormalised. Σ > 0 because w > 0 and the
-  // pixel centre is inside the triangle (λ_i ≥ 0, not all 0).
-  double q0 = l0 * t.invW[0], q1 = l1 * t.invW[1], q2 = l2 * t.invW[2];
+  double q0 = edge(1, 2) * t.invW[0], q1 = edge(2, 0) * t.invW[1], q2 = edge(0, 1) * t.invW[2];
   double sum = q0 + q1 + q2;
   if (!(sum > 0.0)) { q0 = q1 = q2 = 1.0; sum = 3.0; }
   Vec3 b(static_cast<float>(q0 / sum), static_cast<float>(q1 / sum), static_cast<float>(q2 / sum));
-  Vec3 orig(0.0f);
   if (t.clip == kNotClipped) {
-    orig[t.corner[0]] = b[0];
-    orig[t.corner[1]] = b[1];
-    orig[t.corner[2]] = b[2];
-  } else {
-    const ClipRecord& rec = bins.clipRecord(id, t.clip);
-    orig = b[0] * rec.bary[0] + b[1] * rec.bary[1] + b[2] * rec.bary[2];
+    Vec3 orig(0.0f);
+    for (int i = 0; i < 3; ++i) orig[t.corner[i]] = b[i];
+    return orig;
   }
-  return orig;
+  const ClipRecord& rec = bins.clipRecord(id, t.clip);
+  return b[0] * rec.bary[0] + b[1] * rec.bary[1] + b[2] * rec.bary[2];
 }
 
-ShadeCounts shadeTile(const Scene& scene, const RenderPlan& plan, const std::vector<DrawShading>& draws, const TriangleBins& bins,
-                      const TileTarget& vis, Film& film) {
+namespace {
+
+// What the shading loop needs of the triangle under the current pixel; neighbouring pixels
+// usually share it, so it is built once per run of equal ids.
+struct TriangleShading {
+  uint32_t id = kNoTriangle;
+  // Screen-space barycentric planes λ_i = a_i·x + b_i·y + c_i, in pixel units relative to the
+  // tile origin so that float keeps full precision; premultiplied by 1/w_i.
+  float a[3], b[3], c[3];
+  // World-space attributes of the setup triangle's three vertices (clipped vertices are
+  // interpolated from the original triangle).
+  Vec3 position[3], normal[3];
+  Vec3 geometricNormal;
+  const Material* material;
+  bool backFacing;
+};
+
+void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, const TileRect& rect, TriangleShading& ts) {
+  const SetupTriangle& t = bins.triangle(id);
+  const DrawShading& d = ctx.draws[t.draw];
+  const Mesh& mesh = *d.mesh;
+  const uint32_t* tri = &mesh.indices[3 * size_t(t.primitive)];
+  ts.id = id;
+  ts.material = d.material;
+  ts.backFacing = t.backFacing;
+  // Edge opposite vertex i runs from vertex j to k; its edge function is affine in the sample
+  // position. Normalised by twice the area so that the three sum to one.
+  double area2 = double(int64_t(t.x[1]) - t.x[0]) * double(int64_t(t.y[2]) - t.y[0]) - double(int64_t(t.x[2]) - t.x[0]) * double(int64_t(t.y[1]) - t.y[0]);
+  const double ox = double(sampleCoord(rect.x0)), oy = double(sampleCoord(rect.y0));
+  for (int i = 0; i < 3; ++i) {
+    int j = (i + 1) % 3, k = (i + 2) % 3;
+    double dx = double(t.x[k]) - t.x[j], dy = double(t.y[k]) - t.y[j];
+    // E(sx, sy) = dx·(sy − y_j) − dy·(sx − x_j), one pixel = kSubpixelOne sample units.
+    double scale = t.invW[i] / area2;
+    ts.a[i] = static_cast<float>(-dy * kSubpixelOne * scale);
+    ts.b[i] = static_cast<float>(dx * kSubpixelOne * scale);
+    ts.c[i] = static_cast<float>((dx * (oy - t.y[j]) - dy * (ox - t.x[j])) * scale);
+  }
+  Vec3 pw[3], nw[3];
+  for (int v = 0; v < 3; ++v) {
+    pw[v] = Vec3(d.worldFromObject * Vec4(mesh.positions[tri[v]], 1.0f));
+    nw[v] = d.normalFromObject * mesh.normals[tri[v]];
+  }
+  for (int i = 0; i < 3; ++i) {
+    Vec3 bo(0.0f);
+    if (t.clip == kNotClipped) bo[t.corner[i]] = 1.0f;
+    else bo = bins.clipRecord(id, t.clip).bary[i];
+    ts.position[i] = bo.x * pw[0] + bo.y * pw[1] + bo.z * pw[2];
+    ts.normal[i] = bo.x * nw[0] + bo.y * nw[1] + bo.z * nw[2];
+  }
+  Vec3 g = glm::cross(pw[1] - pw[0], pw[2] - pw[0]);
+  float gl = glm::length(g);
+  ts.geometricNormal = gl > 0.0f && std::isfinite(gl) ? g / gl : -ctx.view->forward;
+}
+
+}  // namespace
+
+void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film) {
+  const Rgb background = ctx.scene->film.background;
+  for (int py = rect.y0; py < rect.y1; ++py)
+    for (int px = rect.x0; px < rect.x1; ++px) {
+      const size_t i = film.index(px, py);
+      film.color[i] = background;
+      if (!film.depth.empty()) film.depth[i] = ctx.view->far;  // background: the far plane
+      if (!film.normal.empty()) film.normal[i] = Vec3(0.0f);
+    }
+}
+
+ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film) {
   const TileRect& rect = vis.rect;
-  const Rgb background = scene.film.background;
-  const View& view = plan.view;
+  const View& view = *ctx.view;
+  const Scene& scene = *ctx.scene;
   const bool ortho = view.projection == Projection::Orthographic;
+  const Rgb background = scene.film.background;
   ShadeCounts counts;
+  TriangleShading ts;
   for (int py = rect.y0; py < rect.y1; ++py) {
     for (int px = rect.x0; px < rect.x1; ++px) {
       const size_t i = film.index(px, py);
       const uint32_t id = vis.id[vis.index(px, py)];
       if (id == kNoTriangle) {
         film.color[i] = background;
-        if (!film.depth.empty()) film.depth[i] = view.far;  // background: the far plane
+        if (!film.depth.empty()) film.depth[i] = view.far;
         if (!film.normal.empty()) film.normal[i] = Vec3(0.0f);
         continue;
       }
-      const SetupTriangle& t = bins.triangle(id);
-      const DrawShading& d = draws[t.draw];
-      const Mesh& mesh = *d.mesh;
-      const uint32_t* tri = &mesh.indices[3 * size_t(t.primitive)];
-      Vec3 b = originalBarycentrics(bins, id, px, py);
-      Vec3 pObj = b[0] * mesh.positions[tri[0]] + b[1] * mesh.positions[tri[1]] + b[2] * mesh.positions[tri[2]];
-      Vec3 nObj = b[0] * mesh.normals[tri[0]] + b[1] * mesh.normals[tri[1]] + b[2] * mesh.normals[tri[2]];
-      Vec3 p = Vec3(d.worldFromObject * Vec4(pObj, 1.0f));
-      Vec3 n = d.normalFromObject * nObj;
+      if (id != ts.id) buildTriangle(ctx, bins, id, rect, ts);
+      // Perspective-correct weights: the planes already carry 1/w_i; renormalise. The sum is
+      // > 0 inside the triangle (w > 0 after clipping); guard it anyway.
+      const float fx = float(px - rect.x0), fy = float(py - rect.y0);
+      float q0 = std::max(0.0f, ts.a[0] * fx + ts.b[0] * fy + ts.c[0]);
+      float q1 = std::max(0.0f, ts.a[1] * fx + ts.b[1] * fy + ts.c[1]);
+      float q2 = std::max(0.0f, ts.a[2] * fx + ts.b[2] * fy + ts.c[2]);
+      float sum = q0 + q1 + q2;
+      if (!(sum > 0.0f)) { q0 = q1 = q2 = 1.0f; sum = 3.0f; }
+      const float inv = 1.0f / sum;
+      q0 *= inv; q1 *= inv; q2 *= inv;
+      Vec3 p = q0 * ts.position[0] + q1 * ts.position[1] + q2 * ts.position[2];
+      Vec3 n = q0 * ts.normal[0] + q1 * ts.normal[1] + q2 * ts.normal[2];
       float nlen = glm::length(n);
-      if (!(nlen > 0.0f) || !std::isfinite(nlen)) {
-        // Opposite vertex normals cancel: fall back to the geometric normal.
-        Vec3 e1 = mesh.positions[tri[1]] - mesh.positions[tri[0]], e2 = mesh.positions[tri[2]] - mesh.positions[tri[0]];
-        n = d.normalFromObject * glm::cross(e1, e2);
-        nlen = glm::length(n);
-      }
-      n = nlen > 0.0f && std::isfinite(nlen) ? n / nlen : -view.forward;
-      if (t.backFacing) n = -n;  // only two-sided surfaces reach here back-facing
+      // Opposite vertex normals can cancel: fall back to the geometric normal.
+      n = nlen > 0.0f && std::isfinite(nlen) ? n / nlen : ts.geometricNormal;
+      if (ts.backFacing) n = -n;  // only two-sided surfaces reach here back-facing
       Vec3 toViewer = ortho ? -view.forward : view.eye - p;
       float vlen = glm::length(toViewer);
       toViewer = vlen > 0.0f ? toViewer / vlen : -view.forward;
       SurfacePoint<float> s{p, n, toViewer};
-      Rgb c = shadeBlinnPhong(*d.material, scene.lights, s);
+      Rgb c = shadeBlinnPhong(*ts.material, ctx.lights, s);
       float z = glm::dot(p - view.eye, view.forward);
       c = applyFog(scene.fog, z, c);
       if (!isFinite(c)) {

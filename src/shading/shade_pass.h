@@ -6,6 +6,7 @@
 #include "film/film.h"
 #include "plan/render_plan.h"
 #include "raster/rasterizer.h"
+#include "shading/blinn_phong.h"
 
 namespace glint {
 
@@ -17,7 +18,14 @@ struct DrawShading {
   Mat3 normalFromObject;
 };
 
-std::vector<DrawShading> prepareShading(const Scene& scene, const RenderPlan& plan);
+struct ShadeContext {
+  const Scene* scene = nullptr;
+  const View* view = nullptr;
+  std::vector<DrawShading> draws;
+  std::vector<ShadingLight> lights;
+};
+
+ShadeContext prepareShading(const Scene& scene, const RenderPlan& plan);
 
 struct ShadeCounts {
   uint64_t shaded = 0;
@@ -25,10 +33,12 @@ struct ShadeCounts {
 };
 
 // Shades the pixels of the tile `vis` holds (background included).
-ShadeCounts shadeTile(const Scene& scene, const RenderPlan& plan, const std::vector<DrawShading>& draws, const TriangleBins& bins,
-                   const TileTarget& vis, Film& film);
+ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film);
+// Writes the background into a tile no triangle touches.
+void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film);
 
-// Perspective-correct barycentrics of the original triangle at pixel (px, py).
+// Perspective-correct barycentrics of the original triangle at pixel (px, py), from the exact
+// integer edge functions (the reference the shading loop's per-triangle planes are tested against).
 Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, int px, int py);
 
 }  // namespace glint
