@@ -5,7 +5,9 @@
 
 #include <random>
 
+#include "plan/render_plan.h"
 #include "plan/view.h"
+#include "shading/shade_pass.h"
 #include "raster/rasterizer.h"
 
 using namespace glint;
@@ -235,4 +237,55 @@ TEST(Raster, EdgeFunctionSpanMatchesPointTest) {
       }
     ASSERT_EQ(span, point) << "iteration " << iter;
   }
+}
+
+// The shade pass interpolates with per-triangle float planes; they must agree with the exact
+// integer edge-function barycentrics (originalBarycentrics) everywhere, including clipped
+// triangles crossing the near plane.
+TEST(Raster, ShadingBarycentricsMatchExactReference) {
+  Scene scene;
+  scene.film.width = 160;
+  scene.film.height = 120;
+  scene.camera.fovYDegrees = 60.0f;
+  scene.camera.near = 0.1f;
+  // The eye 0.05 above the plane y = −1, pitched down 30°: the near plane's lower edge dips
+  // below the ground, so triangles in view cross the near plane.
+  scene.camera.worldFromCamera = glm::translate(Mat4(1.0f), Vec3(0, -0.95f, 0)) * glm::rotate(Mat4(1.0f), glm::radians(-30.0f), Vec3(1, 0, 0));
+  Mesh m = gridMesh(12, -6.0f, -6.0f, 6.0f, 6.0f, 0.2f, 3);
+  for (auto& p : m.positions) p = Vec3(p.x, -1.0f, p.y);  // a ground plane through the near plane
+  m.bounds = {};
+  for (auto& p : m.positions) m.bounds.extend(p);
+  m.normals.assign(m.positions.size(), Vec3(0, 1, 0));
+  scene.meshes.push_back(std::make_shared<const Mesh>(m));
+  scene.materials.push_back(Material{});
+  scene.instances.push_back({"g", 0, 0, Mat4(1.0f)});
+  RenderPlan plan = makeRenderPlan(scene);
+  plan.visibilityState.cullBackFaces = false;
+  SetupCounters c;
+  TriangleBins bins = setupAndBin(plan.draws, plan.visibilityState, plan.viewport, c);
+  ASSERT_EQ(plan.draws.size(), 1u);
+  ASSERT_GT(c.clipped.load(), 0u) << "in " << c.trianglesIn.load() << " frustum-culled " << c.frustumCulled.load() << " setup " << c.setup.load();
+  double worst = 0.0;
+  size_t checked = 0;
+  for (int tile = 0; tile < bins.grid.count(); ++tile) {
+    TileRect rect = tileRect(bins.grid, tile);
+    for (uint32_t ch = 0; ch < bins.chunks.size(); ++ch)
+      for (uint32_t local : bins.chunks[ch].bins[tile]) {
+        uint32_t id = (ch << kChunkShift) | local;
+        rasterizeTriangle(bins.triangle(id), rect, [&](int x, int y, float) {
+          Vec3 b = originalBarycentrics(bins, id, x, y);
+          EXPECT_NEAR(b.x + b.y + b.z, 1.0f, 1e-5f);
+          for (int k = 0; k < 3; ++k) EXPECT_GE(b[k], -1e-5f);
+          // World position from b, projected back, lands on the pixel centre.
+          const uint32_t* tri = &m.indices[3 * bins.triangle(id).primitive];
+          Vec3 p = b.x * m.positions[tri[0]] + b.y * m.positions[tri[1]] + b.z * m.positions[tri[2]];
+          Vec4 clip = plan.view.clipFromWorld * Vec4(p, 1.0f);
+          double sx = (clip.x / clip.w * 0.5 + 0.5) * scene.film.width, sy = (0.5 - clip.y / clip.w * 0.5) * scene.film.height;
+          worst = std::max({worst, std::abs(sx - (x + 0.5)), std::abs(sy - (y + 0.5))});
+          ++checked;
+        });
+      }
+  }
+  EXPECT_GT(checked, 5000u);
+  EXPECT_LT(worst, 0.01) << "perspective-correct barycentrics must reproject onto the pixel centre (pixels)";
 }

@@ -107,3 +107,29 @@ TEST(Render, GoldenImages) {
                     << " % (images in " << outputPath("") << ")";
   }
 }
+
+// The depth AOV comes from the shading loop's perspective-correct interpolation. For a camera
+// at the origin looking down −Z over the ground plane y = −1 (which crosses the near plane, so
+// many triangles are clipped), the pixel-centre ray at NDC height y_ndc < 0 meets the plane at
+// eye depth z = 1 / (−y_ndc · tan(fov/2)).
+TEST(Render, DepthAovMatchesAnalyticGroundPlane) {
+  RenderResult r = renderText(R"({"glint": 1, "film": {"width": 120, "height": 90, "aovs": ["depth"], "pixel_type": "float"},
+    "camera": {"fov": 60, "near": 0.05, "far": 500, "transform": {"translate": [0, 0, 0]}},
+    "objects": [{"shape": {"type": "plane", "size": 400, "subdivisions": 7}, "transform": {"translate": [0.3, -1, 0.7]}}],
+    "lights": [{"type": "ambient"}]})");
+  const double tanHalf = std::tan(glm::radians(30.0));
+  double worst = 0.0;
+  int checked = 0;
+  for (int y = 50; y < 90; ++y) {
+    double yNdc = 1.0 - 2.0 * (y + 0.5) / 90.0;
+    double expected = 1.0 / (-yNdc * tanHalf);
+    for (int x = 10; x < 110; ++x) {
+      double z = r.film.depth[size_t(y) * 120 + x];
+      worst = std::max(worst, std::abs(z - expected) / expected);
+      ++checked;
+    }
+  }
+  EXPECT_GT(r.stats.clipped, 0u);
+  EXPECT_EQ(checked, 4000);
+  EXPECT_LT(worst, 1e-4) << "relative depth error";
+}
