@@ -38,8 +38,8 @@ Scene benchScene(int tessellation, int width, int height) {
   s.camera.fovYDegrees = 45.0f;
   s.camera.near = 0.1f;
   s.camera.far = 100.0f;
-  Mat4 m(1.0f);
-  m[3] = Vec4(0, 0, 3.3f, 1);  // eye at (0, 0, 3.3) looking down −Z: the sphere fills ~25 % of the frame
+  DMat4 m(1.0);
+  m[3] = DVec4(0, 0, 3.3, 1);  // eye at (0, 0, 3.3) looking down −Z: the sphere fills ~25 % of the frame
   s.camera.worldFromCamera = m;
   Material mat;
   mat.ambient = Rgb(0.1f);
@@ -53,7 +53,7 @@ Scene benchScene(int tessellation, int width, int height) {
   Light spot;
   spot.type = LightType::Spot;
   spot.position = Vec3(2, 3, 4);
-  spot.direction = glm::normalize(-spot.position);
+  spot.direction = glm::normalize(-Vec3(spot.position));
   spot.cutoffDegrees = 40.0f;
   spot.spotExponent = 15.0f;
   spot.attenuation = {1.0f, 0.0f, 0.05f};
@@ -62,7 +62,7 @@ Scene benchScene(int tessellation, int width, int height) {
   s.fog.density = 0.1f;
   s.fog.color = Rgb(0.0f);
   s.meshes.push_back(std::make_shared<const Mesh>(makeSphere(1.0f, tessellation)));
-  s.instances.push_back({"sphere", 0, 0, Mat4(1.0f)});
+  s.instances.push_back({"sphere", 0, 0, DMat4(1.0)});
   return s;
 }
 
@@ -157,11 +157,12 @@ LlvmpipeRun runLlvmpipe(const Scene& scene, int repeats) {
 
   // Standard OpenGL projection (depth test LESS) for the same camera.
   Mat4 proj = glm::perspective(glm::radians(scene.camera.fovYDegrees), float(w) / h, scene.camera.near, scene.camera.far);
-  Mat4 clipFromWorld = proj * glm::inverse(scene.camera.worldFromCamera);
+  Mat4 clipFromWorld = proj * Mat4(glm::inverse(scene.camera.worldFromCamera));
   glUniformMatrix4fv(glGetUniformLocation(prog, "clipFromWorld"), 1, GL_FALSE, &clipFromWorld[0][0]);
   Vec3 eye(scene.camera.worldFromCamera[3]);
   glUniform3fv(glGetUniformLocation(prog, "eye"), 1, &eye[0]);
-  glUniform3fv(glGetUniformLocation(prog, "lightPos"), 1, &scene.lights[1].position[0]);
+  Vec3 lightPos(scene.lights[1].position);
+  glUniform3fv(glGetUniformLocation(prog, "lightPos"), 1, &lightPos[0]);
   glUniform3fv(glGetUniformLocation(prog, "spotDir"), 1, &scene.lights[1].direction[0]);
   glViewport(0, 0, w, h);
   glEnable(GL_DEPTH_TEST);

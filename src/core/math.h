@@ -16,6 +16,7 @@ using Mat4 = glm::mat4;
 using DVec3 = glm::dvec3;
 using DVec4 = glm::dvec4;
 using DMat4 = glm::dmat4;
+using DMat3 = glm::dmat3;
 
 // An RGB triple of linear radiance / reflectance.
 using Rgb = glm::vec3;

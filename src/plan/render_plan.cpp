@@ -15,7 +15,7 @@ RenderPlan makeRenderPlan(const Scene& scene) {
     const Instance& inst = scene.instances[i];
     const Mesh& mesh = *scene.meshes[inst.mesh];
     if (mesh.triangleCount() == 0) continue;
-    Mat4 clipFromObject = plan.view.clipFromWorld * inst.worldFromObject;
+    Mat4 clipFromObject = Mat4(DMat4(plan.view.clipFromRender) * plan.view.renderFromWorld * inst.worldFromObject);
     // Whole-instance frustum culling: all 8 box corners outside one plane.
     uint32_t all = ~0u;
     const Bounds3& b = mesh.bounds;

@@ -4,13 +4,19 @@
 
 namespace glint {
 
+// Render space: world space translated so that the camera sits at the origin (pbrt-v4's
+// "camera-world" space). Every pass works in it, in float, after the scene's double-precision
+// transforms have been combined with renderFromWorld in double: a scene placed at 1e6 renders
+// as well as one at the origin.
 struct View {
-  Mat4 clipFromWorld{1.0f};
-  Mat4 cameraFromWorld{1.0f};
-  Vec3 eye{0.0f};
-  Vec3 forward{0.0f, 0.0f, -1.0f};  // unit view direction in world space
+  DMat4 renderFromWorld{1.0};
+  Mat4 clipFromRender{1.0f};
+  Vec3 eye{0.0f};                   // in render space: the origin
+  Vec3 forward{0.0f, 0.0f, -1.0f};  // unit view direction
   Projection projection = Projection::Perspective;
   float near = 0.1f, far = 1000.0f;
+
+  Mat4 renderFrom(const DMat4& worldFromObject) const { return Mat4(renderFromWorld * worldFromObject); }
 };
 
 // Reversed-Z projection: depth z/w is 1 at the near plane and 0 at the far plane, which spends
@@ -41,12 +47,13 @@ inline View makeView(const Camera& c, int width, int height) {
   v.projection = c.projection;
   v.near = c.near;
   v.far = c.far;
-  v.cameraFromWorld = glm::inverse(c.worldFromCamera);
-  v.clipFromWorld = clipFromCamera(c, static_cast<float>(width) / static_cast<float>(height)) * v.cameraFromWorld;
-  v.eye = Vec3(c.worldFromCamera[3]);
-  Vec3 f = -Vec3(c.worldFromCamera[2]);
-  float len = glm::length(f);
-  v.forward = len > 0.0f ? f / len : Vec3(0, 0, -1);
+  const DVec3 eyeWorld(c.worldFromCamera[3]);
+  v.renderFromWorld = glm::translate(DMat4(1.0), -eyeWorld);
+  const DMat4 cameraFromRender = glm::inverse(c.worldFromCamera) * glm::translate(DMat4(1.0), eyeWorld);
+  v.clipFromRender = Mat4(DMat4(clipFromCamera(c, static_cast<float>(width) / static_cast<float>(height))) * cameraFromRender);
+  DVec3 f = -DVec3(c.worldFromCamera[2]);
+  double len = glm::length(f);
+  v.forward = len > 0.0 ? Vec3(f / len) : Vec3(0, 0, -1);
   return v;
 }
 

@@ -109,21 +109,21 @@ struct Reader {
   }
 };
 
-Mat4 nodeTransform(const tinygltf::Node& n) {
+DMat4 nodeTransform(const tinygltf::Node& n) {
   if (n.matrix.size() == 16) {
-    Mat4 m;
+    DMat4 m;
     for (int c = 0; c < 4; ++c)
-      for (int r = 0; r < 4; ++r) m[c][r] = static_cast<float>(n.matrix[c * 4 + r]);  // column-major
+      for (int r = 0; r < 4; ++r) m[c][r] = n.matrix[c * 4 + r];  // column-major
     return m;
   }
-  Mat4 t(1.0f), r(1.0f), s(1.0f);
-  if (n.translation.size() == 3) t = glm::translate(Mat4(1.0f), Vec3(n.translation[0], n.translation[1], n.translation[2]));
+  DMat4 t(1.0), r(1.0), s(1.0);
+  if (n.translation.size() == 3) t = glm::translate(DMat4(1.0), DVec3(n.translation[0], n.translation[1], n.translation[2]));
   if (n.rotation.size() == 4) {
-    glm::quat q(static_cast<float>(n.rotation[3]), static_cast<float>(n.rotation[0]), static_cast<float>(n.rotation[1]), static_cast<float>(n.rotation[2]));
-    float len = glm::length(q);
-    if (len > 0.0f && std::isfinite(len)) r = glm::mat4_cast(q / len);
+    glm::dquat q(n.rotation[3], n.rotation[0], n.rotation[1], n.rotation[2]);
+    double len = glm::length(q);
+    if (len > 0.0 && std::isfinite(len)) r = glm::mat4_cast(q / len);
   }
-  if (n.scale.size() == 3) s = glm::scale(Mat4(1.0f), Vec3(n.scale[0], n.scale[1], n.scale[2]));
+  if (n.scale.size() == 3) s = glm::scale(DMat4(1.0), DVec3(n.scale[0], n.scale[1], n.scale[2]));
   return t * r * s;
 }
 
@@ -240,20 +240,20 @@ LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& 
     if (roots.empty() && !model.nodes.empty()) rd.fail("the node graph has no root (every node is a child: a cycle)");
   }
   std::vector<char> onPath(model.nodes.size(), 0), visited(model.nodes.size(), 0);
-  std::function<void(int, const Mat4&, int)> visit = [&](int ni, const Mat4& parent, int depth) {
+  std::function<void(int, const DMat4&, int)> visit = [&](int ni, const DMat4& parent, int depth) {
     if (ni < 0 || ni >= static_cast<int>(model.nodes.size())) rd.fail(fmt::format("node {} does not exist", ni));
     if (onPath[ni]) rd.fail(fmt::format("node {} is its own ancestor (the node graph has a cycle)", ni));
     if (depth > 1000) rd.fail("node hierarchy deeper than 1000 levels");
     const auto& node = model.nodes[ni];
     onPath[ni] = 1;
     visited[ni] = 1;
-    Mat4 m = parent * nodeTransform(node);
-    if (!isFinite(m)) rd.fail(fmt::format("node {} has a non-finite transform", ni));
+    DMat4 m = parent * nodeTransform(node);
+    if (!isFinite(Mat4(m))) rd.fail(fmt::format("node {} has a non-finite transform", ni));
     if (node.mesh >= 0) {
       if (node.mesh >= static_cast<int>(model.meshes.size())) rd.fail(fmt::format("node {} names mesh {} which does not exist", ni, node.mesh));
       for (auto [meshIndex, material] : meshPrims[node.mesh]) {
         out.parts.push_back({meshIndex, material, m, node.name.empty() ? fmt::format("node{}", ni) : node.name});
-        out.bounds.extend(transformBounds(m, scene.meshes[meshIndex]->bounds));
+        out.bounds.extend(transformBounds(Mat4(m), scene.meshes[meshIndex]->bounds));
         out.triangles += scene.meshes[meshIndex]->triangleCount();
       }
     }
@@ -265,8 +265,8 @@ LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& 
         l.name = prefix + "/" + (gl.name.empty() ? fmt::format("light{}", li) : gl.name);
         Rgb c = rgbOf(gl.color, Rgb(1.0f)) * static_cast<float>(std::isfinite(gl.intensity) ? std::max(gl.intensity, 0.0) : 1.0);
         l.diffuse = l.specular = c;
-        l.position = Vec3(m * Vec4(0, 0, 0, 1));
-        Vec3 dir = Vec3(m * Vec4(0, 0, -1, 0));  // glTF lights shine along the node's −Z
+        l.position = DVec3(m * DVec4(0, 0, 0, 1));
+        Vec3 dir = Vec3(m * DVec4(0, 0, -1, 0));  // glTF lights shine along the node's −Z
         float dl = glm::length(dir);
         l.direction = dl > 0.0f ? dir / dl : Vec3(0, 0, -1);
         // glTF point and spot lights fall off with the inverse square law.
@@ -284,7 +284,7 @@ LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& 
     for (int c : node.children) visit(c, m, depth + 1);
     onPath[ni] = 0;
   };
-  for (int r : roots) visit(r, Mat4(1.0f), 0);
+  for (int r : roots) visit(r, DMat4(1.0), 0);
   return out;
 }
 

@@ -16,7 +16,7 @@ namespace glint {
 struct ModelPart {
   uint32_t mesh = 0;      // index into Scene::meshes
   int material = -1;      // index into Scene::materials, −1: the model's default material
-  Mat4 modelFromMesh{1.0f};
+  DMat4 modelFromMesh{1.0};
   std::string name;
 };
 

@@ -73,6 +73,13 @@ Vec3 JsonNode::vec3() const {
   return v;
 }
 
+DVec3 JsonNode::dvec3() const {
+  if (!value->is_array() || value->size() != 3) fail("expected an array of 3 numbers [x, y, z], found " + describe());
+  DVec3 v;
+  for (int i = 0; i < 3; ++i) v[i] = (*this)[i].number(-1e30, 1e30);
+  return v;
+}
+
 Vec2 JsonNode::vec2() const {
   if (!value->is_array() || value->size() != 2) fail("expected an array of 2 numbers, found " + describe());
   return Vec2(static_cast<float>((*this)[0].number(-3.0e38, 3.0e38)), static_cast<float>((*this)[1].number(-3.0e38, 3.0e38)));
@@ -143,6 +150,10 @@ std::string ObjectReader::choice(const std::string& key, const std::vector<std::
 Vec3 ObjectReader::vec3(const std::string& key, Vec3 fallback) {
   auto n = get(key);
   return n ? n->vec3() : fallback;
+}
+DVec3 ObjectReader::dvec3(const std::string& key, DVec3 fallback) {
+  auto n = get(key);
+  return n ? n->dvec3() : fallback;
 }
 Rgb ObjectReader::rgb(const std::string& key, Rgb fallback) {
   auto n = get(key);

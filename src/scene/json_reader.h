@@ -28,6 +28,7 @@ struct JsonNode {
   const std::string& string() const;
   std::string choice(const std::vector<std::string>& choices) const;
   Vec3 vec3() const;
+  DVec3 dvec3() const;
   Rgb rgb() const;  // [r, g, b] or a single number for grey; each ≥ 0
   Vec2 vec2() const;
   std::vector<float> floats() const;  // flat array of finite numbers
@@ -56,6 +57,7 @@ class ObjectReader {
   std::string string(const std::string& key, const std::string& fallback);
   std::string choice(const std::string& key, const std::vector<std::string>& choices, const std::string& fallback);
   Vec3 vec3(const std::string& key, Vec3 fallback);
+  DVec3 dvec3(const std::string& key, DVec3 fallback);
   Rgb rgb(const std::string& key, Rgb fallback);
 
   // Rejects keys nobody asked for; `context` names the kind of object for the message.

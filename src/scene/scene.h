@@ -19,7 +19,9 @@ struct Camera {
   float orthoHeight = 2.0f;   // orthographic: height of the view volume in world units
   float near = 0.1f;
   float far = 1000.0f;
-  Mat4 worldFromCamera{1.0f};  // camera looks down its −Z with +Y up (OpenGL convention)
+  // Camera looks down its −Z with +Y up (OpenGL convention). Scene transforms are kept in
+  // double so that scenes far from the origin (1e6) lose nothing before render space (plan/view.h).
+  DMat4 worldFromCamera{1.0};
 };
 
 enum class PixelType { Half, Float };
@@ -57,7 +59,7 @@ struct Light {
   LightType type = LightType::Point;
   Rgb diffuse{1.0f};   // I_D (and I_A for an ambient light)
   Rgb specular{1.0f};  // I_S
-  Vec3 position{0.0f};                 // point, spot
+  DVec3 position{0.0};                 // point, spot (world space, double like all placements)
   Vec3 direction{0.0f, -1.0f, 0.0f};   // spot axis s, or the direction light travels (directional); unit
   float cutoffDegrees = 180.0f;        // spot: half-angle of the cone
   float spotExponent = 0.0f;
@@ -91,7 +93,7 @@ struct Instance {
   std::string name;
   uint32_t mesh = 0;
   uint32_t material = 0;
-  Mat4 worldFromObject{1.0f};
+  DMat4 worldFromObject{1.0};
 };
 
 struct Scene {

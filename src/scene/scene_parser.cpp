@@ -41,7 +41,7 @@ class SceneParser {
 
     if (auto n = top.get("film")) parseFilm(*n);
     if (auto n = top.get("camera")) parseCamera(*n);
-    else scene_.camera.worldFromCamera = lookAtTransform(root, Vec3(0, 0, 5), Vec3(0, 0, 0), Vec3(0, 1, 0));
+    else scene_.camera.worldFromCamera = lookAtTransform(root, DVec3(0, 0, 5), DVec3(0, 0, 0), DVec3(0, 1, 0));
     if (auto n = top.get("materials")) parseMaterials(*n);
     if (auto n = top.get("shapes")) collectShapes(*n);
     if (auto n = top.get("objects")) parseObjects(*n);
@@ -98,14 +98,14 @@ class SceneParser {
     if (la && tr) n.fail("a camera has either \"look_at\" or \"transform\", not both");
     if (la) {
       ObjectReader l(*la);
-      Vec3 eye = l.vec3("eye", Vec3(0, 0, 5)), target = l.vec3("target", Vec3(0)), up = l.vec3("up", Vec3(0, 1, 0));
+      DVec3 eye = l.dvec3("eye", DVec3(0, 0, 5)), target = l.dvec3("target", DVec3(0)), up = l.dvec3("up", DVec3(0, 1, 0));
       l.finish("look_at (eye, target, up)");
       c.worldFromCamera = lookAtTransform(*la, eye, target, up);
     } else if (tr) {
       c.worldFromCamera = parseTransform(*tr);
-      if (std::abs(glm::determinant(Mat3(c.worldFromCamera))) < 1e-30f) tr->fail("the camera transform is singular");
+      if (std::abs(glm::determinant(DMat3(c.worldFromCamera))) < 1e-30) tr->fail("the camera transform is singular");
     } else {
-      c.worldFromCamera = lookAtTransform(n, Vec3(0, 0, 5), Vec3(0), Vec3(0, 1, 0));
+      c.worldFromCamera = lookAtTransform(n, DVec3(0, 0, 5), DVec3(0), DVec3(0, 1, 0));
     }
     r.finish(c.projection == Projection::Perspective ? "a perspective camera" : "an orthographic camera");
     if (c.near >= c.far) {
@@ -267,20 +267,20 @@ class SceneParser {
       else { inlineModel = loadShape(shapeNode, name); model = &inlineModel; }
       std::optional<uint32_t> material;
       if (auto m = r.get("material")) material = materialByName(*m);
-      Mat4 worldFromModel(1.0f);
+      DMat4 worldFromModel(1.0);
       if (auto t = r.get("transform")) worldFromModel = parseTransform(*t);
       bool visible = r.boolean("visible", true);
       r.finish("an object");
       if (!visible) continue;
       for (const auto& part : model->parts) {
         uint32_t mat = material ? *material : (part.material >= 0 ? static_cast<uint32_t>(part.material) : defaultMaterial());
-        Mat4 m = worldFromModel * part.modelFromMesh;
-        if (!isFinite(m)) o.fail("the object's transform combined with the model's is not finite");
+        DMat4 m = worldFromModel * part.modelFromMesh;
+        if (!isFinite(Mat4(m))) o.fail("the object's transform combined with the model's is not finite");
         scene_.instances.push_back({model->parts.size() == 1 ? name : name + "/" + part.name, part.mesh, mat, m});
       }
       for (Light l : model->lights) {
-        l.position = Vec3(worldFromModel * Vec4(l.position, 1.0f));
-        Vec3 d = Mat3(worldFromModel) * l.direction;
+        l.position = DVec3(worldFromModel * DVec4(l.position, 1.0));
+        Vec3 d = Vec3(DMat3(worldFromModel) * DVec3(l.direction));
         float len = glm::length(d);
         l.direction = len > 0.0f ? d / len : l.direction;
         l.name = name + "/" + l.name;
@@ -301,7 +301,7 @@ class SceneParser {
       l.diffuse = r.rgb("intensity", Rgb(1.0f));
       l.specular = r.rgb("specular", l.diffuse);
       if (l.type == LightType::Point || l.type == LightType::Spot) {
-        l.position = r.vec3("position", Vec3(0.0f));
+        l.position = r.dvec3("position", DVec3(0.0));
         if (auto a = r.get("attenuation")) {
           ObjectReader ar(*a);
           l.attenuation.constant = static_cast<float>(ar.number("constant", 1.0, 0.0, 1e30));
@@ -316,10 +316,10 @@ class SceneParser {
         auto d = r.get("direction");
         auto t = r.get("target");
         if (d && t) ln.fail("a light has either \"direction\" or \"target\", not both");
-        Vec3 dir = d ? d->vec3() : t ? t->vec3() - l.position : Vec3(0, -1, 0);
-        float len = glm::length(dir);
-        if (!(len > 0.0f) || !std::isfinite(len)) (d ? *d : t ? *t : ln).fail("the light direction must be a non-zero vector");
-        l.direction = dir / len;
+        DVec3 dir = d ? d->dvec3() : t ? t->dvec3() - l.position : DVec3(0, -1, 0);
+        double len = glm::length(dir);
+        if (!(len > 0.0) || !std::isfinite(len)) (d ? *d : t ? *t : ln).fail("the light direction must be a non-zero vector");
+        l.direction = Vec3(dir / len);
       }
       if (l.type == LightType::Spot) {
         l.cutoffDegrees = static_cast<float>(r.number("cutoff", 45.0, 0.0, 90.0));

@@ -8,7 +8,7 @@
 #include "scene/json_reader.h"
 
 namespace glint {
-Mat4 parseTransform(const JsonNode& node);
+DMat4 parseTransform(const JsonNode& node);
 // worldFromCamera for a camera at `eye` looking at `target`; fails on degenerate input.
-Mat4 lookAtTransform(const JsonNode& where, Vec3 eye, Vec3 target, Vec3 up);
+DMat4 lookAtTransform(const JsonNode& where, DVec3 eye, DVec3 target, DVec3 up);
 }  // namespace glint

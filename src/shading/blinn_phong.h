@@ -30,16 +30,18 @@ constexpr double kMinAttenuationDenominator = 1e-30;
 // A light with the constants the shading loop needs, computed once per frame.
 struct ShadingLight {
   Light light;
+  DVec3 position{0.0};      // point, spot: in render space
   double cosCutoff = -1.0;  // spot: cos(cutoff); −1 otherwise
   bool hasSpecular = true;  // I_S ≠ 0
 };
 
-inline std::vector<ShadingLight> prepareLights(const std::vector<Light>& lights) {
+inline std::vector<ShadingLight> prepareLights(const std::vector<Light>& lights, const DMat4& renderFromWorld = DMat4(1.0)) {
   std::vector<ShadingLight> out;
   out.reserve(lights.size());
   for (const Light& l : lights) {
     ShadingLight s;
     s.light = l;
+    s.position = DVec3(renderFromWorld * DVec4(l.position, 1.0));
     if (l.type == LightType::Spot) s.cosCutoff = std::cos(glm::radians(static_cast<double>(l.cutoffDegrees)));
     s.hasSpecular = l.specular != Rgb(0.0f);
     out.push_back(s);
@@ -99,7 +101,7 @@ inline T lightDirection(const ShadingLight& sl, const SurfacePoint<T>& s, TVec3<
     l = -TVec3<T>(light.direction);
     return T(1);
   }
-  TVec3<T> toLight = TVec3<T>(light.position) - s.position;
+  TVec3<T> toLight = TVec3<T>(sl.position) - s.position;
   T d = glm::length(toLight);
   // Singular at d = 0 (see top of file). The threshold is relative to the position's
   // magnitude, so it scales with the scene.

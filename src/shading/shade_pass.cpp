@@ -11,9 +11,10 @@ ShadeContext prepareShading(const Scene& scene, const RenderPlan& plan) {
   ctx.draws.reserve(plan.draws.size());
   for (const DrawItem& d : plan.draws) {
     const Instance& inst = scene.instances[d.instance];
-    ctx.draws.push_back({d.mesh, &scene.materials[inst.material], inst.worldFromObject, normalMatrix(inst.worldFromObject)});
+    Mat4 renderFromObject = plan.view.renderFrom(inst.worldFromObject);
+    ctx.draws.push_back({d.mesh, &scene.materials[inst.material], renderFromObject, normalMatrix(renderFromObject)});
   }
-  ctx.lights = prepareLights(scene.lights);
+  ctx.lights = prepareLights(scene.lights, plan.view.renderFromWorld);
   return ctx;
 }
 
@@ -47,7 +48,7 @@ struct TriangleShading {
   // Screen-space barycentric planes λ_i = a_i·x + b_i·y + c_i, in pixel units relative to the
   // tile origin so that float keeps full precision; premultiplied by 1/w_i.
   float a[3], b[3], c[3];
-  // World-space attributes of the setup triangle's three vertices (clipped vertices are
+  // Render-space attributes of the setup triangle's three vertices (clipped vertices are
   // interpolated from the original triangle).
   Vec3 position[3], normal[3];
   Vec3 geometricNormal;
@@ -78,7 +79,7 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
   }
   Vec3 pw[3], nw[3];
   for (int v = 0; v < 3; ++v) {
-    pw[v] = Vec3(d.worldFromObject * Vec4(mesh.positions[tri[v]], 1.0f));
+    pw[v] = Vec3(d.renderFromObject * Vec4(mesh.positions[tri[v]], 1.0f));
     nw[v] = d.normalFromObject * mesh.normals[tri[v]];
   }
   for (int i = 0; i < 3; ++i) {

@@ -14,7 +14,7 @@ namespace glint {
 struct DrawShading {
   const Mesh* mesh;
   const Material* material;
-  Mat4 worldFromObject;
+  Mat4 renderFromObject;
   Mat3 normalFromObject;
 };
 

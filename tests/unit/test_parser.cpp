@@ -67,7 +67,7 @@ TEST(Parser, OverridesAreTypedAndValidated) {
   EXPECT_FLOAT_EQ(s.fog.density, 0.5f);
   // Index form and bracket form reach the same element; a bare word is a string.
   Scene t = sceneFromText(base, {"lights[0].position=[0,2,0]", "fog.mode=linear", "fog.end=3"});
-  EXPECT_EQ(t.lights[0].position, Vec3(0, 2, 0));
+  EXPECT_EQ(t.lights[0].position, DVec3(0, 2, 0));
   EXPECT_EQ(t.fog.mode, FogMode::Linear);
   try {
     sceneFromText(base, {"film.width=abc"});

@@ -164,7 +164,7 @@ TEST(Raster, GroundPlaneCrossingNearPlaneHasNoCracks) {
   cam.far = 1000.0f;
   View v = makeView(cam, w, h);
   SetupCounters c;
-  auto counts = coverageCounts(m, v.clipFromWorld, w, h, &c);
+  auto counts = coverageCounts(m, v.clipFromRender, w, h, &c)  /* camera at the origin: render = world */;
   EXPECT_GT(c.clipped.load(), 0u);
   int doubles = 0, holesBelow = 0;
   for (int y = 0; y < h; ++y)
@@ -189,7 +189,7 @@ TEST(Raster, TriangleBehindCameraAndAt1e30) {
   Camera cam;
   View v = makeView(cam, w, h);
   SetupCounters c;
-  auto counts = coverageCounts(m, v.clipFromWorld, w, h, &c);
+  auto counts = coverageCounts(m, v.clipFromRender, w, h, &c)  /* camera at the origin: render = world */;
   int covered = 0;
   for (int k : counts) {
     EXPECT_LE(k, 1);
@@ -250,7 +250,7 @@ TEST(Raster, ShadingBarycentricsMatchExactReference) {
   scene.camera.near = 0.1f;
   // The eye 0.05 above the plane y = −1, pitched down 30°: the near plane's lower edge dips
   // below the ground, so triangles in view cross the near plane.
-  scene.camera.worldFromCamera = glm::translate(Mat4(1.0f), Vec3(0, -0.95f, 0)) * glm::rotate(Mat4(1.0f), glm::radians(-30.0f), Vec3(1, 0, 0));
+  scene.camera.worldFromCamera = glm::translate(DMat4(1.0), DVec3(0, -0.95, 0)) * glm::rotate(DMat4(1.0), glm::radians(-30.0), DVec3(1, 0, 0));
   Mesh m = gridMesh(12, -6.0f, -6.0f, 6.0f, 6.0f, 0.2f, 3);
   for (auto& p : m.positions) p = Vec3(p.x, -1.0f, p.y);  // a ground plane through the near plane
   m.bounds = {};
@@ -258,7 +258,7 @@ TEST(Raster, ShadingBarycentricsMatchExactReference) {
   m.normals.assign(m.positions.size(), Vec3(0, 1, 0));
   scene.meshes.push_back(std::make_shared<const Mesh>(m));
   scene.materials.push_back(Material{});
-  scene.instances.push_back({"g", 0, 0, Mat4(1.0f)});
+  scene.instances.push_back({"g", 0, 0, DMat4(1.0)});
   RenderPlan plan = makeRenderPlan(scene);
   plan.visibilityState.cullBackFaces = false;
   SetupCounters c;
@@ -279,7 +279,7 @@ TEST(Raster, ShadingBarycentricsMatchExactReference) {
           // World position from b, projected back, lands on the pixel centre.
           const uint32_t* tri = &m.indices[3 * bins.triangle(id).primitive];
           Vec3 p = b.x * m.positions[tri[0]] + b.y * m.positions[tri[1]] + b.z * m.positions[tri[2]];
-          Vec4 clip = plan.view.clipFromWorld * Vec4(p, 1.0f);
+          Vec4 clip = plan.view.clipFromRender * Vec4(Vec3(plan.view.renderFromWorld * DVec4(DVec3(p), 1.0)), 1.0f);
           double sx = (clip.x / clip.w * 0.5 + 0.5) * scene.film.width, sy = (0.5 - clip.y / clip.w * 0.5) * scene.film.height;
           worst = std::max({worst, std::abs(sx - (x + 0.5)), std::abs(sy - (y + 0.5))});
           ++checked;
