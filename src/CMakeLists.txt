@@ -15,7 +15,10 @@ add_library(glint_core STATIC
   raster/clipper.cpp
   raster/triangle_setup.cpp
   raster/rasterizer.cpp
+  shading/surface_shader.cpp
   shading/shade_pass.cpp
+  trace/ray_tracer.cpp
+  trace/primary_pass.cpp
   film/film.cpp
   film/exr_writer.cpp
   app/renderer.cpp
@@ -27,7 +30,7 @@ target_compile_definitions(glint_core PUBLIC GLINT_VERSION="${PROJECT_VERSION}"
   GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
 target_link_libraries(glint_core PUBLIC
   OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
-  TBB::tbb glm::glm fmt::fmt)
+  TBB::tbb glm::glm fmt::fmt embree)
 
 add_executable(glint app/main.cpp)
 target_link_libraries(glint PRIVATE glint_core CLI11::CLI11)

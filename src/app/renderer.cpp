@@ -10,6 +10,8 @@
 #include "raster/rasterizer.h"
 #include "raster/triangle_setup.h"
 #include "shading/shade_pass.h"
+#include "trace/primary_pass.h"
+#include "trace/ray_tracer.h"
 
 namespace glint {
 
@@ -50,38 +52,59 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
     stats.instancesCulled = plan.instancesCulled;
     stats.addPhase("plan", sw.lap());
 
+    // The BVH exists only when some pass traces rays.
+    std::unique_ptr<RayTracer> tracer;
+    if (plan.needsRayTracing) {
+      tracer = std::make_unique<RayTracer>(scene, plan.view);
+      stats.embreeDeviceCreated = true;
+      stats.addPhase("bvh", sw.lap());
+    }
+
     SetupCounters counters;
-    TriangleBins bins = setupAndBin(plan.draws, plan.visibilityState, plan.viewport, counters);
-    stats.trianglesIn = counters.trianglesIn;
-    stats.frustumCulled = counters.frustumCulled;
-    stats.backfaceCulled = counters.backfaceCulled;
-    stats.degenerate = counters.degenerate;
-    stats.clipped = counters.clipped;
-    stats.trianglesSetup = counters.setup;
-    stats.addPhase("setup+bin", sw.lap());
+    TriangleBins bins;
+    if (!plan.rayTracedPrimary) {
+      bins = setupAndBin(plan.draws, plan.visibilityState, plan.viewport, counters);
+      stats.trianglesIn = counters.trianglesIn;
+      stats.frustumCulled = counters.frustumCulled;
+      stats.backfaceCulled = counters.backfaceCulled;
+      stats.degenerate = counters.degenerate;
+      stats.clipped = counters.clipped;
+      stats.trianglesSetup = counters.setup;
+      stats.addPhase("setup+bin", sw.lap());
+    } else {
+      bins.grid = TileGrid(scene.film.width, scene.film.height);
+      stats.trianglesIn = scene.triangleCount();
+    }
 
     const size_t pixels = size_t(scene.film.width) * scene.film.height;
     if (film.width != scene.film.width || film.height != scene.film.height || film.depth.size() != (scene.film.depthAov ? pixels : 0) ||
         film.normal.size() != (scene.film.normalAov ? pixels : 0))
       film = Film(scene.film);
-    ShadeContext shading = prepareShading(scene, plan);
+    ShadeContext shading = prepareShading(scene, plan, tracer.get());
     stats.addPhase("allocate", sw.lap());
 
     // Rasterize and shade tile by tile: a tile's depth and ids are still in cache when shaded.
-    std::atomic<uint64_t> rasterized{0}, shaded{0}, nonFinite{0};
+    std::atomic<uint64_t> rasterized{0}, shaded{0}, nonFinite{0}, shadowRays{0}, reflectionRays{0}, primaryRays{0};
     std::atomic<int> tilesDone{0};
     const int tiles = bins.grid.count();
     tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& range) {
-      auto vis = std::make_unique<TileTarget>();  // 32 KiB, reused for the tiles of this range
+      std::unique_ptr<TileTarget> vis;  // 32 KiB, reused for the tiles of this range
       for (int tile = range.begin(); tile != range.end(); ++tile) {
-        if (bins.tileIsEmpty(tile)) {
+        ShadeCounts c;
+        if (plan.rayTracedPrimary) {
+          c = tracePrimaryTile(shading, tileRect(bins.grid, tile), film);
+        } else if (bins.tileIsEmpty(tile)) {
           fillBackground(shading, tileRect(bins.grid, tile), film);
         } else {
+          if (!vis) vis = std::make_unique<TileTarget>();
           rasterized += rasterizeTile(bins, tile, plan.visibilityState, *vis);
-          ShadeCounts c = shadeTile(shading, bins, *vis, film);
-          shaded += c.shaded;
-          nonFinite += c.nonFinite;
+          c = shadeTile(shading, bins, *vis, film);
         }
+        shaded += c.shaded;
+        nonFinite += c.nonFinite;
+        shadowRays += c.rays.shadowRays;
+        reflectionRays += c.rays.reflectionRays;
+        primaryRays += c.rays.primaryRays;
         int done = ++tilesDone;
         if (options.progress) options.progress(static_cast<double>(done) / tiles);
       }
@@ -89,8 +112,11 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
     stats.fragmentsRasterized = rasterized;
     stats.fragmentsShaded = shaded;
     stats.nonFinitePixels = nonFinite;
+    stats.shadowRays = shadowRays;
+    stats.reflectionRays = reflectionRays;
+    stats.primaryRays = primaryRays;
     film.nonFiniteRepaired = nonFinite;
-    stats.addPhase("raster+shade", sw.lap());
+    stats.addPhase(plan.rayTracedPrimary ? "trace+shade" : "raster+shade", sw.lap());
   });
   return stats;
 }

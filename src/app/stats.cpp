@@ -22,6 +22,7 @@ nlohmann::json statsToJson(const RenderStats& s, const std::vector<std::pair<std
                     {"backface_culled", s.backfaceCulled}, {"degenerate_or_no_samples", s.degenerate}, {"clipped", s.clipped},
                     {"setup", s.trianglesSetup}};
   j["fragments"] = {{"rasterized", s.fragmentsRasterized}, {"shaded", s.fragmentsShaded}, {"non_finite_repaired", s.nonFinitePixels}};
+  j["rays"] = {{"shadow", s.shadowRays}, {"reflection", s.reflectionRays}, {"primary", s.primaryRays}};
   j["peak_memory_bytes"] = peakResidentBytes();
   nlohmann::json passes = nlohmann::json::array();
   for (const auto& p : s.passes) passes.push_back({{"name", p.name}, {"reason", p.reason}});

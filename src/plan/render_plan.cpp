@@ -6,6 +6,16 @@
 
 namespace glint {
 
+ShadowTechnique effectiveShadow(const Light& light, const RenderSettings& render) {
+  if (light.type == LightType::Ambient || light.shadow == ShadowTechnique::None) return ShadowTechnique::None;
+  return render.reference ? ShadowTechnique::RayTraced : light.shadow;
+}
+
+ReflectionTechnique effectiveReflection(const Material& material, const RenderSettings& render) {
+  if (material.reflection == ReflectionTechnique::None) return ReflectionTechnique::None;
+  return render.reference ? ReflectionTechnique::RayTraced : material.reflection;
+}
+
 RenderPlan makeRenderPlan(const Scene& scene) {
   RenderPlan plan;
   plan.viewport = {scene.film.width, scene.film.height};
@@ -27,14 +37,48 @@ RenderPlan makeRenderPlan(const Scene& scene) {
     plan.draws.push_back({&mesh, clipFromObject, i, scene.materials[inst.material].twoSided});
   }
 
-  plan.passes.push_back({"raster.visibility", fmt::format("primary visibility: {} of {} instances in view, depth test reversed-Z, back faces culled unless two-sided",
+  // Which effects are ray traced, and so whether a BVH is needed at all.
+  std::vector<std::string> whyRays;
+  size_t shadowLights = 0, mirrorMaterials = 0;
+  for (const Light& l : scene.lights) {
+    bool traced = effectiveShadow(l, scene.render) == ShadowTechnique::RayTraced;
+    plan.tracedShadow.push_back(traced);
+    shadowLights += traced;
+  }
+  std::vector<char> materialUsed(scene.materials.size(), 0);
+  for (const Instance& inst : scene.instances) materialUsed[inst.material] = 1;
+  for (size_t i = 0; i < scene.materials.size(); ++i) {
+    const Material& m = scene.materials[i];
+    bool traced = effectiveReflection(m, scene.render) == ReflectionTechnique::RayTraced && m.reflectivity != Rgb(0.0f) &&
+                  scene.render.maxDepth > 0;
+    plan.tracedReflection.push_back(traced);
+    mirrorMaterials += traced && materialUsed[i];
+  }
+  plan.rayTracedPrimary = scene.render.rayTracedPrimary;
+  if (shadowLights) whyRays.push_back(fmt::format("ray-traced shadows for {} light{}", shadowLights, shadowLights == 1 ? "" : "s"));
+  if (mirrorMaterials) whyRays.push_back(fmt::format("ray-traced reflections on {} material{} (max depth {})", mirrorMaterials, mirrorMaterials == 1 ? "" : "s", scene.render.maxDepth));
+  if (plan.rayTracedPrimary) whyRays.push_back("ray-traced primary visibility (render.primary)");
+  plan.needsRayTracing = !whyRays.empty() && !scene.instances.empty();
+
+  if (plan.rayTracedPrimary) {
+    plan.passes.push_back({"trace.primary", "render.primary is raytraced: one camera ray per pixel instead of the rasterizer"});
+  } else {
+    plan.passes.push_back({"raster.visibility", fmt::format("primary visibility: {} of {} instances in view, depth test reversed-Z, back faces culled unless two-sided",
                                                           plan.draws.size(), scene.instances.size())});
+  }
   plan.passes.push_back({"shade", fmt::format("Blinn-Phong with {} lights{}", scene.lights.size(),
                                               scene.fog.mode == FogMode::None ? "" : ", fog")});
   if (scene.film.depthAov) plan.passes.push_back({"aov.depth", "film.aovs asks for depth"});
   if (scene.film.normalAov) plan.passes.push_back({"aov.normal", "film.aovs asks for normal"});
-  plan.needsRayTracing = false;
-  plan.rayTracingReason = "no light or material asks for a ray-traced effect: no Embree device, no BVH";
+  if (shadowLights) plan.passes.push_back({"trace.shadows", whyRays.front()});
+  if (mirrorMaterials) plan.passes.push_back({"trace.reflections", fmt::format("{} material(s) with reflectivity and reflection \"raytraced\"", mirrorMaterials)});
+  if (plan.needsRayTracing) {
+    std::string why;
+    for (const auto& w : whyRays) why += (why.empty() ? "" : "; ") + w;
+    plan.rayTracingReason = "Embree BVH built: " + why;
+  } else {
+    plan.rayTracingReason = "no light or material asks for a ray-traced effect: no Embree device, no BVH";
+  }
   return plan;
 }
 

@@ -23,9 +23,17 @@ struct RenderPlan {
   size_t instancesCulled = 0;
   PassState visibilityState;
   std::vector<PlannedPass> passes;
-  bool needsRayTracing = false;      // builds an Embree BVH when true (R2)
+  bool needsRayTracing = false;      // builds an Embree BVH when true
   std::string rayTracingReason;
+  std::vector<char> tracedShadow;      // per light: effective technique is RayTraced
+  std::vector<char> tracedReflection;  // per material: effective technique is RayTraced
+  bool rayTracedPrimary = false;
 };
+
+// The technique actually used: a reference render replaces every approximation by RayTraced;
+// "none" stays none (the scene asked for no shadow / no reflection).
+ShadowTechnique effectiveShadow(const Light& light, const RenderSettings& render);
+ReflectionTechnique effectiveReflection(const Material& material, const RenderSettings& render);
 
 RenderPlan makeRenderPlan(const Scene& scene);
 

@@ -35,6 +35,11 @@ struct FilmSettings {
   bool normalAov = false;  // channels N.X N.Y N.Z: world-space shading normal
 };
 
+// How an effect is computed: an approximation, or the ray-traced reference. R3 and R4 add
+// techniques (environment maps, shadow maps, ...); "reference" rendering maps each to RayTraced.
+enum class ShadowTechnique { None, RayTraced };
+enum class ReflectionTechnique { None, RayTraced };
+
 struct Material {
   std::string name;
   Rgb ambient{0.1f};
@@ -43,6 +48,8 @@ struct Material {
   float shininess = 32.0f;  // Blinn specular exponent
   Rgb emission{0.0f};
   bool twoSided = false;
+  Rgb reflectivity{0.0f};  // mirror reflection weight: c += reflectivity · (radiance along the mirror direction)
+  ReflectionTechnique reflection = ReflectionTechnique::None;
 };
 
 enum class LightType { Ambient, Point, Spot, Directional };
@@ -64,6 +71,7 @@ struct Light {
   float cutoffDegrees = 180.0f;        // spot: half-angle of the cone
   float spotExponent = 0.0f;
   Attenuation attenuation;
+  ShadowTechnique shadow = ShadowTechnique::None;
 };
 
 enum class FogMode { None, Linear, Exp, Exp2 };
@@ -96,8 +104,15 @@ struct Instance {
   DMat4 worldFromObject{1.0};
 };
 
+struct RenderSettings {
+  int maxDepth = 4;             // reflection bounces traced at most
+  bool rayTracedPrimary = false;  // primary visibility by rays instead of the rasterizer (cross-check)
+  bool reference = false;       // every technique replaced by its ray-traced counterpart (--reference)
+};
+
 struct Scene {
   std::string sourceFile;  // the scene file, for metadata and messages
+  RenderSettings render;
   Camera camera;
   FilmSettings film;
   std::vector<Material> materials;

@@ -47,6 +47,7 @@ class SceneParser {
     if (auto n = top.get("objects")) parseObjects(*n);
     if (auto n = top.get("lights")) parseLights(*n);
     if (auto n = top.get("fog")) parseFog(*n);
+    if (auto n = top.get("render")) parseRender(*n);
     top.finish("the scene");
     if (auto shapes = top.get("shapes"))
       for (auto& [name, def] : shapes_)
@@ -124,6 +125,8 @@ class SceneParser {
     m.shininess = static_cast<float>(r.number("shininess", m.shininess, 0.0, 1e30));
     m.emission = r.rgb("emission", m.emission);
     m.twoSided = r.boolean("two_sided", m.twoSided);
+    m.reflectivity = r.rgb("reflectivity", m.reflectivity);
+    m.reflection = r.choice("reflection", {"none", "raytraced"}, "none") == "raytraced" ? ReflectionTechnique::RayTraced : ReflectionTechnique::None;
     r.finish("a material");
     return m;
   }
@@ -325,9 +328,32 @@ class SceneParser {
         l.cutoffDegrees = static_cast<float>(r.number("cutoff", 45.0, 0.0, 90.0));
         l.spotExponent = static_cast<float>(r.number("exponent", 0.0, 0.0, 1e30));
       }
+      if (l.type != LightType::Ambient) l.shadow = parseShadow(r);
       r.finish("a " + type + " light");
       scene_.lights.push_back(l);
     }
+  }
+
+  // "shadow": "none" | "raytraced", or {"technique": ...} (the form R4's parameters extend).
+  ShadowTechnique parseShadow(ObjectReader& r) {
+    auto n = r.get("shadow");
+    if (!n) return ShadowTechnique::None;
+    std::string t;
+    if (n->isObject()) {
+      ObjectReader o(*n);
+      t = o.require("technique", "none or raytraced").choice({"none", "raytraced"});
+      o.finish("a shadow");
+    } else {
+      t = n->choice({"none", "raytraced"});
+    }
+    return t == "raytraced" ? ShadowTechnique::RayTraced : ShadowTechnique::None;
+  }
+
+  void parseRender(const JsonNode& n) {
+    ObjectReader r(n);
+    scene_.render.maxDepth = static_cast<int>(r.integer("max_depth", 4, 0, 64));
+    scene_.render.rayTracedPrimary = r.choice("primary", {"raster", "raytraced"}, "raster") == "raytraced";
+    r.finish("render");
   }
 
   void parseFog(const JsonNode& n) {

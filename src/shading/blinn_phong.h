@@ -16,6 +16,11 @@
 #pragma once
 #include <glm/glm.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <vector>
+
 #include "scene/scene.h"
 
 namespace glint {
@@ -95,14 +100,15 @@ inline T spotFactor(const ShadingLight& sl, const TVec3<T>& l) {
 
 // Direction to the light (unit) and the attenuation·spot weight; weight 0 means unlit.
 template <class T>
-inline T lightDirection(const ShadingLight& sl, const SurfacePoint<T>& s, TVec3<T>& l) {
+inline T lightDirection(const ShadingLight& sl, const SurfacePoint<T>& s, TVec3<T>& l, T& d) {
   const Light& light = sl.light;
   if (light.type == LightType::Directional) {
     l = -TVec3<T>(light.direction);
+    d = std::numeric_limits<T>::infinity();
     return T(1);
   }
   TVec3<T> toLight = TVec3<T>(sl.position) - s.position;
-  T d = glm::length(toLight);
+  d = glm::length(toLight);
   // Singular at d = 0 (see top of file). The threshold is relative to the position's
   // magnitude, so it scales with the scene.
   T tiny = std::numeric_limits<T>::epsilon() * std::max(T(1), glm::length(s.position));
@@ -110,18 +116,30 @@ inline T lightDirection(const ShadingLight& sl, const SurfacePoint<T>& s, TVec3<
   return attenuation(light.attenuation, d) * spotFactor(sl, l);
 }
 
-template <class T>
-inline TVec3<T> shadeBlinnPhong(const Material& m, const std::vector<ShadingLight>& lights, const SurfacePoint<T>& s) {
+// Visibility of light i from the surface: 1 lit, 0 shadowed. `visibility(i, l, distance)` is
+// called only for lights that contribute (weight > 0); the default sees every light.
+struct AllLightsVisible {
+  template <class T>
+  T operator()(size_t, const TVec3<T>&, T) const { return T(1); }
+};
+
+template <class T, class Visibility = AllLightsVisible>
+inline TVec3<T> shadeBlinnPhong(const Material& m, const std::vector<ShadingLight>& lights, const SurfacePoint<T>& s,
+                                const Visibility& visibility = {}) {
   TVec3<T> c = TVec3<T>(m.emission);
   const bool materialSpecular = m.specular != Rgb(0.0f);
-  for (const ShadingLight& sl : lights) {
+  for (size_t li = 0; li < lights.size(); ++li) {
+    const ShadingLight& sl = lights[li];
     const Light& light = sl.light;
     if (light.type == LightType::Ambient) {
       c += TVec3<T>(light.diffuse) * TVec3<T>(m.ambient);
       continue;
     }
     TVec3<T> l;
-    T weight = lightDirection(sl, s, l);
+    T distance;
+    T weight = lightDirection(sl, s, l, distance);
+    if (!(weight > T(0))) continue;
+    weight *= visibility(li, l, distance);
     if (!(weight > T(0))) continue;
     T nl = std::max(T(0), glm::dot(s.normal, l));
     T spec = T(0);

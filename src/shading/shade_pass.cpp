@@ -4,20 +4,6 @@
 
 namespace glint {
 
-ShadeContext prepareShading(const Scene& scene, const RenderPlan& plan) {
-  ShadeContext ctx;
-  ctx.scene = &scene;
-  ctx.view = &plan.view;
-  ctx.draws.reserve(plan.draws.size());
-  for (const DrawItem& d : plan.draws) {
-    const Instance& inst = scene.instances[d.instance];
-    Mat4 renderFromObject = plan.view.renderFrom(inst.worldFromObject);
-    ctx.draws.push_back({d.mesh, &scene.materials[inst.material], renderFromObject, normalMatrix(renderFromObject)});
-  }
-  ctx.lights = prepareLights(scene.lights, plan.view.renderFromWorld);
-  return ctx;
-}
-
 Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, int px, int py) {
   const SetupTriangle& t = bins.triangle(id);
   const int64_t sx = sampleCoord(px), sy = sampleCoord(py);
@@ -51,14 +37,14 @@ struct TriangleShading {
   // Render-space attributes of the setup triangle's three vertices (clipped vertices are
   // interpolated from the original triangle).
   Vec3 position[3], normal[3];
-  Vec3 geometricNormal;
+  Vec3 geometricNormal;  // unit, front side (counter-clockwise winding)
   const Material* material;
   bool backFacing;
 };
 
 void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, const TileRect& rect, TriangleShading& ts) {
   const SetupTriangle& t = bins.triangle(id);
-  const DrawShading& d = ctx.draws[t.draw];
+  const InstanceShading& d = ctx.instances[ctx.drawInstance[t.draw]];
   const Mesh& mesh = *d.mesh;
   const uint32_t* tri = &mesh.indices[3 * size_t(t.primitive)];
   ts.id = id;
@@ -110,9 +96,7 @@ void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film) {
 ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film) {
   const TileRect& rect = vis.rect;
   const View& view = *ctx.view;
-  const Scene& scene = *ctx.scene;
-  const bool ortho = view.projection == Projection::Orthographic;
-  const Rgb background = scene.film.background;
+  const Rgb background = ctx.scene->film.background;
   ShadeCounts counts;
   TriangleShading ts;
   for (int py = rect.y0; py < rect.y1; ++py) {
@@ -136,30 +120,39 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
       if (!(sum > 0.0f)) { q0 = q1 = q2 = 1.0f; sum = 3.0f; }
       const float inv = 1.0f / sum;
       q0 *= inv; q1 *= inv; q2 *= inv;
-      Vec3 p = q0 * ts.position[0] + q1 * ts.position[1] + q2 * ts.position[2];
+      SurfaceSample sample;
+      sample.material = ts.material;
+      sample.position = q0 * ts.position[0] + q1 * ts.position[1] + q2 * ts.position[2];
       Vec3 n = q0 * ts.normal[0] + q1 * ts.normal[1] + q2 * ts.normal[2];
       float nlen = glm::length(n);
       // Opposite vertex normals can cancel: fall back to the geometric normal.
       n = nlen > 0.0f && std::isfinite(nlen) ? n / nlen : ts.geometricNormal;
-      if (ts.backFacing) n = -n;  // only two-sided surfaces reach here back-facing
-      Vec3 toViewer = ortho ? -view.forward : view.eye - p;
-      float vlen = glm::length(toViewer);
-      toViewer = vlen > 0.0f ? toViewer / vlen : -view.forward;
-      SurfacePoint<float> s{p, n, toViewer};
-      Rgb c = shadeBlinnPhong(*ts.material, ctx.lights, s);
-      float z = glm::dot(p - view.eye, view.forward);
-      c = applyFog(scene.fog, z, c);
-      if (!isFinite(c)) {
-        c = Rgb(0.0f);
-        ++counts.nonFinite;
-      }
-      film.color[i] = c;
-      if (!film.depth.empty()) film.depth[i] = z;
-      if (!film.normal.empty()) film.normal[i] = n;
-      ++counts.shaded;
+      // Only two-sided surfaces reach here back-facing: seen from behind, both normals flip.
+      sample.normal = ts.backFacing ? -n : n;
+      sample.geometricNormal = ts.backFacing ? -ts.geometricNormal : ts.geometricNormal;
+      writeShadedPixel(ctx, sample, i, film, counts);
     }
   }
   return counts;
+}
+
+void writeShadedPixel(const ShadeContext& ctx, const SurfaceSample& s, size_t i, Film& film, ShadeCounts& counts) {
+  const View& view = *ctx.view;
+  // Render space has the eye at the origin.
+  Vec3 toViewer = view.projection == Projection::Orthographic ? -view.forward : -s.position;
+  float vlen = glm::length(toViewer);
+  toViewer = vlen > 0.0f ? toViewer / vlen : -view.forward;
+  Rgb c = shadeSurface(ctx, s, toViewer, 0, counts.rays);
+  float z = glm::dot(s.position, view.forward);
+  c = applyFog(ctx.scene->fog, z, c);
+  if (!isFinite(c)) {
+    c = Rgb(0.0f);
+    ++counts.nonFinite;
+  }
+  film.color[i] = c;
+  if (!film.depth.empty()) film.depth[i] = z;
+  if (!film.normal.empty()) film.normal[i] = s.normal;
+  ++counts.shaded;
 }
 
 }  // namespace glint

@@ -6,31 +6,18 @@
 #include "film/film.h"
 #include "plan/render_plan.h"
 #include "raster/rasterizer.h"
-#include "shading/blinn_phong.h"
+#include "shading/surface_shader.h"
 
 namespace glint {
-
-// Per-draw data the shader needs, resolved once per frame.
-struct DrawShading {
-  const Mesh* mesh;
-  const Material* material;
-  Mat4 renderFromObject;
-  Mat3 normalFromObject;
-};
-
-struct ShadeContext {
-  const Scene* scene = nullptr;
-  const View* view = nullptr;
-  std::vector<DrawShading> draws;
-  std::vector<ShadingLight> lights;
-};
-
-ShadeContext prepareShading(const Scene& scene, const RenderPlan& plan);
 
 struct ShadeCounts {
   uint64_t shaded = 0;
   uint64_t nonFinite = 0;  // pixels whose shading gave NaN/Inf, written as 0 (tests keep it 0)
+  TraceCounts rays;
 };
+
+// Writes one shaded pixel (colour after fog, AOVs) and counts it.
+void writeShadedPixel(const ShadeContext& ctx, const SurfaceSample& s, size_t pixel, Film& film, ShadeCounts& counts);
 
 // Shades the pixels of the tile `vis` holds (background included).
 ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film);

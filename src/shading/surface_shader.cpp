@@ -1,0 +1,100 @@
+#include "shading/surface_shader.h"
+
+namespace glint {
+
+ShadeContext prepareShading(const Scene& scene, const RenderPlan& plan, const RayTracer* tracer) {
+  ShadeContext ctx;
+  ctx.scene = &scene;
+  ctx.view = &plan.view;
+  ctx.tracer = tracer;
+  ctx.maxDepth = scene.render.maxDepth;
+  ctx.instances.reserve(scene.instances.size());
+  for (const Instance& inst : scene.instances) {
+    const Material& m = scene.materials[inst.material];
+    Mat4 renderFromObject = plan.view.renderFrom(inst.worldFromObject);
+    ctx.instances.push_back({scene.meshes[inst.mesh].get(), &m, renderFromObject, normalMatrix(renderFromObject)});
+  }
+  for (size_t i = 0; i < scene.materials.size(); ++i) ctx.tracedReflection.push_back(tracer && plan.tracedReflection[i]);
+  for (const DrawItem& d : plan.draws) ctx.drawInstance.push_back(d.instance);
+  ctx.lights = prepareLights(scene.lights, plan.view.renderFromWorld);
+  for (size_t i = 0; i < scene.lights.size(); ++i) ctx.tracedShadow.push_back(tracer && plan.tracedShadow[i]);
+  return ctx;
+}
+
+SurfaceSample surfaceFromHit(const ShadeContext& ctx, const RayHit& hit, const Vec3& rayDir) {
+  const InstanceShading& inst = ctx.instances[hit.instance];
+  const Mesh& mesh = *inst.mesh;
+  const uint32_t* tri = &mesh.indices[3 * size_t(hit.primitive)];
+  const float b0 = 1.0f - hit.u - hit.v, b1 = hit.u, b2 = hit.v;
+  Vec3 pObj = b0 * mesh.positions[tri[0]] + b1 * mesh.positions[tri[1]] + b2 * mesh.positions[tri[2]];
+  Vec3 nObj = b0 * mesh.normals[tri[0]] + b1 * mesh.normals[tri[1]] + b2 * mesh.normals[tri[2]];
+  SurfaceSample s;
+  s.material = inst.material;
+  s.position = Vec3(inst.renderFromObject * Vec4(pObj, 1.0f));
+  Vec3 ng = inst.normalFromObject * glm::cross(mesh.positions[tri[1]] - mesh.positions[tri[0]], mesh.positions[tri[2]] - mesh.positions[tri[0]]);
+  float gl = glm::length(ng);
+  ng = gl > 0.0f && std::isfinite(gl) ? ng / gl : -rayDir;
+  Vec3 n = inst.normalFromObject * nObj;
+  float nl = glm::length(n);
+  n = nl > 0.0f && std::isfinite(nl) ? n / nl : ng;
+  // A ray can reach the back of a one-sided surface (from inside a closed mesh, or an open
+  // one): it is shaded like a two-sided surface seen from that side.
+  if (glm::dot(ng, rayDir) > 0.0f) {
+    ng = -ng;
+    n = -n;
+    s.backFace = true;
+  }
+  s.normal = n;
+  s.geometricNormal = ng;
+  return s;
+}
+
+namespace {
+
+// Hard shadows: one occlusion ray per light, from the surface (offset along the geometric
+// normal on the light's side) to the light (point, spot) or to infinity (directional).
+struct TracedVisibility {
+  const ShadeContext& ctx;
+  const SurfaceSample& s;
+  TraceCounts& counts;
+  template <class T>
+  T operator()(size_t light, const TVec3<T>& l, T distance) const {
+    if (!ctx.tracedShadow[light]) return T(1);
+    Vec3 dir(l);
+    Vec3 ng = glm::dot(s.geometricNormal, dir) >= 0.0f ? s.geometricNormal : -s.geometricNormal;
+    Vec3 origin = offsetRayOrigin(s.position, ng);
+    // Stop just short of the light so that geometry at the light itself (a lamp's bulb) does not
+    // shadow it; the margin is relative, so it scales with the scene.
+    float tFar = std::isfinite(float(distance)) ? float(distance) * (1.0f - 1e-4f) : std::numeric_limits<float>::infinity();
+    ++counts.shadowRays;
+    return ctx.tracer->occluded(origin, dir, tFar) ? T(0) : T(1);
+  }
+};
+
+}  // namespace
+
+Rgb shadeSurface(const ShadeContext& ctx, const SurfaceSample& s, const Vec3& toViewer, int depth, TraceCounts& counts) {
+  const SurfacePoint<float> p{s.position, s.normal, toViewer};
+  Rgb c = ctx.tracer ? shadeBlinnPhong(*s.material, ctx.lights, p, TracedVisibility{ctx, s, counts})
+                     : shadeBlinnPhong(*s.material, ctx.lights, p);
+  const Material& m = *s.material;
+  const size_t materialIndex = static_cast<size_t>(s.material - ctx.scene->materials.data());
+  if (depth >= ctx.maxDepth || m.reflectivity == Rgb(0.0f) || !ctx.tracedReflection[materialIndex]) return c;
+  // Mirror direction about the shading normal; if that dips below the geometric surface (a
+  // shading normal far from the geometric one), mirror about the geometric normal instead.
+  Vec3 r = glm::reflect(-toViewer, s.normal);
+  if (glm::dot(r, s.geometricNormal) <= 0.0f) r = glm::reflect(-toViewer, s.geometricNormal);
+  float rl = glm::length(r);
+  if (!(rl > 0.0f)) return c;
+  r /= rl;
+  ++counts.reflectionRays;
+  RayHit hit;
+  Rgb incoming = ctx.scene->film.background;  // escaped: the environment at infinity
+  if (ctx.tracer->intersect(offsetRayOrigin(s.position, s.geometricNormal), r, hit)) {
+    SurfaceSample h = surfaceFromHit(ctx, hit, r);
+    incoming = shadeSurface(ctx, h, -r, depth + 1, counts);
+  }
+  return c + m.reflectivity * incoming;
+}
+
+}  // namespace glint

@@ -1,0 +1,58 @@
+// Shading of one surface point, shared by every way of finding the point: the raster pass's
+// visibility buffer, a reflection ray's hit, a ray-traced primary. Blinn-Phong over the lights
+// (with ray-traced shadows for the lights that ask for them), plus mirror reflection traced
+// recursively up to RenderSettings::maxDepth. Rays that escape return the background colour,
+// which is the environment at infinity (R3's environment maps will replace it, on both paths).
+#pragma once
+#include "plan/render_plan.h"
+#include "shading/blinn_phong.h"
+#include "trace/ray_tracer.h"
+
+namespace glint {
+
+// Per-instance data the shader needs, resolved once per frame (all instances, not only those in
+// view: reflection rays reach the rest).
+struct InstanceShading {
+  const Mesh* mesh;
+  const Material* material;
+  Mat4 renderFromObject;
+  Mat3 normalFromObject;
+};
+
+struct ShadeContext {
+  const Scene* scene = nullptr;
+  const View* view = nullptr;
+  std::vector<InstanceShading> instances;
+  std::vector<uint32_t> drawInstance;      // plan.draws[i].instance
+  std::vector<ShadingLight> lights;        // in render space
+  std::vector<char> tracedShadow;          // per light
+  std::vector<char> tracedReflection;      // per material
+  const RayTracer* tracer = nullptr;       // null unless the plan needs rays
+  int maxDepth = 0;
+};
+
+ShadeContext prepareShading(const Scene& scene, const RenderPlan& plan, const RayTracer* tracer);
+
+// A point on a surface in render space. n (shading) and ng (geometric) are unit and face the
+// side the point is seen from.
+struct SurfaceSample {
+  Vec3 position;
+  Vec3 normal;
+  Vec3 geometricNormal;
+  const Material* material;
+  bool backFace = false;  // the ray met the surface from behind (the normals were flipped)
+};
+
+struct TraceCounts {
+  uint64_t shadowRays = 0, reflectionRays = 0, primaryRays = 0;
+  void add(const TraceCounts& o) { shadowRays += o.shadowRays; reflectionRays += o.reflectionRays; primaryRays += o.primaryRays; }
+};
+
+// Radiance leaving `s` towards the viewer (unit `toViewer`), before fog. `depth` counts the
+// reflection bounces that led here.
+Rgb shadeSurface(const ShadeContext& ctx, const SurfaceSample& s, const Vec3& toViewer, int depth, TraceCounts& counts);
+
+// The surface a ray hit, oriented to face the ray.
+SurfaceSample surfaceFromHit(const ShadeContext& ctx, const RayHit& hit, const Vec3& rayDir);
+
+}  // namespace glint

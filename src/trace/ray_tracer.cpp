@@ -1,0 +1,128 @@
+#include "trace/ray_tracer.h"
+
+#include <bit>
+#include <chrono>
+#include <cstring>
+#include <cmath>
+#include <string>
+
+#include "core/diagnostics.h"
+
+namespace glint {
+
+Vec3 offsetRayOrigin(const Vec3& p, const Vec3& n) {
+  constexpr float kOrigin = 1.0f / 32.0f;
+  constexpr float kFloatScale = 1.0f / 65536.0f;
+  constexpr float kIntScale = 256.0f;
+  Vec3 out;
+  for (int i = 0; i < 3; ++i) {
+    // Offset in ulps (integer), which scales with |p|; near the origin, where ulps are tiny,
+    // a small absolute offset instead.
+    int32_t ofi = static_cast<int32_t>(kIntScale * n[i]);
+    int32_t bits = std::bit_cast<int32_t>(p[i]);
+    float moved = std::bit_cast<float>(bits + (p[i] < 0.0f ? -ofi : ofi));
+    out[i] = std::abs(p[i]) < kOrigin ? p[i] + kFloatScale * n[i] : moved;
+  }
+  return out;
+}
+
+namespace {
+void errorCallback(void* user, RTCError code, const char* message) {
+  auto* last = static_cast<std::string*>(user);
+  *last = "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (message ? message : "");
+}
+bool finite3(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+}  // namespace
+
+RayTracer::RayTracer(const Scene& scene, const View& view) {
+  auto start = std::chrono::steady_clock::now();
+  device_ = rtcNewDevice("verbose=0");
+  if (!device_) throw RenderError("cannot create an Embree device (error " + std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
+  rtcSetDeviceErrorFunction(device_, errorCallback, &error_);
+
+  // One Embree scene per mesh; geometry is copied into Embree's padded buffers.
+  meshScenes_.assign(scene.meshes.size(), nullptr);
+  std::vector<char> used(scene.meshes.size(), 0);
+  for (const auto& inst : scene.instances) used[inst.mesh] = 1;
+  for (size_t m = 0; m < scene.meshes.size(); ++m) {
+    const Mesh& mesh = *scene.meshes[m];
+    if (!used[m] || mesh.triangleCount() == 0) continue;
+    RTCScene s = rtcNewScene(device_);
+    rtcSetSceneFlags(s, RTC_SCENE_FLAG_ROBUST);
+    RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.positions.size()));
+    auto* ix = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), mesh.triangleCount()));
+    if (!v || !ix) throw RenderError("Embree could not allocate geometry buffers: " + error_);
+    std::memcpy(v, mesh.positions.data(), mesh.positions.size() * sizeof(Vec3));
+    std::memcpy(ix, mesh.indices.data(), mesh.indices.size() * sizeof(uint32_t));
+    rtcCommitGeometry(g);
+    rtcAttachGeometryByID(s, g, 0);
+    rtcReleaseGeometry(g);
+    rtcCommitScene(s);
+    meshScenes_[m] = s;
+  }
+  // The top level: one instance per scene instance, geometry id = instance index.
+  top_ = rtcNewScene(device_);
+  rtcSetSceneFlags(top_, RTC_SCENE_FLAG_ROBUST);
+  for (uint32_t i = 0; i < scene.instances.size(); ++i) {
+    const Instance& inst = scene.instances[i];
+    if (!meshScenes_[inst.mesh]) continue;
+    Mat4 renderFromObject = view.renderFrom(inst.worldFromObject);
+    if (!isFinite(renderFromObject) || std::abs(glm::determinant(Mat3(renderFromObject))) < 1e-30f) continue;  // not invertible: not traceable
+    RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtcSetGeometryInstancedScene(g, meshScenes_[inst.mesh]);
+    rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &renderFromObject[0][0]);
+    rtcCommitGeometry(g);
+    rtcAttachGeometryByID(top_, g, i);
+    rtcReleaseGeometry(g);
+  }
+  rtcCommitScene(top_);
+  if (!error_.empty()) throw RenderError(error_);
+  buildSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+RayTracer::~RayTracer() {
+  if (top_) rtcReleaseScene(top_);
+  for (RTCScene s : meshScenes_)
+    if (s) rtcReleaseScene(s);
+  if (device_) rtcReleaseDevice(device_);
+}
+
+bool RayTracer::occluded(const Vec3& origin, const Vec3& dir, float tFar) const {
+  if (!finite3(origin) || !finite3(dir) || std::isnan(tFar)) return false;
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRay ray{};
+  ray.org_x = origin.x; ray.org_y = origin.y; ray.org_z = origin.z;
+  ray.dir_x = dir.x; ray.dir_y = dir.y; ray.dir_z = dir.z;
+  ray.tnear = 0.0f;
+  ray.tfar = tFar;
+  ray.mask = 0xffffffffu;
+  ray.flags = 0;
+  rtcOccluded1(top_, &ctx, &ray);
+  return ray.tfar < 0.0f;  // Embree sets tfar to −inf on a hit
+}
+
+bool RayTracer::intersect(const Vec3& origin, const Vec3& dir, RayHit& hit) const {
+  if (!finite3(origin) || !finite3(dir)) return false;
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  RTCRayHit rh{};
+  rh.ray.org_x = origin.x; rh.ray.org_y = origin.y; rh.ray.org_z = origin.z;
+  rh.ray.dir_x = dir.x; rh.ray.dir_y = dir.y; rh.ray.dir_z = dir.z;
+  rh.ray.tnear = 0.0f;
+  rh.ray.tfar = std::numeric_limits<float>::infinity();
+  rh.ray.mask = 0xffffffffu;
+  rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+  rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+  rtcIntersect1(top_, &ctx, &rh);
+  if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+  hit.instance = rh.hit.instID[0];
+  hit.primitive = rh.hit.primID;
+  hit.u = rh.hit.u;
+  hit.v = rh.hit.v;
+  hit.t = rh.ray.tfar;
+  return true;
+}
+
+}  // namespace glint

@@ -1,0 +1,52 @@
+// The ray-traced reference (Embree 3): an immutable BVH over every instance of the scene, in
+// render space, built only when the render plan needs rays. Meshes become Embree scenes shared
+// by their instances (instancing is kept). Committed with RTC_SCENE_FLAG_ROBUST so that rays
+// along shared edges do not slip between triangles. Rays with a NaN/Inf origin or direction
+// are never traced: they count as unoccluded misses (callers count them).
+#pragma once
+#include <embree3/rtcore.h>
+
+#include <string>
+#include <vector>
+
+#include "plan/view.h"
+#include "scene/scene.h"
+
+namespace glint {
+
+struct RayHit {
+  uint32_t instance = 0;   // index into Scene::instances
+  uint32_t primitive = 0;  // triangle of the instance's mesh
+  float u = 0.0f, v = 0.0f;  // barycentrics of corners 1 and 2
+  float t = 0.0f;
+};
+
+class RayTracer {
+ public:
+  RayTracer(const Scene& scene, const View& view);
+  ~RayTracer();
+  RayTracer(const RayTracer&) = delete;
+  RayTracer& operator=(const RayTracer&) = delete;
+
+  // True if anything lies on the open segment origin + t·dir, 0 < t < tFar (dir need not be unit).
+  bool occluded(const Vec3& origin, const Vec3& dir, float tFar) const;
+  // Nearest hit along origin + t·dir, t > 0.
+  bool intersect(const Vec3& origin, const Vec3& dir, RayHit& hit) const;
+
+  double buildSeconds() const { return buildSeconds_; }
+
+ private:
+  RTCDevice device_ = nullptr;
+  RTCScene top_ = nullptr;
+  std::vector<RTCScene> meshScenes_;
+  double buildSeconds_ = 0.0;
+  std::string error_;  // set by Embree's error callback
+};
+
+// Moves a ray origin off the surface it starts on, along the geometric normal n (pointing to
+// the side the ray leaves from), by an amount proportional to the magnitude of p: Wächter and
+// Binder, "A Fast and Robust Method for Avoiding Self-Intersection", Ray Tracing Gems ch. 6.
+// Scale-invariant: no fixed epsilon, so scenes at 1e-4 and 1e4 behave alike.
+Vec3 offsetRayOrigin(const Vec3& p, const Vec3& n);
+
+}  // namespace glint
