@@ -15,7 +15,7 @@ def type_of(node, defs):
     if "$ref" in node:
         name = node["$ref"].split("/")[-1]
         return {"vec3": "[x, y, z]", "rgb": "colour", "transform": "transform", "lookAt": "look_at",
-                "attenuation": "attenuation", "shape": "shape"}.get(name, name)
+                "attenuation": "attenuation", "shape": "shape", "shadowTechnique": "shadow", "render": "render"}.get(name, name)
     if "const" in node:
         return json.dumps(node["const"])
     if "enum" in node:
@@ -88,7 +88,7 @@ def generate():
            "## Top level", "", table(schema["properties"], defs, schema.get("required", [])), ""]
     for title, name in (("film", "film"), ("camera", "camera"), ("look_at", "lookAt"), ("transform (one step)", "transformStep"),
                         ("material", "material"), ("shape", "shape"), ("object", "object"), ("light", "light"),
-                        ("attenuation", "attenuation"), ("fog", "fog")):
+                        ("attenuation", "attenuation"), ("shadow", "shadowTechnique"), ("fog", "fog"), ("render", "render")):
         out += section(title, defs[name], defs)
     out += ["## Values", "", "- **colour**: " + defs["rgb"]["description"], "- **transform**: " + defs["transform"]["description"],
             "- Unknown keys are errors (with a \"did you mean\" suggestion); so are keys that do not apply to the chosen `type`.",

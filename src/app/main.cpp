@@ -48,7 +48,7 @@ void printWarnings(const Scene& scene, bool quiet) {
 }
 
 int cmdRender(const std::string& scenePath, const std::string& output, const std::vector<std::string>& defines, int threads,
-              const std::string& statsPath, const std::string& previewPath, bool quiet) {
+              const std::string& statsPath, const std::string& previewPath, bool quiet, bool reference) {
   checkOutputPath(output, ".exr", "the output (-o)");
   if (!previewPath.empty()) checkOutputPath(previewPath, ".png", "the preview (--preview)");
   if (!statsPath.empty()) checkOutputPath(statsPath, ".json", "the statistics file (--stats)");
@@ -56,6 +56,7 @@ int cmdRender(const std::string& scenePath, const std::string& output, const std
   auto t0 = std::chrono::steady_clock::now();
   ParseOptions opts{parseDefines(defines)};
   Scene scene = loadScene(scenePath, opts);
+  scene.render.reference = reference;
   phases.emplace_back("parse+load", secondsSince(t0));
   printWarnings(scene, quiet);
 
@@ -76,6 +77,7 @@ int cmdRender(const std::string& scenePath, const std::string& output, const std
   for (const auto& d : defines) settings += (settings.empty() ? "" : " ") + ("-D " + d);
   meta.strings.emplace_back("glint:overrides", settings);
   meta.floats.emplace_back("glint:renderSeconds", static_cast<float>(renderSeconds));
+  meta.strings.emplace_back("glint:techniques", result.stats.techniques);
   writeExr(result.film, scene.film.pixelType, output, meta);
   if (!previewPath.empty()) writePreviewPng(result.film, previewPath);
   phases.emplace_back("write", secondsSince(tw));
@@ -126,7 +128,7 @@ int main(int argc, char** argv) {
   std::string scenePath, output, statsPath, previewPath, model;
   std::vector<std::string> defines;
   int threads = 0;
-  bool quiet = false;
+  bool quiet = false, reference = false;
 
   auto* render = app.add_subcommand("render", "render a scene to OpenEXR");
   render->add_option("scene", scenePath, "scene file (.json)")->required();
@@ -136,6 +138,7 @@ int main(int argc, char** argv) {
   render->add_option("--stats", statsPath, "write timings, counters and the render plan as JSON");
   render->add_option("--preview", previewPath, "also write a tone-mapped sRGB PNG");
   render->add_flag("-q,--quiet", quiet, "print nothing but errors");
+  render->add_flag("--reference", reference, "replace every technique by its ray-traced counterpart (the reference image)");
 
   auto* validate = app.add_subcommand("validate", "check a scene file without rendering it");
   validate->add_option("scene", scenePath, "scene file (.json)")->required();
@@ -160,7 +163,7 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*render) return cmdRender(scenePath, output, defines, threads, statsPath, previewPath, quiet);
+    if (*render) return cmdRender(scenePath, output, defines, threads, statsPath, previewPath, quiet, reference);
     if (*validate) return cmdValidate(scenePath, defines, quiet);
     if (*sceneFrom) return cmdSceneFrom(model, output);
   } catch (const InputError& e) {

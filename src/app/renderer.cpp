@@ -49,6 +49,7 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
     RenderPlan plan = makeRenderPlan(scene);
     stats.passes = plan.passes;
     stats.rayTracing = plan.rayTracingReason;
+    stats.techniques = plan.techniques;
     stats.instancesCulled = plan.instancesCulled;
     stats.addPhase("plan", sw.lap());
 
@@ -57,6 +58,7 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
     if (plan.needsRayTracing) {
       tracer = std::make_unique<RayTracer>(scene, plan.view);
       stats.embreeDeviceCreated = true;
+      stats.bvhSeconds = tracer->buildSeconds();
       stats.addPhase("bvh", sw.lap());
     }
 

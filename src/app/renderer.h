@@ -25,6 +25,8 @@ struct RenderStats {
   bool embreeDeviceCreated = false;
   std::vector<PlannedPass> passes;
   std::string rayTracing;
+  std::string techniques;  // RenderPlan::techniques
+  double bvhSeconds = 0.0;
 
   void addPhase(const std::string& name, double seconds) { phaseSeconds.emplace_back(name, seconds); }
   double phase(const std::string& name) const;

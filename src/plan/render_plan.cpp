@@ -72,6 +72,15 @@ RenderPlan makeRenderPlan(const Scene& scene) {
   if (scene.film.normalAov) plan.passes.push_back({"aov.normal", "film.aovs asks for normal"});
   if (shadowLights) plan.passes.push_back({"trace.shadows", whyRays.front()});
   if (mirrorMaterials) plan.passes.push_back({"trace.reflections", fmt::format("{} material(s) with reflectivity and reflection \"raytraced\"", mirrorMaterials)});
+  // "primary=raster; reference=false; shadow[key]=raytraced; reflection[mirror]=raytraced max_depth=4"
+  plan.techniques = fmt::format("primary={}; reference={}", plan.rayTracedPrimary ? "raytraced" : "raster", scene.render.reference);
+  for (size_t i = 0; i < scene.lights.size(); ++i)
+    if (scene.lights[i].type != LightType::Ambient)
+      plan.techniques += fmt::format("; shadow[{}]={}", scene.lights[i].name, plan.tracedShadow[i] ? "raytraced" : "none");
+  for (size_t i = 0; i < scene.materials.size(); ++i)
+    if (materialUsed[i] && scene.materials[i].reflectivity != Rgb(0.0f))
+      plan.techniques += fmt::format("; reflection[{}]={}", scene.materials[i].name, plan.tracedReflection[i] ? "raytraced" : "none");
+  plan.techniques += fmt::format("; max_depth={}", scene.render.maxDepth);
   if (plan.needsRayTracing) {
     std::string why;
     for (const auto& w : whyRays) why += (why.empty() ? "" : "; ") + w;

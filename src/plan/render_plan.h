@@ -28,6 +28,7 @@ struct RenderPlan {
   std::vector<char> tracedShadow;      // per light: effective technique is RayTraced
   std::vector<char> tracedReflection;  // per material: effective technique is RayTraced
   bool rayTracedPrimary = false;
+  std::string techniques;  // which technique made each effect, for the output's metadata
 };
 
 // The technique actually used: a reference render replaces every approximation by RayTraced;

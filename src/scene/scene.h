@@ -110,9 +110,18 @@ struct RenderSettings {
   bool reference = false;       // every technique replaced by its ray-traced counterpart (--reference)
 };
 
+// A scene's default sweep for `glint compare`: each key path with the values (JSON text, as
+// a -D value) it takes.
+struct CompareSettings {
+  std::vector<std::pair<std::string, std::vector<std::string>>> vary;
+  int repeat = 3;
+  double threshold = 0.05;
+};
+
 struct Scene {
   std::string sourceFile;  // the scene file, for metadata and messages
   RenderSettings render;
+  CompareSettings compare;
   Camera camera;
   FilmSettings film;
   std::vector<Material> materials;

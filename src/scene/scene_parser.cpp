@@ -48,6 +48,7 @@ class SceneParser {
     if (auto n = top.get("lights")) parseLights(*n);
     if (auto n = top.get("fog")) parseFog(*n);
     if (auto n = top.get("render")) parseRender(*n);
+    if (auto n = top.get("compare")) parseCompare(*n);
     top.finish("the scene");
     if (auto shapes = top.get("shapes"))
       for (auto& [name, def] : shapes_)
@@ -354,6 +355,24 @@ class SceneParser {
     scene_.render.maxDepth = static_cast<int>(r.integer("max_depth", 4, 0, 64));
     scene_.render.rayTracedPrimary = r.choice("primary", {"raster", "raytraced"}, "raster") == "raytraced";
     r.finish("render");
+  }
+
+  void parseCompare(const JsonNode& n) {
+    ObjectReader r(n);
+    if (auto v = r.get("vary")) {
+      ObjectReader vr(*v);
+      for (auto it = v->value->begin(); it != v->value->end(); ++it) {
+        JsonNode values = *vr.get(it.key());
+        size_t count = values.size();
+        if (count == 0) values.fail("a sweep needs at least one value");
+        std::vector<std::string> texts;
+        for (size_t i = 0; i < count; ++i) texts.push_back(values[i].value->is_string() ? values[i].value->get<std::string>() : values[i].value->dump());
+        scene_.compare.vary.emplace_back(it.key(), texts);
+      }
+    }
+    scene_.compare.repeat = static_cast<int>(r.integer("repeat", 3, 1, 100));
+    scene_.compare.threshold = r.number("threshold", 0.05, 0.0, 1e30);
+    r.finish("compare (vary, repeat, threshold)");
   }
 
   void parseFog(const JsonNode& n) {
