@@ -9,6 +9,7 @@ add_executable(glint_tests
   unit/test_gltf.cpp
   unit/test_render.cpp
   unit/test_cli.cpp
+  unit/test_reference.cpp
 )
 target_link_libraries(glint_tests PRIVATE glint_core GTest::gtest GTest::gtest_main)
 target_compile_definitions(glint_tests PRIVATE

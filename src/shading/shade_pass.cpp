@@ -38,6 +38,7 @@ struct TriangleShading {
   // interpolated from the original triangle).
   Vec3 position[3], normal[3];
   Vec3 geometricNormal;  // unit, front side (counter-clockwise winding)
+  float scale;           // largest coordinate magnitude of the original triangle
   const Material* material;
   bool backFacing;
 };
@@ -75,6 +76,8 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
     ts.position[i] = bo.x * pw[0] + bo.y * pw[1] + bo.z * pw[2];
     ts.normal[i] = bo.x * nw[0] + bo.y * nw[1] + bo.z * nw[2];
   }
+  ts.scale = 0.0f;
+  for (const Vec3& v : pw) ts.scale = std::max({ts.scale, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
   Vec3 g = glm::cross(pw[1] - pw[0], pw[2] - pw[0]);
   float gl = glm::length(g);
   ts.geometricNormal = gl > 0.0f && std::isfinite(gl) ? g / gl : -ctx.view->forward;
@@ -122,6 +125,7 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
       q0 *= inv; q1 *= inv; q2 *= inv;
       SurfaceSample sample;
       sample.material = ts.material;
+      sample.scale = ts.scale;
       sample.position = q0 * ts.position[0] + q1 * ts.position[1] + q2 * ts.position[2];
       Vec3 n = q0 * ts.normal[0] + q1 * ts.normal[1] + q2 * ts.normal[2];
       float nlen = glm::length(n);

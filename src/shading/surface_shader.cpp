@@ -31,6 +31,10 @@ SurfaceSample surfaceFromHit(const ShadeContext& ctx, const RayHit& hit, const V
   SurfaceSample s;
   s.material = inst.material;
   s.position = Vec3(inst.renderFromObject * Vec4(pObj, 1.0f));
+  for (int k = 0; k < 3; ++k) {
+    Vec3 v = Vec3(inst.renderFromObject * Vec4(mesh.positions[tri[k]], 1.0f));
+    s.scale = std::max({s.scale, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+  }
   Vec3 ng = inst.normalFromObject * glm::cross(mesh.positions[tri[1]] - mesh.positions[tri[0]], mesh.positions[tri[2]] - mesh.positions[tri[0]]);
   float gl = glm::length(ng);
   ng = gl > 0.0f && std::isfinite(gl) ? ng / gl : -rayDir;
@@ -62,7 +66,7 @@ struct TracedVisibility {
     if (!ctx.tracedShadow[light]) return T(1);
     Vec3 dir(l);
     Vec3 ng = glm::dot(s.geometricNormal, dir) >= 0.0f ? s.geometricNormal : -s.geometricNormal;
-    Vec3 origin = offsetRayOrigin(s.position, ng);
+    Vec3 origin = offsetRayOrigin(s.position, ng, s.scale);
     // Stop just short of the light so that geometry at the light itself (a lamp's bulb) does not
     // shadow it; the margin is relative, so it scales with the scene.
     float tFar = std::isfinite(float(distance)) ? float(distance) * (1.0f - 1e-4f) : std::numeric_limits<float>::infinity();
@@ -90,7 +94,7 @@ Rgb shadeSurface(const ShadeContext& ctx, const SurfaceSample& s, const Vec3& to
   ++counts.reflectionRays;
   RayHit hit;
   Rgb incoming = ctx.scene->film.background;  // escaped: the environment at infinity
-  if (ctx.tracer->intersect(offsetRayOrigin(s.position, s.geometricNormal), r, hit)) {
+  if (ctx.tracer->intersect(offsetRayOrigin(s.position, s.geometricNormal, s.scale), r, hit)) {
     SurfaceSample h = surfaceFromHit(ctx, hit, r);
     incoming = shadeSurface(ctx, h, -r, depth + 1, counts);
   }

@@ -40,6 +40,7 @@ struct SurfaceSample {
   Vec3 normal;
   Vec3 geometricNormal;
   const Material* material;
+  float scale = 0.0f;     // largest coordinate magnitude of the triangle, for ray offsets
   bool backFace = false;  // the ray met the surface from behind (the normals were flipped)
 };
 

@@ -37,7 +37,7 @@ ShadeCounts tracePrimaryTile(const ShadeContext& ctx, const TileRect& rect, Film
         SurfaceSample s = surfaceFromHit(ctx, hit, dir);
         if (glm::dot(s.position, view.forward) > view.far) break;
         if (s.backFace && !s.material->twoSided) {
-          o = offsetRayOrigin(s.position, -s.geometricNormal);  // −ng points along the ray here
+          o = offsetRayOrigin(s.position, -s.geometricNormal, s.scale);  // −ng points along the ray here
           continue;
         }
         writeShadedPixel(ctx, s, i, film, counts);

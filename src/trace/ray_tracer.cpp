@@ -10,10 +10,12 @@
 
 namespace glint {
 
-Vec3 offsetRayOrigin(const Vec3& p, const Vec3& n) {
-  constexpr float kOrigin = 1.0f / 32.0f;
-  constexpr float kFloatScale = 1.0f / 65536.0f;
+Vec3 offsetRayOrigin(const Vec3& p, const Vec3& n, float scale) {
   constexpr float kIntScale = 256.0f;
+  // 256 ulps ≈ 3e−5 relative: below scale/32 a coordinate's own ulps are too small for the
+  // error it carries, which is relative to `scale`; there the offset is scale/65536.
+  const float kOrigin = scale / 32.0f;
+  const float kFloatScale = scale / 65536.0f;
   Vec3 out;
   for (int i = 0; i < 3; ++i) {
     // Offset in ulps (integer), which scales with |p|; near the origin, where ulps are tiny,
@@ -21,7 +23,7 @@ Vec3 offsetRayOrigin(const Vec3& p, const Vec3& n) {
     int32_t ofi = static_cast<int32_t>(kIntScale * n[i]);
     int32_t bits = std::bit_cast<int32_t>(p[i]);
     float moved = std::bit_cast<float>(bits + (p[i] < 0.0f ? -ofi : ofi));
-    out[i] = std::abs(p[i]) < kOrigin ? p[i] + kFloatScale * n[i] : moved;
+    out[i] = std::abs(p[i]) < kOrigin || !(scale > 0.0f) ? p[i] + kFloatScale * n[i] : moved;
   }
   return out;
 }

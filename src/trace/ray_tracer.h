@@ -43,10 +43,14 @@ class RayTracer {
   std::string error_;  // set by Embree's error callback
 };
 
-// Moves a ray origin off the surface it starts on, along the geometric normal n (pointing to
-// the side the ray leaves from), by an amount proportional to the magnitude of p: Wächter and
-// Binder, "A Fast and Robust Method for Avoiding Self-Intersection", Ray Tracing Gems ch. 6.
-// Scale-invariant: no fixed epsilon, so scenes at 1e-4 and 1e4 behave alike.
-Vec3 offsetRayOrigin(const Vec3& p, const Vec3& n);
+// Moves a ray origin off the surface it starts on, along the geometric normal n (unit, pointing
+// to the side the ray leaves from). After Wächter and Binder, "A Fast and Robust Method for
+// Avoiding Self-Intersection" (Ray Tracing Gems ch. 6): 256 ulps of each coordinate, and, for
+// coordinates near 0 whose ulps are tiny, a fixed fraction of the surface's scale instead. The
+// book fixes that floor at 1/65536 below |p| < 1/32, which assumes unit-sized scenes (at 1e−4
+// scale it is 15 % of an object); here both are relative to `scale`, the largest coordinate
+// magnitude of the triangle the point lies on, since the error of an interpolated point is
+// relative to its vertices. No fixed epsilon: scenes at 1e−4 and 1e4 behave alike.
+Vec3 offsetRayOrigin(const Vec3& p, const Vec3& n, float scale);
 
 }  // namespace glint

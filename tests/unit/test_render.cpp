@@ -92,7 +92,9 @@ TEST(Render, GoldenImages) {
     std::string stem = fs::path(f).stem().string();
     SCOPED_TRACE(stem);
     std::string ref = sourcePath("reference_renders/" + stem + ".exr");
-    RenderResult r = renderScene(loadScene(f));
+    Scene scene = loadScene(f);
+    scene.render.reference = true;  // as scripts/make-references renders them
+    RenderResult r = renderScene(scene);
     Image actual = filmImage(r.film, true);
     if (!fs::exists(ref)) {
       writeFailureImages(stem, actual, Image{});
