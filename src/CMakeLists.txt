@@ -21,6 +21,10 @@ add_library(glint_core STATIC
   trace/primary_pass.cpp
   film/film.cpp
   film/exr_writer.cpp
+  compare/image_metrics.cpp
+  compare/image_files.cpp
+  compare/sweep.cpp
+  compare/report_html.cpp
   app/renderer.cpp
   app/progress.cpp
   app/stats.cpp

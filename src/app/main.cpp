@@ -11,6 +11,8 @@
 #include "app/progress.h"
 #include "app/renderer.h"
 #include "app/stats.h"
+#include "compare/image_files.h"
+#include "compare/sweep.h"
 #include "film/exr_writer.h"
 #include "scene/scene_from_model.h"
 #include "scene/scene_parser.h"
@@ -118,6 +120,34 @@ int cmdSceneFrom(const std::string& model, const std::string& output) {
   return kExitOk;
 }
 
+std::string formatErrors(const ImageErrors& e) {
+  return fmt::format("RMSE {:.6g}  PSNR {:.2f} dB  relMSE {:.6g}  max|Δ| {:.6g}  above-threshold {:.3f} %  FLIP {:.5f}  SSIM {:.5f}", e.rmse, e.psnr,
+                     e.relMse, e.maxAbs, e.percentAbove, e.flip, e.ssim);
+}
+
+int cmdDiff(const std::string& a, const std::string& b, const std::string& heatmap, double threshold) {
+  if (!heatmap.empty()) checkOutputPath(heatmap, ".png", "the heatmap (--heatmap)");
+  RgbImage ia = readRgbImage(a), ib = readRgbImage(b);
+  if (ia.width != ib.width || ia.height != ib.height)
+    throw InputError(fmt::format("image sizes differ: {} is {}×{}, {} is {}×{}", a, ia.width, ia.height, b, ib.width, ib.height));
+  ImageErrors e = compareImages(ia, ib, threshold);
+  std::cout << formatErrors(e) << "\n";
+  if (!heatmap.empty()) writeHeatmapPng(flipMap(toneMap(ia), toneMap(ib)), ia.width, ia.height, heatmap);
+  return kExitOk;
+}
+
+int cmdCompare(SweepOptions opt, const std::vector<std::string>& varies) {
+  for (const auto& v : varies) opt.vary.push_back(parseVary(v));
+  SweepResult r = runSweep(opt);
+  std::cout << fmt::format("reference: {:.2f} ms\n", r.referenceSeconds * 1e3);
+  for (size_t i = 0; i < r.variants.size(); ++i) {
+    const auto& v = r.variants[i];
+    std::cout << fmt::format("[{}]{} {}: {:.2f} ms  {}\n", i, v.pareto ? " *" : "", v.label, v.seconds * 1e3, formatErrors(v.errors));
+  }
+  std::cout << "wrote " << opt.outDir << "/results.csv, results.json, report.html (* = Pareto-optimal)\n";
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -145,6 +175,25 @@ int main(int argc, char** argv) {
   validate->add_option("-D,--define", defines, "override a scene value: -D key.path=value (repeatable)");
   validate->add_flag("-q,--quiet", quiet, "print nothing but errors");
 
+  SweepOptions sweep;
+  std::vector<std::string> varies;
+  auto* compare = app.add_subcommand("compare", "render the reference and a sweep of variants; report error against time");
+  compare->add_option("scene", sweep.scenePath, "scene file (.json)")->required();
+  compare->add_option("--vary", varies, "KEY=V1,V2,… (repeatable; the sweep is the cartesian product; replaces the scene's compare block)");
+  compare->add_option("-o,--output", sweep.outDir, "output folder (default compare-out)");
+  compare->add_option("--repeat", sweep.repeat, "renders per variant; the median time is reported")->check(CLI::Range(1, 100));
+  compare->add_option("--threshold", sweep.threshold, "per-pixel error threshold on tone-mapped values")->check(CLI::Range(0.0, 1.0));
+  compare->add_option("--threads", sweep.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+  compare->add_flag("-q,--quiet", sweep.quiet, "no progress lines");
+
+  std::string diffA, diffB, heatmap;
+  double diffThreshold = 0.05;
+  auto* diff = app.add_subcommand("diff", "error metrics between two images (any EXR pair), and a FLIP heatmap");
+  diff->add_option("test", diffA, "image to judge")->required();
+  diff->add_option("reference", diffB, "reference image")->required();
+  diff->add_option("--heatmap", heatmap, "write the per-pixel FLIP map as a PNG");
+  diff->add_option("--threshold", diffThreshold, "per-pixel error threshold on tone-mapped values")->check(CLI::Range(0.0, 1.0));
+
   auto* sceneFrom = app.add_subcommand("scene-from", "write a starting scene around a glTF model");
   sceneFrom->add_option("model", model, "model (.gltf or .glb)")->required();
   sceneFrom->add_option("-o,--output", output, "scene file to write (.json)")->required();
@@ -166,6 +215,8 @@ int main(int argc, char** argv) {
     if (*render) return cmdRender(scenePath, output, defines, threads, statsPath, previewPath, quiet, reference);
     if (*validate) return cmdValidate(scenePath, defines, quiet);
     if (*sceneFrom) return cmdSceneFrom(model, output);
+    if (*compare) return cmdCompare(sweep, varies);
+    if (*diff) return cmdDiff(diffA, diffB, heatmap, diffThreshold);
   } catch (const InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;

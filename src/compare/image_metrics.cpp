@@ -1,0 +1,254 @@
+#include "compare/image_metrics.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace glint {
+
+float toSrgb(float v) {
+  v = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
+  return v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+}
+float fromSrgb(float v) { return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f); }
+
+RgbImage toneMap(const RgbImage& linear) {
+  RgbImage out = linear;
+  for (float& v : out.rgb) v = toSrgb(v);
+  return out;
+}
+
+namespace {
+
+using Vec3d = std::array<double, 3>;
+
+// sRGB-linear → XYZ (D65) and back.
+Vec3d linearRgbToXyz(const Vec3d& c) {
+  return {0.4124564 * c[0] + 0.3575761 * c[1] + 0.1804375 * c[2], 0.2126729 * c[0] + 0.7151522 * c[1] + 0.0721750 * c[2],
+          0.0193339 * c[0] + 0.1191920 * c[1] + 0.9503041 * c[2]};
+}
+Vec3d xyzToLinearRgb(const Vec3d& c) {
+  return {3.2404542 * c[0] - 1.5371385 * c[1] - 0.4985314 * c[2], -0.9692660 * c[0] + 1.8760108 * c[1] + 0.0415560 * c[2],
+          0.0556434 * c[0] - 0.2040259 * c[1] + 1.0572252 * c[2]};
+}
+const Vec3d kWhite = linearRgbToXyz({1.0, 1.0, 1.0});  // reference white of the XYZ conversions
+
+// YyCxCz: a linearised CIELAB (FLIP §3.1), in which the spatial filters are applied.
+Vec3d xyzToYCxCz(const Vec3d& c) {
+  double y = c[1] / kWhite[1];
+  return {116.0 * y - 16.0, 500.0 * (c[0] / kWhite[0] - y), 200.0 * (y - c[2] / kWhite[2])};
+}
+Vec3d yCxCzToXyz(const Vec3d& c) {
+  double y = (c[0] + 16.0) / 116.0;
+  return {(c[1] / 500.0 + y) * kWhite[0], y * kWhite[1], (y - c[2] / 200.0) * kWhite[2]};
+}
+double labF(double t) {
+  const double d = 6.0 / 29.0;
+  return t > d * d * d ? std::cbrt(t) : t / (3.0 * d * d) + 4.0 / 29.0;
+}
+Vec3d xyzToLab(const Vec3d& c) {
+  double fx = labF(c[0] / kWhite[0]), fy = labF(c[1] / kWhite[1]), fz = labF(c[2] / kWhite[2]);
+  return {116.0 * fy - 16.0, 500.0 * (fx - fy), 200.0 * (fy - fz)};
+}
+// Hunt effect: chroma scales with lightness (FLIP §3.1).
+Vec3d hunt(const Vec3d& lab) { return {lab[0], 0.01 * lab[0] * lab[1], 0.01 * lab[0] * lab[2]}; }
+double hyab(const Vec3d& a, const Vec3d& b) {
+  return std::abs(a[0] - b[0]) + std::sqrt((a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]));
+}
+Vec3d labFromLinearRgb(const Vec3d& c) { return xyzToLab(linearRgbToXyz(c)); }
+
+// Separable 1D convolution with clamp-to-edge borders.
+std::vector<double> convolve(const std::vector<double>& img, int w, int h, const std::vector<double>& k, bool horizontal) {
+  const int r = static_cast<int>(k.size() / 2);
+  std::vector<double> out(img.size());
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      double s = 0.0;
+      for (int i = -r; i <= r; ++i) {
+        int xx = horizontal ? std::clamp(x + i, 0, w - 1) : x, yy = horizontal ? y : std::clamp(y + i, 0, h - 1);
+        s += k[i + r] * img[size_t(yy) * w + xx];
+      }
+      out[size_t(y) * w + x] = s;
+    }
+  return out;
+}
+
+// The contrast sensitivity filters of FLIP §3.2 are, in the spatial domain, a sum of two
+// Gaussians per channel (flipMap builds them); exp(−π²(x²+y²)/b) is separable.
+
+}  // namespace
+
+std::vector<float> flipMap(const RgbImage& test, const RgbImage& ref, double ppd) {
+  if (test.width != ref.width || test.height != ref.height) throw std::invalid_argument("FLIP: image sizes differ");
+  const int w = test.width, h = test.height;
+  const size_t n = size_t(w) * h;
+  // Colour pipeline (§3.1–3.3): sRGB → linear → YyCxCz, filtered by the CSFs, → linear RGB
+  // clamped → L*a*b* → Hunt → HyAB.
+  auto opponent = [&](const RgbImage& img) {
+    std::array<std::vector<double>, 3> ch;
+    for (auto& c : ch) c.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      Vec3d lin = {fromSrgb(img.rgb[3 * i]), fromSrgb(img.rgb[3 * i + 1]), fromSrgb(img.rgb[3 * i + 2])};
+      Vec3d o = xyzToYCxCz(linearRgbToXyz(lin));
+      for (int c = 0; c < 3; ++c) ch[c][i] = o[c];
+    }
+    return ch;
+  };
+  auto filtered = [&](const RgbImage& img) {
+    auto ch = opponent(img);
+    // (a1, b1, a2, b2) for the achromatic, red-green and blue-yellow channels.
+    const double p[3][4] = {{1.0, 0.0047, 0.0, 1e-5}, {1.0, 0.0053, 0.0, 1e-5}, {34.1, 0.04, 13.5, 0.025}};
+    for (int c = 0; c < 3; ++c) {
+      const double pi2 = std::numbers::pi * std::numbers::pi;
+      int radius = static_cast<int>(std::ceil(3.0 * std::sqrt(std::max(p[c][1], p[c][3]) / (2.0 * pi2)) * ppd));
+      // Build the 2D kernel as the two Gaussian terms, each separable, weights normalised jointly.
+      std::vector<double> k1(2 * radius + 1), k2(2 * radius + 1);
+      for (int i = -radius; i <= radius; ++i) {
+        double x = i / ppd;
+        k1[i + radius] = std::exp(-pi2 * x * x / p[c][1]);
+        k2[i + radius] = std::exp(-pi2 * x * x / p[c][3]);
+      }
+      double s1 = 0, s2 = 0;
+      for (double a : k1) for (double b : k1) s1 += a * b;
+      for (double a : k2) for (double b : k2) s2 += a * b;
+      double w1 = p[c][0] * (std::numbers::pi / p[c][1]) * s1, w2 = p[c][2] * (std::numbers::pi / p[c][3]) * s2;
+      std::vector<double> t1 = convolve(convolve(ch[c], w, h, k1, true), w, h, k1, false);
+      std::vector<double> out(n);
+      if (w2 > 0.0) {
+        std::vector<double> t2 = convolve(convolve(ch[c], w, h, k2, true), w, h, k2, false);
+        for (size_t i = 0; i < n; ++i) out[i] = (w1 * t1[i] / s1 + w2 * t2[i] / s2) / (w1 + w2);
+      } else {
+        for (size_t i = 0; i < n; ++i) out[i] = t1[i] / s1;
+      }
+      ch[c] = out;
+    }
+    std::vector<Vec3d> lab(n);
+    for (size_t i = 0; i < n; ++i) {
+      Vec3d rgb = xyzToLinearRgb(yCxCzToXyz({ch[0][i], ch[1][i], ch[2][i]}));
+      for (double& v : rgb) v = std::clamp(v, 0.0, 1.0);
+      lab[i] = hunt(labFromLinearRgb(rgb));
+    }
+    return lab;
+  };
+  std::vector<Vec3d> labT = filtered(test), labR = filtered(ref);
+  const double qc = 0.7, pc = 0.4, pt = 0.95;
+  const double cmax = std::pow(hyab(hunt(labFromLinearRgb({0, 1, 0})), hunt(labFromLinearRgb({0, 0, 1}))), qc);
+
+  // Feature pipeline (§3.4): edges and points of the achromatic channel, normalised to [0, 1],
+  // with Gaussian first and second derivatives of σ = 0.5·0.082°·ppd.
+  auto luminance = [&](const RgbImage& img) {
+    std::vector<double> y(n);
+    auto ch = opponent(img);
+    for (size_t i = 0; i < n; ++i) y[i] = (ch[0][i] + 16.0) / 116.0;
+    return y;
+  };
+  const double sigma = 0.5 * 0.082 * ppd;
+  const int fr = static_cast<int>(std::ceil(3.0 * sigma));
+  std::vector<double> g(2 * fr + 1), d1(2 * fr + 1), d2(2 * fr + 1);
+  for (int i = -fr; i <= fr; ++i) {
+    double x = i, e = std::exp(-x * x / (2 * sigma * sigma));
+    g[i + fr] = e;
+    d1[i + fr] = -x * e;
+    d2[i + fr] = (x * x / (sigma * sigma) - 1.0) * e;
+  }
+  auto normalise = [](std::vector<double>& k, bool zeroMean) {
+    if (!zeroMean) { double s = 0; for (double v : k) s += v; for (double& v : k) v /= s; return; }
+    double pos = 0, neg = 0;
+    for (double v : k) (v > 0 ? pos : neg) += v;
+    for (double& v : k) v = v > 0 ? v / pos : v / -neg;
+  };
+  normalise(g, false);
+  normalise(d1, true);
+  // The second derivative kernel: subtract its mean, then scale positive and negative parts.
+  { double m = 0; for (double v : d2) m += v; m /= d2.size(); for (double& v : d2) v -= m; normalise(d2, true); }
+  auto features = [&](const std::vector<double>& y, std::vector<double>& edges, std::vector<double>& points) {
+    std::vector<double> ex = convolve(convolve(y, w, h, d1, true), w, h, g, false);
+    std::vector<double> ey = convolve(convolve(y, w, h, g, true), w, h, d1, false);
+    std::vector<double> px = convolve(convolve(y, w, h, d2, true), w, h, g, false);
+    std::vector<double> py = convolve(convolve(y, w, h, g, true), w, h, d2, false);
+    edges.resize(n);
+    points.resize(n);
+    for (size_t i = 0; i < n; ++i) {
+      edges[i] = std::hypot(ex[i], ey[i]);
+      points[i] = std::hypot(px[i], py[i]);
+    }
+  };
+  std::vector<double> eT, pT, eR, pR;
+  features(luminance(test), eT, pT);
+  features(luminance(ref), eR, pR);
+
+  std::vector<float> out(n);
+  for (size_t i = 0; i < n; ++i) {
+    double ec = std::pow(hyab(labT[i], labR[i]), qc);
+    double dc = ec < pc * cmax ? pt / (pc * cmax) * ec : pt + (ec - pc * cmax) / (cmax - pc * cmax) * (1.0 - pt);
+    double df = std::pow(std::max(std::abs(eT[i] - eR[i]), std::abs(pT[i] - pR[i])) / std::numbers::sqrt2, 0.5);
+    out[i] = static_cast<float>(std::clamp(std::pow(dc, 1.0 - df), 0.0, 1.0));
+  }
+  return out;
+}
+
+double meanSsim(const std::vector<float>& a, const std::vector<float>& b, int w, int h) {
+  const int r = 5;
+  const double sigma = 1.5, c1 = 0.01 * 0.01, c2 = 0.03 * 0.03;
+  std::vector<double> k(2 * r + 1);
+  double s = 0;
+  for (int i = -r; i <= r; ++i) s += k[i + r] = std::exp(-i * i / (2 * sigma * sigma));
+  for (double& v : k) v /= s;
+  const size_t n = size_t(w) * h;
+  std::vector<double> A(a.begin(), a.end()), B(b.begin(), b.end()), AA(n), BB(n), AB(n);
+  for (size_t i = 0; i < n; ++i) { AA[i] = A[i] * A[i]; BB[i] = B[i] * B[i]; AB[i] = A[i] * B[i]; }
+  auto blur = [&](const std::vector<double>& x) { return convolve(convolve(x, w, h, k, true), w, h, k, false); };
+  auto ma = blur(A), mb = blur(B), saa = blur(AA), sbb = blur(BB), sab = blur(AB);
+  double total = 0;
+  for (size_t i = 0; i < n; ++i) {
+    double va = std::max(0.0, saa[i] - ma[i] * ma[i]), vb = std::max(0.0, sbb[i] - mb[i] * mb[i]), cov = sab[i] - ma[i] * mb[i];
+    total += ((2 * ma[i] * mb[i] + c1) * (2 * cov + c2)) / ((ma[i] * ma[i] + mb[i] * mb[i] + c1) * (va + vb + c2));
+  }
+  return total / std::max<size_t>(n, 1);
+}
+
+ImageErrors compareImages(const RgbImage& test, const RgbImage& ref, double threshold) {
+  if (test.width != ref.width || test.height != ref.height)
+    throw std::invalid_argument("image sizes differ: " + std::to_string(test.width) + "×" + std::to_string(test.height) + " vs " +
+                                std::to_string(ref.width) + "×" + std::to_string(ref.height));
+  ImageErrors e;
+  const size_t n = size_t(test.width) * test.height;
+  double se = 0, rel = 0;
+  for (size_t i = 0; i < 3 * n; ++i) {
+    double a = std::isfinite(test.rgb[i]) ? test.rgb[i] : 0.0, b = std::isfinite(ref.rgb[i]) ? ref.rgb[i] : 0.0;
+    double d = a - b;
+    se += d * d;
+    rel += d * d / (b * b + kRelMseEpsilon);
+    e.maxAbs = std::max(e.maxAbs, std::abs(d));
+  }
+  e.rmse = std::sqrt(se / std::max<size_t>(3 * n, 1));
+  e.relMse = rel / std::max<size_t>(3 * n, 1);
+  RgbImage tt = toneMap(test), tr = toneMap(ref);
+  double ldrSe = 0;
+  size_t above = 0;
+  std::vector<float> yt(n), yr(n);
+  for (size_t i = 0; i < n; ++i) {
+    double worst = 0;
+    for (int c = 0; c < 3; ++c) {
+      double d = double(tt.rgb[3 * i + c]) - tr.rgb[3 * i + c];
+      ldrSe += d * d;
+      worst = std::max(worst, std::abs(d));
+    }
+    above += worst > threshold;
+    yt[i] = 0.2126f * tt.rgb[3 * i] + 0.7152f * tt.rgb[3 * i + 1] + 0.0722f * tt.rgb[3 * i + 2];
+    yr[i] = 0.2126f * tr.rgb[3 * i] + 0.7152f * tr.rgb[3 * i + 1] + 0.0722f * tr.rgb[3 * i + 2];
+  }
+  double ldrMse = ldrSe / std::max<size_t>(3 * n, 1);
+  e.psnr = ldrMse > 0 ? 10.0 * std::log10(1.0 / ldrMse) : 999.0;
+  e.percentAbove = 100.0 * double(above) / std::max<size_t>(n, 1);
+  std::vector<float> f = flipMap(tt, tr);
+  double fs = 0;
+  for (float v : f) fs += v;
+  e.flip = fs / std::max<size_t>(n, 1);
+  e.ssim = meanSsim(yt, yr, test.width, test.height);
+  return e;
+}
+
+}  // namespace glint

@@ -1,0 +1,46 @@
+// Error metrics between an image and its reference (docs/COMPARE.md). HDR metrics are computed on
+// the linear radiance; LDR metrics on tone-mapped images (clamp to [0, 1], then sRGB), which is
+// what FLIP and SSIM are defined for.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace glint {
+
+struct RgbImage {
+  int width = 0, height = 0;
+  std::vector<float> rgb;  // linear, interleaved
+  float at(int x, int y, int c) const { return rgb[(size_t(y) * width + x) * 3 + c]; }
+};
+
+// The sRGB transfer function of a clamped linear value, and its inverse.
+float toSrgb(float linear);
+float fromSrgb(float encoded);
+// Tone-mapped copy: clamp to [0, 1] then sRGB encoding.
+RgbImage toneMap(const RgbImage& linear);
+
+constexpr double kRelMseEpsilon = 0.01;  // relMSE = mean (a − b)² / (b² + ε)
+
+struct ImageErrors {
+  double rmse = 0;          // linear, over all channels
+  double relMse = 0;        // linear, ε = kRelMseEpsilon
+  double maxAbs = 0;        // linear, largest channel difference
+  double psnr = 0;          // tone-mapped, peak 1, dB (infinite for identical images: reported as 999)
+  double percentAbove = 0;  // tone-mapped: pixels whose largest channel error exceeds the threshold, %
+  double flip = 0;          // mean LDR-FLIP, in [0, 1]
+  double ssim = 0;          // mean SSIM of the tone-mapped luminance, 1 for identical images
+};
+
+// Throws std::invalid_argument when the sizes differ.
+ImageErrors compareImages(const RgbImage& test, const RgbImage& reference, double threshold);
+
+// Per-pixel LDR-FLIP map (Andersson et al. 2020, "FLIP: A Difference Evaluator for Alternating
+// Images", HPG), for tone-mapped sRGB inputs in [0, 1], at `pixelsPerDegree` (67: a 0.7 m
+// viewing distance from a 24" 4K monitor, the paper's default).
+std::vector<float> flipMap(const RgbImage& testSrgb, const RgbImage& referenceSrgb, double pixelsPerDegree = 67.0);
+
+// Mean SSIM (Wang et al. 2004) of two single-channel images in [0, 1]: 11×11 Gaussian window,
+// σ = 1.5, K1 = 0.01, K2 = 0.03.
+double meanSsim(const std::vector<float>& a, const std::vector<float>& b, int width, int height);
+
+}  // namespace glint

@@ -1,0 +1,190 @@
+#include "compare/sweep.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <nlohmann/json.hpp>
+
+#include "app/renderer.h"
+#include "compare/image_files.h"
+#include "compare/report_html.h"
+#include "film/exr_writer.h"
+#include "scene/scene_parser.h"
+
+namespace fs = std::filesystem;
+
+namespace glint {
+
+std::pair<std::string, std::vector<std::string>> parseVary(const std::string& arg) {
+  auto eq = arg.find('=');
+  if (eq == std::string::npos || eq == 0) throw InputError("--vary expects KEY=V1,V2,…, found \"" + arg + "\"");
+  std::vector<std::string> values;
+  std::string cur;
+  int nesting = 0;
+  for (char c : arg.substr(eq + 1)) {
+    if (c == '[' || c == '{') ++nesting;
+    if (c == ']' || c == '}') --nesting;
+    if (c == ',' && nesting == 0) { values.push_back(cur); cur.clear(); }
+    else cur += c;
+  }
+  values.push_back(cur);
+  for (const auto& v : values)
+    if (v.empty()) throw InputError("--vary " + arg + ": empty value");
+  return {arg.substr(0, eq), values};
+}
+
+void markPareto(std::vector<VariantResult>& variants) {
+  for (auto& v : variants) {
+    v.pareto = true;
+    for (const auto& o : variants)
+      if (&o != &v && o.seconds <= v.seconds && o.errors.flip <= v.errors.flip && (o.seconds < v.seconds || o.errors.flip < v.errors.flip)) {
+        v.pareto = false;
+        break;
+      }
+  }
+}
+
+namespace {
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v.empty() ? 0.0 : v[v.size() / 2];
+}
+
+Scene loadVariant(const std::string& path, const std::vector<std::pair<std::string, std::string>>& overrides, bool reference) {
+  ParseOptions opts;
+  for (const auto& [k, v] : overrides) opts.overrides.push_back(parseOverride(k + "=" + v));
+  Scene s = loadScene(path, opts);
+  s.render.reference = reference;
+  return s;
+}
+
+// Renders `repeat` times; returns the film of the last render and the median timings.
+Film timedRender(const Scene& scene, int repeat, int threads, double& seconds, std::vector<std::pair<std::string, double>>& phases) {
+  Film film;
+  std::vector<double> totals;
+  std::map<std::string, std::vector<double>> perPhase;
+  std::vector<std::string> order;
+  for (int r = 0; r < repeat; ++r) {
+    RenderOptions o;
+    o.threads = threads;
+    auto t0 = std::chrono::steady_clock::now();
+    RenderStats st = renderInto(scene, o, film);
+    totals.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    for (const auto& [name, sec] : st.phaseSeconds) {
+      if (!perPhase.count(name)) order.push_back(name);
+      perPhase[name].push_back(sec);
+    }
+  }
+  seconds = median(totals);
+  phases.clear();
+  for (const auto& name : order) phases.emplace_back(name, median(perPhase[name]));
+  return film;
+}
+
+RgbImage imageOf(const Film& f) {
+  RgbImage img;
+  img.width = f.width;
+  img.height = f.height;
+  img.rgb.resize(f.color.size() * 3);
+  for (size_t i = 0; i < f.color.size(); ++i)
+    for (int c = 0; c < 3; ++c) img.rgb[3 * i + c] = f.color[i][c];
+  return img;
+}
+
+}  // namespace
+
+SweepResult runSweep(const SweepOptions& opt) {
+  Scene base = loadScene(opt.scenePath);
+  auto vary = opt.vary.empty() ? base.compare.vary : opt.vary;
+  if (vary.empty()) throw InputError(opt.scenePath + ": nothing to compare: give --vary KEY=V1,V2,… or a \"compare\" block in the scene");
+  SweepResult res;
+  res.repeat = opt.repeat > 0 ? opt.repeat : base.compare.repeat;
+  res.threshold = opt.threshold >= 0 ? opt.threshold : base.compare.threshold;
+  fs::create_directories(opt.outDir);
+
+  // The cartesian product; every variant is parsed (and so validated) before anything renders.
+  std::vector<std::vector<std::pair<std::string, std::string>>> combos = {{}};
+  for (const auto& [key, values] : vary) {
+    std::vector<std::vector<std::pair<std::string, std::string>>> next;
+    for (const auto& c : combos)
+      for (const auto& v : values) {
+        auto e = c;
+        e.emplace_back(key, v);
+        next.push_back(e);
+      }
+    combos = next;
+  }
+  std::vector<Scene> scenes;
+  for (const auto& c : combos) scenes.push_back(loadVariant(opt.scenePath, c, false));
+
+  std::vector<std::pair<std::string, double>> refPhases;
+  Film refFilm = timedRender(loadVariant(opt.scenePath, {}, true), 1, opt.threads, res.referenceSeconds, refPhases);
+  RgbImage ref = imageOf(refFilm);
+  res.referenceExr = "reference.exr";
+  res.referencePreview = "reference.png";
+  ExrMetadata meta;
+  meta.strings.emplace_back("glint:techniques", "reference");
+  writeExr(refFilm, PixelType::Float, (fs::path(opt.outDir) / res.referenceExr).string(), meta);
+  writePreviewPng(refFilm, (fs::path(opt.outDir) / res.referencePreview).string());
+
+  for (size_t i = 0; i < combos.size(); ++i) {
+    VariantResult v;
+    v.overrides = combos[i];
+    for (const auto& [k, val] : combos[i]) v.label += (v.label.empty() ? "" : ", ") + k + "=" + val;
+    if (!opt.quiet) std::fprintf(stderr, "compare: [%zu/%zu] %s\n", i + 1, combos.size(), v.label.c_str());
+    Film film = timedRender(scenes[i], res.repeat, opt.threads, v.seconds, v.phases);
+    RgbImage img = imageOf(film);
+    v.errors = compareImages(img, ref, res.threshold);
+    v.exr = fmt::format("variant-{:02}.exr", i);
+    v.preview = fmt::format("variant-{:02}.png", i);
+    v.heatmap = fmt::format("variant-{:02}-flip.png", i);
+    ExrMetadata m;
+    m.strings.emplace_back("glint:overrides", v.label);
+    writeExr(film, PixelType::Float, (fs::path(opt.outDir) / v.exr).string(), m);
+    writePreviewPng(film, (fs::path(opt.outDir) / v.preview).string());
+    writeHeatmapPng(flipMap(toneMap(img), toneMap(ref)), img.width, img.height, (fs::path(opt.outDir) / v.heatmap).string());
+    res.variants.push_back(v);
+  }
+  markPareto(res.variants);
+
+  // results.csv and results.json
+  std::string csv = "variant,seconds,rmse,psnr_db,relmse,max_abs,percent_above,flip,ssim,pareto\n";
+  nlohmann::ordered_json j;
+  j["scene"] = opt.scenePath;
+  j["reference"] = {{"exr", res.referenceExr}, {"seconds", res.referenceSeconds}};
+  j["repeat"] = res.repeat;
+  j["threshold"] = res.threshold;
+  j["relmse_epsilon"] = kRelMseEpsilon;
+  j["variants"] = nlohmann::ordered_json::array();
+  for (const auto& v : res.variants) {
+    const auto& e = v.errors;
+    csv += fmt::format("\"{}\",{:.6f},{:.6g},{:.3f},{:.6g},{:.6g},{:.4f},{:.6f},{:.6f},{}\n", v.label, v.seconds, e.rmse, e.psnr, e.relMse, e.maxAbs,
+                       e.percentAbove, e.flip, e.ssim, v.pareto ? 1 : 0);
+    nlohmann::ordered_json phases = nlohmann::ordered_json::object();
+    for (const auto& [n, s] : v.phases) phases[n] = s;
+    nlohmann::ordered_json ov = nlohmann::ordered_json::object();
+    for (const auto& [k, val] : v.overrides) ov[k] = val;
+    j["variants"].push_back({{"label", v.label}, {"overrides", ov}, {"seconds", v.seconds}, {"phases", phases},
+                             {"rmse", e.rmse}, {"psnr_db", e.psnr}, {"relmse", e.relMse}, {"max_abs", e.maxAbs},
+                             {"percent_above", e.percentAbove}, {"flip", e.flip}, {"ssim", e.ssim}, {"pareto", v.pareto},
+                             {"exr", v.exr}, {"heatmap", v.heatmap}});
+  }
+  auto writeText = [&](const std::string& name, const std::string& text) {
+    writeAtomically((fs::path(opt.outDir) / name).string(), [&](const std::string& tmp) {
+      std::ofstream o(tmp, std::ios::binary);
+      o << text;
+      if (!o) throw RenderError("cannot write " + tmp);
+    });
+  };
+  writeText("results.csv", csv);
+  writeText("results.json", j.dump(2) + "\n");
+  writeText("report.html", reportHtml(opt.scenePath, res, opt.outDir));
+  return res;
+}
+
+}  // namespace glint

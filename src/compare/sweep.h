@@ -1,0 +1,51 @@
+// `glint compare`: render the reference once and every variant of a sweep (the cartesian product
+// of --vary lists, each value a -D override), time each (median of N renders, per phase), and
+// measure each against the reference. Results go to DIR: results.csv, results.json, EXRs,
+// heatmaps and report.html.
+#pragma once
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "compare/image_metrics.h"
+
+namespace glint {
+
+struct SweepOptions {
+  std::string scenePath;
+  std::vector<std::pair<std::string, std::vector<std::string>>> vary;  // empty: the scene's own "compare" block
+  int repeat = 0;                                                     // 0: the scene's (default 3)
+  double threshold = -1.0;                                            // < 0: the scene's (default 0.05)
+  std::string outDir = "compare-out";
+  int threads = 0;
+  bool quiet = false;
+};
+
+struct VariantResult {
+  std::string label;                                    // "lights.key.shadow=none, render.max_depth=2"
+  std::vector<std::pair<std::string, std::string>> overrides;
+  double seconds = 0;                                   // median total render time
+  std::vector<std::pair<std::string, double>> phases;   // median per phase
+  ImageErrors errors;
+  std::string exr, heatmap, preview;                    // file names inside the output folder
+  bool pareto = false;
+};
+
+struct SweepResult {
+  double referenceSeconds = 0;
+  std::string referenceExr, referencePreview;
+  std::vector<VariantResult> variants;
+  double threshold = 0.05;
+  int repeat = 3;
+};
+
+SweepResult runSweep(const SweepOptions& options);
+
+// Splits "KEY=V1,V2,…" (commas inside [] or {} do not split).
+std::pair<std::string, std::vector<std::string>> parseVary(const std::string& arg);
+
+// Marks the variants on the lower-left front of (seconds, mean FLIP): no other variant is both
+// faster and more accurate.
+void markPareto(std::vector<VariantResult>& variants);
+
+}  // namespace glint
