@@ -10,6 +10,7 @@ add_executable(glint_tests
   unit/test_render.cpp
   unit/test_cli.cpp
   unit/test_reference.cpp
+  unit/test_compare.cpp
 )
 target_link_libraries(glint_tests PRIVATE glint_core GTest::gtest GTest::gtest_main)
 target_compile_definitions(glint_tests PRIVATE
@@ -24,3 +25,7 @@ add_test(NAME schema.validates_scenes_and_rejects_broken
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/schema_test.py ${PROJECT_SOURCE_DIR})
 add_test(NAME docs.format_md_is_generated_from_schema
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/gen_format_doc.py --check)
+# report.html in a real browser: headless Chromium from Debian.
+add_test(NAME report.renders_in_chromium
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.py $<TARGET_FILE:glint> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test-output)
+set_tests_properties(report.renders_in_chromium PROPERTIES TIMEOUT 300)

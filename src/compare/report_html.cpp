@@ -99,6 +99,12 @@ std::string reportHtml(const std::string& scenePath, const SweepResult& r, const
     h += "<figure>" + img(dir, v.preview, "variant " + std::to_string(i)) + "<figcaption>variant</figcaption></figure>";
     h += "<figure>" + img(dir, v.heatmap, "FLIP heatmap " + std::to_string(i)) + fmt::format("<figcaption>FLIP (mean {:.4f})</figcaption></figure></div>\n", v.errors.flip);
   }
+  // Self-check for browser tests: after load, record how many images decoded and whether the
+  // plot has a size (read back with chromium --dump-dom).
+  h += "<script>window.addEventListener('load',function(){var im=document.images,ok=0;for(var i=0;i<im.length;i++)"
+       "if(im[i].complete&&im[i].naturalWidth>0)ok++;var p=document.getElementById('plot').getBoundingClientRect();"
+       "document.body.dataset.imagesOk=ok;document.body.dataset.imagesTotal=im.length;"
+       "document.body.dataset.plotOk=(p.width>100&&p.height>100&&document.querySelectorAll('#plot circle').length>0)?'1':'0';});</script>\n";
   h += "</body></html>\n";
   return h;
 }

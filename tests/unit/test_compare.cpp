@@ -1,0 +1,161 @@
+// Metrics against known values, the sweep's outputs, and the Pareto front.
+#include <gtest/gtest.h>
+#include <OpenImageIO/imagebufalgo.h>
+
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+
+#include "compare/image_files.h"
+#include "compare/report_html.h"
+#include "compare/sweep.h"
+#include "test_helpers.h"
+
+namespace fs = std::filesystem;
+using namespace glint;
+using namespace glint::test;
+
+namespace {
+RgbImage constant(int w, int h, float r, float g, float b) {
+  RgbImage img;
+  img.width = w;
+  img.height = h;
+  img.rgb.resize(size_t(w) * h * 3);
+  for (size_t i = 0; i < img.rgb.size(); i += 3) { img.rgb[i] = r; img.rgb[i + 1] = g; img.rgb[i + 2] = b; }
+  return img;
+}
+RgbImage gradient(int w, int h) {
+  RgbImage img = constant(w, h, 0, 0, 0);
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) img.rgb[(size_t(y) * w + x) * 3 + c] = 0.1f + 0.8f * float((x * (c + 1) + y * 3) % 97) / 97.0f;
+  return img;
+}
+}  // namespace
+
+TEST(Metrics, IdenticalImagesHaveZeroError) {
+  RgbImage a = gradient(64, 48);
+  ImageErrors e = compareImages(a, a, 0.05);
+  EXPECT_EQ(e.rmse, 0.0);
+  EXPECT_EQ(e.maxAbs, 0.0);
+  EXPECT_EQ(e.relMse, 0.0);
+  EXPECT_EQ(e.psnr, 999.0);
+  EXPECT_EQ(e.percentAbove, 0.0);
+  EXPECT_NEAR(e.flip, 0.0, 1e-12);
+  EXPECT_NEAR(e.ssim, 1.0, 1e-9);
+}
+
+TEST(Metrics, ConstantOffset) {
+  // b = 0.5 everywhere, a = b + 0.1: RMSE = max = 0.1, relMSE = 0.01 / (0.25 + 0.01).
+  RgbImage a = constant(32, 32, 0.6f, 0.6f, 0.6f), b = constant(32, 32, 0.5f, 0.5f, 0.5f);
+  ImageErrors e = compareImages(a, b, 0.05);
+  EXPECT_NEAR(e.rmse, 0.1, 1e-6);
+  EXPECT_NEAR(e.maxAbs, 0.1, 1e-6);
+  EXPECT_NEAR(e.relMse, 0.01 / 0.26, 1e-6);
+  // Tone-mapped: sRGB(0.6) − sRGB(0.5) = 0.797738 − 0.735357 = 0.062381 > 0.05 on every pixel.
+  EXPECT_NEAR(e.psnr, 10 * std::log10(1.0 / (0.0623810 * 0.0623810)), 1e-3);
+  EXPECT_EQ(e.percentAbove, 100.0);
+  // Constant images have no structure: SSIM reduces to its luminance term (2μaμb + C1)/(μa² + μb² + C1).
+  double ma = 0.797738, mb = 0.735357, c1 = 1e-4;
+  EXPECT_NEAR(e.ssim, (2 * ma * mb + c1) / (ma * ma + mb * mb + c1), 1e-4);
+}
+
+TEST(Metrics, RmseAndPsnrAgreeWithOpenImageIO) {
+  RgbImage a = gradient(40, 30), b = gradient(40, 30);
+  for (size_t i = 0; i < b.rgb.size(); i += 7) b.rgb[i] += 0.03f;
+  OIIO::ImageSpec spec(40, 30, 3, OIIO::TypeDesc::FLOAT);
+  OIIO::ImageBuf A(spec, a.rgb.data()), B(spec, b.rgb.data());
+  auto cmp = OIIO::ImageBufAlgo::compare(A, B, 1.0f, 1.0f);
+  ImageErrors e = compareImages(a, b, 0.05);
+  EXPECT_NEAR(e.rmse, cmp.rms_error, 1e-7);
+  EXPECT_NEAR(e.maxAbs, cmp.maxerror, 1e-7);
+  // PSNR is on tone-mapped values: compare OIIO's on the tone-mapped pair.
+  RgbImage ta = toneMap(a), tb = toneMap(b);
+  OIIO::ImageBuf TA(spec, ta.rgb.data()), TB(spec, tb.rgb.data());
+  auto tcmp = OIIO::ImageBufAlgo::compare(TA, TB, 1.0f, 1.0f);
+  EXPECT_NEAR(e.psnr, tcmp.PSNR, 1e-3);
+}
+
+// FLIP of black against white, computed by hand from the paper's colour pipeline (constant
+// images: the CSF filters leave them unchanged and there are no features, so Δ = Δc):
+//   L*a*b*: black (0, 0, 0), white (100, 0, 0); Hunt leaves them; HyAB = 100.
+//   c_max = HyAB(Hunt(green), Hunt(blue))^0.7, green = (87.737, −86.185, 83.181),
+//   blue = (32.303, 79.197, −107.864) ⇒ Hunt: (87.737, −75.616, 72.980), (32.303, 25.583, −34.843),
+//   HyAB = 55.434 + √(101.199² + 107.823²) = 55.434 + 147.876 = 203.310, c_max = 41.34.
+//   e = 100^0.7 = 25.119 ≥ 0.4·c_max = 16.536 ⇒ Δ = 0.95 + (25.119 − 16.536)/(41.34 − 16.536)·0.05 = 0.9673.
+TEST(Metrics, FlipOfBlackAgainstWhite) {
+  RgbImage black = constant(24, 24, 0, 0, 0), white = constant(24, 24, 1, 1, 1);
+  std::vector<float> f = flipMap(black, white);
+  for (float v : f) EXPECT_NEAR(v, 0.9673f, 2e-3f);
+  // Symmetric, and zero for identical inputs.
+  EXPECT_NEAR(flipMap(white, black)[100], f[100], 1e-6f);
+  EXPECT_NEAR(flipMap(white, white)[100], 0.0f, 1e-9f);
+}
+
+TEST(Metrics, FlipGrowsWithTheError) {
+  RgbImage ref = gradient(48, 48);
+  double prev = -1;
+  for (float off : {0.0f, 0.02f, 0.05f, 0.1f, 0.2f}) {
+    RgbImage t = ref;
+    for (float& v : t.rgb) v = std::min(1.0f, v + off);
+    double m = 0;
+    for (float v : flipMap(toneMap(t), toneMap(ref))) m += v;
+    m /= 48 * 48;
+    EXPECT_GT(m, prev) << off;
+    prev = m;
+  }
+}
+
+TEST(Compare, ParetoFront) {
+  std::vector<VariantResult> v(4);
+  v[0].seconds = 1; v[0].errors.flip = 0.5;
+  v[1].seconds = 2; v[1].errors.flip = 0.1;
+  v[2].seconds = 3; v[2].errors.flip = 0.2;   // slower and worse than v[1]
+  v[3].seconds = 4; v[3].errors.flip = 0.0;
+  markPareto(v);
+  EXPECT_TRUE(v[0].pareto);
+  EXPECT_TRUE(v[1].pareto);
+  EXPECT_FALSE(v[2].pareto);
+  EXPECT_TRUE(v[3].pareto);
+}
+
+TEST(Compare, VaryParsing) {
+  auto [k, vals] = parseVary("lights.key.intensity=[1,0,0],0.5,[0,1,0]");
+  EXPECT_EQ(k, "lights.key.intensity");
+  ASSERT_EQ(vals.size(), 3u);
+  EXPECT_EQ(vals[0], "[1,0,0]");
+  EXPECT_THROW(parseVary("nothing"), InputError);
+}
+
+// A whole sweep from the scene's own block: the reference is exact, "no reflection" is not, the
+// files exist and results.json holds every metric.
+TEST(Compare, SceneSweepWritesResults) {
+  SweepOptions o;
+  o.scenePath = sourcePath("scenes/compare-reflections.json");
+  o.outDir = outputPath("compare-reflections");
+  o.repeat = 1;
+  o.quiet = true;
+  SweepResult r = runSweep(o);
+  ASSERT_EQ(r.variants.size(), 6u);
+  const VariantResult* exact = nullptr;
+  for (const auto& v : r.variants) {
+    EXPECT_TRUE(fs::exists(fs::path(o.outDir) / v.exr));
+    EXPECT_TRUE(fs::exists(fs::path(o.outDir) / v.heatmap));
+    if (v.label == "materials.chrome.reflection=raytraced, render.max_depth=6") exact = &v;
+    if (v.label.find("reflection=none") != std::string::npos) EXPECT_GT(v.errors.flip, 0.05) << v.label;
+  }
+  ASSERT_TRUE(exact);
+  EXPECT_EQ(exact->errors.rmse, 0.0);  // same techniques and depth as the reference
+  std::ifstream in(fs::path(o.outDir) / "results.json");
+  auto j = nlohmann::json::parse(in);
+  for (const char* k : {"rmse", "psnr_db", "relmse", "max_abs", "percent_above", "flip", "ssim", "seconds", "phases", "pareto"})
+    EXPECT_TRUE(j["variants"][0].contains(k)) << k;
+  EXPECT_TRUE(fs::exists(fs::path(o.outDir) / "results.csv"));
+  std::ifstream html(fs::path(o.outDir) / "report.html");
+  std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
+  EXPECT_NE(page.find("<svg id=\"plot\""), std::string::npos);
+  EXPECT_NE(page.find("pareto"), std::string::npos);
+  size_t images = 0;
+  for (size_t p = page.find("data:image/png;base64,"); p != std::string::npos; p = page.find("data:image/png;base64,", p + 1)) ++images;
+  EXPECT_EQ(images, 1 + 2 * r.variants.size());
+}
