@@ -192,7 +192,7 @@ class SceneParser {
         if (s->isNumber()) sx = sz = static_cast<float>(s->number(1e-30, 1e30));
         else { Vec2 v = s->vec2(); sx = v.x; sz = v.y; }
       }
-      int sub = static_cast<int>(r.integer("subdivisions", 1, 1, 4096));
+      int sub = static_cast<int>(r.integer("subdivisions", 1, 1, 2048));  // ≤ 8 M triangles
       single(makePlane(sx, sz, sub));
     } else if (type == "box") {
       Vec3 size(1.0f);
@@ -200,7 +200,7 @@ class SceneParser {
       single(makeBox(size));
     } else if (type == "sphere") {
       float radius = static_cast<float>(r.number("radius", 1.0, 1e-30, 1e30));
-      int tess = static_cast<int>(r.integer("tessellation", 32, 3, 16384));
+      int tess = static_cast<int>(r.integer("tessellation", 32, 3, 4096));  // ≤ 8 M triangles
       single(makeSphere(radius, tess));
     } else if (type == "mesh") {
       Mesh m;

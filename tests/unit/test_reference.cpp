@@ -200,3 +200,30 @@ TEST(Reference, RayTracedPrimaryAgreesWithRasterizer) {
     EXPECT_LT(fraction, 0.002) << disagree << " of " << compared << " non-silhouette pixels differ by > 0.02";
   }
 }
+
+// Occlusion rays aimed exactly through the shared edges and vertices of a subdivided plane (grid
+// spacing 1/8, so the crossing points are exact in float) must all be blocked, at every scale.
+TEST(Reference, RaysThroughGridEdgesNeverLeak) {
+  for (double scale : {1e-4, 1.0, 1e4}) {
+    Scene scene = sceneFromText(fmt::format(R"({{"glint": 1,
+      "objects": [{{"shape": {{"type": "plane", "size": 2, "subdivisions": 16}}, "transform": {{"scale": {}}}}}]}})", scale));
+    RenderPlan plan = makeRenderPlan(scene);
+    RayTracer tracer(scene, plan.view);
+    int leaks = 0, rays = 0;
+    for (int i = 0; i <= 16; ++i)
+      for (int k = 0; k <= 32; ++k) {
+        // Along grid line x = i/8 − 1 (vertices at even k, mid-edges at odd k), and diagonals.
+        for (int variant = 0; variant < 2; ++variant) {
+          double x = i / 8.0 - 1.0, z = k / 16.0 - 1.0;
+          if (variant == 1) std::swap(x, z);
+          if (std::abs(x) >= 1.0 || std::abs(z) >= 1.0) continue;
+          DVec3 below = plan.view.renderFromWorld * DVec4(x * scale, -1.0 * scale, z * scale, 1.0);
+          Vec3 origin(below), dir(0.0f, float(2.0 * scale), 0.0f);
+          ++rays;
+          if (!tracer.occluded(origin, dir, 1.0f)) ++leaks;
+        }
+      }
+    EXPECT_GT(rays, 900);
+    EXPECT_EQ(leaks, 0) << "scale " << scale;
+  }
+}
