@@ -2,6 +2,7 @@
 add_library(glint_core STATIC
   core/diagnostics.cpp
   core/memory.cpp
+  core/interrupt.cpp
   scene/json_source.cpp
   scene/json_reader.cpp
   scene/overrides.cpp

@@ -13,6 +13,7 @@
 #include "app/stats.h"
 #include "compare/image_files.h"
 #include "compare/sweep.h"
+#include "core/interrupt.h"
 #include "film/exr_writer.h"
 #include "scene/scene_from_model.h"
 #include "scene/scene_parser.h"
@@ -198,6 +199,7 @@ int main(int argc, char** argv) {
   sceneFrom->add_option("model", model, "model (.gltf or .glb)")->required();
   sceneFrom->add_option("-o,--output", output, "scene file to write (.json)")->required();
 
+  installInterruptHandlers();
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -7,6 +7,7 @@
 #include <functional>
 
 #include "core/diagnostics.h"
+#include "core/interrupt.h"
 
 namespace glint {
 namespace fs = std::filesystem;
@@ -19,12 +20,15 @@ std::string temporaryPathFor(const std::string& path) {
 
 void writeAtomically(const std::string& path, const std::function<void(const std::string&)>& write) {
   std::string tmp = temporaryPathFor(path);
+  registerTemporaryFile(tmp);  // removed if the process is interrupted while writing
   try {
     write(tmp);
     std::error_code ec;
     fs::rename(tmp, path, ec);
     if (ec) throw RenderError("cannot move " + tmp + " to " + path + ": " + ec.message());
+    unregisterTemporaryFile();
   } catch (...) {
+    unregisterTemporaryFile();
     std::error_code ec;
     fs::remove(tmp, ec);
     throw;

@@ -1,7 +1,9 @@
 // The glint executable: exit codes, output files written atomically, metadata and channels.
 #include <gtest/gtest.h>
 #include <OpenImageIO/imageio.h>
+#include <signal.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <filesystem>
 #include <fstream>
@@ -108,4 +110,32 @@ TEST(Cli, SceneFromModelRenders) {
   RunResult render = run("render " + scene + " -o " + outputPath("scene-from.exr") + " -q -D film.width=80 -D film.height=60");
   EXPECT_EQ(render.code, 0) << render.output;
   // The schema test also validates this file when present (tests/schema_test.py).
+}
+
+// SIGTERM and SIGINT during a long render: exit 143/130, no temporary file, the existing output
+// untouched. The render is made long (a 12k² film) so that the signal arrives while it runs.
+TEST(Cli, InterruptLeavesNoTemporaryAndKeepsOutput) {
+  std::string dir = outputPath("interrupt");
+  fs::create_directories(dir);
+  std::string out = dir + "/out.exr";
+  ASSERT_EQ(run("render " + sourcePath("scenes/minimal.json") + " -o " + out + " -q -D film.width=16 -D film.height=16").code, 0);
+  std::string before = slurp(out);
+  for (int sig : {SIGTERM, SIGINT}) {
+    pid_t pid = fork();
+    ASSERT_GE(pid, 0);
+    if (pid == 0) {
+      std::string scene = sourcePath("scenes/showcase.json");
+      execl(GLINT_EXE, GLINT_EXE, "render", scene.c_str(), "-o", out.c_str(), "-q", "-D", "film.width=12000", "-D", "film.height=12000",
+            static_cast<char*>(nullptr));
+      _exit(127);
+    }
+    usleep(700 * 1000);
+    kill(pid, sig);
+    int status = 0;
+    waitpid(pid, &status, 0);
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal instead of exiting";
+    EXPECT_EQ(WEXITSTATUS(status), 128 + sig);
+    for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename().string().find(".glint-tmp-"), std::string::npos) << e.path();
+    EXPECT_EQ(slurp(out), before);
+  }
 }
