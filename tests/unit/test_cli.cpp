@@ -129,7 +129,18 @@ TEST(Cli, InterruptLeavesNoTemporaryAndKeepsOutput) {
             static_cast<char*>(nullptr));
       _exit(127);
     }
-    usleep(700 * 1000);
+    // Wait until the render runs (oneTBB has started worker threads: the handlers are installed
+    // long before), so that the signal is not delivered during process start-up.
+    for (int waited = 0; waited < 600; ++waited) {
+      std::ifstream st("/proc/" + std::to_string(pid) + "/status");
+      std::string line;
+      int threads = 0;
+      while (std::getline(st, line))
+        if (line.rfind("Threads:", 0) == 0) threads = std::stoi(line.substr(8));
+      if (threads > 1) break;
+      usleep(50 * 1000);
+    }
+    usleep(200 * 1000);
     kill(pid, sig);
     int status = 0;
     waitpid(pid, &status, 0);
