@@ -50,14 +50,36 @@ void printWarnings(const Scene& scene, bool quiet) {
   for (const auto& w : scene.warnings.messages) std::cerr << "warning: " << w << "\n";
 }
 
-int cmdRender(const std::string& scenePath, const std::string& output, const std::vector<std::string>& defines, int threads,
-              const std::string& statsPath, const std::string& previewPath, bool quiet, bool reference) {
+// "8G", "512M", "300k" or plain bytes.
+uint64_t parseSize(const std::string& text) {
+  size_t used = 0;
+  double v = 0;
+  try { v = std::stod(text, &used); } catch (...) { used = 0; }
+  std::string unit = text.substr(used);
+  double mult = unit.empty() || unit == "B" ? 1 : unit == "k" || unit == "K" ? 1024.0 : unit == "M" ? 1048576.0 : unit == "G" ? 1073741824.0 : -1;
+  if (used == 0 || mult < 0 || !(v > 0) || v * mult > 1.8e19)
+    throw InputError("--max-memory expects a size such as 8G, 512M or 1000000, found \"" + text + "\"");
+  return static_cast<uint64_t>(v * mult);
+}
+
+struct RenderFlags {
+  int threads = 0;
+  std::string statsPath, previewPath, maxMemory;
+  bool quiet = false, reference = false, sandbox = false;
+};
+
+int cmdRender(const std::string& scenePath, const std::string& output, const std::vector<std::string>& defines, const RenderFlags& f) {
+  const int threads = f.threads;
+  const std::string& statsPath = f.statsPath;
+  const std::string& previewPath = f.previewPath;
+  const bool quiet = f.quiet, reference = f.reference;
   checkOutputPath(output, ".exr", "the output (-o)");
   if (!previewPath.empty()) checkOutputPath(previewPath, ".png", "the preview (--preview)");
   if (!statsPath.empty()) checkOutputPath(statsPath, ".json", "the statistics file (--stats)");
   std::vector<std::pair<std::string, double>> phases;
   auto t0 = std::chrono::steady_clock::now();
-  ParseOptions opts{parseDefines(defines)};
+  ParseOptions opts{parseDefines(defines), f.sandbox};
+  const uint64_t maxMemory = f.maxMemory.empty() ? 0 : parseSize(f.maxMemory);
   Scene scene = loadScene(scenePath, opts);
   scene.render.reference = reference;
   phases.emplace_back("parse+load", secondsSince(t0));
@@ -66,6 +88,7 @@ int cmdRender(const std::string& scenePath, const std::string& output, const std
   Progress progress("render", !quiet);
   RenderOptions ro;
   ro.threads = threads;
+  ro.maxMemoryBytes = maxMemory;
   ro.progress = [&](double f) { progress.update(f); };
   auto tr = std::chrono::steady_clock::now();
   RenderResult result = renderScene(scene, ro);
@@ -98,8 +121,8 @@ int cmdRender(const std::string& scenePath, const std::string& output, const std
   return kExitOk;
 }
 
-int cmdValidate(const std::string& scenePath, const std::vector<std::string>& defines, bool quiet) {
-  Scene scene = loadScene(scenePath, ParseOptions{parseDefines(defines)});
+int cmdValidate(const std::string& scenePath, const std::vector<std::string>& defines, bool quiet, bool sandbox) {
+  Scene scene = loadScene(scenePath, ParseOptions{parseDefines(defines), sandbox});
   printWarnings(scene, quiet);
   if (!quiet)
     std::cout << fmt::format("{}: valid ({} instances, {} triangles, {} lights, {} materials)\n", scenePath, scene.instances.size(),
@@ -156,25 +179,28 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("glint ") + GLINT_VERSION);
 
-  std::string scenePath, output, statsPath, previewPath, model;
+  std::string scenePath, output, model;
   std::vector<std::string> defines;
-  int threads = 0;
-  bool quiet = false, reference = false;
+  RenderFlags rf;
+  bool quiet = false, sandbox = false;
 
   auto* render = app.add_subcommand("render", "render a scene to OpenEXR");
   render->add_option("scene", scenePath, "scene file (.json)")->required();
   render->add_option("-o,--output", output, "output image (.exr)")->required();
   render->add_option("-D,--define", defines, "override a scene value: -D key.path=value (repeatable)");
-  render->add_option("--threads", threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024));
-  render->add_option("--stats", statsPath, "write timings, counters and the render plan as JSON");
-  render->add_option("--preview", previewPath, "also write a tone-mapped sRGB PNG");
-  render->add_flag("-q,--quiet", quiet, "print nothing but errors");
-  render->add_flag("--reference", reference, "replace every technique by its ray-traced counterpart (the reference image)");
+  render->add_option("--threads", rf.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+  render->add_option("--stats", rf.statsPath, "write timings, counters and the render plan as JSON");
+  render->add_option("--preview", rf.previewPath, "also write a tone-mapped sRGB PNG");
+  render->add_flag("-q,--quiet", rf.quiet, "print nothing but errors");
+  render->add_flag("--reference", rf.reference, "replace every technique by its ray-traced counterpart (the reference image)");
+  render->add_flag("--sandbox", rf.sandbox, "refuse file references that leave the scene's folder");
+  render->add_option("--max-memory", rf.maxMemory, "refuse renders estimated to need more (e.g. 8G; default 90 % of RAM)");
 
   auto* validate = app.add_subcommand("validate", "check a scene file without rendering it");
   validate->add_option("scene", scenePath, "scene file (.json)")->required();
   validate->add_option("-D,--define", defines, "override a scene value: -D key.path=value (repeatable)");
   validate->add_flag("-q,--quiet", quiet, "print nothing but errors");
+  validate->add_flag("--sandbox", sandbox, "refuse file references that leave the scene's folder");
 
   SweepOptions sweep;
   std::vector<std::string> varies;
@@ -214,8 +240,8 @@ int main(int argc, char** argv) {
   }
 
   try {
-    if (*render) return cmdRender(scenePath, output, defines, threads, statsPath, previewPath, quiet, reference);
-    if (*validate) return cmdValidate(scenePath, defines, quiet);
+    if (*render) return cmdRender(scenePath, output, defines, rf);
+    if (*validate) return cmdValidate(scenePath, defines, quiet, sandbox);
     if (*sceneFrom) return cmdSceneFrom(model, output);
     if (*compare) return cmdCompare(sweep, varies);
     if (*diff) return cmdDiff(diffA, diffB, heatmap, diffThreshold);

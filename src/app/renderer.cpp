@@ -3,10 +3,13 @@
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
+#include <fmt/format.h>
+
 #include <atomic>
 #include <chrono>
 #include <memory>
 
+#include "core/memory.h"
 #include "raster/rasterizer.h"
 #include "raster/triangle_setup.h"
 #include "shading/shade_pass.h"
@@ -52,6 +55,13 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
     stats.techniques = plan.techniques;
     stats.instancesCulled = plan.instancesCulled;
     stats.addPhase("plan", sw.lap());
+    const uint64_t limit = options.maxMemoryBytes ? options.maxMemoryBytes : physicalMemoryBytes() / 10 * 9;
+    const uint64_t need = estimateFrameBytes(scene, plan);
+    auto size = [](uint64_t b) { return b >= (1ull << 30) ? fmt::format("{:.2f} GiB", b / 1073741824.0) : fmt::format("{:.1f} MiB", b / 1048576.0); };
+    if (limit && need > limit)
+      throw InputError(fmt::format("the render would need about {} ({}×{} film, {} triangles in view{}), more than the {} allowed (--max-memory)",
+                                   size(need), scene.film.width, scene.film.height, scene.triangleCount(), plan.needsRayTracing ? ", a BVH" : "",
+                                   size(limit)));
 
     // The BVH exists only when some pass traces rays.
     std::unique_ptr<RayTracer> tracer;

@@ -13,6 +13,7 @@ namespace glint {
 
 struct RenderOptions {
   int threads = 0;                                 // 0: all hardware threads
+  uint64_t maxMemoryBytes = 0;                     // 0: 90 % of the machine's memory
   std::function<void(double fraction)> progress;   // called from worker threads, throttled by the callee
 };
 

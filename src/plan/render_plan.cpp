@@ -6,6 +6,30 @@
 
 namespace glint {
 
+uint64_t estimateFrameBytes(const Scene& scene, const RenderPlan& plan) {
+  const uint64_t pixels = uint64_t(scene.film.width) * uint64_t(scene.film.height);
+  const uint64_t channels = 3 + (scene.film.depthAov ? 1 : 0) + (scene.film.normalAov ? 3 : 0);
+  uint64_t bytes = pixels * channels * 4;  // the film
+  bytes += pixels * channels * (4 + 2);    // EXR staging (float) and the half copy the writer makes
+  uint64_t drawTriangles = 0, drawVertices = 0;
+  for (const DrawItem& d : plan.draws) {
+    drawTriangles += d.mesh->triangleCount();
+    drawVertices += d.mesh->positions.size();
+  }
+  bytes += drawVertices * 20 + drawTriangles * (64 + 4);  // screen vertices; setup triangles and bin entries
+  if (plan.needsRayTracing) {
+    std::vector<char> counted(scene.meshes.size(), 0);
+    for (const Instance& inst : scene.instances) {
+      if (counted[inst.mesh]) continue;
+      counted[inst.mesh] = 1;
+      const Mesh& m = *scene.meshes[inst.mesh];
+      bytes += m.positions.size() * 16 + m.triangleCount() * (12 + 96);  // Embree's copy and its BVH
+    }
+    bytes += scene.instances.size() * 256;
+  }
+  return bytes;
+}
+
 ShadowTechnique effectiveShadow(const Light& light, const RenderSettings& render) {
   if (light.type == LightType::Ambient || light.shadow == ShadowTechnique::None) return ShadowTechnique::None;
   return render.reference ? ShadowTechnique::RayTraced : light.shadow;

@@ -9,6 +9,7 @@
 #include <glm/gtc/quaternion.hpp>
 
 #include "scene/mesh_repair.h"
+#include "scene/sandbox.h"
 
 namespace glint {
 
@@ -135,9 +136,40 @@ Rgb rgbOf(const std::vector<double>& v, Rgb fallback) {
 
 }  // namespace
 
-LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& scene, const SourceLocation& where) {
+namespace {
+// tinygltf's own file access, refused outside the sandbox root; what was refused is remembered
+// so the error can say why the file "does not exist".
+struct SandboxState {
+  std::string root;
+  std::string refused;
+};
+bool sandboxedExists(const std::string& file, void* user) {
+  auto* s = static_cast<SandboxState*>(user);
+  if (!tinygltf::FileExists(file, nullptr)) return false;
+  if (insideSandbox(s->root, file)) return true;
+  s->refused = file;
+  return false;
+}
+bool sandboxedRead(std::vector<unsigned char>* out, std::string* err, const std::string& file, void* user) {
+  auto* s = static_cast<SandboxState*>(user);
+  if (!insideSandbox(s->root, file)) {
+    s->refused = file;
+    if (err) *err += "--sandbox: " + file + " is outside the scene's folder\n";
+    return false;
+  }
+  return tinygltf::ReadWholeFile(out, err, file, nullptr);
+}
+bool refuseWrite(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (err) *err += "glint never writes glTF files\n";
+  return false;
+}
+}  // namespace
+
+LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& scene, const SourceLocation& where, const std::string& sandboxRoot) {
   tinygltf::Model model;
   tinygltf::TinyGLTF loader;
+  SandboxState sandbox{sandboxRoot, {}};
+  if (!sandboxRoot.empty()) loader.SetFsCallbacks({sandboxedExists, tinygltf::ExpandFilePath, sandboxedRead, refuseWrite, &sandbox});
   // Images are decoded later, by OpenImageIO, only for textures a material samples (R3); here
   // they are kept undecoded so a model with an unreadable image still loads its geometry.
   loader.SetImageLoader(
@@ -149,6 +181,8 @@ LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& 
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
   bool ok = ext == ".glb" ? loader.LoadBinaryFromFile(&model, &err, &warn, path) : loader.LoadASCIIFromFile(&model, &err, &warn, path);
+  if (!ok && !sandbox.refused.empty())
+    throw InputError(where, "cannot load glTF " + path + ": --sandbox: it names " + sandbox.refused + ", which is outside the scene's folder");
   if (!ok) {
     while (!err.empty() && (err.back() == '\n' || err.back() == ' ')) err.pop_back();
     throw InputError(where, "cannot load glTF " + path + ": " + (err.empty() ? "unknown error" : err));

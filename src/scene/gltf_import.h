@@ -30,7 +30,9 @@ struct LoadedModel {
 // Loads `path`, appending its meshes and materials to `scene` (materials named
 // "<prefix>/<glTF name or index>"). Throws InputError (with `where` for context) on a file
 // that cannot be read or is malformed beyond repair; repairs are added to scene.warnings.
-LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& scene, const SourceLocation& where);
+// With a non-empty `sandboxRoot`, the files the glTF itself names (.bin, images) must lie inside it.
+LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& scene, const SourceLocation& where,
+                     const std::string& sandboxRoot = {});
 
 // The glTF metallic-roughness → Blinn-Phong mapping, exposed for tests.
 Material materialFromPbr(const std::string& name, Rgb baseColor, float metallic, float roughness, Rgb emissive, bool doubleSided);

@@ -9,6 +9,7 @@
 #include "scene/gltf_import.h"
 #include "scene/json_reader.h"
 #include "scene/mesh_repair.h"
+#include "scene/sandbox.h"
 #include "scene/transform_parser.h"
 
 namespace glint {
@@ -25,7 +26,8 @@ struct ShapeDef {
 
 class SceneParser {
  public:
-  SceneParser(JsonSource& doc, std::string baseDir) : doc_(doc), baseDir_(std::move(baseDir)) {}
+  SceneParser(JsonSource& doc, std::string baseDir, bool sandbox)
+      : doc_(doc), baseDir_(std::move(baseDir)), sandboxRoot_(sandbox ? sandboxRoot(baseDir_) : std::string()) {}
 
   Scene parse() {
     scene_.sourceFile = doc_.origin();
@@ -59,6 +61,7 @@ class SceneParser {
  private:
   JsonSource& doc_;
   std::string baseDir_;
+  std::string sandboxRoot_;  // empty: no sandbox
   Scene scene_;
   std::map<std::string, uint32_t> materialIndex_;
   std::map<std::string, ShapeDef> shapes_;
@@ -68,7 +71,14 @@ class SceneParser {
     const std::string& p = n.string();
     if (p.empty()) n.fail("expected a file path, found an empty string");
     fs::path fp(p);
-    return (fp.is_absolute() ? fp : fs::path(baseDir_) / fp).lexically_normal().string();
+    if (!sandboxRoot_.empty()) {
+      bool dotdot = std::any_of(fp.begin(), fp.end(), [](const fs::path& part) { return part == ".."; });
+      if (fp.is_absolute() || dotdot) n.fail("--sandbox: \"" + p + "\" leaves the scene's folder (absolute paths and \"..\" are refused)");
+    }
+    std::string resolved = (fp.is_absolute() ? fp : fs::path(baseDir_) / fp).lexically_normal().string();
+    if (!sandboxRoot_.empty() && !insideSandbox(sandboxRoot_, resolved))
+      n.fail("--sandbox: \"" + p + "\" resolves outside the scene's folder " + sandboxRoot_ + " (through a symbolic link)");
+    return resolved;
   }
 
   void parseFilm(const JsonNode& n) {
@@ -235,7 +245,7 @@ class SceneParser {
       JsonNode file = r.require("file", "path of a .gltf or .glb file, relative to the scene");
       std::string path = resolvePath(file);
       bool lights = r.boolean("import_lights", true);
-      model = loadGltf(path, name, scene_, file.source->locate(file.path));
+      model = loadGltf(path, name, scene_, file.source->locate(file.path), sandboxRoot_);
       if (!lights) model.lights.clear();
     }
     r.finish("a " + type + " shape");
@@ -395,7 +405,7 @@ class SceneParser {
 
 Scene parseScene(JsonSource& doc, const std::string& baseDir, const ParseOptions& options) {
   applyOverrides(doc, options.overrides);
-  return SceneParser(doc, baseDir).parse();
+  return SceneParser(doc, baseDir, options.sandbox).parse();
 }
 
 Scene loadScene(const std::string& path, const ParseOptions& options) {

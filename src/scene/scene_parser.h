@@ -14,6 +14,7 @@ constexpr int kMaxFilmSide = 16384;
 
 struct ParseOptions {
   std::vector<Override> overrides;
+  bool sandbox = false;  // file references may not leave the scene's folder
 };
 
 // Reads, overrides, validates and loads everything the scene names (glTF files). Throws

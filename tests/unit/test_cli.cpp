@@ -150,3 +150,58 @@ TEST(Cli, InterruptLeavesNoTemporaryAndKeepsOutput) {
     EXPECT_EQ(slurp(out), before);
   }
 }
+
+TEST(Cli, MaxMemoryRefusesBeforeAllocating) {
+  std::string out = outputPath("cli-maxmem.exr");
+  ASSERT_EQ(run("render " + sourcePath("scenes/minimal.json") + " -o " + out + " -q -D film.width=16 -D film.height=16").code, 0);
+  std::string before = slurp(out);
+  RunResult r = run("render " + sourcePath("scenes/minimal.json") + " -o " + out + " -D film.width=16384 -D film.height=16384 --max-memory 512M");
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("--max-memory"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("16384×16384"), std::string::npos) << r.output;
+  EXPECT_EQ(slurp(out), before);
+  EXPECT_EQ(run("render " + sourcePath("scenes/minimal.json") + " -o " + out + " --max-memory lots").code, 2);
+}
+
+// --sandbox: absolute paths, "..", a symbolic link out of the folder, and a glTF whose own buffer
+// lies outside are all refused; the same files load without --sandbox.
+TEST(Cli, SandboxRefusesEscapes) {
+  fs::path root = outputPath("sandbox");
+  fs::remove_all(root);
+  fs::create_directories(root / "inside");
+  fs::copy_file(sourcePath("scenes/assets/box/Box.glb"), root / "outside.glb");
+  fs::copy_file(sourcePath("scenes/assets/box/Box.glb"), root / "inside" / "box.glb");
+  fs::create_symlink(root / "outside.glb", root / "inside" / "link.glb");
+  // A .gltf inside whose buffer is outside.
+  {
+    std::ifstream in(sourcePath("../shared/data/models/Box/glTF/Box.gltf"));
+    if (in) {
+      std::string g((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      size_t p = g.find("Box0.bin");
+      g.replace(p, 8, "../Box0.bin");
+      std::ofstream(root / "inside" / "escape.gltf") << g;
+      fs::copy_file(sourcePath("../shared/data/models/Box/glTF/Box0.bin"), root / "Box0.bin");
+    }
+  }
+  auto scene = [&](const std::string& name, const std::string& file) {
+    std::string path = (root / "inside" / name).string();
+    std::ofstream(path) << R"({"glint": 1, "objects": [{"shape": {"type": "gltf", "file": ")" + file + R"("}}]})";
+    return path;
+  };
+  EXPECT_EQ(run("validate --sandbox " + scene("ok.json", "box.glb")).code, 0);
+  for (auto [name, file] : std::vector<std::pair<std::string, std::string>>{
+           {"abs.json", (root / "outside.glb").string()}, {"dotdot.json", "../outside.glb"}, {"link.json", "link.glb"}}) {
+    std::string s = scene(name, file);
+    RunResult r = run("validate --sandbox " + s);
+    EXPECT_EQ(r.code, 2) << name << ": " << r.output;
+    EXPECT_NE(r.output.find("--sandbox"), std::string::npos) << r.output;
+    EXPECT_EQ(run("validate " + s).code, 0) << name << " should load without --sandbox";
+  }
+  if (fs::exists(root / "inside" / "escape.gltf")) {
+    std::string s = scene("escape.json", "escape.gltf");
+    RunResult r = run("validate --sandbox " + s);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("outside the scene's folder"), std::string::npos) << r.output;
+    EXPECT_EQ(run("validate " + s).code, 0);
+  }
+}
