@@ -129,22 +129,23 @@ TEST(Cli, InterruptLeavesNoTemporaryAndKeepsOutput) {
             static_cast<char*>(nullptr));
       _exit(127);
     }
-    // Wait until the render runs (oneTBB has started worker threads: the handlers are installed
-    // long before), so that the signal is not delivered during process start-up.
+    // Wait until glint has installed its handlers (the kernel lists SIGINT and SIGTERM as caught
+    // in /proc/PID/status), so the signal is not delivered during process start-up.
     for (int waited = 0; waited < 600; ++waited) {
       std::ifstream st("/proc/" + std::to_string(pid) + "/status");
       std::string line;
-      int threads = 0;
+      unsigned long long caught = 0;
       while (std::getline(st, line))
-        if (line.rfind("Threads:", 0) == 0) threads = std::stoi(line.substr(8));
-      if (threads > 1) break;
-      usleep(50 * 1000);
+        if (line.rfind("SigCgt:", 0) == 0) caught = std::stoull(line.substr(7), nullptr, 16);
+      const unsigned long long want = (1ull << (SIGINT - 1)) | (1ull << (SIGTERM - 1));
+      if ((caught & want) == want) break;
+      usleep(20 * 1000);
     }
-    usleep(200 * 1000);
+    usleep(300 * 1000);  // into the render (parsing the showcase takes ~20 ms)
     kill(pid, sig);
     int status = 0;
     waitpid(pid, &status, 0);
-    ASSERT_TRUE(WIFEXITED(status)) << "killed by a signal instead of exiting";
+    ASSERT_TRUE(WIFEXITED(status)) << "killed by signal " << (WIFSIGNALED(status) ? WTERMSIG(status) : 0) << " instead of exiting";
     EXPECT_EQ(WEXITSTATUS(status), 128 + sig);
     for (const auto& e : fs::directory_iterator(dir)) EXPECT_EQ(e.path().filename().string().find(".glint-tmp-"), std::string::npos) << e.path();
     EXPECT_EQ(slurp(out), before);

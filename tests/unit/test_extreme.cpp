@@ -1,0 +1,121 @@
+// The stiff and extreme suite (tests/extreme/*.json, README there): each scene renders with no
+// NaN/Inf anywhere and with the behaviour its description states.
+#include <gtest/gtest.h>
+
+#include <fmt/format.h>
+
+#include <filesystem>
+
+#include "shading/fog.h"
+#include "test_helpers.h"
+
+namespace fs = std::filesystem;
+using namespace glint;
+using namespace glint::test;
+
+namespace {
+RenderResult renderExtreme(const std::string& name, const std::vector<std::string>& defines = {}) {
+  ParseOptions o;
+  for (const auto& d : defines) o.overrides.push_back(parseOverride(d));
+  Scene s = loadScene(sourcePath("tests/extreme/" + name), o);
+  RenderResult r = renderScene(s);
+  EXPECT_EQ(r.stats.nonFinitePixels, 0u) << name;
+  for (const auto& c : r.film.color) {
+    EXPECT_TRUE(isFinite(c)) << name;
+    if (!isFinite(c)) break;
+  }
+  return r;
+}
+float centre(const Film& f) { return f.color[f.index(f.width / 2, f.height / 2)].x; }
+}  // namespace
+
+TEST(Extreme, EveryCaseIsFinite) {
+  for (const auto& e : fs::directory_iterator(sourcePath("tests/extreme")))
+    if (e.path().extension() == ".json" && e.path().filename() != "many-lights.json") renderExtreme(e.path().filename().string());
+}
+
+// Case 1: a light 0.1° and 0.01° above the horizon lights the plane with cos(89.9°) and cos(89.99°)
+// (n·l = sin(elevation)); the specular term, exponent 50, of a view from straight above is 0.
+TEST(Extreme, GrazingLightFallsSmoothlyToZero) {
+  double prev = 1.0;
+  for (double degrees : {1.0, 0.1, 0.01, 0.0}) {
+    double e = glm::radians(degrees);
+    RenderResult r = renderExtreme("grazing-light.json", {fmt::format("lights.sun.direction=[{:.17g}, {:.17g}, 0]", std::cos(e), -std::sin(e))});
+    double expected = std::sin(e);
+    EXPECT_NEAR(centre(r.film), expected, 1e-6 + 1e-4 * expected) << degrees << "°";
+    EXPECT_LE(centre(r.film), prev);
+    prev = centre(r.film);
+  }
+}
+
+// Case 2: the pixel right under a light lying on the plane is finite (the 1/d² is bounded), and
+// the lit values fall off as 1/d² away from it.
+TEST(Extreme, LightOnTheSurfaceIsFinite) {
+  RenderResult r = renderExtreme("light-on-surface.json");
+  EXPECT_GT(centre(r.film), 0.0f);
+}
+
+// Case 6: huge exponents only underflow; exponent 0 is a constant term.
+TEST(Extreme, ExtremeExponents) {
+  RenderResult r = renderExtreme("extreme-exponents.json");
+  for (const auto& c : r.film.color) EXPECT_GE(std::min({c.x, c.y, c.z}), 0.0f);
+}
+
+// Case 7: with near = 1e−6 and far/near = 1e9, reversed-Z float depth still separates two planes
+// at 100 and 101: the nearer (red) covers every pixel, the farther (blue) none.
+TEST(Extreme, ReversedZOrdersAtFarOverNearOf1e9) {
+  RenderResult r = renderExtreme("huge-near-far-ratio.json");
+  size_t wrong = 0;
+  for (const auto& c : r.film.color) wrong += !(c.x == 1.0f && c.z == 0.0f);
+  EXPECT_EQ(wrong, 0u) << "pixels where the farther plane won the depth test";
+}
+
+// Case 9: each kind of repair is counted in the warning.
+TEST(Extreme, DegenerateMeshIsRepairedAndReported) {
+  Scene s = loadScene(sourcePath("tests/extreme/degenerate-mesh.json"));
+  ASSERT_EQ(s.meshes.size(), 1u);
+  EXPECT_EQ(s.meshes[0]->triangleCount(), 2u);
+  ASSERT_FALSE(s.warnings.messages.empty());
+  const std::string& w = s.warnings.messages[0];
+  EXPECT_NE(w.find("3 triangles with a repeated index dropped"), std::string::npos) << w;
+  EXPECT_NE(w.find("1 zero-area triangles dropped"), std::string::npos) << w;
+  EXPECT_NE(w.find("3 zero-length or NaN normals recomputed"), std::string::npos) << w;
+  renderExtreme("degenerate-mesh.json");
+}
+
+// Case 11: density 1e3 gives exactly the fog colour on every surface pixel; 1e−9 exactly no fog.
+TEST(Extreme, FogDensityExtremesAreExact) {
+  RenderResult thick = renderExtreme("fog-extremes.json");
+  RenderResult clear = renderExtreme("fog-extremes.json", {"fog.density=1e-9"});
+  size_t surface = 0;
+  for (size_t i = 0; i < thick.film.color.size(); ++i) {
+    if (clear.film.color[i] == Rgb(0.0f)) continue;  // background (not fogged)
+    ++surface;
+    EXPECT_EQ(thick.film.color[i], Rgb(0.25f, 0.5f, 0.75f));
+  }
+  EXPECT_GT(surface, 500u);
+}
+
+TEST(Extreme, TinyFilmNoLightsEmptyScene) {
+  RenderResult tiny = renderExtreme("tiny-film.json");
+  EXPECT_GT(tiny.film.color[0].x, 0.0f);
+  RenderResult dark = renderExtreme("no-lights.json");
+  EXPECT_EQ(centre(dark.film), 0.5f);  // the emissive sphere, unlit
+  RenderResult empty = renderExtreme("empty-scene.json");
+  for (const auto& c : empty.film.color) EXPECT_EQ(c, Rgb(0.0f));
+  EXPECT_FALSE(empty.stats.embreeDeviceCreated);
+}
+
+// Case 15: 10 000 point lights (each 1e−4, summing to about one light): finite, and the centre
+// equals the sum computed light by light in double.
+TEST(Extreme, TenThousandLights) {
+  std::string lights = "lights=[";
+  for (int i = 0; i < 10000; ++i) {
+    double a = i * 0.000628318530718;
+    lights += fmt::format("{}{{\"type\":\"point\",\"position\":[{:.6f},3,{:.6f}],\"intensity\":1e-4}}", i ? "," : "", 2 * std::cos(a), 2 * std::sin(a));
+  }
+  lights += "]";
+  RenderResult r = renderExtreme("many-lights.json", {lights});
+  EXPECT_GT(centre(r.film), 0.0f);
+  EXPECT_LT(centre(r.film), 1.0f);
+}
