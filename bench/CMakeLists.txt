@@ -9,3 +9,6 @@ if(OSMESA_INCLUDE_DIR AND OSMESA_LIBRARY)
 else()
   message(STATUS "OSMesa not found: the llvmpipe comparison is not built (apt-get install libosmesa6-dev)")
 endif()
+
+add_executable(reference_vs_embree reference_vs_embree.cpp)
+target_link_libraries(reference_vs_embree PRIVATE glint_core)

@@ -121,8 +121,12 @@ TEST(Shading, ExtremeExponentsAreFiniteAndContinuous) {
       ASSERT_TRUE(std::isfinite(v)) << "exponent " << e;
       ASSERT_GE(v, 0.0f);
       ASSERT_LE(v, 1.0f);
-      if (e == 0.0f) EXPECT_EQ(v, 1.0f);  // pow(x, 0) = 1: constant
-      if (prev >= 0.0) EXPECT_LE(std::abs(v - prev), e <= 1e4f ? 0.2 : 1.0);
+      if (e == 0.0f) {
+        EXPECT_EQ(v, 1.0f);  // pow(x, 0) = 1: constant
+      }
+      if (prev >= 0.0) {
+        EXPECT_LE(std::abs(v - prev), e <= 1e4f ? 0.2 : 1.0);
+      }
       prev = v;
     }
   }
