@@ -31,7 +31,8 @@ ShadeCounts tracePrimaryTile(const ShadeContext& ctx, const TileRect& rect, Film
       RayHit hit;
       Vec3 o = origin + dir * tMin;
       bool shaded = false;
-      for (int step = 0; step < 64; ++step) {
+      // No tracer means no geometry (the plan builds no BVH for an empty scene): every ray misses.
+      for (int step = 0; ctx.tracer && step < 64; ++step) {
         ++counts.rays.primaryRays;
         if (!ctx.tracer->intersect(o, dir, hit)) break;
         SurfaceSample s = surfaceFromHit(ctx, hit, dir);

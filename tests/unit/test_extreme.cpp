@@ -104,6 +104,9 @@ TEST(Extreme, TinyFilmNoLightsEmptyScene) {
   RenderResult empty = renderExtreme("empty-scene.json");
   for (const auto& c : empty.film.color) EXPECT_EQ(c, Rgb(0.0f));
   EXPECT_FALSE(empty.stats.embreeDeviceCreated);
+  // Regression: ray-traced primaries in a scene with nothing to hit (no BVH is built) crashed.
+  RenderResult emptyTraced = renderExtreme("empty-scene.json", {"render.primary=raytraced", "film.background=[0.5,0.5,0.5]"});
+  for (const auto& c : emptyTraced.film.color) EXPECT_EQ(c, Rgb(0.5f));
 }
 
 // Case 15: 10 000 point lights (each 1e−4, summing to about one light): finite, and the centre
