@@ -52,16 +52,20 @@ inline Bounds3 transformBounds(const Mat4& m, const Bounds3& b) {
   return out;
 }
 
-// Normal matrix: inverse transpose of the upper 3x3. A singular matrix (a zero scale) has
-// none; then the cofactor matrix, which is the adjugate transpose and differs from the inverse
-// transpose only by the (zero) determinant, still gives the right directions up to scale.
+// Normal matrix: inverse transpose of the upper 3x3, up to a positive scale (normals are
+// renormalised after transforming). Computed as the cofactor matrix, det·M^−T, which also exists
+// for a singular matrix (a zero scale); its sign is corrected so that a mirroring transform
+// (det < 0) keeps outward normals outward.
 inline Mat3 normalMatrix(const Mat4& m) {
   Mat3 a(m);
   Mat3 cof;
   cof[0] = glm::cross(a[1], a[2]);
   cof[1] = glm::cross(a[2], a[0]);
   cof[2] = glm::cross(a[0], a[1]);
-  return cof;  // normals are renormalised after transforming, so the determinant is irrelevant
+  return glm::determinant(a) < 0.0f ? -cof : cof;
 }
+
+// A transform with a negative determinant mirrors: it reverses the winding of every triangle.
+inline bool mirrors(const Mat4& m) { return glm::determinant(Mat3(m)) < 0.0f; }
 
 }  // namespace glint

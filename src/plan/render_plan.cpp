@@ -58,7 +58,8 @@ RenderPlan makeRenderPlan(const Scene& scene) {
       all &= frustumOutcode(clipFromObject * Vec4(c, 1.0f));
     }
     if (all != 0) { ++plan.instancesCulled; continue; }
-    plan.draws.push_back({&mesh, clipFromObject, i, scene.materials[inst.material].twoSided});
+    bool mirrored = glm::determinant(DMat3(inst.worldFromObject)) < 0.0;
+    plan.draws.push_back({&mesh, clipFromObject, i, scene.materials[inst.material].twoSided, mirrored});
   }
 
   // Which effects are ray traced, and so whether a BVH is needed at all.

@@ -25,6 +25,7 @@ struct DrawItem {
   Mat4 clipFromObject{1.0f};
   uint32_t instance = 0;
   bool twoSided = false;
+  bool mirrored = false;  // the transform reverses winding (glTF: negative determinant)
 };
 
 struct Viewport {

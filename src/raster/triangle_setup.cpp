@@ -48,22 +48,23 @@ struct ChunkWriter {
   uint64_t culledBack = 0, degenerate = 0, setupCount = 0;
 
   // Files a triangle whose vertices are already snapped. Returns false if it was dropped.
-  void emit(SetupTriangle t, bool cullBack, const ClipRecord* clip) {
+  void emit(SetupTriangle t, bool cullBack, bool mirrored, const ClipRecord* clip) {
     int64_t ax = t.x[1] - t.x[0], ay = t.y[1] - t.y[0], bx = t.x[2] - t.x[0], by = t.y[2] - t.y[0];
     int64_t area = ax * by - bx * ay;
     if (area == 0) { ++degenerate; return; }
     ClipRecord rec;
     if (clip) rec = *clip;
-    if (area < 0) {  // counter-clockwise in y-up NDC: a front face; reorder to positive area
+    // Counter-clockwise in y-up NDC (negative area with y down) is a front face, unless the
+    // transform mirrors. Vertices are reordered to positive area either way.
+    const bool front = (area < 0) != mirrored;
+    if (area < 0) {
       std::swap(t.x[1], t.x[2]); std::swap(t.y[1], t.y[2]);
       std::swap(t.depth[1], t.depth[2]); std::swap(t.invW[1], t.invW[2]);
       std::swap(t.corner[1], t.corner[2]);
       std::swap(rec.bary[1], rec.bary[2]);
-      t.backFacing = 0;
-    } else {
-      t.backFacing = 1;
-      if (cullBack) { ++culledBack; return; }
     }
+    t.backFacing = front ? 0 : 1;
+    if (!front && cullBack) { ++culledBack; return; }
     // Pixels whose centre lies in the bounding box.
     int64_t minX = std::min({t.x[0], t.x[1], t.x[2]}), maxX = std::max({t.x[0], t.x[1], t.x[2]});
     int64_t minY = std::min({t.y[0], t.y[1], t.y[2]}), maxY = std::max({t.y[0], t.y[1], t.y[2]});
@@ -156,7 +157,7 @@ TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& st
       if ((a.clipCode | b.clipCode | cc.clipCode) == 0) {
         const ScreenVertex* v[3] = {&a, &b, &cc};
         for (int k = 0; k < 3; ++k) { t.x[k] = v[k]->x; t.y[k] = v[k]->y; t.depth[k] = v[k]->depth; t.invW[k] = v[k]->invW; }
-        writer.emit(t, cullBack, nullptr);
+        writer.emit(t, cullBack, draw.mirrored, nullptr);
         continue;
       }
       // Clipping path: redo the transform in double so that huge or non-finite float clip
@@ -194,7 +195,7 @@ TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& st
           t.x[j] = sx[idx[j]]; t.y[j] = sy[idx[j]]; t.depth[j] = sd[idx[j]]; t.invW[j] = siw[idx[j]];
           rec.bary[j] = Vec3(poly.v[idx[j]].bary);
         }
-        writer.emit(t, cullBack, &rec);
+        writer.emit(t, cullBack, draw.mirrored, &rec);
       }
     }
     counters.frustumCulled += culledFrustum;

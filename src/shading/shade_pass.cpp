@@ -79,6 +79,7 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
   ts.scale = 0.0f;
   for (const Vec3& v : pw) ts.scale = std::max({ts.scale, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
   Vec3 g = glm::cross(pw[1] - pw[0], pw[2] - pw[0]);
+  if (d.mirrored) g = -g;  // the front side of a mirrored triangle is the other side of its render-space winding
   float gl = glm::length(g);
   ts.geometricNormal = gl > 0.0f && std::isfinite(gl) ? g / gl : -ctx.view->forward;
 }

@@ -12,7 +12,7 @@ ShadeContext prepareShading(const Scene& scene, const RenderPlan& plan, const Ra
   for (const Instance& inst : scene.instances) {
     const Material& m = scene.materials[inst.material];
     Mat4 renderFromObject = plan.view.renderFrom(inst.worldFromObject);
-    ctx.instances.push_back({scene.meshes[inst.mesh].get(), &m, renderFromObject, normalMatrix(renderFromObject)});
+    ctx.instances.push_back({scene.meshes[inst.mesh].get(), &m, renderFromObject, normalMatrix(renderFromObject), mirrors(renderFromObject)});
   }
   for (size_t i = 0; i < scene.materials.size(); ++i) ctx.tracedReflection.push_back(tracer && plan.tracedReflection[i]);
   for (const DrawItem& d : plan.draws) ctx.drawInstance.push_back(d.instance);

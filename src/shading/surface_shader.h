@@ -17,6 +17,7 @@ struct InstanceShading {
   const Material* material;
   Mat4 renderFromObject;
   Mat3 normalFromObject;
+  bool mirrored;  // the transform reverses winding
 };
 
 struct ShadeContext {

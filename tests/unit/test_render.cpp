@@ -1,6 +1,8 @@
 // Whole-render tests: analytic images, determinism across thread counts, golden images.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
 #include <filesystem>
 
 #include "test_helpers.h"
@@ -134,4 +136,38 @@ TEST(Render, DepthAovMatchesAnalyticGroundPlane) {
   EXPECT_GT(r.stats.clipped, 0u);
   EXPECT_EQ(checked, 4000);
   EXPECT_LT(worst, 1e-4) << "relative depth error";
+}
+
+// A transform with a negative determinant mirrors the object: its winding reverses, so the
+// rasterizer must swap front and back, and normals must stay outward. Mirroring an asymmetric
+// object across x = 0, with the camera and the light symmetric about that plane, must give the
+// horizontal flip of the image of the original (raster path and ray-traced path).
+TEST(Render, MirroringTransformFlipsTheImage) {
+  auto scene = [](bool mirror, const char* primary) {
+    std::string m = mirror ? R"(, {"scale": [-1, 1, 1]})" : "";
+    return fmt::format(R"({{"glint": 1, "film": {{"width": 128, "height": 96, "pixel_type": "float"}},
+      "camera": {{"fov": 40, "look_at": {{"eye": [0, 1.2, 5], "target": [0, 0.4, 0]}}}},
+      "render": {{"primary": "{}"}},
+      "materials": {{"m": {{"ambient": 0.05, "diffuse": [0.8, 0.5, 0.3], "specular": 0.5, "shininess": 20}}}},
+      "objects": [{{"shape": {{"type": "gltf", "file": "assets/box/Box.glb"}}, "material": "m",
+                   "transform": [{{"rotate": {{"axis": [0.3, 1, 0.2], "degrees": 37}}}}, {{"translate": [0.9, 0.5, 0]}}{}]}},
+                  {{"shape": {{"type": "mesh", "positions": [0, 0, 0.6, 0.6, 0, -0.4, -0.6, 0, -0.4, 0.1, 1.1, 0.2],
+                     "indices": [0, 2, 1, 0, 1, 3, 1, 2, 3, 2, 0, 3]}}, "material": "m", "transform": [{{"translate": [-0.8, 0, 0.3]}}{}]}}],
+      "lights": [{{"type": "directional", "direction": [0, -0.6, -1]}}, {{"type": "point", "position": [0, 3, 2], "intensity": 0.5}}]}})",
+                       primary, m, m);
+  };
+  for (const char* primary : {"raster", "raytraced"}) {
+    SCOPED_TRACE(primary);
+    RenderResult a = renderText(scene(false, primary)), b = renderText(scene(true, primary));
+    Image flipped = filmImage(a.film, false), mirrored = filmImage(b.film, false);
+    for (int y = 0; y < 96; ++y)
+      for (int x = 0; x < 128; ++x)
+        for (int c = 0; c < 3; ++c) flipped.rgb[(size_t(y) * 128 + x) * 3 + c] = a.film.color[size_t(y) * 128 + (127 - x)][c];
+    ImageDiff d = compareImages(mirrored, flipped, 0.05);
+    EXPECT_LT(d.meanAbs, 2e-3);
+    EXPECT_LT(d.fractionAbove, 0.005);
+    size_t lit = 0;
+    for (const auto& c : b.film.color) lit += c.x > 0.1f;
+    EXPECT_GT(lit, 800u);
+  }
 }
