@@ -13,10 +13,15 @@ add_library(glint_core STATIC
   scene/gltf_import.cpp
   scene/scene_parser.cpp
   scene/scene_from_model.cpp
+  texture/texture_image.cpp
+  texture/texture_loader.cpp
+  texture/sampler.cpp
+  texture/perlin.cpp
   plan/render_plan.cpp
   raster/clipper.cpp
   raster/triangle_setup.cpp
   raster/rasterizer.cpp
+  shading/material_eval.cpp
   shading/surface_shader.cpp
   shading/shade_pass.cpp
   trace/ray_tracer.cpp

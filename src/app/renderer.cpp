@@ -42,7 +42,49 @@ RenderResult renderScene(const Scene& scene, const RenderOptions& options) {
   return result;
 }
 
+namespace {
+// Box filter of factor×factor blocks: the supersampled reference's pixel is the mean of its
+// samples (every channel, depth and normal included).
+void downsampleInto(const Film& big, int factor, const FilmSettings& settings, Film& film) {
+  film = Film(settings);
+  const float inv = 1.0f / float(factor * factor);
+  tbb::parallel_for(0, film.height, [&](int y) {
+    for (int x = 0; x < film.width; ++x) {
+      Rgb c(0.0f);
+      float z = 0.0f;
+      Vec3 n(0.0f);
+      for (int j = 0; j < factor; ++j)
+        for (int i = 0; i < factor; ++i) {
+          const size_t k = big.index(x * factor + i, y * factor + j);
+          c += big.color[k];
+          if (!big.depth.empty()) z += big.depth[k];
+          if (!big.normal.empty()) n += big.normal[k];
+        }
+      const size_t o = film.index(x, y);
+      film.color[o] = c * inv;
+      if (!film.depth.empty()) film.depth[o] = z * inv;
+      if (!film.normal.empty()) film.normal[o] = n * inv;
+    }
+  });
+}
+}  // namespace
+
 RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& film) {
+  if (scene.render.supersample > 1) {
+    const int n = scene.render.supersample;
+    Scene big = scene;
+    big.render.supersample = 1;
+    big.film.width *= n;
+    big.film.height *= n;
+    Film bigFilm;
+    RenderStats stats = renderInto(big, options, bigFilm);
+    Stopwatch sw;
+    int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+    tbb::task_arena(threads).execute([&] { downsampleInto(bigFilm, n, scene.film, film); });
+    film.nonFiniteRepaired = bigFilm.nonFiniteRepaired;
+    stats.addPhase("downsample", sw.lap());
+    return stats;
+  }
   RenderStats stats;
   int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
   stats.threads = threads;

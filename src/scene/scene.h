@@ -2,12 +2,14 @@
 // render plan and the passes. Units are the scene's own; angles are degrees in the file and
 // radians here only where named so.
 #pragma once
+#include <array>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "core/diagnostics.h"
 #include "core/math.h"
+#include "texture/texture.h"
 
 namespace glint {
 
@@ -40,6 +42,10 @@ struct FilmSettings {
 enum class ShadowTechnique { None, RayTraced };
 enum class ReflectionTechnique { None, RayTraced };
 
+// Material terms a texture can drive; each bound texture multiplies the term's constant (its
+// factor), as glTF's baseColorFactor × baseColorTexture. Shininess reads the red channel.
+enum MaterialMap : uint8_t { kMapAmbient, kMapDiffuse, kMapSpecular, kMapShininess, kMapEmission, kMapReflectivity, kMaterialMapCount };
+
 struct Material {
   std::string name;
   Rgb ambient{0.1f};
@@ -50,6 +56,24 @@ struct Material {
   bool twoSided = false;
   Rgb reflectivity{0.0f};  // mirror reflection weight: c += reflectivity · (radiance along the mirror direction)
   ReflectionTechnique reflection = ReflectionTechnique::None;
+  std::array<TextureBinding, kMaterialMapCount> maps;
+  // Tangent-space normal map, OpenGL convention as glTF: n = 2·rgb − 1 in the frame (T, B, N) with
+  // T along increasing u and B towards the image's top (B = w·N×T for glTF tangents); its XY
+  // scaled by normalScale as glTF's normalTexture.scale.
+  TextureBinding normalMap;
+  float normalScale = 1.0f;
+  // Height map turned into normals by the lecture's finite differences, in the frame
+  // M = (u, v, w) of the polygon (docs/TEXTURES.md); heightStrength is the height of a texture
+  // value 1 in UV units; heightEpsilon 0 means one texel of the base level.
+  TextureBinding heightMap;
+  float heightStrength = 1.0f;
+  float heightEpsilon = 0.0f;
+
+  bool textured() const {
+    for (const TextureBinding& b : maps)
+      if (b.bound()) return true;
+    return normalMap.bound() || heightMap.bound();
+  }
 };
 
 enum class LightType { Ambient, Point, Spot, Directional };
@@ -90,6 +114,7 @@ struct Mesh {
   std::vector<Vec3> positions;
   std::vector<Vec3> normals;   // one per position (computed at load when absent)
   std::vector<Vec2> uvs;       // TEXCOORD_0 when present, else empty
+  std::vector<Vec4> tangents;  // glTF TANGENT (xyz, w = bitangent sign) when present, else empty
   std::vector<uint32_t> indices;  // three per triangle
   Bounds3 bounds;
 
@@ -108,6 +133,7 @@ struct RenderSettings {
   int maxDepth = 4;             // reflection bounces traced at most
   bool rayTracedPrimary = false;  // primary visibility by rays instead of the rasterizer (cross-check)
   bool reference = false;       // every technique replaced by its ray-traced counterpart (--reference)
+  int supersample = 1;          // N×N samples per pixel on a regular grid, box-filtered (references)
 };
 
 // A scene's default sweep for `glint compare`: each key path with the values (JSON text, as
@@ -125,6 +151,7 @@ struct Scene {
   Camera camera;
   FilmSettings film;
   std::vector<Material> materials;
+  std::vector<Texture> textures;  // those a material binds (others are not loaded)
   std::vector<Light> lights;
   Fog fog;
   std::vector<std::shared_ptr<const Mesh>> meshes;

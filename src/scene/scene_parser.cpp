@@ -11,6 +11,7 @@
 #include "scene/mesh_repair.h"
 #include "scene/sandbox.h"
 #include "scene/transform_parser.h"
+#include "texture/texture_loader.h"
 
 namespace glint {
 namespace fs = std::filesystem;
@@ -44,6 +45,7 @@ class SceneParser {
     if (auto n = top.get("film")) parseFilm(*n);
     if (auto n = top.get("camera")) parseCamera(*n);
     else scene_.camera.worldFromCamera = lookAtTransform(root, DVec3(0, 0, 5), DVec3(0, 0, 0), DVec3(0, 1, 0));
+    if (auto n = top.get("textures")) collectTextures(*n);
     if (auto n = top.get("materials")) parseMaterials(*n);
     if (auto n = top.get("shapes")) collectShapes(*n);
     if (auto n = top.get("objects")) parseObjects(*n);
@@ -52,6 +54,10 @@ class SceneParser {
     if (auto n = top.get("render")) parseRender(*n);
     if (auto n = top.get("compare")) parseCompare(*n);
     top.finish("the scene");
+    for (auto& [name, def] : textureDefs_) {
+      bool used = textureIndex_.count({name, true}) || textureIndex_.count({name, false});
+      if (!used) scene_.warnings.add(def.source->locate(def.path, true).format() + " texture \"" + name + "\" is never used (not loaded)");
+    }
     if (auto shapes = top.get("shapes"))
       for (auto& [name, def] : shapes_)
         if (!def.loaded) scene_.warnings.add(def.node.source->locate(def.node.path, true).format() + " shape \"" + name + "\" is never used (not loaded)");
@@ -65,6 +71,8 @@ class SceneParser {
   Scene scene_;
   std::map<std::string, uint32_t> materialIndex_;
   std::map<std::string, ShapeDef> shapes_;
+  std::map<std::string, JsonNode> textureDefs_;
+  std::map<std::pair<std::string, bool>, int> textureIndex_;  // (name, sampled as colour) → Scene::textures
   int defaultMaterial_ = -1;
 
   std::string resolvePath(const JsonNode& n) {
@@ -126,17 +134,154 @@ class SceneParser {
     }
   }
 
+  void collectTextures(const JsonNode& n) {
+    ObjectReader r(n);
+    for (auto it = n.value->begin(); it != n.value->end(); ++it) textureDefs_.emplace(it.key(), *r.get(it.key()));
+  }
+
+  // A texture is loaded when a material first binds it; an 8-bit image with "color_space":
+  // "auto" decodes as sRGB when bound to a colour term and as linear data otherwise, so the
+  // same name may load twice (once per use).
+  int textureByName(const JsonNode& ref, bool asColor) {
+    const std::string& name = ref.string();
+    auto def = textureDefs_.find(name);
+    if (def == textureDefs_.end()) {
+      std::vector<std::string> names;
+      for (auto& [k, v] : textureDefs_) names.push_back(k);
+      ref.fail("unknown texture \"" + name + "\"" + suggestChoices(name, names));
+    }
+    auto key = std::make_pair(name, asColor);
+    if (auto it = textureIndex_.find(key); it != textureIndex_.end()) return it->second;
+    Texture t = loadTexture(def->second, name, asColor);
+    scene_.textures.push_back(std::move(t));
+    return textureIndex_[key] = static_cast<int>(scene_.textures.size() - 1);
+  }
+
+  Texture loadTexture(const JsonNode& n, const std::string& name, bool asColor) {
+    ObjectReader r(n);
+    Texture t;
+    t.name = name;
+    std::string type = r.require("type", "one of image, checker, noise").choice({"image", "checker", "noise"});
+    if (type == "image") {
+      JsonNode file = r.require("file", "path of an image file, relative to the scene");
+      std::string space = r.choice("color_space", {"auto", "srgb", "linear"}, "auto");
+      ColorSpaceRequest req = space == "srgb" ? ColorSpaceRequest::Srgb : space == "linear" ? ColorSpaceRequest::Linear : ColorSpaceRequest::Auto;
+      std::string path = resolvePath(file);
+      t.image = loadTextureImage(path, req, asColor, file.source->locate(file.path));
+    } else if (type == "checker") {
+      auto pair = [&](const char* key, int fallback, int lo, int hi) {
+        auto v = r.get(key);
+        if (!v) return std::pair<int, int>(fallback, fallback);
+        if (v->isNumber()) { int k = int(v->integer(lo, hi)); return std::pair<int, int>(k, k); }
+        if (v->size() != 2) v->fail(fmt::format("{}: expected a number or [x, y]", key));
+        return std::pair<int, int>(int((*v)[0].integer(lo, hi)), int((*v)[1].integer(lo, hi)));
+      };
+      auto [w, h] = pair("resolution", 256, 1, 16384);
+      auto [sx, sy] = pair("squares", 8, 1, 16384);
+      Rgb a(1.0f), b(0.0f);
+      if (auto c = r.get("colors")) {
+        if (c->size() != 2) c->fail("colors: expected two colours [a, b]");
+        a = (*c)[0].rgb();
+        b = (*c)[1].rgb();
+      }
+      if (sx > w || sy > h) n.fail(fmt::format("checker: {}×{} squares do not fit in {}×{} texels", sx, sy, w, h));
+      t.image = makeCheckerboard(name, w, h, sx, sy, a, b);
+    } else {
+      t.kind = TextureKind::Noise;
+      t.noise.dimensions = static_cast<int>(r.integer("dimensions", 3, 1, 3));
+      t.noise.noise = PerlinNoise(static_cast<uint32_t>(r.integer("seed", 0, 0, 0xffffffffll)));
+      if (auto o = r.get("octaves")) {
+        t.noise.octaves.clear();
+        size_t count = o->size();
+        if (count == 0 || count > 32) o->fail(fmt::format("octaves: expected 1 to 32 octaves, found {}", count));
+        for (size_t i = 0; i < count; ++i) {
+          ObjectReader orr((*o)[i]);
+          NoiseOctave oc;
+          oc.frequency = static_cast<float>(orr.number("frequency", 1.0, 0.0, 1e30));
+          oc.weight = static_cast<float>(orr.number("weight", 1.0, -1e30, 1e30));
+          orr.finish("a noise octave (frequency, weight)");
+          t.noise.octaves.push_back(oc);
+        }
+      }
+      t.gain = static_cast<float>(r.number("gain", 0.5, -1e30, 1e30));
+      t.offset = static_cast<float>(r.number("offset", 0.5, -1e30, 1e30));
+    }
+    r.finish("a " + type + " texture");
+    return t;
+  }
+
+  // A term is a constant (a colour or a number) or {"texture": name, "factor": constant, ...}.
+  void parseSampler(ObjectReader& r, TextureBinding& b) {
+    static const std::vector<std::string> filters{"nearest", "bilinear", "nearest_mip", "trilinear", "anisotropic", "ewa"};
+    std::string f = r.choice("filter", filters, "trilinear");
+    b.sampler.filter = static_cast<FilterMode>(std::find(filters.begin(), filters.end(), f) - filters.begin());
+    static const std::vector<std::string> wraps{"repeat", "clamp", "mirror"};
+    auto wrap = [&](const std::string& w) { return static_cast<WrapMode>(std::find(wraps.begin(), wraps.end(), w) - wraps.begin()); };
+    std::string both = r.choice("wrap", wraps, "repeat");
+    b.sampler.wrapU = wrap(r.choice("wrap_u", wraps, both));
+    b.sampler.wrapV = wrap(r.choice("wrap_v", wraps, both));
+    b.sampler.maxAnisotropy = static_cast<int>(r.integer("max_anisotropy", 16, 1, 64));
+    b.sampler.lodBias = static_cast<float>(r.number("lod_bias", 0.0, -64.0, 64.0));
+    if (auto t = r.get("transform")) {
+      ObjectReader tr(*t);
+      if (auto o = tr.get("offset")) b.transform.offset = o->vec2();
+      if (auto s = tr.get("scale")) b.transform.scale = s->isNumber() ? Vec2(static_cast<float>(s->number())) : s->vec2();
+      b.transform.rotationRadians = static_cast<float>(glm::radians(tr.number("rotation", 0.0, -1e6, 1e6)));
+      tr.finish("a texture transform (offset, scale, rotation)");
+    }
+    b.coordinates = r.choice("coordinates", {"uv", "object"}, "uv") == "object" ? TexCoordSource::Object : TexCoordSource::Uv;
+  }
+
+  TextureBinding parseBinding(ObjectReader& r, bool asColor) {
+    TextureBinding b;
+    b.texture = textureByName(r.require("texture", "the name of an entry in \"textures\""), asColor);
+    parseSampler(r, b);
+    return b;
+  }
+
+  Rgb colorTerm(ObjectReader& mr, const char* key, Rgb fallback, TextureBinding& b) {
+    auto n = mr.get(key);
+    if (!n) return fallback;
+    if (!n->isObject()) return n->rgb();
+    ObjectReader r(*n);
+    b = parseBinding(r, true);
+    Rgb factor = r.rgb("factor", Rgb(1.0f));
+    r.finish(std::string("a textured ") + key + " (texture, factor, filter, wrap, transform, ...)");
+    return factor;
+  }
+
   Material parseMaterial(const std::string& name, const JsonNode& n) {
     ObjectReader r(n);
     Material m;
     m.name = name;
-    m.ambient = r.rgb("ambient", m.ambient);
-    m.diffuse = r.rgb("diffuse", m.diffuse);
-    m.specular = r.rgb("specular", m.specular);
-    m.shininess = static_cast<float>(r.number("shininess", m.shininess, 0.0, 1e30));
-    m.emission = r.rgb("emission", m.emission);
+    m.ambient = colorTerm(r, "ambient", m.ambient, m.maps[kMapAmbient]);
+    m.diffuse = colorTerm(r, "diffuse", m.diffuse, m.maps[kMapDiffuse]);
+    m.specular = colorTerm(r, "specular", m.specular, m.maps[kMapSpecular]);
+    if (auto s = r.get("shininess"); s && s->isObject()) {
+      ObjectReader sr(*s);
+      m.maps[kMapShininess] = parseBinding(sr, false);
+      m.shininess = static_cast<float>(sr.number("factor", 1.0, 0.0, 1e30));
+      sr.finish("a textured shininess (texture, factor, filter, wrap, transform, ...)");
+    } else {
+      m.shininess = static_cast<float>(r.number("shininess", m.shininess, 0.0, 1e30));
+    }
+    m.emission = colorTerm(r, "emission", m.emission, m.maps[kMapEmission]);
     m.twoSided = r.boolean("two_sided", m.twoSided);
-    m.reflectivity = r.rgb("reflectivity", m.reflectivity);
+    m.reflectivity = colorTerm(r, "reflectivity", m.reflectivity, m.maps[kMapReflectivity]);
+    if (auto nm = r.get("normal_map")) {
+      ObjectReader nr(*nm);
+      m.normalMap = parseBinding(nr, false);
+      m.normalScale = static_cast<float>(nr.number("scale", 1.0, -1e6, 1e6));
+      nr.finish("a normal map (texture, scale, filter, wrap, transform, ...)");
+    }
+    if (auto hm = r.get("height_map")) {
+      ObjectReader hr(*hm);
+      m.heightMap = parseBinding(hr, false);
+      m.heightStrength = static_cast<float>(hr.number("strength", 1.0, -1e6, 1e6));
+      m.heightEpsilon = static_cast<float>(hr.number("epsilon", 0.0, 0.0, 1.0));
+      hr.finish("a height map (texture, strength, epsilon, filter, wrap, transform, ...)");
+    }
+    if (m.normalMap.bound() && m.heightMap.bound()) n.fail("a material has either \"normal_map\" or \"height_map\", not both");
     m.reflection = r.choice("reflection", {"none", "raytraced"}, "none") == "raytraced" ? ReflectionTechnique::RayTraced : ReflectionTechnique::None;
     r.finish("a material");
     return m;
@@ -364,6 +509,12 @@ class SceneParser {
     ObjectReader r(n);
     scene_.render.maxDepth = static_cast<int>(r.integer("max_depth", 4, 0, 64));
     scene_.render.rayTracedPrimary = r.choice("primary", {"raster", "raytraced"}, "raster") == "raytraced";
+    if (auto ss = r.get("supersample")) {
+      scene_.render.supersample = static_cast<int>(ss->integer(1, 64));
+      const int64_t side = int64_t(std::max(scene_.film.width, scene_.film.height)) * scene_.render.supersample;
+      if (side > 4 * int64_t(kMaxFilmSide))
+        ss->fail(fmt::format("supersample {} makes the internal film {} pixels wide, more than {}", scene_.render.supersample, side, 4 * kMaxFilmSide));
+    }
     r.finish("render");
   }
 

@@ -123,8 +123,10 @@ struct AllLightsVisible {
   T operator()(size_t, const TVec3<T>&, T) const { return T(1); }
 };
 
-template <class T, class Visibility = AllLightsVisible>
-inline TVec3<T> shadeBlinnPhong(const Material& m, const std::vector<ShadingLight>& lights, const SurfacePoint<T>& s,
+// M is a Material or any struct with its terms (ambient, diffuse, specular, shininess, emission),
+// such as a textured material evaluated at the point.
+template <class T, class M, class Visibility = AllLightsVisible>
+inline TVec3<T> shadeBlinnPhong(const M& m, const std::vector<ShadingLight>& lights, const SurfacePoint<T>& s,
                                 const Visibility& visibility = {}) {
   TVec3<T> c = TVec3<T>(m.emission);
   const bool materialSpecular = m.specular != Rgb(0.0f);

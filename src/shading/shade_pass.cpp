@@ -41,6 +41,15 @@ struct TriangleShading {
   float scale;           // largest coordinate magnitude of the original triangle
   const Material* material;
   bool backFacing;
+  // Textured materials only: per setup vertex UV, object position and tangent; the triangle's
+  // UV frame; sums of the plane coefficients for the UV derivatives.
+  bool textured;
+  Vec2 uv[3];
+  Vec3 objectPosition[3];
+  Vec4 tangent[3];
+  bool hasTangents;
+  SurfaceFrame frame;
+  float sumA, sumB;
 };
 
 void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, const TileRect& rect, TriangleShading& ts) {
@@ -75,6 +84,29 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
     else bo = bins.clipRecord(id, t.clip).bary[i];
     ts.position[i] = bo.x * pw[0] + bo.y * pw[1] + bo.z * pw[2];
     ts.normal[i] = bo.x * nw[0] + bo.y * nw[1] + bo.z * nw[2];
+  }
+  ts.textured = d.material->textured();
+  if (ts.textured) {
+    const bool hasUv = !mesh.uvs.empty();
+    ts.hasTangents = !mesh.tangents.empty();
+    Vec2 uvo[3] = {Vec2(0.0f), Vec2(0.0f), Vec2(0.0f)};
+    for (int v = 0; v < 3; ++v)
+      if (hasUv) uvo[v] = mesh.uvs[tri[v]];
+    for (int i = 0; i < 3; ++i) {
+      Vec3 bo(0.0f);
+      if (t.clip == kNotClipped) bo[t.corner[i]] = 1.0f;
+      else bo = bins.clipRecord(id, t.clip).bary[i];
+      ts.uv[i] = bo.x * uvo[0] + bo.y * uvo[1] + bo.z * uvo[2];
+      ts.objectPosition[i] = bo.x * mesh.positions[tri[0]] + bo.y * mesh.positions[tri[1]] + bo.z * mesh.positions[tri[2]];
+      if (ts.hasTangents) ts.tangent[i] = bo.x * mesh.tangents[tri[0]] + bo.y * mesh.tangents[tri[1]] + bo.z * mesh.tangents[tri[2]];
+    }
+    triangleUvFrame(pw, uvo, ts.frame.dpdu, ts.frame.dpdv);
+    ts.sumA = ts.a[0] + ts.a[1] + ts.a[2];
+    ts.sumB = ts.b[0] + ts.b[1] + ts.b[2];
+    if (ts.hasTangents) {
+      const float w = mesh.tangents[tri[0]].w < 0.0f ? -1.0f : 1.0f;
+      ts.frame.tangent.w = d.mirrored ? -w : w;
+    }
   }
   ts.scale = 0.0f;
   for (const Vec3& v : pw) ts.scale = std::max({ts.scale, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
@@ -135,6 +167,24 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
       // Only two-sided surfaces reach here back-facing: seen from behind, both normals flip.
       sample.normal = ts.backFacing ? -n : n;
       sample.geometricNormal = ts.backFacing ? -ts.geometricNormal : ts.geometricNormal;
+      sample.backFace = ts.backFacing;
+      if (ts.textured) {
+        // uv = Σ q_i uv_i / S with S = Σ q_i, each q_i affine in the pixel position: the
+        // derivative is exact under perspective, ∂uv/∂x = (Σ a_i uv_i − uv · Σ a_i) / S.
+        const Vec2 uv = q0 * ts.uv[0] + q1 * ts.uv[1] + q2 * ts.uv[2];
+        const Vec2 ax = ts.a[0] * ts.uv[0] + ts.a[1] * ts.uv[1] + ts.a[2] * ts.uv[2];
+        const Vec2 by = ts.b[0] * ts.uv[0] + ts.b[1] * ts.uv[1] + ts.b[2] * ts.uv[2];
+        sample.texture.uv = uv;
+        sample.texture.duv.dx = (ax - uv * ts.sumA) * inv;
+        sample.texture.duv.dy = (by - uv * ts.sumB) * inv;
+        sample.texture.objectPosition = q0 * ts.objectPosition[0] + q1 * ts.objectPosition[1] + q2 * ts.objectPosition[2];
+        sample.frame = ts.frame;
+        if (ts.hasTangents) {
+          const Vec4 t = q0 * ts.tangent[0] + q1 * ts.tangent[1] + q2 * ts.tangent[2];
+          const InstanceShading& d = ctx.instances[ctx.drawInstance[bins.triangle(id).draw]];
+          sample.frame.tangent = Vec4(Mat3(d.renderFromObject) * Vec3(t), ts.frame.tangent.w);
+        }
+      }
       writeShadedPixel(ctx, sample, i, film, counts);
     }
   }

@@ -48,6 +48,21 @@ SurfaceSample surfaceFromHit(const ShadeContext& ctx, const RayHit& hit, const V
     n = -n;
     s.backFace = true;
   }
+  if (inst.material->textured()) {
+    if (!mesh.uvs.empty()) {
+      const Vec2 uv[3] = {mesh.uvs[tri[0]], mesh.uvs[tri[1]], mesh.uvs[tri[2]]};
+      s.texture.uv = b0 * uv[0] + b1 * uv[1] + b2 * uv[2];
+      Vec3 pr[3];
+      for (int k = 0; k < 3; ++k) pr[k] = Vec3(inst.renderFromObject * Vec4(mesh.positions[tri[k]], 1.0f));
+      triangleUvFrame(pr, uv, s.frame.dpdu, s.frame.dpdv);
+    }
+    s.texture.objectPosition = pObj;
+    if (!mesh.tangents.empty()) {
+      Vec4 t = b0 * mesh.tangents[tri[0]] + b1 * mesh.tangents[tri[1]] + b2 * mesh.tangents[tri[2]];
+      const float w = mesh.tangents[tri[0]].w < 0.0f ? -1.0f : 1.0f;
+      s.frame.tangent = Vec4(Mat3(inst.renderFromObject) * Vec3(t), inst.mirrored ? -w : w);
+    }
+  }
   s.normal = n;
   s.geometricNormal = ng;
   return s;
@@ -78,15 +93,26 @@ struct TracedVisibility {
 }  // namespace
 
 Rgb shadeSurface(const ShadeContext& ctx, const SurfaceSample& s, const Vec3& toViewer, int depth, TraceCounts& counts) {
-  const SurfacePoint<float> p{s.position, s.normal, toViewer};
-  Rgb c = ctx.tracer ? shadeBlinnPhong(*s.material, ctx.lights, p, TracedVisibility{ctx, s, counts})
-                     : shadeBlinnPhong(*s.material, ctx.lights, p);
   const Material& m = *s.material;
+  ShadedMaterial terms(m);
+  Vec3 normal = s.normal;
+  if (m.textured()) {
+    terms = evaluateMaterial(*ctx.scene, m, s.texture);
+    if (m.normalMap.bound() || m.heightMap.bound()) {
+      // The map is defined on the front side; a surface seen from behind bends the flipped normal.
+      Vec3 front = s.backFace ? -s.normal : s.normal;
+      Vec3 bent = mapNormal(*ctx.scene, m, s.texture, s.frame, front);
+      normal = s.backFace ? -bent : bent;
+    }
+  }
+  const SurfacePoint<float> p{s.position, normal, toViewer};
+  Rgb c = ctx.tracer ? shadeBlinnPhong(terms, ctx.lights, p, TracedVisibility{ctx, s, counts})
+                     : shadeBlinnPhong(terms, ctx.lights, p);
   const size_t materialIndex = static_cast<size_t>(s.material - ctx.scene->materials.data());
-  if (depth >= ctx.maxDepth || m.reflectivity == Rgb(0.0f) || !ctx.tracedReflection[materialIndex]) return c;
+  if (depth >= ctx.maxDepth || terms.reflectivity == Rgb(0.0f) || !ctx.tracedReflection[materialIndex]) return c;
   // Mirror direction about the shading normal; if that dips below the geometric surface (a
   // shading normal far from the geometric one), mirror about the geometric normal instead.
-  Vec3 r = glm::reflect(-toViewer, s.normal);
+  Vec3 r = glm::reflect(-toViewer, normal);
   if (glm::dot(r, s.geometricNormal) <= 0.0f) r = glm::reflect(-toViewer, s.geometricNormal);
   float rl = glm::length(r);
   if (!(rl > 0.0f)) return c;
@@ -98,7 +124,7 @@ Rgb shadeSurface(const ShadeContext& ctx, const SurfaceSample& s, const Vec3& to
     SurfaceSample h = surfaceFromHit(ctx, hit, r);
     incoming = shadeSurface(ctx, h, -r, depth + 1, counts);
   }
-  return c + m.reflectivity * incoming;
+  return c + terms.reflectivity * incoming;
 }
 
 }  // namespace glint

@@ -6,6 +6,7 @@
 #pragma once
 #include "plan/render_plan.h"
 #include "shading/blinn_phong.h"
+#include "shading/material_eval.h"
 #include "trace/ray_tracer.h"
 
 namespace glint {
@@ -42,7 +43,11 @@ struct SurfaceSample {
   Vec3 geometricNormal;
   const Material* material;
   float scale = 0.0f;     // largest coordinate magnitude of the triangle, for ray offsets
-  bool backFace = false;  // the ray met the surface from behind (the normals were flipped)
+  bool backFace = false;  // seen from behind (the normals were flipped)
+  // Texturing, filled only for textured materials: coordinates with their screen derivatives
+  // (zero on reflection hits: those read the finest level) and the UV frame for normal maps.
+  TexturePoint texture;
+  SurfaceFrame frame;
 };
 
 struct TraceCounts {

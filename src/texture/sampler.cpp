@@ -1,0 +1,201 @@
+#include "texture/sampler.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace glint {
+
+int wrapTexel(int i, int n, WrapMode mode) {
+  switch (mode) {
+    case WrapMode::Clamp: return std::clamp(i, 0, n - 1);
+    case WrapMode::Repeat: {
+      int r = i % n;
+      return r < 0 ? r + n : r;
+    }
+    case WrapMode::Mirror: {  // GL_MIRRORED_REPEAT: period 2n, the second half reversed
+      int r = i % (2 * n);
+      if (r < 0) r += 2 * n;
+      return r < n ? r : 2 * n - 1 - r;
+    }
+  }
+  return 0;
+}
+
+namespace {
+
+// Reduce a coordinate to one period of its wrap before scaling by the level size, so that huge
+// UVs (1e30) neither overflow the integer texel index nor lose the fraction twice. Repeat has
+// period 1, mirror period 2; clamp only needs a bounded value.
+float reduce(float u, WrapMode mode) {
+  if (!std::isfinite(u)) return 0.0f;
+  switch (mode) {
+    case WrapMode::Repeat: return u - std::floor(u);
+    case WrapMode::Mirror: return u - 2.0f * std::floor(0.5f * u);
+    case WrapMode::Clamp: return std::clamp(u, -1.0f, 2.0f);
+  }
+  return u;
+}
+
+Vec4 fetch(const TextureImage& img, const MipLevel& l, const SamplerSettings& s, int x, int y) {
+  return img.texel(l, wrapTexel(x, l.width, s.wrapU), wrapTexel(y, l.height, s.wrapV));
+}
+
+Vec4 nearest(const TextureImage& img, const MipLevel& l, const SamplerSettings& s, Vec2 uv) {
+  const float x = reduce(uv.x, s.wrapU) * float(l.width), y = reduce(uv.y, s.wrapV) * float(l.height);
+  return fetch(img, l, s, int(std::floor(x)), int(std::floor(y)));
+}
+
+Vec4 bilinear(const TextureImage& img, const MipLevel& l, const SamplerSettings& s, Vec2 uv) {
+  // Texel centres sit at half-integers: (i + ½) / w.
+  const float x = reduce(uv.x, s.wrapU) * float(l.width) - 0.5f, y = reduce(uv.y, s.wrapV) * float(l.height) - 0.5f;
+  const float x0 = std::floor(x), y0 = std::floor(y);
+  const float fx = x - x0, fy = y - y0;
+  const int ix = int(x0), iy = int(y0);
+  const Vec4 a = fetch(img, l, s, ix, iy), b = fetch(img, l, s, ix + 1, iy);
+  const Vec4 c = fetch(img, l, s, ix, iy + 1), d = fetch(img, l, s, ix + 1, iy + 1);
+  return (a * (1.0f - fx) + b * fx) * (1.0f - fy) + (c * (1.0f - fx) + d * fx) * fy;
+}
+
+// Footprint axis lengths in level-0 texels.
+float texelLength(const TextureImage& img, Vec2 d) {
+  return std::hypot(d.x * float(img.width()), d.y * float(img.height()));
+}
+
+UvDerivatives finiteOrZero(UvDerivatives d) {
+  if (!isFinite(d.dx) || !isFinite(d.dy)) return {};
+  return d;
+}
+
+Vec4 trilinearAt(const TextureImage& img, const SamplerSettings& s, Vec2 uv, float lambda) {
+  // λ ≤ 0 magnifies: OpenGL switches to the magnification filter, bilinear on level 0.
+  const int last = img.levelCount() - 1;
+  if (!(lambda > 0.0f) || last == 0) return bilinear(img, img.level(0), s, uv);
+  if (lambda >= float(last)) return bilinear(img, img.level(last), s, uv);
+  const int d1 = int(std::floor(lambda));
+  const float f = lambda - float(d1);
+  const Vec4 a = bilinear(img, img.level(d1), s, uv);
+  if (f == 0.0f) return a;
+  return a * (1.0f - f) + bilinear(img, img.level(d1 + 1), s, uv) * f;
+}
+
+Vec4 nearestMip(const TextureImage& img, const SamplerSettings& s, Vec2 uv, float lambda) {
+  // OpenGL: d = 0 for λ ≤ ½, else ⌈λ + ½⌉ − 1, clamped to the last level.
+  const int last = img.levelCount() - 1;
+  int d = 0;
+  if (lambda > 0.5f) d = lambda >= float(last) ? last : std::min(last, int(std::ceil(lambda + 0.5f)) - 1);
+  return bilinear(img, img.level(d), s, uv);
+}
+
+Vec4 anisotropic(const TextureImage& img, const SamplerSettings& s, Vec2 uv, const UvDerivatives& d) {
+  // EXT_texture_filter_anisotropic: N = min(⌈Pmax/Pmin⌉, maxAniso) probes along the major
+  // axis, each trilinear at λ = log2(Pmax / N). Pmin = 0 (a degenerate footprint) takes the
+  // largest N; Pmax = 0 is magnification.
+  const float px = texelLength(img, d.dx), py = texelLength(img, d.dy);
+  const float pmax = std::max(px, py), pmin = std::min(px, py);
+  if (!(pmax > 0.0f)) return bilinear(img, img.level(0), s, uv);
+  const int maxN = std::max(1, s.maxAnisotropy);
+  const float ratio = pmin > 0.0f ? pmax / pmin : float(maxN);
+  const int n = std::clamp(int(std::ceil(std::min(ratio, float(maxN)))), 1, maxN);
+  const float lambda = std::log2(pmax / float(n)) + s.lodBias;
+  const Vec2 axis = px >= py ? d.dx : d.dy;
+  Vec4 sum(0.0f);
+  for (int i = 0; i < n; ++i) sum += trilinearAt(img, s, uv + axis * ((float(i) + 0.5f) / float(n) - 0.5f), lambda);
+  return sum / float(n);
+}
+
+// The Gaussian of the EWA filter, exp(−α r²) − exp(−α) so that it reaches 0 at the ellipse's
+// edge (r² = 1); α = 2 as in pbrt.
+constexpr float kEwaAlpha = 2.0f;
+
+Vec4 ewaLevel(const TextureImage& img, const SamplerSettings& s, int k, Vec2 uv, Vec2 a0, Vec2 a1) {
+  const MipLevel& l = img.level(k);
+  const float w = float(l.width), h = float(l.height);
+  // Texel space of this level, texel centres at integers.
+  const float cs = reduce(uv.x, s.wrapU) * w - 0.5f, ct = reduce(uv.y, s.wrapV) * h - 0.5f;
+  a0 *= Vec2(w, h);
+  a1 *= Vec2(w, h);
+  // Implicit ellipse A s² + B s t + C t² = F; the +1 keeps at least one texel under the filter
+  // (a reconstruction term: the ellipse never shrinks below a texel).
+  float A = a0.y * a0.y + a1.y * a1.y + 1.0f;
+  float B = -2.0f * (a0.x * a0.y + a1.x * a1.y);
+  float C = a0.x * a0.x + a1.x * a1.x + 1.0f;
+  const float F = A * C - 0.25f * B * B;
+  if (!(F > 0.0f) || !std::isfinite(F)) return bilinear(img, l, s, uv);
+  A /= F; B /= F; C /= F;
+  // Bounding box of the ellipse: |s| ≤ 2·sqrt(C/det)… with det = 4AC − B² (normalised).
+  const float det = 4.0f * A * C - B * B;
+  const float hs = 2.0f * std::sqrt(C / det), ht = 2.0f * std::sqrt(A / det);
+  // The level is chosen so that the minor axis spans ~1 texel and the eccentricity is clamped,
+  // so the box is at most about 2·maxAniso × 2 texels; clamp anyway against hostile input.
+  const float limit = 4.0f * float(std::max(1, s.maxAnisotropy)) + 4.0f;
+  const int s0 = int(std::ceil(cs - std::min(hs, limit))), s1 = int(std::floor(cs + std::min(hs, limit)));
+  const int t0 = int(std::ceil(ct - std::min(ht, limit))), t1 = int(std::floor(ct + std::min(ht, limit)));
+  Vec4 sum(0.0f);
+  float weights = 0.0f;
+  const float edge = std::exp(-kEwaAlpha);
+  for (int it = t0; it <= t1; ++it) {
+    const float tt = float(it) - ct;
+    for (int is = s0; is <= s1; ++is) {
+      const float ss = float(is) - cs;
+      const float r2 = A * ss * ss + B * ss * tt + C * tt * tt;
+      if (r2 < 1.0f) {
+        const float weight = std::exp(-kEwaAlpha * r2) - edge;
+        sum += weight * fetch(img, l, s, is, it);
+        weights += weight;
+      }
+    }
+  }
+  return weights > 0.0f ? sum / weights : bilinear(img, l, s, uv);
+}
+
+Vec4 ewa(const TextureImage& img, const SamplerSettings& s, Vec2 uv, const UvDerivatives& d) {
+  Vec2 major = d.dx, minor = d.dy;
+  float majorLen = texelLength(img, major), minorLen = texelLength(img, minor);
+  if (minorLen > majorLen) { std::swap(major, minor); std::swap(majorLen, minorLen); }
+  if (!(majorLen > 0.0f)) return bilinear(img, img.level(0), s, uv);
+  const float maxAniso = float(std::max(1, s.maxAnisotropy));
+  // Clamp the eccentricity (as pbrt): widen the minor axis so that major/minor ≤ maxAniso. A
+  // degenerate minor axis (0) becomes the perpendicular of the major one at that ratio.
+  if (minorLen * maxAniso < majorLen) {
+    const float target = majorLen / maxAniso;
+    if (minorLen > 0.0f) minor *= target / minorLen;
+    else {
+      Vec2 perp(-major.y * float(img.width()) / float(img.height()), major.x * float(img.height()) / float(img.width()));
+      const float pl = texelLength(img, perp);
+      minor = pl > 0.0f ? perp * (target / pl) : Vec2(0.0f);
+    }
+    minorLen = target;
+  }
+  const float lod = std::max(0.0f, std::log2(std::max(minorLen, 1e-30f)) + s.lodBias);
+  const int last = img.levelCount() - 1;
+  if (lod >= float(last)) return ewaLevel(img, s, last, uv, major, minor);
+  const int k = int(std::floor(lod));
+  const float f = lod - float(k);
+  const Vec4 a = ewaLevel(img, s, k, uv, major, minor);
+  if (f == 0.0f) return a;
+  return a * (1.0f - f) + ewaLevel(img, s, k + 1, uv, major, minor) * f;
+}
+
+}  // namespace
+
+float textureLod(const TextureImage& image, const UvDerivatives& d) {
+  const float rho = std::max(texelLength(image, d.dx), texelLength(image, d.dy));
+  // ρ = 0 (no derivatives) is pure magnification: −∞, handled as λ ≤ 0 by every filter.
+  return rho > 0.0f ? std::log2(rho) : -std::numeric_limits<float>::infinity();
+}
+
+Vec4 sampleTexture(const TextureImage& image, const SamplerSettings& s, Vec2 uv, const UvDerivatives& derivatives) {
+  if (!isFinite(uv)) uv = Vec2(0.0f);
+  const UvDerivatives d = finiteOrZero(derivatives);
+  switch (s.filter) {
+    case FilterMode::Nearest: return nearest(image, image.level(0), s, uv);
+    case FilterMode::Bilinear: return bilinear(image, image.level(0), s, uv);
+    case FilterMode::NearestMip: return nearestMip(image, s, uv, textureLod(image, d) + s.lodBias);
+    case FilterMode::Trilinear: return trilinearAt(image, s, uv, textureLod(image, d) + s.lodBias);
+    case FilterMode::Anisotropic: return anisotropic(image, s, uv, d);
+    case FilterMode::Ewa: return ewa(image, s, uv, d);
+  }
+  return Vec4(0.0f);
+}
+
+}  // namespace glint

@@ -1,0 +1,170 @@
+#include "texture/texture_image.h"
+
+#include <Imath/half.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+
+namespace glint {
+
+float srgbToLinear(float v) {
+  return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
+}
+
+float linearToSrgb(float v) {
+  v = std::clamp(v, 0.0f, 1.0f);
+  return v <= 0.0031308f ? v * 12.92f : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+}
+
+namespace {
+
+// 8-bit decoding tables, built once (immutable after construction).
+struct U8Tables {
+  std::array<float, 256> linear, srgb;
+  U8Tables() {
+    for (int i = 0; i < 256; ++i) {
+      linear[i] = float(i) / 255.0f;
+      srgb[i] = srgbToLinear(float(i) / 255.0f);
+    }
+  }
+};
+const U8Tables& u8Tables() {
+  static const U8Tables tables;
+  return tables;
+}
+
+size_t texelBytes(TexelFormat f) { return f == TexelFormat::U8 ? 1 : f == TexelFormat::Half ? 2 : 4; }
+
+int fullChainLevels(int w, int h) {
+  int levels = 1;
+  for (int s = std::max(w, h); s > 1; s >>= 1) ++levels;
+  return levels;
+}
+
+// Box-filter weights for halving n texels to max(1, n/2): each output texel averages the source
+// interval it covers exactly, so an odd size uses three taps (2i, 2i+1, 2i+2) with weights
+// ((n'−i)/n, n'/n, (i+1)/n) — the polyphase box of non-power-of-two mipmapping. n = 1 keeps 1.
+struct Taps {
+  int first;
+  int count;
+  float w[3];
+};
+Taps halveTaps(int n, int i) {
+  if (n == 1) return {0, 1, {1.0f, 0.0f, 0.0f}};
+  if (n % 2 == 0) return {2 * i, 2, {0.5f, 0.5f, 0.0f}};
+  const int half = n / 2;
+  const float inv = 1.0f / float(n);
+  return {2 * i, 3, {float(half - i) * inv, float(half) * inv, float(i + 1) * inv}};
+}
+
+}  // namespace
+
+TextureImage::TextureImage(std::string name, int width, int height, int channels, TexelFormat format, ColorSpace space,
+                           std::vector<uint8_t> bytes)
+    : name_(std::move(name)), channels_(channels), format_(format), space_(space), levelCount_(fullChainLevels(width, height)) {
+  levels_.resize(1);
+  levels_[0].width = width;
+  levels_[0].height = height;
+  levels_[0].bytes = std::move(bytes);
+}
+
+const MipLevel& TextureImage::level(int k) const {
+  if (k > 0 && !built_.load(std::memory_order_acquire)) std::call_once(mipOnce_, [this] { buildMips(); });
+  return levels_[static_cast<size_t>(std::clamp(k, 0, levelCount_ - 1))];
+}
+
+Vec4 TextureImage::texel(const MipLevel& level, int x, int y) const {
+  const size_t base = (size_t(y) * size_t(level.width) + size_t(x)) * size_t(channels_);
+  float v[4] = {0.0f, 0.0f, 0.0f, 1.0f};
+  switch (format_) {
+    case TexelFormat::U8: {
+      const uint8_t* p = level.bytes.data() + base;
+      const U8Tables& t = u8Tables();
+      const auto& colour = space_ == ColorSpace::Srgb ? t.srgb : t.linear;
+      for (int c = 0; c < channels_; ++c) v[c] = (c == 3 || (channels_ == 2 && c == 1)) ? t.linear[p[c]] : colour[p[c]];
+      break;
+    }
+    case TexelFormat::Half: {
+      const uint8_t* p = level.bytes.data() + base * 2;
+      for (int c = 0; c < channels_; ++c) {
+        Imath::half h;
+        uint16_t bits;
+        std::memcpy(&bits, p + 2 * c, 2);
+        h.setBits(bits);
+        v[c] = float(h);
+      }
+      break;
+    }
+    case TexelFormat::Float:
+      std::memcpy(v, level.bytes.data() + base * 4, sizeof(float) * size_t(channels_));
+      break;
+  }
+  switch (channels_) {
+    case 1: return Vec4(v[0], v[0], v[0], 1.0f);
+    case 2: return Vec4(v[0], v[0], v[0], v[1]);
+    case 3: return Vec4(v[0], v[1], v[2], 1.0f);
+    default: return Vec4(v[0], v[1], v[2], v[3]);
+  }
+}
+
+void TextureImage::store(MipLevel& level, size_t texel, const Vec4& linear) const {
+  float v[4];
+  switch (channels_) {
+    case 1: v[0] = linear.x; break;
+    case 2: v[0] = linear.x; v[1] = linear.w; break;
+    default: v[0] = linear.x; v[1] = linear.y; v[2] = linear.z; v[3] = linear.w; break;
+  }
+  const size_t base = texel * size_t(channels_);
+  for (int c = 0; c < channels_; ++c) {
+    const bool alpha = c == 3 || (channels_ == 2 && c == 1);
+    switch (format_) {
+      case TexelFormat::U8: {
+        float e = (space_ == ColorSpace::Srgb && !alpha) ? linearToSrgb(v[c]) : std::clamp(v[c], 0.0f, 1.0f);
+        level.bytes[base + size_t(c)] = static_cast<uint8_t>(std::lround(e * 255.0f));
+        break;
+      }
+      case TexelFormat::Half: {
+        uint16_t bits = Imath::half(v[c]).bits();
+        std::memcpy(level.bytes.data() + (base + size_t(c)) * 2, &bits, 2);
+        break;
+      }
+      case TexelFormat::Float:
+        std::memcpy(level.bytes.data() + (base + size_t(c)) * 4, &v[c], 4);
+        break;
+    }
+  }
+}
+
+void TextureImage::buildMips() const {
+  // Separable box filter in linear space, level by level from the one above.
+  levels_.resize(static_cast<size_t>(levelCount_));
+  for (int k = 1; k < levelCount_; ++k) {
+    const MipLevel& src = levels_[size_t(k - 1)];
+    MipLevel& dst = levels_[size_t(k)];
+    dst.width = std::max(1, src.width / 2);
+    dst.height = std::max(1, src.height / 2);
+    dst.bytes.assign(size_t(dst.width) * size_t(dst.height) * size_t(channels_) * texelBytes(format_), 0);
+    for (int y = 0; y < dst.height; ++y) {
+      const Taps ty = halveTaps(src.height, y);
+      for (int x = 0; x < dst.width; ++x) {
+        const Taps tx = halveTaps(src.width, x);
+        Vec4 sum(0.0f);
+        for (int j = 0; j < ty.count; ++j)
+          for (int i = 0; i < tx.count; ++i) sum += (ty.w[j] * tx.w[i]) * texel(src, tx.first + i, ty.first + j);
+        store(dst, size_t(y) * size_t(dst.width) + size_t(x), sum);
+      }
+    }
+  }
+  built_.store(true, std::memory_order_release);
+}
+
+size_t TextureImage::bytes() const {
+  size_t n = levels_[0].bytes.size();
+  if (mipsBuilt())
+    for (size_t k = 1; k < levels_.size(); ++k) n += levels_[k].bytes.size();
+  return n;
+}
+
+}  // namespace glint

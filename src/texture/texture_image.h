@@ -1,0 +1,72 @@
+// An image texture in memory: the base level as loaded (8-bit, half or float texels, 1–4
+// channels, kept compact) and a mip pyramid built lazily, the first time a mip filter needs it.
+//
+// Texel (0, 0) is the first texel of the image's first row, which is UV (0, 0) — glTF's
+// convention (the image's top-left corner). Colour textures in sRGB are stored encoded and
+// decoded to linear when a texel is fetched; mip levels are filtered in linear space.
+#pragma once
+#include <atomic>
+#include <cstdint>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "core/math.h"
+
+namespace glint {
+
+enum class TexelFormat : uint8_t { U8, Half, Float };
+enum class ColorSpace : uint8_t { Linear, Srgb };
+
+struct MipLevel {
+  int width = 0, height = 0;
+  std::vector<uint8_t> bytes;  // row-major, channels interleaved, in the image's TexelFormat
+};
+
+class TextureImage {
+ public:
+  // `bytes` holds width·height·channels texels of `format`.
+  TextureImage(std::string name, int width, int height, int channels, TexelFormat format, ColorSpace space,
+               std::vector<uint8_t> bytes);
+  TextureImage(const TextureImage&) = delete;
+  TextureImage& operator=(const TextureImage&) = delete;
+
+  const std::string& name() const { return name_; }
+  int width() const { return levels_[0].width; }
+  int height() const { return levels_[0].height; }
+  int channels() const { return channels_; }
+  TexelFormat format() const { return format_; }
+  ColorSpace colorSpace() const { return space_; }
+
+  // Levels of the full chain: 1 + floor(log2(max(width, height))), level k of size
+  // max(1, floor(w / 2^k)) × max(1, floor(h / 2^k)) as OpenGL defines it.
+  int levelCount() const { return levelCount_; }
+  // Level 0 is always there; asking for any other builds the whole pyramid once (thread-safe).
+  const MipLevel& level(int k) const;
+  bool mipsBuilt() const { return built_.load(std::memory_order_acquire); }
+
+  // Linear RGBA of texel (x, y) of a level, both in range. 1 channel → (v, v, v, 1),
+  // 2 → (v, v, v, a), 3 → (r, g, b, 1).
+  Vec4 texel(const MipLevel& level, int x, int y) const;
+
+  size_t bytes() const;  // memory held, all built levels
+
+ private:
+  void buildMips() const;
+  void store(MipLevel& level, size_t texel, const Vec4& linear) const;
+
+  std::string name_;
+  int channels_;
+  TexelFormat format_;
+  ColorSpace space_;
+  int levelCount_;
+  mutable std::vector<MipLevel> levels_;  // [0] from the constructor; the rest from buildMips
+  mutable std::once_flag mipOnce_;
+  mutable std::atomic<bool> built_{false};
+};
+
+// sRGB transfer functions (IEC 61966-2-1), exact piecewise form.
+float srgbToLinear(float v);
+float linearToSrgb(float v);
+
+}  // namespace glint

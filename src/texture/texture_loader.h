@@ -1,0 +1,30 @@
+// Reading texture images with OpenImageIO (PNG, JPEG, EXR, HDR, TIFF, … — whatever OIIO reads),
+// and generating the built-in ones (checkerboards) that tests and scenes use.
+#pragma once
+#include <memory>
+#include <string>
+
+#include "core/diagnostics.h"
+#include "texture/texture_image.h"
+
+namespace glint {
+
+enum class ColorSpaceRequest : uint8_t { Auto, Srgb, Linear };
+
+// Largest texture side and total size accepted; larger files are refused before allocation.
+constexpr int kMaxTextureSide = 65536;
+constexpr size_t kMaxTextureBytes = size_t(4) << 30;
+
+// Loads the first subimage's level 0. 8-bit files keep 8-bit texels, half keeps half, anything
+// else becomes float; at most 4 channels are kept. `Auto` means sRGB for an 8-bit image that is
+// sampled as a colour (`asColor`) unless the file says it is linear, and linear otherwise.
+// Errors (missing, unreadable, truncated, too large) throw InputError naming the file at `where`.
+std::shared_ptr<const TextureImage> loadTextureImage(const std::string& path, ColorSpaceRequest space, bool asColor,
+                                                     const SourceLocation& where);
+
+// A width × height checkerboard of squares × squares cells, cell (0, 0) in colour a; stored as
+// float RGB (no encoding) so that tests can reason about exact texel values.
+std::shared_ptr<const TextureImage> makeCheckerboard(const std::string& name, int width, int height, int squaresX, int squaresY,
+                                                     const Rgb& a, const Rgb& b);
+
+}  // namespace glint
