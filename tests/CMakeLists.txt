@@ -12,6 +12,7 @@ add_executable(glint_tests
   unit/test_reference.cpp
   unit/test_compare.cpp
   unit/test_extreme.cpp
+  unit/test_texture.cpp
 )
 target_link_libraries(glint_tests PRIVATE glint_core GTest::gtest GTest::gtest_main)
 target_compile_definitions(glint_tests PRIVATE

@@ -123,7 +123,7 @@ SweepResult runSweep(const SweepOptions& opt) {
   for (const auto& c : combos) scenes.push_back(loadVariant(opt.scenePath, c, false));
 
   std::vector<std::pair<std::string, double>> refPhases;
-  Film refFilm = timedRender(loadVariant(opt.scenePath, {}, true), 1, opt.threads, res.referenceSeconds, refPhases);
+  Film refFilm = timedRender(loadVariant(opt.scenePath, base.compare.referenceOverrides, true), 1, opt.threads, res.referenceSeconds, refPhases);
   RgbImage ref = imageOf(refFilm);
   res.referenceExr = "reference.exr";
   res.referencePreview = "reference.png";

@@ -142,6 +142,9 @@ struct CompareSettings {
   std::vector<std::pair<std::string, std::vector<std::string>>> vary;
   int repeat = 3;
   double threshold = 0.05;
+  // -D overrides applied to the reference render on top of --reference, e.g. a supersampled
+  // reference for texture filters: {"render.supersample": 16}.
+  std::vector<std::pair<std::string, std::string>> referenceOverrides;
 };
 
 struct Scene {

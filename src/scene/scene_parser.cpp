@@ -531,9 +531,16 @@ class SceneParser {
         scene_.compare.vary.emplace_back(it.key(), texts);
       }
     }
+    if (auto ref = r.get("reference")) {
+      ObjectReader rr(*ref);
+      for (auto it = ref->value->begin(); it != ref->value->end(); ++it) {
+        JsonNode v = *rr.get(it.key());
+        scene_.compare.referenceOverrides.emplace_back(it.key(), v.value->is_string() ? v.value->get<std::string>() : v.value->dump());
+      }
+    }
     scene_.compare.repeat = static_cast<int>(r.integer("repeat", 3, 1, 100));
     scene_.compare.threshold = r.number("threshold", 0.05, 0.0, 1e30);
-    r.finish("compare (vary, repeat, threshold)");
+    r.finish("compare (vary, reference, repeat, threshold)");
   }
 
   void parseFog(const JsonNode& n) {

@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 namespace glint {
 
@@ -68,6 +69,17 @@ TextureImage::TextureImage(std::string name, int width, int height, int channels
   levels_[0].width = width;
   levels_[0].height = height;
   levels_[0].bytes = std::move(bytes);
+}
+
+TextureImage::TextureImage(std::string name, int channels, TexelFormat format, ColorSpace space, std::vector<MipLevel> levels)
+    : name_(std::move(name)), channels_(channels), format_(format), space_(space),
+      levelCount_(fullChainLevels(levels.at(0).width, levels.at(0).height)), levels_(std::move(levels)) {
+  if (int(levels_.size()) != levelCount_) throw std::invalid_argument("TextureImage: a pyramid needs the full chain of levels");
+  for (int k = 1; k < levelCount_; ++k)
+    if (levels_[size_t(k)].width != std::max(1, levels_[size_t(k - 1)].width / 2) || levels_[size_t(k)].height != std::max(1, levels_[size_t(k - 1)].height / 2))
+      throw std::invalid_argument("TextureImage: level sizes must halve as OpenGL's chain");
+  std::call_once(mipOnce_, [] {});
+  built_.store(true);
 }
 
 const MipLevel& TextureImage::level(int k) const {

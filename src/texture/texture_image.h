@@ -28,6 +28,9 @@ class TextureImage {
   // `bytes` holds width·height·channels texels of `format`.
   TextureImage(std::string name, int width, int height, int channels, TexelFormat format, ColorSpace space,
                std::vector<uint8_t> bytes);
+  // A complete pyramid given level by level (a pre-filtered file, or a test's own levels):
+  // sizes must follow the OpenGL chain; nothing is built.
+  TextureImage(std::string name, int channels, TexelFormat format, ColorSpace space, std::vector<MipLevel> levels);
   TextureImage(const TextureImage&) = delete;
   TextureImage& operator=(const TextureImage&) = delete;
 
