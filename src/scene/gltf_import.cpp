@@ -5,11 +5,13 @@
 
 #include <filesystem>
 #include <functional>
+#include <map>
 #include <numeric>
 #include <glm/gtc/quaternion.hpp>
 
 #include "scene/mesh_repair.h"
 #include "scene/sandbox.h"
+#include "texture/texture_loader.h"
 
 namespace glint {
 
@@ -110,6 +112,93 @@ struct Reader {
   }
 };
 
+// glTF textures → Scene::textures and bindings: sampler wrap and filter, KHR_texture_transform.
+// An image that cannot be decoded leaves the term untextured, with a warning.
+struct GltfTextures {
+  const tinygltf::Model& model;
+  const std::string& path;
+  const std::string& prefix;
+  const SourceLocation& where;
+  Scene& scene;
+  const std::map<int, std::vector<unsigned char>>& encoded;
+  std::map<std::pair<int, bool>, int> loaded;  // (image, as colour) → Scene::textures, −1 failed
+
+  static WrapMode wrap(int gl) {
+    return gl == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE ? WrapMode::Clamp : gl == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT ? WrapMode::Mirror : WrapMode::Repeat;
+  }
+  static FilterMode filter(int minFilter) {
+    switch (minFilter) {
+      case TINYGLTF_TEXTURE_FILTER_NEAREST: return FilterMode::Nearest;
+      case TINYGLTF_TEXTURE_FILTER_LINEAR: return FilterMode::Bilinear;
+      case TINYGLTF_TEXTURE_FILTER_NEAREST_MIPMAP_NEAREST:
+      case TINYGLTF_TEXTURE_FILTER_LINEAR_MIPMAP_NEAREST: return FilterMode::NearestMip;
+      default: return FilterMode::Trilinear;  // LINEAR_MIPMAP_LINEAR, NEAREST_MIPMAP_LINEAR, or unset
+    }
+  }
+
+  int image(int index, bool asColor) {
+    auto key = std::make_pair(index, asColor);
+    if (auto it = loaded.find(key); it != loaded.end()) return it->second;
+    int& slot = loaded[key] = -1;
+    const std::string label = fmt::format("{} image {}", path, index);
+    auto bytes = encoded.find(index);
+    if (bytes == encoded.end()) {
+      scene.warnings.add(label + ": no image data (missing file?); the term is not textured");
+      return slot;
+    }
+    const auto& b = bytes->second;
+    // The decoder is chosen by the bytes' signature; glTF allows PNG and JPEG.
+    std::string ext = b.size() >= 4 && b[0] == 0x89 && b[1] == 'P' ? ".png" : b.size() >= 2 && b[0] == 0xFF && b[1] == 0xD8 ? ".jpg" : ".png";
+    try {
+      Texture t;
+      t.name = fmt::format("{}/image{}", prefix, index);
+      t.image = decodeTextureImage(b, ext, label, ColorSpaceRequest::Auto, asColor, where);
+      scene.textures.push_back(std::move(t));
+      slot = static_cast<int>(scene.textures.size() - 1);
+    } catch (const InputError& e) {
+      scene.warnings.add(std::string(e.what()) + "; the term is not textured");
+    }
+    return slot;
+  }
+
+  TextureBinding bind(int textureIndex, int texCoord, const tinygltf::ExtensionMap& ext, bool asColor, const std::string& material) {
+    TextureBinding b;
+    if (textureIndex < 0 || textureIndex >= static_cast<int>(model.textures.size())) {
+      scene.warnings.add(fmt::format("{}: material {} names texture {}, which does not exist", path, material, textureIndex));
+      return b;
+    }
+    const auto& tex = model.textures[textureIndex];
+    if (tex.source < 0 || tex.source >= static_cast<int>(model.images.size())) {
+      scene.warnings.add(fmt::format("{}: texture {} has no image Glint can read", path, textureIndex));
+      return b;
+    }
+    if (tex.sampler >= 0 && tex.sampler < static_cast<int>(model.samplers.size())) {
+      const auto& smp = model.samplers[tex.sampler];
+      b.sampler.wrapU = wrap(smp.wrapS);
+      b.sampler.wrapV = wrap(smp.wrapT);
+      b.sampler.filter = filter(smp.minFilter);
+    }
+    if (auto it = ext.find("KHR_texture_transform"); it != ext.end()) {
+      const tinygltf::Value& v = it->second;
+      auto pair = [&](const char* key, Vec2 fallback) {
+        if (!v.Has(key) || !v.Get(key).IsArray() || v.Get(key).ArrayLen() != 2) return fallback;
+        Vec2 r(static_cast<float>(v.Get(key).Get(0).GetNumberAsDouble()), static_cast<float>(v.Get(key).Get(1).GetNumberAsDouble()));
+        return isFinite(r) ? r : fallback;
+      };
+      b.transform.offset = pair("offset", Vec2(0.0f));
+      b.transform.scale = pair("scale", Vec2(1.0f));
+      if (v.Has("rotation")) {
+        double r = v.Get("rotation").GetNumberAsDouble();
+        b.transform.rotationRadians = std::isfinite(r) ? static_cast<float>(r) : 0.0f;
+      }
+      if (v.Has("texCoord")) texCoord = v.Get("texCoord").GetNumberAsInt();
+    }
+    if (texCoord != 0) scene.warnings.add(fmt::format("{}: material {} reads TEXCOORD_{}; Glint reads TEXCOORD_0 only", path, material, texCoord));
+    b.texture = image(tex.source, asColor);
+    return b;
+  }
+};
+
 DMat4 nodeTransform(const tinygltf::Node& n) {
   if (n.matrix.size() == 16) {
     DMat4 m;
@@ -170,11 +259,17 @@ LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& 
   tinygltf::TinyGLTF loader;
   SandboxState sandbox{sandboxRoot, {}};
   if (!sandboxRoot.empty()) loader.SetFsCallbacks({sandboxedExists, tinygltf::ExpandFilePath, sandboxedRead, refuseWrite, &sandbox});
-  // Images are decoded later, by OpenImageIO, only for textures a material samples (R3); here
-  // they are kept undecoded so a model with an unreadable image still loads its geometry.
+  // tinygltf hands over each image's encoded bytes (from a file, a data URI or a buffer view);
+  // they are kept as they are and decoded by OpenImageIO only for textures a material samples,
+  // so a model with an unreadable image still loads its geometry.
+  std::map<int, std::vector<unsigned char>> encodedImages;
   loader.SetImageLoader(
-      [](tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*, int, void*) { return true; },
-      nullptr);
+      [](tinygltf::Image*, const int index, std::string*, std::string*, int, int, const unsigned char* bytes, int size, void* user) {
+        auto& images = *static_cast<std::map<int, std::vector<unsigned char>>*>(user);
+        if (bytes && size > 0) images[index].assign(bytes, bytes + size);
+        return true;
+      },
+      &encodedImages);
   std::string err, warn;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(where, "glTF file not found: " + path);
@@ -191,6 +286,7 @@ LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& 
 
   Reader rd{model, path, where};
   LoadedModel out;
+  GltfTextures textures{model, path, prefix, where, scene, encodedImages, {}};
 
   // Materials.
   uint32_t materialBase = static_cast<uint32_t>(scene.materials.size());
@@ -202,8 +298,21 @@ LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& 
     if (auto it = gm.extensions.find("KHR_materials_emissive_strength"); it != gm.extensions.end() && it->second.Has("emissiveStrength"))
       emissive *= static_cast<float>(it->second.Get("emissiveStrength").GetNumberAsDouble());
     std::string name = prefix + "/" + (gm.name.empty() ? std::to_string(i) : gm.name);
-    scene.materials.push_back(materialFromPbr(name, rgbOf(base, Rgb(1.0f)), static_cast<float>(pbr.metallicFactor),
-                                              static_cast<float>(pbr.roughnessFactor), emissive, gm.doubleSided));
+    Material m = materialFromPbr(name, rgbOf(base, Rgb(1.0f)), static_cast<float>(pbr.metallicFactor),
+                                 static_cast<float>(pbr.roughnessFactor), emissive, gm.doubleSided);
+    // Base colour multiplies the diffuse and ambient terms (both are the base colour there);
+    // the normal map and emission map onto their Glint counterparts.
+    if (pbr.baseColorTexture.index >= 0) {
+      m.maps[kMapDiffuse] = textures.bind(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord, pbr.baseColorTexture.extensions, true, name);
+      m.maps[kMapAmbient] = m.maps[kMapDiffuse];
+    }
+    if (gm.normalTexture.index >= 0) {
+      m.normalMap = textures.bind(gm.normalTexture.index, gm.normalTexture.texCoord, gm.normalTexture.extensions, false, name);
+      m.normalScale = static_cast<float>(std::isfinite(gm.normalTexture.scale) ? gm.normalTexture.scale : 1.0);
+    }
+    if (gm.emissiveTexture.index >= 0)
+      m.maps[kMapEmission] = textures.bind(gm.emissiveTexture.index, gm.emissiveTexture.texCoord, gm.emissiveTexture.extensions, true, name);
+    scene.materials.push_back(std::move(m));
   }
 
   // Meshes: one Glint mesh per primitive, shared by every node that uses it.
@@ -235,6 +344,13 @@ LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& 
         if (t.size() / 2 == mesh.positions.size()) {
           mesh.uvs.resize(mesh.positions.size());
           for (size_t v = 0; v < mesh.uvs.size(); ++v) mesh.uvs[v] = Vec2(t[2 * v], t[2 * v + 1]);
+        }
+      }
+      if (auto tan = prim.attributes.find("TANGENT"); tan != prim.attributes.end()) {
+        std::vector<float> t = rd.floats(tan->second, 4, "TANGENT");
+        if (t.size() / 4 == mesh.positions.size()) {
+          mesh.tangents.resize(mesh.positions.size());
+          for (size_t v = 0; v < mesh.tangents.size(); ++v) mesh.tangents[v] = Vec4(t[4 * v], t[4 * v + 1], t[4 * v + 2], t[4 * v + 3]);
         }
       }
       std::vector<uint32_t> idx;

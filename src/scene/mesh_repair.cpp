@@ -66,6 +66,11 @@ RepairReport repairMesh(Mesh& mesh) {
     }
   }
   if (!mesh.uvs.empty() && mesh.uvs.size() != nv) mesh.uvs.clear();
+  if (!mesh.tangents.empty() && mesh.tangents.size() != nv) mesh.tangents.clear();
+  // A non-finite tangent would poison the normal-mapping frame: zero it (the frame then falls back
+  // to the UV-derived tangent's perpendicular of the normal).
+  for (auto& t : mesh.tangents)
+    if (!std::isfinite(t.x) || !std::isfinite(t.y) || !std::isfinite(t.z) || !std::isfinite(t.w)) t = Vec4(0.0f, 0.0f, 0.0f, 1.0f);
   for (auto& uv : mesh.uvs)
     if (!isFinite(uv)) { uv = Vec2(0.0f); ++rep.uvsRepaired; }
 

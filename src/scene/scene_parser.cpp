@@ -203,6 +203,8 @@ class SceneParser {
           t.noise.octaves.push_back(oc);
         }
       }
+      const float frequency = static_cast<float>(r.number("frequency", 1.0, 0.0, 1e30));
+      for (NoiseOctave& oc : t.noise.octaves) oc.frequency *= frequency;
       t.gain = static_cast<float>(r.number("gain", 0.5, -1e30, 1e30));
       t.offset = static_cast<float>(r.number("offset", 0.5, -1e30, 1e30));
     }

@@ -1,19 +1,24 @@
 #include "texture/texture_loader.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <cstring>
+#include <functional>
 
 namespace glint {
 
-std::shared_ptr<const TextureImage> loadTextureImage(const std::string& path, ColorSpaceRequest space, bool asColor,
-                                                     const SourceLocation& where) {
+namespace {
+
+// `open` opens the image (from a file or memory); `path` names it in messages.
+std::shared_ptr<const TextureImage> decode(const std::function<std::unique_ptr<OIIO::ImageInput>()>& open, const std::string& path,
+                                           ColorSpaceRequest space, bool asColor, const SourceLocation& where) {
   auto fail = [&](const std::string& why) -> std::shared_ptr<const TextureImage> {
     throw InputError(where, fmt::format("texture \"{}\": {}", path, why));
   };
-  auto in = OIIO::ImageInput::open(path);
+  auto in = open();
   if (!in) {
     std::string err = OIIO::geterror();
     return fail(err.empty() ? "cannot be opened" : err);
@@ -60,6 +65,21 @@ std::shared_ptr<const TextureImage> loadTextureImage(const std::string& path, Co
     return std::make_shared<TextureImage>(path, spec.width, spec.height, channels, TexelFormat::Float, ColorSpace::Linear, std::move(linear));
   }
   return std::make_shared<TextureImage>(path, spec.width, spec.height, channels, format, cs, std::move(data));
+}
+
+}  // namespace
+
+std::shared_ptr<const TextureImage> loadTextureImage(const std::string& path, ColorSpaceRequest space, bool asColor,
+                                                     const SourceLocation& where) {
+  return decode([&] { return OIIO::ImageInput::open(path); }, path, space, asColor, where);
+}
+
+std::shared_ptr<const TextureImage> decodeTextureImage(const std::vector<unsigned char>& bytes, const std::string& extension,
+                                                       const std::string& label, ColorSpaceRequest space, bool asColor,
+                                                       const SourceLocation& where) {
+  // The proxy must outlive the ImageInput, which reads through it until read_image returns.
+  OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
+  return decode([&] { return OIIO::ImageInput::open("memory" + extension, nullptr, &proxy); }, label, space, asColor, where);
 }
 
 std::shared_ptr<const TextureImage> makeCheckerboard(const std::string& name, int width, int height, int squaresX, int squaresY,

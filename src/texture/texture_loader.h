@@ -3,6 +3,7 @@
 #pragma once
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/diagnostics.h"
 #include "texture/texture_image.h"
@@ -21,6 +22,12 @@ constexpr size_t kMaxTextureBytes = size_t(4) << 30;
 // Errors (missing, unreadable, truncated, too large) throw InputError naming the file at `where`.
 std::shared_ptr<const TextureImage> loadTextureImage(const std::string& path, ColorSpaceRequest space, bool asColor,
                                                      const SourceLocation& where);
+
+// The same from an encoded image in memory (a glTF's embedded or buffer-view image);
+// `extension` (".png", ".jpg") picks the decoder, `label` names the image in messages.
+std::shared_ptr<const TextureImage> decodeTextureImage(const std::vector<unsigned char>& bytes, const std::string& extension,
+                                                       const std::string& label, ColorSpaceRequest space, bool asColor,
+                                                       const SourceLocation& where);
 
 // A width × height checkerboard of squares × squares cells, cell (0, 0) in colour a; stored as
 // float RGB (no encoding) so that tests can reason about exact texel values.
