@@ -42,11 +42,21 @@ TEST(Gltf, AssimpTestModelsRender) {
 }
 
 TEST(Gltf, BoxTexturedFormsAgree) {
-  // .gltf + .bin, .glb and data-URI embedded are the same model: identical renders.
+  // .gltf + .bin, .glb and data-URI embedded are the same model: identical renders. Debian's
+  // copies differ in one thing: the .gltf's sampler wraps MIRRORED_REPEAT × CLAMP_TO_EDGE where
+  // the other two REPEAT, which changes the filtered texels at the UV borders; so the three are
+  // compared with the same (repeat) sampler.
   if (!fs::exists(kAssimp)) GTEST_SKIP() << "assimp-testmodels is not installed";
-  Film a = renderScene(sceneFromText(sceneAround(kAssimp + "BoxTextured-glTF/BoxTextured.gltf"))).film;
-  Film b = renderScene(sceneFromText(sceneAround(kAssimp + "BoxTextured-glTF-Binary/BoxTextured.glb"))).film;
-  Film c = renderScene(sceneFromText(sceneAround(kAssimp + "BoxTextured-glTF-Embedded/BoxTextured.gltf"))).film;
+  auto render = [](const std::string& file) {
+    Scene s = sceneFromText(sceneAround(kAssimp + file));
+    EXPECT_EQ(s.textures.size(), 1u);
+    for (Material& m : s.materials)
+      for (TextureBinding& b : m.maps) b.sampler.wrapU = b.sampler.wrapV = WrapMode::Repeat;
+    return renderScene(s).film;
+  };
+  Film a = render("BoxTextured-glTF/BoxTextured.gltf");
+  Film b = render("BoxTextured-glTF-Binary/BoxTextured.glb");
+  Film c = render("BoxTextured-glTF-Embedded/BoxTextured.gltf");
   EXPECT_EQ(a.color, b.color);
   EXPECT_EQ(a.color, c.color);
   size_t covered = 0;
@@ -132,4 +142,62 @@ TEST(Gltf, MaterialMapping) {
   EXPECT_EQ(metal.diffuse, Rgb(0.0f));
   EXPECT_EQ(metal.specular, Rgb(0.9f, 0.6f, 0.3f));
   EXPECT_TRUE(std::isfinite(metal.shininess));
+}
+
+// glTF textures: the same BoxTextured model as .gltf + PNG file, .glb (buffer-view image) and
+// data-URI embedded decodes to the same texture, bound to the diffuse and ambient terms, and
+// renders identically.
+TEST(Gltf, TexturesFromFileBufferViewAndDataUriAgree) {
+  const std::string root = sourcePath("../shared/data/models/BoxTextured");
+  if (!fs::exists(root)) GTEST_SKIP() << "../shared/data is absent on this machine: skipping BoxTextured";
+  std::vector<Film> films;
+  for (const char* f : {"glTF/BoxTextured.gltf", "glTF-Binary/BoxTextured.glb", "glTF-Embedded/BoxTextured.gltf"}) {
+    SCOPED_TRACE(f);
+    Scene s = sceneFromText(sceneAround(root + "/" + f));
+    ASSERT_EQ(s.textures.size(), 1u);
+    const TextureImage& img = *s.textures[0].image;
+    EXPECT_EQ(img.format(), TexelFormat::U8);
+    EXPECT_EQ(img.colorSpace(), ColorSpace::Srgb);  // base colour: an 8-bit colour texture
+    bool bound = false;
+    for (const Material& m : s.materials) bound |= m.maps[kMapDiffuse].bound() && m.maps[kMapAmbient].bound();
+    EXPECT_TRUE(bound);
+    films.push_back(renderScene(s).film);
+  }
+  for (size_t i = 1; i < films.size(); ++i)
+    for (size_t p = 0; p < films[0].color.size(); ++p) ASSERT_EQ(films[i].color[p], films[0].color[p]) << "form " << i << " pixel " << p;
+}
+
+// An image that cannot be decoded leaves the model's geometry loaded and the term untextured,
+// with a warning naming the image.
+TEST(Gltf, CorruptImageWarnsAndKeepsGeometry) {
+  const std::string root = sourcePath("../shared/data/models/BoxTextured/glTF");
+  if (!fs::exists(root)) GTEST_SKIP() << "../shared/data is absent on this machine: skipping BoxTextured";
+  const fs::path dir = outputPath("corrupt_gltf_image");
+  fs::create_directories(dir);
+  for (const auto& e : fs::directory_iterator(root)) fs::copy_file(e.path(), dir / e.path().filename(), fs::copy_options::overwrite_existing);
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".png") {
+      fs::resize_file(e.path(), fs::file_size(e.path()) / 3);  // truncated
+    }
+  Scene s = sceneFromText(sceneAround((dir / "BoxTextured.gltf").string()));
+  EXPECT_EQ(s.triangleCount(), 12u);
+  EXPECT_TRUE(s.textures.empty());
+  bool warned = false;
+  for (const auto& w : s.warnings.messages) warned |= w.find("image 0") != std::string::npos && w.find("not textured") != std::string::npos;
+  EXPECT_TRUE(warned);
+  expectFinite(renderScene(s).film);
+}
+
+// Sampler wrap modes map onto Glint's (TextureSettingsTest uses all three).
+TEST(Gltf, SamplerWrapModes) {
+  const std::string file = sourcePath("../shared/data/models/TextureSettingsTest/glTF/TextureSettingsTest.gltf");
+  if (!fs::exists(file)) GTEST_SKIP() << "../shared/data is absent on this machine: skipping TextureSettingsTest";
+  Scene s = sceneFromText(sceneAround(file));
+  std::set<WrapMode> modes;
+  for (const Material& m : s.materials)
+    if (m.maps[kMapDiffuse].bound()) {
+      modes.insert(m.maps[kMapDiffuse].sampler.wrapU);
+      modes.insert(m.maps[kMapDiffuse].sampler.wrapV);
+    }
+  EXPECT_EQ(modes.size(), 3u);
 }
