@@ -13,8 +13,13 @@ add_executable(glint_tests
   unit/test_compare.cpp
   unit/test_extreme.cpp
   unit/test_texture.cpp
+  unit/test_environment.cpp
 )
-target_link_libraries(glint_tests PRIVATE glint_core GTest::gtest GTest::gtest_main)
+# Debian's libchealpix: the reference for HEALPix pixel indices (tests only).
+find_library(CHEALPIX_LIBRARY chealpix REQUIRED)
+find_path(CHEALPIX_INCLUDE_DIR chealpix.h REQUIRED)
+target_link_libraries(glint_tests PRIVATE glint_core GTest::gtest GTest::gtest_main ${CHEALPIX_LIBRARY})
+target_include_directories(glint_tests PRIVATE ${CHEALPIX_INCLUDE_DIR})
 target_compile_definitions(glint_tests PRIVATE
   GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GLINT_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/test-output"

@@ -9,6 +9,7 @@
 #include <chrono>
 #include <memory>
 
+#include "app/environment_pass.h"
 #include "core/memory.h"
 #include "raster/rasterizer.h"
 #include "raster/triangle_setup.h"
@@ -105,6 +106,10 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
                                    size(need), scene.film.width, scene.film.height, scene.triangleCount(), plan.needsRayTracing ? ", a BVH" : "",
                                    size(limit)));
 
+    // Environment maps that reflections read: converted environments and rendered probes.
+    ReflectionMaps reflectionMaps = buildReflectionMaps(scene, plan, options);
+    if (!reflectionMaps.maps.empty()) stats.addPhase("envmap", sw.lap());
+
     // The BVH exists only when some pass traces rays.
     std::unique_ptr<RayTracer> tracer;
     if (plan.needsRayTracing) {
@@ -135,6 +140,7 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
         film.normal.size() != (scene.film.normalAov ? pixels : 0))
       film = Film(scene.film);
     ShadeContext shading = prepareShading(scene, plan, tracer.get());
+    shading.envmapReflection = reflectionMaps.perMaterial;
     stats.addPhase("allocate", sw.lap());
 
     // Rasterize and shade tile by tile: a tile's depth and ids are still in cache when shaded.

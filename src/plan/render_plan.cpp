@@ -78,6 +78,16 @@ RenderPlan makeRenderPlan(const Scene& scene) {
                   scene.render.maxDepth > 0;
     plan.tracedReflection.push_back(traced);
     mirrorMaterials += traced && materialUsed[i];
+    const bool envmap = effectiveReflection(m, scene.render) == ReflectionTechnique::EnvMap && m.reflectivity != Rgb(0.0f);
+    plan.envmapReflection.push_back(envmap);
+    if (envmap && materialUsed[i]) {
+      if (m.envmap.probe)
+        plan.passes.push_back({"envmap.probe", fmt::format("material {} reflects a cube map rendered from ({:g}, {:g}, {:g}), {} per face{}", m.name,
+                                                           m.envmap.probePosition.x, m.envmap.probePosition.y, m.envmap.probePosition.z, m.envmap.size,
+                                                           m.envmap.layout == EnvLayout::Cube ? "" : fmt::format(", converted to {}", layoutName(m.envmap.layout)))});
+      else if (m.envmap.convert && scene.environment.image)
+        plan.passes.push_back({"envmap.convert", fmt::format("material {} reflects the environment converted to {} at {}", m.name, layoutName(m.envmap.layout), m.envmap.size)});
+    }
   }
   plan.rayTracedPrimary = scene.render.rayTracedPrimary;
   if (shadowLights) whyRays.push_back(fmt::format("ray-traced shadows for {} light{}", shadowLights, shadowLights == 1 ? "" : "s"));
@@ -104,7 +114,8 @@ RenderPlan makeRenderPlan(const Scene& scene) {
       plan.techniques += fmt::format("; shadow[{}]={}", scene.lights[i].name, plan.tracedShadow[i] ? "raytraced" : "none");
   for (size_t i = 0; i < scene.materials.size(); ++i)
     if (materialUsed[i] && scene.materials[i].reflectivity != Rgb(0.0f))
-      plan.techniques += fmt::format("; reflection[{}]={}", scene.materials[i].name, plan.tracedReflection[i] ? "raytraced" : "none");
+      plan.techniques += fmt::format("; reflection[{}]={}", scene.materials[i].name,
+                                     plan.tracedReflection[i] ? "raytraced" : plan.envmapReflection[i] ? "envmap" : "none");
   plan.techniques += fmt::format("; max_depth={}", scene.render.maxDepth);
   if (plan.needsRayTracing) {
     std::string why;

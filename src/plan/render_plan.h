@@ -27,6 +27,7 @@ struct RenderPlan {
   std::string rayTracingReason;
   std::vector<char> tracedShadow;      // per light: effective technique is RayTraced
   std::vector<char> tracedReflection;  // per material: effective technique is RayTraced
+  std::vector<char> envmapReflection;  // per material: effective technique is EnvMap
   bool rayTracedPrimary = false;
   std::string techniques;  // which technique made each effect, for the output's metadata
 };

@@ -9,6 +9,7 @@
 
 #include "core/diagnostics.h"
 #include "core/math.h"
+#include "texture/environment.h"
 #include "texture/texture.h"
 
 namespace glint {
@@ -40,7 +41,20 @@ struct FilmSettings {
 // How an effect is computed: an approximation, or the ray-traced reference. R3 and R4 add
 // techniques (environment maps, shadow maps, ...); "reference" rendering maps each to RayTraced.
 enum class ShadowTechnique { None, RayTraced };
-enum class ReflectionTechnique { None, RayTraced };
+enum class ReflectionTechnique { None, RayTraced, EnvMap };
+
+// "reflection": "envmap": the mirror direction looks up an environment map instead of tracing a
+// ray. Without a probe it is the scene's environment (converted to `layout`/`size` when given);
+// with one, a cube map of the scene rendered by the rasterizer from `probePosition` (the
+// reflecting objects hidden), converted to `layout`. The distant-reflection assumption: the map
+// is exact only for a point at the probe, or for an environment at infinity.
+struct EnvmapReflection {
+  bool probe = false;
+  DVec3 probePosition{0.0};
+  bool convert = false;  // layout/size given
+  EnvLayout layout = EnvLayout::Cube;
+  int size = 128;
+};
 
 // Material terms a texture can drive; each bound texture multiplies the term's constant (its
 // factor), as glTF's baseColorFactor × baseColorTexture. Shininess reads the red channel.
@@ -56,6 +70,7 @@ struct Material {
   bool twoSided = false;
   Rgb reflectivity{0.0f};  // mirror reflection weight: c += reflectivity · (radiance along the mirror direction)
   ReflectionTechnique reflection = ReflectionTechnique::None;
+  EnvmapReflection envmap;  // reflection = EnvMap
   std::array<TextureBinding, kMaterialMapCount> maps;
   // Tangent-space normal map, OpenGL convention as glTF: n = 2·rgb − 1 in the frame (T, B, N) with
   // T along increasing u and B towards the image's top (B = w·N×T for glTF tangents); its XY
@@ -155,6 +170,9 @@ struct Scene {
   FilmSettings film;
   std::vector<Material> materials;
   std::vector<Texture> textures;  // those a material binds (others are not loaded)
+  // The environment at infinity: what the background and every escaping ray see (rays and
+  // environment-mapped reflections alike). No image: the film's background colour.
+  EnvironmentMap environment;
   std::vector<Light> lights;
   Fog fog;
   std::vector<std::shared_ptr<const Mesh>> meshes;

@@ -51,6 +51,7 @@ class SceneParser {
     if (auto n = top.get("objects")) parseObjects(*n);
     if (auto n = top.get("lights")) parseLights(*n);
     if (auto n = top.get("fog")) parseFog(*n);
+    if (auto n = top.get("environment")) parseEnvironment(*n);
     if (auto n = top.get("render")) parseRender(*n);
     if (auto n = top.get("compare")) parseCompare(*n);
     top.finish("the scene");
@@ -132,6 +133,64 @@ class SceneParser {
       auto where = r.get("near") ? *r.get("near") : r.get("far") ? *r.get("far") : n;
       where.fail(fmt::format("camera.near ({:g}) must be smaller than camera.far ({:g})", c.near, c.far));
     }
+  }
+
+  static EnvLayout layoutOf(const std::string& s) {
+    return s == "cube" ? EnvLayout::Cube : s == "sphere" ? EnvLayout::Sphere : s == "healpix" ? EnvLayout::Healpix : EnvLayout::LatLong;
+  }
+
+  // "reflection": "none" | "raytraced" | "envmap", or {"technique": "envmap", "layout", "size", "probe"}.
+  void parseReflection(ObjectReader& r, Material& m) {
+    auto n = r.get("reflection");
+    if (!n) return;
+    const std::vector<std::string> techniques{"none", "raytraced", "envmap"};
+    std::string t;
+    if (n->isObject()) {
+      ObjectReader o(*n);
+      t = o.require("technique", "none, raytraced or envmap").choice(techniques);
+      if (t == "envmap") {
+        if (auto l = o.get("layout")) {
+          m.envmap.convert = true;
+          m.envmap.layout = layoutOf(l->choice({"latlong", "cube", "sphere", "healpix"}));
+        }
+        if (auto sz = o.get("size")) {
+          m.envmap.convert = true;
+          m.envmap.size = static_cast<int>(sz->integer(1, 8192));
+        }
+        if (auto p = o.get("probe")) {
+          m.envmap.probe = true;
+          m.envmap.probePosition = p->dvec3();
+        }
+        if (m.envmap.layout == EnvLayout::Healpix && (m.envmap.size & (m.envmap.size - 1)) != 0)
+          (o.get("size") ? *o.get("size") : *n).fail(fmt::format("a HEALPix map needs N_side (size) a power of two, found {}", m.envmap.size));
+      }
+      o.finish(t == "envmap" ? "an envmap reflection (technique, layout, size, probe)" : "a reflection (technique)");
+    } else {
+      t = n->choice(techniques);
+    }
+    m.reflection = t == "raytraced" ? ReflectionTechnique::RayTraced : t == "envmap" ? ReflectionTechnique::EnvMap : ReflectionTechnique::None;
+  }
+
+  void parseEnvironment(const JsonNode& n) {
+    ObjectReader r(n);
+    EnvironmentMap& e = scene_.environment;
+    JsonNode file = r.require("file", "path of an environment image, relative to the scene");
+    std::string layout = r.choice("layout", {"latlong", "cube", "sphere", "healpix"}, "latlong");
+    e.layout = layoutOf(layout);
+    e.intensity = static_cast<float>(r.number("intensity", 1.0, 0.0, 1e30));
+    const double rotation = r.number("rotation", 0.0, -1e6, 1e6);
+    // Rotating the map by +r about +Y turns world directions by −r into map directions.
+    e.mapFromWorld = Mat3(glm::rotate(DMat4(1.0), glm::radians(-rotation), DVec3(0, 1, 0)));
+    std::string path = resolvePath(file);
+    e.image = loadTextureImage(path, ColorSpaceRequest::Auto, true, file.source->locate(file.path));
+    const int w = e.image->width(), h = e.image->height();
+    auto bad = [&](const std::string& want) {
+      file.fail(fmt::format("environment \"{}\" is {}×{}; a {} map must be {}", path, w, h, layout, want));
+    };
+    if (e.layout == EnvLayout::Cube && h != 6 * w) bad("six square faces stacked vertically (height = 6 × width)");
+    if (e.layout == EnvLayout::Sphere && h != w) bad("square");
+    if (e.layout == EnvLayout::Healpix && (h != 12 * w || (w & (w - 1)) != 0)) bad("12 faces of N_side × N_side stacked vertically, N_side a power of two");
+    r.finish("an environment (file, layout, intensity, rotation)");
   }
 
   void collectTextures(const JsonNode& n) {
@@ -284,7 +343,7 @@ class SceneParser {
       hr.finish("a height map (texture, strength, epsilon, filter, wrap, transform, ...)");
     }
     if (m.normalMap.bound() && m.heightMap.bound()) n.fail("a material has either \"normal_map\" or \"height_map\", not both");
-    m.reflection = r.choice("reflection", {"none", "raytraced"}, "none") == "raytraced" ? ReflectionTechnique::RayTraced : ReflectionTechnique::None;
+    parseReflection(r, m);
     r.finish("a material");
     return m;
   }

@@ -118,12 +118,20 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
 
 }  // namespace
 
+namespace {
+// What a pixel that sees no surface shows: the environment along its camera ray, or the
+// background colour.
+Rgb backgroundPixel(const ShadeContext& ctx, const Film& film, int px, int py) {
+  if (!ctx.environment) return ctx.scene->film.background;
+  return lookupEnvironment(*ctx.environment, cameraRay(ctx, px, py, film.width, film.height).dir);
+}
+}  // namespace
+
 void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film) {
-  const Rgb background = ctx.scene->film.background;
   for (int py = rect.y0; py < rect.y1; ++py)
     for (int px = rect.x0; px < rect.x1; ++px) {
       const size_t i = film.index(px, py);
-      film.color[i] = background;
+      film.color[i] = backgroundPixel(ctx, film, px, py);
       if (!film.depth.empty()) film.depth[i] = ctx.view->far;  // background: the far plane
       if (!film.normal.empty()) film.normal[i] = Vec3(0.0f);
     }
@@ -132,7 +140,6 @@ void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film) {
 ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film) {
   const TileRect& rect = vis.rect;
   const View& view = *ctx.view;
-  const Rgb background = ctx.scene->film.background;
   ShadeCounts counts;
   TriangleShading ts;
   for (int py = rect.y0; py < rect.y1; ++py) {
@@ -140,7 +147,7 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
       const size_t i = film.index(px, py);
       const uint32_t id = vis.id[vis.index(px, py)];
       if (id == kNoTriangle) {
-        film.color[i] = background;
+        film.color[i] = backgroundPixel(ctx, film, px, py);
         if (!film.depth.empty()) film.depth[i] = view.far;
         if (!film.normal.empty()) film.normal[i] = Vec3(0.0f);
         continue;

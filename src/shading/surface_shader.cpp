@@ -18,7 +18,36 @@ ShadeContext prepareShading(const Scene& scene, const RenderPlan& plan, const Ra
   for (const DrawItem& d : plan.draws) ctx.drawInstance.push_back(d.instance);
   ctx.lights = prepareLights(scene.lights, plan.view.renderFromWorld);
   for (size_t i = 0; i < scene.lights.size(); ++i) ctx.tracedShadow.push_back(tracer && plan.tracedShadow[i]);
+  ctx.environment = scene.environment.image ? &scene.environment : nullptr;
+  ctx.envmapReflects = plan.envmapReflection;
+  ctx.envmapReflection.assign(scene.materials.size(), nullptr);
   return ctx;
+}
+
+Rgb environmentRadiance(const ShadeContext& ctx, const Vec3& dir) {
+  return ctx.environment ? lookupEnvironment(*ctx.environment, dir) : ctx.scene->film.background;
+}
+
+CameraRay cameraRay(const ShadeContext& ctx, int px, int py, int width, int height) {
+  const View& view = *ctx.view;
+  const Camera& cam = ctx.scene->camera;
+  const float w = float(width), h = float(height);
+  // The camera's axes in render space (rotation only: render space has the eye at the origin).
+  const Mat3 renderFromCamera = Mat3(glm::mat3(cam.worldFromCamera));
+  const float aspect = w / h;
+  const float ndcX = (float(px) + 0.5f) / w * 2.0f - 1.0f, ndcY = 1.0f - (float(py) + 0.5f) / h * 2.0f;
+  CameraRay ray;
+  if (view.projection == Projection::Perspective) {
+    const float tanHalf = std::tan(glm::radians(cam.fovYDegrees) * 0.5f);
+    ray.dir = glm::normalize(renderFromCamera * Vec3(ndcX * tanHalf * aspect, ndcY * tanHalf, -1.0f));
+    ray.tMin = view.near / std::max(1e-30f, glm::dot(ray.dir, view.forward));  // the near plane, as the rasterizer clips
+  } else {
+    const float halfH = 0.5f * cam.orthoHeight;
+    ray.origin = renderFromCamera * Vec3(ndcX * halfH * aspect, ndcY * halfH, 0.0f);
+    ray.dir = view.forward;
+    ray.tMin = view.near;
+  }
+  return ray;
 }
 
 SurfaceSample surfaceFromHit(const ShadeContext& ctx, const RayHit& hit, const Vec3& rayDir) {
@@ -109,7 +138,17 @@ Rgb shadeSurface(const ShadeContext& ctx, const SurfaceSample& s, const Vec3& to
   Rgb c = ctx.tracer ? shadeBlinnPhong(terms, ctx.lights, p, TracedVisibility{ctx, s, counts})
                      : shadeBlinnPhong(terms, ctx.lights, p);
   const size_t materialIndex = static_cast<size_t>(s.material - ctx.scene->materials.data());
-  if (depth >= ctx.maxDepth || terms.reflectivity == Rgb(0.0f) || !ctx.tracedReflection[materialIndex]) return c;
+  if (terms.reflectivity == Rgb(0.0f)) return c;
+  if (!ctx.envmapReflects.empty() && ctx.envmapReflects[materialIndex]) {
+    // The environment-mapped approximation: the mirror direction read from a map, as if every
+    // reflected object were infinitely far (or the point were at the probe). No bounce limit
+    // applies: it is one lookup.
+    Vec3 r = glm::reflect(-toViewer, normal);
+    if (glm::dot(r, s.geometricNormal) <= 0.0f) r = glm::reflect(-toViewer, s.geometricNormal);
+    const EnvironmentMap* map = ctx.envmapReflection[materialIndex];
+    return c + terms.reflectivity * (map ? lookupEnvironment(*map, r) : environmentRadiance(ctx, r));
+  }
+  if (depth >= ctx.maxDepth || !ctx.tracedReflection[materialIndex]) return c;
   // Mirror direction about the shading normal; if that dips below the geometric surface (a
   // shading normal far from the geometric one), mirror about the geometric normal instead.
   Vec3 r = glm::reflect(-toViewer, normal);
@@ -119,7 +158,7 @@ Rgb shadeSurface(const ShadeContext& ctx, const SurfaceSample& s, const Vec3& to
   r /= rl;
   ++counts.reflectionRays;
   RayHit hit;
-  Rgb incoming = ctx.scene->film.background;  // escaped: the environment at infinity
+  Rgb incoming = environmentRadiance(ctx, r);  // escaped: the environment at infinity
   if (ctx.tracer->intersect(offsetRayOrigin(s.position, s.geometricNormal, s.scale), r, hit)) {
     SurfaceSample h = surfaceFromHit(ctx, hit, r);
     incoming = shadeSurface(ctx, h, -r, depth + 1, counts);

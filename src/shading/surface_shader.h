@@ -31,7 +31,20 @@ struct ShadeContext {
   std::vector<char> tracedReflection;      // per material
   const RayTracer* tracer = nullptr;       // null unless the plan needs rays
   int maxDepth = 0;
+  const EnvironmentMap* environment = nullptr;         // null: the film's background colour
+  std::vector<const EnvironmentMap*> envmapReflection;  // per material: the map "envmap" reads (null: the environment)
+  std::vector<char> envmapReflects;                     // per material: effective technique is EnvMap
 };
+
+// Radiance arriving from infinity along `dir`: the environment map, or the background colour.
+Rgb environmentRadiance(const ShadeContext& ctx, const Vec3& dir);
+
+// The camera ray through the centre of pixel (px, py), in render space; tMin is the near plane.
+struct CameraRay {
+  Vec3 origin{0.0f}, dir{0.0f, 0.0f, -1.0f};
+  float tMin = 0.0f;
+};
+CameraRay cameraRay(const ShadeContext& ctx, int px, int py, int width, int height);
 
 ShadeContext prepareShading(const Scene& scene, const RenderPlan& plan, const RayTracer* tracer);
 

@@ -1,0 +1,218 @@
+// Environment maps: HEALPix indices against libchealpix, the four parameterisations' round trips
+// and seams, the sphere-map singularity, OpenEXR's cube/lat-long conventions on real files, and
+// environment-mapped reflections against ray-traced ones.
+#include <gtest/gtest.h>
+
+extern "C" {
+#include <chealpix.h>
+}
+#include <fmt/format.h>
+
+#include <filesystem>
+#include <numbers>
+#include <random>
+
+#include "app/environment_pass.h"
+#include "test_helpers.h"
+#include "texture/environment.h"
+#include "texture/texture_loader.h"
+
+namespace fs = std::filesystem;
+using namespace glint;
+using namespace glint::test;
+
+namespace {
+
+// A smooth, asymmetric radiance function of direction (every axis distinguishable).
+Rgb probeFunction(const Vec3& d) {
+  const Vec3 u = glm::normalize(d);
+  return Rgb(1.0f + 0.8f * u.x, 1.0f + 0.6f * u.y + 0.2f * u.x * u.z, 1.0f + 0.7f * u.z * std::abs(u.z));
+}
+
+Vec3 randomDirection(std::mt19937& rng) {
+  std::normal_distribution<float> n;
+  Vec3 d(n(rng), n(rng), n(rng));
+  return glm::normalize(d);
+}
+
+}  // namespace
+
+// Pixel indices must agree exactly with Debian's libchealpix, NESTED and RING, for every N_side
+// from 1 to 8192, at random angles and at the hard places: poles, the z = ±2/3 ring boundaries,
+// φ = 0 and 2π, face edges.
+TEST(Healpix, IndicesAgreeWithLibchealpix) {
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> ut(0.0, std::numbers::pi), up(-1.0, 7.5);
+  int64_t checked = 0;
+  for (int nside = 1; nside <= 8192; nside *= 2) {
+    std::vector<std::pair<double, double>> angles;
+    for (int i = 0; i < 3000; ++i) angles.emplace_back(ut(rng), up(rng));
+    for (double th : {0.0, 1e-9, 0.005, std::acos(2.0 / 3.0), std::acos(-2.0 / 3.0), std::numbers::pi / 2, std::numbers::pi - 1e-9, std::numbers::pi})
+      for (double ph : {0.0, std::numbers::pi / 2, std::numbers::pi, 2 * std::numbers::pi, 2 * std::numbers::pi - 1e-12, -0.3})
+        angles.emplace_back(th, ph);
+    for (auto [theta, phi] : angles) {
+      int64_t nest = 0, ring = 0;
+      ang2pix_nest64(nside, theta, phi, &nest);
+      ang2pix_ring64(nside, theta, phi, &ring);
+      ASSERT_EQ(healpixNest(nside, theta, phi), nest) << "nside " << nside << " theta " << theta << " phi " << phi;
+      ASSERT_EQ(healpixRing(nside, theta, phi), ring) << "nside " << nside << " theta " << theta << " phi " << phi;
+      ++checked;
+    }
+    // Pixel centres: pix2ang_nest agrees, and maps back to its own pixel.
+    for (int64_t p = 0; p < 12 * int64_t(nside) * nside; p += std::max<int64_t>(1, int64_t(nside) * nside / 64)) {
+      double t0, p0, t1, p1;
+      pix2ang_nest64(nside, p, &t0, &p0);
+      healpixNestAngles(nside, p, t1, p1);
+      ASSERT_NEAR(t0, t1, 1e-12);
+      ASSERT_NEAR(p0, p1, 1e-12);
+      ASSERT_EQ(healpixNest(nside, t1, p1), p);
+    }
+  }
+  RecordProperty("checked", std::to_string(checked));
+}
+
+// Each layout built from a smooth function reproduces it on lookup (bilinear: error O(1/size)),
+// with no seams: the lat-long seam and poles, cube edges and corners, the HEALPix poles.
+TEST(Environment, LayoutsReproduceASmoothFunction) {
+  std::mt19937 rng(4);
+  for (EnvLayout layout : {EnvLayout::LatLong, EnvLayout::Cube, EnvLayout::Sphere, EnvLayout::Healpix}) {
+    SCOPED_TRACE(layoutName(layout));
+    EnvironmentMap map = makeEnvironment(probeFunction, layout, 128);
+    double worst = 0.0;
+    for (int i = 0; i < 4000; ++i) {
+      Vec3 d = randomDirection(rng);
+      // The sphere map is poorly sampled near its singular direction (0, 0, −1): the rim of the
+      // disk. Its accuracy is checked in the front hemisphere and its finiteness everywhere.
+      Rgb got = lookupEnvironment(map, d);
+      ASSERT_TRUE(isFinite(got));
+      if (layout == EnvLayout::Sphere && d.z < -0.5f) continue;
+      Rgb want = probeFunction(d);
+      worst = std::max(worst, double(glm::length(got - want)));
+    }
+    const double bound = layout == EnvLayout::Healpix ? 0.08 : layout == EnvLayout::Sphere ? 0.05 : 0.03;
+    EXPECT_LT(worst, bound);
+    RecordProperty(std::string("worst_") + layoutName(layout), fmt::format("{:.4f}", worst));
+  }
+}
+
+TEST(Environment, SeamsPolesAndCornersAreContinuous) {
+  for (EnvLayout layout : {EnvLayout::LatLong, EnvLayout::Cube, EnvLayout::Healpix}) {
+    SCOPED_TRACE(layoutName(layout));
+    EnvironmentMap map = makeEnvironment(probeFunction, layout, 64);
+    // Pairs of directions 1e-4 apart straddling the lat-long seam (−Z), the poles, a cube edge
+    // and a cube corner: the values must be within the function's own change plus filtering.
+    const std::vector<Vec3> places = {{0, 0, -1}, {0, 1, 0}, {0, -1, 0}, {1, 1, 0}, {1, 1, 1}, {-1, 1, -1}, {1, 0, 1}, {0.3f, 0.95f, 0.1f}};
+    for (Vec3 p : places) {
+      p = glm::normalize(p);
+      for (Vec3 step : {Vec3(1e-4f, 0, 0), Vec3(0, 0, 1e-4f), Vec3(0, 1e-4f, 0)}) {
+        Rgb a = lookupEnvironment(map, p - step), b = lookupEnvironment(map, p + step);
+        EXPECT_LT(glm::length(a - b), 0.05f) << p.x << "," << p.y << "," << p.z;
+      }
+    }
+  }
+}
+
+// The lecture's sphere map: f = (0, 0, 1) (reflection straight back at the viewer) is the disk's
+// centre; f = (0, 0, −1) is the singular rim direction and must still read finite values.
+TEST(Environment, SphereMapCentreAndSingularity) {
+  EnvironmentMap map = makeEnvironment(probeFunction, EnvLayout::Sphere, 256);
+  EXPECT_NEAR(lookupEnvironment(map, Vec3(0, 0, 1)).z, probeFunction(Vec3(0, 0, 1)).z, 0.01f);
+  for (Vec3 d : {Vec3(0, 0, -1), Vec3(1e-8f, 0, -1), Vec3(0, -1e-7f, -1), Vec3(1e-3f, 1e-3f, -1)}) {
+    Rgb c = lookupEnvironment(map, d);
+    EXPECT_TRUE(isFinite(c));
+    EXPECT_GT(c.x, 0.0f);
+  }
+  // Round trip: the texel direction of the lecture's inverse maps back to the same texel.
+  for (float x : {60.5f, 128.0f, 200.25f})
+    for (float y : {70.5f, 128.0f, 180.75f}) {
+      Vec3 d;
+      ASSERT_TRUE(environmentDirection(EnvLayout::Sphere, 256, 256, x, y, d));
+      const float m = 2.0f * std::sqrt(d.x * d.x + d.y * d.y + (d.z + 1) * (d.z + 1));
+      EXPECT_NEAR((d.x / m + 0.5f) * 256.0f, x, 1e-2f);
+      EXPECT_NEAR((1.0f - (d.y / m + 0.5f)) * 256.0f, y, 1e-2f);
+    }
+}
+
+// OpenEXR's own sample maps: the cube and the lat-long versions of the same labelled environment
+// must look the same in every direction, which pins both conventions to ImfEnvmap's.
+TEST(Environment, OpenExrCubeAndLatLongSamplesAgree) {
+  const std::string dir = sourcePath("../shared/data/env");
+  if (!fs::exists(dir)) GTEST_SKIP() << "../shared/data is absent on this machine: skipping OpenEXR's orientation maps";
+  SourceLocation where{"test", 0, 0, ""};
+  EnvironmentMap cube, latlong;
+  cube.layout = EnvLayout::Cube;
+  cube.image = loadTextureImage(dir + "/OrientationCube.exr", ColorSpaceRequest::Linear, true, where);
+  latlong.layout = EnvLayout::LatLong;
+  latlong.image = loadTextureImage(dir + "/OrientationLatLong.exr", ColorSpaceRequest::Linear, true, where);
+  // Agreement of the two maps over random directions: with the conventions right, and with the
+  // cube read mirrored (x → −x) or turned (x ↔ z), as a wrong convention would read it.
+  auto difference = [&](auto transform) {
+    std::mt19937 rng(8);
+    double sum = 0.0;
+    const int n = 20000;
+    for (int i = 0; i < n; ++i) {
+      Vec3 d = randomDirection(rng);
+      sum += glm::length(lookupEnvironment(cube, transform(d)) - lookupEnvironment(latlong, d));
+    }
+    return sum / n;
+  };
+  const double right = difference([](Vec3 d) { return d; });
+  const double mirrored = difference([](Vec3 d) { return Vec3(-d.x, d.y, d.z); });
+  const double flipped = difference([](Vec3 d) { return Vec3(d.x, -d.y, d.z); });
+  const double turned = difference([](Vec3 d) { return Vec3(d.z, d.y, d.x); });
+  // The files are independent renders of the labels (different resolutions and filtering), so
+  // label edges differ somewhat; a wrong convention moves whole labels and differs far more.
+  EXPECT_LT(right, 0.5 * std::min({mirrored, flipped, turned}));
+  RecordProperty("mean_difference", fmt::format("right {:.4f} mirrored {:.4f} flipped {:.4f} turned {:.4f}", right, mirrored, flipped, turned));
+}
+
+// A mirror sphere alone under an environment: every reflection ray escapes, so the environment
+// map is exact up to its resolution, and envmap reflections must match ray-traced ones closely.
+TEST(Environment, DistantEnvironmentReflectionMatchesRayTraced) {
+  const std::string text = R"({"glint": 1, "film": {"width": 128, "height": 128},
+    "camera": {"fov": 30, "look_at": {"eye": [0, 0, 5], "target": [0, 0, 0]}},
+    "environment": {"file": ")" + sourcePath("scenes/assets/venice_sunset_512.exr") + R"(", "layout": "latlong"},
+    "materials": {"m": {"ambient": 0, "diffuse": 0, "reflectivity": 1, "reflection": {"technique": "envmap", "layout": "cube", "size": 256}}},
+    "objects": [{"shape": {"type": "sphere", "radius": 1, "tessellation": 256}, "material": "m"}],
+    "lights": []})";
+  Scene envScene = sceneFromText(text);
+  RenderResult env = renderScene(envScene);
+  Scene refScene = sceneFromText(text);
+  refScene.render.reference = true;
+  RenderResult ref = renderScene(refScene);
+  ASSERT_GT(ref.stats.reflectionRays, 0u);
+  EXPECT_EQ(env.stats.reflectionRays, 0u);  // the approximation traces nothing
+  // Compare tone-mapped (x / (1 + x)) so the sun does not dominate: mean difference.
+  double sum = 0.0;
+  for (size_t i = 0; i < env.film.color.size(); ++i) {
+    Rgb a = env.film.color[i] / (Rgb(1.0f) + env.film.color[i]), b = ref.film.color[i] / (Rgb(1.0f) + ref.film.color[i]);
+    sum += glm::length(a - b);
+  }
+  const double mean = sum / double(env.film.color.size());
+  EXPECT_LT(mean, 0.01);
+  RecordProperty("mean_tonemapped_difference", fmt::format("{:.5f}", mean));
+}
+
+// The distant-reflection assumption fails near the reflector: a probe-rendered map is right for
+// the point at the probe and wrong elsewhere; the error grows with the probe's offset.
+TEST(Environment, ProbeErrorGrowsWithOffsetFromTheReflector) {
+  const std::string path = sourcePath("scenes/envmap-reflections.json");
+  Scene refScene = loadScene(path);
+  refScene.render.reference = true;
+  Film ref = renderScene(refScene).film;
+  auto error = [&](const std::string& probe) {
+    ParseOptions o;
+    o.overrides.push_back(parseOverride("materials.mirror.reflection.probe=" + probe));
+    Film f = renderScene(loadScene(path, o)).film;
+    double sum = 0.0;
+    for (size_t i = 0; i < f.color.size(); ++i) {
+      Rgb a = f.color[i] / (Rgb(1.0f) + f.color[i]), b = ref.color[i] / (Rgb(1.0f) + ref.color[i]);
+      sum += glm::length(a - b);
+    }
+    return sum / double(f.color.size());
+  };
+  const double centre = error("[0,1,0]"), up = error("[0,1.5,0]"), far = error("[0,2.5,0]");
+  RecordProperty("error", fmt::format("centre {:.5f} +0.5 {:.5f} +1.5 {:.5f}", centre, up, far));
+  EXPECT_LT(centre, up);
+  EXPECT_LT(up, far);
+}
