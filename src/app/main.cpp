@@ -2,6 +2,7 @@
 // Exit codes: 0 success, 1 render failure, 2 bad input or usage.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
+#include <OpenImageIO/imageio.h>
 
 #include <chrono>
 #include <filesystem>
@@ -10,6 +11,8 @@
 
 #include "app/progress.h"
 #include "app/renderer.h"
+#include "texture/environment.h"
+#include "texture/texture_loader.h"
 #include "app/stats.h"
 #include "compare/image_files.h"
 #include "compare/sweep.h"
@@ -172,6 +175,38 @@ int cmdCompare(SweepOptions opt, const std::vector<std::string>& varies) {
   return kExitOk;
 }
 
+// `glint envmap convert IN OUT --to LAYOUT --size N [--from LAYOUT]`: resample an environment
+// map between parameterisations; the input layout is guessed from the aspect ratio unless given.
+int cmdEnvmapConvert(const std::string& in, const std::string& out, const std::string& from, const std::string& to, int size) {
+  auto layoutOf = [](const std::string& s) {
+    return s == "cube" ? EnvLayout::Cube : s == "sphere" ? EnvLayout::Sphere : s == "healpix" ? EnvLayout::Healpix : EnvLayout::LatLong;
+  };
+  EnvironmentMap src;
+  src.image = loadTextureImage(in, ColorSpaceRequest::Auto, true, SourceLocation{in, 0, 0, ""});
+  const int w = src.image->width(), h = src.image->height();
+  if (!from.empty()) src.layout = layoutOf(from);
+  else if (w == 2 * h) src.layout = EnvLayout::LatLong;
+  else if (h == 6 * w) src.layout = EnvLayout::Cube;
+  else if (h == 12 * w) src.layout = EnvLayout::Healpix;
+  else if (w == h) src.layout = EnvLayout::Sphere;
+  else throw InputError(fmt::format("{}: cannot tell the layout of a {}×{} image; give --from latlong|cube|sphere|healpix", in, w, h));
+  const EnvLayout dst = layoutOf(to);
+  if (dst == EnvLayout::Healpix && (size & (size - 1)) != 0) throw InputError(fmt::format("--size {}: HEALPix needs N_side a power of two", size));
+  EnvironmentMap result = convertEnvironment(src, dst, size);
+  const MipLevel& l = result.image->level(0);
+  writeAtomically(out, [&](const std::string& tmp) {
+    auto o = OIIO::ImageOutput::create(out);
+    if (!o) throw RenderError("cannot write " + out + ": " + OIIO::geterror());
+    OIIO::ImageSpec spec(l.width, l.height, 3, OIIO::TypeDesc::HALF);
+    spec.attribute("compression", "zip");
+    spec.attribute("envmap", dst == EnvLayout::Cube ? "cube" : dst == EnvLayout::LatLong ? "latlong" : layoutName(dst));
+    if (!o->open(tmp, spec) || !o->write_image(OIIO::TypeDesc::FLOAT, l.bytes.data()) || !o->close())
+      throw RenderError("cannot write " + out + ": " + o->geterror());
+  });
+  std::cout << fmt::format("wrote {} ({} {}×{} from {} {}×{})\n", out, layoutName(dst), l.width, l.height, layoutName(src.layout), w, h);
+  return kExitOk;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -225,6 +260,18 @@ int main(int argc, char** argv) {
   sceneFrom->add_option("model", model, "model (.gltf or .glb)")->required();
   sceneFrom->add_option("-o,--output", output, "scene file to write (.json)")->required();
 
+  std::string envIn, envOut, envFrom, envTo = "cube";
+  int envSize = 256;
+  auto* envmap = app.add_subcommand("envmap", "environment-map tools");
+  envmap->require_subcommand(1);
+  auto* convert = envmap->add_subcommand("convert", "resample an environment map into another parameterisation");
+  const std::vector<std::string> layouts{"latlong", "cube", "sphere", "healpix"};
+  convert->add_option("input", envIn, "environment image")->required();
+  convert->add_option("output", envOut, "image to write (.exr)")->required();
+  convert->add_option("--to", envTo, "latlong, cube, sphere or healpix")->check(CLI::IsMember(layouts))->required();
+  convert->add_option("--from", envFrom, "input layout (default: from the aspect ratio)")->check(CLI::IsMember(layouts));
+  convert->add_option("--size", envSize, "resolution: latlong height, cube face, sphere side, HEALPix N_side")->check(CLI::Range(1, 8192));
+
   installInterruptHandlers();
   try {
     app.parse(argc, argv);
@@ -245,6 +292,7 @@ int main(int argc, char** argv) {
     if (*sceneFrom) return cmdSceneFrom(model, output);
     if (*compare) return cmdCompare(sweep, varies);
     if (*diff) return cmdDiff(diffA, diffB, heatmap, diffThreshold);
+    if (*convert) return cmdEnvmapConvert(envIn, envOut, envFrom, envTo, envSize);
   } catch (const InputError& e) {
     std::cerr << "error: " << e.what() << "\n";
     return kExitBadInput;
