@@ -220,7 +220,7 @@ class SceneParser {
     ObjectReader r(n);
     Texture t;
     t.name = name;
-    std::string type = r.require("type", "one of image, checker, noise").choice({"image", "checker", "noise"});
+    std::string type = r.require("type", "one of image, checker, noise, table").choice({"image", "checker", "noise", "table"});
     if (type == "image") {
       JsonNode file = r.require("file", "path of an image file, relative to the scene");
       std::string space = r.choice("color_space", {"auto", "srgb", "linear"}, "auto");
@@ -245,6 +245,24 @@ class SceneParser {
       }
       if (sx > w || sy > h) n.fail(fmt::format("checker: {}×{} squares do not fit in {}×{} texels", sx, sy, w, h));
       t.image = makeCheckerboard(name, w, h, sx, sy, a, b);
+    } else if (type == "table") {
+      t.kind = TextureKind::Table;
+      LookupTable& lut = t.table;
+      JsonNode sizeNode = r.require("size", "[n], [nx, ny] or [nx, ny, nz]");
+      lut.dims = static_cast<int>(sizeNode.size());
+      if (lut.dims < 1 || lut.dims > 3) sizeNode.fail(fmt::format("size: expected 1 to 3 dimensions, found {}", lut.dims));
+      size_t entries = 1;
+      for (int a = 0; a < lut.dims; ++a) {
+        lut.size[a] = static_cast<int>(sizeNode[size_t(a)].integer(1, 4096));
+        entries *= size_t(lut.size[a]);
+      }
+      if (entries > (size_t(1) << 24)) sizeNode.fail(fmt::format("a table of {} entries is too large (at most 2^24)", entries));
+      lut.channels = static_cast<int>(r.integer("channels", 1, 1, 3));
+      if (lut.channels == 2) r.get("channels")->fail("channels: 1 (grey) or 3 (RGB)");
+      JsonNode values = r.require("values", "the table's entries, x fastest, then y, then z");
+      lut.values = values.floats();
+      if (lut.values.size() != entries * size_t(lut.channels))
+        values.fail(fmt::format("values: expected {} numbers ({} entries × {} channels), found {}", entries * size_t(lut.channels), entries, lut.channels, lut.values.size()));
     } else {
       t.kind = TextureKind::Noise;
       t.noise.dimensions = static_cast<int>(r.integer("dimensions", 3, 1, 3));
@@ -266,6 +284,17 @@ class SceneParser {
       for (NoiseOctave& oc : t.noise.octaves) oc.frequency *= frequency;
       t.gain = static_cast<float>(r.number("gain", 0.5, -1e30, 1e30));
       t.offset = static_cast<float>(r.number("offset", 0.5, -1e30, 1e30));
+      if (auto bake = r.get("bake")) {
+        // Baked: evaluated once over the UV square (2D noise at (u, v, 0)) into an image that the
+        // filters then read like any other, instead of evaluating per shaded point.
+        const int n = static_cast<int>(bake->integer(1, 8192));
+        std::vector<uint8_t> bytes(size_t(n) * size_t(n) * sizeof(float));
+        float* px = reinterpret_cast<float*>(bytes.data());
+        for (int y = 0; y < n; ++y)
+          for (int x = 0; x < n; ++x) px[size_t(y) * size_t(n) + size_t(x)] = t.offset + t.gain * t.noise(Vec3((x + 0.5f) / n, (y + 0.5f) / n, 0.0f));
+        t.kind = TextureKind::Image;
+        t.image = std::make_shared<TextureImage>(name, n, n, 1, TexelFormat::Float, ColorSpace::Linear, std::move(bytes));
+      }
     }
     r.finish("a " + type + " texture");
     return t;
@@ -290,7 +319,9 @@ class SceneParser {
       b.transform.rotationRadians = static_cast<float>(glm::radians(tr.number("rotation", 0.0, -1e6, 1e6)));
       tr.finish("a texture transform (offset, scale, rotation)");
     }
-    b.coordinates = r.choice("coordinates", {"uv", "object"}, "uv") == "object" ? TexCoordSource::Object : TexCoordSource::Uv;
+    const std::string coords = r.choice("coordinates", {"uv", "object", "normal", "reflection"}, "uv");
+    b.coordinates = coords == "object" ? TexCoordSource::Object : coords == "normal" ? TexCoordSource::Normal
+                  : coords == "reflection" ? TexCoordSource::Reflection : TexCoordSource::Uv;
   }
 
   TextureBinding parseBinding(ObjectReader& r, bool asColor) {

@@ -126,7 +126,10 @@ Rgb shadeSurface(const ShadeContext& ctx, const SurfaceSample& s, const Vec3& to
   ShadedMaterial terms(m);
   Vec3 normal = s.normal;
   if (m.textured()) {
-    terms = evaluateMaterial(*ctx.scene, m, s.texture);
+    TexturePoint tp = s.texture;
+    tp.normal = s.normal;
+    tp.reflection = glm::reflect(-toViewer, s.normal);
+    terms = evaluateMaterial(*ctx.scene, m, tp);
     if (m.normalMap.bound() || m.heightMap.bound()) {
       // The map is defined on the front side; a surface seen from behind bends the flipped normal.
       Vec3 front = s.backFace ? -s.normal : s.normal;

@@ -1,4 +1,5 @@
 #include "texture/sampler.h"
+#include "texture/texture.h"
 
 #include <algorithm>
 #include <cmath>
@@ -196,6 +197,32 @@ Vec4 sampleTexture(const TextureImage& image, const SamplerSettings& s, Vec2 uv,
     case FilterMode::Ewa: return ewa(image, s, uv, d);
   }
   return Vec4(0.0f);
+}
+
+Vec4 LookupTable::sample(const Vec3& c) const {
+  // Entry centres at (i + ½)/n; clamped to the first and last entry beyond them.
+  int i0[3] = {0, 0, 0}, i1[3] = {0, 0, 0};
+  float f[3] = {0.0f, 0.0f, 0.0f};
+  for (int a = 0; a < 3; ++a) {
+    if (a >= dims) break;
+    const float x = std::isfinite(c[a]) ? std::clamp(c[a], 0.0f, 1.0f) * float(size[a]) - 0.5f : 0.0f;
+    const float x0 = std::floor(x);
+    f[a] = x - x0;
+    i0[a] = std::clamp(int(x0), 0, size[a] - 1);
+    i1[a] = std::clamp(int(x0) + 1, 0, size[a] - 1);
+  }
+  auto entry = [&](int x, int y, int z) {
+    const float* v = &values[((size_t(z) * size_t(size[1]) + size_t(y)) * size_t(size[0]) + size_t(x)) * size_t(channels)];
+    return channels == 1 ? Vec4(v[0], v[0], v[0], 1.0f) : Vec4(v[0], v[1], v[2], 1.0f);
+  };
+  Vec4 sum(0.0f);
+  for (int k = 0; k < 8; ++k) {
+    const int bx = k & 1, by = (k >> 1) & 1, bz = (k >> 2) & 1;
+    const float w = (bx ? f[0] : 1.0f - f[0]) * (by ? f[1] : 1.0f - f[1]) * (bz ? f[2] : 1.0f - f[2]);
+    if (w == 0.0f) continue;
+    sum += w * entry(bx ? i1[0] : i0[0], by ? i1[1] : i0[1], bz ? i1[2] : i0[2]);
+  }
+  return sum;
 }
 
 }  // namespace glint

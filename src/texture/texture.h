@@ -2,6 +2,7 @@
 #pragma once
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "texture/perlin.h"
 #include "texture/sampler.h"
@@ -9,7 +10,19 @@
 
 namespace glint {
 
-enum class TextureKind : uint8_t { Image, Noise };
+enum class TextureKind : uint8_t { Image, Noise, Table };
+
+// A look-up table: 1, 2 or 3 dimensions of values given in the scene (the lecture's
+// "textures as look-up tables", e.g. a 3D specular-intensity table indexed by the reflection
+// direction). Read with (bi/tri)linear interpolation between entry centres, clamped at the ends.
+struct LookupTable {
+  int dims = 1;
+  int size[3] = {1, 1, 1};
+  int channels = 1;  // 1 (grey) or 3 (RGB)
+  std::vector<float> values;  // x fastest, then y, then z; `channels` per entry
+
+  Vec4 sample(const Vec3& c) const;
+};
 
 // Image textures come from files (OpenImageIO), checkerboards or baked noise; noise textures
 // are evaluated on the fly at the shaded point: value = offset + gain · fractal(p), grey.
@@ -19,11 +32,14 @@ struct Texture {
   std::shared_ptr<const TextureImage> image;  // Image
   FractalNoise noise;                         // Noise
   float gain = 0.5f, offset = 0.5f;           // Noise
+  LookupTable table;                          // Table
 };
 
 // Where a binding's coordinates come from: the mesh's TEXCOORD_0, or the object-space position
 // (solid textures such as 3D noise).
-enum class TexCoordSource : uint8_t { Uv, Object };
+// Directions (the world-space shading normal, the mirror direction) are mapped from [−1, 1] to
+// [0, 1] per axis, the usual way of indexing a table by direction.
+enum class TexCoordSource : uint8_t { Uv, Object, Normal, Reflection };
 
 // KHR_texture_transform's affine map uv' = T · R · S · uv, with R = [cos r, sin r; −sin r, cos r]
 // (a counter-clockwise rotation of the image in UV space). Derivatives go through the linear part.
@@ -55,9 +71,22 @@ struct TexturePoint {
   Vec2 uv{0.0f};
   UvDerivatives duv;
   Vec3 objectPosition{0.0f};
+  Vec3 normal{0.0f, 0.0f, 1.0f};      // unit, world directions (render space is only translated)
+  Vec3 reflection{0.0f, 0.0f, 1.0f};  // unit mirror direction of the view
 };
 
 inline Vec4 evaluateTexture(const Texture& t, const TextureBinding& b, const TexturePoint& p) {
+  if (b.coordinates == TexCoordSource::Normal || b.coordinates == TexCoordSource::Reflection) {
+    const Vec3 c = 0.5f * ((b.coordinates == TexCoordSource::Normal ? p.normal : p.reflection) + Vec3(1.0f));
+    if (t.kind == TextureKind::Table) return t.table.sample(c);
+    if (t.kind == TextureKind::Noise) {
+      const float v = t.offset + t.gain * t.noise(c);
+      return Vec4(v, v, v, 1.0f);
+    }
+    return sampleTexture(*t.image, b.sampler, b.transform.apply(Vec2(c)), {});
+  }
+  if (t.kind == TextureKind::Table)
+    return t.table.sample(b.coordinates == TexCoordSource::Object ? p.objectPosition : Vec3(b.transform.apply(p.uv), 0.0f));
   if (t.kind == TextureKind::Noise) {
     const Vec3 q = b.coordinates == TexCoordSource::Object ? p.objectPosition : Vec3(b.transform.apply(p.uv), 0.0f);
     const float v = t.offset + t.gain * t.noise(q);

@@ -467,3 +467,51 @@ TEST(TextureParser, UnknownTextureUnusedAndConflicts) {
   EXPECT_THROW(sceneFromText(R"({"glint": 1, "textures": {"c": {"type": "checker"}},
     "materials": {"m": {"diffuse": {"texture": "c", "filtr": "ewa"}}}})"), InputError);
 }
+
+// Look-up tables: linear between entry centres, clamped beyond; 3D tables indexed by direction.
+TEST(Texture, LookupTablesInterpolateAndClamp) {
+  LookupTable t;
+  t.dims = 1;
+  t.size[0] = 4;
+  t.values = {0.0f, 1.0f, 3.0f, 7.0f};
+  EXPECT_FLOAT_EQ(t.sample(Vec3(0.125f, 0, 0)).x, 0.0f);  // first entry centre
+  EXPECT_FLOAT_EQ(t.sample(Vec3(0.375f, 0, 0)).x, 1.0f);
+  EXPECT_FLOAT_EQ(t.sample(Vec3(0.5f, 0, 0)).x, 2.0f);    // halfway between 1 and 3
+  EXPECT_FLOAT_EQ(t.sample(Vec3(-5.0f, 0, 0)).x, 0.0f);   // clamped
+  EXPECT_FLOAT_EQ(t.sample(Vec3(1.0f, 0, 0)).x, 7.0f);
+  EXPECT_FLOAT_EQ(t.sample(Vec3(std::nanf(""), 0, 0)).x, 0.0f);
+  // 3D: a table of x + 10y + 100z (trilinear reproduces an affine function exactly inside).
+  LookupTable c;
+  c.dims = 3;
+  c.size[0] = c.size[1] = c.size[2] = 5;
+  for (int z = 0; z < 5; ++z)
+    for (int y = 0; y < 5; ++y)
+      for (int x = 0; x < 5; ++x) c.values.push_back(float(x + 10 * y + 100 * z));
+  const Vec3 p(0.37f, 0.52f, 0.71f);
+  const Vec3 idx = p * 5.0f - 0.5f;
+  EXPECT_NEAR(c.sample(p).x, idx.x + 10 * idx.y + 100 * idx.z, 1e-3f);
+  // Bound to a term and indexed by the reflection direction, in a whole scene.
+  Scene s = loadScene(sourcePath("scenes/textures-lut.json"));
+  const Material* lut = nullptr;
+  for (const Material& m : s.materials) if (m.name == "lut") lut = &m;
+  ASSERT_TRUE(lut);
+  ASSERT_EQ(s.textures[size_t(lut->maps[kMapEmission].texture)].kind, TextureKind::Table);
+  EXPECT_EQ(lut->maps[kMapEmission].coordinates, TexCoordSource::Reflection);
+  RenderResult r = renderScene(s);
+  float brightest = 0.0f;
+  for (const Rgb& px : r.film.color) brightest = std::max(brightest, px.x);
+  EXPECT_GT(brightest, 0.8f);  // the table's highlight shows
+}
+
+TEST(TextureParser, TablesAndBakedNoise) {
+  EXPECT_THROW(sceneFromText(R"({"glint": 1, "textures": {"t": {"type": "table", "size": [2, 2], "values": [1, 2, 3]}},
+    "materials": {"m": {"diffuse": {"texture": "t"}}}})"), InputError);  // 3 values for 4 entries
+  Scene s = sceneFromText(R"({"glint": 1, "textures": {"n": {"type": "noise", "dimensions": 2, "frequency": 4, "bake": 64}},
+    "materials": {"m": {"diffuse": {"texture": "n", "filter": "trilinear"}}}})");
+  ASSERT_EQ(s.textures[0].kind, TextureKind::Image);
+  ASSERT_EQ(s.textures[0].image->width(), 64);
+  // Baked texels are the noise at the texel centres.
+  PerlinNoise p(0);
+  const MipLevel& l = s.textures[0].image->level(0);
+  EXPECT_FLOAT_EQ(s.textures[0].image->texel(l, 5, 9).x, 0.5f + 0.5f * p.noise2(4.0f * 5.5f / 64, 4.0f * 9.5f / 64));
+}
