@@ -344,15 +344,10 @@ EnvironmentMap makeEnvironment(const std::function<Rgb(const Vec3&)>& radiance, 
   out.intensity = 1.0f;
   out.mapFromWorld = Mat3(1.0f);
   if (layout == EnvLayout::Healpix) {
-    // HEALPix: splat a dense set of directions into their pixels and average (equal area:
-    // every pixel receives about the same number of samples).
+    // HEALPix: every pixel's centre (pix2ang), so none is left empty, then a uniform splat of
+    // about three more equal-area samples per pixel; each pixel the mean of what fell in it.
     std::vector<float> weight(size_t(w) * size_t(h), 0.0f);
-    // Every pixel's centre (pix2ang), so none is left empty, then a uniform splat of about three
-    // more equal-area samples per pixel.
-    for (int64_t p = 0; p < 12 * int64_t(size) * size; ++p) {
-      double theta, phi;
-      healpixNestAngles(size, p, theta, phi);
-      const Vec3 d(float(std::sin(theta) * std::sin(phi)), float(std::cos(theta)), float(std::sin(theta) * std::cos(phi)));
+    auto splat = [&](const Vec3& d) {
       double hz, hs, hphi, x, y;
       int face;
       healpixAngles(d, hz, hs, hphi);
@@ -362,24 +357,19 @@ EnvironmentMap makeEnvironment(const std::function<Rgb(const Vec3&)>& radiance, 
       float* o = &data[(py * size_t(w) + px) * 3];
       o[0] += c.x; o[1] += c.y; o[2] += c.z;
       weight[py * size_t(w) + px] += 1.0f;
+    };
+    for (int64_t p = 0; p < 12 * int64_t(size) * size; ++p) {
+      double theta, phi;
+      healpixNestAngles(size, p, theta, phi);
+      splat(Vec3(float(std::sin(theta) * std::sin(phi)), float(std::cos(theta)), float(std::sin(theta) * std::cos(phi))));
     }
-    const int n = 3 * size;  // rings of samples pole to pole, 4n per ring: ≈ 3 samples per pixel
+    const int n = 3 * size;  // rings of samples pole to pole, 4n per ring
     for (int j = 0; j < n; ++j) {
       const double z = 1.0 - 2.0 * (j + 0.5) / n;  // uniform in z: equal area
       const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-      const int m = 4 * n;
-      for (int i = 0; i < m; ++i) {
-        const double phi = 2.0 * kPi * (i + 0.5) / m;
-        const Vec3 d(float(r * std::sin(phi)), float(z), float(r * std::cos(phi)));
-        double hz, hs, hphi, x, y;
-        int face;
-        healpixAngles(d, hz, hs, hphi);
-        healpixFaceXY(size, hz, hs, hphi, face, x, y);
-        const size_t px = size_t(std::min(int(x), size - 1)), py = size_t(face) * size_t(size) + size_t(std::min(int(y), size - 1));
-        const Rgb c = radiance(d);
-        float* o = &data[(py * size_t(w) + px) * 3];
-        o[0] += c.x; o[1] += c.y; o[2] += c.z;
-        weight[py * size_t(w) + px] += 1.0f;
+      for (int i = 0; i < 4 * n; ++i) {
+        const double phi = 2.0 * kPi * (i + 0.5) / (4 * n);
+        splat(Vec3(float(r * std::sin(phi)), float(z), float(r * std::cos(phi))));
       }
     }
     for (size_t p = 0; p < weight.size(); ++p)
