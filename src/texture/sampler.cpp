@@ -129,8 +129,9 @@ Vec4 ewaLevel(const TextureImage& img, const SamplerSettings& s, int k, Vec2 uv,
   // The level is chosen so that the minor axis spans ~1 texel and the eccentricity is clamped,
   // so the box is at most about 2·maxAniso × 2 texels; clamp anyway against hostile input.
   const float limit = 4.0f * float(std::max(1, s.maxAnisotropy)) + 4.0f;
-  const int s0 = int(std::ceil(cs - std::min(hs, limit))), s1 = int(std::floor(cs + std::min(hs, limit)));
-  const int t0 = int(std::ceil(ct - std::min(ht, limit))), t1 = int(std::floor(ct + std::min(ht, limit)));
+  const float rs = std::isfinite(hs) ? std::min(hs, limit) : limit, rt = std::isfinite(ht) ? std::min(ht, limit) : limit;
+  const int s0 = int(std::ceil(cs - rs)), s1 = int(std::floor(cs + rs));
+  const int t0 = int(std::ceil(ct - rt)), t1 = int(std::floor(ct + rt));
   Vec4 sum(0.0f);
   float weights = 0.0f;
   const float edge = std::exp(-kEwaAlpha);

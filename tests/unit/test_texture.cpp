@@ -515,3 +515,23 @@ TEST(TextureParser, TablesAndBakedNoise) {
   const MipLevel& l = s.textures[0].image->level(0);
   EXPECT_FLOAT_EQ(s.textures[0].image->texel(l, 5, 9).x, 0.5f + 0.5f * p.noise2(4.0f * 5.5f / 64, 4.0f * 9.5f / 64));
 }
+
+// Hostile derivatives and coordinates (huge, infinite, NaN) through every filter: finite results
+// within the texture's range, no hang (the EWA loop is bounded).
+TEST(Texture, HostileDerivativesStayFiniteInEveryFilter) {
+  auto img = makeCheckerboard("c", 64, 64, 8, 8, Rgb(1), Rgb(0));
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::nanf("");
+  const std::vector<Vec2> values = {Vec2(0.0f), Vec2(1e-30f, 0.0f), Vec2(1e30f, 1e-30f), Vec2(inf, 0.0f), Vec2(nan, 1.0f), Vec2(3e38f, 3e38f), Vec2(-1e20f, 5.0f)};
+  for (int f = 0; f <= int(FilterMode::Ewa); ++f)
+    for (WrapMode w : {WrapMode::Repeat, WrapMode::Clamp, WrapMode::Mirror}) {
+      SamplerSettings s;
+      s.filter = FilterMode(f);
+      s.wrapU = s.wrapV = w;
+      for (const Vec2& uv : values)
+        for (const Vec2& dx : values)
+          for (const Vec2& dy : values) {
+            Vec4 v = sampleTexture(*img, s, uv, {dx, dy});
+            ASSERT_TRUE(std::isfinite(v.x) && v.x >= -1e-6f && v.x <= 1.0f + 1e-6f) << "filter " << f << " value " << v.x;
+          }
+    }
+}
