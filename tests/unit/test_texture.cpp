@@ -164,7 +164,9 @@ TEST(Texture, BilinearAndTrilinearAgreeWithOpenImageIO) {
   auto img = randomTexture(64, 64, 11);
   const std::string path = outputPath("tex_base.exr");
   writeBaseLevel(*img, path);
-  OIIO::TextureSystem* ts = OIIO::TextureSystem::create(false);
+  // The process-wide shared TextureSystem, never destroyed: Debian's OIIO 2.4 frees a private one
+  // with a mismatched sized delete inside the library (AddressSanitizer reports it).
+  OIIO::TextureSystem* ts = OIIO::TextureSystem::create(true);
   ts->attribute("automip", 1);
   OIIO::TextureOpt opt;
   opt.swrap = opt.twrap = OIIO::TextureOpt::WrapPeriodic;
@@ -203,7 +205,6 @@ TEST(Texture, BilinearAndTrilinearAgreeWithOpenImageIO) {
     ours = sampleTexture(*img, s, uv, {Vec2(texels / 64.0f, 0.0f), Vec2(0.0f, texels / 64.0f)});
     for (int c = 0; c < 3; ++c) worstTrilinear = std::max(worstTrilinear, double(std::abs(ours[c] - ((1.0f - f) * lo[c] + f * hi[c]))));
   }
-  OIIO::TextureSystem::destroy(ts);
   EXPECT_LT(worstBilinear, 1e-5);
   EXPECT_LT(worstTrilinear, 1e-5);
   RecordProperty("worst_bilinear", fmt::format("{:.3g}", worstBilinear));
