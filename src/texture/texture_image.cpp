@@ -65,7 +65,9 @@ Taps halveTaps(int n, int i) {
 TextureImage::TextureImage(std::string name, int width, int height, int channels, TexelFormat format, ColorSpace space,
                            std::vector<uint8_t> bytes)
     : name_(std::move(name)), channels_(channels), format_(format), space_(space), levelCount_(fullChainLevels(width, height)) {
-  levels_.resize(1);
+  // All levels exist from the start (empty above 0) so that building the pyramid never moves
+  // level 0, which other threads may be reading meanwhile.
+  levels_.resize(size_t(levelCount_));
   levels_[0].width = width;
   levels_[0].height = height;
   levels_[0].bytes = std::move(bytes);
@@ -150,8 +152,8 @@ void TextureImage::store(MipLevel& level, size_t texel, const Vec4& linear) cons
 }
 
 void TextureImage::buildMips() const {
-  // Separable box filter in linear space, level by level from the one above.
-  levels_.resize(static_cast<size_t>(levelCount_));
+  // Separable box filter in linear space, level by level from the one above (in place: the
+  // vector of levels was sized by the constructor).
   for (int k = 1; k < levelCount_; ++k) {
     const MipLevel& src = levels_[size_t(k - 1)];
     MipLevel& dst = levels_[size_t(k)];

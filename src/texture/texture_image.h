@@ -63,7 +63,7 @@ class TextureImage {
   TexelFormat format_;
   ColorSpace space_;
   int levelCount_;
-  mutable std::vector<MipLevel> levels_;  // [0] from the constructor; the rest from buildMips
+  mutable std::vector<MipLevel> levels_;  // sized once; [0] from the constructor, the rest filled by buildMips
   mutable std::once_flag mipOnce_;
   mutable std::atomic<bool> built_{false};
 };

@@ -10,6 +10,10 @@
 #include <fstream>
 #include <random>
 
+#include <tbb/parallel_for.h>
+
+#include <atomic>
+
 #include "compare/image_metrics.h"
 #include "shading/material_eval.h"
 #include "test_helpers.h"
@@ -535,4 +539,24 @@ TEST(Texture, HostileDerivativesStayFiniteInEveryFilter) {
             ASSERT_TRUE(std::isfinite(v.x) && v.x >= -1e-6f && v.x <= 1.0f + 1e-6f) << "filter " << f << " value " << v.x;
           }
     }
+}
+
+// The pyramid is built by whichever thread first needs a level above 0, while others may be
+// reading level 0: many threads sampling a fresh texture at once must all see valid levels
+// (AddressSanitizer caught level 0 moving under readers when the pyramid was appended).
+TEST(Texture, ConcurrentFirstUseBuildsThePyramidOnce) {
+  // Many fresh textures: each round has one window (the start of the build) for the race.
+  for (int round = 0; round < 3000; ++round) {
+    auto img = randomTexture(32, 16, uint32_t(round));
+    std::atomic<int> bad{0};
+    tbb::parallel_for(0, 64, [&](int i) {
+      SamplerSettings s;
+      s.filter = i % 2 ? FilterMode::Trilinear : FilterMode::Bilinear;
+      const float t = std::exp2(float(i % 6)) / 32.0f;
+      Vec4 v = sampleTexture(*img, s, Vec2(float(i) * 0.001f, 0.3f), {Vec2(t, 0.0f), Vec2(0.0f, t)});
+      if (!(v.x >= 0.0f && v.x <= 1.0f)) ++bad;
+    });
+    ASSERT_EQ(bad.load(), 0);
+    EXPECT_TRUE(img->mipsBuilt());
+  }
 }
