@@ -2,6 +2,40 @@
 
 namespace glint {
 
+namespace {
+
+// Ray differentials (Igehy 1999, as pbrt): the rays through the neighbouring pixel centres meet
+// the hit triangle's plane at p + ∂p/∂x and p + ∂p/∂y; expressing those offsets in the
+// triangle's (∂p/∂u, ∂p/∂v) frame gives the UV derivatives the rasterizer computes from its
+// planes, so both paths filter textures alike. A ray parallel to the plane, or a triangle
+// without a UV frame, gives zero derivatives (the finest level).
+UvDerivatives primaryUvDerivatives(const ShadeContext& ctx, const SurfaceSample& s, int px, int py, int w, int h) {
+  const Vec3 n = s.geometricNormal;
+  const float d = glm::dot(n, s.position);
+  auto onPlane = [&](int x, int y, Vec3& out) {
+    const CameraRay r = cameraRay(ctx, x, y, w, h);
+    const float denom = glm::dot(n, r.dir);
+    if (!(std::abs(denom) > 1e-12f)) return false;
+    out = r.origin + r.dir * ((d - glm::dot(n, r.origin)) / denom);
+    return isFinite(out);
+  };
+  Vec3 px1, py1;
+  const Vec3 a = s.frame.dpdu, b = s.frame.dpdv;
+  if (a == Vec3(0.0f) || !onPlane(px + 1, py, px1) || !onPlane(px, py + 1, py1)) return {};
+  // Least squares in the plane: [a b] (du, dv)ᵀ = dp, via the 2×2 normal equations.
+  const float aa = glm::dot(a, a), ab = glm::dot(a, b), bb = glm::dot(b, b);
+  const float det = aa * bb - ab * ab;
+  if (!(std::abs(det) > 1e-30f)) return {};
+  auto solve = [&](const Vec3& dp) {
+    const float ra = glm::dot(a, dp), rb = glm::dot(b, dp);
+    return Vec2((bb * ra - ab * rb) / det, (aa * rb - ab * ra) / det);
+  };
+  UvDerivatives out{solve(px1 - s.position), solve(py1 - s.position)};
+  return isFinite(out.dx) && isFinite(out.dy) ? out : UvDerivatives{};
+}
+
+}  // namespace
+
 ShadeCounts tracePrimaryTile(const ShadeContext& ctx, const TileRect& rect, Film& film) {
   const View& view = *ctx.view;
   ShadeCounts counts;
@@ -26,6 +60,7 @@ ShadeCounts tracePrimaryTile(const ShadeContext& ctx, const TileRect& rect, Film
           o = offsetRayOrigin(s.position, -s.geometricNormal, s.scale);  // −ng points along the ray here
           continue;
         }
+        if (s.material->textured()) s.texture.duv = primaryUvDerivatives(ctx, s, px, py, film.width, film.height);
         writeShadedPixel(ctx, s, i, film, counts);
         shaded = true;
         break;
