@@ -22,6 +22,7 @@ add_library(glint_core STATIC
   raster/clipper.cpp
   raster/triangle_setup.cpp
   raster/rasterizer.cpp
+  raster/shadow_map.cpp
   shading/material_eval.cpp
   shading/surface_shader.cpp
   shading/shade_pass.cpp

@@ -141,6 +141,25 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
       film = Film(scene.film);
     ShadeContext shading = prepareShading(scene, plan, tracer.get());
     shading.envmapReflection = reflectionMaps.perMaterial;
+    // Shadow maps: one depth-only pass per light that asks for one, over every instance.
+    std::vector<ShadowMap> shadowMaps;
+    shadowMaps.reserve(scene.lights.size());
+    if (std::find(plan.shadowMapped.begin(), plan.shadowMapped.end(), 1) != plan.shadowMapped.end()) {
+      std::vector<ShadowCaster> casters;
+      Bounds3 bounds;
+      for (const InstanceShading& inst : shading.instances) {
+        casters.push_back({inst.mesh, inst.renderFromObject});
+        bounds.extend(transformBounds(inst.renderFromObject, inst.mesh->bounds));
+      }
+      for (size_t i = 0; i < scene.lights.size(); ++i) {
+        if (!plan.shadowMapped[i]) continue;
+        shadowMaps.push_back(renderShadowMap(scene.lights[i], Vec3(shading.lights[i].position), casters, bounds));
+        shading.shadowMaps[i] = &shadowMaps.back();
+        shading.anyShadowMap = true;
+        stats.shadowMapFragments += shadowMaps.back().fragments;
+      }
+      stats.addPhase("shadowmap", sw.lap());
+    }
     stats.addPhase("allocate", sw.lap());
 
     // Rasterize and shade tile by tile: a tile's depth and ids are still in cache when shaded.

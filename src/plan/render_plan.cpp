@@ -66,9 +66,15 @@ RenderPlan makeRenderPlan(const Scene& scene) {
   std::vector<std::string> whyRays;
   size_t shadowLights = 0, mirrorMaterials = 0;
   for (const Light& l : scene.lights) {
-    bool traced = effectiveShadow(l, scene.render) == ShadowTechnique::RayTraced;
-    plan.tracedShadow.push_back(traced);
-    shadowLights += traced;
+    const ShadowTechnique t = effectiveShadow(l, scene.render);
+    plan.tracedShadow.push_back(t == ShadowTechnique::RayTraced);
+    plan.shadowMapped.push_back(t == ShadowTechnique::ShadowMap && !scene.instances.empty());
+    shadowLights += t == ShadowTechnique::RayTraced;
+    if (plan.shadowMapped.back())
+      plan.passes.push_back({"shadow.map", fmt::format("light {} casts shadow-mapped shadows: {} depth map{} of {}², pcf {}", l.name,
+                                                       l.type == LightType::Directional || (l.type == LightType::Spot && l.cutoffDegrees <= 85.0f) ? "one" : "six",
+                                                       l.type == LightType::Directional || (l.type == LightType::Spot && l.cutoffDegrees <= 85.0f) ? "" : "s",
+                                                       l.shadowMap.resolution, l.shadowMap.pcf)});
   }
   std::vector<char> materialUsed(scene.materials.size(), 0);
   for (const Instance& inst : scene.instances) materialUsed[inst.material] = 1;
@@ -111,7 +117,8 @@ RenderPlan makeRenderPlan(const Scene& scene) {
   plan.techniques = fmt::format("primary={}; reference={}", plan.rayTracedPrimary ? "raytraced" : "raster", scene.render.reference);
   for (size_t i = 0; i < scene.lights.size(); ++i)
     if (scene.lights[i].type != LightType::Ambient)
-      plan.techniques += fmt::format("; shadow[{}]={}", scene.lights[i].name, plan.tracedShadow[i] ? "raytraced" : "none");
+      plan.techniques += fmt::format("; shadow[{}]={}", scene.lights[i].name,
+                                     plan.tracedShadow[i] ? "raytraced" : plan.shadowMapped[i] ? fmt::format("shadowmap({})", scene.lights[i].shadowMap.resolution) : "none");
   for (size_t i = 0; i < scene.materials.size(); ++i)
     if (materialUsed[i] && scene.materials[i].reflectivity != Rgb(0.0f))
       plan.techniques += fmt::format("; reflection[{}]={}", scene.materials[i].name,

@@ -26,6 +26,7 @@ struct RenderPlan {
   bool needsRayTracing = false;      // builds an Embree BVH when true
   std::string rayTracingReason;
   std::vector<char> tracedShadow;      // per light: effective technique is RayTraced
+  std::vector<char> shadowMapped;      // per light: effective technique is ShadowMap
   std::vector<char> tracedReflection;  // per material: effective technique is RayTraced
   std::vector<char> envmapReflection;  // per material: effective technique is EnvMap
   bool rayTracedPrimary = false;

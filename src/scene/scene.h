@@ -40,7 +40,19 @@ struct FilmSettings {
 
 // How an effect is computed: an approximation, or the ray-traced reference. R3 and R4 add
 // techniques (environment maps, shadow maps, ...); "reference" rendering maps each to RayTraced.
-enum class ShadowTechnique { None, RayTraced };
+enum class ShadowTechnique { None, RayTraced, ShadowMap };
+
+// "shadow": {"technique": "shadowmap", ...}: a depth map rendered from the light (perspective for
+// spot lights, six 90° faces for point lights, orthographic fitted to the scene for directional
+// lights), storing the distance along the light's axis. A point is lit when its own distance,
+// less the bias, does not exceed the map's (docs/SHADOWS.md).
+struct ShadowMapSettings {
+  int resolution = 1024;
+  float bias = 1.0f;          // constant, in texels (sizes of one map texel at the point): scale-free
+  float slopeBias = 1.0f;     // in texels × tan(angle between normal and light)
+  float normalOffset = 0.0f;  // lookup point moved along the normal, in texels
+  int pcf = 1;                // kernel width in texels (1: one comparison, hard shadows)
+};
 enum class ReflectionTechnique { None, RayTraced, EnvMap };
 
 // "reflection": "envmap": the mirror direction looks up an environment map instead of tracing a
@@ -111,6 +123,7 @@ struct Light {
   float spotExponent = 0.0f;
   Attenuation attenuation;
   ShadowTechnique shadow = ShadowTechnique::None;
+  ShadowMapSettings shadowMap;  // shadow = ShadowMap
 };
 
 enum class FogMode { None, Linear, Exp, Exp2 };

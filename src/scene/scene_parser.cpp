@@ -576,25 +576,35 @@ class SceneParser {
         l.cutoffDegrees = static_cast<float>(r.number("cutoff", 45.0, 0.0, 90.0));
         l.spotExponent = static_cast<float>(r.number("exponent", 0.0, 0.0, 1e30));
       }
-      if (l.type != LightType::Ambient) l.shadow = parseShadow(r);
+      if (l.type != LightType::Ambient) l.shadow = parseShadow(r, l);
       r.finish("a " + type + " light");
       scene_.lights.push_back(l);
     }
   }
 
-  // "shadow": "none" | "raytraced", or {"technique": ...} (the form R4's parameters extend).
-  ShadowTechnique parseShadow(ObjectReader& r) {
+  // "shadow": "none" | "raytraced" | "shadowmap", or {"technique": ..., shadow-map parameters}.
+  ShadowTechnique parseShadow(ObjectReader& r, Light& l) {
     auto n = r.get("shadow");
     if (!n) return ShadowTechnique::None;
+    const std::vector<std::string> techniques{"none", "raytraced", "shadowmap"};
     std::string t;
     if (n->isObject()) {
       ObjectReader o(*n);
-      t = o.require("technique", "none or raytraced").choice({"none", "raytraced"});
-      o.finish("a shadow");
+      t = o.require("technique", "none, raytraced or shadowmap").choice(techniques);
+      if (t == "shadowmap") {
+        ShadowMapSettings& m = l.shadowMap;
+        m.resolution = static_cast<int>(o.integer("resolution", m.resolution, 1, 16384));
+        m.bias = static_cast<float>(o.number("bias", m.bias, 0.0, 1e30));
+        m.slopeBias = static_cast<float>(o.number("slope_bias", m.slopeBias, 0.0, 1e6));
+        m.normalOffset = static_cast<float>(o.number("normal_offset", m.normalOffset, 0.0, 1e6));
+        m.pcf = static_cast<int>(o.integer("pcf", m.pcf, 1, 15));
+        if (m.pcf % 2 == 0) o.get("pcf")->fail(fmt::format("pcf: the kernel width must be odd (1, 3, 5, …), found {}", m.pcf));
+      }
+      o.finish(t == "shadowmap" ? "a shadow map (technique, resolution, bias, slope_bias, normal_offset, pcf)" : "a shadow (technique)");
     } else {
-      t = n->choice({"none", "raytraced"});
+      t = n->choice(techniques);
     }
-    return t == "raytraced" ? ShadowTechnique::RayTraced : ShadowTechnique::None;
+    return t == "raytraced" ? ShadowTechnique::RayTraced : t == "shadowmap" ? ShadowTechnique::ShadowMap : ShadowTechnique::None;
   }
 
   void parseRender(const JsonNode& n) {

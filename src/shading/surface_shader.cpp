@@ -21,6 +21,7 @@ ShadeContext prepareShading(const Scene& scene, const RenderPlan& plan, const Ra
   ctx.environment = scene.environment.image ? &scene.environment : nullptr;
   ctx.envmapReflects = plan.envmapReflection;
   ctx.envmapReflection.assign(scene.materials.size(), nullptr);
+  ctx.shadowMaps.assign(scene.lights.size(), nullptr);
   return ctx;
 }
 
@@ -99,17 +100,19 @@ SurfaceSample surfaceFromHit(const ShadeContext& ctx, const RayHit& hit, const V
 
 namespace {
 
-// Hard shadows: one occlusion ray per light, from the surface (offset along the geometric
-// normal on the light's side) to the light (point, spot) or to infinity (directional).
+// Shadows: a shadow-map lookup for lights that have a map; otherwise one occlusion ray per light
+// with ray-traced shadows, from the surface (offset along the geometric normal on the light's
+// side) to the light (point, spot) or to infinity (directional).
 struct TracedVisibility {
   const ShadeContext& ctx;
   const SurfaceSample& s;
   TraceCounts& counts;
   template <class T>
   T operator()(size_t light, const TVec3<T>& l, T distance) const {
-    if (!ctx.tracedShadow[light]) return T(1);
     Vec3 dir(l);
     Vec3 ng = glm::dot(s.geometricNormal, dir) >= 0.0f ? s.geometricNormal : -s.geometricNormal;
+    if (ctx.anyShadowMap && ctx.shadowMaps[light]) return T(shadowMapVisibility(*ctx.shadowMaps[light], s.position, ng, dir));
+    if (!ctx.tracedShadow[light]) return T(1);
     Vec3 origin = offsetRayOrigin(s.position, ng, s.scale);
     // Stop just short of the light so that geometry at the light itself (a lamp's bulb) does not
     // shadow it; the margin is relative, so it scales with the scene.
@@ -138,7 +141,7 @@ Rgb shadeSurface(const ShadeContext& ctx, const SurfaceSample& s, const Vec3& to
     }
   }
   const SurfacePoint<float> p{s.position, normal, toViewer};
-  Rgb c = ctx.tracer ? shadeBlinnPhong(terms, ctx.lights, p, TracedVisibility{ctx, s, counts})
+  Rgb c = ctx.tracer || ctx.anyShadowMap ? shadeBlinnPhong(terms, ctx.lights, p, TracedVisibility{ctx, s, counts})
                      : shadeBlinnPhong(terms, ctx.lights, p);
   const size_t materialIndex = static_cast<size_t>(s.material - ctx.scene->materials.data());
   if (terms.reflectivity == Rgb(0.0f)) return c;

@@ -6,6 +6,7 @@
 #pragma once
 #include "plan/render_plan.h"
 #include "shading/blinn_phong.h"
+#include "raster/shadow_map.h"
 #include "shading/material_eval.h"
 #include "trace/ray_tracer.h"
 
@@ -34,6 +35,8 @@ struct ShadeContext {
   const EnvironmentMap* environment = nullptr;         // null: the film's background colour
   std::vector<const EnvironmentMap*> envmapReflection;  // per material: the map "envmap" reads (null: the environment)
   std::vector<char> envmapReflects;                     // per material: effective technique is EnvMap
+  std::vector<const ShadowMap*> shadowMaps;             // per light: its map, null without one
+  bool anyShadowMap = false;
 };
 
 // Radiance arriving from infinity along `dir`: the environment map, or the background colour.

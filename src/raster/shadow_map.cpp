@@ -1,0 +1,173 @@
+#include "raster/shadow_map.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+
+#include "plan/view.h"
+#include "raster/rasterizer.h"
+#include "raster/triangle_setup.h"
+
+namespace glint {
+
+namespace {
+
+// Camera-from-render for a face: rows right, up, −forward; the origin at the face's origin.
+Mat4 cameraFromRender(const ShadowMapFace& f) {
+  Mat4 m(1.0f);
+  for (int c = 0; c < 3; ++c) {
+    m[c][0] = f.right[c];
+    m[c][1] = f.up[c];
+    m[c][2] = -f.forward[c];
+  }
+  m[3] = Vec4(-glm::dot(f.right, f.origin), -glm::dot(f.up, f.origin), glm::dot(f.forward, f.origin), 1.0f);
+  return m;
+}
+
+Vec3 anyPerpendicular(const Vec3& f) {
+  const Vec3 a = std::abs(f.y) < 0.9f ? Vec3(0, 1, 0) : Vec3(1, 0, 0);
+  return glm::normalize(glm::cross(glm::cross(f, a), f)) * -1.0f;  // an "up" roughly towards +Y
+}
+
+void renderFace(ShadowMapFace& f, const std::vector<ShadowCaster>& casters, uint64_t& fragments) {
+  Camera cam;
+  cam.projection = f.orthographic ? Projection::Orthographic : Projection::Perspective;
+  cam.fovYDegrees = float(glm::degrees(2.0 * std::atan(double(f.tanHalf))));
+  cam.orthoHeight = 2.0f * f.halfExtent;
+  cam.near = f.near;
+  cam.far = f.far;
+  const Mat4 clipFromRender = clipFromCamera(cam, 1.0f) * cameraFromRender(f);
+  std::vector<DrawItem> draws;
+  for (uint32_t i = 0; i < casters.size(); ++i) {
+    const ShadowCaster& c = casters[i];
+    if (c.mesh->triangleCount() == 0) continue;
+    // Both faces cast: a one-sided or open mesh still blocks light (culling would leak light
+    // through the back of a single plane).
+    draws.push_back({c.mesh, clipFromRender * c.renderFromObject, i, true, mirrors(c.renderFromObject)});
+  }
+  PassState state;
+  state.cullBackFaces = false;
+  SetupCounters counters;
+  TriangleBins bins = setupAndBin(draws, state, Viewport{f.resolution, f.resolution}, counters);
+  f.distance.assign(size_t(f.resolution) * size_t(f.resolution), std::numeric_limits<float>::infinity());
+  const float n = f.near, fa = f.far;
+  std::atomic<uint64_t> frags{0};
+  tbb::parallel_for(0, bins.grid.count(), [&](int tile) {
+    if (bins.tileIsEmpty(tile)) return;
+    auto vis = std::make_unique<TileTarget>();
+    frags += rasterizeTile(bins, tile, state, *vis);
+    const TileRect& r = vis->rect;
+    for (int y = r.y0; y < r.y1; ++y)
+      for (int x = r.x0; x < r.x1; ++x) {
+        const float d = vis->depth[vis->index(x, y)];
+        if (!(d > 0.0f)) continue;  // cleared (−1) or at the far plane: nothing
+        // Invert the reversed-Z projection of plan/view.h: perspective d = n(f − t)/((f − n)t),
+        // orthographic d = (f − t)/(f − n).
+        const float t = f.orthographic ? fa - d * (fa - n) : n * fa / (d * (fa - n) + n);
+        f.distance[size_t(y) * size_t(f.resolution) + size_t(x)] = t;
+      }
+  });
+  fragments += frags;
+}
+
+}  // namespace
+
+ShadowMap renderShadowMap(const Light& light, const Vec3& position, const std::vector<ShadowCaster>& casters, const Bounds3& bounds) {
+  ShadowMap map;
+  map.settings = light.shadowMap;
+  const int res = light.shadowMap.resolution;
+  const Vec3 ext = bounds.empty() ? Vec3(1.0f) : bounds.extent();
+  const float diag = std::max(glm::length(ext), 1e-20f);
+  auto farFrom = [&](const Vec3& o) {
+    float far = 0.0f;
+    for (int k = 0; k < 8; ++k) {
+      Vec3 c{(k & 1) ? bounds.hi.x : bounds.lo.x, (k & 2) ? bounds.hi.y : bounds.lo.y, (k & 4) ? bounds.hi.z : bounds.lo.z};
+      far = std::max(far, glm::length(c - o));
+    }
+    return std::max(far * 1.01f, 1e-20f);
+  };
+  if (light.type == LightType::Directional) {
+    // Orthographic, fitted to the scene's bounds as seen along the light.
+    ShadowMapFace f;
+    f.orthographic = true;
+    f.forward = glm::normalize(light.direction);
+    f.up = anyPerpendicular(f.forward);
+    f.right = glm::cross(f.forward, f.up);
+    const Vec3 c = bounds.empty() ? Vec3(0.0f) : bounds.center();
+    f.halfExtent = 0.5f * diag * 1.01f;
+    f.origin = c - f.forward * (0.5f * diag * 1.02f);
+    f.near = 0.005f * diag;
+    f.far = 1.03f * diag;
+    f.resolution = res;
+    map.faces.push_back(std::move(f));
+  } else if (light.type == LightType::Spot && light.cutoffDegrees <= 85.0f) {
+    ShadowMapFace f;
+    f.forward = glm::normalize(light.direction);
+    f.up = anyPerpendicular(f.forward);
+    f.right = glm::cross(f.forward, f.up);
+    f.origin = position;
+    f.tanHalf = std::tan(glm::radians(std::max(light.cutoffDegrees, 0.01f)));
+    f.far = farFrom(position);
+    f.near = f.far * 1e-5f;
+    f.resolution = res;
+    map.faces.push_back(std::move(f));
+  } else {
+    // Point lights (and spots wider than 170°): six 90° faces.
+    const Vec3 axes[6][2] = {{{1, 0, 0}, {0, 1, 0}}, {{-1, 0, 0}, {0, 1, 0}}, {{0, 1, 0}, {0, 0, -1}},
+                             {{0, -1, 0}, {0, 0, 1}}, {{0, 0, 1}, {0, 1, 0}}, {{0, 0, -1}, {0, 1, 0}}};
+    const float far = farFrom(position);
+    for (const auto& a : axes) {
+      ShadowMapFace f;
+      f.forward = a[0];
+      f.up = a[1];
+      f.right = glm::cross(f.forward, f.up);
+      f.origin = position;
+      f.tanHalf = 1.0f;
+      f.far = far;
+      f.near = far * 1e-5f;
+      f.resolution = res;
+      map.faces.push_back(std::move(f));
+    }
+  }
+  for (ShadowMapFace& f : map.faces) renderFace(f, casters, map.fragments);
+  return map;
+}
+
+float shadowMapVisibility(const ShadowMap& map, const Vec3& p, const Vec3& ng, const Vec3& l) {
+  const ShadowMapFace* face = &map.faces[0];
+  if (map.faces.size() == 6) {
+    const Vec3 d = p - map.faces[0].origin;
+    const float ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
+    face = &map.faces[ax >= ay && ax >= az ? (d.x > 0 ? 0 : 1) : ay >= az ? (d.y > 0 ? 2 : 3) : (d.z > 0 ? 4 : 5)];
+  }
+  const ShadowMapFace& f = *face;
+  const ShadowMapSettings& s = map.settings;
+  const float res = float(f.resolution);
+  float t = glm::dot(p - f.origin, f.forward);
+  if (!f.orthographic && !(t > 0.0f)) return 1.0f;  // behind the light: not in this map
+  // Size of one texel at the point, in scene units.
+  const float texel = f.orthographic ? 2.0f * f.halfExtent / res : 2.0f * t * f.tanHalf / res;
+  const Vec3 q = p + ng * (s.normalOffset * texel);
+  t = glm::dot(q - f.origin, f.forward);
+  if (!f.orthographic && !(t > 0.0f)) return 1.0f;
+  const float scale = f.orthographic ? f.halfExtent : t * f.tanHalf;
+  const float nx = glm::dot(q - f.origin, f.right) / scale, ny = glm::dot(q - f.origin, f.up) / scale;
+  if (!(std::abs(nx) <= 1.0f && std::abs(ny) <= 1.0f)) return 1.0f;  // outside the map: unshadowed
+  const float c = std::clamp(glm::dot(ng, l), 0.0f, 1.0f);
+  // tan θ = sin/cos, singular at grazing light (cos → 0): capped at 20.
+  const float tanTheta = c > 0.0f ? std::min(std::sqrt(std::max(0.0f, 1.0f - c * c)) / c, 20.0f) : 20.0f;
+  const float bias = (s.bias + s.slopeBias * tanTheta) * texel;
+  const int px = std::clamp(int((nx + 1.0f) * 0.5f * res), 0, f.resolution - 1);
+  const int py = std::clamp(int((1.0f - ny) * 0.5f * res), 0, f.resolution - 1);
+  const int h = s.pcf / 2;
+  int lit = 0;
+  for (int j = -h; j <= h; ++j)
+    for (int i = -h; i <= h; ++i) {
+      const int x = std::clamp(px + i, 0, f.resolution - 1), y = std::clamp(py + j, 0, f.resolution - 1);
+      lit += t - bias <= f.distance[size_t(y) * size_t(f.resolution) + size_t(x)];
+    }
+  return float(lit) / float((2 * h + 1) * (2 * h + 1));
+}
+
+}  // namespace glint

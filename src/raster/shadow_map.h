@@ -1,0 +1,50 @@
+// Shadow maps: a depth-only raster pass from the light, and the lookup that decides whether a
+// point is lit. The map stores, per texel, the distance along the light's axis to the nearest
+// surface (+∞ where there is none), and biases are in texels, the size of one map texel at the
+// point, so that they do not depend on the scene's scale:
+//   lit  ⇔  t_p − bias ≤ t_map,   bias = (bias + slope_bias · tan θ) · texel,
+// θ the angle between the surface normal and the light direction (tan θ capped at 20: at grazing
+// light no bias can help, and the light's own n·l term is ≈ 0 there), texel the size of one map
+// texel at the point. normal_offset moves the looked-up point along the normal by that many
+// texels first. PCF averages pcf × pcf nearest-texel comparisons.
+#pragma once
+#include <vector>
+
+#include "core/math.h"
+#include "raster/pass_state.h"
+#include "scene/scene.h"
+
+namespace glint {
+
+struct ShadowMapFace {
+  Vec3 origin{0.0f};                      // render space
+  Vec3 forward{0, 0, -1}, right{1, 0, 0}, up{0, 1, 0};
+  bool orthographic = false;
+  float tanHalf = 1.0f;                   // perspective: tan(fov / 2)
+  float halfExtent = 1.0f;                // orthographic: half width = half height
+  float near = 0.01f, far = 100.0f;
+  int resolution = 0;
+  std::vector<float> distance;            // resolution², row 0 at the top (+up)
+};
+
+struct ShadowMap {
+  ShadowMapSettings settings;
+  std::vector<ShadowMapFace> faces;  // 1, or 6 (±X, ±Y, ±Z) for point lights and wide spots
+  uint64_t fragments = 0;
+};
+
+// One instance as the depth pass sees it.
+struct ShadowCaster {
+  const Mesh* mesh;
+  Mat4 renderFromObject;
+};
+
+// Renders the map of `light` (render-space position, unit direction) over `casters`, whose
+// render-space bounds are `sceneBounds` (directional maps are fitted to them). Tiles in parallel.
+ShadowMap renderShadowMap(const Light& light, const Vec3& position, const std::vector<ShadowCaster>& casters, const Bounds3& sceneBounds);
+
+// Fraction of the light reaching render-space point `p` with unit geometric normal `ng` on the
+// light's side, unit `l` towards the light: 1 lit, 0 shadowed.
+float shadowMapVisibility(const ShadowMap& map, const Vec3& p, const Vec3& ng, const Vec3& l);
+
+}  // namespace glint
