@@ -40,24 +40,20 @@ EnvironmentMap renderProbe(const Scene& scene, const DVec3& position, const std:
   probe.instances.clear();
   for (size_t i = 0; i < scene.instances.size(); ++i)
     if (!hidden[i]) probe.instances.push_back(scene.instances[i]);
-  const Vec3 axes[6][2] = {{{1, 0, 0}, {0, 1, 0}}, {{-1, 0, 0}, {0, 1, 0}}, {{0, 1, 0}, {0, 0, -1}},
-                           {{0, -1, 0}, {0, 0, 1}}, {{0, 0, 1}, {0, 1, 0}}, {{0, 0, -1}, {0, 1, 0}}};
   std::vector<ProbeFace> faces(6);
   RenderOptions o = options;
   o.progress = nullptr;
   for (int k = 0; k < 6; ++k) {
     ProbeFace& f = faces[size_t(k)];
-    f.forward = axes[k][0];
-    f.up = axes[k][1];
+    f.forward = kCubeFaceViews[k].forward;
+    f.up = kCubeFaceViews[k].up;
     f.right = glm::cross(f.forward, f.up);
     probe.camera.worldFromCamera = cameraAt(position, f.forward, f.up, f.right);
     f.film = renderScene(probe, o).film;
   }
   auto radiance = [&](const Vec3& d) {
     // The face of the major axis sees d within its 90° frustum: project and read bilinearly.
-    const float ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
-    const int k = ax >= ay && ax >= az ? (d.x > 0 ? 0 : 1) : ay >= az ? (d.y > 0 ? 2 : 3) : (d.z > 0 ? 4 : 5);
-    const ProbeFace& f = faces[size_t(k)];
+    const ProbeFace& f = faces[size_t(cubeFaceOf(d))];
     const float zc = glm::dot(d, f.forward);
     if (!(zc > 0.0f)) return Rgb(0.0f);
     const float nx = glm::dot(d, f.right) / zc, ny = glm::dot(d, f.up) / zc;

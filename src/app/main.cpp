@@ -178,19 +178,16 @@ int cmdCompare(SweepOptions opt, const std::vector<std::string>& varies) {
 // `glint envmap convert IN OUT --to LAYOUT --size N [--from LAYOUT]`: resample an environment
 // map between parameterisations; the input layout is guessed from the aspect ratio unless given.
 int cmdEnvmapConvert(const std::string& in, const std::string& out, const std::string& from, const std::string& to, int size) {
-  auto layoutOf = [](const std::string& s) {
-    return s == "cube" ? EnvLayout::Cube : s == "sphere" ? EnvLayout::Sphere : s == "healpix" ? EnvLayout::Healpix : EnvLayout::LatLong;
-  };
   EnvironmentMap src;
   src.image = loadTextureImage(in, ColorSpaceRequest::Auto, true, SourceLocation{in, 0, 0, ""});
   const int w = src.image->width(), h = src.image->height();
-  if (!from.empty()) src.layout = layoutOf(from);
+  if (!from.empty()) src.layout = layoutFromName(from);
   else if (w == 2 * h) src.layout = EnvLayout::LatLong;
   else if (h == 6 * w) src.layout = EnvLayout::Cube;
   else if (h == 12 * w) src.layout = EnvLayout::Healpix;
   else if (w == h) src.layout = EnvLayout::Sphere;
   else throw InputError(fmt::format("{}: cannot tell the layout of a {}×{} image; give --from latlong|cube|sphere|healpix", in, w, h));
-  const EnvLayout dst = layoutOf(to);
+  const EnvLayout dst = layoutFromName(to);
   if (dst == EnvLayout::Healpix && (size & (size - 1)) != 0) throw InputError(fmt::format("--size {}: HEALPix needs N_side a power of two", size));
   EnvironmentMap result = convertEnvironment(src, dst, size);
   const MipLevel& l = result.image->level(0);
@@ -265,7 +262,7 @@ int main(int argc, char** argv) {
   auto* envmap = app.add_subcommand("envmap", "environment-map tools");
   envmap->require_subcommand(1);
   auto* convert = envmap->add_subcommand("convert", "resample an environment map into another parameterisation");
-  const std::vector<std::string> layouts{"latlong", "cube", "sphere", "healpix"};
+  const std::vector<std::string>& layouts = layoutNames();
   convert->add_option("input", envIn, "environment image")->required();
   convert->add_option("output", envOut, "image to write (.exr)")->required();
   convert->add_option("--to", envTo, "latlong, cube, sphere or healpix")->check(CLI::IsMember(layouts))->required();

@@ -65,6 +65,23 @@ inline Mat3 normalMatrix(const Mat4& m) {
   return glm::determinant(a) < 0.0f ? -cof : cof;
 }
 
+// The six 90° views of a cube around a point, in the order +X −X +Y −Y +Z −Z (OpenEXR's and
+// OpenGL's face order): the view direction and its up vector. Shared by environment probes and
+// point-light shadow maps.
+struct CubeFaceView {
+  Vec3 forward, up;
+};
+inline constexpr CubeFaceView kCubeFaceViews[6] = {{{1, 0, 0}, {0, 1, 0}}, {{-1, 0, 0}, {0, 1, 0}}, {{0, 1, 0}, {0, 0, -1}},
+                                                   {{0, -1, 0}, {0, 0, 1}}, {{0, 0, 1}, {0, 1, 0}}, {{0, 0, -1}, {0, 1, 0}}};
+
+// The face whose view contains direction d: its major axis (ties go to x, then y).
+inline int cubeFaceOf(const Vec3& d) {
+  const float ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
+  if (ax >= ay && ax >= az) return d.x > 0 ? 0 : 1;
+  if (ay >= az) return d.y > 0 ? 2 : 3;
+  return d.z > 0 ? 4 : 5;
+}
+
 // A transform with a negative determinant mirrors: it reverses the winding of every triangle.
 inline bool mirrors(const Mat4& m) { return glm::determinant(Mat3(m)) < 0.0f; }
 

@@ -1,5 +1,7 @@
 #include "plan/render_plan.h"
 
+#include "raster/shadow_map.h"
+
 #include <fmt/format.h>
 
 #include "raster/clipper.h"
@@ -71,9 +73,8 @@ RenderPlan makeRenderPlan(const Scene& scene) {
     plan.shadowMapped.push_back(t == ShadowTechnique::ShadowMap && !scene.instances.empty());
     shadowLights += t == ShadowTechnique::RayTraced;
     if (plan.shadowMapped.back())
-      plan.passes.push_back({"shadow.map", fmt::format("light {} casts shadow-mapped shadows: {} depth map{} of {}², pcf {}", l.name,
-                                                       l.type == LightType::Directional || (l.type == LightType::Spot && l.cutoffDegrees <= 85.0f) ? "one" : "six",
-                                                       l.type == LightType::Directional || (l.type == LightType::Spot && l.cutoffDegrees <= 85.0f) ? "" : "s",
+      plan.passes.push_back({"shadow.map", fmt::format("light {} casts shadow-mapped shadows: {} of {}², pcf {}", l.name,
+                                                       shadowMapFaceCount(l) == 1 ? "one depth map" : "six depth maps (a cube)",
                                                        l.shadowMap.resolution, l.shadowMap.pcf)});
   }
   std::vector<char> materialUsed(scene.materials.size(), 0);

@@ -73,6 +73,13 @@ void renderFace(ShadowMapFace& f, const std::vector<ShadowCaster>& casters, uint
 
 }  // namespace
 
+int shadowMapFaceCount(const Light& light) {
+  // A perspective map covers a spot cone up to 85° (fov 170°); wider spots and point lights need
+  // the six faces of a cube.
+  if (light.type == LightType::Directional || (light.type == LightType::Spot && light.cutoffDegrees <= 85.0f)) return 1;
+  return 6;
+}
+
 ShadowMap renderShadowMap(const Light& light, const Vec3& position, const std::vector<ShadowCaster>& casters, const Bounds3& bounds) {
   ShadowMap map;
   map.settings = light.shadowMap;
@@ -101,7 +108,7 @@ ShadowMap renderShadowMap(const Light& light, const Vec3& position, const std::v
     f.far = 1.03f * diag;
     f.resolution = res;
     map.faces.push_back(std::move(f));
-  } else if (light.type == LightType::Spot && light.cutoffDegrees <= 85.0f) {
+  } else if (shadowMapFaceCount(light) == 1) {
     ShadowMapFace f;
     f.forward = glm::normalize(light.direction);
     f.up = anyPerpendicular(f.forward);
@@ -114,13 +121,11 @@ ShadowMap renderShadowMap(const Light& light, const Vec3& position, const std::v
     map.faces.push_back(std::move(f));
   } else {
     // Point lights (and spots wider than 170°): six 90° faces.
-    const Vec3 axes[6][2] = {{{1, 0, 0}, {0, 1, 0}}, {{-1, 0, 0}, {0, 1, 0}}, {{0, 1, 0}, {0, 0, -1}},
-                             {{0, -1, 0}, {0, 0, 1}}, {{0, 0, 1}, {0, 1, 0}}, {{0, 0, -1}, {0, 1, 0}}};
     const float far = farFrom(position);
-    for (const auto& a : axes) {
+    for (const CubeFaceView& a : kCubeFaceViews) {
       ShadowMapFace f;
-      f.forward = a[0];
-      f.up = a[1];
+      f.forward = a.forward;
+      f.up = a.up;
       f.right = glm::cross(f.forward, f.up);
       f.origin = position;
       f.tanHalf = 1.0f;
@@ -136,11 +141,7 @@ ShadowMap renderShadowMap(const Light& light, const Vec3& position, const std::v
 
 float shadowMapVisibility(const ShadowMap& map, const Vec3& p, const Vec3& ng, const Vec3& l) {
   const ShadowMapFace* face = &map.faces[0];
-  if (map.faces.size() == 6) {
-    const Vec3 d = p - map.faces[0].origin;
-    const float ax = std::abs(d.x), ay = std::abs(d.y), az = std::abs(d.z);
-    face = &map.faces[ax >= ay && ax >= az ? (d.x > 0 ? 0 : 1) : ay >= az ? (d.y > 0 ? 2 : 3) : (d.z > 0 ? 4 : 5)];
-  }
+  if (map.faces.size() == 6) face = &map.faces[size_t(cubeFaceOf(p - map.faces[0].origin))];
   const ShadowMapFace& f = *face;
   const ShadowMapSettings& s = map.settings;
   const float res = float(f.resolution);

@@ -39,6 +39,9 @@ struct ShadowCaster {
   Mat4 renderFromObject;
 };
 
+// 1 (directional; spot up to an 85° cutoff) or 6 (point; wider spot).
+int shadowMapFaceCount(const Light& light);
+
 // Renders the map of `light` (render-space position, unit direction) over `casters`, whose
 // render-space bounds are `sceneBounds` (directional maps are fitted to them). Tiles in parallel.
 ShadowMap renderShadowMap(const Light& light, const Vec3& position, const std::vector<ShadowCaster>& casters, const Bounds3& sceneBounds);

@@ -135,39 +135,42 @@ class SceneParser {
     }
   }
 
-  static EnvLayout layoutOf(const std::string& s) {
-    return s == "cube" ? EnvLayout::Cube : s == "sphere" ? EnvLayout::Sphere : s == "healpix" ? EnvLayout::Healpix : EnvLayout::LatLong;
+  // A technique key: "name", or {"technique": "name", its parameters}. `parameters` reads the
+  // object form's other keys for the chosen technique and returns what to call the object in
+  // messages about unknown keys.
+  template <class Parameters>
+  static std::string techniqueChoice(const JsonNode& n, const std::vector<std::string>& choices, Parameters&& parameters) {
+    if (!n.isObject()) return n.choice(choices);
+    ObjectReader o(n);
+    std::string expected;
+    for (const auto& c : choices) expected += (expected.empty() ? "" : ", ") + c;
+    const std::string t = o.require("technique", "one of " + expected).choice(choices);
+    o.finish(parameters(o, t));
+    return t;
   }
 
   // "reflection": "none" | "raytraced" | "envmap", or {"technique": "envmap", "layout", "size", "probe"}.
   void parseReflection(ObjectReader& r, Material& m) {
     auto n = r.get("reflection");
     if (!n) return;
-    const std::vector<std::string> techniques{"none", "raytraced", "envmap"};
-    std::string t;
-    if (n->isObject()) {
-      ObjectReader o(*n);
-      t = o.require("technique", "none, raytraced or envmap").choice(techniques);
-      if (t == "envmap") {
-        if (auto l = o.get("layout")) {
-          m.envmap.convert = true;
-          m.envmap.layout = layoutOf(l->choice({"latlong", "cube", "sphere", "healpix"}));
-        }
-        if (auto sz = o.get("size")) {
-          m.envmap.convert = true;
-          m.envmap.size = static_cast<int>(sz->integer(1, 8192));
-        }
-        if (auto p = o.get("probe")) {
-          m.envmap.probe = true;
-          m.envmap.probePosition = p->dvec3();
-        }
-        if (m.envmap.layout == EnvLayout::Healpix && (m.envmap.size & (m.envmap.size - 1)) != 0)
-          (o.get("size") ? *o.get("size") : *n).fail(fmt::format("a HEALPix map needs N_side (size) a power of two, found {}", m.envmap.size));
+    const std::string t = techniqueChoice(*n, {"none", "raytraced", "envmap"}, [&](ObjectReader& o, const std::string& t) -> std::string {
+      if (t != "envmap") return "a reflection (technique)";
+      if (auto l = o.get("layout")) {
+        m.envmap.convert = true;
+        m.envmap.layout = layoutFromName(l->choice(layoutNames()));
       }
-      o.finish(t == "envmap" ? "an envmap reflection (technique, layout, size, probe)" : "a reflection (technique)");
-    } else {
-      t = n->choice(techniques);
-    }
+      if (auto sz = o.get("size")) {
+        m.envmap.convert = true;
+        m.envmap.size = static_cast<int>(sz->integer(1, 8192));
+      }
+      if (auto p = o.get("probe")) {
+        m.envmap.probe = true;
+        m.envmap.probePosition = p->dvec3();
+      }
+      if (m.envmap.layout == EnvLayout::Healpix && (m.envmap.size & (m.envmap.size - 1)) != 0)
+        (o.get("size") ? *o.get("size") : o.node()).fail(fmt::format("a HEALPix map needs N_side (size) a power of two, found {}", m.envmap.size));
+      return "an envmap reflection (technique, layout, size, probe)";
+    });
     m.reflection = t == "raytraced" ? ReflectionTechnique::RayTraced : t == "envmap" ? ReflectionTechnique::EnvMap : ReflectionTechnique::None;
   }
 
@@ -175,8 +178,8 @@ class SceneParser {
     ObjectReader r(n);
     EnvironmentMap& e = scene_.environment;
     JsonNode file = r.require("file", "path of an environment image, relative to the scene");
-    std::string layout = r.choice("layout", {"latlong", "cube", "sphere", "healpix"}, "latlong");
-    e.layout = layoutOf(layout);
+    std::string layout = r.choice("layout", layoutNames(), "latlong");
+    e.layout = layoutFromName(layout);
     e.intensity = static_cast<float>(r.number("intensity", 1.0, 0.0, 1e30));
     const double rotation = r.number("rotation", 0.0, -1e6, 1e6);
     // Rotating the map by +r about +Y turns world directions by −r into map directions.
@@ -586,24 +589,17 @@ class SceneParser {
   ShadowTechnique parseShadow(ObjectReader& r, Light& l) {
     auto n = r.get("shadow");
     if (!n) return ShadowTechnique::None;
-    const std::vector<std::string> techniques{"none", "raytraced", "shadowmap"};
-    std::string t;
-    if (n->isObject()) {
-      ObjectReader o(*n);
-      t = o.require("technique", "none, raytraced or shadowmap").choice(techniques);
-      if (t == "shadowmap") {
-        ShadowMapSettings& m = l.shadowMap;
-        m.resolution = static_cast<int>(o.integer("resolution", m.resolution, 1, 16384));
-        m.bias = static_cast<float>(o.number("bias", m.bias, 0.0, 1e30));
-        m.slopeBias = static_cast<float>(o.number("slope_bias", m.slopeBias, 0.0, 1e6));
-        m.normalOffset = static_cast<float>(o.number("normal_offset", m.normalOffset, 0.0, 1e6));
-        m.pcf = static_cast<int>(o.integer("pcf", m.pcf, 1, 15));
-        if (m.pcf % 2 == 0) o.get("pcf")->fail(fmt::format("pcf: the kernel width must be odd (1, 3, 5, …), found {}", m.pcf));
-      }
-      o.finish(t == "shadowmap" ? "a shadow map (technique, resolution, bias, slope_bias, normal_offset, pcf)" : "a shadow (technique)");
-    } else {
-      t = n->choice(techniques);
-    }
+    const std::string t = techniqueChoice(*n, {"none", "raytraced", "shadowmap"}, [&](ObjectReader& o, const std::string& t) -> std::string {
+      if (t != "shadowmap") return "a shadow (technique)";
+      ShadowMapSettings& m = l.shadowMap;
+      m.resolution = static_cast<int>(o.integer("resolution", m.resolution, 1, 16384));
+      m.bias = static_cast<float>(o.number("bias", m.bias, 0.0, 1e30));
+      m.slopeBias = static_cast<float>(o.number("slope_bias", m.slopeBias, 0.0, 1e6));
+      m.normalOffset = static_cast<float>(o.number("normal_offset", m.normalOffset, 0.0, 1e6));
+      m.pcf = static_cast<int>(o.integer("pcf", m.pcf, 1, 15));
+      if (m.pcf % 2 == 0) o.get("pcf")->fail(fmt::format("pcf: the kernel width must be odd (1, 3, 5, …), found {}", m.pcf));
+      return "a shadow map (technique, resolution, bias, slope_bias, normal_offset, pcf)";
+    });
     return t == "raytraced" ? ShadowTechnique::RayTraced : t == "shadowmap" ? ShadowTechnique::ShadowMap : ShadowTechnique::None;
   }
 

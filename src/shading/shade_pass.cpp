@@ -78,10 +78,13 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
     pw[v] = Vec3(d.renderFromObject * Vec4(mesh.positions[tri[v]], 1.0f));
     nw[v] = d.normalFromObject * mesh.normals[tri[v]];
   }
+  // Barycentrics of the setup vertices in the original triangle (the corners, or clip points).
+  Vec3 bary[3];
   for (int i = 0; i < 3; ++i) {
-    Vec3 bo(0.0f);
-    if (t.clip == kNotClipped) bo[t.corner[i]] = 1.0f;
-    else bo = bins.clipRecord(id, t.clip).bary[i];
+    bary[i] = Vec3(0.0f);
+    if (t.clip == kNotClipped) bary[i][t.corner[i]] = 1.0f;
+    else bary[i] = bins.clipRecord(id, t.clip).bary[i];
+    const Vec3& bo = bary[i];
     ts.position[i] = bo.x * pw[0] + bo.y * pw[1] + bo.z * pw[2];
     ts.normal[i] = bo.x * nw[0] + bo.y * nw[1] + bo.z * nw[2];
   }
@@ -93,9 +96,7 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
     for (int v = 0; v < 3; ++v)
       if (hasUv) uvo[v] = mesh.uvs[tri[v]];
     for (int i = 0; i < 3; ++i) {
-      Vec3 bo(0.0f);
-      if (t.clip == kNotClipped) bo[t.corner[i]] = 1.0f;
-      else bo = bins.clipRecord(id, t.clip).bary[i];
+      const Vec3& bo = bary[i];
       ts.uv[i] = bo.x * uvo[0] + bo.y * uvo[1] + bo.z * uvo[2];
       ts.objectPosition[i] = bo.x * mesh.positions[tri[0]] + bo.y * mesh.positions[tri[1]] + bo.z * mesh.positions[tri[2]];
       if (ts.hasTangents) ts.tangent[i] = bo.x * mesh.tangents[tri[0]] + bo.y * mesh.tangents[tri[1]] + bo.z * mesh.tangents[tri[2]];

@@ -61,9 +61,10 @@ SurfaceSample surfaceFromHit(const ShadeContext& ctx, const RayHit& hit, const V
   SurfaceSample s;
   s.material = inst.material;
   s.position = Vec3(inst.renderFromObject * Vec4(pObj, 1.0f));
+  Vec3 pr[3];  // the triangle in render space: the offset scale, and the UV frame below
   for (int k = 0; k < 3; ++k) {
-    Vec3 v = Vec3(inst.renderFromObject * Vec4(mesh.positions[tri[k]], 1.0f));
-    s.scale = std::max({s.scale, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+    pr[k] = Vec3(inst.renderFromObject * Vec4(mesh.positions[tri[k]], 1.0f));
+    s.scale = std::max({s.scale, std::abs(pr[k].x), std::abs(pr[k].y), std::abs(pr[k].z)});
   }
   Vec3 ng = inst.normalFromObject * glm::cross(mesh.positions[tri[1]] - mesh.positions[tri[0]], mesh.positions[tri[2]] - mesh.positions[tri[0]]);
   float gl = glm::length(ng);
@@ -82,8 +83,6 @@ SurfaceSample surfaceFromHit(const ShadeContext& ctx, const RayHit& hit, const V
     if (!mesh.uvs.empty()) {
       const Vec2 uv[3] = {mesh.uvs[tri[0]], mesh.uvs[tri[1]], mesh.uvs[tri[2]]};
       s.texture.uv = b0 * uv[0] + b1 * uv[1] + b2 * uv[2];
-      Vec3 pr[3];
-      for (int k = 0; k < 3; ++k) pr[k] = Vec3(inst.renderFromObject * Vec4(mesh.positions[tri[k]], 1.0f));
       triangleUvFrame(pr, uv, s.frame.dpdu, s.frame.dpdv);
     }
     s.texture.objectPosition = pObj;

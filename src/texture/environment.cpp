@@ -275,6 +275,10 @@ const char* layoutName(EnvLayout layout) {
   return "?";
 }
 
+EnvLayout layoutFromName(const std::string& name) {
+  return name == "cube" ? EnvLayout::Cube : name == "sphere" ? EnvLayout::Sphere : name == "healpix" ? EnvLayout::Healpix : EnvLayout::LatLong;
+}
+
 Rgb lookupEnvironment(const EnvironmentMap& env, Vec3 dir) {
   if (!env.image) return Rgb(0.0f);
   const Vec3 d = unitOrZ(env.mapFromWorld * unitOrZ(dir));

@@ -19,6 +19,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "core/math.h"
 #include "texture/texture_image.h"
@@ -59,5 +60,11 @@ int64_t healpixRing(int nside, double theta, double phi);
 void healpixNestAngles(int nside, int64_t ipix, double& theta, double& phi);
 
 const char* layoutName(EnvLayout layout);
+// The layout of a name: "latlong", "cube", "sphere" or "healpix" (callers validate the choice).
+EnvLayout layoutFromName(const std::string& name);
+inline const std::vector<std::string>& layoutNames() {
+  static const std::vector<std::string> names{"latlong", "cube", "sphere", "healpix"};
+  return names;
+}
 
 }  // namespace glint
