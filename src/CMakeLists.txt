@@ -23,6 +23,9 @@ add_library(glint_core STATIC
   raster/triangle_setup.cpp
   raster/rasterizer.cpp
   raster/shadow_map.cpp
+  raster/shadow_volume.cpp
+  raster/projective_shadow.cpp
+  raster/screen_shadows.cpp
   shading/material_eval.cpp
   shading/surface_shader.cpp
   shading/shade_pass.cpp

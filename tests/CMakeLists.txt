@@ -15,6 +15,7 @@ add_executable(glint_tests
   unit/test_texture.cpp
   unit/test_environment.cpp
   unit/test_shadows.cpp
+  unit/test_shadow_volumes.cpp
 )
 # Debian's libchealpix: the reference for HEALPix pixel indices (tests only).
 find_library(CHEALPIX_LIBRARY chealpix REQUIRED)

@@ -12,6 +12,7 @@
 #include "app/environment_pass.h"
 #include "core/memory.h"
 #include "raster/rasterizer.h"
+#include "raster/screen_shadows.h"
 #include "raster/triangle_setup.h"
 #include "shading/shade_pass.h"
 #include "trace/primary_pass.h"
@@ -160,14 +161,30 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
       }
       stats.addPhase("shadowmap", sw.lap());
     }
+    // Stencil shadow volumes and projected planar shadows: geometry built and set up once, the
+    // stencil passes run per tile after the tile's visibility.
+    ScreenShadows screenShadows;
+    if (plan.screenShadows && !plan.rayTracedPrimary) {
+      screenShadows = prepareScreenShadows(scene, plan.view, plan.viewport, plan.shadowTechnique);
+      shading.screenShadowSlot = screenShadows.slotOfLight;
+      shading.anyScreenShadow = !screenShadows.empty();
+      for (const ScreenShadowLight& slot : screenShadows.lights) {
+        const std::string pass = slot.technique == ShadowTechnique::Stencil ? "shadow.stencil" : "shadow.projective";
+        const std::string& name = scene.lights[slot.light].name;
+        for (PlannedPass& p : stats.passes)
+          if (p.name == pass && p.reason.find("light " + name + " ") == 0) p.reason += ": " + slot.summary;
+      }
+      stats.addPhase("shadow.screen.setup", sw.lap());
+    }
     stats.addPhase("allocate", sw.lap());
 
     // Rasterize and shade tile by tile: a tile's depth and ids are still in cache when shaded.
-    std::atomic<uint64_t> rasterized{0}, shaded{0}, nonFinite{0}, shadowRays{0}, reflectionRays{0}, primaryRays{0};
+    std::atomic<uint64_t> rasterized{0}, shaded{0}, nonFinite{0}, shadowRays{0}, reflectionRays{0}, primaryRays{0}, stencilFragments{0};
     std::atomic<int> tilesDone{0};
     const int tiles = bins.grid.count();
     tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& range) {
       std::unique_ptr<TileTarget> vis;  // 32 KiB, reused for the tiles of this range
+      ScreenShadowTile screenTile;
       for (int tile = range.begin(); tile != range.end(); ++tile) {
         ShadeCounts c;
         if (plan.rayTracedPrimary) {
@@ -177,7 +194,12 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
         } else {
           if (!vis) vis = std::make_unique<TileTarget>();
           rasterized += rasterizeTile(bins, tile, plan.visibilityState, *vis);
-          c = shadeTile(shading, bins, *vis, film);
+          const uint8_t* lit = nullptr;
+          if (!screenShadows.empty()) {
+            stencilFragments += resolveScreenShadows(screenShadows, bins, shading.drawInstance, tile, *vis, screenTile);
+            lit = screenTile.lit.data();
+          }
+          c = shadeTile(shading, bins, *vis, film, lit);
         }
         shaded += c.shaded;
         nonFinite += c.nonFinite;
@@ -189,6 +211,7 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
       }
     });
     stats.fragmentsRasterized = rasterized;
+    stats.stencilFragments = stencilFragments;
     stats.fragmentsShaded = shaded;
     stats.nonFinitePixels = nonFinite;
     stats.shadowRays = shadowRays;

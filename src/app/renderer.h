@@ -21,7 +21,7 @@ struct RenderStats {
   std::vector<std::pair<std::string, double>> phaseSeconds;  // in execution order
   uint64_t trianglesIn = 0, instancesCulled = 0, frustumCulled = 0, backfaceCulled = 0, degenerate = 0, clipped = 0,
            trianglesSetup = 0, fragmentsRasterized = 0, fragmentsShaded = 0, nonFinitePixels = 0;
-  uint64_t shadowRays = 0, reflectionRays = 0, primaryRays = 0, shadowMapFragments = 0;
+  uint64_t shadowRays = 0, reflectionRays = 0, primaryRays = 0, shadowMapFragments = 0, stencilFragments = 0;
   int threads = 0;
   bool embreeDeviceCreated = false;
   std::vector<PlannedPass> passes;

@@ -71,6 +71,17 @@ RenderPlan makeRenderPlan(const Scene& scene) {
     const ShadowTechnique t = effectiveShadow(l, scene.render);
     plan.tracedShadow.push_back(t == ShadowTechnique::RayTraced);
     plan.shadowMapped.push_back(t == ShadowTechnique::ShadowMap && !scene.instances.empty());
+    plan.shadowTechnique.push_back(scene.instances.empty() ? ShadowTechnique::None : t);
+    if (t == ShadowTechnique::Stencil && !scene.instances.empty()) {
+      plan.screenShadows = true;
+      plan.passes.push_back({"shadow.stencil", fmt::format("light {} casts stencil shadow volumes ({}, {}-bit wrapping counters)", l.name,
+                                                           l.stencil.mode == StencilMode::Auto ? "z-pass or z-fail chosen per frame"
+                                                           : l.stencil.mode == StencilMode::ZPass ? "z-pass" : "z-fail", l.stencil.bits)});
+    }
+    if (t == ShadowTechnique::Projective && !scene.instances.empty()) {
+      plan.screenShadows = true;
+      plan.passes.push_back({"shadow.projective", fmt::format("light {} casts projected planar shadows onto {}", l.name, l.projective.receiver)});
+    }
     shadowLights += t == ShadowTechnique::RayTraced;
     if (plan.shadowMapped.back())
       plan.passes.push_back({"shadow.map", fmt::format("light {} casts shadow-mapped shadows: {} of {}², pcf {}", l.name,
@@ -119,7 +130,11 @@ RenderPlan makeRenderPlan(const Scene& scene) {
   for (size_t i = 0; i < scene.lights.size(); ++i)
     if (scene.lights[i].type != LightType::Ambient)
       plan.techniques += fmt::format("; shadow[{}]={}", scene.lights[i].name,
-                                     plan.tracedShadow[i] ? "raytraced" : plan.shadowMapped[i] ? fmt::format("shadowmap({})", scene.lights[i].shadowMap.resolution) : "none");
+                                     plan.tracedShadow[i]   ? std::string("raytraced")
+                                     : plan.shadowMapped[i] ? fmt::format("shadowmap({})", scene.lights[i].shadowMap.resolution)
+                                     : plan.shadowTechnique[i] == ShadowTechnique::Stencil    ? std::string("stencil")
+                                     : plan.shadowTechnique[i] == ShadowTechnique::Projective ? std::string("projective")
+                                                                                              : std::string("none"));
   for (size_t i = 0; i < scene.materials.size(); ++i)
     if (materialUsed[i] && scene.materials[i].reflectivity != Rgb(0.0f))
       plan.techniques += fmt::format("; reflection[{}]={}", scene.materials[i].name,

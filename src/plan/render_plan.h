@@ -27,6 +27,8 @@ struct RenderPlan {
   std::string rayTracingReason;
   std::vector<char> tracedShadow;      // per light: effective technique is RayTraced
   std::vector<char> shadowMapped;      // per light: effective technique is ShadowMap
+  std::vector<ShadowTechnique> shadowTechnique;  // per light: the effective technique
+  bool screenShadows = false;          // some light uses stencil volumes or projected shadows
   std::vector<char> tracedReflection;  // per material: effective technique is RayTraced
   std::vector<char> envmapReflection;  // per material: effective technique is EnvMap
   bool rayTracedPrimary = false;

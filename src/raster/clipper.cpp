@@ -23,7 +23,7 @@ uint32_t clipOutcode(const Vec4& c, const ClipPlanes& p) {
   if (c.y < -gy * c.w) code |= 4;
   if (c.y > gy * c.w) code |= 8;
   if (c.z > c.w) code |= 16;
-  if (c.z < 0.0f) code |= 32;
+  if (p.far && c.z < 0.0f) code |= 32;
   if (!(c.w > 0.0f)) code |= 64;  // behind the eye, or NaN
   return code;
 }
@@ -59,6 +59,7 @@ ClipPolygon clipTriangle(const DVec4& a, const DVec4& b, const DVec4& c, const C
   poly.v[2] = {c, DVec3(0, 0, 1), 2};
   poly.count = 3;
   for (int plane = 0; plane < 6 && poly.count > 0; ++plane) {
+    if (plane == 1 && !planes.far) continue;
     ClipPolygon out;
     for (int i = 0; i < poly.count; ++i) {
       const ClipVertex& p = poly.v[i];

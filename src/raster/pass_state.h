@@ -13,10 +13,32 @@ namespace glint {
 // Reversed-Z: depth 1 at the near plane, 0 at the far plane, so nearer means greater.
 enum class DepthTest { Always, Greater };
 
+// OpenGL's stencil operations; Increment/Decrement wrap (INCR_WRAP, DECR_WRAP) modulo 2^bits.
+enum class StencilOp { Keep, Zero, Replace, Increment, Decrement };
+enum class StencilTest { Always, Equal, NotEqual };
+
+// Stencil state with separate operations for front and back faces (GL 2.0's
+// glStencilOpSeparate): sfail when the stencil test fails, zfail when it passes but the depth test
+// fails, zpass when both pass.
+struct StencilFaceOps {
+  StencilOp sfail = StencilOp::Keep, zfail = StencilOp::Keep, zpass = StencilOp::Keep;
+};
+struct StencilState {
+  bool enabled = false;
+  StencilTest test = StencilTest::Always;
+  uint32_t ref = 0;
+  int bits = 8;
+  StencilFaceOps front, back;
+};
+
 struct PassState {
   DepthTest depthTest = DepthTest::Greater;
   bool depthWrite = true;
   bool cullBackFaces = true;  // per draw, a two-sided material turns culling off
+  // ARB_depth_clamp: no far-plane clipping, depth clamped to [0, 1], so that geometry at infinity
+  // (shadow volumes' far caps, w = 0) rasterizes at the far plane instead of being clipped away.
+  bool depthClamp = false;
+  StencilState stencil;
 };
 
 // One mesh drawn with one transform. `instance` indexes Scene::instances.
@@ -26,6 +48,9 @@ struct DrawItem {
   uint32_t instance = 0;
   bool twoSided = false;
   bool mirrored = false;  // the transform reverses winding (glTF: negative determinant)
+  // Homogeneous w per vertex (null: every w is 1). Shadow volumes put extruded vertices at
+  // infinity with w = 0; positions are then directions.
+  const float* vertexW = nullptr;
 };
 
 struct Viewport {

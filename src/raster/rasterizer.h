@@ -114,4 +114,10 @@ struct TileTarget {
 // Rasterizes one tile of `bins` into `target` with `state`; returns fragments that passed.
 uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& state, TileTarget& target);
 
+// A stencil-only pass over one tile: each fragment of `bins` runs the stencil test, then the
+// depth test against `depth` (the tile's visibility depth, not written), and applies the front or
+// back face's operation to `stencil` (kPixels counters, same layout as TileTarget). Returns the
+// fragments rasterized.
+uint64_t stencilTile(const TriangleBins& bins, int tile, const PassState& state, const float* depth, uint32_t* stencil);
+
 }  // namespace glint

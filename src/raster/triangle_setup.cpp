@@ -94,7 +94,10 @@ struct ChunkWriter {
 TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& state, const Viewport& vp, SetupCounters& counters) {
   TriangleBins out;
   out.grid = TileGrid(vp.width, vp.height);
-  const ClipPlanes planes = guardBand(vp);
+  ClipPlanes planes = guardBand(vp);
+  planes.far = !state.depthClamp;
+  // Under depth clamp nothing is culled or clipped for lying beyond the far plane.
+  const uint32_t frustumMask = state.depthClamp ? ~32u : ~0u;
   const Projector proj{0.5 * vp.width, 0.5 * vp.height};
 
   // Vertex stage: clip-space position, out-codes and, where no clipping is needed, the snapped
@@ -103,18 +106,19 @@ TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& st
   for (size_t d = 0; d < draws.size(); ++d) {
     const Mesh& mesh = *draws[d].mesh;
     const Mat4 m = draws[d].clipFromObject;
+    const float* vertexW = draws[d].vertexW;
     auto& sv = screen[d];
     sv.resize(mesh.positions.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, sv.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
       for (size_t i = r.begin(); i != r.end(); ++i) {
-        Vec4 c = m * Vec4(mesh.positions[i], 1.0f);
+        Vec4 c = m * Vec4(mesh.positions[i], vertexW ? vertexW[i] : 1.0f);
         ScreenVertex& v = sv[i];
         v.clipCode = clipOutcode(c, planes);
-        v.frustumCode = frustumOutcode(c);
+        v.frustumCode = frustumOutcode(c) & frustumMask;
         if (v.clipCode == 0) {
           double iw = 1.0 / static_cast<double>(c.w);  // w > 0: ensured by the near-plane code
           proj.snap(c.x * iw, c.y * iw, v.x, v.y);
-          v.depth = static_cast<float>(c.z * iw);
+          v.depth = static_cast<float>(state.depthClamp ? std::clamp(c.z * iw, 0.0, 1.0) : c.z * iw);
           v.invW = static_cast<float>(iw);
         } else {
           v.x = v.y = 0;
@@ -164,8 +168,9 @@ TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& st
       // coordinates do not poison the intersection points.
       ++clipped;
       DMat4 dm(draw.clipFromObject);
-      DVec4 p0 = dm * DVec4(DVec3(mesh.positions[i0]), 1.0), p1 = dm * DVec4(DVec3(mesh.positions[i1]), 1.0),
-            p2 = dm * DVec4(DVec3(mesh.positions[i2]), 1.0);
+      auto w = [&](uint32_t i) { return draw.vertexW ? double(draw.vertexW[i]) : 1.0; };
+      DVec4 p0 = dm * DVec4(DVec3(mesh.positions[i0]), w(i0)), p1 = dm * DVec4(DVec3(mesh.positions[i1]), w(i1)),
+            p2 = dm * DVec4(DVec3(mesh.positions[i2]), w(i2));
       ClipPolygon poly = clipTriangle(p0, p1, p2, planes);
       if (poly.count < 3) continue;
       int32_t sx[12], sy[12];

@@ -67,7 +67,9 @@ Mesh makeSphere(float radius, int tessellation) {
   for (int j = 0; j <= rings; ++j) {
     float theta = pi * j / rings;  // from +Y down to −Y
     for (int i = 0; i <= segments; ++i) {
-      float phi = 2.0f * pi * i / segments;
+      // The seam column repeats column 0's position exactly (only its uv differs), so that the
+      // mesh is closed once equal positions are welded (shadow volumes need the adjacency).
+      float phi = i == segments ? 0.0f : 2.0f * pi * i / segments;
       Vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta), -std::sin(theta) * std::sin(phi));
       if (j == 0 || j == rings) n = Vec3(0, j == 0 ? 1.0f : -1.0f, 0);  // exact poles
       m.positions.push_back(radius * n);
@@ -88,6 +90,38 @@ Mesh makeSphere(float radius, int tessellation) {
     Vec3 p0 = m.positions[m.indices[0]], p1 = m.positions[m.indices[1]], p2 = m.positions[m.indices[2]];
     if (glm::dot(glm::cross(p1 - p0, p2 - p0), p0 + p1 + p2) < 0)
       for (size_t t = 0; t < m.indices.size(); t += 3) std::swap(m.indices[t + 1], m.indices[t + 2]);
+  }
+  finishBounds(m);
+  return m;
+}
+
+Mesh makeTorus(float majorRadius, float minorRadius, int tessellation) {
+  Mesh m;
+  m.name = "torus";
+  const int segments = std::max(3, tessellation), sides = std::max(3, tessellation / 2);
+  const float pi = std::numbers::pi_v<float>;
+  for (int j = 0; j <= sides; ++j) {
+    const float theta = j == sides ? 0.0f : 2.0f * pi * j / sides;  // around the tube; seam exact
+    for (int i = 0; i <= segments; ++i) {
+      const float phi = i == segments ? 0.0f : 2.0f * pi * i / segments;  // around the ring
+      const Vec3 ring(std::cos(phi), 0.0f, -std::sin(phi));
+      const Vec3 n = std::cos(theta) * ring + Vec3(0.0f, std::sin(theta), 0.0f);
+      m.positions.push_back(majorRadius * ring + minorRadius * n);
+      m.normals.push_back(n);
+      m.uvs.push_back(Vec2(static_cast<float>(i) / segments, static_cast<float>(j) / sides));
+    }
+  }
+  for (int j = 0; j < sides; ++j)
+    for (int i = 0; i < segments; ++i) {
+      uint32_t a = j * (segments + 1) + i, b = a + 1, c = a + (segments + 1), d = c + 1;
+      m.indices.insert(m.indices.end(), {a, b, c, b, d, c});
+    }
+  // Outward winding: the first triangle's normal agrees with its vertex normal.
+  {
+    const uint32_t* t = m.indices.data();
+    Vec3 g = glm::cross(m.positions[t[1]] - m.positions[t[0]], m.positions[t[2]] - m.positions[t[0]]);
+    if (glm::dot(g, m.normals[t[0]] + m.normals[t[1]] + m.normals[t[2]]) < 0)
+      for (size_t k = 0; k < m.indices.size(); k += 3) std::swap(m.indices[k + 1], m.indices[k + 2]);
   }
   finishBounds(m);
   return m;

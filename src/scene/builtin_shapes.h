@@ -9,4 +9,7 @@ Mesh makePlane(float sizeX, float sizeZ, int subdivisions);
 Mesh makeBox(Vec3 size);
 // A UV sphere with `tessellation` segments around and tessellation/2 rings; smooth normals.
 Mesh makeSphere(float radius, int tessellation);
+// A torus around +Y in the XZ plane: `tessellation` segments around the ring, tessellation/2
+// (≥ 3) around the tube; smooth normals; closed (seam positions repeat exactly).
+Mesh makeTorus(float majorRadius, float minorRadius, int tessellation);
 }  // namespace glint

@@ -40,7 +40,7 @@ struct FilmSettings {
 
 // How an effect is computed: an approximation, or the ray-traced reference. R3 and R4 add
 // techniques (environment maps, shadow maps, ...); "reference" rendering maps each to RayTraced.
-enum class ShadowTechnique { None, RayTraced, ShadowMap };
+enum class ShadowTechnique { None, RayTraced, ShadowMap, Stencil, Projective };
 
 // "shadow": {"technique": "shadowmap", ...}: a depth map rendered from the light (perspective for
 // spot lights, six 90° faces for point lights, orthographic fitted to the scene for directional
@@ -53,6 +53,25 @@ struct ShadowMapSettings {
   float normalOffset = 0.0f;  // lookup point moved along the normal, in texels
   int pcf = 1;                // kernel width in texels (1: one comparison, hard shadows)
 };
+
+// "shadow": {"technique": "stencil", ...}: shadow volumes (silhouette edges extruded to infinity)
+// counted in a stencil buffer against the visible depth, the lecture's counting; z-pass or z-fail
+// (Carmack's reverse), chosen per frame by whether the camera may be inside a volume.
+enum class StencilMode { Auto, ZPass, ZFail };
+struct StencilShadowSettings {
+  StencilMode mode = StencilMode::Auto;
+  int bits = 32;  // counter width; counts wrap modulo 2^bits (8 is OpenGL's usual stencil buffer)
+};
+
+// "shadow": {"technique": "projective", "receiver": "floor"}: occluders flattened onto the
+// receiver's plane by the lecture's shadowProjectionMatrix(light, plane), drawn through the stencil
+// buffer so that overlaps do not double-darken and nothing spills past the receiver.
+struct ProjectiveShadowSettings {
+  std::string receiver;                   // object name as written in the scene
+  std::vector<uint32_t> receiverInstances;  // Scene::instances it names (all parts of a model)
+  DVec4 plane{0.0, 1.0, 0.0, 0.0};          // world space, unit normal: n·x + d = 0
+};
+
 enum class ReflectionTechnique { None, RayTraced, EnvMap };
 
 // "reflection": "envmap": the mirror direction looks up an environment map instead of tracing a
@@ -124,6 +143,8 @@ struct Light {
   Attenuation attenuation;
   ShadowTechnique shadow = ShadowTechnique::None;
   ShadowMapSettings shadowMap;  // shadow = ShadowMap
+  StencilShadowSettings stencil;          // shadow = Stencil
+  ProjectiveShadowSettings projective;    // shadow = Projective
 };
 
 enum class FogMode { None, Linear, Exp, Exp2 };

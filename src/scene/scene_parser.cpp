@@ -426,7 +426,7 @@ class SceneParser {
 
   LoadedModel loadShape(const JsonNode& n, const std::string& name) {
     ObjectReader r(n);
-    std::string type = r.require("type", "one of plane, box, sphere, mesh, gltf").choice({"plane", "box", "sphere", "mesh", "gltf"});
+    std::string type = r.require("type", "one of plane, box, sphere, torus, mesh, gltf").choice({"plane", "box", "sphere", "torus", "mesh", "gltf"});
     LoadedModel model;
     auto single = [&](Mesh&& m) {
       m.name = name;
@@ -452,6 +452,11 @@ class SceneParser {
       float radius = static_cast<float>(r.number("radius", 1.0, 1e-30, 1e30));
       int tess = static_cast<int>(r.integer("tessellation", 32, 3, 4096));  // ≤ 8 M triangles
       single(makeSphere(radius, tess));
+    } else if (type == "torus") {
+      float major = static_cast<float>(r.number("major_radius", 1.0, 1e-30, 1e30));
+      float minor = static_cast<float>(r.number("minor_radius", 0.3, 1e-30, 1e30));
+      int tess = static_cast<int>(r.integer("tessellation", 48, 3, 4096));
+      single(makeTorus(major, minor, tess));
     } else if (type == "mesh") {
       Mesh m;
       auto pos = r.require("positions", "flat array of x, y, z").floats();
@@ -585,11 +590,22 @@ class SceneParser {
     }
   }
 
-  // "shadow": "none" | "raytraced" | "shadowmap", or {"technique": ..., shadow-map parameters}.
+  // "shadow": "none" | "raytraced" | "shadowmap" | "stencil" | "projective", or {"technique": ...,
+  // the technique's parameters}.
   ShadowTechnique parseShadow(ObjectReader& r, Light& l) {
     auto n = r.get("shadow");
     if (!n) return ShadowTechnique::None;
-    const std::string t = techniqueChoice(*n, {"none", "raytraced", "shadowmap"}, [&](ObjectReader& o, const std::string& t) -> std::string {
+    const std::string t = techniqueChoice(*n, {"none", "raytraced", "shadowmap", "stencil", "projective"}, [&](ObjectReader& o, const std::string& t) -> std::string {
+      if (t == "stencil") {
+        const std::string mode = o.choice("mode", {"auto", "zpass", "zfail"}, "auto");
+        l.stencil.mode = mode == "zpass" ? StencilMode::ZPass : mode == "zfail" ? StencilMode::ZFail : StencilMode::Auto;
+        l.stencil.bits = static_cast<int>(o.integer("stencil_bits", l.stencil.bits, 1, 32));
+        return "a stencil shadow (technique, mode, stencil_bits)";
+      }
+      if (t == "projective") {
+        parseReceiver(o.require("receiver", "the name of the object the shadows fall on (a planar object)"), l.projective);
+        return "a projective shadow (technique, receiver)";
+      }
       if (t != "shadowmap") return "a shadow (technique)";
       ShadowMapSettings& m = l.shadowMap;
       m.resolution = static_cast<int>(o.integer("resolution", m.resolution, 1, 16384));
@@ -600,7 +616,48 @@ class SceneParser {
       if (m.pcf % 2 == 0) o.get("pcf")->fail(fmt::format("pcf: the kernel width must be odd (1, 3, 5, …), found {}", m.pcf));
       return "a shadow map (technique, resolution, bias, slope_bias, normal_offset, pcf)";
     });
-    return t == "raytraced" ? ShadowTechnique::RayTraced : t == "shadowmap" ? ShadowTechnique::ShadowMap : ShadowTechnique::None;
+    if (t == "projective" && !n->isObject()) n->fail("a projective shadow needs its receiver: {\"technique\": \"projective\", \"receiver\": \"<object name>\"}");
+    return t == "raytraced" ? ShadowTechnique::RayTraced : t == "shadowmap" ? ShadowTechnique::ShadowMap
+         : t == "stencil"   ? ShadowTechnique::Stencil   : t == "projective" ? ShadowTechnique::Projective : ShadowTechnique::None;
+  }
+
+  // The receiver of projective shadows: every instance the object made (all parts of a model),
+  // which must lie in one plane, the plane shadows are flattened onto.
+  void parseReceiver(const JsonNode& n, ProjectiveShadowSettings& p) {
+    p.receiver = n.string();
+    std::vector<std::string> names;
+    for (uint32_t i = 0; i < scene_.instances.size(); ++i) {
+      const std::string& in = scene_.instances[i].name;
+      if (in == p.receiver || in.rfind(p.receiver + "/", 0) == 0) p.receiverInstances.push_back(i);
+      names.push_back(in.substr(0, in.find('/')));
+    }
+    if (p.receiverInstances.empty()) n.fail("unknown object \"" + p.receiver + "\" (the receiver must be a visible object)" + suggestChoices(p.receiver, names));
+    // The plane through the largest triangle; every vertex must lie on it (relative tolerance).
+    std::vector<DVec3> points;
+    for (uint32_t i : p.receiverInstances) {
+      const Instance& inst = scene_.instances[i];
+      for (const Vec3& v : scene_.meshes[inst.mesh]->positions) points.push_back(DVec3(inst.worldFromObject * DVec4(DVec3(v), 1.0)));
+    }
+    DVec3 best(0.0);
+    double extent = 0.0;
+    for (uint32_t i : p.receiverInstances) {
+      const Instance& inst = scene_.instances[i];
+      const Mesh& m = *scene_.meshes[inst.mesh];
+      for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+        DVec3 a(inst.worldFromObject * DVec4(DVec3(m.positions[m.indices[t]]), 1.0)), b(inst.worldFromObject * DVec4(DVec3(m.positions[m.indices[t + 1]]), 1.0)),
+            c(inst.worldFromObject * DVec4(DVec3(m.positions[m.indices[t + 2]]), 1.0));
+        DVec3 nrm = glm::cross(b - a, c - a);
+        if (glm::length(nrm) > glm::length(best)) { best = nrm; p.plane = DVec4(glm::normalize(nrm), -glm::dot(glm::normalize(nrm), a)); }
+      }
+    }
+    for (const DVec3& q : points) extent = std::max(extent, glm::length(q - points.front()));
+    if (!(glm::length(best) > 0.0)) n.fail("the receiver \"" + p.receiver + "\" has no triangle with an area: it spans no plane");
+    for (const DVec3& q : points) {
+      const double d = glm::dot(DVec3(p.plane), q) + p.plane.w;
+      if (std::abs(d) > 1e-4 * extent)
+        n.fail(fmt::format("the receiver \"{}\" is not planar (a vertex lies {:g} off the plane of its largest triangle, {:g} of its size): projective shadows fall on a plane",
+                           p.receiver, d, d / extent));
+    }
   }
 
   void parseRender(const JsonNode& n) {

@@ -138,7 +138,7 @@ void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film) {
     }
 }
 
-ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film) {
+ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film, const uint8_t* screenLit) {
   const TileRect& rect = vis.rect;
   const View& view = *ctx.view;
   ShadeCounts counts;
@@ -176,6 +176,10 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
       sample.normal = ts.backFacing ? -n : n;
       sample.geometricNormal = ts.backFacing ? -ts.geometricNormal : ts.geometricNormal;
       sample.backFace = ts.backFacing;
+      if (screenLit) {
+        sample.screenLit = screenLit + vis.index(px, py);
+        sample.screenStride = TileTarget::kPixels;
+      }
       if (ts.textured) {
         // uv = Σ q_i uv_i / S with S = Σ q_i, each q_i affine in the pixel position: the
         // derivative is exact under perspective, ∂uv/∂x = (Σ a_i uv_i − uv · Σ a_i) / S.

@@ -19,8 +19,9 @@ struct ShadeCounts {
 // Writes one shaded pixel (colour after fog, AOVs) and counts it.
 void writeShadedPixel(const ShadeContext& ctx, const SurfaceSample& s, size_t pixel, Film& film, ShadeCounts& counts);
 
-// Shades the pixels of the tile `vis` holds (background included).
-ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film);
+// Shades the pixels of the tile `vis` holds (background included); `screenLit` is the tile's
+// screen-space shadow results (slot-major, TileTarget::kPixels per slot), null without any.
+ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film, const uint8_t* screenLit = nullptr);
 // Writes the background into a tile no triangle touches.
 void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film);
 

@@ -17,7 +17,12 @@ ShadeContext prepareShading(const Scene& scene, const RenderPlan& plan, const Ra
   for (size_t i = 0; i < scene.materials.size(); ++i) ctx.tracedReflection.push_back(tracer && plan.tracedReflection[i]);
   for (const DrawItem& d : plan.draws) ctx.drawInstance.push_back(d.instance);
   ctx.lights = prepareLights(scene.lights, plan.view.renderFromWorld);
-  for (size_t i = 0; i < scene.lights.size(); ++i) ctx.tracedShadow.push_back(tracer && plan.tracedShadow[i]);
+  ctx.screenShadowSlot.assign(scene.lights.size(), -1);
+  for (size_t i = 0; i < scene.lights.size(); ++i) {
+    const ShadowTechnique t = plan.shadowTechnique[i];
+    const bool screen = t == ShadowTechnique::Stencil || t == ShadowTechnique::Projective;
+    ctx.tracedShadow.push_back(tracer && (plan.tracedShadow[i] || screen));
+  }
   ctx.environment = scene.environment.image ? &scene.environment : nullptr;
   ctx.envmapReflects = plan.envmapReflection;
   ctx.envmapReflection.assign(scene.materials.size(), nullptr);
@@ -111,6 +116,8 @@ struct TracedVisibility {
     Vec3 dir(l);
     Vec3 ng = glm::dot(s.geometricNormal, dir) >= 0.0f ? s.geometricNormal : -s.geometricNormal;
     if (ctx.anyShadowMap && ctx.shadowMaps[light]) return T(shadowMapVisibility(*ctx.shadowMaps[light], s.position, ng, dir));
+    if (ctx.anyScreenShadow && s.screenLit && ctx.screenShadowSlot[light] >= 0)
+      return s.screenLit[size_t(ctx.screenShadowSlot[light]) * s.screenStride] ? T(1) : T(0);
     if (!ctx.tracedShadow[light]) return T(1);
     Vec3 origin = offsetRayOrigin(s.position, ng, s.scale);
     // Stop just short of the light so that geometry at the light itself (a lamp's bulb) does not
@@ -140,7 +147,7 @@ Rgb shadeSurface(const ShadeContext& ctx, const SurfaceSample& s, const Vec3& to
     }
   }
   const SurfacePoint<float> p{s.position, normal, toViewer};
-  Rgb c = ctx.tracer || ctx.anyShadowMap ? shadeBlinnPhong(terms, ctx.lights, p, TracedVisibility{ctx, s, counts})
+  Rgb c = ctx.tracer || ctx.anyShadowMap || ctx.anyScreenShadow ? shadeBlinnPhong(terms, ctx.lights, p, TracedVisibility{ctx, s, counts})
                      : shadeBlinnPhong(terms, ctx.lights, p);
   const size_t materialIndex = static_cast<size_t>(s.material - ctx.scene->materials.data());
   if (terms.reflectivity == Rgb(0.0f)) return c;

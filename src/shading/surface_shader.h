@@ -37,6 +37,11 @@ struct ShadeContext {
   std::vector<char> envmapReflects;                     // per material: effective technique is EnvMap
   std::vector<const ShadowMap*> shadowMaps;             // per light: its map, null without one
   bool anyShadowMap = false;
+  // Per light: its slot in the tile's screen-space shadows (stencil volumes, projected planar
+  // shadows), or −1. Points not on the visibility buffer (reflection hits) trace a ray instead
+  // when a BVH exists, and are unshadowed otherwise.
+  std::vector<int> screenShadowSlot;
+  bool anyScreenShadow = false;
 };
 
 // Radiance arriving from infinity along `dir`: the environment map, or the background colour.
@@ -64,6 +69,10 @@ struct SurfaceSample {
   // (zero on reflection hits: those read the finest level) and the UV frame for normal maps.
   TexturePoint texture;
   SurfaceFrame frame;
+  // Raster pixels only: the tile's screen-space shadow results at this pixel, lit(slot) =
+  // screenLit[slot · screenStride] (null elsewhere).
+  const uint8_t* screenLit = nullptr;
+  size_t screenStride = 0;
 };
 
 struct TraceCounts {
