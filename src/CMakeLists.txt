@@ -17,6 +17,7 @@ add_library(glint_core STATIC
   texture/texture_loader.cpp
   texture/sampler.cpp
   texture/perlin.cpp
+  texture/lightmap.cpp
   texture/environment.cpp
   plan/render_plan.cpp
   raster/clipper.cpp
@@ -39,6 +40,7 @@ add_library(glint_core STATIC
   compare/report_html.cpp
   app/renderer.cpp
   app/environment_pass.cpp
+  app/lightmap_pass.cpp
   app/progress.cpp
   app/stats.cpp
 )

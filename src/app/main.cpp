@@ -15,6 +15,7 @@
 #include "texture/texture_loader.h"
 #include "app/stats.h"
 #include "compare/image_files.h"
+#include "app/lightmap_pass.h"
 #include "compare/sweep.h"
 #include "core/interrupt.h"
 #include "film/exr_writer.h"
@@ -67,8 +68,8 @@ uint64_t parseSize(const std::string& text) {
 
 struct RenderFlags {
   int threads = 0;
-  std::string statsPath, previewPath, maxMemory;
-  bool quiet = false, reference = false, sandbox = false;
+  std::string statsPath, previewPath, maxMemory, lightmapCache = defaultLightmapCache();
+  bool quiet = false, reference = false, sandbox = false, noLightmapCache = false;
 };
 
 int cmdRender(const std::string& scenePath, const std::string& output, const std::vector<std::string>& defines, const RenderFlags& f) {
@@ -92,6 +93,7 @@ int cmdRender(const std::string& scenePath, const std::string& output, const std
   RenderOptions ro;
   ro.threads = threads;
   ro.maxMemoryBytes = maxMemory;
+  ro.lightmapCache = f.noLightmapCache ? "" : f.lightmapCache;
   ro.progress = [&](double f) { progress.update(f); };
   auto tr = std::chrono::steady_clock::now();
   RenderResult result = renderScene(scene, ro);
@@ -227,6 +229,8 @@ int main(int argc, char** argv) {
   render->add_flag("--reference", rf.reference, "replace every technique by its ray-traced counterpart (the reference image)");
   render->add_flag("--sandbox", rf.sandbox, "refuse file references that leave the scene's folder");
   render->add_option("--max-memory", rf.maxMemory, "refuse renders estimated to need more (e.g. 8G; default 90 % of RAM)");
+  render->add_option("--lightmap-cache", rf.lightmapCache, "folder for baked light maps, keyed by what they depend on")->capture_default_str();
+  render->add_flag("--no-lightmap-cache", rf.noLightmapCache, "bake light maps every time, read and write no cache");
 
   auto* validate = app.add_subcommand("validate", "check a scene file without rendering it");
   validate->add_option("scene", scenePath, "scene file (.json)")->required();

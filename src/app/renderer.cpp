@@ -10,6 +10,7 @@
 #include <memory>
 
 #include "app/environment_pass.h"
+#include "app/lightmap_pass.h"
 #include "core/memory.h"
 #include "raster/rasterizer.h"
 #include "raster/screen_shadows.h"
@@ -175,6 +176,39 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
           if (p.name == pass && p.reason.find("light " + name + " ") == 0) p.reason += ": " + slot.summary;
       }
       stats.addPhase("shadow.screen.setup", sw.lap());
+    }
+    // Light maps: atlases, then the disk cache, then a bake of what it lacked (with a BVH of its
+    // own when no other pass needs one).
+    std::vector<LightmapJob> lightmaps;
+    std::unique_ptr<RayTracer> bakeTracer;
+    if (std::find(plan.shadowTechnique.begin(), plan.shadowTechnique.end(), ShadowTechnique::Lightmap) != plan.shadowTechnique.end()) {
+      lightmaps = prepareLightmaps(scene, plan, shading, options);
+      bool bake = false;
+      for (const LightmapJob& j : lightmaps) {
+        bake |= !j.loaded;
+        stats.lightmapsLoaded += j.loaded;
+        for (const auto& m : j.maps->perInstance) stats.lightmapTexels += m ? m->texels.size() : 0;
+      }
+      stats.addPhase("lightmap.prepare", sw.lap());
+      if (bake) {
+        const RayTracer* t = tracer.get();
+        if (!t) {
+          bakeTracer = std::make_unique<RayTracer>(scene, plan.view);
+          stats.embreeDeviceCreated = true;
+          stats.bvhSeconds = bakeTracer->buildSeconds();
+          stats.addPhase("bvh", sw.lap());
+          t = bakeTracer.get();
+        }
+        stats.lightmapRays = bakeLightmaps(lightmaps, scene, shading, *t, options);
+        for (const LightmapJob& j : lightmaps) stats.lightmapsBaked += !j.loaded;
+        stats.addPhase("lightmap.bake", sw.lap());
+      }
+      bakeTracer.reset();  // the bake's BVH is not needed by the raster passes
+      for (const LightmapJob& j : lightmaps) shading.lightmaps[j.light] = j.maps.get();
+      shading.anyLightmap = !lightmaps.empty();
+      for (PlannedPass& p : stats.passes)
+        if (p.name == "shadow.lightmap")
+          p.reason += fmt::format(": {} texels; {} light(s) from the cache, {} baked", stats.lightmapTexels, stats.lightmapsLoaded, stats.lightmapsBaked);
     }
     stats.addPhase("allocate", sw.lap());
 

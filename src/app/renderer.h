@@ -15,6 +15,7 @@ struct RenderOptions {
   int threads = 0;                                 // 0: all hardware threads
   uint64_t maxMemoryBytes = 0;                     // 0: 90 % of the machine's memory
   std::function<void(double fraction)> progress;   // called from worker threads, throttled by the callee
+  std::string lightmapCache;                       // folder for baked light maps; empty: no disk cache
 };
 
 struct RenderStats {
@@ -22,6 +23,8 @@ struct RenderStats {
   uint64_t trianglesIn = 0, instancesCulled = 0, frustumCulled = 0, backfaceCulled = 0, degenerate = 0, clipped = 0,
            trianglesSetup = 0, fragmentsRasterized = 0, fragmentsShaded = 0, nonFinitePixels = 0;
   uint64_t shadowRays = 0, reflectionRays = 0, primaryRays = 0, shadowMapFragments = 0, stencilFragments = 0;
+  uint64_t lightmapTexels = 0, lightmapRays = 0;  // texels baked or loaded; rays spent baking (0 on a cache hit)
+  int lightmapsLoaded = 0, lightmapsBaked = 0;     // per light: from the disk cache, or baked now
   int threads = 0;
   bool embreeDeviceCreated = false;
   std::vector<PlannedPass> passes;

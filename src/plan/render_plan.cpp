@@ -78,6 +78,10 @@ RenderPlan makeRenderPlan(const Scene& scene) {
                                                            l.stencil.mode == StencilMode::Auto ? "z-pass or z-fail chosen per frame"
                                                            : l.stencil.mode == StencilMode::ZPass ? "z-pass" : "z-fail", l.stencil.bits)});
     }
+    if (t == ShadowTechnique::Lightmap && !scene.instances.empty())
+      plan.passes.push_back({"shadow.lightmap", fmt::format("light {} is light-mapped: diffuse lighting and shadows baked with Embree rays at {:g} texels per unit, {}×{} samples per texel, into {} (cached on disk)",
+                                                            l.name, l.lightmap.density, l.lightmap.samples, l.lightmap.samples,
+                                                            l.lightmap.receivers.empty() ? std::string("every object") : fmt::format("{} object part(s)", l.lightmap.receivers.size()))});
     if (t == ShadowTechnique::Projective && !scene.instances.empty()) {
       plan.screenShadows = true;
       plan.passes.push_back({"shadow.projective", fmt::format("light {} casts projected planar shadows onto {}", l.name, l.projective.receiver)});
@@ -134,6 +138,7 @@ RenderPlan makeRenderPlan(const Scene& scene) {
                                      : plan.shadowMapped[i] ? fmt::format("shadowmap({})", scene.lights[i].shadowMap.resolution)
                                      : plan.shadowTechnique[i] == ShadowTechnique::Stencil    ? std::string("stencil")
                                      : plan.shadowTechnique[i] == ShadowTechnique::Projective ? std::string("projective")
+                                     : plan.shadowTechnique[i] == ShadowTechnique::Lightmap   ? fmt::format("lightmap({:g})", scene.lights[i].lightmap.density)
                                                                                               : std::string("none"));
   for (size_t i = 0; i < scene.materials.size(); ++i)
     if (materialUsed[i] && scene.materials[i].reflectivity != Rgb(0.0f))

@@ -40,7 +40,7 @@ struct FilmSettings {
 
 // How an effect is computed: an approximation, or the ray-traced reference. R3 and R4 add
 // techniques (environment maps, shadow maps, ...); "reference" rendering maps each to RayTraced.
-enum class ShadowTechnique { None, RayTraced, ShadowMap, Stencil, Projective };
+enum class ShadowTechnique { None, RayTraced, ShadowMap, Stencil, Projective, Lightmap };
 
 // "shadow": {"technique": "shadowmap", ...}: a depth map rendered from the light (perspective for
 // spot lights, six 90° faces for point lights, orthographic fitted to the scene for directional
@@ -70,6 +70,17 @@ struct ProjectiveShadowSettings {
   std::string receiver;                   // object name as written in the scene
   std::vector<uint32_t> receiverInstances;  // Scene::instances it names (all parts of a model)
   DVec4 plane{0.0, 1.0, 0.0, 0.0};          // world space, unit normal: n·x + d = 0
+};
+
+// "shadow": {"technique": "lightmap", ...}: the light's diffuse lighting and its shadows baked per
+// texel with Embree rays into a per-object atlas (one chart per triangle, padded), looked up at
+// shading; specular stays per pixel, weighted by the baked visibility. Cached on disk by a hash
+// of everything the bake depends on.
+struct LightmapSettings {
+  float density = 16.0f;  // texels per scene unit along each surface axis
+  int maxSize = 2048;     // per object, the atlas holds at most maxSize² texels (density lowered to fit)
+  int samples = 2;        // N×N visibility and lighting samples per texel
+  std::vector<uint32_t> receivers;  // instances baked; empty: every instance
 };
 
 enum class ReflectionTechnique { None, RayTraced, EnvMap };
@@ -145,6 +156,7 @@ struct Light {
   ShadowMapSettings shadowMap;  // shadow = ShadowMap
   StencilShadowSettings stencil;          // shadow = Stencil
   ProjectiveShadowSettings projective;    // shadow = Projective
+  LightmapSettings lightmap;              // shadow = Lightmap
 };
 
 enum class FogMode { None, Linear, Exp, Exp2 };

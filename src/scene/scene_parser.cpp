@@ -595,7 +595,21 @@ class SceneParser {
   ShadowTechnique parseShadow(ObjectReader& r, Light& l) {
     auto n = r.get("shadow");
     if (!n) return ShadowTechnique::None;
-    const std::string t = techniqueChoice(*n, {"none", "raytraced", "shadowmap", "stencil", "projective"}, [&](ObjectReader& o, const std::string& t) -> std::string {
+    const std::string t = techniqueChoice(*n, {"none", "raytraced", "shadowmap", "stencil", "projective", "lightmap"}, [&](ObjectReader& o, const std::string& t) -> std::string {
+      if (t == "lightmap") {
+        LightmapSettings& m = l.lightmap;
+        m.density = static_cast<float>(o.number("density", m.density, 1e-30, 1e30));
+        m.maxSize = static_cast<int>(o.integer("max_size", m.maxSize, 1, 16384));
+        m.samples = static_cast<int>(o.integer("samples", m.samples, 1, 16));
+        if (auto rs = o.get("receivers")) {
+          for (size_t k = 0; k < rs->size(); ++k) {
+            ProjectiveShadowSettings named;  // the same name lookup as a projective receiver, without the plane
+            objectInstances((*rs)[k], named);
+            m.receivers.insert(m.receivers.end(), named.receiverInstances.begin(), named.receiverInstances.end());
+          }
+        }
+        return "a light map (technique, density, max_size, samples, receivers)";
+      }
       if (t == "stencil") {
         const std::string mode = o.choice("mode", {"auto", "zpass", "zfail"}, "auto");
         l.stencil.mode = mode == "zpass" ? StencilMode::ZPass : mode == "zfail" ? StencilMode::ZFail : StencilMode::Auto;
@@ -618,12 +632,14 @@ class SceneParser {
     });
     if (t == "projective" && !n->isObject()) n->fail("a projective shadow needs its receiver: {\"technique\": \"projective\", \"receiver\": \"<object name>\"}");
     return t == "raytraced" ? ShadowTechnique::RayTraced : t == "shadowmap" ? ShadowTechnique::ShadowMap
-         : t == "stencil"   ? ShadowTechnique::Stencil   : t == "projective" ? ShadowTechnique::Projective : ShadowTechnique::None;
+         : t == "stencil"   ? ShadowTechnique::Stencil   : t == "projective" ? ShadowTechnique::Projective
+         : t == "lightmap"  ? ShadowTechnique::Lightmap  : ShadowTechnique::None;
   }
 
   // The receiver of projective shadows: every instance the object made (all parts of a model),
   // which must lie in one plane, the plane shadows are flattened onto.
-  void parseReceiver(const JsonNode& n, ProjectiveShadowSettings& p) {
+  // The instances an object name made (all parts of a model), for receivers.
+  void objectInstances(const JsonNode& n, ProjectiveShadowSettings& p) {
     p.receiver = n.string();
     std::vector<std::string> names;
     for (uint32_t i = 0; i < scene_.instances.size(); ++i) {
@@ -632,6 +648,10 @@ class SceneParser {
       names.push_back(in.substr(0, in.find('/')));
     }
     if (p.receiverInstances.empty()) n.fail("unknown object \"" + p.receiver + "\" (the receiver must be a visible object)" + suggestChoices(p.receiver, names));
+  }
+
+  void parseReceiver(const JsonNode& n, ProjectiveShadowSettings& p) {
+    objectInstances(n, p);
     // The plane through the largest triangle; every vertex must lie on it (relative tolerance).
     std::vector<DVec3> points;
     for (uint32_t i : p.receiverInstances) {

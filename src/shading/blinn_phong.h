@@ -140,6 +140,22 @@ inline TVec3<T> shadeBlinnPhong(const M& m, const std::vector<ShadingLight>& lig
     TVec3<T> l;
     T distance;
     T weight = lightDirection(sl, s, l, distance);
+    if constexpr (requires(TVec3<T>& e, T& v) { visibility.baked(li, e, v); }) {
+      // A light map holds this light's diffuse term (I_D · weight · max(n·l, 0) · visibility,
+      // per texel) and its visibility; the specular term stays per pixel.
+      TVec3<T> irradiance;
+      T bakedVisibility;
+      if (visibility.baked(li, irradiance, bakedVisibility)) {
+        c += irradiance * TVec3<T>(m.diffuse);
+        if (materialSpecular && sl.hasSpecular && weight > T(0) && bakedVisibility > T(0)) {
+          TVec3<T> hv = l + s.toViewer;
+          T hlen = glm::length(hv);
+          if (hlen > std::numeric_limits<T>::epsilon())
+            c += TVec3<T>(light.specular) * TVec3<T>(m.specular) * clampedPow(glm::dot(s.normal, hv / hlen), T(m.shininess)) * weight * bakedVisibility;
+        }
+        continue;
+      }
+    }
     if (!(weight > T(0))) continue;
     weight *= visibility(li, l, distance);
     if (!(weight > T(0))) continue;

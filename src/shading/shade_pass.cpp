@@ -41,6 +41,8 @@ struct TriangleShading {
   float scale;           // largest coordinate magnitude of the original triangle
   const Material* material;
   bool backFacing;
+  uint32_t instance, primitive;
+  Vec3 bary[3];  // the setup vertices' barycentrics in the original triangle
   // Textured materials only: per setup vertex UV, object position and tangent; the triangle's
   // UV frame; sums of the plane coefficients for the UV derivatives.
   bool textured;
@@ -59,6 +61,8 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
   const uint32_t* tri = &mesh.indices[3 * size_t(t.primitive)];
   ts.id = id;
   ts.material = d.material;
+  ts.instance = ctx.drawInstance[t.draw];
+  ts.primitive = t.primitive;
   ts.backFacing = t.backFacing;
   // Edge opposite vertex i runs from vertex j to k; its edge function is affine in the sample
   // position. Normalised by twice the area so that the three sum to one.
@@ -85,6 +89,7 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
     if (t.clip == kNotClipped) bary[i][t.corner[i]] = 1.0f;
     else bary[i] = bins.clipRecord(id, t.clip).bary[i];
     const Vec3& bo = bary[i];
+    ts.bary[i] = bo;
     ts.position[i] = bo.x * pw[0] + bo.y * pw[1] + bo.z * pw[2];
     ts.normal[i] = bo.x * nw[0] + bo.y * nw[1] + bo.z * nw[2];
   }
@@ -176,6 +181,9 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
       sample.normal = ts.backFacing ? -n : n;
       sample.geometricNormal = ts.backFacing ? -ts.geometricNormal : ts.geometricNormal;
       sample.backFace = ts.backFacing;
+      sample.instance = ts.instance;
+      sample.primitive = ts.primitive;
+      sample.bary = q0 * ts.bary[0] + q1 * ts.bary[1] + q2 * ts.bary[2];
       if (screenLit) {
         sample.screenLit = screenLit + vis.index(px, py);
         sample.screenStride = TileTarget::kPixels;

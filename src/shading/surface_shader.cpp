@@ -27,6 +27,7 @@ ShadeContext prepareShading(const Scene& scene, const RenderPlan& plan, const Ra
   ctx.envmapReflects = plan.envmapReflection;
   ctx.envmapReflection.assign(scene.materials.size(), nullptr);
   ctx.shadowMaps.assign(scene.lights.size(), nullptr);
+  ctx.lightmaps.assign(scene.lights.size(), nullptr);
   return ctx;
 }
 
@@ -65,6 +66,9 @@ SurfaceSample surfaceFromHit(const ShadeContext& ctx, const RayHit& hit, const V
   Vec3 nObj = b0 * mesh.normals[tri[0]] + b1 * mesh.normals[tri[1]] + b2 * mesh.normals[tri[2]];
   SurfaceSample s;
   s.material = inst.material;
+  s.instance = hit.instance;
+  s.primitive = hit.primitive;
+  s.bary = Vec3(b0, b1, b2);
   s.position = Vec3(inst.renderFromObject * Vec4(pObj, 1.0f));
   Vec3 pr[3];  // the triangle in render space: the offset scale, and the UV frame below
   for (int k = 0; k < 3; ++k) {
@@ -118,6 +122,7 @@ struct TracedVisibility {
     if (ctx.anyShadowMap && ctx.shadowMaps[light]) return T(shadowMapVisibility(*ctx.shadowMaps[light], s.position, ng, dir));
     if (ctx.anyScreenShadow && s.screenLit && ctx.screenShadowSlot[light] >= 0)
       return s.screenLit[size_t(ctx.screenShadowSlot[light]) * s.screenStride] ? T(1) : T(0);
+    if (ctx.anyLightmap && ctx.lightmaps[light]) return T(1);  // only reached off the baked objects: unshadowed
     if (!ctx.tracedShadow[light]) return T(1);
     Vec3 origin = offsetRayOrigin(s.position, ng, s.scale);
     // Stop just short of the light so that geometry at the light itself (a lamp's bulb) does not
@@ -125,6 +130,17 @@ struct TracedVisibility {
     float tFar = std::isfinite(float(distance)) ? float(distance) * (1.0f - 1e-4f) : std::numeric_limits<float>::infinity();
     ++counts.shadowRays;
     return ctx.tracer->occluded(origin, dir, tFar) ? T(0) : T(1);
+  }
+  // A light-mapped light on a baked object: the map's diffuse irradiance factor and visibility.
+  template <class T>
+  bool baked(size_t light, TVec3<T>& irradiance, T& visibility) const {
+    if (!ctx.anyLightmap || !ctx.lightmaps[light] || s.instance == SurfaceSample::kNoInstance || s.backFace) return false;
+    const auto& maps = ctx.lightmaps[light]->perInstance;
+    if (s.instance >= maps.size() || !maps[s.instance]) return false;
+    const Vec4 t = maps[s.instance]->sample(s.primitive, s.bary);
+    irradiance = TVec3<T>(Vec3(t));
+    visibility = T(t.w);
+    return true;
   }
 };
 
@@ -147,7 +163,7 @@ Rgb shadeSurface(const ShadeContext& ctx, const SurfaceSample& s, const Vec3& to
     }
   }
   const SurfacePoint<float> p{s.position, normal, toViewer};
-  Rgb c = ctx.tracer || ctx.anyShadowMap || ctx.anyScreenShadow ? shadeBlinnPhong(terms, ctx.lights, p, TracedVisibility{ctx, s, counts})
+  Rgb c = ctx.tracer || ctx.anyShadowMap || ctx.anyScreenShadow || ctx.anyLightmap ? shadeBlinnPhong(terms, ctx.lights, p, TracedVisibility{ctx, s, counts})
                      : shadeBlinnPhong(terms, ctx.lights, p);
   const size_t materialIndex = static_cast<size_t>(s.material - ctx.scene->materials.data());
   if (terms.reflectivity == Rgb(0.0f)) return c;

@@ -8,6 +8,7 @@
 #include "shading/blinn_phong.h"
 #include "raster/shadow_map.h"
 #include "shading/material_eval.h"
+#include "texture/lightmap.h"
 #include "trace/ray_tracer.h"
 
 namespace glint {
@@ -42,6 +43,10 @@ struct ShadeContext {
   // when a BVH exists, and are unshadowed otherwise.
   std::vector<int> screenShadowSlot;
   bool anyScreenShadow = false;
+  // Per light: its baked light maps (null without). A baked light's diffuse term and shadowing
+  // come from the map; its specular term stays per pixel, weighted by the baked visibility.
+  std::vector<const LightLightmaps*> lightmaps;
+  bool anyLightmap = false;
 };
 
 // Radiance arriving from infinity along `dir`: the environment map, or the background colour.
@@ -73,6 +78,11 @@ struct SurfaceSample {
   // screenLit[slot · screenStride] (null elsewhere).
   const uint8_t* screenLit = nullptr;
   size_t screenStride = 0;
+  // Where on its mesh the point is: instance, triangle and barycentrics in the original triangle
+  // (light-map lookups). instance is kNoInstance when unknown.
+  static constexpr uint32_t kNoInstance = 0xffffffffu;
+  uint32_t instance = kNoInstance, primitive = 0;
+  Vec3 bary{1.0f / 3.0f};
 };
 
 struct TraceCounts {

@@ -1,0 +1,212 @@
+#include "app/lightmap_pass.h"
+
+#include <OpenImageIO/imageio.h>
+#include <fmt/format.h>
+#include <tbb/parallel_for.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+
+#include "film/exr_writer.h"
+#include "shading/blinn_phong.h"
+
+namespace fs = std::filesystem;
+
+namespace glint {
+
+namespace {
+
+// FNV-1a, 64 bits: a content hash for cache keys (not a security boundary; the cache file also
+// records its key and its sizes, checked on load).
+struct Hasher {
+  uint64_t h = 1469598103934665603ull;
+  void bytes(const void* p, size_t n) {
+    const auto* b = static_cast<const unsigned char*>(p);
+    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  }
+  template <class T>
+  void value(const T& v) { bytes(&v, sizeof v); }
+  template <class T>
+  void vec(const std::vector<T>& v) { value(v.size()); bytes(v.data(), v.size() * sizeof(T)); }
+};
+
+uint64_t bakeKey(const Scene& scene, const Light& light) {
+  Hasher h;
+  const char version[] = "glint-lightmap-1";
+  h.bytes(version, sizeof version);
+  h.value(light.type); h.value(light.diffuse); h.value(light.position); h.value(light.direction);
+  h.value(light.cutoffDegrees); h.value(light.spotExponent); h.value(light.attenuation);
+  h.value(light.lightmap.density); h.value(light.lightmap.maxSize); h.value(light.lightmap.samples);
+  h.vec(light.lightmap.receivers);
+  h.value(DVec3(scene.camera.worldFromCamera[3]));
+  for (const Instance& inst : scene.instances) {
+    h.value(inst.worldFromObject);
+    h.value(inst.mesh);
+  }
+  for (const auto& m : scene.meshes) { h.vec(m->positions); h.vec(m->normals); h.vec(m->indices); }
+  return h.h;
+}
+
+std::string cachePath(const RenderOptions& options, uint64_t key) { return (fs::path(options.lightmapCache) / fmt::format("{:016x}.exr", key)).string(); }
+
+// The cache file: every baked instance's atlas stacked vertically, RGBA float.
+bool loadCached(LightmapJob& job, const RenderOptions& options) {
+  if (options.lightmapCache.empty()) return false;
+  const std::string path = cachePath(options, job.key);
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return false;
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) return false;
+  const OIIO::ImageSpec& spec = in->spec();
+  int width = 0, height = 0;
+  for (const auto& m : job.maps->perInstance)
+    if (m) { width = std::max(width, m->width); height += m->height; }
+  if (spec.width != width || spec.height != height || spec.nchannels != 4 || spec.get_string_attribute("glint:lightmapKey") != fmt::format("{:016x}", job.key))
+    return false;  // another bake under a colliding name, or a damaged file: bake again
+  std::vector<float> pixels(size_t(width) * height * 4);
+  if (!in->read_image(0, 0, 0, 4, OIIO::TypeDesc::FLOAT, pixels.data())) return false;
+  int y0 = 0;
+  for (auto& m : job.maps->perInstance) {
+    if (!m) continue;
+    for (int y = 0; y < m->height; ++y)
+      for (int x = 0; x < m->width; ++x) {
+        const float* p = &pixels[(size_t(y0 + y) * width + x) * 4];
+        Vec4 t(p[0], p[1], p[2], p[3]);
+        if (!isFinite(Vec3(t)) || !std::isfinite(t.w)) return false;
+        m->texels[size_t(y) * m->width + x] = t;
+      }
+    y0 += m->height;
+  }
+  return true;
+}
+
+void storeCached(const LightmapJob& job, const RenderOptions& options) {
+  if (options.lightmapCache.empty()) return;
+  std::error_code ec;
+  fs::create_directories(options.lightmapCache, ec);
+  if (ec) return;  // an unwritable cache only costs the next render a bake
+  int width = 0, height = 0;
+  for (const auto& m : job.maps->perInstance)
+    if (m) { width = std::max(width, m->width); height += m->height; }
+  if (width == 0 || height == 0) return;
+  std::vector<float> pixels(size_t(width) * height * 4, 0.0f);
+  int y0 = 0;
+  for (const auto& m : job.maps->perInstance) {
+    if (!m) continue;
+    for (int y = 0; y < m->height; ++y)
+      for (int x = 0; x < m->width; ++x) std::memcpy(&pixels[(size_t(y0 + y) * width + x) * 4], &m->texels[size_t(y) * m->width + x], 16);
+    y0 += m->height;
+  }
+  try {
+    writeAtomically(cachePath(options, job.key), [&](const std::string& tmp) {
+      OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::FLOAT);
+      spec.attribute("compression", "zip");
+      spec.attribute("glint:lightmapKey", fmt::format("{:016x}", job.key));
+      auto out = OIIO::ImageOutput::create(tmp);
+      if (!out || !out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) || !out->close())
+        throw RenderError("cannot write the light-map cache " + tmp);
+    });
+  } catch (const std::exception&) {
+    // The cache is an optimisation: a failed write leaves no file (writeAtomically) and no error.
+  }
+}
+
+}  // namespace
+
+std::string defaultLightmapCache() {
+  if (const char* x = std::getenv("XDG_CACHE_HOME"); x && *x) return (fs::path(x) / "glint" / "lightmaps").string();
+  if (const char* home = std::getenv("HOME"); home && *home) return (fs::path(home) / ".cache" / "glint" / "lightmaps").string();
+  return "";
+}
+
+std::vector<LightmapJob> prepareLightmaps(const Scene& scene, const RenderPlan& plan, const ShadeContext& shading, const RenderOptions& options) {
+  std::vector<LightmapJob> jobs;
+  for (uint32_t li = 0; li < scene.lights.size(); ++li) {
+    if (plan.shadowTechnique[li] != ShadowTechnique::Lightmap) continue;
+    const Light& light = scene.lights[li];
+    LightmapJob job;
+    job.light = li;
+    job.maps = std::make_unique<LightLightmaps>();
+    job.maps->perInstance.resize(scene.instances.size());
+    std::vector<char> baked(scene.instances.size(), light.lightmap.receivers.empty() ? 1 : 0);
+    for (uint32_t r : light.lightmap.receivers) baked[r] = 1;
+    for (uint32_t i = 0; i < scene.instances.size(); ++i) {
+      if (!baked[i] || shading.instances[i].mesh->triangleCount() == 0) continue;
+      job.maps->perInstance[i] = std::make_unique<Lightmap>(
+          makeLightmapAtlas(*shading.instances[i].mesh, shading.instances[i].renderFromObject, light.lightmap.density, light.lightmap.maxSize, scene.instances[i].name));
+    }
+    job.key = bakeKey(scene, light);
+    job.loaded = loadCached(job, options);
+    jobs.push_back(std::move(job));
+  }
+  return jobs;
+}
+
+uint64_t bakeLightmaps(std::vector<LightmapJob>& jobs, const Scene& scene, const ShadeContext& shading, const RayTracer& tracer, const RenderOptions& options) {
+  std::atomic<uint64_t> rays{0};
+  for (LightmapJob& job : jobs) {
+    if (job.loaded) continue;
+    const ShadingLight& sl = shading.lights[job.light];
+    const int n = std::max(1, scene.lights[job.light].lightmap.samples);
+    for (uint32_t i = 0; i < job.maps->perInstance.size(); ++i) {
+      Lightmap* lm = job.maps->perInstance[i].get();
+      if (!lm) continue;
+      const InstanceShading& inst = shading.instances[i];
+      const Mesh& mesh = *inst.mesh;
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, lm->charts.size(), 64), [&](const tbb::blocked_range<size_t>& range) {
+        uint64_t local = 0;
+        for (size_t t = range.begin(); t != range.end(); ++t) {
+          const LightmapChart& chart = lm->charts[t];
+          Vec3 p[3], nv[3];
+          float scale = 0.0f;
+          for (int k = 0; k < 3; ++k) {
+            const uint32_t v = mesh.indices[3 * t + k];
+            p[k] = Vec3(inst.renderFromObject * Vec4(mesh.positions[v], 1.0f));
+            nv[k] = inst.normalFromObject * mesh.normals[v];
+            scale = std::max({scale, std::abs(p[k].x), std::abs(p[k].y), std::abs(p[k].z)});
+          }
+          Vec3 ng = glm::cross(p[1] - p[0], p[2] - p[0]);
+          if (inst.mirrored) ng = -ng;
+          const float ngl = glm::length(ng);
+          if (!(ngl > 0.0f) || !std::isfinite(ngl)) continue;  // degenerate: its cell stays black, never looked up
+          ng /= ngl;
+          for (int y = chart.y0; y < chart.y1; ++y)
+            for (int x = chart.x0; x < chart.x1; ++x) {
+              Vec3 irradiance(0.0f);
+              float visible = 0.0f;
+              for (int sy = 0; sy < n; ++sy)
+                for (int sx = 0; sx < n; ++sx) {
+                  const Vec2 q(float(x) + (float(sx) + 0.5f) / float(n), float(y) + (float(sy) + 0.5f) / float(n));
+                  const Vec3 b = chartBarycentrics(chart, q);
+                  SurfacePoint<float> sp;
+                  sp.position = b.x * p[0] + b.y * p[1] + b.z * p[2];
+                  Vec3 nn = b.x * nv[0] + b.y * nv[1] + b.z * nv[2];
+                  const float nl = glm::length(nn);
+                  sp.normal = nl > 0.0f && std::isfinite(nl) ? nn / nl : ng;
+                  sp.toViewer = sp.normal;
+                  Vec3 l;
+                  float distance;
+                  const float weight = lightDirection(sl, sp, l, distance);
+                  if (!(weight > 0.0f)) { visible += 1.0f; continue; }  // nothing to block
+                  // The same shadow ray as the ray-traced reference (surface_shader.cpp).
+                  const Vec3 side = glm::dot(ng, l) >= 0.0f ? ng : -ng;
+                  const float tFar = std::isfinite(distance) ? distance * (1.0f - 1e-4f) : std::numeric_limits<float>::infinity();
+                  ++local;
+                  if (tracer.occluded(offsetRayOrigin(sp.position, side, scale), l, tFar)) continue;
+                  visible += 1.0f;
+                  irradiance += sl.light.diffuse * (weight * std::max(0.0f, glm::dot(sp.normal, l)));
+                }
+              const float inv = 1.0f / float(n * n);
+              lm->texels[size_t(y) * lm->width + x] = Vec4(irradiance * inv, visible * inv);
+            }
+        }
+        rays += local;
+      });
+    }
+    storeCached(job, options);
+  }
+  return rays;
+}
+
+}  // namespace glint

@@ -1,0 +1,36 @@
+// The light-map pass: for each light whose technique is "lightmap", an atlas per baked object
+// (texture/lightmap.h) whose texels hold the light's diffuse irradiance factor and visibility,
+// baked with Embree shadow rays — or read from the disk cache when a bake with the same inputs
+// exists. The key hashes everything the texels depend on: the light, the bake settings, every
+// object's geometry and placement (all of them occlude), and the camera position (the bake runs
+// in render space, so another viewpoint rounds differently; keying it keeps every render
+// reproducible whatever the cache holds). Materials are not in the key: the diffuse colour is
+// applied at shading, so material sweeps reuse the bake.
+#pragma once
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "app/renderer.h"
+#include "shading/surface_shader.h"
+
+namespace glint {
+
+struct LightmapJob {
+  uint32_t light = 0;
+  std::unique_ptr<LightLightmaps> maps;
+  uint64_t key = 0;
+  bool loaded = false;  // filled from the cache
+};
+
+// Atlases and keys for every light-mapped light, and the cached texels where the cache has them.
+std::vector<LightmapJob> prepareLightmaps(const Scene& scene, const RenderPlan& plan, const ShadeContext& shading, const RenderOptions& options);
+
+// Bakes the jobs the cache did not fill (parallel, deterministic), and stores them in the cache.
+// Returns the shadow rays traced.
+uint64_t bakeLightmaps(std::vector<LightmapJob>& jobs, const Scene& scene, const ShadeContext& shading, const RayTracer& tracer, const RenderOptions& options);
+
+// The default cache folder: $XDG_CACHE_HOME/glint/lightmaps or ~/.cache/glint/lightmaps ("" if neither).
+std::string defaultLightmapCache();
+
+}  // namespace glint

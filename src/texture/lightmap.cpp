@@ -1,0 +1,116 @@
+#include "texture/lightmap.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <numeric>
+
+namespace glint {
+
+namespace {
+constexpr int kGutter = 1;  // texels around each chart: what a bilinear tap at the border reads
+
+struct ChartShape {
+  Vec2 corner[3];  // in scene units, longest edge from corner[a] along +u
+  float width = 0.0f, height = 0.0f;
+};
+
+ChartShape chartShape(const Vec3 p[3]) {
+  ChartShape s;
+  int base = 0;
+  float longest = -1.0f;
+  for (int k = 0; k < 3; ++k) {
+    float len = glm::length(p[(k + 1) % 3] - p[k]);
+    if (len > longest) { longest = len; base = k; }
+  }
+  const Vec3 a = p[base], b = p[(base + 1) % 3], c = p[(base + 2) % 3];
+  const float len = glm::length(b - a);
+  if (!(len > 0.0f) || !std::isfinite(len)) return s;  // degenerate: an empty chart
+  const Vec3 u = (b - a) / len;
+  const float cx = glm::dot(c - a, u);
+  const float cy = glm::length(glm::cross(c - a, u));
+  s.corner[base] = Vec2(0.0f);
+  s.corner[(base + 1) % 3] = Vec2(len, 0.0f);
+  s.corner[(base + 2) % 3] = Vec2(std::clamp(cx, 0.0f, len), std::isfinite(cy) ? cy : 0.0f);  // the apex lies over the longest edge
+  s.width = len;
+  s.height = s.corner[(base + 2) % 3].y;
+  return s;
+}
+}  // namespace
+
+Lightmap makeLightmapAtlas(const Mesh& mesh, const Mat4& renderFromObject, float density, int maxSize, const std::string& objectName) {
+  Lightmap lm;
+  const size_t n = mesh.triangleCount();
+  std::vector<ChartShape> shapes(n);
+  for (size_t t = 0; t < n; ++t) {
+    Vec3 p[3];
+    for (int k = 0; k < 3; ++k) p[k] = Vec3(renderFromObject * Vec4(mesh.positions[mesh.indices[3 * t + k]], 1.0f));
+    shapes[t] = chartShape(p);
+  }
+  // Cell size at a density, gutter included; at least one texel inside.
+  auto cellW = [&](const ChartShape& s, float d) { return int(std::ceil(std::min(s.width * d, 65536.0f))) + 1 + 2 * kGutter; };
+  auto cellH = [&](const ChartShape& s, float d) { return int(std::ceil(std::min(s.height * d, 65536.0f))) + 1 + 2 * kGutter; };
+  const double budget = double(maxSize) * double(maxSize);
+  auto texelsAt = [&](float d) {
+    double total = 0.0;
+    for (const ChartShape& s : shapes) total += double(cellW(s, d)) * double(cellH(s, d));
+    return total;
+  };
+  if (texelsAt(0.0f) > budget)
+    throw InputError(fmt::format("the light map of {} needs at least {:.0f} texels for its {} triangles, more than max_size² = {}²: raise max_size or bake fewer objects",
+                                 objectName, texelsAt(0.0f), n, maxSize));
+  float d = density;
+  for (int iter = 0; iter < 64 && texelsAt(d) > budget; ++iter) d *= 0.9f;  // lower the density until the atlas fits
+  lm.density = d;
+
+  // Shelf packing, tallest cells first (ties by index: deterministic).
+  std::vector<uint32_t> order(n);
+  std::iota(order.begin(), order.end(), 0u);
+  std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) { return cellH(shapes[a], d) > cellH(shapes[b], d); });
+  int widest = 1;
+  for (const ChartShape& s : shapes) widest = std::max(widest, cellW(s, d));
+  const int width = std::max(widest, int(std::ceil(std::sqrt(texelsAt(d) * 1.1))));
+  lm.charts.resize(n);
+  int x = 0, y = 0, shelf = 0;
+  for (uint32_t t : order) {
+    const int w = cellW(shapes[t], d), h = cellH(shapes[t], d);
+    if (x + w > width) { x = 0; y += shelf; shelf = 0; }
+    LightmapChart& c = lm.charts[t];
+    c.x0 = x; c.y0 = y; c.x1 = x + w; c.y1 = y + h;
+    for (int k = 0; k < 3; ++k) c.corner[k] = Vec2(float(x + kGutter) + 0.5f, float(y + kGutter) + 0.5f) + shapes[t].corner[k] * d;
+    x += w;
+    shelf = std::max(shelf, h);
+  }
+  lm.width = width;
+  lm.height = std::max(1, y + shelf);
+  lm.texels.assign(size_t(lm.width) * lm.height, Vec4(0.0f));
+  return lm;
+}
+
+Vec3 chartBarycentrics(const LightmapChart& c, const Vec2& q) {
+  const Vec2 e1 = c.corner[1] - c.corner[0], e2 = c.corner[2] - c.corner[0], r = q - c.corner[0];
+  const float det = e1.x * e2.y - e2.x * e1.y;
+  if (!(std::abs(det) > 0.0f)) return Vec3(1.0f / 3.0f);  // a degenerate chart: its centroid
+  float b1 = (r.x * e2.y - e2.x * r.y) / det, b2 = (e1.x * r.y - r.x * e1.y) / det;
+  float b0 = 1.0f - b1 - b2;
+  // Outside: clamp onto the triangle (negative weights to 0, renormalised). Not the exact
+  // nearest point, but continuous across the border and inside the triangle.
+  b0 = std::max(b0, 0.0f); b1 = std::max(b1, 0.0f); b2 = std::max(b2, 0.0f);
+  const float sum = b0 + b1 + b2;
+  return sum > 0.0f ? Vec3(b0, b1, b2) / sum : Vec3(1.0f / 3.0f);
+}
+
+Vec4 Lightmap::sample(uint32_t primitive, const Vec3& b) const {
+  if (primitive >= charts.size() || texels.empty()) return Vec4(0.0f, 0.0f, 0.0f, 1.0f);
+  const LightmapChart& c = charts[primitive];
+  const Vec2 q = b.x * c.corner[0] + b.y * c.corner[1] + b.z * c.corner[2];
+  // Bilinear between texel centres, taps clamped to the chart's cell (its gutter holds the border).
+  const float fx = std::clamp(q.x - 0.5f, float(c.x0), float(c.x1 - 1)), fy = std::clamp(q.y - 0.5f, float(c.y0), float(c.y1 - 1));
+  const int ix = std::min(int(fx), c.x1 - 1), iy = std::min(int(fy), c.y1 - 1);
+  const int jx = std::min(ix + 1, c.x1 - 1), jy = std::min(iy + 1, c.y1 - 1);
+  const float tx = fx - float(ix), ty = fy - float(iy);
+  auto at = [&](int xx, int yy) { return texels[size_t(yy) * width + xx]; };
+  return (1.0f - ty) * ((1.0f - tx) * at(ix, iy) + tx * at(jx, iy)) + ty * ((1.0f - tx) * at(ix, jy) + tx * at(jx, jy));
+}
+
+}  // namespace glint
