@@ -161,9 +161,15 @@ SweepResult runSweep(const SweepOptions& opt) {
   j["threshold"] = res.threshold;
   j["relmse_epsilon"] = kRelMseEpsilon;
   j["variants"] = nlohmann::ordered_json::array();
+  // RFC 4180: a quoted field doubles its quotes (labels hold JSON values such as {"technique": …}).
+  auto csvField = [](const std::string& f) {
+    std::string q = "\"";
+    for (char ch : f) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+    return q + "\"";
+  };
   for (const auto& v : res.variants) {
     const auto& e = v.errors;
-    csv += fmt::format("\"{}\",{:.6f},{:.6g},{:.3f},{:.6g},{:.6g},{:.4f},{:.6f},{:.6f},{}\n", v.label, v.seconds, e.rmse, e.psnr, e.relMse, e.maxAbs,
+    csv += fmt::format("{},{:.6f},{:.6g},{:.3f},{:.6g},{:.6g},{:.4f},{:.6f},{:.6f},{}\n", csvField(v.label), v.seconds, e.rmse, e.psnr, e.relMse, e.maxAbs,
                        e.percentAbove, e.flip, e.ssim, v.pareto ? 1 : 0);
     nlohmann::ordered_json phases = nlohmann::ordered_json::object();
     for (const auto& [n, s] : v.phases) phases[n] = s;

@@ -25,7 +25,7 @@ struct ClipPolygon {
 // so that only triangles that would overflow fixed point are clipped there.
 struct ClipPlanes {
   double guardX = 1.0, guardY = 1.0;
-  bool far = true;  // false under depth clamp: only near and the guard band clip
+  bool far = true;  // false for passes without far clipping: only near and the guard band clip
 };
 
 // Out-code bits of a vertex against the view frustum proper (not the guard band).

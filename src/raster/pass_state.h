@@ -35,9 +35,11 @@ struct PassState {
   DepthTest depthTest = DepthTest::Greater;
   bool depthWrite = true;
   bool cullBackFaces = true;  // per draw, a two-sided material turns culling off
-  // ARB_depth_clamp: no far-plane clipping, depth clamped to [0, 1], so that geometry at infinity
-  // (shadow volumes' far caps, w = 0) rasterizes at the far plane instead of being clipped away.
-  bool depthClamp = false;
+  // false: no far-plane clipping (what ARB_depth_clamp is used for), so that geometry at infinity
+  // (shadow volumes' far caps, w = 0) rasterizes instead of being clipped away. Depths beyond the
+  // far plane are not clamped to it, as GL would: they stay slightly below 0 (reversed-Z), so they
+  // still order correctly and a volume's depth plane is not bent by a clamped vertex.
+  bool farClip = true;
   StencilState stencil;
 };
 

@@ -50,21 +50,27 @@ void renderFace(ShadowMapFace& f, const std::vector<ShadowCaster>& casters, uint
   state.cullBackFaces = false;
   SetupCounters counters;
   TriangleBins bins = setupAndBin(draws, state, Viewport{f.resolution, f.resolution}, counters);
-  f.distance.assign(size_t(f.resolution) * size_t(f.resolution), std::numeric_limits<float>::infinity());
+  // Not cleared here: every tile writes all of its texels (+∞ where nothing is), in parallel, so
+  // the pages of a large map are first touched by the threads that fill them.
+  f.distance.resize(size_t(f.resolution) * size_t(f.resolution));
   const float n = f.near, fa = f.far;
   std::atomic<uint64_t> frags{0};
+  const float none = std::numeric_limits<float>::infinity();
   tbb::parallel_for(0, bins.grid.count(), [&](int tile) {
-    if (bins.tileIsEmpty(tile)) return;
+    const TileRect r = tileRect(bins.grid, tile);
+    if (bins.tileIsEmpty(tile)) {
+      for (int y = r.y0; y < r.y1; ++y) std::fill_n(&f.distance[size_t(y) * size_t(f.resolution) + size_t(r.x0)], r.x1 - r.x0, none);
+      return;
+    }
     auto vis = std::make_unique<TileTarget>();
     frags += rasterizeTile(bins, tile, state, *vis);
-    const TileRect& r = vis->rect;
     for (int y = r.y0; y < r.y1; ++y)
       for (int x = r.x0; x < r.x1; ++x) {
         const float d = vis->depth[vis->index(x, y)];
-        if (!(d > 0.0f)) continue;  // cleared (−1) or at the far plane: nothing
+        float t = none;  // cleared (−1) or at the far plane: nothing
         // Invert the reversed-Z projection of plan/view.h: perspective d = n(f − t)/((f − n)t),
         // orthographic d = (f − t)/(f − n).
-        const float t = f.orthographic ? fa - d * (fa - n) : n * fa / (d * (fa - n) + n);
+        if (d > 0.0f) t = f.orthographic ? fa - d * (fa - n) : n * fa / (d * (fa - n) + n);
         f.distance[size_t(y) * size_t(f.resolution) + size_t(x)] = t;
       }
   });

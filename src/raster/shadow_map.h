@@ -10,6 +10,7 @@
 #pragma once
 #include <vector>
 
+#include "core/large_buffer.h"
 #include "core/math.h"
 #include "raster/pass_state.h"
 #include "scene/scene.h"
@@ -24,7 +25,7 @@ struct ShadowMapFace {
   float halfExtent = 1.0f;                // orthographic: half width = half height
   float near = 0.01f, far = 100.0f;
   int resolution = 0;
-  std::vector<float> distance;            // resolution², row 0 at the top (+up)
+  FrameVector<float> distance;            // resolution², row 0 at the top (+up); huge pages, first touched by the pass
 };
 
 struct ShadowMap {

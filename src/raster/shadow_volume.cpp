@@ -215,7 +215,7 @@ PassState shadowVolumeState(bool zFail, int bits) {
   s.depthTest = DepthTest::Greater;
   s.depthWrite = false;
   s.cullBackFaces = false;
-  s.depthClamp = true;
+  s.farClip = false;
   s.stencil.enabled = true;
   s.stencil.test = StencilTest::Always;
   s.stencil.bits = bits;

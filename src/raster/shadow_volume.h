@@ -3,8 +3,8 @@
 // surface hides from the light: near caps (the light-facing triangles themselves), sides (the
 // silhouette edges extruded to infinity) and far caps (the caps projected to infinity; a
 // directional light's far cap is one point and is left out). Extruded vertices are homogeneous
-// with w = 0, so the volume is closed and reaches infinity exactly; the pass draws it with depth
-// clamp so that the far cap is not clipped by the far plane.
+// with w = 0, so the volume is closed and reaches infinity exactly; the pass draws it without
+// far-plane clipping (PassState::farClip) so that the far cap is not clipped away.
 //
 // Counting against the visible depth, lit ⇔ count = 0:
 //   z-pass: +1 for front faces, −1 for back faces where the depth test passes (in front of the surface);

@@ -95,9 +95,9 @@ TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& st
   TriangleBins out;
   out.grid = TileGrid(vp.width, vp.height);
   ClipPlanes planes = guardBand(vp);
-  planes.far = !state.depthClamp;
-  // Under depth clamp nothing is culled or clipped for lying beyond the far plane.
-  const uint32_t frustumMask = state.depthClamp ? ~32u : ~0u;
+  planes.far = state.farClip;
+  // Without far clipping nothing is culled for lying beyond the far plane either.
+  const uint32_t frustumMask = state.farClip ? ~0u : ~32u;
   const Projector proj{0.5 * vp.width, 0.5 * vp.height};
 
   // Vertex stage: clip-space position, out-codes and, where no clipping is needed, the snapped
@@ -118,7 +118,7 @@ TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& st
         if (v.clipCode == 0) {
           double iw = 1.0 / static_cast<double>(c.w);  // w > 0: ensured by the near-plane code
           proj.snap(c.x * iw, c.y * iw, v.x, v.y);
-          v.depth = static_cast<float>(state.depthClamp ? std::clamp(c.z * iw, 0.0, 1.0) : c.z * iw);
+          v.depth = static_cast<float>(c.z * iw);
           v.invW = static_cast<float>(iw);
         } else {
           v.x = v.y = 0;
@@ -189,7 +189,7 @@ TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& st
         if (!(q.w > 0.0) || !std::isfinite(q.x + q.y + q.z + q.w)) { ok = false; break; }
         double iw = 1.0 / q.w;
         proj.snap(q.x * iw, q.y * iw, sx[k], sy[k]);
-        sd[k] = static_cast<float>(std::clamp(q.z * iw, 0.0, 1.0));
+        sd[k] = static_cast<float>(state.farClip ? std::clamp(q.z * iw, 0.0, 1.0) : std::min(q.z * iw, 1.0));
         siw[k] = static_cast<float>(iw);
       }
       if (!ok) { ++writer.degenerate; continue; }

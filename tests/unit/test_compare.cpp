@@ -159,3 +159,43 @@ TEST(Compare, SceneSweepWritesResults) {
   for (size_t p = page.find("data:image/png;base64,"); p != std::string::npos; p = page.find("data:image/png;base64,", p + 1)) ++images;
   EXPECT_EQ(images, 1 + 2 * r.variants.size());
 }
+
+// Variant labels holding JSON values ({"technique": …}) are valid CSV: quotes doubled, so every
+// row parses into the header's ten fields. And on the thin-occluder scene the shadow map's bias
+// leaks light under the plate where stencil volumes do not.
+TEST(Compare, CsvQuotesJsonLabelsAndThinOccludersLeakOnlyInShadowMaps) {
+  SweepOptions o;
+  o.scenePath = sourcePath("scenes/compare-shadows-thin.json");
+  o.outDir = outputPath("compare-shadows-thin");
+  o.repeat = 1;
+  o.quiet = true;
+  SweepResult r = runSweep(o);
+  std::ifstream in(fs::path(o.outDir) / "results.csv");
+  std::string line;
+  std::getline(in, line);
+  size_t rows = 0;
+  while (std::getline(in, line)) {
+    ++rows;
+    size_t fields = 1;
+    bool quoted = false;
+    for (size_t i = 0; i < line.size(); ++i) {
+      if (line[i] == '"') {
+        if (quoted && i + 1 < line.size() && line[i + 1] == '"') { ++i; continue; }  // an escaped quote
+        quoted = !quoted;
+      } else if (line[i] == ',' && !quoted) {
+        ++fields;
+      }
+    }
+    EXPECT_FALSE(quoted) << line;
+    EXPECT_EQ(fields, 10u) << line;
+  }
+  EXPECT_EQ(rows, r.variants.size());
+  double shadowMapDefault = -1.0, stencil = -1.0;
+  for (const auto& v : r.variants) {
+    if (v.label == R"(lights.sun.shadow={"resolution":1024,"technique":"shadowmap"})") shadowMapDefault = v.errors.rmse;
+    if (v.label == "lights.sun.shadow=stencil") stencil = v.errors.rmse;
+  }
+  ASSERT_GE(shadowMapDefault, 0.0);
+  ASSERT_GE(stencil, 0.0);
+  EXPECT_GT(shadowMapDefault, 5.0 * stencil) << "the bias should leak light under the 0.01-high plate";
+}

@@ -84,12 +84,13 @@ TEST(StencilShadow, EqualsRayTracedExceptOnBoundaryPixels) {
       for (Light& l : none.lights) l.shadow = ShadowTechnique::None;
       const Agreement g = agreement(render(s), renderReference(s), render(none));
       EXPECT_GT(g.shadowed, 1000u);
-      // Off the shadow boundary the two may differ only where depths nearly tie: a volume side
-      // leaves the surface at the light's silhouette, so next to it the side and the surface have
-      // almost the same depth (one pixel on the torus in 49 152 for the spot light).
+      // The two may differ only where depths nearly tie: a volume side leaves the surface at the
+      // light's silhouette, so next to it the side and the surface have almost the same depth (one
+      // pixel on the torus in 49 152 for the spot light, none for the others). Before volume
+      // depths stopped being clamped at the far plane, 1–3 % of the boundary pixels flipped.
       EXPECT_LE(g.offBoundary, 2u) << g.where;
-      EXPECT_LT(double(g.disagree), 0.1 * double(g.boundary)) << g.disagree << " of " << g.boundary << " boundary pixels";
-      if (g.offBoundary || g.disagree * 10 >= g.boundary) {
+      EXPECT_LE(g.disagree, 2u) << g.disagree << " of " << g.boundary << " boundary pixels";
+      if (g.disagree > 2) {
         writeFailureImages(fmt::format("stencil-{}-{}", light, mode), filmImage(render(s), false), filmImage(renderReference(s), false));
       }
       RecordProperty(fmt::format("disagree_{}_{}", light, mode), fmt::format("{} of {} boundary pixels ({} shadowed), {} off the boundary:{}", g.disagree, g.boundary, g.shadowed, g.offBoundary, g.where));
