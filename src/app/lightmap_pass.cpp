@@ -33,7 +33,7 @@ struct Hasher {
 
 uint64_t bakeKey(const Scene& scene, const Light& light) {
   Hasher h;
-  const char version[] = "glint-lightmap-1";
+  const char version[] = "glint-lightmap-2";
   h.bytes(version, sizeof version);
   h.value(light.type); h.value(light.diffuse); h.value(light.position); h.value(light.direction);
   h.value(light.cutoffDegrees); h.value(light.spotExponent); h.value(light.attenuation);
@@ -44,7 +44,7 @@ uint64_t bakeKey(const Scene& scene, const Light& light) {
     h.value(inst.worldFromObject);
     h.value(inst.mesh);
   }
-  for (const auto& m : scene.meshes) { h.vec(m->positions); h.vec(m->normals); h.vec(m->indices); }
+  for (const auto& m : scene.meshes) { h.vec(m->positions); h.vec(m->normals); h.vec(m->indices); h.vec(m->lightmapUvs); }
   return h.h;
 }
 
@@ -133,8 +133,19 @@ std::vector<LightmapJob> prepareLightmaps(const Scene& scene, const RenderPlan& 
     for (uint32_t r : light.lightmap.receivers) baked[r] = 1;
     for (uint32_t i = 0; i < scene.instances.size(); ++i) {
       if (!baked[i] || shading.instances[i].mesh->triangleCount() == 0) continue;
-      job.maps->perInstance[i] = std::make_unique<Lightmap>(
-          makeLightmapAtlas(*shading.instances[i].mesh, shading.instances[i].renderFromObject, light.lightmap.density, light.lightmap.maxSize, scene.instances[i].name));
+      const Mesh& mesh = *shading.instances[i].mesh;
+      const Mat4& renderFromObject = shading.instances[i].renderFromObject;
+      // The model's own light-map unwrap (glTF TEXCOORD_1) when it is one, else automatic charts.
+      if (!mesh.lightmapUvs.empty()) {
+        Lightmap own = makeLightmapFromTexcoord1(mesh, renderFromObject, light.lightmap.density, light.lightmap.maxSize);
+        if (own.validUnwrap()) {
+          job.maps->perInstance[i] = std::make_unique<Lightmap>(std::move(own));
+          ++job.texcoord1Used;
+          continue;
+        }
+        ++job.texcoord1Rejected;
+      }
+      job.maps->perInstance[i] = std::make_unique<Lightmap>(makeLightmapAtlas(mesh, renderFromObject, light.lightmap.density, light.lightmap.maxSize, scene.instances[i].name));
     }
     job.key = bakeKey(scene, light);
     job.loaded = loadCached(job, options);
@@ -171,8 +182,18 @@ uint64_t bakeLightmaps(std::vector<LightmapJob>& jobs, const Scene& scene, const
           const float ngl = glm::length(ng);
           if (!(ngl > 0.0f) || !std::isfinite(ngl)) continue;  // degenerate: its cell stays black, never looked up
           ng /= ngl;
-          for (int y = chart.y0; y < chart.y1; ++y)
-            for (int x = chart.x0; x < chart.x1; ++x) {
+          // Automatic charts bake their whole cell; a TEXCOORD_1 unwrap bakes the texels this
+          // triangle owns (within its bounding box) and dilates the rest afterwards.
+          int bx0 = chart.x0, by0 = chart.y0, bx1 = chart.x1, by1 = chart.y1;
+          if (lm->fromTexcoord1) {
+            bx0 = std::max(0, int(std::floor(std::min({chart.corner[0].x, chart.corner[1].x, chart.corner[2].x}))));
+            by0 = std::max(0, int(std::floor(std::min({chart.corner[0].y, chart.corner[1].y, chart.corner[2].y}))));
+            bx1 = std::min(lm->width, int(std::ceil(std::max({chart.corner[0].x, chart.corner[1].x, chart.corner[2].x}))) + 1);
+            by1 = std::min(lm->height, int(std::ceil(std::max({chart.corner[0].y, chart.corner[1].y, chart.corner[2].y}))) + 1);
+          }
+          for (int y = by0; y < by1; ++y)
+            for (int x = bx0; x < bx1; ++x) {
+              if (lm->fromTexcoord1 && lm->owner[size_t(y) * lm->width + x] != int32_t(t)) continue;
               Vec3 irradiance(0.0f);
               float visible = 0.0f;
               for (int sy = 0; sy < n; ++sy)
@@ -203,6 +224,7 @@ uint64_t bakeLightmaps(std::vector<LightmapJob>& jobs, const Scene& scene, const
         }
         rays += local;
       });
+      if (lm->fromTexcoord1) dilateLightmap(*lm, 2);
     }
     storeCached(job, options);
   }

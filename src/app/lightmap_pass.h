@@ -21,6 +21,7 @@ struct LightmapJob {
   std::unique_ptr<LightLightmaps> maps;
   uint64_t key = 0;
   bool loaded = false;  // filled from the cache
+  int texcoord1Used = 0, texcoord1Rejected = 0;  // objects baked on their TEXCOORD_1 unwrap, or not (overlapping / outside [0, 1]²)
 };
 
 // Atlases and keys for every light-mapped light, and the cached texels where the cache has them.

@@ -206,9 +206,13 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
       bakeTracer.reset();  // the bake's BVH is not needed by the raster passes
       for (const LightmapJob& j : lightmaps) shading.lightmaps[j.light] = j.maps.get();
       shading.anyLightmap = !lightmaps.empty();
+      int own = 0, rejected = 0;
+      for (const LightmapJob& j : lightmaps) { own += j.texcoord1Used; rejected += j.texcoord1Rejected; }
       for (PlannedPass& p : stats.passes)
         if (p.name == "shadow.lightmap")
-          p.reason += fmt::format(": {} texels; {} light(s) from the cache, {} baked", stats.lightmapTexels, stats.lightmapsLoaded, stats.lightmapsBaked);
+          p.reason += fmt::format(": {} texels; {} light(s) from the cache, {} baked; {} object(s) on their TEXCOORD_1 unwrap{}", stats.lightmapTexels,
+                                  stats.lightmapsLoaded, stats.lightmapsBaked, own,
+                                  rejected ? fmt::format(", {} TEXCOORD_1 set(s) not an unwrap (overlapping or outside [0, 1]²): automatic charts", rejected) : "");
     }
     stats.addPhase("allocate", sw.lap());
 

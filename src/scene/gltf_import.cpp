@@ -346,6 +346,13 @@ LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& 
           for (size_t v = 0; v < mesh.uvs.size(); ++v) mesh.uvs[v] = Vec2(t[2 * v], t[2 * v + 1]);
         }
       }
+      if (auto uv = prim.attributes.find("TEXCOORD_1"); uv != prim.attributes.end()) {
+        std::vector<float> t = rd.floats(uv->second, 2, "TEXCOORD_1");
+        if (t.size() / 2 == mesh.positions.size()) {
+          mesh.lightmapUvs.resize(mesh.positions.size());
+          for (size_t v = 0; v < mesh.lightmapUvs.size(); ++v) mesh.lightmapUvs[v] = Vec2(t[2 * v], t[2 * v + 1]);
+        }
+      }
       if (auto tan = prim.attributes.find("TANGENT"); tan != prim.attributes.end()) {
         std::vector<float> t = rd.floats(tan->second, 4, "TANGENT");
         if (t.size() / 4 == mesh.positions.size()) {

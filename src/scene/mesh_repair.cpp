@@ -73,6 +73,9 @@ RepairReport repairMesh(Mesh& mesh) {
     if (!std::isfinite(t.x) || !std::isfinite(t.y) || !std::isfinite(t.z) || !std::isfinite(t.w)) t = Vec4(0.0f, 0.0f, 0.0f, 1.0f);
   for (auto& uv : mesh.uvs)
     if (!isFinite(uv)) { uv = Vec2(0.0f); ++rep.uvsRepaired; }
+  if (!mesh.lightmapUvs.empty() && mesh.lightmapUvs.size() != nv) mesh.lightmapUvs.clear();
+  for (auto& uv : mesh.lightmapUvs)
+    if (!isFinite(uv)) { uv = Vec2(0.0f); ++rep.uvsRepaired; }
 
   mesh.bounds = Bounds3{};
   for (size_t t = 0; t < mesh.indices.size(); ++t) mesh.bounds.extend(mesh.positions[mesh.indices[t]]);

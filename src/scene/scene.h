@@ -176,6 +176,7 @@ struct Mesh {
   std::vector<Vec3> normals;   // one per position (computed at load when absent)
   std::vector<Vec2> uvs;       // TEXCOORD_0 when present, else empty
   std::vector<Vec4> tangents;  // glTF TANGENT (xyz, w = bitangent sign) when present, else empty
+  std::vector<Vec2> lightmapUvs;  // glTF TEXCOORD_1 when present (a light-map unwrap), else empty
   std::vector<uint32_t> indices;  // three per triangle
   Bounds3 bounds;
 

@@ -87,6 +87,85 @@ Lightmap makeLightmapAtlas(const Mesh& mesh, const Mat4& renderFromObject, float
   return lm;
 }
 
+Lightmap makeLightmapFromTexcoord1(const Mesh& mesh, const Mat4& renderFromObject, float density, int maxSize) {
+  Lightmap lm;
+  lm.fromTexcoord1 = true;
+  const size_t n = mesh.triangleCount();
+  double worldArea = 0.0, uvArea = 0.0;
+  for (size_t t = 0; t < n; ++t) {
+    const uint32_t* v = &mesh.indices[3 * t];
+    const Vec3 a(renderFromObject * Vec4(mesh.positions[v[0]], 1.0f)), b(renderFromObject * Vec4(mesh.positions[v[1]], 1.0f)),
+        c(renderFromObject * Vec4(mesh.positions[v[2]], 1.0f));
+    worldArea += 0.5 * glm::length(glm::cross(DVec3(b - a), DVec3(c - a)));
+    const Vec2 e1 = mesh.lightmapUvs[v[1]] - mesh.lightmapUvs[v[0]], e2 = mesh.lightmapUvs[v[2]] - mesh.lightmapUvs[v[0]];
+    uvArea += 0.5 * std::abs(double(e1.x) * e2.y - double(e2.x) * e1.y);
+  }
+  // S² · uvArea texels cover worldArea · density² texels' worth of surface. An unwrap with no
+  // area maps nothing: one texel.
+  const double side = uvArea > 0.0 && std::isfinite(worldArea) ? double(density) * std::sqrt(worldArea / uvArea) : 1.0;
+  const int size = static_cast<int>(std::clamp(std::ceil(side), 1.0, double(maxSize)));
+  lm.width = lm.height = size;
+  lm.density = float(double(size) / std::max(side, 1e-30) * density);
+  lm.texels.assign(size_t(size) * size, Vec4(0.0f));
+  lm.owner.assign(size_t(size) * size, -1);
+  lm.charts.resize(n);
+  for (size_t t = 0; t < n; ++t) {
+    LightmapChart& c = lm.charts[t];
+    c.x0 = c.y0 = 0;
+    c.x1 = c.y1 = size;
+    for (int k = 0; k < 3; ++k) {
+      const Vec2 uv = mesh.lightmapUvs[mesh.indices[3 * t + k]];
+      if (uv.x < -1e-4f || uv.y < -1e-4f || uv.x > 1.0001f || uv.y > 1.0001f) lm.outsideUnitSquare = true;
+      c.corner[k] = uv * float(size);
+    }
+    // Owner of each texel whose centre lies inside (edges inclusive), first triangle wins.
+    const float minX = std::min({c.corner[0].x, c.corner[1].x, c.corner[2].x}), maxX = std::max({c.corner[0].x, c.corner[1].x, c.corner[2].x});
+    const float minY = std::min({c.corner[0].y, c.corner[1].y, c.corner[2].y}), maxY = std::max({c.corner[0].y, c.corner[1].y, c.corner[2].y});
+    const int x0 = std::max(0, int(std::floor(minX))), x1 = std::min(size - 1, int(std::ceil(maxX)));
+    const int y0 = std::max(0, int(std::floor(minY))), y1 = std::min(size - 1, int(std::ceil(maxY)));
+    const Vec2 e1 = c.corner[1] - c.corner[0], e2 = c.corner[2] - c.corner[0];
+    const float det = e1.x * e2.y - e2.x * e1.y;
+    if (!(std::abs(det) > 0.0f) || !std::isfinite(det)) continue;
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const Vec2 r = Vec2(float(x) + 0.5f, float(y) + 0.5f) - c.corner[0];
+        const float b1 = (r.x * e2.y - e2.x * r.y) / det, b2 = (e1.x * r.y - r.x * e1.y) / det;
+        if (b1 < -1e-6f || b2 < -1e-6f || b1 + b2 > 1.0f + 1e-6f) continue;
+        int32_t& o = lm.owner[size_t(y) * size + x];
+        if (o < 0) { o = int32_t(t); ++lm.claimedTexels; }
+        else if (b1 > 1e-3f && b2 > 1e-3f && b1 + b2 < 1.0f - 1e-3f) ++lm.overlappingTexels;  // strictly inside: not a shared edge
+      }
+  }
+  return lm;
+}
+
+void dilateLightmap(Lightmap& lm, int passes) {
+  if (lm.owner.empty()) return;
+  std::vector<char> valid(lm.owner.size());
+  for (size_t i = 0; i < valid.size(); ++i) valid[i] = lm.owner[i] >= 0;
+  for (int pass = 0; pass < passes; ++pass) {
+    std::vector<char> next = valid;
+    std::vector<Vec4> out = lm.texels;
+    for (int y = 0; y < lm.height; ++y)
+      for (int x = 0; x < lm.width; ++x) {
+        const size_t i = size_t(y) * lm.width + x;
+        if (valid[i]) continue;
+        Vec4 sum(0.0f);
+        int count = 0;
+        for (int dy = -1; dy <= 1; ++dy)
+          for (int dx = -1; dx <= 1; ++dx) {
+            const int xx = x + dx, yy = y + dy;
+            if (xx < 0 || yy < 0 || xx >= lm.width || yy >= lm.height) continue;
+            const size_t j = size_t(yy) * lm.width + xx;
+            if (valid[j]) { sum += lm.texels[j]; ++count; }
+          }
+        if (count) { out[i] = sum / float(count); next[i] = 1; }
+      }
+    lm.texels.swap(out);
+    valid.swap(next);
+  }
+}
+
 Vec3 chartBarycentrics(const LightmapChart& c, const Vec2& q) {
   const Vec2 e1 = c.corner[1] - c.corner[0], e2 = c.corner[2] - c.corner[0], r = q - c.corner[0];
   const float det = e1.x * e2.y - e2.x * e1.y;

@@ -146,3 +146,41 @@ TEST(Lightmap, PlanAndReference) {
   EXPECT_EQ(none.stats.lightmapTexels, 0u);
   EXPECT_FALSE(none.stats.embreeDeviceCreated);
 }
+
+// TEXCOORD_1 is used when it is an unwrap. MultiUVTest's is not (all six faces share one square):
+// it is detected and reported, and the automatic charts bake it instead, still matching the
+// ray-traced lighting. A plane whose TEXCOORD_1 is its (valid) UV layout bakes on it, with the
+// texels no triangle owns dilated, and matches too.
+TEST(Lightmap, UsesTexcoord1OnlyWhenItIsAnUnwrap) {
+  const std::string text = fmt::format(R"({{"glint": 1, "film": {{"width": 128, "height": 96}},
+    "camera": {{"fov": 40, "look_at": {{"eye": [3.5, 3, 4.5], "target": [0, 0.3, 0]}}}},
+    "materials": {{"m": {{"ambient": 0, "diffuse": 0.9}}}},
+    "objects": [{{"name": "cube", "shape": {{"type": "gltf", "file": "{}", "import_lights": false}}, "material": "m", "transform": {{"translate": [0, 1, 0], "scale": 0.6}}}},
+                {{"name": "floor", "shape": {{"type": "plane", "size": 6, "subdivisions": 3}}, "material": "m"}}],
+    "lights": [{{"type": "point", "position": [1.5, 3, 1], "shadow": {{"technique": "lightmap", "density": 48}}}}]}})",
+                                       sourcePath("scenes/assets/multiuv/MultiUVTest.gltf"));
+  Scene s = sceneFromText(text);
+  ASSERT_FALSE(s.meshes[s.instances[0].mesh]->lightmapUvs.empty()) << "TEXCOORD_1 should be read";
+  // The floor's TEXCOORD_1: its own UVs, a valid unwrap of a plane.
+  auto floor = std::make_shared<Mesh>(*s.meshes[s.instances[1].mesh]);
+  floor->lightmapUvs = floor->uvs;
+  s.meshes[s.instances[1].mesh] = floor;
+  RenderResult r = renderScene(s);
+  bool reported = false;
+  for (const PlannedPass& p : r.stats.passes)
+    reported |= p.name == "shadow.lightmap" && p.reason.find("1 object(s) on their TEXCOORD_1 unwrap, 1 TEXCOORD_1 set(s) not an unwrap") != std::string::npos;
+  std::string reasons;
+  for (const PlannedPass& p : r.stats.passes) reasons += p.reason + "\n";
+  EXPECT_TRUE(reported) << reasons;
+  const Film reference = renderReference(s);
+  double sum = 0.0, worst = 0.0;
+  size_t lit = 0;
+  for (size_t i = 0; i < r.film.color.size(); ++i) {
+    const double d = std::abs(r.film.color[i].x - reference.color[i].x);
+    sum += d;
+    if (reference.color[i].x > 0.05f) { ++lit; worst = std::max(worst, d / reference.color[i].x); }
+  }
+  EXPECT_GT(lit, r.film.color.size() / 3);
+  EXPECT_LT(sum / double(r.film.color.size()), 0.005) << "mean difference";
+  RecordProperty("mean_difference", fmt::format("{:.5f}", sum / double(r.film.color.size())));
+}
