@@ -162,8 +162,9 @@ float shadowMapVisibility(const ShadowMap& map, const Vec3& p, const Vec3& ng, c
   const float nx = glm::dot(q - f.origin, f.right) / scale, ny = glm::dot(q - f.origin, f.up) / scale;
   if (!(std::abs(nx) <= 1.0f && std::abs(ny) <= 1.0f)) return 1.0f;  // outside the map: unshadowed
   const float c = std::clamp(glm::dot(ng, l), 0.0f, 1.0f);
-  // tan θ = sin/cos, singular at grazing light (cos → 0): capped at 20.
-  const float tanTheta = c > 0.0f ? std::min(std::sqrt(std::max(0.0f, 1.0f - c * c)) / c, 20.0f) : 20.0f;
+  // tan θ = sin/cos, singular at grazing light (cos → 0): capped at 100 (θ ≈ 89.4°). A cap of 20
+  // (87°) left acne on a plane lit 1° above its horizon (tests/unit/test_extreme.cpp, case 1).
+  const float tanTheta = c > 0.0f ? std::min(std::sqrt(std::max(0.0f, 1.0f - c * c)) / c, 100.0f) : 100.0f;
   const float bias = (s.bias + s.slopeBias * tanTheta) * texel;
   const int px = std::clamp(int((nx + 1.0f) * 0.5f * res), 0, f.resolution - 1);
   const int py = std::clamp(int((1.0f - ny) * 0.5f * res), 0, f.resolution - 1);

@@ -3,7 +3,7 @@
 // surface (+∞ where there is none), and biases are in texels, the size of one map texel at the
 // point, so that they do not depend on the scene's scale:
 //   lit  ⇔  t_p − bias ≤ t_map,   bias = (bias + slope_bias · tan θ) · texel,
-// θ the angle between the surface normal and the light direction (tan θ capped at 20: at grazing
+// θ the angle between the surface normal and the light direction (tan θ capped at 100: at grazing
 // light no bias can help, and the light's own n·l term is ≈ 0 there), texel the size of one map
 // texel at the point. normal_offset moves the looked-up point along the normal by that many
 // texels first. PCF averages pcf × pcf nearest-texel comparisons.

@@ -122,3 +122,110 @@ TEST(Extreme, TenThousandLights) {
   EXPECT_GT(centre(r.film), 0.0f);
   EXPECT_LT(centre(r.film), 1.0f);
 }
+
+// --- Cases that need the R4 shadow techniques -----------------------------------------------
+
+namespace {
+const char* kEveryShadowTechnique[] = {"\"raytraced\"", R"({"technique":"shadowmap","resolution":512})", "\"stencil\"",
+                                       R"({"technique":"projective","receiver":"floor"})", R"({"technique":"lightmap","density":8})"};
+}  // namespace
+
+// Case 1 with shadows: a plane alone lit 1°, 0.1° and 0.01° above the horizon. Every technique
+// leaves it exactly as unshadowed (no acne bands: slope bias is capped, the volumes of a lone
+// plane lie below it); the light map within its interpolation error of n·l.
+TEST(Extreme, GrazingLightShowsNoAcneWithAnyTechnique) {
+  for (double degrees : {1.0, 0.1, 0.01}) {
+    const double e = glm::radians(degrees);
+    const std::string dir = fmt::format("lights.sun.direction=[{:.17g}, {:.17g}, 0]", std::cos(e), -std::sin(e));
+    const Film unshadowed = renderExtreme("grazing-light.json", {dir, "lights.sun.shadow=none"}).film;
+    for (const char* technique : kEveryShadowTechnique) {
+      if (std::string(technique).find("projective") != std::string::npos) continue;  // needs a receiver object name
+      SCOPED_TRACE(fmt::format("{}° {}", degrees, technique));
+      const Film f = renderExtreme("grazing-light.json", {dir, std::string("lights.sun.shadow=") + technique}).film;
+      size_t darker = 0;
+      for (size_t i = 0; i < f.color.size(); ++i) darker += f.color[i].x < 0.98f * unshadowed.color[i].x;
+      EXPECT_EQ(darker, 0u);
+    }
+  }
+}
+
+// Case 3: a point light inside a closed box over a floor lights nothing outside, with every
+// shadow technique (rays, shadow map, stencil volumes, projected shadows, light map).
+TEST(Extreme, PointLightInsideAClosedOccluderWithEveryTechnique) {
+  const std::string text = R"({"glint": 1, "film": {"width": 96, "height": 72},
+    "camera": {"fov": 50, "look_at": {"eye": [0, 4, 6], "target": [0, 0, 0]}},
+    "materials": {"m": {"ambient": 0, "diffuse": 1}},
+    "objects": [{"shape": {"type": "box", "size": 1}, "material": "m", "transform": {"translate": [0, 1, 0]}},
+                {"name": "floor", "shape": {"type": "plane", "size": 10}, "material": "m"}],
+    "lights": [{"type": "point", "position": [0, 1, 0], "shadow": "raytraced"}]})";
+  for (const char* technique : kEveryShadowTechnique) {
+    SCOPED_TRACE(technique);
+    const Film f = renderScene(sceneFromText(text, {std::string("lights[0].shadow=") + technique})).film;
+    float brightest = 0.0f;
+    for (const Rgb& c : f.color) brightest = std::max(brightest, std::max({c.x, c.y, c.z}));
+    EXPECT_LE(brightest, 0.0f);
+  }
+  float open = 0.0f;
+  for (const Rgb& c : renderScene(sceneFromText(text, {"lights[0].shadow=none"})).film.color) open = std::max(open, c.x);
+  EXPECT_GT(open, 0.1f);  // without shadows the floor is lit: the checks above are not vacuous
+}
+
+// Case 5: an occluder thinner than the shadow-map bias (scenes/compare-shadows-thin.json: a fence
+// 0.002 thick). The leak — floor pixels the ray-traced reference shadows but the technique lights
+// — is measured: the shadow map leaks along the fence's base (more with more bias), ray-traced
+// and stencil shadows do not.
+TEST(Extreme, ThinOccluderLeaksOnlyThroughShadowMaps) {
+  auto render = [](const std::string& shadow, bool reference = false) {
+    ParseOptions o;
+    o.overrides.push_back(parseOverride("lights.sun.shadow=" + shadow));
+    Scene s = loadScene(sourcePath("scenes/compare-shadows-thin.json"), o);
+    s.render.reference = reference;
+    return renderScene(s).film;
+  };
+  const Film reference = render("\"raytraced\"", true), unshadowed = render("none");
+  auto leak = [&](const Film& f) {
+    size_t n = 0;
+    for (size_t i = 0; i < f.color.size(); ++i) {
+      const bool refShadowed = reference.color[i].x < unshadowed.color[i].x - 0.05f;
+      n += refShadowed && f.color[i].x > reference.color[i].x + 0.05f;
+    }
+    return n;
+  };
+  const size_t mapDefault = leak(render(R"({"technique":"shadowmap","resolution":1024})"));
+  const size_t mapBiased = leak(render(R"({"technique":"shadowmap","resolution":1024,"bias":4,"slope_bias":4})"));
+  const size_t map8k = leak(render(R"({"technique":"shadowmap","resolution":8192})"));
+  const size_t stencil = leak(render("\"stencil\""));
+  EXPECT_GT(mapDefault, 20u);
+  EXPECT_GT(mapBiased, mapDefault);
+  EXPECT_LT(map8k, mapDefault);
+  EXPECT_LE(stencil, 2u);
+  RecordProperty("leak_pixels", fmt::format("shadowmap 1024: {}, 1024 bias 4: {}, 8192: {}, stencil: {}", mapDefault, mapBiased, map8k, stencil));
+}
+
+// Case 12: coplanar coincident surfaces. Two quads in the same plane: the rasterizer keeps the
+// first drawn (equal depths: the earlier triangle stays), ray tracing may return either. The
+// pixels where both cover are masked and counted; everywhere else the two paths agree exactly.
+TEST(Extreme, CoplanarSurfacesDisagreeOnlyWhereTheyOverlap) {
+  const std::string text = R"({"glint": 1, "film": {"width": 80, "height": 60},
+    "camera": {"fov": 50, "look_at": {"eye": [0, 3, 3], "target": [0, 0, 0]}},
+    "materials": {"red": {"ambient": 0, "diffuse": [1, 0, 0]}, "blue": {"ambient": 0, "diffuse": [0, 0, 1]}},
+    "objects": [{"name": "a", "shape": {"type": "plane", "size": 2}, "material": "red", "transform": {"translate": [-0.5, 0, 0]}},
+                {"name": "b", "shape": {"type": "plane", "size": 2}, "material": "blue", "transform": {"translate": [0.5, 0, 0]}}],
+    "lights": [{"type": "directional", "direction": [0, -1, 0]}]})";
+  const Film raster = renderScene(sceneFromText(text)).film;
+  const Film traced = renderScene(sceneFromText(text, {"render.primary=raytraced"})).film;
+  const Film onlyA = renderScene(sceneFromText(text, {"objects.b.visible=false"})).film;
+  const Film onlyB = renderScene(sceneFromText(text, {"objects.a.visible=false"})).film;
+  size_t overlap = 0, disagreeInside = 0, disagreeOutside = 0;
+  for (size_t i = 0; i < raster.color.size(); ++i) {
+    const bool both = onlyA.color[i].x > 0.5f && onlyB.color[i].z > 0.5f;
+    overlap += both;
+    const bool differ = glm::length(raster.color[i] - traced.color[i]) > 1e-3f;
+    (both ? disagreeInside : disagreeOutside) += differ;
+    if (both) EXPECT_GT(raster.color[i].x, 0.5f) << "the rasterizer keeps the first-drawn surface";
+  }
+  EXPECT_GT(overlap, 300u);
+  EXPECT_LE(disagreeOutside, 4u);  // silhouette pixels whose centre lies exactly on an edge
+  RecordProperty("coplanar", fmt::format("{} overlap pixels masked, {} of them differ between raster and rays; {} differ elsewhere",
+                                         overlap, disagreeInside, disagreeOutside));
+}
