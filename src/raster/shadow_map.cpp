@@ -169,11 +169,21 @@ float shadowMapVisibility(const ShadowMap& map, const Vec3& p, const Vec3& ng, c
   const int px = std::clamp(int((nx + 1.0f) * 0.5f * res), 0, f.resolution - 1);
   const int py = std::clamp(int((1.0f - ny) * 0.5f * res), 0, f.resolution - 1);
   const int h = s.pcf / 2;
+  // Receiver-plane depth for the PCF taps (Isidoro, "Shadow mapping: GPU-based tips and
+  // techniques", GDC 2006): the tap i, j texels away reads the map where the receiver's own plane
+  // lies at t + Δt, Δt = −(ng·Δ)/(ng·forward), Δ = texel·(i·right − j·up); comparing every tap with
+  // the centre's t instead makes a wide kernel shadow the lit plane itself (43 % of the pixels at
+  // pcf 5, bias 0.5 in docs/results/SHADOWS.md). Singular when the light grazes the plane
+  // (ng·forward → 0): the slope is capped like tan θ above.
+  const float nf = glm::dot(ng, f.forward);
+  const float slopeRight = std::abs(nf) > 0.0f ? -glm::dot(ng, f.right) / nf : 0.0f, slopeUp = std::abs(nf) > 0.0f ? glm::dot(ng, f.up) / nf : 0.0f;
+  const float dtdi = std::clamp(slopeRight, -100.0f, 100.0f) * texel, dtdj = std::clamp(slopeUp, -100.0f, 100.0f) * texel;
   int lit = 0;
   for (int j = -h; j <= h; ++j)
     for (int i = -h; i <= h; ++i) {
       const int x = std::clamp(px + i, 0, f.resolution - 1), y = std::clamp(py + j, 0, f.resolution - 1);
-      lit += t - bias <= f.distance[size_t(y) * size_t(f.resolution) + size_t(x)];
+      const float tap = t + float(i) * dtdi + float(j) * dtdj;
+      lit += tap - bias <= f.distance[size_t(y) * size_t(f.resolution) + size_t(x)];
     }
   return float(lit) / float((2 * h + 1) * (2 * h + 1));
 }

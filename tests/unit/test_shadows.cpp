@@ -64,15 +64,21 @@ TEST(ShadowMap, NoAcneOnAPlaneLitAt60Degrees) {
       "objects": [{"shape": {"type": "plane", "size": 3}, "material": "m"}],
       "lights": [)") + light + "]}";
     Scene lit = sceneFromText(base);
-    Scene mapped = sceneFromText(base, {"lights[0].shadow={\"technique\":\"shadowmap\",\"resolution\":512}"});
-    Film a = renderScene(lit).film, b = renderScene(mapped).film;
-    size_t darker = 0, litPixels = 0;
-    for (size_t i = 0; i < a.color.size(); ++i) {
-      darker += b.color[i].x < a.color[i].x - 1e-6f;
-      litPixels += a.color[i].x > 0.1f;
+    Film a = renderScene(lit).film;
+    // The defaults, and wide PCF kernels with a small bias: each tap compares against the
+    // receiver's own plane at that tap, so a wide kernel does not shadow the plane itself.
+    for (const char* shadow : {R"({"technique":"shadowmap","resolution":512})", R"({"technique":"shadowmap","resolution":512,"bias":0.5,"pcf":3})",
+                               R"({"technique":"shadowmap","resolution":512,"bias":0.5,"pcf":7})"}) {
+      SCOPED_TRACE(shadow);
+      Film b = renderScene(sceneFromText(base, {std::string("lights[0].shadow=") + shadow})).film;
+      size_t darker = 0, litPixels = 0;
+      for (size_t i = 0; i < a.color.size(); ++i) {
+        darker += b.color[i].x < a.color[i].x - 1e-6f;
+        litPixels += a.color[i].x > 0.1f;
+      }
+      EXPECT_GT(litPixels, a.color.size() / 4);  // the light does reach the plane
+      EXPECT_EQ(darker, 0u);
     }
-    EXPECT_GT(litPixels, a.color.size() / 4);  // the light does reach the plane
-    EXPECT_EQ(darker, 0u);
   }
 }
 
