@@ -237,7 +237,7 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
             stencilFragments += resolveScreenShadows(screenShadows, bins, shading.drawInstance, tile, *vis, screenTile);
             lit = screenTile.lit.data();
           }
-          c = shadeTile(shading, bins, *vis, film, lit);
+          c = options.doubleShading ? shadeTileInDouble(shading, bins, *vis, film) : shadeTile(shading, bins, *vis, film, lit);
         }
         shaded += c.shaded;
         nonFinite += c.nonFinite;

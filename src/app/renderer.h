@@ -16,6 +16,7 @@ struct RenderOptions {
   uint64_t maxMemoryBytes = 0;                     // 0: 90 % of the machine's memory
   std::function<void(double fraction)> progress;   // called from worker threads, throttled by the callee
   std::string lightmapCache;                       // folder for baked light maps; empty: no disk cache
+  bool doubleShading = false;                      // the precision reference: shadeTileInDouble (tests, R5)
 };
 
 struct RenderStats {

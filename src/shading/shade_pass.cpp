@@ -4,7 +4,7 @@
 
 namespace glint {
 
-Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, int px, int py) {
+DVec3 originalBarycentricsDouble(const TriangleBins& bins, uint32_t id, int px, int py) {
   const SetupTriangle& t = bins.triangle(id);
   const int64_t sx = sampleCoord(px), sy = sampleCoord(py);
   // Screen-space barycentrics: λ_i is the edge function of the edge opposite vertex i, over
@@ -15,14 +15,62 @@ Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, int px, int py)
   double q0 = edge(1, 2) * t.invW[0], q1 = edge(2, 0) * t.invW[1], q2 = edge(0, 1) * t.invW[2];
   double sum = q0 + q1 + q2;
   if (!(sum > 0.0)) { q0 = q1 = q2 = 1.0; sum = 3.0; }
-  Vec3 b(static_cast<float>(q0 / sum), static_cast<float>(q1 / sum), static_cast<float>(q2 / sum));
+  const DVec3 b(q0 / sum, q1 / sum, q2 / sum);
   if (t.clip == kNotClipped) {
-    Vec3 orig(0.0f);
+    DVec3 orig(0.0);
     for (int i = 0; i < 3; ++i) orig[t.corner[i]] = b[i];
     return orig;
   }
   const ClipRecord& rec = bins.clipRecord(id, t.clip);
-  return b[0] * rec.bary[0] + b[1] * rec.bary[1] + b[2] * rec.bary[2];
+  return b[0] * DVec3(rec.bary[0]) + b[1] * DVec3(rec.bary[1]) + b[2] * DVec3(rec.bary[2]);
+}
+
+Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, int px, int py) { return Vec3(originalBarycentricsDouble(bins, id, px, py)); }
+
+ShadeCounts shadeTileInDouble(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film) {
+  const TileRect& rect = vis.rect;
+  const View& view = *ctx.view;
+  const Scene& scene = *ctx.scene;
+  ShadeCounts counts;
+  for (int py = rect.y0; py < rect.y1; ++py)
+    for (int px = rect.x0; px < rect.x1; ++px) {
+      const size_t i = film.index(px, py);
+      const uint32_t id = vis.id[vis.index(px, py)];
+      if (id == kNoTriangle) { film.color[i] = scene.film.background; continue; }
+      const SetupTriangle& t = bins.triangle(id);
+      const uint32_t instance = ctx.drawInstance[t.draw];
+      const Instance& inst = scene.instances[instance];
+      const Mesh& mesh = *scene.meshes[inst.mesh];
+      const uint32_t* tri = &mesh.indices[3 * size_t(t.primitive)];
+      const DMat4 renderFromObject = view.renderFromWorld * inst.worldFromObject;
+      const DMat3 normalFromObject = glm::transpose(glm::inverse(DMat3(renderFromObject)));
+      const DVec3 b = originalBarycentricsDouble(bins, id, px, py);
+      DVec3 p(0.0), n(0.0);
+      DVec3 pr[3];
+      for (int k = 0; k < 3; ++k) {
+        pr[k] = DVec3(renderFromObject * DVec4(DVec3(mesh.positions[tri[k]]), 1.0));
+        p += b[k] * pr[k];
+        n += b[k] * (normalFromObject * DVec3(mesh.normals[tri[k]]));
+      }
+      DVec3 g = glm::cross(pr[1] - pr[0], pr[2] - pr[0]);
+      if (glm::determinant(DMat3(renderFromObject)) < 0.0) g = -g;
+      const double gl = glm::length(g);
+      g = gl > 0.0 ? g / gl : -DVec3(view.forward);
+      const double nl = glm::length(n);
+      n = nl > 0.0 && std::isfinite(nl) ? n / nl : g;
+      if (t.backFacing) n = -n;
+      DVec3 toViewer = view.projection == Projection::Orthographic ? -DVec3(view.forward) : -p;
+      const double vl = glm::length(toViewer);
+      toViewer = vl > 0.0 ? toViewer / vl : -DVec3(view.forward);
+      const SurfacePoint<double> sp{p, n, toViewer};
+      DVec3 c = shadeBlinnPhong(scene.materials[inst.material], ctx.lights, sp);
+      c = applyFog(scene.fog, glm::dot(p, DVec3(view.forward)), c);
+      Rgb out(c);
+      if (!isFinite(out)) { out = Rgb(0.0f); ++counts.nonFinite; }
+      film.color[i] = out;
+      ++counts.shaded;
+    }
+  return counts;
 }
 
 namespace {

@@ -22,11 +22,19 @@ void writeShadedPixel(const ShadeContext& ctx, const SurfaceSample& s, size_t pi
 // Shades the pixels of the tile `vis` holds (background included); `screenLit` is the tile's
 // screen-space shadow results (slot-major, TileTarget::kPixels per slot), null without any.
 ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film, const uint8_t* screenLit = nullptr);
+// The precision reference (R5): the same pixels — the same visibility buffer — reconstructed and
+// shaded in double: barycentrics from the integer edge functions, vertices and normals transformed
+// by the scene's double transforms, Blinn-Phong and fog evaluated with T = double, rounded to
+// float once when written. Untextured terms, every light visible: shadows are binary decisions,
+// not arithmetic, so a comparison renders the float side without shadows too.
+ShadeCounts shadeTileInDouble(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film);
+
 // Writes the background into a tile no triangle touches.
 void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film);
 
 // Perspective-correct barycentrics of the original triangle at pixel (px, py), from the exact
 // integer edge functions (the reference the shading loop's per-triangle planes are tested against).
 Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, int px, int py);
+DVec3 originalBarycentricsDouble(const TriangleBins& bins, uint32_t id, int px, int py);
 
 }  // namespace glint

@@ -229,3 +229,65 @@ TEST(Extreme, CoplanarSurfacesDisagreeOnlyWhereTheyOverlap) {
   RecordProperty("coplanar", fmt::format("{} overlap pixels masked, {} of them differ between raster and rays; {} differ elsewhere",
                                          overlap, disagreeInside, disagreeOutside));
 }
+
+// --- The precision reference ----------------------------------------------------------------
+
+namespace {
+// Largest relative deviation of the float render from the double one over pixels and channels,
+// |f − d| / max(|d|, 1e-6): values below 1e-6 are black for every purpose here.
+double floatVersusDouble(Scene s, double& largestValue) {
+  for (Light& l : s.lights) l.shadow = ShadowTechnique::None;  // shadows are decisions, not arithmetic
+  RenderOptions doubleOptions;
+  doubleOptions.doubleShading = true;
+  const Film f = renderScene(s).film, d = renderScene(s, doubleOptions).film;
+  double worst = 0.0;
+  largestValue = 0.0;
+  for (size_t i = 0; i < f.color.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      const double dv = d.color[i][c];
+      largestValue = std::max(largestValue, std::abs(dv));
+      worst = std::max(worst, std::abs(double(f.color[i][c]) - dv) / std::max(std::abs(dv), 1e-6));
+    }
+  return worst;
+}
+}  // namespace
+
+// Every case's float render against its double-precision evaluation (same visibility; geometry
+// reconstruction, Blinn-Phong and fog in double). Bounds are stated per case in
+// docs/results/STABILITY.md, with why.
+TEST(Extreme, FloatRenderStaysWithinBoundOfDoubleReference) {
+  struct Case {
+    std::string scene;
+    std::vector<std::string> defines;
+    double bound;
+  };
+  const std::vector<Case> cases = {
+      {"grazing-light.json", {}, 1e-3},
+      {"grazing-light.json", {"lights.sun.direction=[1, -0.00017453, 0]"}, 1e-3},
+      {"light-on-surface.json", {}, 1e-3},
+      // Case 8's translation by 1e6: the float path works in render space (camera at the origin),
+      // so it keeps the precision of the untranslated scene.
+      {"light-on-surface.json",
+       {"camera.look_at={\"eye\":[1000000,5,0],\"target\":[1000000,0,0],\"up\":[0,0,-1]}", "objects[0].transform={\"translate\":[1000000,0,0]}",
+        "lights[0].position=[1000000,0,0]", "lights[1].position=[1000000.5,1e-30,0.5]"},
+       1e-3},
+      {"extreme-exponents.json", {}, 1e-1},
+      {"huge-near-far-ratio.json", {}, 1e-4},
+      {"degenerate-mesh.json", {}, 1e-4},
+      {"fog-extremes.json", {}, 1e-4},
+      {"tiny-film.json", {}, 1e-4},
+      {"no-lights.json", {}, 1e-4},
+  };
+  std::string table;
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.scene);
+    ParseOptions o;
+    for (const auto& d : c.defines) o.overrides.push_back(parseOverride(d));
+    double largest = 0.0;
+    const double dev = floatVersusDouble(loadScene(sourcePath("tests/extreme/" + c.scene), o), largest);
+    EXPECT_LE(dev, c.bound);
+    table += fmt::format("{} {}: {:.3g} (bound {:g}, largest value {:.3g}); ", c.scene, c.defines.empty() ? "" : c.defines[0], dev, c.bound, largest);
+  }
+  RecordProperty("float_vs_double", table);
+  std::cout << table << "\n";
+}
