@@ -12,3 +12,8 @@ endif()
 
 add_executable(reference_vs_embree reference_vs_embree.cpp)
 target_link_libraries(reference_vs_embree PRIVATE glint_core)
+
+find_package(benchmark CONFIG REQUIRED)
+add_executable(micro micro.cpp)
+target_link_libraries(micro PRIVATE glint_core benchmark::benchmark)
+target_compile_definitions(micro PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -1,0 +1,32 @@
+// Fuzzes the glTF path (tinygltf, then Glint's import: accessors, nodes, materials, embedded
+// images, mesh repair): the input is a .glb, loaded as a scene's only object. Any input is a
+// scene or a located InputError, never a crash.
+#include <unistd.h>
+
+#include <cstddef>
+#include <cstdint>
+#include <fstream>
+#include <string>
+
+#include "core/diagnostics.h"
+#include "plan/render_plan.h"
+#include "scene/json_source.h"
+#include "scene/scene_parser.h"
+
+extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
+  static const std::string dir = "/tmp/glint-fuzz-gltf-" + std::to_string(getpid());
+  static const bool made = [] { return std::system(("mkdir -p " + dir).c_str()) == 0; }();
+  if (!made) return 0;
+  {
+    std::ofstream out(dir + "/model.glb", std::ios::binary | std::ios::trunc);
+    out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
+  }
+  try {
+    glint::JsonSource doc = glint::JsonSource::parse(R"({"glint": 1, "objects": [{"shape": {"type": "gltf", "file": "model.glb"}}]})", "<fuzz>");
+    glint::Scene scene = glint::parseScene(doc, dir, {});
+    glint::RenderPlan plan = glint::makeRenderPlan(scene);
+    (void)glint::estimateFrameBytes(scene, plan);
+  } catch (const glint::InputError&) {
+  }
+  return 0;
+}
