@@ -29,6 +29,37 @@ uint64_t estimateFrameBytes(const Scene& scene, const RenderPlan& plan) {
     }
     bytes += scene.instances.size() * 256;
   }
+  // Shadow passes: maps (one float per texel and face), volumes (caps and sides: about four
+  // triangles per caster triangle, set up like the camera pass's), flattened occluders, light-map
+  // atlases (at most max_size² texels of 16 bytes per baked object, usually far fewer).
+  uint64_t sceneTriangles = 0;
+  for (const Instance& inst : scene.instances) sceneTriangles += scene.meshes[inst.mesh]->triangleCount();
+  for (size_t i = 0; i < scene.lights.size() && i < plan.shadowTechnique.size(); ++i) {
+    const Light& l = scene.lights[i];
+    switch (plan.shadowTechnique[i]) {
+      case ShadowTechnique::ShadowMap: {
+        const uint64_t res = uint64_t(l.shadowMap.resolution);
+        bytes += res * res * 4 * uint64_t(shadowMapFaceCount(l)) + sceneTriangles * (64 + 4);
+        break;
+      }
+      case ShadowTechnique::Stencil: bytes += sceneTriangles * 4 * (64 + 4 + 2 * 16); break;
+      case ShadowTechnique::Projective: bytes += sceneTriangles * 2 * (64 + 4 + 12 * 3); break;
+      case ShadowTechnique::Lightmap: {
+        // The bake needs a BVH of its own when the plan has none.
+        if (!plan.needsRayTracing)
+          for (const Instance& inst : scene.instances) bytes += scene.meshes[inst.mesh]->triangleCount() * (12 + 96) + 256;
+        const uint64_t cap = uint64_t(l.lightmap.maxSize) * uint64_t(l.lightmap.maxSize) * 16;
+        const uint64_t baked = l.lightmap.receivers.empty() ? scene.instances.size() : l.lightmap.receivers.size();
+        // Automatic charts: at least 9 texels per triangle; the density's area term is bounded by the cap.
+        for (size_t k = 0; k < baked; ++k) {
+          const uint32_t inst = l.lightmap.receivers.empty() ? uint32_t(k) : l.lightmap.receivers[k];
+          bytes += std::min<uint64_t>(cap, std::max<uint64_t>(scene.meshes[scene.instances[inst].mesh]->triangleCount() * 9 * 16, 1));
+        }
+        break;
+      }
+      default: break;
+    }
+  }
   return bytes;
 }
 

@@ -43,8 +43,9 @@ ReflectionTechnique effectiveReflection(const Material& material, const RenderSe
 RenderPlan makeRenderPlan(const Scene& scene);
 
 // Bytes the passes of `plan` will allocate (film, output staging, per-frame triangle setup and
-// bins, the BVH), an upper estimate made before anything is allocated; the meshes themselves are
-// already in memory. Refused above --max-memory.
+// bins, the BVH, shadow maps, shadow volumes, flattened occluders, light-map atlases), an estimate
+// made before anything is allocated; the meshes and textures themselves are already in memory.
+// Refused above --max-memory.
 uint64_t estimateFrameBytes(const Scene& scene, const RenderPlan& plan);
 
 }  // namespace glint

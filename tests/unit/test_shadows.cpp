@@ -116,3 +116,17 @@ TEST(ShadowMap, PlanHasAShadowPassOnlyForLightsThatAskForOne) {
   EXPECT_EQ(r.stats.phase("shadowmap"), 0.0);
   EXPECT_FALSE(r.stats.embreeDeviceCreated);
 }
+
+// The memory estimate counts shadow maps, so that six 16384² faces (6 GiB) are refused before
+// anything is allocated rather than attempted.
+TEST(ShadowMap, MemoryEstimateCountsTheMaps) {
+  Scene s = loadScene(sourcePath("scenes/shadows-shadowmap.json"), {});
+  const uint64_t base = estimateFrameBytes(s, makeRenderPlan(s));
+  for (Light& l : s.lights)
+    if (l.name == "bulb") l.shadowMap.resolution = 16384;  // a point light: six faces
+  const uint64_t big = estimateFrameBytes(s, makeRenderPlan(s));
+  EXPECT_GE(big - base, uint64_t(6) * 16384 * 16384 * 4 - uint64_t(6) * 512 * 512 * 4);
+  RenderOptions o;
+  o.maxMemoryBytes = uint64_t(2) << 30;
+  EXPECT_THROW(renderScene(s, o), InputError);
+}
