@@ -291,3 +291,42 @@ TEST(Extreme, FloatRenderStaysWithinBoundOfDoubleReference) {
   RecordProperty("float_vs_double", table);
   std::cout << table << "\n";
 }
+
+// Case 7, reversed-Z against forward Z: two surfaces 1 % (and 0.1 %) apart at distances spread
+// log-uniformly from 10·near to far, the depth each convention stores computed as the pipeline
+// does (float clip coordinates from a float projection matrix, z/w rounded to float). Reported:
+// the fraction of distances where the stored depths do not order the two surfaces strictly.
+TEST(Extreme, ReversedZAgainstForwardZWrongOrderFraction) {
+  std::string report;
+  for (double ratio : {1e7, 1e9}) {
+    const float n = 1e-6f, f = float(1e-6 * ratio);
+    Camera cam;
+    cam.near = n;
+    cam.far = f;
+    cam.fovYDegrees = 40.0f;
+    const Mat4 reversed = clipFromCamera(cam, 1.0f);
+    Mat4 forward = reversed;  // OpenGL/D3D [0, 1] depth: 0 at near, 1 at far
+    forward[2][2] = f / (n - f);
+    forward[3][2] = n * f / (n - f);
+    auto depth = [](const Mat4& m, double z) {
+      const Vec4 c = m * Vec4(0.0f, 0.0f, float(-z), 1.0f);
+      return float(double(c.z) / double(c.w));
+    };
+    for (double separation : {1e-2, 1e-3}) {
+      size_t wrongReversed = 0, wrongForward = 0;
+      const int samples = 2000;
+      for (int i = 0; i < samples; ++i) {
+        const double z = 10.0 * n * std::pow(double(f) / (10.0 * n * (1.0 + separation)), (i + 0.5) / samples);
+        const double z2 = z * (1.0 + separation);
+        wrongReversed += !(depth(reversed, z) > depth(reversed, z2));  // reversed: nearer is greater
+        wrongForward += !(depth(forward, z) < depth(forward, z2));
+      }
+      const double fr = double(wrongReversed) / samples, ff = double(wrongForward) / samples;
+      report += fmt::format("far/near {:g}, {:g} apart: reversed {:.1f} %, forward {:.1f} %; ", ratio, separation, 100 * fr, 100 * ff);
+      EXPECT_LE(fr, ff);
+      if (separation >= 1e-2) EXPECT_EQ(wrongReversed, 0u);
+    }
+  }
+  RecordProperty("wrong_order", report);
+  std::cout << report << "\n";
+}
