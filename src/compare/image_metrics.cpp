@@ -1,5 +1,7 @@
 #include "compare/image_metrics.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -59,19 +61,26 @@ double hyab(const Vec3d& a, const Vec3d& b) {
 }
 Vec3d labFromLinearRgb(const Vec3d& c) { return xyzToLab(linearRgbToXyz(c)); }
 
-// Separable 1D convolution with clamp-to-edge borders.
+// Separable 1D convolution with clamp-to-edge borders; rows in parallel (each output value is
+// computed alone, in a fixed order: the result does not depend on the thread count).
 std::vector<double> convolve(const std::vector<double>& img, int w, int h, const std::vector<double>& k, bool horizontal) {
   const int r = static_cast<int>(k.size() / 2);
   std::vector<double> out(img.size());
-  for (int y = 0; y < h; ++y)
+  tbb::parallel_for(0, h, [&](int y) {
     for (int x = 0; x < w; ++x) {
       double s = 0.0;
-      for (int i = -r; i <= r; ++i) {
-        int xx = horizontal ? std::clamp(x + i, 0, w - 1) : x, yy = horizontal ? y : std::clamp(y + i, 0, h - 1);
-        s += k[i + r] * img[size_t(yy) * w + xx];
+      if (horizontal && x >= r && x + r < w) {  // interior: no clamping
+        const double* row = &img[size_t(y) * w + size_t(x - r)];
+        for (int i = 0; i <= 2 * r; ++i) s += k[i] * row[i];
+      } else {
+        for (int i = -r; i <= r; ++i) {
+          int xx = horizontal ? std::clamp(x + i, 0, w - 1) : x, yy = horizontal ? y : std::clamp(y + i, 0, h - 1);
+          s += k[i + r] * img[size_t(yy) * w + xx];
+        }
       }
       out[size_t(y) * w + x] = s;
     }
+  });
   return out;
 }
 

@@ -5,6 +5,7 @@
 
 #include <filesystem>
 #include <functional>
+#include <cstdint>
 #include <map>
 #include <numeric>
 #include <glm/gtc/quaternion.hpp>
@@ -263,13 +264,30 @@ LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& 
   // they are kept as they are and decoded by OpenImageIO only for textures a material samples,
   // so a model with an unreadable image still loads its geometry.
   std::map<int, std::vector<unsigned char>> encodedImages;
+  struct ImageSink {
+    std::map<int, std::vector<unsigned char>>* images;
+    const tinygltf::Model* model;
+  } sink{&encodedImages, &model};
   loader.SetImageLoader(
       [](tinygltf::Image*, const int index, std::string*, std::string*, int, int, const unsigned char* bytes, int size, void* user) {
-        auto& images = *static_cast<std::map<int, std::vector<unsigned char>>*>(user);
-        if (bytes && size > 0) images[index].assign(bytes, bytes + size);
+        const auto& sink = *static_cast<const ImageSink*>(user);
+        if (!bytes || size <= 0) return true;
+        // For an image in a buffer view, Debian's tinygltf 2.7 hands over buffer + byteOffset with
+        // byteLength without checking them against the buffer (found by fuzzing: a heap overflow
+        // when copying). Bytes that start inside one of the model's buffers must end inside it;
+        // otherwise the image is left out (a warning names it later) and the geometry still loads.
+        const auto at = reinterpret_cast<std::uintptr_t>(bytes);
+        for (const tinygltf::Buffer& b : sink.model->buffers) {
+          const auto begin = reinterpret_cast<std::uintptr_t>(b.data.data()), end = begin + b.data.size();
+          if (at >= begin && at <= end) {
+            if (std::uintptr_t(size) > end - at) return true;
+            break;
+          }
+        }
+        (*sink.images)[index].assign(bytes, bytes + size);
         return true;
       },
-      &encodedImages);
+      &sink);
   std::string err, warn;
   std::error_code ec;
   if (!std::filesystem::is_regular_file(path, ec)) throw InputError(where, "glTF file not found: " + path);

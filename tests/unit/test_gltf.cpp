@@ -201,3 +201,23 @@ TEST(Gltf, SamplerWrapModes) {
     }
   EXPECT_EQ(modes.size(), 3u);
 }
+
+// Inputs the fuzzers found (tests/data/fuzz/): each loads or fails with a located InputError —
+// under ASan in CI, any memory error fails the run. The first: a .glb whose image's buffer view
+// runs past its buffer, which tinygltf 2.7 hands over unchecked (a heap overflow on copy).
+TEST(Gltf, FuzzFindingsLoadOrFailCleanly) {
+  size_t replayed = 0;
+  for (const auto& e : std::filesystem::directory_iterator(sourcePath("tests/data/fuzz"))) {
+    SCOPED_TRACE(e.path().string());
+    if (e.path().extension() != ".glb") continue;
+    ++replayed;
+    const std::string text = R"({"glint": 1, "objects": [{"shape": {"type": "gltf", "file": ")" + e.path().string() + R"("}}]})";
+    try {
+      Scene s = sceneFromText(text);
+      (void)makeRenderPlan(s);
+    } catch (const InputError& err) {
+      EXPECT_NE(std::string(err.what()).find(e.path().filename().string()), std::string::npos) << err.what();
+    }
+  }
+  EXPECT_GE(replayed, 1u);
+}
