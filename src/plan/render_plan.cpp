@@ -50,10 +50,20 @@ uint64_t estimateFrameBytes(const Scene& scene, const RenderPlan& plan) {
           for (const Instance& inst : scene.instances) bytes += scene.meshes[inst.mesh]->triangleCount() * (12 + 96) + 256;
         const uint64_t cap = uint64_t(l.lightmap.maxSize) * uint64_t(l.lightmap.maxSize) * 16;
         const uint64_t baked = l.lightmap.receivers.empty() ? scene.instances.size() : l.lightmap.receivers.size();
-        // Automatic charts: at least 9 texels per triangle; the density's area term is bounded by the cap.
+        // Automatic charts: at least 9 texels per triangle, and twice the area × density² (a
+        // triangle's chart is its bounding rectangle), bounded by the cap.
+        const double density2 = double(l.lightmap.density) * double(l.lightmap.density);
         for (size_t k = 0; k < baked; ++k) {
-          const uint32_t inst = l.lightmap.receivers.empty() ? uint32_t(k) : l.lightmap.receivers[k];
-          bytes += std::min<uint64_t>(cap, std::max<uint64_t>(scene.meshes[scene.instances[inst].mesh]->triangleCount() * 9 * 16, 1));
+          const Instance& inst = scene.instances[l.lightmap.receivers.empty() ? uint32_t(k) : l.lightmap.receivers[k]];
+          const Mesh& m = *scene.meshes[inst.mesh];
+          double area = 0.0;
+          for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
+            const DVec3 a(inst.worldFromObject * DVec4(DVec3(m.positions[m.indices[t]]), 1.0)), b(inst.worldFromObject * DVec4(DVec3(m.positions[m.indices[t + 1]]), 1.0)),
+                c(inst.worldFromObject * DVec4(DVec3(m.positions[m.indices[t + 2]]), 1.0));
+            area += 0.5 * glm::length(glm::cross(b - a, c - a));
+          }
+          const double texels = std::max(double(m.triangleCount()) * 9.0, 2.0 * area * density2);
+          bytes += std::min<uint64_t>(cap, uint64_t(std::min(texels * 16.0, 1e18)));
         }
         break;
       }

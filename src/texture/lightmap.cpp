@@ -59,8 +59,17 @@ Lightmap makeLightmapAtlas(const Mesh& mesh, const Mat4& renderFromObject, float
   if (texelsAt(0.0f) > budget)
     throw InputError(fmt::format("the light map of {} needs at least {:.0f} texels for its {} triangles, more than max_size² = {}²: raise max_size or bake fewer objects",
                                  objectName, texelsAt(0.0f), n, maxSize));
+  // The largest density ≤ the requested one whose atlas fits (texelsAt grows with d; bisection,
+  // so that even an absurd density such as 1e30 settles in a few dozen steps).
   float d = density;
-  for (int iter = 0; iter < 64 && texelsAt(d) > budget; ++iter) d *= 0.9f;  // lower the density until the atlas fits
+  if (!(texelsAt(d) <= budget)) {
+    float lo = 0.0f, hi = std::min(density, 1e20f);
+    for (int iter = 0; iter < 80; ++iter) {
+      const float mid = 0.5f * (lo + hi);
+      (texelsAt(mid) <= budget ? lo : hi) = mid;
+    }
+    d = lo;
+  }
   lm.density = d;
 
   // Shelf packing, tallest cells first (ties by index: deterministic).

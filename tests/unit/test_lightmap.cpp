@@ -184,3 +184,19 @@ TEST(Lightmap, UsesTexcoord1OnlyWhenItIsAnUnwrap) {
   EXPECT_LT(sum / double(r.film.color.size()), 0.005) << "mean difference";
   RecordProperty("mean_difference", fmt::format("{:.5f}", sum / double(r.film.color.size())));
 }
+
+// Absurd light-map requests are bounded, not attempted: a density of 1e30 settles on the largest
+// density that fits max_size² (by bisection), and the memory estimate counts the atlas it will
+// really allocate, so --max-memory refuses a 16384² atlas before baking it.
+TEST(Lightmap, AbsurdDensityIsBoundedAndEstimated) {
+  const Mesh plane = makePlane(4.0f, 4.0f, 1);
+  const Lightmap lm = makeLightmapAtlas(plane, Mat4(1.0f), 1e30f, 256, "plane");
+  EXPECT_LE(size_t(lm.width) * lm.height, size_t(256) * 256 * 11 / 10 + 256 * 8);
+  EXPECT_GT(lm.density, 10.0f);
+  Scene s = lightmapScene({R"(lights.spot.shadow={"technique":"lightmap","density":1e30,"max_size":16384})"});
+  const uint64_t need = estimateFrameBytes(s, makeRenderPlan(s));
+  EXPECT_GT(need, uint64_t(16384) * 16384 * 16);  // at least one object's capped atlas
+  RenderOptions o;
+  o.maxMemoryBytes = uint64_t(2) << 30;
+  EXPECT_THROW(renderScene(s, o), InputError);
+}
