@@ -41,6 +41,7 @@ add_library(glint_core STATIC
   app/renderer.cpp
   app/environment_pass.cpp
   app/lightmap_pass.cpp
+  app/tracer_cache.cpp
   app/progress.cpp
   app/stats.cpp
 )

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <filesystem>
 
+#include "core/hash.h"
 #include "film/exr_writer.h"
 #include "shading/blinn_phong.h"
 
@@ -16,20 +17,6 @@ namespace fs = std::filesystem;
 namespace glint {
 
 namespace {
-
-// FNV-1a, 64 bits: a content hash for cache keys (not a security boundary; the cache file also
-// records its key and its sizes, checked on load).
-struct Hasher {
-  uint64_t h = 1469598103934665603ull;
-  void bytes(const void* p, size_t n) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    for (size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
-  }
-  template <class T>
-  void value(const T& v) { bytes(&v, sizeof v); }
-  template <class T>
-  void vec(const std::vector<T>& v) { value(v.size()); bytes(v.data(), v.size() * sizeof(T)); }
-};
 
 uint64_t bakeKey(const Scene& scene, const Light& light) {
   Hasher h;

@@ -11,6 +11,7 @@
 
 #include "app/environment_pass.h"
 #include "app/lightmap_pass.h"
+#include "app/tracer_cache.h"
 #include "core/memory.h"
 #include "raster/rasterizer.h"
 #include "raster/screen_shadows.h"
@@ -112,14 +113,18 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
     ReflectionMaps reflectionMaps = buildReflectionMaps(scene, plan, options);
     if (!reflectionMaps.maps.empty()) stats.addPhase("envmap", sw.lap());
 
-    // The BVH exists only when some pass traces rays.
-    std::unique_ptr<RayTracer> tracer;
-    if (plan.needsRayTracing) {
-      tracer = std::make_unique<RayTracer>(scene, plan.view);
+    // The BVH exists only when some pass traces rays; a sweep shares it between its renders.
+    auto makeTracer = [&]() {
+      bool built = true;
+      std::shared_ptr<const RayTracer> t = options.tracers ? options.tracers->get(scene, plan.view, built) : std::make_shared<const RayTracer>(scene, plan.view);
       stats.embreeDeviceCreated = true;
-      stats.bvhSeconds = tracer->buildSeconds();
+      if (built) stats.bvhSeconds = t->buildSeconds();
+      else stats.bvhReused = true;
       stats.addPhase("bvh", sw.lap());
-    }
+      return t;
+    };
+    std::shared_ptr<const RayTracer> tracer;
+    if (plan.needsRayTracing) tracer = makeTracer();
 
     SetupCounters counters;
     TriangleBins bins;
@@ -180,7 +185,7 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
     // Light maps: atlases, then the disk cache, then a bake of what it lacked (with a BVH of its
     // own when no other pass needs one).
     std::vector<LightmapJob> lightmaps;
-    std::unique_ptr<RayTracer> bakeTracer;
+    std::shared_ptr<const RayTracer> bakeTracer;
     if (std::find(plan.shadowTechnique.begin(), plan.shadowTechnique.end(), ShadowTechnique::Lightmap) != plan.shadowTechnique.end()) {
       lightmaps = prepareLightmaps(scene, plan, shading, options);
       bool bake = false;
@@ -193,10 +198,7 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
       if (bake) {
         const RayTracer* t = tracer.get();
         if (!t) {
-          bakeTracer = std::make_unique<RayTracer>(scene, plan.view);
-          stats.embreeDeviceCreated = true;
-          stats.bvhSeconds = bakeTracer->buildSeconds();
-          stats.addPhase("bvh", sw.lap());
+          bakeTracer = makeTracer();
           t = bakeTracer.get();
         }
         stats.lightmapRays = bakeLightmaps(lightmaps, scene, shading, *t, options);

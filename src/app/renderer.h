@@ -17,6 +17,7 @@ struct RenderOptions {
   std::function<void(double fraction)> progress;   // called from worker threads, throttled by the callee
   std::string lightmapCache;                       // folder for baked light maps; empty: no disk cache
   bool doubleShading = false;                      // the precision reference: shadeTileInDouble (tests, R5)
+  class TracerCache* tracers = nullptr;            // share BVHs with other renders (glint compare); null: build each
 };
 
 struct RenderStats {
@@ -28,6 +29,7 @@ struct RenderStats {
   int lightmapsLoaded = 0, lightmapsBaked = 0;     // per light: from the disk cache, or baked now
   int threads = 0;
   bool embreeDeviceCreated = false;
+  bool bvhReused = false;  // the BVH came from RenderOptions::tracers, built by an earlier render
   std::vector<PlannedPass> passes;
   std::string rayTracing;
   std::string techniques;  // RenderPlan::techniques

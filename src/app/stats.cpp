@@ -28,7 +28,7 @@ nlohmann::json statsToJson(const RenderStats& s, const std::vector<std::pair<std
   j["peak_memory_bytes"] = peakResidentBytes();
   nlohmann::json passes = nlohmann::json::array();
   for (const auto& p : s.passes) passes.push_back({{"name", p.name}, {"reason", p.reason}});
-  j["plan"] = {{"passes", passes}, {"embree_device_created", s.embreeDeviceCreated}, {"ray_tracing", s.rayTracing}, {"techniques", s.techniques}};
+  j["plan"] = {{"passes", passes}, {"embree_device_created", s.embreeDeviceCreated}, {"bvh_reused", s.bvhReused}, {"ray_tracing", s.rayTracing}, {"techniques", s.techniques}};
   return j;
 }
 

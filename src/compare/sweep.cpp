@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 
 #include "app/renderer.h"
+#include "app/tracer_cache.h"
 #include "compare/image_files.h"
 #include "compare/report_html.h"
 #include "film/exr_writer.h"
@@ -64,7 +65,7 @@ Scene loadVariant(const std::string& path, const std::vector<std::pair<std::stri
 }
 
 // Renders `repeat` times; returns the film of the last render and the median timings.
-Film timedRender(const Scene& scene, int repeat, int threads, double& seconds, std::vector<std::pair<std::string, double>>& phases) {
+Film timedRender(const Scene& scene, int repeat, int threads, TracerCache& tracers, double& seconds, std::vector<std::pair<std::string, double>>& phases) {
   Film film;
   std::vector<double> totals;
   std::map<std::string, std::vector<double>> perPhase;
@@ -72,6 +73,7 @@ Film timedRender(const Scene& scene, int repeat, int threads, double& seconds, s
   for (int r = 0; r < repeat; ++r) {
     RenderOptions o;
     o.threads = threads;
+    o.tracers = &tracers;
     auto t0 = std::chrono::steady_clock::now();
     RenderStats st = renderInto(scene, o, film);
     totals.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
@@ -123,7 +125,10 @@ SweepResult runSweep(const SweepOptions& opt) {
   for (const auto& c : combos) scenes.push_back(loadVariant(opt.scenePath, c, false));
 
   std::vector<std::pair<std::string, double>> refPhases;
-  Film refFilm = timedRender(loadVariant(opt.scenePath, base.compare.referenceOverrides, true), 1, opt.threads, res.referenceSeconds, refPhases);
+  // One BVH per geometry and eye for the whole sweep: built by the reference, shared by every
+  // variant that traces the same scene (their times then hold no BVH build).
+  TracerCache tracers;
+  Film refFilm = timedRender(loadVariant(opt.scenePath, base.compare.referenceOverrides, true), 1, opt.threads, tracers, res.referenceSeconds, refPhases);
   RgbImage ref = imageOf(refFilm);
   res.referenceExr = "reference.exr";
   res.referencePreview = "reference.png";
@@ -137,7 +142,7 @@ SweepResult runSweep(const SweepOptions& opt) {
     v.overrides = combos[i];
     for (const auto& [k, val] : combos[i]) v.label += (v.label.empty() ? "" : ", ") + k + "=" + val;
     if (!opt.quiet) std::fprintf(stderr, "compare: [%zu/%zu] %s\n", i + 1, combos.size(), v.label.c_str());
-    Film film = timedRender(scenes[i], res.repeat, opt.threads, v.seconds, v.phases);
+    Film film = timedRender(scenes[i], res.repeat, opt.threads, tracers, v.seconds, v.phases);
     RgbImage img = imageOf(film);
     v.errors = compareImages(img, ref, res.threshold);
     v.exr = fmt::format("variant-{:02}.exr", i);

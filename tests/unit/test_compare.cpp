@@ -2,10 +2,12 @@
 #include <gtest/gtest.h>
 #include <OpenImageIO/imagebufalgo.h>
 
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
 
+#include "app/tracer_cache.h"
 #include "compare/image_files.h"
 #include "compare/report_html.h"
 #include "compare/sweep.h"
@@ -198,4 +200,33 @@ TEST(Compare, CsvQuotesJsonLabelsAndThinOccludersLeakOnlyInShadowMaps) {
   ASSERT_GE(shadowMapDefault, 0.0);
   ASSERT_GE(stencil, 0.0);
   EXPECT_GT(shadowMapDefault, 5.0 * stencil) << "the bias should leak light under the 0.01-high plate";
+}
+
+// A sweep's renders share one BVH per geometry and eye: the second render of the same scene
+// reuses the first's (and is bit-identical to a render with its own); moving an object, or the
+// eye, builds another.
+TEST(Compare, RendersShareTheBvhOfTheSameGeometry) {
+  TracerCache tracers;
+  RenderOptions shared;
+  shared.tracers = &tracers;
+  Scene s = loadScene(sourcePath("scenes/compare-shadows.json"), {});
+  s.render.reference = true;
+  const RenderResult first = renderScene(s, shared), second = renderScene(s, shared), alone = renderScene(s);
+  EXPECT_FALSE(first.stats.bvhReused);
+  EXPECT_TRUE(second.stats.bvhReused);
+  EXPECT_TRUE(second.stats.embreeDeviceCreated);
+  ASSERT_EQ(second.film.color.size(), alone.film.color.size());
+  EXPECT_EQ(std::memcmp(second.film.color.data(), alone.film.color.data(), alone.film.color.size() * sizeof(Rgb)), 0);
+  EXPECT_EQ(tracers.size(), 1u);
+  ParseOptions moved;
+  moved.overrides.push_back(parseOverride(R"(objects.ball.transform={"translate":[-0.8,1,0]})"));
+  Scene m = loadScene(sourcePath("scenes/compare-shadows.json"), moved);
+  m.render.reference = true;
+  EXPECT_FALSE(renderScene(m, shared).stats.bvhReused);
+  ParseOptions eye;
+  eye.overrides.push_back(parseOverride(R"(camera.look_at={"eye":[0,3.6,6.5],"target":[0,0.5,0]})"));
+  Scene e = loadScene(sourcePath("scenes/compare-shadows.json"), eye);
+  e.render.reference = true;
+  EXPECT_FALSE(renderScene(e, shared).stats.bvhReused);
+  EXPECT_EQ(tracers.size(), 3u);
 }
