@@ -654,18 +654,15 @@ class SceneParser {
     objectInstances(n, p);
     // The plane through the largest triangle; every vertex must lie on it (relative tolerance).
     std::vector<DVec3> points;
-    for (uint32_t i : p.receiverInstances) {
-      const Instance& inst = scene_.instances[i];
-      for (const Vec3& v : scene_.meshes[inst.mesh]->positions) points.push_back(DVec3(inst.worldFromObject * DVec4(DVec3(v), 1.0)));
-    }
     DVec3 best(0.0);
     double extent = 0.0;
     for (uint32_t i : p.receiverInstances) {
       const Instance& inst = scene_.instances[i];
       const Mesh& m = *scene_.meshes[inst.mesh];
+      const size_t first = points.size();
+      for (const Vec3& v : m.positions) points.push_back(DVec3(inst.worldFromObject * DVec4(DVec3(v), 1.0)));
       for (size_t t = 0; t + 2 < m.indices.size(); t += 3) {
-        DVec3 a(inst.worldFromObject * DVec4(DVec3(m.positions[m.indices[t]]), 1.0)), b(inst.worldFromObject * DVec4(DVec3(m.positions[m.indices[t + 1]]), 1.0)),
-            c(inst.worldFromObject * DVec4(DVec3(m.positions[m.indices[t + 2]]), 1.0));
+        const DVec3 &a = points[first + m.indices[t]], &b = points[first + m.indices[t + 1]], &c = points[first + m.indices[t + 2]];
         DVec3 nrm = glm::cross(b - a, c - a);
         if (glm::length(nrm) > glm::length(best)) { best = nrm; p.plane = DVec4(glm::normalize(nrm), -glm::dot(glm::normalize(nrm), a)); }
       }

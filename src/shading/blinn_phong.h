@@ -116,6 +116,15 @@ inline T lightDirection(const ShadingLight& sl, const SurfacePoint<T>& s, TVec3<
   return attenuation(light.attenuation, d) * spotFactor(sl, l);
 }
 
+// Blinn's specular term (n·h)^shininess with h the unit half vector of l and the view direction;
+// 0 when l and the view direction are opposite (h undefined).
+template <class T>
+inline T blinnSpecular(const SurfacePoint<T>& s, const TVec3<T>& l, T shininess) {
+  const TVec3<T> hv = l + s.toViewer;
+  const T hlen = glm::length(hv);
+  return hlen > std::numeric_limits<T>::epsilon() ? clampedPow(glm::dot(s.normal, hv / hlen), shininess) : T(0);
+}
+
 // Visibility of light i from the surface: 1 lit, 0 shadowed. `visibility(i, l, distance)` is
 // called only for lights that contribute (weight > 0); the default sees every light.
 struct AllLightsVisible {
@@ -148,10 +157,7 @@ inline TVec3<T> shadeBlinnPhong(const M& m, const std::vector<ShadingLight>& lig
       if (visibility.baked(li, irradiance, bakedVisibility)) {
         c += irradiance * TVec3<T>(m.diffuse);
         if (materialSpecular && sl.hasSpecular && weight > T(0) && bakedVisibility > T(0)) {
-          TVec3<T> hv = l + s.toViewer;
-          T hlen = glm::length(hv);
-          if (hlen > std::numeric_limits<T>::epsilon())
-            c += TVec3<T>(light.specular) * TVec3<T>(m.specular) * clampedPow(glm::dot(s.normal, hv / hlen), T(m.shininess)) * weight * bakedVisibility;
+          c += TVec3<T>(light.specular) * TVec3<T>(m.specular) * blinnSpecular(s, l, T(m.shininess)) * weight * bakedVisibility;
         }
         continue;
       }
@@ -162,9 +168,7 @@ inline TVec3<T> shadeBlinnPhong(const M& m, const std::vector<ShadingLight>& lig
     T nl = std::max(T(0), glm::dot(s.normal, l));
     T spec = T(0);
     if (materialSpecular && sl.hasSpecular) {  // the pow is the costliest term: skip it when it is multiplied by 0
-      TVec3<T> hv = l + s.toViewer;
-      T hlen = glm::length(hv);
-      if (hlen > std::numeric_limits<T>::epsilon()) spec = clampedPow(glm::dot(s.normal, hv / hlen), T(m.shininess));
+      spec = blinnSpecular(s, l, T(m.shininess));
     }
     c += (TVec3<T>(light.diffuse) * TVec3<T>(m.diffuse) * nl + TVec3<T>(light.specular) * TVec3<T>(m.specular) * spec) * weight;
   }
