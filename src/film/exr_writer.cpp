@@ -1,8 +1,10 @@
 #include "film/exr_writer.h"
 
 #include <OpenImageIO/imageio.h>
+#include <tbb/parallel_for.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <functional>
 
@@ -14,7 +16,10 @@ namespace fs = std::filesystem;
 
 std::string temporaryPathFor(const std::string& path) {
   fs::path p(path);
-  std::string name = "." + p.stem().string() + ".glint-tmp-" + std::to_string(::getpid()) + p.extension().string();
+  std::string name = ".";  // built by appending: GCC 12 warns falsely (-Wrestrict) on "." + string
+  name += p.stem().string();
+  name += ".glint-tmp-" + std::to_string(::getpid());
+  name += p.extension().string();
   return (p.parent_path() / name).string();
 }
 
@@ -35,11 +40,25 @@ void writeAtomically(const std::string& path, const std::function<void(const std
   }
 }
 
-static void writeImage(const std::string& path, const OIIO::ImageSpec& spec, const std::vector<float>& pixels) {
+// Rows converted and handed to OpenImageIO per call. A film is never copied whole (a 16384² float
+// film is 3 GiB): each strip is converted in parallel and written, and OpenEXR compresses a
+// strip's 16-row zip blocks on its own worker threads. A multiple of 16 so no block straddles.
+constexpr int kStripRows = 256;
+
+// `convert(y, row)` fills one row of `nch` interleaved floats.
+static void writeImage(const std::string& path, const OIIO::ImageSpec& spec,
+                       const std::function<void(int y, float* row)>& convert) {
   auto out = OIIO::ImageOutput::create(path);
   if (!out) throw RenderError("cannot create an image writer for " + path + ": " + OIIO::geterror());
   if (!out->open(path, spec)) throw RenderError("cannot open " + path + " for writing: " + out->geterror());
-  if (!out->write_image(OIIO::TypeDesc::FLOAT, pixels.data())) throw RenderError("cannot write " + path + ": " + out->geterror());
+  const size_t rowFloats = static_cast<size_t>(spec.width) * spec.nchannels;
+  std::vector<float> strip(rowFloats * std::min(kStripRows, spec.height));
+  for (int y0 = 0; y0 < spec.height; y0 += kStripRows) {
+    const int y1 = std::min(spec.height, y0 + kStripRows);
+    tbb::parallel_for(y0, y1, [&](int y) { convert(y, &strip[(y - y0) * rowFloats]); });
+    if (!out->write_scanlines(y0, y1, 0, OIIO::TypeDesc::FLOAT, strip.data()))
+      throw RenderError("cannot write " + path + ": " + out->geterror());
+  }
   if (!out->close()) throw RenderError("cannot finish writing " + path + ": " + out->geterror());
 }
 
@@ -50,17 +69,6 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
   const int nch = static_cast<int>(names.size());
   const bool half = type == PixelType::Half;
   const float limit = half ? 65504.0f : std::numeric_limits<float>::max();
-  const size_t n = static_cast<size_t>(film.width) * film.height;
-  std::vector<float> pixels(n * nch);
-  for (size_t i = 0; i < n; ++i) {
-    float* o = &pixels[i * nch];
-    int k = 0;
-    for (int c = 0; c < 3; ++c) o[k++] = film.color[i][c];
-    if (!film.depth.empty()) o[k++] = film.depth[i];
-    if (!film.normal.empty())
-      for (int c = 0; c < 3; ++c) o[k++] = film.normal[i][c];
-    for (int c = 0; c < nch; ++c) o[c] = std::isfinite(o[c]) ? std::clamp(o[c], -limit, limit) : 0.0f;
-  }
   OIIO::ImageSpec spec(film.width, film.height, nch, half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
   spec.channelnames = names;
   spec.alpha_channel = -1;
@@ -69,22 +77,34 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
   spec.attribute("Software", std::string("Glint ") + GLINT_VERSION);
   for (const auto& [k, v] : meta.strings) spec.attribute(k, v);
   for (const auto& [k, v] : meta.floats) spec.attribute(k, v);
-  writeAtomically(path, [&](const std::string& tmp) { writeImage(tmp, spec, pixels); });
+  auto convert = [&](int y, float* row) {
+    for (int x = 0; x < film.width; ++x) {
+      const size_t i = film.index(x, y);
+      float* o = row + static_cast<size_t>(x) * nch;
+      int k = 0;
+      for (int c = 0; c < 3; ++c) o[k++] = film.color[i][c];
+      if (!film.depth.empty()) o[k++] = film.depth[i];
+      if (!film.normal.empty())
+        for (int c = 0; c < 3; ++c) o[k++] = film.normal[i][c];
+      for (int c = 0; c < nch; ++c) o[c] = std::isfinite(o[c]) ? std::clamp(o[c], -limit, limit) : 0.0f;
+    }
+  };
+  writeAtomically(path, [&](const std::string& tmp) { writeImage(tmp, spec, convert); });
 }
 
 void writePreviewPng(const Film& film, const std::string& path) {
-  const size_t n = static_cast<size_t>(film.width) * film.height;
-  std::vector<float> pixels(n * 3);
-  for (size_t i = 0; i < n; ++i)
-    for (int c = 0; c < 3; ++c) {
-      float v = film.color[i][c];
-      v = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
-      // sRGB transfer function (IEC 61966-2-1).
-      pixels[i * 3 + c] = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
-    }
   OIIO::ImageSpec spec(film.width, film.height, 3, OIIO::TypeDesc::UINT8);
   spec.attribute("oiio:ColorSpace", "sRGB");
-  writeAtomically(path, [&](const std::string& tmp) { writeImage(tmp, spec, pixels); });
+  auto convert = [&](int y, float* row) {
+    for (int x = 0; x < film.width; ++x)
+      for (int c = 0; c < 3; ++c) {
+        float v = film.color[film.index(x, y)][c];
+        v = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
+        // sRGB transfer function (IEC 61966-2-1).
+        row[x * 3 + c] = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
+      }
+  };
+  writeAtomically(path, [&](const std::string& tmp) { writeImage(tmp, spec, convert); });
 }
 
 }  // namespace glint

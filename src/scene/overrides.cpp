@@ -36,6 +36,8 @@ void applyOverrides(JsonSource& doc, const std::vector<Override>& overrides) {
       value = Json::parse(o.value);
     } catch (const Json::parse_error&) {
       value = o.value;  // not JSON: a plain string
+    } catch (const Json::out_of_range&) {  // JSON, but a number beyond double (1e400): found by fuzz_overrides
+      throw InputError(where, "the value has a number outside the range of a double (about ±1.8e308)");
     }
     if (value.is_number_float() && !std::isfinite(value.get<double>())) throw InputError(where, "the value is not a finite number");
     Json* node = &doc.mutableRoot();

@@ -4,8 +4,12 @@
 
 #include <fmt/format.h>
 
+#include <Imath/half.h>
+#include <OpenImageIO/imageio.h>
+
 #include <filesystem>
 
+#include "film/exr_writer.h"
 #include "shading/fog.h"
 #include "test_helpers.h"
 
@@ -31,7 +35,8 @@ float centre(const Film& f) { return f.color[f.index(f.width / 2, f.height / 2)]
 
 TEST(Extreme, EveryCaseIsFinite) {
   for (const auto& e : fs::directory_iterator(sourcePath("tests/extreme")))
-    if (e.path().extension() == ".json" && e.path().filename() != "many-lights.json") renderExtreme(e.path().filename().string());
+    if (e.path().extension() == ".json" && e.path().filename() != "many-lights.json" &&
+        e.path().filename() != "huge-film.json") renderExtreme(e.path().filename().string());
 }
 
 // Case 1: a light 0.1° and 0.01° above the horizon lights the plane with cos(89.9°) and cos(89.99°)
@@ -107,6 +112,48 @@ TEST(Extreme, TinyFilmNoLightsEmptyScene) {
   // Regression: ray-traced primaries in a scene with nothing to hit (no BVH is built) crashed.
   RenderResult emptyTraced = renderExtreme("empty-scene.json", {"render.primary=raytraced", "film.background=[0.5,0.5,0.5]"});
   for (const auto& c : emptyTraced.film.color) EXPECT_EQ(c, Rgb(0.5f));
+}
+
+// Case 15: a 16384² film. Snapped coordinates reach 16384·256 = 2^22 there, so the edge functions
+// live on their 64-bit products; an overflow or a crack would show as background pixels inside
+// the disc or as a coverage unlike the same scene's at 1024². The film is then written in strips
+// (never copied whole) and read back.
+TEST(Extreme, HugeFilmCoversLikeASmallOneAndIsWrittenWhole) {
+  RenderResult huge = renderExtreme("huge-film.json");
+  RenderResult small = renderExtreme("huge-film.json", {"film.width=1024", "film.height=1024"});
+  auto coverage = [](const Film& f) {
+    uint64_t n = 0;
+    for (const auto& c : f.color) n += c.x > 0.0f;
+    return double(n) / (double(f.width) * f.height);
+  };
+  const double hugeCoverage = coverage(huge.film), smallCoverage = coverage(small.film);
+  // The tessellated sphere's outline is a 64-gon inside the circle of radius tan(asin(1/4))/tan(20°).
+  const double t = std::tan(std::asin(0.25)) / std::tan(glm::radians(20.0));
+  EXPECT_NEAR(hugeCoverage, glm::pi<double>() * t * t / 4.0, 0.01);
+  EXPECT_NEAR(hugeCoverage, smallCoverage, 1e-3 * smallCoverage);
+  uint64_t cracks = 0;
+  const Film& f = huge.film;
+  for (int y = 1; y + 1 < f.height; ++y)
+    for (int x = 1; x + 1 < f.width; ++x)
+      if (f.color[f.index(x, y)].x == 0.0f && f.color[f.index(x - 1, y)].x > 0.0f && f.color[f.index(x + 1, y)].x > 0.0f &&
+          f.color[f.index(x, y - 1)].x > 0.0f && f.color[f.index(x, y + 1)].x > 0.0f)
+        ++cracks;
+  EXPECT_EQ(cracks, 0u);
+
+  const std::string path = outputPath("huge-film.exr");
+  writeExr(f, PixelType::Half, path, {});
+  auto in = OIIO::ImageInput::open(path);
+  ASSERT_TRUE(in) << OIIO::geterror();
+  ASSERT_EQ(in->spec().width, f.width);
+  ASSERT_EQ(in->spec().height, f.height);
+  for (int y : {0, 255, 256, f.height / 2, f.height - 1}) {  // strip boundaries included
+    std::vector<float> row(size_t(f.width) * in->spec().nchannels);
+    ASSERT_TRUE(in->read_scanline(y, 0, OIIO::TypeDesc::FLOAT, row.data())) << in->geterror();
+    for (int x = 0; x < f.width; x += 97)
+      ASSERT_EQ(row[size_t(x) * in->spec().nchannels], float(Imath::half(f.color[f.index(x, y)].x))) << x << "," << y;
+  }
+  in->close();
+  fs::remove(path);
 }
 
 // Case 15: 10 000 point lights (each 1e−4, summing to about one light): finite, and the centre

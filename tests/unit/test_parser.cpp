@@ -2,8 +2,11 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include <filesystem>
 #include <fstream>
 
+#include "../fuzz/override_input.h"
+#include "plan/render_plan.h"
 #include "scene/transform_parser.h"
 #include "test_helpers.h"
 
@@ -90,6 +93,33 @@ TEST(Parser, OverridesAreTypedAndValidated) {
     EXPECT_NE(std::string(e.what()).find("did you mean \"fov\""), std::string::npos) << e.what();
   }
   EXPECT_THROW(parseOverride("camera.fov"), InputError);
+  // A JSON number beyond double is a located error, not nlohmann's out_of_range (fuzz_overrides).
+  try {
+    sceneFromText(base, {"camera.fov=-5e308"});
+    FAIL() << "expected an error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("-D camera.fov=-5e308"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("outside the range of a double"), std::string::npos) << e.what();
+  }
+}
+
+// Every input fuzz_overrides ever crashed on is kept in tests/data/fuzz/overrides-*.txt: each
+// now gives a scene or an InputError (any other exception fails the test).
+TEST(Parser, OverrideFuzzFindingsLoadOrFailCleanly) {
+  size_t replayed = 0;
+  for (const auto& e : std::filesystem::directory_iterator(sourcePath("tests/data/fuzz"))) {
+    if (e.path().filename().string().rfind("overrides-", 0) != 0) continue;
+    SCOPED_TRACE(e.path().string());
+    ++replayed;
+    std::ifstream in(e.path(), std::ios::binary);
+    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    try {
+      Scene s = fuzz::sceneFromOverrideInput(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size(), sourcePath("scenes"));
+      (void)makeRenderPlan(s);
+    } catch (const InputError&) {
+    }
+  }
+  EXPECT_GE(replayed, 1u);
 }
 
 TEST(Parser, PathsResolveRelativeToSceneFile) {
