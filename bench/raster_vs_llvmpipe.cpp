@@ -4,7 +4,7 @@
 // median times, triangles/s, fragments/s, Glint's 1→2 thread scaling, the glint/llvmpipe
 // ratio, and the mean difference between the two images as a check that both did the same work.
 //
-//   raster_vs_llvmpipe [--repeats N] [--sizes 40000,1000000] [--width 1920 --height 1080]
+//   raster_vs_llvmpipe [--repeats N] [--sizes 40000,1000000] [--width 1920 --height 1080] [--glint-only]
 #include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
@@ -191,9 +191,13 @@ LlvmpipeRun runLlvmpipe(const Scene& scene, int repeats) {
 
 int main(int argc, char** argv) {
   int repeats = 5, width = 1920, height = 1080;
+  bool glintOnly = false;  // for profiling Glint alone (perf record): no llvmpipe, no ratio
   std::vector<long> sizes = {40000, 1000000};
+  for (int i = 1; i < argc; ++i)
+    if (std::string(argv[i]) == "--glint-only") glintOnly = true;
   for (int i = 1; i + 1 < argc; i += 2) {
     std::string a = argv[i];
+    if (a == "--glint-only") { --i; continue; }
     if (a == "--repeats") repeats = std::atoi(argv[i + 1]);
     else if (a == "--width") width = std::atoi(argv[i + 1]);
     else if (a == "--height") height = std::atoi(argv[i + 1]);
@@ -226,6 +230,10 @@ int main(int argc, char** argv) {
     };
     double g1 = timeGlint(1);
     double g2 = timeGlint(2);
+    if (glintOnly) {
+      std::printf("%-10zu %4dx%-6d %12.2f %12.2f\n", scene.meshes[0]->triangleCount(), width, height, g2 * 1e3, g1 * 1e3);
+      continue;
+    }
     LlvmpipeRun lp = runLlvmpipe(scene, repeats);
     // Compare the images (llvmpipe's rows are bottom-up).
     double diff = 0.0;

@@ -30,6 +30,7 @@ add_library(glint_core STATIC
   shading/material_eval.cpp
   shading/surface_shader.cpp
   shading/shade_pass.cpp
+  shading/shade_batch.cpp
   trace/ray_tracer.cpp
   trace/primary_pass.cpp
   film/film.cpp
@@ -45,6 +46,9 @@ add_library(glint_core STATIC
   app/progress.cpp
   app/stats.cpp
 )
+# The batched shading kernel's lane loops vectorize only if sqrt need not set errno (its inputs are
+# sums of squares, never negative: the results are the same).
+set_source_files_properties(shading/shade_batch.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
 target_include_directories(glint_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(glint_core PUBLIC GLINT_VERSION="${PROJECT_VERSION}"
   GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)

@@ -17,6 +17,7 @@ add_executable(glint_tests
   unit/test_shadows.cpp
   unit/test_shadow_volumes.cpp
   unit/test_lightmap.cpp
+  unit/test_shade_batch.cpp
 )
 # Debian's libchealpix: the reference for HEALPix pixel indices (tests only).
 find_library(CHEALPIX_LIBRARY chealpix REQUIRED)

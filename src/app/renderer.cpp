@@ -147,6 +147,7 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
         film.normal.size() != (scene.film.normalAov ? pixels : 0))
       film = Film(scene.film);
     ShadeContext shading = prepareShading(scene, plan, tracer.get());
+    shading.batchedShading = options.batchedShading;
     shading.envmapReflection = reflectionMaps.perMaterial;
     // Shadow maps: one depth-only pass per light that asks for one, over every instance.
     std::vector<ShadowMap> shadowMaps;
@@ -219,7 +220,7 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
     stats.addPhase("allocate", sw.lap());
 
     // Rasterize and shade tile by tile: a tile's depth and ids are still in cache when shaded.
-    std::atomic<uint64_t> rasterized{0}, shaded{0}, nonFinite{0}, shadowRays{0}, reflectionRays{0}, primaryRays{0}, stencilFragments{0};
+    std::atomic<uint64_t> rasterized{0}, shaded{0}, batched{0}, nonFinite{0}, shadowRays{0}, reflectionRays{0}, primaryRays{0}, stencilFragments{0};
     std::atomic<int> tilesDone{0};
     const int tiles = bins.grid.count();
     tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& range) {
@@ -242,6 +243,7 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
           c = options.doubleShading ? shadeTileInDouble(shading, bins, *vis, film) : shadeTile(shading, bins, *vis, film, lit);
         }
         shaded += c.shaded;
+        batched += c.batched;
         nonFinite += c.nonFinite;
         shadowRays += c.rays.shadowRays;
         reflectionRays += c.rays.reflectionRays;
@@ -253,6 +255,7 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
     stats.fragmentsRasterized = rasterized;
     stats.stencilFragments = stencilFragments;
     stats.fragmentsShaded = shaded;
+    stats.fragmentsBatched = batched;
     stats.nonFinitePixels = nonFinite;
     stats.shadowRays = shadowRays;
     stats.reflectionRays = reflectionRays;

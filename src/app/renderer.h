@@ -17,6 +17,7 @@ struct RenderOptions {
   std::function<void(double fraction)> progress;   // called from worker threads, throttled by the callee
   std::string lightmapCache;                       // folder for baked light maps; empty: no disk cache
   bool doubleShading = false;                      // the precision reference: shadeTileInDouble (tests, R5)
+  bool batchedShading = true;                      // SIMD batches for plain Blinn-Phong (shade_batch.h); off: per pixel, same bits
   class TracerCache* tracers = nullptr;            // share BVHs with other renders (glint compare); null: build each
 };
 
@@ -24,6 +25,7 @@ struct RenderStats {
   std::vector<std::pair<std::string, double>> phaseSeconds;  // in execution order
   uint64_t trianglesIn = 0, instancesCulled = 0, frustumCulled = 0, backfaceCulled = 0, degenerate = 0, clipped = 0,
            trianglesSetup = 0, fragmentsRasterized = 0, fragmentsShaded = 0, nonFinitePixels = 0;
+  uint64_t fragmentsBatched = 0;  // of fragmentsShaded: through SIMD batches (shade_batch.h)
   uint64_t shadowRays = 0, reflectionRays = 0, primaryRays = 0, shadowMapFragments = 0, stencilFragments = 0;
   uint64_t lightmapTexels = 0, lightmapRays = 0;  // texels baked or loaded; rays spent baking (0 on a cache hit)
   int lightmapsLoaded = 0, lightmapsBaked = 0;     // per light: from the disk cache, or baked now

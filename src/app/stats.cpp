@@ -21,7 +21,7 @@ nlohmann::json statsToJson(const RenderStats& s, const std::vector<std::pair<std
   j["triangles"] = {{"in", s.trianglesIn},          {"instances_culled", s.instancesCulled}, {"frustum_culled", s.frustumCulled},
                     {"backface_culled", s.backfaceCulled}, {"degenerate_or_no_samples", s.degenerate}, {"clipped", s.clipped},
                     {"setup", s.trianglesSetup}};
-  j["fragments"] = {{"rasterized", s.fragmentsRasterized}, {"shaded", s.fragmentsShaded}, {"non_finite_repaired", s.nonFinitePixels},
+  j["fragments"] = {{"rasterized", s.fragmentsRasterized}, {"shaded", s.fragmentsShaded}, {"shaded_in_batches", s.fragmentsBatched}, {"non_finite_repaired", s.nonFinitePixels},
                     {"shadow_map", s.shadowMapFragments}, {"stencil", s.stencilFragments}};
   j["rays"] = {{"shadow", s.shadowRays}, {"reflection", s.reflectionRays}, {"primary", s.primaryRays}, {"lightmap_bake", s.lightmapRays}};
   j["lightmaps"] = {{"texels", s.lightmapTexels}, {"loaded_from_cache", s.lightmapsLoaded}, {"baked", s.lightmapsBaked}};

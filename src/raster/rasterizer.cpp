@@ -10,7 +10,7 @@ uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& stat
   uint32_t* ids = target.id;
   for (uint32_t c = 0; c < bins.chunks.size(); ++c) {
     const TriangleChunk& chunk = bins.chunks[c];
-    for (uint32_t local : chunk.bins[tile]) {
+    for (uint32_t local : chunk.bin(tile)) {
       const uint32_t id = (c << kChunkShift) | local;
       const SetupTriangle& t = chunk.triangles[local];
       rasterizeTriangle(t, rect, [&](int px, int py, float d) {
@@ -47,7 +47,7 @@ uint64_t stencilTile(const TriangleBins& bins, int tile, const PassState& state,
   uint64_t fragments = 0;
   for (uint32_t c = 0; c < bins.chunks.size(); ++c) {
     const TriangleChunk& chunk = bins.chunks[c];
-    for (uint32_t local : chunk.bins[tile]) {
+    for (uint32_t local : chunk.bin(tile)) {
       const SetupTriangle& t = chunk.triangles[local];
       const StencilFaceOps& ops = t.backFacing ? st.back : st.front;
       rasterizeTriangle(t, rect, [&](int px, int py, float d) {

@@ -40,12 +40,35 @@ ClipPlanes guardBand(const Viewport& vp) {
   return p;
 }
 
+// The tiles a set-up triangle's pixel box touches (inclusive), kept until the chunk is binned.
+struct TileSpan {
+  uint16_t tx0, ty0, tx1, ty1;  // tiles per axis ≤ 4·16384/64 (supersampled films) fit
+};
+
 struct ChunkWriter {
   TriangleChunk& chunk;
   const TileGrid& grid;
   const Viewport& vp;
   SetupCounters& counters;
   uint64_t culledBack = 0, degenerate = 0, setupCount = 0;
+  std::vector<TileSpan> spans;  // per entry of chunk.triangles
+
+  // Counting sort of the chunk's triangles into tiles, keeping their order within each tile.
+  void bin() {
+    std::vector<uint32_t>& start = chunk.binStart;
+    start.assign(size_t(grid.count()) + 1, 0);
+    for (const TileSpan& s : spans)
+      for (int ty = s.ty0; ty <= s.ty1; ++ty)
+        for (int tx = s.tx0; tx <= s.tx1; ++tx) ++start[size_t(ty) * grid.tilesX + tx + 1];
+    for (size_t t = 1; t < start.size(); ++t) start[t] += start[t - 1];
+    chunk.binEntries.resize(start.back());
+    std::vector<uint32_t> next(start.begin(), start.end() - 1);
+    for (uint32_t i = 0; i < spans.size(); ++i) {
+      const TileSpan& s = spans[i];
+      for (int ty = s.ty0; ty <= s.ty1; ++ty)
+        for (int tx = s.tx0; tx <= s.tx1; ++tx) chunk.binEntries[next[size_t(ty) * grid.tilesX + tx]++] = i;
+    }
+  }
 
   // Files a triangle whose vertices are already snapped. Returns false if it was dropped.
   void emit(SetupTriangle t, bool cullBack, bool mirrored, const ClipRecord* clip) {
@@ -79,13 +102,10 @@ struct ChunkWriter {
     } else {
       t.clip = kNotClipped;
     }
-    uint32_t index = static_cast<uint32_t>(chunk.triangles.size());
     chunk.triangles.push_back(t);
     ++setupCount;
-    int tx0 = static_cast<int>(px0 / TileGrid::kTileSize), tx1 = static_cast<int>(px1 / TileGrid::kTileSize);
-    int ty0 = static_cast<int>(py0 / TileGrid::kTileSize), ty1 = static_cast<int>(py1 / TileGrid::kTileSize);
-    for (int ty = ty0; ty <= ty1; ++ty)
-      for (int tx = tx0; tx <= tx1; ++tx) chunk.bins[ty * grid.tilesX + tx].push_back(index);
+    spans.push_back({static_cast<uint16_t>(px0 / TileGrid::kTileSize), static_cast<uint16_t>(py0 / TileGrid::kTileSize),
+                     static_cast<uint16_t>(px1 / TileGrid::kTileSize), static_cast<uint16_t>(py1 / TileGrid::kTileSize)});
   }
 };
 
@@ -138,10 +158,10 @@ TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& st
 
   tbb::parallel_for(uint32_t(0), numChunks, [&](uint32_t c) {
     TriangleChunk& chunk = out.chunks[c];
-    chunk.bins.assign(out.grid.count(), {});
     uint64_t begin = total * c / numChunks, end = total * (c + 1) / numChunks;
     chunk.triangles.reserve(end - begin);
     ChunkWriter writer{chunk, out.grid, vp, counters};
+    writer.spans.reserve(end - begin);
     uint64_t culledFrustum = 0, clipped = 0;
     size_t d = std::upper_bound(drawStart.begin(), drawStart.end(), begin) - drawStart.begin() - 1;
     for (uint64_t g = begin; g < end; ++g) {
@@ -203,6 +223,7 @@ TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& st
         writer.emit(t, cullBack, draw.mirrored, &rec);
       }
     }
+    writer.bin();
     counters.frustumCulled += culledFrustum;
     counters.clipped += clipped;
     counters.backfaceCulled += writer.culledBack;

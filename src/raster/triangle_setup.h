@@ -7,6 +7,7 @@
 // and therefore the image are identical for any number of threads.
 #pragma once
 #include <atomic>
+#include <span>
 #include <vector>
 
 #include "core/large_buffer.h"
@@ -48,7 +49,12 @@ constexpr uint32_t kMaxTrianglesPerChunk = 1u << kChunkShift;
 struct TriangleChunk {
   FrameVector<SetupTriangle> triangles;
   std::vector<ClipRecord> clips;
-  std::vector<std::vector<uint32_t>> bins;  // per tile: indices into `triangles`, in order
+  // The bins, flattened (a counting sort after setup rather than a growing vector per tile):
+  // tile t holds the indices into `triangles` binEntries[binStart[t] .. binStart[t + 1]), in order.
+  std::vector<uint32_t> binStart;
+  FrameVector<uint32_t> binEntries;
+
+  std::span<const uint32_t> bin(int tile) const { return {binEntries.data() + binStart[tile], binStart[tile + 1] - binStart[tile]}; }
 };
 
 struct TriangleBins {
@@ -60,7 +66,7 @@ struct TriangleBins {
   size_t triangleCount() const;
   bool tileIsEmpty(int tile) const {
     for (const auto& c : chunks)
-      if (!c.bins[tile].empty()) return false;
+      if (c.binStart[tile + 1] != c.binStart[tile]) return false;
     return true;
   }
 };

@@ -1,6 +1,7 @@
 #include "shading/shade_pass.h"
 
 #include "shading/fog.h"
+#include "shading/shade_batch.h"
 
 namespace glint {
 
@@ -88,6 +89,7 @@ struct TriangleShading {
   Vec3 geometricNormal;  // unit, front side (counter-clockwise winding)
   float scale;           // largest coordinate magnitude of the original triangle
   const Material* material;
+  bool batched;  // shaded through a ShadeBatch (plain Blinn-Phong, shade_batch.h)
   bool backFacing;
   uint32_t instance, primitive;
   Vec3 bary[3];  // the setup vertices' barycentrics in the original triangle
@@ -109,6 +111,7 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
   const uint32_t* tri = &mesh.indices[3 * size_t(t.primitive)];
   ts.id = id;
   ts.material = d.material;
+  ts.batched = batchShadable(ctx, *d.material);
   ts.instance = ctx.drawInstance[t.draw];
   ts.primitive = t.primitive;
   ts.backFacing = t.backFacing;
@@ -196,6 +199,7 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
   const View& view = *ctx.view;
   ShadeCounts counts;
   TriangleShading ts;
+  ShadeBatch batch;
   for (int py = rect.y0; py < rect.y1; ++py) {
     for (int px = rect.x0; px < rect.x1; ++px) {
       const size_t i = film.index(px, py);
@@ -217,16 +221,24 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
       if (!(sum > 0.0f)) { q0 = q1 = q2 = 1.0f; sum = 3.0f; }
       const float inv = 1.0f / sum;
       q0 *= inv; q1 *= inv; q2 *= inv;
-      SurfaceSample sample;
-      sample.material = ts.material;
-      sample.scale = ts.scale;
-      sample.position = q0 * ts.position[0] + q1 * ts.position[1] + q2 * ts.position[2];
+      const Vec3 position = q0 * ts.position[0] + q1 * ts.position[1] + q2 * ts.position[2];
       Vec3 n = q0 * ts.normal[0] + q1 * ts.normal[1] + q2 * ts.normal[2];
       float nlen = glm::length(n);
       // Opposite vertex normals can cancel: fall back to the geometric normal.
       n = nlen > 0.0f && std::isfinite(nlen) ? n / nlen : ts.geometricNormal;
       // Only two-sided surfaces reach here back-facing: seen from behind, both normals flip.
-      sample.normal = ts.backFacing ? -n : n;
+      if (ts.backFacing) n = -n;
+      if (ts.batched) {
+        if (batch.material != ts.material || batch.full()) flushShadeBatch(ctx, batch, film, counts);
+        batch.material = ts.material;
+        batch.push(position, n, i);
+        continue;
+      }
+      SurfaceSample sample;
+      sample.material = ts.material;
+      sample.scale = ts.scale;
+      sample.position = position;
+      sample.normal = n;
       sample.geometricNormal = ts.backFacing ? -ts.geometricNormal : ts.geometricNormal;
       sample.backFace = ts.backFacing;
       sample.instance = ts.instance;
@@ -256,6 +268,7 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
       writeShadedPixel(ctx, sample, i, film, counts);
     }
   }
+  flushShadeBatch(ctx, batch, film, counts);
   return counts;
 }
 

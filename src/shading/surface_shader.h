@@ -47,6 +47,7 @@ struct ShadeContext {
   // come from the map; its specular term stays per pixel, weighted by the baked visibility.
   std::vector<const LightLightmaps*> lightmaps;
   bool anyLightmap = false;
+  bool batchedShading = true;  // the shade pass may use ShadeBatch (shade_batch.h) where it applies
 };
 
 // Radiance arriving from infinity along `dir`: the environment map, or the background colour.

@@ -25,7 +25,7 @@ std::vector<int> coverageCounts(const Mesh& mesh, const Mat4& clipFromObject, in
   for (int tile = 0; tile < bins.grid.count(); ++tile) {
     TileRect rect = tileRect(bins.grid, tile);
     for (const auto& chunk : bins.chunks)
-      for (uint32_t local : chunk.bins[tile])
+      for (uint32_t local : chunk.bin(tile))
         rasterizeTriangle(chunk.triangles[local], rect, [&](int x, int y, float depth) {
           EXPECT_TRUE(std::isfinite(depth));
           EXPECT_GE(depth, -1e-6f);
@@ -270,7 +270,7 @@ TEST(Raster, ShadingBarycentricsMatchExactReference) {
   for (int tile = 0; tile < bins.grid.count(); ++tile) {
     TileRect rect = tileRect(bins.grid, tile);
     for (uint32_t ch = 0; ch < bins.chunks.size(); ++ch)
-      for (uint32_t local : bins.chunks[ch].bins[tile]) {
+      for (uint32_t local : bins.chunks[ch].bin(tile)) {
         uint32_t id = (ch << kChunkShift) | local;
         rasterizeTriangle(bins.triangle(id), rect, [&](int x, int y, float) {
           Vec3 b = originalBarycentrics(bins, id, x, y);

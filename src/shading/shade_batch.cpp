@@ -1,0 +1,166 @@
+#include "shading/shade_batch.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "shading/fog.h"
+#include "shading/shade_pass.h"
+
+namespace glint {
+
+bool batchShadable(const ShadeContext& ctx, const Material& m) {
+  // Anything that makes shadeSurface leave the plain Blinn-Phong sum: textures (per-pixel terms
+  // and bent normals), reflections, and any per-light visibility (rays, maps, masks).
+  return ctx.batchedShading && !m.textured() && m.reflectivity == Rgb(0.0f) && !ctx.tracer && !ctx.anyShadowMap && !ctx.anyScreenShadow &&
+         !ctx.anyLightmap;
+}
+
+namespace {
+
+constexpr int N = ShadeBatch::kMax;
+constexpr float kEps = std::numeric_limits<float>::epsilon();
+
+// clampedPow (blinn_phong.h) lane by lane: the binary exponentiation's loop count depends only
+// on the exponent, shared by every lane, so the lane loops inside it vectorize.
+inline void powLanes(int n, float* base, float exponent, float* out) {
+  for (int k = 0; k < n; ++k) base[k] = std::clamp(base[k], 0.0f, 1.0f);
+  if (exponent <= float(1 << 20) && exponent == std::floor(exponent)) {
+    uint32_t e = static_cast<uint32_t>(exponent);
+    for (int k = 0; k < n; ++k) out[k] = 1.0f;
+    while (e) {
+      if (e & 1u)
+        for (int k = 0; k < n; ++k) out[k] *= base[k];
+      for (int k = 0; k < n; ++k) base[k] *= base[k];
+      e >>= 1;
+    }
+    return;
+  }
+  for (int k = 0; k < n; ++k) out[k] = std::pow(base[k], exponent);
+}
+
+struct Lanes {
+  float cr[N], cg[N], cb[N];   // accumulated colour
+  float vx[N], vy[N], vz[N];   // unit direction to the viewer
+  float lx[N], ly[N], lz[N];   // unit direction to the light
+  float weight[N], nl[N], spec[N], tmp[N];
+};
+
+// The Blinn-Phong sum of shadeBlinnPhong (blinn_phong.h) with every light visible, in the same
+// operation order; comments there explain the guarded singularities (d → 0, h = 0, 0^0).
+// One function per ISA: the AVX2 clone is chosen at load time on CPUs that have it.
+__attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& L) {
+  const int n = b.count;
+  const Material& m = *b.material;
+  const View& view = *ctx.view;
+  // writeShadedPixel's view direction: −p / |p| (the eye is the origin of render space).
+  if (view.projection == Projection::Orthographic) {
+    for (int k = 0; k < n; ++k) { L.vx[k] = -view.forward.x; L.vy[k] = -view.forward.y; L.vz[k] = -view.forward.z; }
+  } else {
+    for (int k = 0; k < n; ++k) {
+      const float x = -b.px[k], y = -b.py[k], z = -b.pz[k];
+      const float len = std::sqrt(x * x + y * y + z * z);
+      const bool ok = len > 0.0f;
+      L.vx[k] = ok ? x / len : -view.forward.x;
+      L.vy[k] = ok ? y / len : -view.forward.y;
+      L.vz[k] = ok ? z / len : -view.forward.z;
+    }
+  }
+  for (int k = 0; k < n; ++k) { L.cr[k] = m.emission.x; L.cg[k] = m.emission.y; L.cb[k] = m.emission.z; }
+  const bool materialSpecular = m.specular != Rgb(0.0f);
+  for (const ShadingLight& sl : ctx.lights) {
+    const Light& light = sl.light;
+    if (light.type == LightType::Ambient) {
+      const Rgb a = light.diffuse * m.ambient;
+      for (int k = 0; k < n; ++k) { L.cr[k] += a.x; L.cg[k] += a.y; L.cb[k] += a.z; }
+      continue;
+    }
+    if (light.type == LightType::Directional) {
+      for (int k = 0; k < n; ++k) { L.lx[k] = -light.direction.x; L.ly[k] = -light.direction.y; L.lz[k] = -light.direction.z; L.weight[k] = 1.0f; }
+    } else {
+      const float qx = float(sl.position.x), qy = float(sl.position.y), qz = float(sl.position.z);
+      const float kc = light.attenuation.constant, kl = light.attenuation.linear, kq = light.attenuation.quadratic;
+      for (int k = 0; k < n; ++k) {
+        const float tx = qx - b.px[k], ty = qy - b.py[k], tz = qz - b.pz[k];
+        const float d = std::sqrt(tx * tx + ty * ty + tz * tz);
+        const float plen = std::sqrt(b.px[k] * b.px[k] + b.py[k] * b.py[k] + b.pz[k] * b.pz[k]);
+        const float tiny = kEps * std::max(1.0f, plen);
+        const bool far = d > tiny;
+        L.lx[k] = far ? tx / d : b.nx[k];
+        L.ly[k] = far ? ty / d : b.ny[k];
+        L.lz[k] = far ? tz / d : b.nz[k];
+        const float denom = kc + kl * d + kq * d * d;
+        L.weight[k] = 1.0f / std::max(denom, float(kMinAttenuationDenominator));
+      }
+      if (light.type == LightType::Spot) {
+        const float sx = light.direction.x, sy = light.direction.y, sz = light.direction.z;
+        const float cosCutoff = float(sl.cosCutoff);
+        for (int k = 0; k < n; ++k) L.tmp[k] = -(L.lx[k] * sx + L.ly[k] * sy + L.lz[k] * sz);  // cos of the angle off the axis
+        if (light.spotExponent == 0.0f) {
+          for (int k = 0; k < n; ++k) L.spec[k] = 1.0f;
+        } else {
+          float base[N];
+          std::copy(L.tmp, L.tmp + n, base);
+          powLanes(n, base, light.spotExponent, L.spec);
+        }
+        for (int k = 0; k < n; ++k) L.weight[k] = L.weight[k] * (L.tmp[k] < cosCutoff ? 0.0f : L.spec[k]);
+      }
+    }
+    for (int k = 0; k < n; ++k) L.nl[k] = std::max(0.0f, b.nx[k] * L.lx[k] + b.ny[k] * L.ly[k] + b.nz[k] * L.lz[k]);
+    const bool specular = materialSpecular && sl.hasSpecular;
+    if (specular) {
+      for (int k = 0; k < n; ++k) {
+        const float hx = L.lx[k] + L.vx[k], hy = L.ly[k] + L.vy[k], hz = L.lz[k] + L.vz[k];
+        const float hlen = std::sqrt(hx * hx + hy * hy + hz * hz);
+        const bool ok = hlen > kEps;
+        const float ux = hx / hlen, uy = hy / hlen, uz = hz / hlen;
+        L.tmp[k] = b.nx[k] * ux + b.ny[k] * uy + b.nz[k] * uz;
+        L.spec[k] = ok ? 1.0f : 0.0f;  // mask: h undefined gives 0
+      }
+      float powered[N];
+      powLanes(n, L.tmp, m.shininess, powered);
+      for (int k = 0; k < n; ++k) L.spec[k] = L.spec[k] != 0.0f ? powered[k] : 0.0f;
+    } else {
+      for (int k = 0; k < n; ++k) L.spec[k] = 0.0f;
+    }
+    const Rgb dd = light.diffuse * m.diffuse, ss = light.specular * m.specular;
+    for (int k = 0; k < n; ++k) {
+      const float w = L.weight[k];
+      const bool lit = w > 0.0f;  // shadeBlinnPhong skips the light otherwise (its terms may be Inf·0)
+      const float r = (dd.x * L.nl[k] + ss.x * L.spec[k]) * w;
+      const float g = (dd.y * L.nl[k] + ss.y * L.spec[k]) * w;
+      const float bl = (dd.z * L.nl[k] + ss.z * L.spec[k]) * w;
+      L.cr[k] = lit ? L.cr[k] + r : L.cr[k];
+      L.cg[k] = lit ? L.cg[k] + g : L.cg[k];
+      L.cb[k] = lit ? L.cb[k] + bl : L.cb[k];
+    }
+  }
+}
+
+}  // namespace
+
+void flushShadeBatch(const ShadeContext& ctx, ShadeBatch& batch, Film& film, ShadeCounts& counts) {
+  if (batch.count == 0) return;
+  Lanes lanes;
+  shadeLanes(ctx, batch, lanes);
+  const View& view = *ctx.view;
+  const Fog& fog = ctx.scene->fog;
+  for (int k = 0; k < batch.count; ++k) {
+    const Vec3 p(batch.px[k], batch.py[k], batch.pz[k]);
+    const float z = glm::dot(p, view.forward);
+    Rgb c = applyFog(fog, z, Rgb(lanes.cr[k], lanes.cg[k], lanes.cb[k]));
+    if (!isFinite(c)) {
+      c = Rgb(0.0f);
+      ++counts.nonFinite;
+    }
+    const size_t i = batch.pixel[k];
+    film.color[i] = c;
+    if (!film.depth.empty()) film.depth[i] = z;
+    if (!film.normal.empty()) film.normal[i] = Vec3(batch.nx[k], batch.ny[k], batch.nz[k]);
+  }
+  counts.shaded += batch.count;
+  counts.batched += batch.count;
+  batch.count = 0;
+}
+
+}  // namespace glint
