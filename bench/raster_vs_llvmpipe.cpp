@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "app/renderer.h"
+#include "raster/triangle_setup.h"
 #include "scene/builtin_shapes.h"
 #include "scene/transform_parser.h"
 
@@ -216,12 +217,14 @@ int main(int argc, char** argv) {
     // Like llvmpipe's framebuffer, the film is allocated once and reused across frames; the
     // first (warm-up) frame pays its page faults and is not timed.
     Film film;
+    TriangleBins bins;  // likewise the set-up storage (llvmpipe keeps its scene's bins memory)
     RenderStats stats;
     auto timeGlint = [&](int threads) {
       std::vector<double> t;
       for (int r = 0; r < repeats + 1; ++r) {
         RenderOptions o;
         o.threads = threads;
+        o.reuseBins = &bins;
         double t0 = now();
         stats = renderInto(scene, o, film);
         if (r > 0) t.push_back(now() - t0);
@@ -231,7 +234,9 @@ int main(int argc, char** argv) {
     double g1 = timeGlint(1);
     double g2 = timeGlint(2);
     if (glintOnly) {
-      std::printf("%-10zu %4dx%-6d %12.2f %12.2f\n", scene.meshes[0]->triangleCount(), width, height, g2 * 1e3, g1 * 1e3);
+      std::printf("%-10zu %4dx%-6d %12.2f %12.2f  (last frame:", scene.meshes[0]->triangleCount(), width, height, g2 * 1e3, g1 * 1e3);
+      for (const auto& [name, seconds] : stats.phaseSeconds) std::printf(" %s %.2f", name.c_str(), seconds * 1e3);
+      std::printf(" ms)\n");
       continue;
     }
     LlvmpipeRun lp = runLlvmpipe(scene, repeats);

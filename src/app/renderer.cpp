@@ -127,9 +127,10 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
     if (plan.needsRayTracing) tracer = makeTracer();
 
     SetupCounters counters;
-    TriangleBins bins;
+    TriangleBins ownBins;
+    TriangleBins& bins = options.reuseBins ? *options.reuseBins : ownBins;
     if (!plan.rayTracedPrimary) {
-      bins = setupAndBin(plan.draws, plan.visibilityState, plan.viewport, counters);
+      setupAndBinInto(plan.draws, plan.visibilityState, plan.viewport, counters, bins);
       stats.trianglesIn = counters.trianglesIn;
       stats.frustumCulled = counters.frustumCulled;
       stats.backfaceCulled = counters.backfaceCulled;

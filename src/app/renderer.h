@@ -19,6 +19,7 @@ struct RenderOptions {
   bool doubleShading = false;                      // the precision reference: shadeTileInDouble (tests, R5)
   bool batchedShading = true;                      // SIMD batches for plain Blinn-Phong (shade_batch.h); off: per pixel, same bits
   class TracerCache* tracers = nullptr;            // share BVHs with other renders (glint compare); null: build each
+  struct TriangleBins* reuseBins = nullptr;        // storage for the visibility pass's bins kept across renders (repeated frames)
 };
 
 struct RenderStats {

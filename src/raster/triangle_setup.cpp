@@ -40,31 +40,26 @@ ClipPlanes guardBand(const Viewport& vp) {
   return p;
 }
 
-// The tiles a set-up triangle's pixel box touches (inclusive), kept until the chunk is binned.
-struct TileSpan {
-  uint16_t tx0, ty0, tx1, ty1;  // tiles per axis ≤ 4·16384/64 (supersampled films) fit
-};
-
 struct ChunkWriter {
   TriangleChunk& chunk;
   const TileGrid& grid;
   const Viewport& vp;
   SetupCounters& counters;
   uint64_t culledBack = 0, degenerate = 0, setupCount = 0;
-  std::vector<TileSpan> spans;  // per entry of chunk.triangles
 
   // Counting sort of the chunk's triangles into tiles, keeping their order within each tile.
   void bin() {
     std::vector<uint32_t>& start = chunk.binStart;
     start.assign(size_t(grid.count()) + 1, 0);
-    for (const TileSpan& s : spans)
+    const auto& spans = chunk.spans;
+    for (const TriangleChunk::TileSpan& s : spans)
       for (int ty = s.ty0; ty <= s.ty1; ++ty)
         for (int tx = s.tx0; tx <= s.tx1; ++tx) ++start[size_t(ty) * grid.tilesX + tx + 1];
     for (size_t t = 1; t < start.size(); ++t) start[t] += start[t - 1];
     chunk.binEntries.resize(start.back());
     std::vector<uint32_t> next(start.begin(), start.end() - 1);
     for (uint32_t i = 0; i < spans.size(); ++i) {
-      const TileSpan& s = spans[i];
+      const TriangleChunk::TileSpan& s = spans[i];
       for (int ty = s.ty0; ty <= s.ty1; ++ty)
         for (int tx = s.tx0; tx <= s.tx1; ++tx) chunk.binEntries[next[size_t(ty) * grid.tilesX + tx]++] = i;
     }
@@ -104,7 +99,7 @@ struct ChunkWriter {
     }
     chunk.triangles.push_back(t);
     ++setupCount;
-    spans.push_back({static_cast<uint16_t>(px0 / TileGrid::kTileSize), static_cast<uint16_t>(py0 / TileGrid::kTileSize),
+    chunk.spans.push_back({static_cast<uint16_t>(px0 / TileGrid::kTileSize), static_cast<uint16_t>(py0 / TileGrid::kTileSize),
                      static_cast<uint16_t>(px1 / TileGrid::kTileSize), static_cast<uint16_t>(py1 / TileGrid::kTileSize)});
   }
 };
@@ -113,6 +108,11 @@ struct ChunkWriter {
 
 TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& state, const Viewport& vp, SetupCounters& counters) {
   TriangleBins out;
+  setupAndBinInto(draws, state, vp, counters, out);
+  return out;
+}
+
+void setupAndBinInto(const std::vector<DrawItem>& draws, const PassState& state, const Viewport& vp, SetupCounters& counters, TriangleBins& out) {
   out.grid = TileGrid(vp.width, vp.height);
   ClipPlanes planes = guardBand(vp);
   planes.far = state.farClip;
@@ -159,9 +159,12 @@ TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& st
   tbb::parallel_for(uint32_t(0), numChunks, [&](uint32_t c) {
     TriangleChunk& chunk = out.chunks[c];
     uint64_t begin = total * c / numChunks, end = total * (c + 1) / numChunks;
+    chunk.triangles.clear();  // capacity kept from an earlier frame
+    chunk.clips.clear();
+    chunk.spans.clear();
     chunk.triangles.reserve(end - begin);
+    chunk.spans.reserve(end - begin);
     ChunkWriter writer{chunk, out.grid, vp, counters};
-    writer.spans.reserve(end - begin);
     uint64_t culledFrustum = 0, clipped = 0;
     size_t d = std::upper_bound(drawStart.begin(), drawStart.end(), begin) - drawStart.begin() - 1;
     for (uint64_t g = begin; g < end; ++g) {
@@ -230,7 +233,6 @@ TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& st
     counters.degenerate += writer.degenerate;
     counters.setup += writer.setupCount;
   });
-  return out;
 }
 
 }  // namespace glint

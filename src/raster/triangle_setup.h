@@ -54,6 +54,12 @@ struct TriangleChunk {
   std::vector<uint32_t> binStart;
   FrameVector<uint32_t> binEntries;
 
+  // Set-up scratch: the tiles each triangle touches, until the chunk is binned.
+  struct TileSpan {
+    uint16_t tx0, ty0, tx1, ty1;  // tiles per axis ≤ 4·16384/64 (supersampled films) fit
+  };
+  std::vector<TileSpan> spans;
+
   std::span<const uint32_t> bin(int tile) const { return {binEntries.data() + binStart[tile], binStart[tile + 1] - binStart[tile]}; }
 };
 
@@ -73,5 +79,9 @@ struct TriangleBins {
 
 // Runs vertex transform, culling, clipping, setup and binning for `draws` (parallel, deterministic).
 TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& state, const Viewport& viewport, SetupCounters& counters);
+// The same into `out`, reusing the storage its chunks already have: repeated frames then touch
+// no fresh pages (the first frame's page faults cost more than the set-up itself at 5 M triangles).
+void setupAndBinInto(const std::vector<DrawItem>& draws, const PassState& state, const Viewport& viewport, SetupCounters& counters,
+                     TriangleBins& out);
 
 }  // namespace glint

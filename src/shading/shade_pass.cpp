@@ -136,13 +136,18 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
   // Barycentrics of the setup vertices in the original triangle (the corners, or clip points).
   Vec3 bary[3];
   for (int i = 0; i < 3; ++i) {
-    bary[i] = Vec3(0.0f);
-    if (t.clip == kNotClipped) bary[i][t.corner[i]] = 1.0f;
-    else bary[i] = bins.clipRecord(id, t.clip).bary[i];
-    const Vec3& bo = bary[i];
-    ts.bary[i] = bo;
-    ts.position[i] = bo.x * pw[0] + bo.y * pw[1] + bo.z * pw[2];
-    ts.normal[i] = bo.x * nw[0] + bo.y * nw[1] + bo.z * nw[2];
+    if (t.clip == kNotClipped) {  // a corner: its attributes as they are (no 0·x terms to add)
+      bary[i] = Vec3(0.0f);
+      bary[i][t.corner[i]] = 1.0f;
+      ts.position[i] = pw[t.corner[i]];
+      ts.normal[i] = nw[t.corner[i]];
+    } else {
+      bary[i] = bins.clipRecord(id, t.clip).bary[i];
+      const Vec3& bo = bary[i];
+      ts.position[i] = bo.x * pw[0] + bo.y * pw[1] + bo.z * pw[2];
+      ts.normal[i] = bo.x * nw[0] + bo.y * nw[1] + bo.z * nw[2];
+    }
+    ts.bary[i] = bary[i];
   }
   ts.textured = d.material->textured();
   if (ts.textured) {

@@ -1,10 +1,13 @@
 // Whole-render tests: analytic images, determinism across thread counts, golden images.
 #include <gtest/gtest.h>
 
+#include <cstring>
+
 #include <fmt/format.h>
 
 #include <filesystem>
 
+#include "raster/triangle_setup.h"
 #include "test_helpers.h"
 
 namespace fs = std::filesystem;
@@ -170,4 +173,21 @@ TEST(Render, MirroringTransformFlipsTheImage) {
     for (const auto& c : b.film.color) lit += c.x > 0.1f;
     EXPECT_GT(lit, 800u);
   }
+}
+
+// Set-up storage reused across renders (RenderOptions::reuseBins, as the benchmark's repeated
+// frames do): a render after a bigger, different scene is bit-identical to a fresh one.
+TEST(Render, ReusedBinsGiveTheSameImage) {
+  TriangleBins bins;
+  RenderOptions reuse;
+  reuse.reuseBins = &bins;
+  const Scene big = loadScene(sourcePath("scenes/compare-shadows-large.json"));
+  const Scene small = loadScene(sourcePath("scenes/lights-spot.json"));
+  (void)renderScene(big, reuse);
+  const size_t chunksBefore = bins.chunks.size();
+  RenderResult reused = renderScene(small, reuse), fresh = renderScene(small);
+  EXPECT_GT(chunksBefore, 0u);
+  ASSERT_EQ(reused.film.color.size(), fresh.film.color.size());
+  EXPECT_EQ(std::memcmp(reused.film.color.data(), fresh.film.color.data(), fresh.film.color.size() * sizeof(Rgb)), 0);
+  EXPECT_EQ(reused.stats.trianglesSetup, fresh.stats.trianglesSetup);
 }
