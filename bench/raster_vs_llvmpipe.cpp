@@ -4,10 +4,12 @@
 // median times, triangles/s, fragments/s, Glint's 1→2 thread scaling, the glint/llvmpipe
 // ratio, and the mean difference between the two images as a check that both did the same work.
 //
-//   raster_vs_llvmpipe [--repeats N] [--sizes 40000,1000000] [--width 1920 --height 1080] [--glint-only]
+//   raster_vs_llvmpipe [--repeats N] [--sizes 40000,1000000] [--width 1920 --height 1080] [--glint-only] [--frames]
 #include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
+
+#include <sys/resource.h>
 
 #include <algorithm>
 #include <chrono>
@@ -193,12 +195,14 @@ LlvmpipeRun runLlvmpipe(const Scene& scene, int repeats) {
 int main(int argc, char** argv) {
   int repeats = 5, width = 1920, height = 1080;
   bool glintOnly = false;  // for profiling Glint alone (perf record): no llvmpipe, no ratio
+  bool perFrame = false;   // each Glint frame's time and page faults (the first one pays for fresh memory)
   std::vector<long> sizes = {40000, 1000000};
   for (int i = 1; i < argc; ++i)
     if (std::string(argv[i]) == "--glint-only") glintOnly = true;
+    else if (std::string(argv[i]) == "--frames") perFrame = true;
   for (int i = 1; i + 1 < argc; i += 2) {
     std::string a = argv[i];
-    if (a == "--glint-only") { --i; continue; }
+    if (a == "--glint-only" || a == "--frames") { --i; continue; }
     if (a == "--repeats") repeats = std::atoi(argv[i + 1]);
     else if (a == "--width") width = std::atoi(argv[i + 1]);
     else if (a == "--height") height = std::atoi(argv[i + 1]);
@@ -226,7 +230,12 @@ int main(int argc, char** argv) {
         o.threads = threads;
         o.reuseBins = &bins;
         double t0 = now();
+        struct rusage ru0, ru1; getrusage(RUSAGE_SELF, &ru0);
         stats = renderInto(scene, o, film);
+        getrusage(RUSAGE_SELF, &ru1);
+        if (perFrame)
+          std::fprintf(stderr, "%d thread(s), frame %d: %.2f ms, %ld page faults, setup+bin %.2f ms\n", threads, r, (now() - t0) * 1e3,
+                       ru1.ru_minflt - ru0.ru_minflt, stats.phase("setup+bin") * 1e3);
         if (r > 0) t.push_back(now() - t0);
       }
       return median(t);

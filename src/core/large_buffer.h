@@ -22,9 +22,9 @@ struct FrameAllocator {
 
   T* allocate(size_t n) {
     size_t bytes = n * sizeof(T);
-    // From half a huge page up, one huge-page fault is cheaper than the ≥ 256 small-page faults it
-    // replaces, even with part of it unused (measured on set-up chunks of 1.25 MiB: 154 → 119 ms).
-    if (bytes < kHugePage / 2) {
+    // Below one huge page, 4 KiB pages: a huge-page fault zeroes 2 MiB (and may compact memory
+    // first), which for 1.25 MiB set-up chunks made a 5 M-triangle first frame 490 → 1380 ms.
+    if (bytes < kHugePage) {
       void* p = std::malloc(bytes ? bytes : 1);
       if (!p) throw std::bad_alloc();
       return static_cast<T*>(p);
