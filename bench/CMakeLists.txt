@@ -17,3 +17,6 @@ find_package(benchmark CONFIG REQUIRED)
 add_executable(micro micro.cpp)
 target_link_libraries(micro PRIVATE glint_core benchmark::benchmark)
 target_compile_definitions(micro PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(scaling scaling.cpp)
+target_link_libraries(scaling PRIVATE glint_core)

@@ -263,6 +263,10 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
     stats.primaryRays = primaryRays;
     film.nonFiniteRepaired = nonFinite;
     stats.addPhase(plan.rayTracedPrimary ? "trace+shade" : "raster+shade", sw.lap());
+    // Handing the frame's set-up storage back to the system is not free (unmapping ~1 GiB at
+    // 10 M triangles): timed as its own phase so that the phases add up to the render.
+    ownBins = TriangleBins();
+    stats.addPhase("release", sw.lap());
   });
   return stats;
 }
