@@ -40,6 +40,8 @@ inline void powLanes(int n, float* base, float exponent, float* out) {
 }
 
 struct Lanes {
+  float nx[N], ny[N], nz[N];   // unit shading normal, facing the viewer's side
+  float tiny[N];               // below this distance a light is at the point (relative to |p|)
   float cr[N], cg[N], cb[N];   // accumulated colour
   float vx[N], vy[N], vz[N];   // unit direction to the viewer
   float lx[N], ly[N], lz[N];   // unit direction to the light
@@ -53,6 +55,21 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
   const int n = b.count;
   const Material& m = *b.material;
   const View& view = *ctx.view;
+  // shadeTile's normal: unit, the geometric one where the interpolated one vanishes, flipped
+  // for a surface seen from behind.
+  for (int k = 0; k < n; ++k) {
+    const float x = b.nx[k], y = b.ny[k], z = b.nz[k];
+    const float len = std::sqrt(x * x + y * y + z * z);
+    const bool ok = len > 0.0f && len <= std::numeric_limits<float>::max();  // std::isfinite(len) for len ≥ 0
+    const float ux = ok ? x / len : b.gx[k], uy = ok ? y / len : b.gy[k], uz = ok ? z / len : b.gz[k];
+    L.nx[k] = b.back[k] ? -ux : ux;
+    L.ny[k] = b.back[k] ? -uy : uy;
+    L.nz[k] = b.back[k] ? -uz : uz;
+  }
+  for (int k = 0; k < n; ++k) {
+    const float plen = std::sqrt(b.px[k] * b.px[k] + b.py[k] * b.py[k] + b.pz[k] * b.pz[k]);
+    L.tiny[k] = kEps * std::max(1.0f, plen);
+  }
   // writeShadedPixel's view direction: −p / |p| (the eye is the origin of render space).
   if (view.projection == Projection::Orthographic) {
     for (int k = 0; k < n; ++k) { L.vx[k] = -view.forward.x; L.vy[k] = -view.forward.y; L.vz[k] = -view.forward.z; }
@@ -83,12 +100,10 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
       for (int k = 0; k < n; ++k) {
         const float tx = qx - b.px[k], ty = qy - b.py[k], tz = qz - b.pz[k];
         const float d = std::sqrt(tx * tx + ty * ty + tz * tz);
-        const float plen = std::sqrt(b.px[k] * b.px[k] + b.py[k] * b.py[k] + b.pz[k] * b.pz[k]);
-        const float tiny = kEps * std::max(1.0f, plen);
-        const bool far = d > tiny;
-        L.lx[k] = far ? tx / d : b.nx[k];
-        L.ly[k] = far ? ty / d : b.ny[k];
-        L.lz[k] = far ? tz / d : b.nz[k];
+        const bool far = d > L.tiny[k];
+        L.lx[k] = far ? tx / d : L.nx[k];
+        L.ly[k] = far ? ty / d : L.ny[k];
+        L.lz[k] = far ? tz / d : L.nz[k];
         const float denom = kc + kl * d + kq * d * d;
         L.weight[k] = 1.0f / std::max(denom, float(kMinAttenuationDenominator));
       }
@@ -106,7 +121,7 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
         for (int k = 0; k < n; ++k) L.weight[k] = L.weight[k] * (L.tmp[k] < cosCutoff ? 0.0f : L.spec[k]);
       }
     }
-    for (int k = 0; k < n; ++k) L.nl[k] = std::max(0.0f, b.nx[k] * L.lx[k] + b.ny[k] * L.ly[k] + b.nz[k] * L.lz[k]);
+    for (int k = 0; k < n; ++k) L.nl[k] = std::max(0.0f, L.nx[k] * L.lx[k] + L.ny[k] * L.ly[k] + L.nz[k] * L.lz[k]);
     const bool specular = materialSpecular && sl.hasSpecular;
     if (specular) {
       for (int k = 0; k < n; ++k) {
@@ -114,7 +129,7 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
         const float hlen = std::sqrt(hx * hx + hy * hy + hz * hz);
         const bool ok = hlen > kEps;
         const float ux = hx / hlen, uy = hy / hlen, uz = hz / hlen;
-        L.tmp[k] = b.nx[k] * ux + b.ny[k] * uy + b.nz[k] * uz;
+        L.tmp[k] = L.nx[k] * ux + L.ny[k] * uy + L.nz[k] * uz;
         L.spec[k] = ok ? 1.0f : 0.0f;  // mask: h undefined gives 0
       }
       float powered[N];
@@ -139,6 +154,41 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
 
 }  // namespace
 
+// The same operations as shadeTile's per-pixel interpolation, in the same order; the triangle's
+// data is shared by every lane.
+__attribute__((target_clones("avx2", "default"))) void ShadeBatch::pushRun(const BatchTriangle& t, int fx, int fy, int n, size_t firstPixel) {
+  const float y = float(fy);
+  const int o = count;
+  for (int k = 0; k < n; ++k) {
+    const float x = float(fx + k);
+    float q0 = std::max(0.0f, t.a[0] * x + t.b[0] * y + t.c[0]);
+    float q1 = std::max(0.0f, t.a[1] * x + t.b[1] * y + t.c[1]);
+    float q2 = std::max(0.0f, t.a[2] * x + t.b[2] * y + t.c[2]);
+    float sum = q0 + q1 + q2;
+    const bool degenerate = !(sum > 0.0f);
+    q0 = degenerate ? 1.0f : q0;
+    q1 = degenerate ? 1.0f : q1;
+    q2 = degenerate ? 1.0f : q2;
+    sum = degenerate ? 3.0f : sum;
+    const float inv = 1.0f / sum;
+    q0 *= inv;
+    q1 *= inv;
+    q2 *= inv;
+    px[o + k] = q0 * t.position[0].x + q1 * t.position[1].x + q2 * t.position[2].x;
+    py[o + k] = q0 * t.position[0].y + q1 * t.position[1].y + q2 * t.position[2].y;
+    pz[o + k] = q0 * t.position[0].z + q1 * t.position[1].z + q2 * t.position[2].z;
+    nx[o + k] = q0 * t.normal[0].x + q1 * t.normal[1].x + q2 * t.normal[2].x;
+    ny[o + k] = q0 * t.normal[0].y + q1 * t.normal[1].y + q2 * t.normal[2].y;
+    nz[o + k] = q0 * t.normal[0].z + q1 * t.normal[1].z + q2 * t.normal[2].z;
+    gx[o + k] = t.geometricNormal.x;
+    gy[o + k] = t.geometricNormal.y;
+    gz[o + k] = t.geometricNormal.z;
+    back[o + k] = t.backFacing;
+    pixel[o + k] = firstPixel + size_t(k);
+  }
+  count += n;
+}
+
 void flushShadeBatch(const ShadeContext& ctx, ShadeBatch& batch, Film& film, ShadeCounts& counts) {
   if (batch.count == 0) return;
   Lanes lanes;
@@ -156,7 +206,7 @@ void flushShadeBatch(const ShadeContext& ctx, ShadeBatch& batch, Film& film, Sha
     const size_t i = batch.pixel[k];
     film.color[i] = c;
     if (!film.depth.empty()) film.depth[i] = z;
-    if (!film.normal.empty()) film.normal[i] = Vec3(batch.nx[k], batch.ny[k], batch.nz[k]);
+    if (!film.normal.empty()) film.normal[i] = Vec3(lanes.nx[k], lanes.ny[k], lanes.nz[k]);
   }
   counts.shaded += batch.count;
   counts.batched += batch.count;

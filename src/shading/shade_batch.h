@@ -19,22 +19,34 @@ namespace glint {
 
 struct ShadeCounts;
 
+// What the batch needs of a triangle to interpolate its pixels (shadeTile's per-triangle setup):
+// the 1/w-premultiplied barycentric planes λ_i = a_i·x + b_i·y + c_i in tile-relative pixels,
+// and the attributes at its three (setup) vertices.
+struct BatchTriangle {
+  float a[3], b[3], c[3];
+  Vec3 position[3], normal[3];
+  Vec3 geometricNormal;
+  bool backFacing;
+};
+
 struct ShadeBatch {
   static constexpr int kMax = 64;  // one tile row
   const Material* material = nullptr;
   int count = 0;
-  // Render-space position and unit shading normal (already facing the viewer's side).
+  // Render-space position; the interpolated (not yet unit) shading normal, the unit geometric
+  // normal it falls back to when it vanishes, and whether the surface is seen from behind (both
+  // then flip) — normalised in the batch as shadeTile does per pixel.
   float px[kMax], py[kMax], pz[kMax];
   float nx[kMax], ny[kMax], nz[kMax];
+  float gx[kMax], gy[kMax], gz[kMax];
+  bool back[kMax];
   size_t pixel[kMax];  // film index
 
   bool full() const { return count == kMax; }
-  void push(const Vec3& p, const Vec3& n, size_t filmIndex) {
-    px[count] = p.x; py[count] = p.y; pz[count] = p.z;
-    nx[count] = n.x; ny[count] = n.y; nz[count] = n.z;
-    pixel[count] = filmIndex;
-    ++count;
-  }
+  int room() const { return kMax - count; }
+  // Interpolates `n` ≤ room() consecutive pixels of a row of `t` (tile-relative x from fx, row fy)
+  // exactly as shadeTile does one, and appends them; pixel film indices firstPixel, firstPixel + 1, …
+  void pushRun(const BatchTriangle& t, int fx, int fy, int n, size_t firstPixel);
 };
 
 // True when `m`'s pixels can go through a ShadeBatch in this frame.

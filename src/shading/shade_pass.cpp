@@ -81,16 +81,13 @@ namespace {
 struct TriangleShading {
   uint32_t id = kNoTriangle;
   // Screen-space barycentric planes λ_i = a_i·x + b_i·y + c_i, in pixel units relative to the
-  // tile origin so that float keeps full precision; premultiplied by 1/w_i.
-  float a[3], b[3], c[3];
-  // Render-space attributes of the setup triangle's three vertices (clipped vertices are
-  // interpolated from the original triangle).
-  Vec3 position[3], normal[3];
-  Vec3 geometricNormal;  // unit, front side (counter-clockwise winding)
+  // tile origin so that float keeps full precision; premultiplied by 1/w_i. Render-space
+  // attributes of the setup triangle's three vertices (clipped vertices are interpolated from
+  // the original triangle); the unit geometric normal of the front side (counter-clockwise).
+  BatchTriangle geo;
   float scale;           // largest coordinate magnitude of the original triangle
   const Material* material;
   bool batched;  // shaded through a ShadeBatch (plain Blinn-Phong, shade_batch.h)
-  bool backFacing;
   uint32_t instance, primitive;
   Vec3 bary[3];  // the setup vertices' barycentrics in the original triangle
   // Textured materials only: per setup vertex UV, object position and tangent; the triangle's
@@ -114,7 +111,7 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
   ts.batched = batchShadable(ctx, *d.material);
   ts.instance = ctx.drawInstance[t.draw];
   ts.primitive = t.primitive;
-  ts.backFacing = t.backFacing;
+  ts.geo.backFacing = t.backFacing;
   // Edge opposite vertex i runs from vertex j to k; its edge function is affine in the sample
   // position. Normalised by twice the area so that the three sum to one.
   double area2 = double(int64_t(t.x[1]) - t.x[0]) * double(int64_t(t.y[2]) - t.y[0]) - double(int64_t(t.x[2]) - t.x[0]) * double(int64_t(t.y[1]) - t.y[0]);
@@ -124,9 +121,9 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
     double dx = double(t.x[k]) - t.x[j], dy = double(t.y[k]) - t.y[j];
     // E(sx, sy) = dx·(sy − y_j) − dy·(sx − x_j), one pixel = kSubpixelOne sample units.
     double scale = t.invW[i] / area2;
-    ts.a[i] = static_cast<float>(-dy * kSubpixelOne * scale);
-    ts.b[i] = static_cast<float>(dx * kSubpixelOne * scale);
-    ts.c[i] = static_cast<float>((dx * (oy - t.y[j]) - dy * (ox - t.x[j])) * scale);
+    ts.geo.a[i] = static_cast<float>(-dy * kSubpixelOne * scale);
+    ts.geo.b[i] = static_cast<float>(dx * kSubpixelOne * scale);
+    ts.geo.c[i] = static_cast<float>((dx * (oy - t.y[j]) - dy * (ox - t.x[j])) * scale);
   }
   Vec3 pw[3], nw[3];
   for (int v = 0; v < 3; ++v) {
@@ -139,13 +136,13 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
     if (t.clip == kNotClipped) {  // a corner: its attributes as they are (no 0·x terms to add)
       bary[i] = Vec3(0.0f);
       bary[i][t.corner[i]] = 1.0f;
-      ts.position[i] = pw[t.corner[i]];
-      ts.normal[i] = nw[t.corner[i]];
+      ts.geo.position[i] = pw[t.corner[i]];
+      ts.geo.normal[i] = nw[t.corner[i]];
     } else {
       bary[i] = bins.clipRecord(id, t.clip).bary[i];
       const Vec3& bo = bary[i];
-      ts.position[i] = bo.x * pw[0] + bo.y * pw[1] + bo.z * pw[2];
-      ts.normal[i] = bo.x * nw[0] + bo.y * nw[1] + bo.z * nw[2];
+      ts.geo.position[i] = bo.x * pw[0] + bo.y * pw[1] + bo.z * pw[2];
+      ts.geo.normal[i] = bo.x * nw[0] + bo.y * nw[1] + bo.z * nw[2];
     }
     ts.bary[i] = bary[i];
   }
@@ -163,8 +160,8 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
       if (ts.hasTangents) ts.tangent[i] = bo.x * mesh.tangents[tri[0]] + bo.y * mesh.tangents[tri[1]] + bo.z * mesh.tangents[tri[2]];
     }
     triangleUvFrame(pw, uvo, ts.frame.dpdu, ts.frame.dpdv);
-    ts.sumA = ts.a[0] + ts.a[1] + ts.a[2];
-    ts.sumB = ts.b[0] + ts.b[1] + ts.b[2];
+    ts.sumA = ts.geo.a[0] + ts.geo.a[1] + ts.geo.a[2];
+    ts.sumB = ts.geo.b[0] + ts.geo.b[1] + ts.geo.b[2];
     if (ts.hasTangents) {
       const float w = mesh.tangents[tri[0]].w < 0.0f ? -1.0f : 1.0f;
       ts.frame.tangent.w = d.mirrored ? -w : w;
@@ -175,7 +172,7 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
   Vec3 g = glm::cross(pw[1] - pw[0], pw[2] - pw[0]);
   if (d.mirrored) g = -g;  // the front side of a mirrored triangle is the other side of its render-space winding
   float gl = glm::length(g);
-  ts.geometricNormal = gl > 0.0f && std::isfinite(gl) ? g / gl : -ctx.view->forward;
+  ts.geo.geometricNormal = gl > 0.0f && std::isfinite(gl) ? g / gl : -ctx.view->forward;
 }
 
 }  // namespace
@@ -193,7 +190,7 @@ void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film) {
   for (int py = rect.y0; py < rect.y1; ++py)
     for (int px = rect.x0; px < rect.x1; ++px) {
       const size_t i = film.index(px, py);
-      film.color[i] = backgroundPixel(ctx, film, px, py);
+      film.color[i] = ctx.environment ? backgroundPixel(ctx, film, px, py) : ctx.scene->film.background;
       if (!film.depth.empty()) film.depth[i] = ctx.view->far;  // background: the far plane
       if (!film.normal.empty()) film.normal[i] = Vec3(0.0f);
     }
@@ -216,36 +213,44 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
         continue;
       }
       if (id != ts.id) buildTriangle(ctx, bins, id, rect, ts);
+      if (ts.batched) {
+        // The run of pixels of this triangle on this row, interpolated and shaded in batches.
+        int end = px + 1;
+        while (end < rect.x1 && vis.id[vis.index(end, py)] == id) ++end;
+        for (int x = px; x < end;) {
+          if (batch.material != ts.material || batch.full()) flushShadeBatch(ctx, batch, film, counts);
+          batch.material = ts.material;
+          const int n = std::min(end - x, batch.room());
+          batch.pushRun(ts.geo, x - rect.x0, py - rect.y0, n, film.index(x, py));
+          x += n;
+        }
+        px = end - 1;
+        continue;
+      }
       // Perspective-correct weights: the planes already carry 1/w_i; renormalise. The sum is
       // > 0 inside the triangle (w > 0 after clipping); guard it anyway.
       const float fx = float(px - rect.x0), fy = float(py - rect.y0);
-      float q0 = std::max(0.0f, ts.a[0] * fx + ts.b[0] * fy + ts.c[0]);
-      float q1 = std::max(0.0f, ts.a[1] * fx + ts.b[1] * fy + ts.c[1]);
-      float q2 = std::max(0.0f, ts.a[2] * fx + ts.b[2] * fy + ts.c[2]);
+      float q0 = std::max(0.0f, ts.geo.a[0] * fx + ts.geo.b[0] * fy + ts.geo.c[0]);
+      float q1 = std::max(0.0f, ts.geo.a[1] * fx + ts.geo.b[1] * fy + ts.geo.c[1]);
+      float q2 = std::max(0.0f, ts.geo.a[2] * fx + ts.geo.b[2] * fy + ts.geo.c[2]);
       float sum = q0 + q1 + q2;
       if (!(sum > 0.0f)) { q0 = q1 = q2 = 1.0f; sum = 3.0f; }
       const float inv = 1.0f / sum;
       q0 *= inv; q1 *= inv; q2 *= inv;
-      const Vec3 position = q0 * ts.position[0] + q1 * ts.position[1] + q2 * ts.position[2];
-      Vec3 n = q0 * ts.normal[0] + q1 * ts.normal[1] + q2 * ts.normal[2];
+      const Vec3 position = q0 * ts.geo.position[0] + q1 * ts.geo.position[1] + q2 * ts.geo.position[2];
+      Vec3 n = q0 * ts.geo.normal[0] + q1 * ts.geo.normal[1] + q2 * ts.geo.normal[2];
       float nlen = glm::length(n);
       // Opposite vertex normals can cancel: fall back to the geometric normal.
-      n = nlen > 0.0f && std::isfinite(nlen) ? n / nlen : ts.geometricNormal;
+      n = nlen > 0.0f && std::isfinite(nlen) ? n / nlen : ts.geo.geometricNormal;
       // Only two-sided surfaces reach here back-facing: seen from behind, both normals flip.
-      if (ts.backFacing) n = -n;
-      if (ts.batched) {
-        if (batch.material != ts.material || batch.full()) flushShadeBatch(ctx, batch, film, counts);
-        batch.material = ts.material;
-        batch.push(position, n, i);
-        continue;
-      }
+      if (ts.geo.backFacing) n = -n;
       SurfaceSample sample;
       sample.material = ts.material;
       sample.scale = ts.scale;
       sample.position = position;
       sample.normal = n;
-      sample.geometricNormal = ts.backFacing ? -ts.geometricNormal : ts.geometricNormal;
-      sample.backFace = ts.backFacing;
+      sample.geometricNormal = ts.geo.backFacing ? -ts.geo.geometricNormal : ts.geo.geometricNormal;
+      sample.backFace = ts.geo.backFacing;
       sample.instance = ts.instance;
       sample.primitive = ts.primitive;
       sample.bary = q0 * ts.bary[0] + q1 * ts.bary[1] + q2 * ts.bary[2];
@@ -257,8 +262,8 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
         // uv = Σ q_i uv_i / S with S = Σ q_i, each q_i affine in the pixel position: the
         // derivative is exact under perspective, ∂uv/∂x = (Σ a_i uv_i − uv · Σ a_i) / S.
         const Vec2 uv = q0 * ts.uv[0] + q1 * ts.uv[1] + q2 * ts.uv[2];
-        const Vec2 ax = ts.a[0] * ts.uv[0] + ts.a[1] * ts.uv[1] + ts.a[2] * ts.uv[2];
-        const Vec2 by = ts.b[0] * ts.uv[0] + ts.b[1] * ts.uv[1] + ts.b[2] * ts.uv[2];
+        const Vec2 ax = ts.geo.a[0] * ts.uv[0] + ts.geo.a[1] * ts.uv[1] + ts.geo.a[2] * ts.uv[2];
+        const Vec2 by = ts.geo.b[0] * ts.uv[0] + ts.geo.b[1] * ts.uv[1] + ts.geo.b[2] * ts.uv[2];
         sample.texture.uv = uv;
         sample.texture.duv.dx = (ax - uv * ts.sumA) * inv;
         sample.texture.duv.dy = (by - uv * ts.sumB) * inv;
