@@ -3,7 +3,8 @@
 //   glint-raster: the same scene with the shadow technique "none" (rasterize + shade only);
 //   glint-reference: the full render with one shadow ray per shaded pixel;
 //   raw-embree: the same shadow rays (rebuilt from the depth AOV: origin on the surface, offset
-//     along the normal, towards the light) traced alone with rtcOccluded1 over the same BVH.
+//     along the normal, towards the light) traced alone over the same BVH, with rtcOccluded1 and
+//     as packets of 8 in raster order (rtcOccluded8); ratios use the faster.
 // Prints rays/s and glint-reference / (glint-raster + raw-embree): how much the reference adds
 // beyond what rasterizing and tracing cost by themselves.
 #include <tbb/parallel_for.h>
@@ -97,10 +98,38 @@ int main(int argc, char** argv) {
     }
   });
   double rawT = median(raw);
+  // The same rays as packets of 8 in raster order (rtcOccluded8, coherent).
+  std::vector<double> rawPackets;
+  size_t blockedPackets = 0;
+  arena.execute([&] {
+    RayTracer tracer(traced, view);
+    for (int r = 0; r < repeats + 1; ++r) {
+      std::atomic<size_t> hits{0};
+      double t0 = now();
+      tbb::parallel_for(tbb::blocked_range<size_t>(0, (batch.size() + 7) / 8, 512), [&](const auto& range) {
+        size_t local = 0;
+        for (size_t p = range.begin(); p != range.end(); ++p) {
+          Vec3 o[8], d[8];
+          float t[8];
+          bool b[8];
+          const int n = int(std::min<size_t>(8, batch.size() - 8 * p));
+          for (int k = 0; k < n; ++k) { o[k] = batch[8 * p + k].o; d[k] = batch[8 * p + k].d; t[k] = batch[8 * p + k].tFar; }
+          tracer.occluded8(n, o, d, t, b);
+          for (int k = 0; k < n; ++k) local += b[k];
+        }
+        hits += local;
+      });
+      if (r) rawPackets.push_back(now() - t0);
+      blockedPackets = hits;
+    }
+  });
+  const double rawP = median(rawPackets);
+  std::printf("raw-embree packets of 8: %.2f ms = %.1f Mrays/s (%zu occluded)\n", rawP * 1e3, batch.size() / rawP / 1e6, blockedPackets);
   std::printf("shadow rays: glint %llu, rebuilt %zu (%zu occluded)\n", (unsigned long long)rays, batch.size(), blocked);
   std::printf("glint-raster %.2f ms | glint-reference %.2f ms (BVH %.2f ms) | raw-embree %.2f ms = %.1f Mrays/s\n", raster * 1e3, reference * 1e3,
               bvh * 1e3, rawT * 1e3, batch.size() / rawT / 1e6);
-  std::printf("reference / (raster + raw rays + BVH) = %.3f;  reference rays/s (whole render) %.1f M\n", reference / (raster + rawT + bvh),
-              rays / reference / 1e6);
+  const double bestRaw = std::min(rawT, rawP);
+  std::printf("reference / (raster + raw rays + BVH) = %.3f;  reference / raw rays alone = %.2f;  reference rays/s (whole render) %.1f M\n",
+              reference / (raster + bestRaw + bvh), reference / bestRaw, rays / reference / 1e6);
   return 0;
 }

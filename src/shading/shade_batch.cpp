@@ -5,15 +5,16 @@
 #include <limits>
 
 #include "shading/fog.h"
+#include "trace/ray_tracer.h"
+#include "raster/rasterizer.h"
 #include "shading/shade_pass.h"
 
 namespace glint {
 
 bool batchShadable(const ShadeContext& ctx, const Material& m) {
-  // Anything that makes shadeSurface leave the plain Blinn-Phong sum: textures (per-pixel terms
-  // and bent normals), reflections, and any per-light visibility (rays, maps, masks).
-  return ctx.batchedShading && !m.textured() && m.reflectivity == Rgb(0.0f) && !ctx.tracer && !ctx.anyShadowMap && !ctx.anyScreenShadow &&
-         !ctx.anyLightmap;
+  // Anything that makes shadeSurface leave the Blinn-Phong sum: textures (per-pixel terms and
+  // bent normals), reflections, and light maps (baked terms per triangle).
+  return ctx.batchedShading && !m.textured() && m.reflectivity == Rgb(0.0f) && !ctx.anyLightmap;
 }
 
 namespace {
@@ -46,12 +47,13 @@ struct Lanes {
   float vx[N], vy[N], vz[N];   // unit direction to the viewer
   float lx[N], ly[N], lz[N];   // unit direction to the light
   float weight[N], nl[N], spec[N], tmp[N];
+  float dist[N];               // to the light (infinite for directional lights)
 };
 
 // The Blinn-Phong sum of shadeBlinnPhong (blinn_phong.h) with every light visible, in the same
 // operation order; comments there explain the guarded singularities (d → 0, h = 0, 0^0).
 // One function per ISA: the AVX2 clone is chosen at load time on CPUs that have it.
-__attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& L) {
+__attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& L, TraceCounts& rays) {
   const int n = b.count;
   const Material& m = *b.material;
   const View& view = *ctx.view;
@@ -85,6 +87,8 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
   }
   for (int k = 0; k < n; ++k) { L.cr[k] = m.emission.x; L.cg[k] = m.emission.y; L.cb[k] = m.emission.z; }
   const bool materialSpecular = m.specular != Rgb(0.0f);
+  // shadeSurface's choice between every light visible and the per-light visibility.
+  const bool visibility = ctx.tracer || ctx.anyShadowMap || ctx.anyScreenShadow || ctx.anyLightmap;
   for (const ShadingLight& sl : ctx.lights) {
     const Light& light = sl.light;
     if (light.type == LightType::Ambient) {
@@ -93,13 +97,18 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
       continue;
     }
     if (light.type == LightType::Directional) {
-      for (int k = 0; k < n; ++k) { L.lx[k] = -light.direction.x; L.ly[k] = -light.direction.y; L.lz[k] = -light.direction.z; L.weight[k] = 1.0f; }
+      for (int k = 0; k < n; ++k) {
+        L.lx[k] = -light.direction.x; L.ly[k] = -light.direction.y; L.lz[k] = -light.direction.z;
+        L.weight[k] = 1.0f;
+        L.dist[k] = std::numeric_limits<float>::infinity();
+      }
     } else {
       const float qx = float(sl.position.x), qy = float(sl.position.y), qz = float(sl.position.z);
       const float kc = light.attenuation.constant, kl = light.attenuation.linear, kq = light.attenuation.quadratic;
       for (int k = 0; k < n; ++k) {
         const float tx = qx - b.px[k], ty = qy - b.py[k], tz = qz - b.pz[k];
         const float d = std::sqrt(tx * tx + ty * ty + tz * tz);
+        L.dist[k] = d;
         const bool far = d > L.tiny[k];
         L.lx[k] = far ? tx / d : L.nx[k];
         L.ly[k] = far ? ty / d : L.ny[k];
@@ -119,6 +128,41 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
           powLanes(n, base, light.spotExponent, L.spec);
         }
         for (int k = 0; k < n; ++k) L.weight[k] = L.weight[k] * (L.tmp[k] < cosCutoff ? 0.0f : L.spec[k]);
+      }
+    }
+    if (visibility) {
+      // The step that is not vectorised: per lit lane (shadeBlinnPhong asks only for lights that
+      // contribute), a lookup, or a shadow ray — traced as packets of 8 neighbouring pixels.
+      const size_t li = size_t(&sl - ctx.lights.data());
+      auto geometric = [&](int k) { return b.back[k] ? -Vec3(b.gx[k], b.gy[k], b.gz[k]) : Vec3(b.gx[k], b.gy[k], b.gz[k]); };
+      if (visibilitySource(ctx, li, b.screenLit != nullptr) == VisibilitySource::Ray) {
+        Vec3 origin[8], dir[8];
+        float tFar[8];
+        bool blocked[8];
+        int lane[8], m = 0;
+        auto trace = [&] {
+          ctx.tracer->occluded8(m, origin, dir, tFar, blocked);
+          rays.shadowRays += m;
+          for (int j = 0; j < m; ++j) L.weight[lane[j]] *= blocked[j] ? 0.0f : 1.0f;
+          m = 0;
+        };
+        for (int k = 0; k < n; ++k) {
+          if (!(L.weight[k] > 0.0f)) continue;
+          const ShadowRay r = shadowRay(Vec3(b.px[k], b.py[k], b.pz[k]), geometric(k), b.scale[k], Vec3(L.lx[k], L.ly[k], L.lz[k]), L.dist[k]);
+          origin[m] = r.origin;
+          dir[m] = r.dir;
+          tFar[m] = r.tFar;
+          lane[m++] = k;
+          if (m == 8) trace();
+        }
+        if (m) trace();
+      } else {
+        for (int k = 0; k < n; ++k) {
+          if (!(L.weight[k] > 0.0f)) continue;
+          const uint8_t* lit = b.screenLit ? b.screenLit + b.tilePixel[k] : nullptr;
+          L.weight[k] *= lightVisibility(ctx, li, Vec3(b.px[k], b.py[k], b.pz[k]), geometric(k), b.scale[k], lit, TileTarget::kPixels,
+                                         Vec3(L.lx[k], L.ly[k], L.lz[k]), L.dist[k], rays);
+        }
       }
     }
     for (int k = 0; k < n; ++k) L.nl[k] = std::max(0.0f, L.nx[k] * L.lx[k] + L.ny[k] * L.ly[k] + L.nz[k] * L.lz[k]);
@@ -184,7 +228,9 @@ __attribute__((target_clones("avx2", "default"))) void ShadeBatch::pushRun(const
     gy[o + k] = t.geometricNormal.y;
     gz[o + k] = t.geometricNormal.z;
     back[o + k] = t.backFacing;
+    scale[o + k] = t.scale;
     pixel[o + k] = firstPixel + size_t(k);
+    tilePixel[o + k] = static_cast<uint16_t>(fy * TileGrid::kTileSize + fx + k);
   }
   count += n;
 }
@@ -192,7 +238,7 @@ __attribute__((target_clones("avx2", "default"))) void ShadeBatch::pushRun(const
 void flushShadeBatch(const ShadeContext& ctx, ShadeBatch& batch, Film& film, ShadeCounts& counts) {
   if (batch.count == 0) return;
   Lanes lanes;
-  shadeLanes(ctx, batch, lanes);
+  shadeLanes(ctx, batch, lanes, counts.rays);
   const View& view = *ctx.view;
   const Fog& fog = ctx.scene->fog;
   for (int k = 0; k < batch.count; ++k) {

@@ -1,5 +1,6 @@
 // Batched Blinn-Phong for the shade pass's common case: pixels of one untextured, non-reflective
-// material, lit by lights that need no visibility lookup (no shadow technique in the frame).
+// material (no light maps in the frame). Shadows are looked up lane by lane (shadow maps,
+// screen-space masks, shadow rays) between the vectorised steps.
 // The per-pixel kernel of `shadeSurface` is then the same arithmetic for every pixel of a run,
 // so it is laid out as structure-of-arrays loops over up to 64 pixels that the compiler turns
 // into SIMD code (an AVX2 clone picked at run time, SSE2 otherwise; docs/PERFORMANCE.md).
@@ -27,6 +28,7 @@ struct BatchTriangle {
   Vec3 position[3], normal[3];
   Vec3 geometricNormal;
   bool backFacing;
+  float scale;  // largest coordinate magnitude of the original triangle (shadow-ray offsets)
 };
 
 struct ShadeBatch {
@@ -40,7 +42,10 @@ struct ShadeBatch {
   float nx[kMax], ny[kMax], nz[kMax];
   float gx[kMax], gy[kMax], gz[kMax];
   bool back[kMax];
-  size_t pixel[kMax];  // film index
+  float scale[kMax];
+  size_t pixel[kMax];       // film index
+  uint16_t tilePixel[kMax];  // index in the tile (TileTarget layout): the screen-space shadow masks
+  const uint8_t* screenLit = nullptr;  // the tile's masks (shadeTile's screenLit), null without
 
   bool full() const { return count == kMax; }
   int room() const { return kMax - count; }

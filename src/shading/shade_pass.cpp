@@ -85,7 +85,6 @@ struct TriangleShading {
   // attributes of the setup triangle's three vertices (clipped vertices are interpolated from
   // the original triangle); the unit geometric normal of the front side (counter-clockwise).
   BatchTriangle geo;
-  float scale;           // largest coordinate magnitude of the original triangle
   const Material* material;
   bool batched;  // shaded through a ShadeBatch (plain Blinn-Phong, shade_batch.h)
   uint32_t instance, primitive;
@@ -167,8 +166,8 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
       ts.frame.tangent.w = d.mirrored ? -w : w;
     }
   }
-  ts.scale = 0.0f;
-  for (const Vec3& v : pw) ts.scale = std::max({ts.scale, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
+  ts.geo.scale = 0.0f;
+  for (const Vec3& v : pw) ts.geo.scale = std::max({ts.geo.scale, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
   Vec3 g = glm::cross(pw[1] - pw[0], pw[2] - pw[0]);
   if (d.mirrored) g = -g;  // the front side of a mirrored triangle is the other side of its render-space winding
   float gl = glm::length(g);
@@ -202,6 +201,7 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
   ShadeCounts counts;
   TriangleShading ts;
   ShadeBatch batch;
+  batch.screenLit = screenLit;
   for (int py = rect.y0; py < rect.y1; ++py) {
     for (int px = rect.x0; px < rect.x1; ++px) {
       const size_t i = film.index(px, py);
@@ -246,7 +246,7 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
       if (ts.geo.backFacing) n = -n;
       SurfaceSample sample;
       sample.material = ts.material;
-      sample.scale = ts.scale;
+      sample.scale = ts.geo.scale;
       sample.position = position;
       sample.normal = n;
       sample.geometricNormal = ts.geo.backFacing ? -ts.geo.geometricNormal : ts.geo.geometricNormal;

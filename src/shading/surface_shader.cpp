@@ -106,6 +106,37 @@ SurfaceSample surfaceFromHit(const ShadeContext& ctx, const RayHit& hit, const V
   return s;
 }
 
+VisibilitySource visibilitySource(const ShadeContext& ctx, size_t light, bool screenMasks) {
+  if (ctx.anyShadowMap && ctx.shadowMaps[light]) return VisibilitySource::ShadowMap;
+  if (ctx.anyScreenShadow && screenMasks && ctx.screenShadowSlot[light] >= 0) return VisibilitySource::ScreenMask;
+  if (ctx.anyLightmap && ctx.lightmaps[light]) return VisibilitySource::Unshadowed;  // only reached off the baked objects
+  return ctx.tracedShadow[light] ? VisibilitySource::Ray : VisibilitySource::Unshadowed;
+}
+
+ShadowRay shadowRay(const Vec3& position, const Vec3& geometricNormal, float scale, const Vec3& dir, float distance) {
+  const Vec3 ng = glm::dot(geometricNormal, dir) >= 0.0f ? geometricNormal : -geometricNormal;
+  // Stop just short of the light so that geometry at the light itself (a lamp's bulb) does not
+  // shadow it; the margin is relative, so it scales with the scene.
+  const float tFar = std::isfinite(distance) ? distance * (1.0f - 1e-4f) : std::numeric_limits<float>::infinity();
+  return {offsetRayOrigin(position, ng, scale), dir, tFar};
+}
+
+float lightVisibility(const ShadeContext& ctx, size_t light, const Vec3& position, const Vec3& geometricNormal, float scale,
+                      const uint8_t* screenLit, size_t screenStride, const Vec3& dir, float distance, TraceCounts& counts) {
+  switch (visibilitySource(ctx, light, screenLit != nullptr)) {
+    case VisibilitySource::ShadowMap: {
+      const Vec3 ng = glm::dot(geometricNormal, dir) >= 0.0f ? geometricNormal : -geometricNormal;
+      return shadowMapVisibility(*ctx.shadowMaps[light], position, ng, dir);
+    }
+    case VisibilitySource::ScreenMask: return screenLit[size_t(ctx.screenShadowSlot[light]) * screenStride] ? 1.0f : 0.0f;
+    case VisibilitySource::Unshadowed: return 1.0f;
+    case VisibilitySource::Ray: break;
+  }
+  const ShadowRay ray = shadowRay(position, geometricNormal, scale, dir, distance);
+  ++counts.shadowRays;
+  return ctx.tracer->occluded(ray.origin, ray.dir, ray.tFar) ? 0.0f : 1.0f;
+}
+
 namespace {
 
 // Shadows: a shadow-map lookup for lights that have a map; otherwise one occlusion ray per light
@@ -117,19 +148,7 @@ struct TracedVisibility {
   TraceCounts& counts;
   template <class T>
   T operator()(size_t light, const TVec3<T>& l, T distance) const {
-    Vec3 dir(l);
-    Vec3 ng = glm::dot(s.geometricNormal, dir) >= 0.0f ? s.geometricNormal : -s.geometricNormal;
-    if (ctx.anyShadowMap && ctx.shadowMaps[light]) return T(shadowMapVisibility(*ctx.shadowMaps[light], s.position, ng, dir));
-    if (ctx.anyScreenShadow && s.screenLit && ctx.screenShadowSlot[light] >= 0)
-      return s.screenLit[size_t(ctx.screenShadowSlot[light]) * s.screenStride] ? T(1) : T(0);
-    if (ctx.anyLightmap && ctx.lightmaps[light]) return T(1);  // only reached off the baked objects: unshadowed
-    if (!ctx.tracedShadow[light]) return T(1);
-    Vec3 origin = offsetRayOrigin(s.position, ng, s.scale);
-    // Stop just short of the light so that geometry at the light itself (a lamp's bulb) does not
-    // shadow it; the margin is relative, so it scales with the scene.
-    float tFar = std::isfinite(float(distance)) ? float(distance) * (1.0f - 1e-4f) : std::numeric_limits<float>::infinity();
-    ++counts.shadowRays;
-    return ctx.tracer->occluded(origin, dir, tFar) ? T(0) : T(1);
+    return T(lightVisibility(ctx, light, s.position, s.geometricNormal, s.scale, s.screenLit, s.screenStride, Vec3(l), float(distance), counts));
   }
   // A light-mapped light on a baked object: the map's diffuse irradiance factor and visibility.
   template <class T>

@@ -91,6 +91,28 @@ struct TraceCounts {
   void add(const TraceCounts& o) { shadowRays += o.shadowRays; reflectionRays += o.reflectionRays; primaryRays += o.primaryRays; }
 };
 
+// Where a light's visibility comes from at a point (per light and frame: the same for every
+// raster pixel of a tile; `screenMasks` says whether the point has the tile's masks).
+enum class VisibilitySource { ShadowMap, ScreenMask, Unshadowed, Ray };
+VisibilitySource visibilitySource(const ShadeContext& ctx, size_t light, bool screenMasks);
+
+// The shadow ray from a surface point towards a light: offset along the geometric normal on the
+// light's side (relative to the triangle's magnitude `scale`), ending just short of the light.
+struct ShadowRay {
+  Vec3 origin, dir;
+  float tFar;
+};
+ShadowRay shadowRay(const Vec3& position, const Vec3& geometricNormal, float scale, const Vec3& l, float distance);
+
+// Visibility of light `light` from a surface point (1 lit, 0 shadowed, fractions from PCF) by
+// the frame's technique for it: its shadow map, the tile's screen-space mask (stencil volumes,
+// projected shadows), 1 for a light-mapped light off its baked objects, else a shadow ray when
+// the light's shadows are ray-traced. `geometricNormal` is unit, on the side the point is seen
+// from; `screenLit`/`screenStride` as in SurfaceSample; `l` unit towards the light at `distance`
+// (infinite for directional lights).
+float lightVisibility(const ShadeContext& ctx, size_t light, const Vec3& position, const Vec3& geometricNormal, float scale,
+                      const uint8_t* screenLit, size_t screenStride, const Vec3& l, float distance, TraceCounts& counts);
+
 // Radiance leaving `s` towards the viewer (unit `toViewer`), before fog. `depth` counts the
 // reflection bounces that led here.
 Rgb shadeSurface(const ShadeContext& ctx, const SurfaceSample& s, const Vec3& toViewer, int depth, TraceCounts& counts);

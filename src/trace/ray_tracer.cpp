@@ -105,6 +105,29 @@ bool RayTracer::occluded(const Vec3& origin, const Vec3& dir, float tFar) const 
   return ray.tfar < 0.0f;  // Embree sets tfar to −inf on a hit
 }
 
+void RayTracer::occluded8(int count, const Vec3* origins, const Vec3* dirs, const float* tFar, bool* blocked) const {
+  alignas(32) int valid[8];
+  alignas(32) RTCRay8 rays;
+  for (int k = 0; k < 8; ++k) {
+    const bool use = k < count && finite3(origins[k]) && finite3(dirs[k]) && !std::isnan(tFar[k]);
+    valid[k] = use ? -1 : 0;
+    const Vec3 o = use ? origins[k] : Vec3(0.0f), d = use ? dirs[k] : Vec3(0.0f, 0.0f, 1.0f);
+    rays.org_x[k] = o.x; rays.org_y[k] = o.y; rays.org_z[k] = o.z;
+    rays.dir_x[k] = d.x; rays.dir_y[k] = d.y; rays.dir_z[k] = d.z;
+    rays.tnear[k] = 0.0f;
+    rays.tfar[k] = use ? tFar[k] : 0.0f;
+    rays.mask[k] = 0xffffffffu;
+    rays.flags[k] = 0;
+    rays.time[k] = 0.0f;
+    rays.id[k] = 0;
+  }
+  RTCIntersectContext ctx;
+  rtcInitIntersectContext(&ctx);
+  ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+  rtcOccluded8(valid, top_, &ctx, &rays);
+  for (int k = 0; k < count; ++k) blocked[k] = valid[k] && rays.tfar[k] < 0.0f;
+}
+
 bool RayTracer::intersect(const Vec3& origin, const Vec3& dir, RayHit& hit) const {
   if (!finite3(origin) || !finite3(dir)) return false;
   RTCIntersectContext ctx;

@@ -30,6 +30,10 @@ class RayTracer {
 
   // True if anything lies on the open segment origin + t·dir, 0 < t < tFar (dir need not be unit).
   bool occluded(const Vec3& origin, const Vec3& dir, float tFar) const;
+  // occluded() for up to 8 rays at once (an Embree packet, rtcOccluded8): for coherent rays,
+  // such as the shadow rays of neighbouring pixels towards one light. Rays with a non-finite
+  // origin or direction, or NaN tFar, are not traced and count as unoccluded, as in occluded().
+  void occluded8(int count, const Vec3* origins, const Vec3* dirs, const float* tFar, bool* blocked) const;
   // Nearest hit along origin + t·dir, t > 0.
   bool intersect(const Vec3& origin, const Vec3& dir, RayHit& hit) const;
 

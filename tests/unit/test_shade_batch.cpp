@@ -20,6 +20,7 @@ uint64_t expectSameBitsBatchedOrNot(const Scene& s, const std::string& what) {
   EXPECT_EQ(b.stats.fragmentsBatched, 0u) << what;
   EXPECT_EQ(a.stats.fragmentsShaded, b.stats.fragmentsShaded) << what;
   EXPECT_EQ(a.stats.nonFinitePixels, b.stats.nonFinitePixels) << what;
+  EXPECT_EQ(a.stats.shadowRays, b.stats.shadowRays) << what << ": the batch traces the rays the per-pixel kernel traces";
   size_t differ = 0;
   for (size_t i = 0; i < a.film.color.size(); ++i) differ += std::memcmp(&a.film.color[i], &b.film.color[i], sizeof(Rgb)) != 0;
   EXPECT_EQ(differ, 0u) << what << ": pixels whose colour bits differ";
@@ -54,7 +55,8 @@ TEST(ShadeBatch, BitIdenticalToPerPixelShadingOnEveryScene) {
 
 // Every light type and the singular configurations the kernel guards: a point light on the
 // surface (d → 0), a light exactly opposite the viewer (h = 0), spot exponents 0 and 1e3,
-// non-integer exponents (pow), shininess 0 and 1e6, zero specular, orthographic views.
+// non-integer exponents (pow), shininess 0 and 1e6, zero specular, orthographic views, and each
+// shadow technique the batch looks up per lane.
 TEST(ShadeBatch, BitIdenticalOnSingularLightsAndExponents) {
   const std::string base = R"({"glint": 1, "film": {"width": 96, "height": 64},
     "camera": {"type": "perspective", "fov": 50, "look_at": {"eye": [0, 3, 4], "target": [0, 0, 0], "up": [0, 1, 0]}},
@@ -74,6 +76,10 @@ TEST(ShadeBatch, BitIdenticalOnSingularLightsAndExponents) {
       {"lights.d.direction=[0,0.6,0.8]"},  // behind the viewer: l = −v for the plane's far side
       {R"(camera={"type": "orthographic", "height": 6, "look_at": {"eye": [0, 3, 4], "target": [0, 0, 0]}})"},
       {"lights.p.position=[0,1,0]", R"(fog={"mode": "linear", "start": 1, "end": 9, "color": [0.2, 0.3, 0.4]})"},
+      // Shadows, looked up lane by lane: rays, shadow maps with PCF, stencil volumes, projection.
+      {"lights.p.position=[0.5,2,0.5]", "lights.p.shadow=raytraced", "lights.s.shadow=raytraced", "lights.d.shadow=raytraced"},
+      {R"(lights.s.shadow={"technique": "shadowmap", "resolution": 256, "pcf": 3})", R"(lights.d.shadow={"technique": "shadowmap", "resolution": 128})"},
+      {"lights.s.shadow=stencil", "lights.d.shadow=stencil"},
   };
   for (const auto& v : variants) {
     std::string what;
