@@ -44,11 +44,11 @@ int main(int argc, char** argv) {
   Scene traced = parse("raytraced"), plain = parse("none");
   Film film;
   RenderStats stats;
-  auto timeRender = [&](const Scene& s) {
+  auto timeRender = [&](const Scene& s, int threads = 2) {
     std::vector<double> t;
     for (int r = 0; r < repeats + 1; ++r) {
       RenderOptions o;
-      o.threads = 2;
+      o.threads = threads;
       double t0 = now();
       stats = renderInto(s, o, film);
       if (r) t.push_back(now() - t0);
@@ -56,6 +56,7 @@ int main(int argc, char** argv) {
     return median(t);
   };
   double raster = timeRender(plain);
+  const double reference1 = timeRender(traced, 1);
   double reference = timeRender(traced);
   uint64_t rays = stats.shadowRays;
   double bvh = stats.bvhSeconds;
@@ -129,6 +130,7 @@ int main(int argc, char** argv) {
   std::printf("glint-raster %.2f ms | glint-reference %.2f ms (BVH %.2f ms) | raw-embree %.2f ms = %.1f Mrays/s\n", raster * 1e3, reference * 1e3,
               bvh * 1e3, rawT * 1e3, batch.size() / rawT / 1e6);
   const double bestRaw = std::min(rawT, rawP);
+  std::printf("glint-reference 1 thread %.2f ms, 2 threads %.2f ms: %.2fx\n", reference1 * 1e3, reference * 1e3, reference1 / reference);
   std::printf("reference / (raster + raw rays + BVH) = %.3f;  reference / raw rays alone = %.2f;  reference rays/s (whole render) %.1f M\n",
               reference / (raster + bestRaw + bvh), reference / bestRaw, rays / reference / 1e6);
   return 0;
