@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "app/renderer.h"
+#include "bench_scene.h"
 #include "raster/triangle_setup.h"
 #include "scene/builtin_shapes.h"
 #include "scene/transform_parser.h"
@@ -31,43 +32,6 @@ namespace {
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 double median(std::vector<double> v) { std::sort(v.begin(), v.end()); return v[v.size() / 2]; }
 
-// The shared scene, in Glint's terms; the GLSL below mirrors it.
-Scene benchScene(int tessellation, int width, int height) {
-  Scene s;
-  s.film.width = width;
-  s.film.height = height;
-  s.film.pixelType = PixelType::Float;
-  s.film.background = Rgb(0.0f);
-  s.camera.fovYDegrees = 45.0f;
-  s.camera.near = 0.1f;
-  s.camera.far = 100.0f;
-  DMat4 m(1.0);
-  m[3] = DVec4(0, 0, 3.3, 1);  // eye at (0, 0, 3.3) looking down −Z: the sphere fills ~25 % of the frame
-  s.camera.worldFromCamera = m;
-  Material mat;
-  mat.ambient = Rgb(0.1f);
-  mat.diffuse = Rgb(0.7f, 0.6f, 0.5f);
-  mat.specular = Rgb(0.5f);
-  mat.shininess = 32.0f;
-  s.materials.push_back(mat);
-  Light amb;
-  amb.type = LightType::Ambient;
-  amb.diffuse = Rgb(0.2f);
-  Light spot;
-  spot.type = LightType::Spot;
-  spot.position = Vec3(2, 3, 4);
-  spot.direction = glm::normalize(-Vec3(spot.position));
-  spot.cutoffDegrees = 40.0f;
-  spot.spotExponent = 15.0f;
-  spot.attenuation = {1.0f, 0.0f, 0.05f};
-  s.lights = {amb, spot};
-  s.fog.mode = FogMode::Exp;
-  s.fog.density = 0.1f;
-  s.fog.color = Rgb(0.0f);
-  s.meshes.push_back(std::make_shared<const Mesh>(makeSphere(1.0f, tessellation)));
-  s.instances.push_back({"sphere", 0, 0, DMat4(1.0)});
-  return s;
-}
 
 const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 position;
@@ -217,7 +181,7 @@ int main(int argc, char** argv) {
               "ratio", "Mtri/s", "Mfrag/s", "1→2 thr", "mean|Δ|");
   for (long target : sizes) {
     int tess = std::max(3, static_cast<int>(std::lround(std::sqrt(double(target)))));
-    Scene scene = benchScene(tess, width, height);
+    Scene scene = litSphereScene(tess, width, height);  // the GLSL above mirrors it
     // Like llvmpipe's framebuffer, the film is allocated once and reused across frames; the
     // first (warm-up) frame pays its page faults and is not timed.
     Film film;

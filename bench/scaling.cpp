@@ -21,7 +21,7 @@
 #include <vector>
 
 #include "app/renderer.h"
-#include "scene/builtin_shapes.h"
+#include "bench_scene.h"
 
 using namespace glint;
 
@@ -29,41 +29,10 @@ namespace {
 
 double now() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
 
-// The llvmpipe benchmark's scene (a lit sphere filling ~25 % of the frame, spot light, fog).
+// The llvmpipe benchmark's scene with about `triangles` triangles.
 Scene scalingScene(long triangles, int width, int height, bool traced) {
-  Scene s;
-  s.film.width = width;
-  s.film.height = height;
-  s.film.pixelType = PixelType::Float;
-  s.camera.fovYDegrees = 45.0f;
-  s.camera.near = 0.1f;
-  s.camera.far = 100.0f;
-  DMat4 m(1.0);
-  m[3] = DVec4(0, 0, 3.3, 1);
-  s.camera.worldFromCamera = m;
-  Material mat;
-  mat.diffuse = Rgb(0.7f, 0.6f, 0.5f);
-  mat.specular = Rgb(0.5f);
-  s.materials.push_back(mat);
-  Light amb;
-  amb.type = LightType::Ambient;
-  amb.diffuse = Rgb(0.2f);
-  Light spot;
-  spot.type = LightType::Spot;
-  spot.position = Vec3(2, 3, 4);
-  spot.direction = glm::normalize(Vec3(-2, -3, -4));
-  spot.cutoffDegrees = 40.0f;
-  spot.spotExponent = 15.0f;
-  spot.attenuation = {1.0f, 0.0f, 0.05f};
-  spot.shadow = traced ? ShadowTechnique::RayTraced : ShadowTechnique::None;
-  s.lights = {amb, spot};
-  s.fog.mode = FogMode::Exp;
-  s.fog.density = 0.1f;
-  // A UV sphere of tessellation t has about t² triangles (as in raster_vs_llvmpipe).
   const int t = std::max(3, static_cast<int>(std::lround(std::sqrt(double(triangles)))));
-  s.meshes.push_back(std::make_shared<const Mesh>(makeSphere(1.0f, t)));
-  s.instances.push_back({"sphere", 0, 0, DMat4(1.0)});
-  return s;
+  return litSphereScene(t, width, height, traced ? ShadowTechnique::RayTraced : ShadowTechnique::None);
 }
 
 struct Sample {
