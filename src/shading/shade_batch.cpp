@@ -198,11 +198,21 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
 
 }  // namespace
 
+namespace {
 // The same operations as shadeTile's per-pixel interpolation, in the same order; the triangle's
-// data is shared by every lane.
-__attribute__((target_clones("avx2", "default"))) void ShadeBatch::pushRun(const BatchTriangle& t, int fx, int fy, int n, size_t firstPixel) {
+// data is shared by every lane. (A file-local function: Clang 14 emits no callable symbol for a
+// target_clones function called from another file.)
+__attribute__((target_clones("avx2", "default"))) void interpolateRun(ShadeBatch& batch, const BatchTriangle& t, int fx, int fy, int n,
+                                                                     size_t firstPixel) {
+  float* __restrict px = batch.px; float* __restrict py = batch.py; float* __restrict pz = batch.pz;
+  float* __restrict nx = batch.nx; float* __restrict ny = batch.ny; float* __restrict nz = batch.nz;
+  float* __restrict gx = batch.gx; float* __restrict gy = batch.gy; float* __restrict gz = batch.gz;
+  bool* __restrict back = batch.back;
+  float* __restrict scale = batch.scale;
+  size_t* __restrict pixel = batch.pixel;
+  uint16_t* __restrict tilePixel = batch.tilePixel;
   const float y = float(fy);
-  const int o = count;
+  const int o = batch.count;
   for (int k = 0; k < n; ++k) {
     const float x = float(fx + k);
     float q0 = std::max(0.0f, t.a[0] * x + t.b[0] * y + t.c[0]);
@@ -232,8 +242,11 @@ __attribute__((target_clones("avx2", "default"))) void ShadeBatch::pushRun(const
     pixel[o + k] = firstPixel + size_t(k);
     tilePixel[o + k] = static_cast<uint16_t>(fy * TileGrid::kTileSize + fx + k);
   }
-  count += n;
+  batch.count += n;
 }
+}  // namespace
+
+void ShadeBatch::pushRun(const BatchTriangle& t, int fx, int fy, int n, size_t firstPixel) { interpolateRun(*this, t, fx, fy, n, firstPixel); }
 
 void flushShadeBatch(const ShadeContext& ctx, ShadeBatch& batch, Film& film, ShadeCounts& counts) {
   if (batch.count == 0) return;

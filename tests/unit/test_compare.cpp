@@ -144,7 +144,7 @@ TEST(Compare, SceneSweepWritesResults) {
     EXPECT_TRUE(fs::exists(fs::path(o.outDir) / v.exr));
     EXPECT_TRUE(fs::exists(fs::path(o.outDir) / v.heatmap));
     if (v.label == "materials.chrome.reflection=raytraced, render.max_depth=6") exact = &v;
-    if (v.label.find("reflection=none") != std::string::npos) EXPECT_GT(v.errors.flip, 0.05) << v.label;
+    if (v.label.find("reflection=none") != std::string::npos) { EXPECT_GT(v.errors.flip, 0.05) << v.label; }
   }
   ASSERT_TRUE(exact);
   EXPECT_EQ(exact->errors.rmse, 0.0);  // same techniques and depth as the reference

@@ -269,7 +269,7 @@ TEST(Extreme, CoplanarSurfacesDisagreeOnlyWhereTheyOverlap) {
     overlap += both;
     const bool differ = glm::length(raster.color[i] - traced.color[i]) > 1e-3f;
     (both ? disagreeInside : disagreeOutside) += differ;
-    if (both) EXPECT_GT(raster.color[i].x, 0.5f) << "the rasterizer keeps the first-drawn surface";
+    if (both) { EXPECT_GT(raster.color[i].x, 0.5f) << "the rasterizer keeps the first-drawn surface"; }
   }
   EXPECT_GT(overlap, 300u);
   EXPECT_LE(disagreeOutside, 4u);  // silhouette pixels whose centre lies exactly on an edge
@@ -371,7 +371,7 @@ TEST(Extreme, ReversedZAgainstForwardZWrongOrderFraction) {
       const double fr = double(wrongReversed) / samples, ff = double(wrongForward) / samples;
       report += fmt::format("far/near {:g}, {:g} apart: reversed {:.1f} %, forward {:.1f} %; ", ratio, separation, 100 * fr, 100 * ff);
       EXPECT_LE(fr, ff);
-      if (separation >= 1e-2) EXPECT_EQ(wrongReversed, 0u);
+      if (separation >= 1e-2) { EXPECT_EQ(wrongReversed, 0u); }
     }
   }
   RecordProperty("wrong_order", report);
