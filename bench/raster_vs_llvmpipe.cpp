@@ -4,12 +4,14 @@
 // median times, triangles/s, fragments/s, Glint's 1→2 thread scaling, the glint/llvmpipe
 // ratio, and the mean difference between the two images as a check that both did the same work.
 //
-//   raster_vs_llvmpipe [--repeats N] [--sizes 40000,1000000] [--width 1920 --height 1080] [--glint-only] [--frames]
+//   raster_vs_llvmpipe [--repeats N] [--sizes 40000,1000000] [--width 1920 --height 1080] [--glint-only] [--frames] [--depth-only RES] [--textured]
 #include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
 
 #include <sys/resource.h>
+
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <chrono>
@@ -21,6 +23,8 @@
 
 #include "app/renderer.h"
 #include "bench_scene.h"
+#include "raster/shadow_map.h"
+#include "texture/texture_loader.h"
 #include "raster/triangle_setup.h"
 #include "scene/builtin_shapes.h"
 #include "scene/transform_parser.h"
@@ -36,15 +40,20 @@ double median(std::vector<double> v) { std::sort(v.begin(), v.end()); return v[v
 const char* kVertexShader = R"(#version 330 core
 layout(location = 0) in vec3 position;
 layout(location = 1) in vec3 normal;
+layout(location = 2) in vec2 texcoord;
 uniform mat4 clipFromWorld;
 out vec3 worldPos;
 out vec3 worldNormal;
-void main() { worldPos = position; worldNormal = normal; gl_Position = clipFromWorld * vec4(position, 1.0); })";
+out vec2 uv;
+void main() { worldPos = position; worldNormal = normal; uv = texcoord; gl_Position = clipFromWorld * vec4(position, 1.0); })";
 
 const char* kFragmentShader = R"(#version 330 core
 in vec3 worldPos;
 in vec3 worldNormal;
+in vec2 uv;
 uniform vec3 eye, lightPos, spotDir;
+uniform bool textured;
+uniform sampler2D diffuseMap;
 out vec4 color;
 void main() {
   vec3 n = normalize(worldNormal);
@@ -56,8 +65,9 @@ void main() {
   float cosA = dot(-l, spotDir);
   float spot = cosA >= cos(radians(40.0)) ? pow(max(cosA, 0.0), 15.0) : 0.0;
   vec3 h = normalize(l + v);
+  vec3 kd = textured ? texture(diffuseMap, uv).rgb : vec3(0.7, 0.6, 0.5);
   vec3 c = vec3(0.2) * vec3(0.1)
-         + (vec3(0.7, 0.6, 0.5) * max(dot(n, l), 0.0) + vec3(0.5) * pow(max(dot(n, h), 0.0), 32.0)) * att * spot;
+         + (kd * max(dot(n, l), 0.0) + vec3(0.5) * pow(max(dot(n, h), 0.0), 32.0)) * att * spot;
   float z = dot(worldPos - eye, vec3(0.0, 0.0, -1.0));
   float f = clamp(exp(-0.1 * z), 0.0, 1.0);
   color = vec4(c * f, 1.0);
@@ -71,6 +81,29 @@ GLuint compile(GLenum type, const char* src) {
   glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
   if (!ok) { char log[2048]; glGetShaderInfoLog(s, sizeof log, nullptr, log); std::fprintf(stderr, "shader: %s\n", log); std::exit(1); }
   return s;
+}
+
+// The textured variant's diffuse map: a 512² float RGB checkerboard of 16 × 16 cells (both sides
+// get these exact texels; each builds its own mip pyramid).
+constexpr int kCheckerSide = 512, kCheckerCells = 16;
+const Rgb kCheckerA(0.9f, 0.8f, 0.6f), kCheckerB(0.2f, 0.3f, 0.5f);
+std::vector<float> checkerTexels() {
+  std::vector<float> t;
+  for (int y = 0; y < kCheckerSide; ++y)
+    for (int x = 0; x < kCheckerSide; ++x) {
+      const Rgb& c = ((x * kCheckerCells / kCheckerSide) + (y * kCheckerCells / kCheckerSide)) % 2 ? kCheckerB : kCheckerA;
+      t.insert(t.end(), {c.x, c.y, c.z});
+    }
+  return t;
+}
+void makeTextured(Scene& s) {
+  Texture t;
+  t.name = "checker";
+  t.image = makeCheckerboard("checker", kCheckerSide, kCheckerSide, kCheckerCells, kCheckerCells, kCheckerA, kCheckerB);
+  s.textures.push_back(t);
+  s.materials[0].diffuse = Rgb(1.0f);  // factor × texture, as glTF
+  s.materials[0].maps[kMapDiffuse].texture = 0;
+  s.materials[0].maps[kMapDiffuse].sampler.filter = FilterMode::Trilinear;
 }
 
 struct LlvmpipeRun { double seconds; std::vector<float> rgba; };
@@ -106,18 +139,39 @@ LlvmpipeRun runLlvmpipe(const Scene& scene, int repeats) {
   const Mesh& mesh = *scene.meshes[0];
   std::vector<float> interleaved;
   interleaved.reserve(mesh.positions.size() * 6);
-  for (size_t i = 0; i < mesh.positions.size(); ++i)
+  for (size_t i = 0; i < mesh.positions.size(); ++i) {
     for (int k = 0; k < 6; ++k) interleaved.push_back(k < 3 ? mesh.positions[i][k] : mesh.normals[i][k - 3]);
+    for (int k = 0; k < 2; ++k) interleaved.push_back(mesh.uvs.empty() ? 0.0f : mesh.uvs[i][k]);
+  }
   GLuint vao, vbo, ibo;
   glGenVertexArrays(1, &vao);
   glBindVertexArray(vao);
   glGenBuffers(1, &vbo);
   glBindBuffer(GL_ARRAY_BUFFER, vbo);
   glBufferData(GL_ARRAY_BUFFER, interleaved.size() * sizeof(float), interleaved.data(), GL_STATIC_DRAW);
-  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), nullptr);
-  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 6 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 8 * sizeof(float), nullptr);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 8 * sizeof(float), reinterpret_cast<void*>(3 * sizeof(float)));
+  glVertexAttribPointer(2, 2, GL_FLOAT, GL_FALSE, 8 * sizeof(float), reinterpret_cast<void*>(6 * sizeof(float)));
   glEnableVertexAttribArray(0);
   glEnableVertexAttribArray(1);
+  glEnableVertexAttribArray(2);
+  // The textured variant: the same checkerboard texels, mipmapped by GL, trilinear.
+  const bool textured = scene.materials[0].maps[kMapDiffuse].bound();
+  glUniform1i(glGetUniformLocation(prog, "textured"), textured ? 1 : 0);
+  if (textured) {
+    std::vector<float> texels = checkerTexels();
+    GLuint tex;
+    glGenTextures(1, &tex);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, tex);
+    glTexImage2D(GL_TEXTURE_2D, 0, GL_RGB32F, kCheckerSide, kCheckerSide, 0, GL_RGB, GL_FLOAT, texels.data());
+    glGenerateMipmap(GL_TEXTURE_2D);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
+    glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
+    glUniform1i(glGetUniformLocation(prog, "diffuseMap"), 0);
+  }
   glGenBuffers(1, &ibo);
   glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
   glBufferData(GL_ELEMENT_ARRAY_BUFFER, mesh.indices.size() * 4, mesh.indices.data(), GL_STATIC_DRAW);
@@ -154,20 +208,90 @@ LlvmpipeRun runLlvmpipe(const Scene& scene, int repeats) {
   return run;
 }
 
+
+// The depth-only variant (a shadow map's work): the sphere seen from the eye into a res × res
+// depth buffer, no colour, read back as float. Glint's side is its shadow-map pass for a spot
+// light at the eye (renderShadowMap: distances along the axis per texel); llvmpipe's the same
+// draw with colour writes off and a DEPTH_COMPONENT32F attachment only.
+struct DepthRun { double seconds; size_t covered; };
+
+DepthRun runLlvmpipeDepth(const Scene& scene, int res, float tanHalf, float near, float far, int repeats) {
+  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  OSMesaContext ctx = OSMesaCreateContextAttribs(attribs, nullptr);
+  if (!ctx) { std::fprintf(stderr, "OSMesaCreateContextAttribs failed\n"); std::exit(1); }
+  std::vector<unsigned char> dummy(4);
+  OSMesaMakeCurrent(ctx, dummy.data(), GL_UNSIGNED_BYTE, 1, 1);
+  GLuint fbo, depthRb;
+  glGenFramebuffers(1, &fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  glGenRenderbuffers(1, &depthRb);
+  glBindRenderbuffer(GL_RENDERBUFFER, depthRb);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, res, res);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depthRb);
+  glDrawBuffer(GL_NONE);
+  glReadBuffer(GL_NONE);
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) { std::fprintf(stderr, "depth FBO incomplete\n"); std::exit(1); }
+  GLuint prog = glCreateProgram();
+  glAttachShader(prog, compile(GL_VERTEX_SHADER, R"(#version 330 core
+layout(location = 0) in vec3 position;
+uniform mat4 clipFromWorld;
+void main() { gl_Position = clipFromWorld * vec4(position, 1.0); })"));
+  glAttachShader(prog, compile(GL_FRAGMENT_SHADER, "#version 330 core\nvoid main() {}"));
+  glLinkProgram(prog);
+  glUseProgram(prog);
+  const Mesh& mesh = *scene.meshes[0];
+  GLuint vao, vbo, ibo;
+  glGenVertexArrays(1, &vao);
+  glBindVertexArray(vao);
+  glGenBuffers(1, &vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, vbo);
+  glBufferData(GL_ARRAY_BUFFER, mesh.positions.size() * sizeof(Vec3), mesh.positions.data(), GL_STATIC_DRAW);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, sizeof(Vec3), nullptr);
+  glEnableVertexAttribArray(0);
+  glGenBuffers(1, &ibo);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, ibo);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, mesh.indices.size() * 4, mesh.indices.data(), GL_STATIC_DRAW);
+  Mat4 proj = glm::perspective(2.0f * std::atan(tanHalf), 1.0f, near, far);
+  Mat4 clipFromWorld = proj * Mat4(glm::inverse(scene.camera.worldFromCamera));
+  glUniformMatrix4fv(glGetUniformLocation(prog, "clipFromWorld"), 1, GL_FALSE, &clipFromWorld[0][0]);
+  glViewport(0, 0, res, res);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glClearDepth(1.0);
+  std::vector<float> depth(size_t(res) * res);
+  std::vector<double> times;
+  for (int r = 0; r < repeats + 1; ++r) {
+    double t0 = now();
+    glClear(GL_DEPTH_BUFFER_BIT);
+    glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.indices.size()), GL_UNSIGNED_INT, nullptr);
+    glReadPixels(0, 0, res, res, GL_DEPTH_COMPONENT, GL_FLOAT, depth.data());
+    glFinish();
+    if (r > 0) times.push_back(now() - t0);
+  }
+  size_t covered = 0;
+  for (float d : depth) covered += d < 1.0f;
+  OSMesaDestroyContext(ctx);
+  return {median(times), covered};
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   int repeats = 5, width = 1920, height = 1080;
   bool glintOnly = false;  // for profiling Glint alone (perf record): no llvmpipe, no ratio
   bool perFrame = false;   // each Glint frame's time and page faults (the first one pays for fresh memory)
+  int depthRes = 2048;     // the depth-only variant's buffer side (0: skip it)
+  bool textured = false;   // the sphere's diffuse term from a trilinear-filtered checkerboard
   std::vector<long> sizes = {40000, 1000000};
   for (int i = 1; i < argc; ++i)
     if (std::string(argv[i]) == "--glint-only") glintOnly = true;
     else if (std::string(argv[i]) == "--frames") perFrame = true;
+    else if (std::string(argv[i]) == "--textured") textured = true;
   for (int i = 1; i + 1 < argc; i += 2) {
     std::string a = argv[i];
-    if (a == "--glint-only" || a == "--frames") { --i; continue; }
-    if (a == "--repeats") repeats = std::atoi(argv[i + 1]);
+    if (a == "--glint-only" || a == "--frames" || a == "--textured") { --i; continue; }
+    if (a == "--depth-only") depthRes = std::atoi(argv[i + 1]);
+    else if (a == "--repeats") repeats = std::atoi(argv[i + 1]);
     else if (a == "--width") width = std::atoi(argv[i + 1]);
     else if (a == "--height") height = std::atoi(argv[i + 1]);
     else if (a == "--sizes") {
@@ -182,6 +306,7 @@ int main(int argc, char** argv) {
   for (long target : sizes) {
     int tess = std::max(3, static_cast<int>(std::lround(std::sqrt(double(target)))));
     Scene scene = litSphereScene(tess, width, height);  // the GLSL above mirrors it
+    if (textured) makeTextured(scene);
     // Like llvmpipe's framebuffer, the film is allocated once and reused across frames; the
     // first (warm-up) frame pays its page faults and is not timed.
     Film film;
@@ -231,6 +356,40 @@ int main(int argc, char** argv) {
     size_t tris = scene.meshes[0]->triangleCount();
     std::printf("%-10zu %4dx%-6d %12.2f %12.2f %12.2f %10.3f %12.1f %12.1f %9.2fx %10.2e\n", tris, width, height, g2 * 1e3, g1 * 1e3,
                 lp.seconds * 1e3, g2 / lp.seconds, tris / g2 / 1e6, stats.fragmentsShaded / g2 / 1e6, g1 / g2, diff);
+    std::fflush(stdout);
+  }
+  if (glintOnly || depthRes <= 0) return 0;
+  std::printf("\nDepth only (a shadow map's work), %d² buffer, 2 threads:\n%-10s %12s %12s %10s %12s %12s\n", depthRes, "triangles",
+              "glint ms", "llvmpipe ms", "ratio", "glint texels", "llvmpipe tx");
+  for (long target : sizes) {
+    int tess = std::max(3, static_cast<int>(std::lround(std::sqrt(double(target)))));
+    Scene scene = litSphereScene(tess, 64, 64);
+    // A spot light at the eye looking down −Z with a 22.5° cone: the camera's 45° view.
+    Light light;
+    light.type = LightType::Spot;
+    light.direction = Vec3(0, 0, -1);
+    light.cutoffDegrees = 22.5f;
+    light.shadowMap.resolution = depthRes;
+    const Vec3 eye(scene.camera.worldFromCamera[3]);
+    const std::vector<ShadowCaster> casters = {{scene.meshes[0].get(), Mat4(1.0f)}};
+    const Bounds3 bounds = scene.meshes[0]->bounds;
+    ShadowMap map;
+    std::vector<double> t;
+    tbb::task_arena arena(2);
+    arena.execute([&] {
+      for (int r = 0; r < repeats + 1; ++r) {
+        double t0 = now();
+        map = renderShadowMap(light, eye, casters, bounds);
+        if (r > 0) t.push_back(now() - t0);
+      }
+    });
+    const double g = median(t);
+    size_t covered = 0;
+    for (float d : map.faces[0].distance) covered += std::isfinite(d);
+    const ShadowMapFace& f = map.faces[0];
+    DepthRun lp = runLlvmpipeDepth(scene, depthRes, f.tanHalf, f.near, f.far, repeats);
+    std::printf("%-10zu %12.2f %12.2f %10.3f %12zu %12zu\n", scene.meshes[0]->triangleCount(), g * 1e3, lp.seconds * 1e3, g / lp.seconds, covered,
+                lp.covered);
     std::fflush(stdout);
   }
   return 0;
