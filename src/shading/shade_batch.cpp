@@ -135,7 +135,10 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
       // contribute), a lookup, or a shadow ray — traced as packets of 8 neighbouring pixels.
       const size_t li = size_t(&sl - ctx.lights.data());
       auto geometric = [&](int k) { return b.back[k] ? -Vec3(b.gx[k], b.gy[k], b.gz[k]) : Vec3(b.gx[k], b.gy[k], b.gz[k]); };
-      if (visibilitySource(ctx, li, b.screenLit != nullptr) == VisibilitySource::Ray) {
+      const VisibilitySource source = visibilitySource(ctx, li, b.screenLit != nullptr);
+      if (source == VisibilitySource::Unshadowed) {
+        // weight × 1: nothing to look up
+      } else if (source == VisibilitySource::Ray) {
         Vec3 origin[8], dir[8];
         float tFar[8];
         bool blocked[8];
