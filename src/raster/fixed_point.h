@@ -15,6 +15,15 @@ inline int64_t floorDiv(int64_t a, int64_t b) { int64_t q = a / b; return (a % b
 inline int64_t ceilDiv(int64_t a, int64_t b) { int64_t q = a / b; return (a % b != 0 && a > 0) ? q + 1 : q; }
 
 // The sample point of pixel p (its centre) in fixed point.
+// std::llround (halfway cases away from zero) without the libm call the vertex stage paid per
+// coordinate (3 % of set-up at 5 M triangles). Exact for |x| < 2^52: the truncation t is exact and
+// so is x − t (Sterbenz). Callers pass finite values inside the guard band.
+inline int64_t roundHalfAway(double x) {
+  const int64_t t = static_cast<int64_t>(x);
+  const double f = x - static_cast<double>(t);
+  return t + (f >= 0.5 ? 1 : 0) - (f <= -0.5 ? 1 : 0);
+}
+
 inline int64_t sampleCoord(int p) { return int64_t(p) * kSubpixelOne + kSubpixelHalf; }
 
 }  // namespace glint

@@ -27,8 +27,8 @@ struct Projector {
   // Snap an NDC point to fixed-point screen coordinates (y down). Callers guarantee the
   // result fits: inside the guard band |x|, |y| < 2^19 pixels.
   void snap(double ndcX, double ndcY, int32_t& x, int32_t& y) const {
-    x = static_cast<int32_t>(std::llround((ndcX + 1.0) * halfW * kSubpixelOne));
-    y = static_cast<int32_t>(std::llround((1.0 - ndcY) * halfH * kSubpixelOne));
+    x = static_cast<int32_t>(roundHalfAway((ndcX + 1.0) * halfW * kSubpixelOne));
+    y = static_cast<int32_t>(roundHalfAway((1.0 - ndcY) * halfH * kSubpixelOne));
   }
 };
 

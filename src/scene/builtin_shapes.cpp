@@ -64,6 +64,11 @@ Mesh makeSphere(float radius, int tessellation) {
   int segments = std::max(3, tessellation);
   int rings = std::max(2, tessellation / 2);
   const float pi = std::numbers::pi_v<float>;
+  const size_t vertices = size_t(rings + 1) * size_t(segments + 1);
+  m.positions.reserve(vertices);
+  m.normals.reserve(vertices);
+  m.uvs.reserve(vertices);
+  m.indices.reserve(size_t(6) * rings * segments);
   for (int j = 0; j <= rings; ++j) {
     float theta = pi * j / rings;  // from +Y down to −Y
     for (int i = 0; i <= segments; ++i) {

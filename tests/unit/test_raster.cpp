@@ -3,6 +3,9 @@
 // triangles and triangles crossing the near plane.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <iomanip>
+
 #include <random>
 
 #include "plan/render_plan.h"
@@ -288,4 +291,17 @@ TEST(Raster, ShadingBarycentricsMatchExactReference) {
   }
   EXPECT_GT(checked, 5000u);
   EXPECT_LT(worst, 0.01) << "perspective-correct barycentrics must reproject onto the pixel centre (pixels)";
+}
+
+// The vertex stage's rounding equals std::llround: halfway cases away from zero, both signs,
+// the values next to them, and a sweep of ordinary coordinates.
+TEST(Raster, RoundHalfAwayIsLlround) {
+  std::vector<double> xs = {0.0, -0.0, 0.5, -0.5, 1.5, -1.5, 2.5, -2.5, 0.49999999999999994, -0.49999999999999994, 1e15 + 0.5, -1e15 - 0.5,
+                            67108864.5, -67108864.5};
+  for (double x = -70000.0; x <= 70000.0; x += 0.03125) xs.push_back(x);
+  for (double x : std::vector<double>(xs)) {
+    xs.push_back(std::nextafter(x, 1e300));
+    xs.push_back(std::nextafter(x, -1e300));
+  }
+  for (double x : xs) ASSERT_EQ(roundHalfAway(x), std::llround(x)) << std::setprecision(17) << x;
 }
