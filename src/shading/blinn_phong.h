@@ -5,7 +5,9 @@
 //   att(d) = 1 / (k_c + k_l·d + k_q·d²),   spot = (−l·s)₊^exponent inside the cutoff, else 0
 //
 // Templated on the scalar so that the same arithmetic runs in float (renders) and double (the
-// precision reference of tests/extreme). Singularities and how they are handled:
+// precision reference of tests/extreme). shading/shade_batch.cpp evaluates the same sum in lane
+// form for SIMD, operation for operation: change one, change the other (ShadeBatch.* tests the
+// two give the same bits). Singularities and how they are handled:
 //   d → 0 (a point light on the surface): l is undefined; l := n (light head-on), and the
 //     attenuation denominator is bounded below by kMinAttenuationDenominator.
 //   h = 0 (l = −v, light exactly opposite the viewer): no half vector; the specular term is 0,
