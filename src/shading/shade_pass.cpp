@@ -189,7 +189,7 @@ void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film) {
   for (int py = rect.y0; py < rect.y1; ++py)
     for (int px = rect.x0; px < rect.x1; ++px) {
       const size_t i = film.index(px, py);
-      film.color[i] = ctx.environment ? backgroundPixel(ctx, film, px, py) : ctx.scene->film.background;
+      film.color[i] = backgroundPixel(ctx, film, px, py);
       if (!film.depth.empty()) film.depth[i] = ctx.view->far;  // background: the far plane
       if (!film.normal.empty()) film.normal[i] = Vec3(0.0f);
     }

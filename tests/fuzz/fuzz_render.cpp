@@ -11,22 +11,11 @@
 
 #include "app/renderer.h"
 #include "core/diagnostics.h"
-#include "scene/json_source.h"
-#include "scene/overrides.h"
-#include "scene/scene_parser.h"
+#include "scene_input.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  std::string text(reinterpret_cast<const char*>(data), size);
-  glint::ParseOptions options;
-  options.sandbox = true;
   try {
-    while (text.rfind("#D ", 0) == 0) {
-      const size_t end = text.find('\n');
-      options.overrides.push_back(glint::parseOverride(text.substr(3, end == std::string::npos ? std::string::npos : end - 3)));
-      text = end == std::string::npos ? std::string() : text.substr(end + 1);
-    }
-    glint::JsonSource doc = glint::JsonSource::parse(text, "<fuzz>");
-    glint::Scene scene = glint::parseScene(doc, std::string(GLINT_SOURCE_DIR) + "/scenes", options);
+    glint::Scene scene = glint::fuzz::sceneFromFuzzInput(data, size, std::string(GLINT_SOURCE_DIR) + "/scenes");
     scene.film.width = std::min(scene.film.width, 16);
     scene.film.height = std::min(scene.film.height, 16);
     scene.render.supersample = std::min(scene.render.supersample, 2);

@@ -7,23 +7,12 @@
 #include <string>
 
 #include "core/diagnostics.h"
+#include "scene_input.h"
 #include "plan/render_plan.h"
-#include "scene/json_source.h"
-#include "scene/overrides.h"
-#include "scene/scene_parser.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  std::string text(reinterpret_cast<const char*>(data), size);
-  glint::ParseOptions options;
-  options.sandbox = true;
   try {
-    while (text.rfind("#D ", 0) == 0) {
-      const size_t end = text.find('\n');
-      options.overrides.push_back(glint::parseOverride(text.substr(3, end == std::string::npos ? std::string::npos : end - 3)));
-      text = end == std::string::npos ? std::string() : text.substr(end + 1);
-    }
-    glint::JsonSource doc = glint::JsonSource::parse(text, "<fuzz>");
-    glint::Scene scene = glint::parseScene(doc, std::string(GLINT_SOURCE_DIR) + "/scenes", options);
+    glint::Scene scene = glint::fuzz::sceneFromFuzzInput(data, size, std::string(GLINT_SOURCE_DIR) + "/scenes");
     glint::RenderPlan plan = glint::makeRenderPlan(scene);
     (void)glint::estimateFrameBytes(scene, plan);
   } catch (const glint::InputError&) {
