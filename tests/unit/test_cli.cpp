@@ -35,7 +35,11 @@ std::string slurp(const std::string& path) {
 }  // namespace
 
 TEST(Cli, RenderWritesHalfExrWithMetadata) {
-  std::string out = outputPath("cli-minimal.exr"), stats = outputPath("cli-minimal.stats.json"), png = outputPath("cli-minimal.png");
+  // A folder of its own: ctest runs other tests in parallel, and their temporaries in a shared
+  // folder would be mistaken for this render's.
+  const std::string dir = outputPath("cli-minimal");
+  fs::create_directories(dir);
+  std::string out = dir + "/out.exr", stats = dir + "/out.stats.json", png = dir + "/out.png";
   RunResult r = run("render " + sourcePath("scenes/minimal.json") + " -o " + out + " --stats " + stats + " --preview " + png + " -q -D film.width=64 -D film.height=48");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_TRUE(r.output.empty()) << "--quiet printed: " << r.output;
