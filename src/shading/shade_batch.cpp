@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "shading/fog.h"
+#include "shading/material_eval.h"
 #include "trace/ray_tracer.h"
 #include "raster/rasterizer.h"
 #include "shading/shade_pass.h"
@@ -12,9 +13,13 @@
 namespace glint {
 
 bool batchShadable(const ShadeContext& ctx, const Material& m) {
-  // Anything that makes shadeSurface leave the Blinn-Phong sum: textures (per-pixel terms and
-  // bent normals), reflections, and light maps (baked terms per triangle).
-  return ctx.batchedShading && !m.textured() && m.reflectivity == Rgb(0.0f) && !ctx.anyLightmap;
+  // Anything that makes shadeSurface leave the lane-uniform Blinn-Phong sum: bent normals
+  // (normal and height maps), a per-pixel exponent (the batch's pow shares one exponent across
+  // lanes), reflections, and light maps (baked terms per triangle). Colour maps only change
+  // per-lane factors. A reflectivity map on a material whose reflectivity is 0 reads nothing that
+  // matters (0 · texel is 0, and non-finite products are cleared to 0 by evaluateMaterial).
+  return ctx.batchedShading && !m.normalMap.bound() && !m.heightMap.bound() && !m.maps[kMapShininess].bound() &&
+         m.reflectivity == Rgb(0.0f) && !ctx.anyLightmap;
 }
 
 namespace {
@@ -48,7 +53,40 @@ struct Lanes {
   float lx[N], ly[N], lz[N];   // unit direction to the light
   float weight[N], nl[N], spec[N], tmp[N];
   float dist[N];               // to the light (infinite for directional lights)
+  // The material's colour terms per lane (textured: evaluateMaterial at the lane's point).
+  float ar[N], ag[N], ab[N], dr[N], dg[N], db[N], sr[N], sg[N], sb[N];
 };
+
+// shadeSurface's evaluateMaterial per lane, from the same texture point (the interpolated UV and
+// derivatives, the object position, the unit shading normal and the mirrored view direction).
+// Texture lookups are table reads and filters with data-dependent addresses: they stay scalar.
+void evaluateMaterialLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& L) {
+  const int n = b.count;
+  const Material& m = *b.material;
+  if (!b.textured) {
+    for (int k = 0; k < n; ++k) {
+      L.ar[k] = m.ambient.x; L.ag[k] = m.ambient.y; L.ab[k] = m.ambient.z;
+      L.dr[k] = m.diffuse.x; L.dg[k] = m.diffuse.y; L.db[k] = m.diffuse.z;
+      L.sr[k] = m.specular.x; L.sg[k] = m.specular.y; L.sb[k] = m.specular.z;
+      L.cr[k] = m.emission.x; L.cg[k] = m.emission.y; L.cb[k] = m.emission.z;
+    }
+    return;
+  }
+  for (int k = 0; k < n; ++k) {
+    TexturePoint tp;
+    tp.uv = Vec2(b.u[k], b.v[k]);
+    tp.duv.dx = Vec2(b.dudx[k], b.dvdx[k]);
+    tp.duv.dy = Vec2(b.dudy[k], b.dvdy[k]);
+    tp.objectPosition = Vec3(b.ox[k], b.oy[k], b.oz[k]);
+    tp.normal = Vec3(L.nx[k], L.ny[k], L.nz[k]);
+    tp.reflection = glm::reflect(-Vec3(L.vx[k], L.vy[k], L.vz[k]), tp.normal);
+    const ShadedMaterial t = evaluateMaterial(*ctx.scene, m, tp);
+    L.ar[k] = t.ambient.x; L.ag[k] = t.ambient.y; L.ab[k] = t.ambient.z;
+    L.dr[k] = t.diffuse.x; L.dg[k] = t.diffuse.y; L.db[k] = t.diffuse.z;
+    L.sr[k] = t.specular.x; L.sg[k] = t.specular.y; L.sb[k] = t.specular.z;
+    L.cr[k] = t.emission.x; L.cg[k] = t.emission.y; L.cb[k] = t.emission.z;
+  }
+}
 
 // The Blinn-Phong sum of shadeBlinnPhong (blinn_phong.h) with every light visible, in the same
 // operation order; comments there explain the guarded singularities (d → 0, h = 0, 0^0).
@@ -85,15 +123,18 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
       L.vz[k] = ok ? z / len : -view.forward.z;
     }
   }
-  for (int k = 0; k < n; ++k) { L.cr[k] = m.emission.x; L.cg[k] = m.emission.y; L.cb[k] = m.emission.z; }
+  evaluateMaterialLanes(ctx, b, L);  // the colour starts at the emission
+  // The material's specular colour before texturing: a specular map only scales it, so 0 stays 0
+  // (shadeBlinnPhong's per-pixel test of the textured value skips the pow where the batch
+  // multiplies a finite power by 0: the same +0).
   const bool materialSpecular = m.specular != Rgb(0.0f);
   // shadeSurface's choice between every light visible and the per-light visibility.
   const bool visibility = ctx.tracer || ctx.anyShadowMap || ctx.anyScreenShadow || ctx.anyLightmap;
   for (const ShadingLight& sl : ctx.lights) {
     const Light& light = sl.light;
     if (light.type == LightType::Ambient) {
-      const Rgb a = light.diffuse * m.ambient;
-      for (int k = 0; k < n; ++k) { L.cr[k] += a.x; L.cg[k] += a.y; L.cb[k] += a.z; }
+      const Rgb a = light.diffuse;
+      for (int k = 0; k < n; ++k) { L.cr[k] += a.x * L.ar[k]; L.cg[k] += a.y * L.ag[k]; L.cb[k] += a.z * L.ab[k]; }
       continue;
     }
     if (light.type == LightType::Directional) {
@@ -185,13 +226,13 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
     } else {
       for (int k = 0; k < n; ++k) L.spec[k] = 0.0f;
     }
-    const Rgb dd = light.diffuse * m.diffuse, ss = light.specular * m.specular;
+    const Rgb ld = light.diffuse, ls = light.specular;
     for (int k = 0; k < n; ++k) {
       const float w = L.weight[k];
       const bool lit = w > 0.0f;  // shadeBlinnPhong skips the light otherwise (its terms may be Inf·0)
-      const float r = (dd.x * L.nl[k] + ss.x * L.spec[k]) * w;
-      const float g = (dd.y * L.nl[k] + ss.y * L.spec[k]) * w;
-      const float bl = (dd.z * L.nl[k] + ss.z * L.spec[k]) * w;
+      const float r = (ld.x * L.dr[k] * L.nl[k] + ls.x * L.sr[k] * L.spec[k]) * w;
+      const float g = (ld.y * L.dg[k] * L.nl[k] + ls.y * L.sg[k] * L.spec[k]) * w;
+      const float bl = (ld.z * L.db[k] * L.nl[k] + ls.z * L.sb[k] * L.spec[k]) * w;
       L.cr[k] = lit ? L.cr[k] + r : L.cr[k];
       L.cg[k] = lit ? L.cg[k] + g : L.cg[k];
       L.cb[k] = lit ? L.cb[k] + bl : L.cb[k];
@@ -244,6 +285,41 @@ __attribute__((target_clones("avx2", "default"))) void interpolateRun(ShadeBatch
     scale[o + k] = t.scale;
     pixel[o + k] = firstPixel + size_t(k);
     tilePixel[o + k] = static_cast<uint16_t>(fy * TileGrid::kTileSize + fx + k);
+  }
+  if (batch.textured) {
+    float* __restrict u = batch.u; float* __restrict v = batch.v;
+    float* __restrict dudx = batch.dudx; float* __restrict dvdx = batch.dvdx;
+    float* __restrict dudy = batch.dudy; float* __restrict dvdy = batch.dvdy;
+    float* __restrict ox = batch.ox; float* __restrict oy = batch.oy; float* __restrict oz = batch.oz;
+    for (int k = 0; k < n; ++k) {
+      // The weights again (the same operations as above; recomputing keeps both loops simple).
+      const float x = float(fx + k);
+      float q0 = std::max(0.0f, t.a[0] * x + t.b[0] * y + t.c[0]);
+      float q1 = std::max(0.0f, t.a[1] * x + t.b[1] * y + t.c[1]);
+      float q2 = std::max(0.0f, t.a[2] * x + t.b[2] * y + t.c[2]);
+      float sum = q0 + q1 + q2;
+      const bool degenerate = !(sum > 0.0f);
+      q0 = degenerate ? 1.0f : q0;
+      q1 = degenerate ? 1.0f : q1;
+      q2 = degenerate ? 1.0f : q2;
+      sum = degenerate ? 3.0f : sum;
+      const float inv = 1.0f / sum;
+      q0 *= inv;
+      q1 *= inv;
+      q2 *= inv;
+      // uv = Σ q_i uv_i; ∂uv/∂x = (Σ a_i uv_i − uv · Σ a_i) / S (shadeTile explains why).
+      const float uu = q0 * t.uv[0].x + q1 * t.uv[1].x + q2 * t.uv[2].x;
+      const float vv = q0 * t.uv[0].y + q1 * t.uv[1].y + q2 * t.uv[2].y;
+      u[o + k] = uu;
+      v[o + k] = vv;
+      dudx[o + k] = (t.uvA.x - uu * t.sumA) * inv;
+      dvdx[o + k] = (t.uvA.y - vv * t.sumA) * inv;
+      dudy[o + k] = (t.uvB.x - uu * t.sumB) * inv;
+      dvdy[o + k] = (t.uvB.y - vv * t.sumB) * inv;
+      ox[o + k] = q0 * t.objectPosition[0].x + q1 * t.objectPosition[1].x + q2 * t.objectPosition[2].x;
+      oy[o + k] = q0 * t.objectPosition[0].y + q1 * t.objectPosition[1].y + q2 * t.objectPosition[2].y;
+      oz[o + k] = q0 * t.objectPosition[0].z + q1 * t.objectPosition[1].z + q2 * t.objectPosition[2].z;
+    }
   }
   batch.count += n;
 }

@@ -1,6 +1,7 @@
-// Batched Blinn-Phong for the shade pass's common case: pixels of one untextured, non-reflective
-// material (no light maps in the frame). Shadows are looked up lane by lane (shadow maps,
-// screen-space masks, shadow rays) between the vectorised steps.
+// Batched Blinn-Phong for the shade pass's common case: pixels of one material whose textures (if
+// any) only scale its colour terms — no normal, height or shininess map, not reflective — in
+// frames without light maps. Shadows are looked up lane by lane (shadow maps, screen-space masks,
+// shadow rays) between the vectorised steps, and so are the texture lookups.
 // The per-pixel kernel of `shadeSurface` is then the same arithmetic for every pixel of a run,
 // so it is laid out as structure-of-arrays loops over up to 64 pixels that the compiler turns
 // into SIMD code (an AVX2 clone picked at run time, SSE2 otherwise; docs/PERFORMANCE.md).
@@ -29,6 +30,12 @@ struct BatchTriangle {
   Vec3 geometricNormal;
   bool backFacing;
   float scale;  // largest coordinate magnitude of the original triangle (shadow-ray offsets)
+  // Textured materials only: UV and object position at the setup vertices, and for the exact
+  // perspective UV derivatives Σ a_i uv_i, Σ b_i uv_i, Σ a_i and Σ b_i (shadeTile's formula).
+  Vec2 uv[3];
+  Vec3 objectPosition[3];
+  Vec2 uvA, uvB;
+  float sumA, sumB;
 };
 
 struct ShadeBatch {
@@ -43,6 +50,10 @@ struct ShadeBatch {
   float gx[kMax], gy[kMax], gz[kMax];
   bool back[kMax];
   float scale[kMax];
+  // Textured materials: UV, its screen derivatives and the object-space position (solid textures).
+  bool textured = false;
+  float u[kMax], v[kMax], dudx[kMax], dvdx[kMax], dudy[kMax], dvdy[kMax];
+  float ox[kMax], oy[kMax], oz[kMax];
   size_t pixel[kMax];       // film index
   uint16_t tilePixel[kMax];  // index in the tile (TileTarget layout): the screen-space shadow masks
   const uint8_t* screenLit = nullptr;  // the tile's masks (shadeTile's screenLit), null without
@@ -51,6 +62,7 @@ struct ShadeBatch {
   int room() const { return kMax - count; }
   // Interpolates `n` ≤ room() consecutive pixels of a row of `t` (tile-relative x from fx, row fy)
   // exactly as shadeTile does one, and appends them; pixel film indices firstPixel, firstPixel + 1, …
+  // The batch's `textured` says whether the texture coordinates are interpolated too.
   void pushRun(const BatchTriangle& t, int fx, int fy, int n, size_t firstPixel);
 };
 

@@ -89,15 +89,12 @@ struct TriangleShading {
   bool batched;  // shaded through a ShadeBatch (plain Blinn-Phong, shade_batch.h)
   uint32_t instance, primitive;
   Vec3 bary[3];  // the setup vertices' barycentrics in the original triangle
-  // Textured materials only: per setup vertex UV, object position and tangent; the triangle's
-  // UV frame; sums of the plane coefficients for the UV derivatives.
+  // Textured materials only (UVs and object positions are in `geo`): per setup vertex tangent;
+  // the triangle's UV frame.
   bool textured;
-  Vec2 uv[3];
-  Vec3 objectPosition[3];
   Vec4 tangent[3];
   bool hasTangents;
   SurfaceFrame frame;
-  float sumA, sumB;
 };
 
 void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, const TileRect& rect, TriangleShading& ts) {
@@ -154,13 +151,15 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
       if (hasUv) uvo[v] = mesh.uvs[tri[v]];
     for (int i = 0; i < 3; ++i) {
       const Vec3& bo = bary[i];
-      ts.uv[i] = bo.x * uvo[0] + bo.y * uvo[1] + bo.z * uvo[2];
-      ts.objectPosition[i] = bo.x * mesh.positions[tri[0]] + bo.y * mesh.positions[tri[1]] + bo.z * mesh.positions[tri[2]];
+      ts.geo.uv[i] = bo.x * uvo[0] + bo.y * uvo[1] + bo.z * uvo[2];
+      ts.geo.objectPosition[i] = bo.x * mesh.positions[tri[0]] + bo.y * mesh.positions[tri[1]] + bo.z * mesh.positions[tri[2]];
       if (ts.hasTangents) ts.tangent[i] = bo.x * mesh.tangents[tri[0]] + bo.y * mesh.tangents[tri[1]] + bo.z * mesh.tangents[tri[2]];
     }
     triangleUvFrame(pw, uvo, ts.frame.dpdu, ts.frame.dpdv);
-    ts.sumA = ts.geo.a[0] + ts.geo.a[1] + ts.geo.a[2];
-    ts.sumB = ts.geo.b[0] + ts.geo.b[1] + ts.geo.b[2];
+    ts.geo.sumA = ts.geo.a[0] + ts.geo.a[1] + ts.geo.a[2];
+    ts.geo.sumB = ts.geo.b[0] + ts.geo.b[1] + ts.geo.b[2];
+    ts.geo.uvA = ts.geo.a[0] * ts.geo.uv[0] + ts.geo.a[1] * ts.geo.uv[1] + ts.geo.a[2] * ts.geo.uv[2];
+    ts.geo.uvB = ts.geo.b[0] * ts.geo.uv[0] + ts.geo.b[1] * ts.geo.uv[1] + ts.geo.b[2] * ts.geo.uv[2];
     if (ts.hasTangents) {
       const float w = mesh.tangents[tri[0]].w < 0.0f ? -1.0f : 1.0f;
       ts.frame.tangent.w = d.mirrored ? -w : w;
@@ -220,6 +219,7 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
         for (int x = px; x < end;) {
           if (batch.material != ts.material || batch.full()) flushShadeBatch(ctx, batch, film, counts);
           batch.material = ts.material;
+          batch.textured = ts.textured;
           const int n = std::min(end - x, batch.room());
           batch.pushRun(ts.geo, x - rect.x0, py - rect.y0, n, film.index(x, py));
           x += n;
@@ -261,13 +261,11 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
       if (ts.textured) {
         // uv = Σ q_i uv_i / S with S = Σ q_i, each q_i affine in the pixel position: the
         // derivative is exact under perspective, ∂uv/∂x = (Σ a_i uv_i − uv · Σ a_i) / S.
-        const Vec2 uv = q0 * ts.uv[0] + q1 * ts.uv[1] + q2 * ts.uv[2];
-        const Vec2 ax = ts.geo.a[0] * ts.uv[0] + ts.geo.a[1] * ts.uv[1] + ts.geo.a[2] * ts.uv[2];
-        const Vec2 by = ts.geo.b[0] * ts.uv[0] + ts.geo.b[1] * ts.uv[1] + ts.geo.b[2] * ts.uv[2];
+        const Vec2 uv = q0 * ts.geo.uv[0] + q1 * ts.geo.uv[1] + q2 * ts.geo.uv[2];
         sample.texture.uv = uv;
-        sample.texture.duv.dx = (ax - uv * ts.sumA) * inv;
-        sample.texture.duv.dy = (by - uv * ts.sumB) * inv;
-        sample.texture.objectPosition = q0 * ts.objectPosition[0] + q1 * ts.objectPosition[1] + q2 * ts.objectPosition[2];
+        sample.texture.duv.dx = (ts.geo.uvA - uv * ts.geo.sumA) * inv;
+        sample.texture.duv.dy = (ts.geo.uvB - uv * ts.geo.sumB) * inv;
+        sample.texture.objectPosition = q0 * ts.geo.objectPosition[0] + q1 * ts.geo.objectPosition[1] + q2 * ts.geo.objectPosition[2];
         sample.frame = ts.frame;
         if (ts.hasTangents) {
           const Vec4 t = q0 * ts.tangent[0] + q1 * ts.tangent[1] + q2 * ts.tangent[2];

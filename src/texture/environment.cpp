@@ -340,7 +340,7 @@ EnvironmentMap convertEnvironment(const EnvironmentMap& src, EnvLayout layout, i
 }
 
 EnvironmentMap makeEnvironment(const std::function<Rgb(const Vec3&)>& radiance, EnvLayout layout, int size) {
-  int w, h;
+  int w = 0, h = 0;  // set by environmentImageSize (GCC cannot see that every layout sets them)
   environmentImageSize(layout, size, w, h);
   std::vector<float> data(size_t(w) * size_t(h) * 3, 0.0f);
   EnvironmentMap out;

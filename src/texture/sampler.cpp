@@ -10,6 +10,9 @@ int wrapTexel(int i, int n, WrapMode mode) {
   switch (mode) {
     case WrapMode::Clamp: return std::clamp(i, 0, n - 1);
     case WrapMode::Repeat: {
+      // Power-of-two levels (every level of a power-of-two texture): the two's-complement mask
+      // is the non-negative remainder, without the integer division of `%`.
+      if ((n & (n - 1)) == 0) return i & (n - 1);
       int r = i % n;
       return r < 0 ? r + n : r;
     }
@@ -52,14 +55,20 @@ Vec4 bilinear(const TextureImage& img, const MipLevel& l, const SamplerSettings&
   const float x0 = std::floor(x), y0 = std::floor(y);
   const float fx = x - x0, fy = y - y0;
   const int ix = int(x0), iy = int(y0);
-  const Vec4 a = fetch(img, l, s, ix, iy), b = fetch(img, l, s, ix + 1, iy);
-  const Vec4 c = fetch(img, l, s, ix, iy + 1), d = fetch(img, l, s, ix + 1, iy + 1);
+  Vec4 q[4];
+  img.quad(l, wrapTexel(ix, l.width, s.wrapU), wrapTexel(ix + 1, l.width, s.wrapU), wrapTexel(iy, l.height, s.wrapV),
+           wrapTexel(iy + 1, l.height, s.wrapV), q);
+  const Vec4 &a = q[0], &b = q[1], &c = q[2], &d = q[3];
   return (a * (1.0f - fx) + b * fx) * (1.0f - fy) + (c * (1.0f - fx) + d * fx) * fy;
 }
 
-// Footprint axis lengths in level-0 texels.
+// Footprint axis lengths in level-0 texels. hypot of finite floats in double: the squares and
+// their sum cannot overflow or lose the smaller term's significance, and the square root rounded
+// to float is glibc's own hypotf for finite arguments, without the library call (derivatives are
+// finite here: finiteOrZero).
 float texelLength(const TextureImage& img, Vec2 d) {
-  return std::hypot(d.x * float(img.width()), d.y * float(img.height()));
+  const double x = double(d.x * float(img.width())), y = double(d.y * float(img.height()));
+  return float(std::sqrt(x * x + y * y));
 }
 
 UvDerivatives finiteOrZero(UvDerivatives d) {

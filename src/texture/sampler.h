@@ -36,7 +36,7 @@ struct UvDerivatives {
 // treated as zero (the finest level).
 Vec4 sampleTexture(const TextureImage& image, const SamplerSettings& s, Vec2 uv, const UvDerivatives& d = {});
 
-// The level of detail λ (before bias and clamping) for derivatives d on `image`.
+// The level of detail λ (before bias and clamping) for finite derivatives d on `image`.
 float textureLod(const TextureImage& image, const UvDerivatives& d);
 
 // Texel index after wrapping, for a level of size n. Exposed for tests.

@@ -89,37 +89,76 @@ const MipLevel& TextureImage::level(int k) const {
   return levels_[static_cast<size_t>(std::clamp(k, 0, levelCount_ - 1))];
 }
 
-Vec4 TextureImage::texel(const MipLevel& level, int x, int y) const {
-  const size_t base = (size_t(y) * size_t(level.width) + size_t(x)) * size_t(channels_);
+namespace {
+
+// One texel of `format` at `p` as linear RGBA (texel()'s expansion of 1, 2 and 3 channels).
+// Inlined into quad()'s specialisations, where the channel count is a constant too.
+template <TexelFormat Format>
+[[gnu::always_inline]] inline Vec4 decodeTexel(const uint8_t* p, int channels, const U8Tables& t, ColorSpace space) {
   float v[4] = {0.0f, 0.0f, 0.0f, 1.0f};
-  switch (format_) {
-    case TexelFormat::U8: {
-      const uint8_t* p = level.bytes.data() + base;
-      const U8Tables& t = u8Tables();
-      const auto& colour = space_ == ColorSpace::Srgb ? t.srgb : t.linear;
-      for (int c = 0; c < channels_; ++c) v[c] = (c == 3 || (channels_ == 2 && c == 1)) ? t.linear[p[c]] : colour[p[c]];
-      break;
+  if constexpr (Format == TexelFormat::U8) {
+    const auto& colour = space == ColorSpace::Srgb ? t.srgb : t.linear;
+    for (int c = 0; c < channels; ++c) v[c] = (c == 3 || (channels == 2 && c == 1)) ? t.linear[p[c]] : colour[p[c]];
+  } else if constexpr (Format == TexelFormat::Half) {
+    for (int c = 0; c < channels; ++c) {
+      Imath::half h;
+      uint16_t bits;
+      std::memcpy(&bits, p + 2 * c, 2);
+      h.setBits(bits);
+      v[c] = float(h);
     }
-    case TexelFormat::Half: {
-      const uint8_t* p = level.bytes.data() + base * 2;
-      for (int c = 0; c < channels_; ++c) {
-        Imath::half h;
-        uint16_t bits;
-        std::memcpy(&bits, p + 2 * c, 2);
-        h.setBits(bits);
-        v[c] = float(h);
-      }
-      break;
-    }
-    case TexelFormat::Float:
-      std::memcpy(v, level.bytes.data() + base * 4, sizeof(float) * size_t(channels_));
-      break;
+  } else {
+    std::memcpy(v, p, sizeof(float) * size_t(channels));
   }
-  switch (channels_) {
+  switch (channels) {
     case 1: return Vec4(v[0], v[0], v[0], 1.0f);
     case 2: return Vec4(v[0], v[0], v[0], v[1]);
     case 3: return Vec4(v[0], v[1], v[2], 1.0f);
     default: return Vec4(v[0], v[1], v[2], v[3]);
+  }
+}
+
+template <TexelFormat Format, int channels>
+void decodeQuad(const MipLevel& level, ColorSpace space, int x0, int x1, int y0, int y1, Vec4 out[4]) {
+  const size_t stride = size_t(channels) * texelBytes(Format);
+  const uint8_t* row0 = level.bytes.data() + size_t(y0) * size_t(level.width) * stride;
+  const uint8_t* row1 = level.bytes.data() + size_t(y1) * size_t(level.width) * stride;
+  const U8Tables& t = u8Tables();
+  out[0] = decodeTexel<Format>(row0 + size_t(x0) * stride, channels, t, space);
+  out[1] = decodeTexel<Format>(row0 + size_t(x1) * stride, channels, t, space);
+  out[2] = decodeTexel<Format>(row1 + size_t(x0) * stride, channels, t, space);
+  out[3] = decodeTexel<Format>(row1 + size_t(x1) * stride, channels, t, space);
+}
+
+}  // namespace
+
+Vec4 TextureImage::texel(const MipLevel& level, int x, int y) const {
+  const size_t base = (size_t(y) * size_t(level.width) + size_t(x)) * size_t(channels_);
+  switch (format_) {
+    case TexelFormat::U8: return decodeTexel<TexelFormat::U8>(level.bytes.data() + base, channels_, u8Tables(), space_);
+    case TexelFormat::Half: return decodeTexel<TexelFormat::Half>(level.bytes.data() + base * 2, channels_, u8Tables(), space_);
+    case TexelFormat::Float: return decodeTexel<TexelFormat::Float>(level.bytes.data() + base * 4, channels_, u8Tables(), space_);
+  }
+  return Vec4(0.0f, 0.0f, 0.0f, 1.0f);
+}
+
+namespace {
+template <TexelFormat Format>
+void decodeQuadOf(const MipLevel& level, int channels, ColorSpace space, int x0, int x1, int y0, int y1, Vec4 out[4]) {
+  switch (channels) {
+    case 1: return decodeQuad<Format, 1>(level, space, x0, x1, y0, y1, out);
+    case 2: return decodeQuad<Format, 2>(level, space, x0, x1, y0, y1, out);
+    case 3: return decodeQuad<Format, 3>(level, space, x0, x1, y0, y1, out);
+    default: return decodeQuad<Format, 4>(level, space, x0, x1, y0, y1, out);
+  }
+}
+}  // namespace
+
+void TextureImage::quad(const MipLevel& level, int x0, int x1, int y0, int y1, Vec4 out[4]) const {
+  switch (format_) {
+    case TexelFormat::U8: return decodeQuadOf<TexelFormat::U8>(level, channels_, space_, x0, x1, y0, y1, out);
+    case TexelFormat::Half: return decodeQuadOf<TexelFormat::Half>(level, channels_, space_, x0, x1, y0, y1, out);
+    case TexelFormat::Float: return decodeQuadOf<TexelFormat::Float>(level, channels_, space_, x0, x1, y0, y1, out);
   }
 }
 

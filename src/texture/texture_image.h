@@ -51,6 +51,9 @@ class TextureImage {
   // Linear RGBA of texel (x, y) of a level, both in range. 1 channel → (v, v, v, 1),
   // 2 → (v, v, v, a), 3 → (r, g, b, 1).
   Vec4 texel(const MipLevel& level, int x, int y) const;
+  // The 2×2 texels (x0, y0), (x1, y0), (x0, y1), (x1, y1) of a bilinear footprint, as four
+  // texel() calls give them, with the format dispatched once.
+  void quad(const MipLevel& level, int x0, int x1, int y0, int y1, Vec4 out[4]) const;
 
   size_t bytes() const;  // memory held, all built levels
 

@@ -25,8 +25,12 @@ uint64_t expectSameBitsBatchedOrNot(const Scene& s, const std::string& what) {
   for (size_t i = 0; i < a.film.color.size(); ++i) differ += std::memcmp(&a.film.color[i], &b.film.color[i], sizeof(Rgb)) != 0;
   EXPECT_EQ(differ, 0u) << what << ": pixels whose colour bits differ";
   EXPECT_EQ(a.film.depth.size(), b.film.depth.size());
-  if (!a.film.depth.empty()) EXPECT_EQ(std::memcmp(a.film.depth.data(), b.film.depth.data(), a.film.depth.size() * sizeof(float)), 0) << what;
-  if (!a.film.normal.empty()) EXPECT_EQ(std::memcmp(a.film.normal.data(), b.film.normal.data(), a.film.normal.size() * sizeof(Vec3)), 0) << what;
+  if (!a.film.depth.empty()) {
+    EXPECT_EQ(std::memcmp(a.film.depth.data(), b.film.depth.data(), a.film.depth.size() * sizeof(float)), 0) << what;
+  }
+  if (!a.film.normal.empty()) {
+    EXPECT_EQ(std::memcmp(a.film.normal.data(), b.film.normal.data(), a.film.normal.size() * sizeof(Vec3)), 0) << what;
+  }
   return a.stats.fragmentsBatched;
 }
 }  // namespace
@@ -86,5 +90,49 @@ TEST(ShadeBatch, BitIdenticalOnSingularLightsAndExponents) {
     for (const auto& d : v) what += d + " ";
     SCOPED_TRACE(what);
     EXPECT_GT(expectSameBitsBatchedOrNot(sceneFromText(base, v), what), 0u);
+  }
+}
+
+// Colour maps go through the batch (their lookups per lane): every filter and wrap, 8-bit sRGB
+// and half textures, UV / object / normal / reflection coordinates, texture transforms, and
+// ambient, specular (zero where the checker is black) and emission maps. Maps that bend the
+// normal or make the exponent per pixel keep the per-pixel kernel.
+TEST(ShadeBatch, BitIdenticalWithColourTextures) {
+  const std::string base = R"({"glint": 1, "film": {"width": 96, "height": 64},
+    "camera": {"type": "perspective", "fov": 50, "look_at": {"eye": [0, 2.5, 4], "target": [0, 0.3, 0], "up": [0, 1, 0]}},
+    "textures": {"checker": {"type": "checker", "resolution": 64, "squares": 8, "colors": [[0.9, 0.8, 0.6], [0, 0, 0]]},
+                 "odd": {"type": "checker", "resolution": 50, "squares": 5, "colors": [[0.2, 0.9, 0.4], [0.7, 0.1, 0.3]]},
+                 "photo": {"type": "image", "file": "assets/plain_heightmap.png"},
+                 "sky": {"type": "image", "file": "assets/venice_sunset_512.exr"},
+                 "noise": {"type": "noise", "dimensions": 3, "seed": 5, "frequency": 3}},
+    "materials": {"m": {"diffuse": {"texture": "checker", "transform": {"scale": 6, "rotation": 20}}, "specular": 0.5, "shininess": 40}},
+    "objects": [{"shape": {"type": "plane"}, "material": "m", "transform": {"scale": 4}},
+                {"shape": {"type": "sphere"}, "material": "m", "transform": {"translate": [0, 0.5, 0], "scale": 0.5}}],
+    "lights": [{"type": "ambient", "intensity": 0.2},
+               {"name": "s", "type": "spot", "position": [1, 2, 1], "direction": [-0.4, -0.8, -0.4], "cutoff": 35, "exponent": 4},
+               {"name": "d", "type": "directional", "direction": [0, -0.6, -0.8]}],
+    "fog": {"mode": "exp", "density": 0.05, "color": [0.2, 0.3, 0.4]}})";
+  const std::vector<std::vector<std::string>> variants = {
+      {},
+      {R"(materials.m.diffuse={"texture": "checker", "filter": "nearest", "wrap": "clamp", "transform": {"scale": 3}})"},
+      {R"(materials.m.diffuse={"texture": "odd", "filter": "bilinear", "wrap": "mirror", "transform": {"scale": 7}})"},
+      {R"(materials.m.diffuse={"texture": "odd", "filter": "nearest_mip", "transform": {"scale": 9}})"},
+      {R"(materials.m.diffuse={"texture": "photo", "filter": "anisotropic", "max_anisotropy": 8, "transform": {"scale": 4}})"},
+      {R"(materials.m.diffuse={"texture": "sky", "filter": "ewa", "wrap_u": "repeat", "wrap_v": "clamp"})"},
+      {R"(materials.m.diffuse={"texture": "sky", "coordinates": "reflection"})", R"(materials.m.ambient={"texture": "noise", "coordinates": "object"})"},
+      {R"(materials.m.diffuse={"texture": "odd", "coordinates": "normal"})", R"(materials.m.emission={"texture": "checker", "factor": 0.3})"},
+      {R"(materials.m.specular={"texture": "checker", "factor": 0.8, "transform": {"scale": 5}})",
+       "lights.s.shadow=raytraced", R"(lights.d.shadow={"technique": "shadowmap", "resolution": 128, "pcf": 3})"},
+  };
+  for (const auto& v : variants) {
+    std::string what;
+    for (const auto& d : v) what += d + " ";
+    SCOPED_TRACE(what);
+    EXPECT_GT(expectSameBitsBatchedOrNot(sceneFromText(base, v), what), 0u) << "colour maps are batched";
+  }
+  for (const std::string map : {R"(materials.m.normal_map={"texture": "photo"})", R"(materials.m.height_map={"texture": "photo", "strength": 0.05})",
+                                R"(materials.m.shininess={"texture": "odd", "factor": 40})"}) {
+    SCOPED_TRACE(map);
+    EXPECT_EQ(expectSameBitsBatchedOrNot(sceneFromText(base, {map}), map), 0u) << "per-pixel normals or exponents stay per pixel";
   }
 }
