@@ -257,6 +257,7 @@ __attribute__((target_clones("avx2", "default"))) void interpolateRun(ShadeBatch
   uint16_t* __restrict tilePixel = batch.tilePixel;
   const float y = float(fy);
   const int o = batch.count;
+  float w0[ShadeBatch::kMax], w1[ShadeBatch::kMax], w2[ShadeBatch::kMax], winv[ShadeBatch::kMax];  // for the UVs below
   for (int k = 0; k < n; ++k) {
     const float x = float(fx + k);
     float q0 = std::max(0.0f, t.a[0] * x + t.b[0] * y + t.c[0]);
@@ -272,6 +273,10 @@ __attribute__((target_clones("avx2", "default"))) void interpolateRun(ShadeBatch
     q0 *= inv;
     q1 *= inv;
     q2 *= inv;
+    w0[k] = q0;
+    w1[k] = q1;
+    w2[k] = q2;
+    winv[k] = inv;
     px[o + k] = q0 * t.position[0].x + q1 * t.position[1].x + q2 * t.position[2].x;
     py[o + k] = q0 * t.position[0].y + q1 * t.position[1].y + q2 * t.position[2].y;
     pz[o + k] = q0 * t.position[0].z + q1 * t.position[1].z + q2 * t.position[2].z;
@@ -292,21 +297,7 @@ __attribute__((target_clones("avx2", "default"))) void interpolateRun(ShadeBatch
     float* __restrict dudy = batch.dudy; float* __restrict dvdy = batch.dvdy;
     float* __restrict ox = batch.ox; float* __restrict oy = batch.oy; float* __restrict oz = batch.oz;
     for (int k = 0; k < n; ++k) {
-      // The weights again (the same operations as above; recomputing keeps both loops simple).
-      const float x = float(fx + k);
-      float q0 = std::max(0.0f, t.a[0] * x + t.b[0] * y + t.c[0]);
-      float q1 = std::max(0.0f, t.a[1] * x + t.b[1] * y + t.c[1]);
-      float q2 = std::max(0.0f, t.a[2] * x + t.b[2] * y + t.c[2]);
-      float sum = q0 + q1 + q2;
-      const bool degenerate = !(sum > 0.0f);
-      q0 = degenerate ? 1.0f : q0;
-      q1 = degenerate ? 1.0f : q1;
-      q2 = degenerate ? 1.0f : q2;
-      sum = degenerate ? 3.0f : sum;
-      const float inv = 1.0f / sum;
-      q0 *= inv;
-      q1 *= inv;
-      q2 *= inv;
+      const float q0 = w0[k], q1 = w1[k], q2 = w2[k], inv = winv[k];
       // uv = Σ q_i uv_i; ∂uv/∂x = (Σ a_i uv_i − uv · Σ a_i) / S (shadeTile explains why).
       const float uu = q0 * t.uv[0].x + q1 * t.uv[1].x + q2 * t.uv[2].x;
       const float vv = q0 * t.uv[0].y + q1 * t.uv[1].y + q2 * t.uv[2].y;
