@@ -15,6 +15,7 @@ add_library(glint_core STATIC
   scene/scene_from_model.cpp
   texture/texture_image.cpp
   texture/texture_loader.cpp
+  texture/image_cache.cpp
   texture/sampler.cpp
   texture/perlin.cpp
   texture/lightmap.cpp

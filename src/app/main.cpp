@@ -173,6 +173,8 @@ int cmdCompare(SweepOptions opt, const std::vector<std::string>& varies) {
     const auto& v = r.variants[i];
     std::cout << fmt::format("[{}]{} {}: {:.2f} ms  {}\n", i, v.pareto ? " *" : "", v.label, v.seconds * 1e3, formatErrors(v.errors));
   }
+  if (r.imagesDecoded > 0)
+    std::cout << fmt::format("shared: {} image file(s) decoded once, reused by {} load(s)\n", r.imagesDecoded, r.imageLoadsShared);
   std::cout << "wrote " << opt.outDir << "/results.csv, results.json, report.html (* = Pareto-optimal)\n";
   return kExitOk;
 }

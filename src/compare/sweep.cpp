@@ -15,6 +15,7 @@
 #include "compare/report_html.h"
 #include "film/exr_writer.h"
 #include "scene/scene_parser.h"
+#include "texture/image_cache.h"
 
 namespace fs = std::filesystem;
 
@@ -56,12 +57,28 @@ double median(std::vector<double> v) {
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
 
-Scene loadVariant(const std::string& path, const std::vector<std::pair<std::string, std::string>>& overrides, bool reference) {
+Scene loadVariant(const std::string& path, const std::vector<std::pair<std::string, std::string>>& overrides, bool reference,
+                  ImageCache& images) {
   ParseOptions opts;
+  opts.images = &images;
   for (const auto& [k, v] : overrides) opts.overrides.push_back(parseOverride(k + "=" + v));
   Scene s = loadScene(path, opts);
   s.render.reference = reference;
   return s;
+}
+
+// Builds the mip pyramid of every image `s` reads through a mip filter.
+void buildMipsFilteredBy(const Scene& s) {
+  for (const Material& m : s.materials) {
+    std::vector<const TextureBinding*> bindings{&m.normalMap, &m.heightMap};
+    for (const TextureBinding& b : m.maps) bindings.push_back(&b);
+    for (const TextureBinding* b : bindings) {
+      const FilterMode f = b->sampler.filter;
+      const bool mipmapped = f != FilterMode::Nearest && f != FilterMode::Bilinear;
+      const Texture* t = b->bound() ? &s.textures[size_t(b->texture)] : nullptr;
+      if (mipmapped && t && t->image) (void)t->image->level(1);
+    }
+  }
 }
 
 // Renders `repeat` times; returns the film of the last render and the median timings.
@@ -121,14 +138,24 @@ SweepResult runSweep(const SweepOptions& opt) {
       }
     combos = next;
   }
+  // Image files are decoded once for the whole sweep: every variant reads the same texels.
+  ImageCache images;
   std::vector<Scene> scenes;
-  for (const auto& c : combos) scenes.push_back(loadVariant(opt.scenePath, c, false));
+  for (const auto& c : combos) scenes.push_back(loadVariant(opt.scenePath, c, false, images));
+  Scene referenceScene = loadVariant(opt.scenePath, base.compare.referenceOverrides, true, images);
+  // Their mip pyramids are shared too, and built lazily by the first render that filters with
+  // them. Built here, before anything is timed, so that no variant's time holds another's build
+  // (as the BVH is built by the untimed-for-variants reference).
+  buildMipsFilteredBy(referenceScene);
+  for (const Scene& s : scenes) buildMipsFilteredBy(s);
+  res.imagesDecoded = images.decoded();
+  res.imageLoadsShared = images.reused();
 
   std::vector<std::pair<std::string, double>> refPhases;
   // One BVH per geometry and eye for the whole sweep: built by the reference, shared by every
   // variant that traces the same scene (their times then hold no BVH build).
   TracerCache tracers;
-  Film refFilm = timedRender(loadVariant(opt.scenePath, base.compare.referenceOverrides, true), 1, opt.threads, tracers, res.referenceSeconds, refPhases);
+  Film refFilm = timedRender(referenceScene, 1, opt.threads, tracers, res.referenceSeconds, refPhases);
   RgbImage ref = imageOf(refFilm);
   res.referenceExr = "reference.exr";
   res.referencePreview = "reference.png";
@@ -165,6 +192,7 @@ SweepResult runSweep(const SweepOptions& opt) {
   j["repeat"] = res.repeat;
   j["threshold"] = res.threshold;
   j["relmse_epsilon"] = kRelMseEpsilon;
+  j["shared"] = {{"images_decoded", res.imagesDecoded}, {"image_loads_shared", res.imageLoadsShared}};
   j["variants"] = nlohmann::ordered_json::array();
   // RFC 4180: a quoted field doubles its quotes (labels hold JSON values such as {"technique": …}).
   auto csvField = [](const std::string& f) {

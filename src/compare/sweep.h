@@ -37,6 +37,9 @@ struct SweepResult {
   std::vector<VariantResult> variants;
   double threshold = 0.05;
   int repeat = 3;
+  // What the variants shared instead of redoing: image files decoded once for the whole sweep,
+  // and the loads that reused them.
+  size_t imagesDecoded = 0, imageLoadsShared = 0;
 };
 
 SweepResult runSweep(const SweepOptions& options);

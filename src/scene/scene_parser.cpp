@@ -11,6 +11,7 @@
 #include "scene/mesh_repair.h"
 #include "scene/sandbox.h"
 #include "scene/transform_parser.h"
+#include "texture/image_cache.h"
 #include "texture/texture_loader.h"
 
 namespace glint {
@@ -27,8 +28,8 @@ struct ShapeDef {
 
 class SceneParser {
  public:
-  SceneParser(JsonSource& doc, std::string baseDir, bool sandbox)
-      : doc_(doc), baseDir_(std::move(baseDir)), sandboxRoot_(sandbox ? sandboxRoot(baseDir_) : std::string()) {}
+  SceneParser(JsonSource& doc, std::string baseDir, bool sandbox, ImageCache* images)
+      : doc_(doc), baseDir_(std::move(baseDir)), sandboxRoot_(sandbox ? sandboxRoot(baseDir_) : std::string()), images_(images) {}
 
   Scene parse() {
     scene_.sourceFile = doc_.origin();
@@ -69,6 +70,7 @@ class SceneParser {
   JsonSource& doc_;
   std::string baseDir_;
   std::string sandboxRoot_;  // empty: no sandbox
+  ImageCache* images_;       // null: no sharing
   Scene scene_;
   std::map<std::string, uint32_t> materialIndex_;
   std::map<std::string, ShapeDef> shapes_;
@@ -185,7 +187,7 @@ class SceneParser {
     // Rotating the map by +r about +Y turns world directions by −r into map directions.
     e.mapFromWorld = Mat3(glm::rotate(DMat4(1.0), glm::radians(-rotation), DVec3(0, 1, 0)));
     std::string path = resolvePath(file);
-    e.image = loadTextureImage(path, ColorSpaceRequest::Auto, true, file.source->locate(file.path));
+    e.image = loadImage(path, ColorSpaceRequest::Auto, true, file.source->locate(file.path));
     const int w = e.image->width(), h = e.image->height();
     auto bad = [&](const std::string& want) {
       file.fail(fmt::format("environment \"{}\" is {}×{}; a {} map must be {}", path, w, h, layout, want));
@@ -194,6 +196,10 @@ class SceneParser {
     if (e.layout == EnvLayout::Sphere && h != w) bad("square");
     if (e.layout == EnvLayout::Healpix && (h != 12 * w || (w & (w - 1)) != 0)) bad("12 faces of N_side × N_side stacked vertically, N_side a power of two");
     r.finish("an environment (file, layout, intensity, rotation)");
+  }
+
+  std::shared_ptr<const TextureImage> loadImage(const std::string& path, ColorSpaceRequest space, bool asColor, const SourceLocation& where) {
+    return images_ ? images_->load(path, space, asColor, where) : loadTextureImage(path, space, asColor, where);
   }
 
   void collectTextures(const JsonNode& n) {
@@ -229,7 +235,7 @@ class SceneParser {
       std::string space = r.choice("color_space", {"auto", "srgb", "linear"}, "auto");
       ColorSpaceRequest req = space == "srgb" ? ColorSpaceRequest::Srgb : space == "linear" ? ColorSpaceRequest::Linear : ColorSpaceRequest::Auto;
       std::string path = resolvePath(file);
-      t.image = loadTextureImage(path, req, asColor, file.source->locate(file.path));
+      t.image = loadImage(path, req, asColor, file.source->locate(file.path));
     } else if (type == "checker") {
       auto pair = [&](const char* key, int fallback, int lo, int hi) {
         auto v = r.get(key);
@@ -735,7 +741,7 @@ class SceneParser {
 
 Scene parseScene(JsonSource& doc, const std::string& baseDir, const ParseOptions& options) {
   applyOverrides(doc, options.overrides);
-  return SceneParser(doc, baseDir, options.sandbox).parse();
+  return SceneParser(doc, baseDir, options.sandbox, options.images).parse();
 }
 
 Scene loadScene(const std::string& path, const ParseOptions& options) {

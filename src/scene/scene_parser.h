@@ -8,6 +8,8 @@
 
 namespace glint {
 
+class ImageCache;
+
 constexpr int kSceneFormatVersion = 1;
 // Film limits: beyond these a scene is refused before anything is allocated.
 constexpr int kMaxFilmSide = 16384;
@@ -15,6 +17,9 @@ constexpr int kMaxFilmSide = 16384;
 struct ParseOptions {
   std::vector<Override> overrides;
   bool sandbox = false;  // file references may not leave the scene's folder
+  // Decoded images shared with other loads (a compare sweep's variants); null: decode each file.
+  // Images inside glTF files are decoded with their model, not shared.
+  ImageCache* images = nullptr;
 };
 
 // Reads, overrides, validates and loads everything the scene names (glTF files). Throws

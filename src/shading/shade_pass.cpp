@@ -130,8 +130,10 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
   Vec3 bary[3];
   for (int i = 0; i < 3; ++i) {
     if (t.clip == kNotClipped) {  // a corner: its attributes as they are (no 0·x terms to add)
-      bary[i] = Vec3(0.0f);
-      bary[i][t.corner[i]] = 1.0f;
+      // Built whole: writing one component of a just-stored vector stalls its reload (no store
+      // forwarding), a measurable cost when triangles cover about a pixel.
+      const int c = t.corner[i];
+      bary[i] = Vec3(c == 0 ? 1.0f : 0.0f, c == 1 ? 1.0f : 0.0f, c == 2 ? 1.0f : 0.0f);
       ts.geo.position[i] = pw[t.corner[i]];
       ts.geo.normal[i] = nw[t.corner[i]];
     } else {

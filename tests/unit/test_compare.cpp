@@ -1,6 +1,7 @@
 // Metrics against known values, the sweep's outputs, and the Pareto front.
 #include <gtest/gtest.h>
 #include <OpenImageIO/imagebufalgo.h>
+#include <OpenImageIO/imageio.h>
 
 #include <cstring>
 #include <filesystem>
@@ -11,6 +12,7 @@
 #include "compare/image_files.h"
 #include "compare/report_html.h"
 #include "compare/sweep.h"
+#include "texture/image_cache.h"
 #include "test_helpers.h"
 
 namespace fs = std::filesystem;
@@ -229,4 +231,58 @@ TEST(Compare, RendersShareTheBvhOfTheSameGeometry) {
   e.render.reference = true;
   EXPECT_FALSE(renderScene(e, shared).stats.bvhReused);
   EXPECT_EQ(tracers.size(), 3u);
+}
+
+// A sweep decodes each image file once: the variants (and the reference) of the environment-map
+// scene all read the one decoded environment, and results.json says so.
+TEST(Compare, VariantsShareDecodedImages) {
+  SweepOptions o;
+  o.scenePath = sourcePath("scenes/envmap-reflections.json");
+  o.outDir = outputPath("compare-shared-images");
+  o.vary = {{"materials.mirror.reflection.size", {"16", "32", "64"}}};
+  o.repeat = 1;
+  o.quiet = true;
+  SweepResult r = runSweep(o);
+  ASSERT_EQ(r.variants.size(), 3u);
+  EXPECT_EQ(r.imagesDecoded, 1u);
+  EXPECT_EQ(r.imageLoadsShared, 3u) << "two more variants and the reference";
+  std::ifstream in(fs::path(o.outDir) / "results.json");
+  auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["shared"]["images_decoded"], 1);
+}
+
+// The cache hands out one image per file and decoding; a different decoding, or a file rewritten
+// since, is decoded again; a file it cannot read is reported as without the cache.
+TEST(Compare, ImageCacheKeysByDecodingAndFileState) {
+  const fs::path dir = outputPath("image-cache");
+  fs::create_directories(dir);
+  const fs::path png = dir / "tex.png";
+  fs::copy_file(sourcePath("scenes/assets/plain_heightmap.png"), png, fs::copy_options::overwrite_existing);
+  ImageCache cache;
+  const SourceLocation where{"test.json", 1, 1, "/textures/t"};
+  auto a = cache.load(png.string(), ColorSpaceRequest::Auto, true, where);
+  auto b = cache.load((dir / "." / "tex.png").string(), ColorSpaceRequest::Auto, true, where);
+  EXPECT_EQ(a.get(), b.get()) << "the same file by another spelling";
+  auto linear = cache.load(png.string(), ColorSpaceRequest::Auto, false, where);
+  EXPECT_NE(linear.get(), a.get()) << "read as data, an 8-bit image decodes linear";
+  EXPECT_EQ(cache.decoded(), 2u);
+  EXPECT_EQ(cache.reused(), 1u);
+  // Rewritten (another size and a later time): decoded again.
+  {
+    std::unique_ptr<OIIO::ImageOutput> out = OIIO::ImageOutput::create(png.string());
+    ASSERT_TRUE(out);
+    OIIO::ImageSpec spec(4, 2, 3, OIIO::TypeDesc::UINT8);
+    std::vector<unsigned char> px(4 * 2 * 3, 200);
+    ASSERT_TRUE(out->open(png.string(), spec) && out->write_image(OIIO::TypeDesc::UINT8, px.data()) && out->close());
+  }
+  fs::last_write_time(png, fs::last_write_time(png) + std::chrono::seconds(5));
+  auto c = cache.load(png.string(), ColorSpaceRequest::Auto, true, where);
+  EXPECT_EQ(c->width(), 4);
+  EXPECT_EQ(cache.decoded(), 3u);
+  try {
+    cache.load((dir / "missing.png").string(), ColorSpaceRequest::Auto, true, where);
+    ADD_FAILURE() << "a missing file loaded";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("missing.png"), std::string::npos) << e.what();
+  }
 }
