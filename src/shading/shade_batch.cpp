@@ -1,6 +1,7 @@
 #include "shading/shade_batch.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -26,6 +27,16 @@ namespace {
 
 constexpr int N = ShadeBatch::kMax;
 constexpr float kEps = std::numeric_limits<float>::epsilon();
+
+// `c ? a : b` for lane loops, as a bitwise blend: GCC if-converts and vectorises a loop of these,
+// where several float `?:` (or any operation under a condition, which it may not speculate as it
+// could trap) leave the loop scalar. Both sides are computed; the chosen one's bits are returned.
+inline float pick(bool c, float a, float b) {
+  const uint32_t m = 0u - uint32_t(c);
+  return std::bit_cast<float>((std::bit_cast<uint32_t>(a) & m) | (std::bit_cast<uint32_t>(b) & ~m));
+}
+// std::max(a, b), which is (a < b) ? b : a, as a pick.
+inline float maxLane(float a, float b) { return pick(a < b, b, a); }
 
 // clampedPow (blinn_phong.h) lane by lane: the binary exponentiation's loop count depends only
 // on the exponent, shared by every lane, so the lane loops inside it vectorize.
@@ -97,30 +108,37 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
   const View& view = *ctx.view;
   // shadeTile's normal: unit, the geometric one where the interpolated one vanishes, flipped
   // for a surface seen from behind.
+  // Lane loops compute both sides of a choice (the quotients where they are not used, and every
+  // load) and `pick` one: see `pick`. The selected values are the scalar kernel's.
   for (int k = 0; k < n; ++k) {
     const float x = b.nx[k], y = b.ny[k], z = b.nz[k];
+    const float gx = b.gx[k], gy = b.gy[k], gz = b.gz[k];
+    const bool back = b.back[k];
     const float len = std::sqrt(x * x + y * y + z * z);
-    const bool ok = len > 0.0f && len <= std::numeric_limits<float>::max();  // std::isfinite(len) for len ≥ 0
-    const float ux = ok ? x / len : b.gx[k], uy = ok ? y / len : b.gy[k], uz = ok ? z / len : b.gz[k];
-    L.nx[k] = b.back[k] ? -ux : ux;
-    L.ny[k] = b.back[k] ? -uy : uy;
-    L.nz[k] = b.back[k] ? -uz : uz;
+    const bool ok = (len > 0.0f) & (len <= std::numeric_limits<float>::max());  // std::isfinite(len) for len ≥ 0
+    const float qx = x / len, qy = y / len, qz = z / len;
+    const float ux = pick(ok, qx, gx), uy = pick(ok, qy, gy), uz = pick(ok, qz, gz);
+    L.nx[k] = pick(back, -ux, ux);
+    L.ny[k] = pick(back, -uy, uy);
+    L.nz[k] = pick(back, -uz, uz);
   }
   for (int k = 0; k < n; ++k) {
     const float plen = std::sqrt(b.px[k] * b.px[k] + b.py[k] * b.py[k] + b.pz[k] * b.pz[k]);
-    L.tiny[k] = kEps * std::max(1.0f, plen);
+    L.tiny[k] = kEps * maxLane(1.0f, plen);
   }
   // writeShadedPixel's view direction: −p / |p| (the eye is the origin of render space).
   if (view.projection == Projection::Orthographic) {
     for (int k = 0; k < n; ++k) { L.vx[k] = -view.forward.x; L.vy[k] = -view.forward.y; L.vz[k] = -view.forward.z; }
   } else {
+    const Vec3 away = -view.forward;
     for (int k = 0; k < n; ++k) {
       const float x = -b.px[k], y = -b.py[k], z = -b.pz[k];
       const float len = std::sqrt(x * x + y * y + z * z);
       const bool ok = len > 0.0f;
-      L.vx[k] = ok ? x / len : -view.forward.x;
-      L.vy[k] = ok ? y / len : -view.forward.y;
-      L.vz[k] = ok ? z / len : -view.forward.z;
+      const float qx = x / len, qy = y / len, qz = z / len;
+      L.vx[k] = pick(ok, qx, away.x);
+      L.vy[k] = pick(ok, qy, away.y);
+      L.vz[k] = pick(ok, qz, away.z);
     }
   }
   evaluateMaterialLanes(ctx, b, L);  // the colour starts at the emission
@@ -146,16 +164,19 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
     } else {
       const float qx = float(sl.position.x), qy = float(sl.position.y), qz = float(sl.position.z);
       const float kc = light.attenuation.constant, kl = light.attenuation.linear, kq = light.attenuation.quadratic;
+      const float minDenominator = float(kMinAttenuationDenominator);
       for (int k = 0; k < n; ++k) {
         const float tx = qx - b.px[k], ty = qy - b.py[k], tz = qz - b.pz[k];
         const float d = std::sqrt(tx * tx + ty * ty + tz * tz);
         L.dist[k] = d;
         const bool far = d > L.tiny[k];
-        L.lx[k] = far ? tx / d : L.nx[k];
-        L.ly[k] = far ? ty / d : L.ny[k];
-        L.lz[k] = far ? tz / d : L.nz[k];
+        const float ux = tx / d, uy = ty / d, uz = tz / d;
+        const float nx = L.nx[k], ny = L.ny[k], nz = L.nz[k];
+        L.lx[k] = pick(far, ux, nx);
+        L.ly[k] = pick(far, uy, ny);
+        L.lz[k] = pick(far, uz, nz);
         const float denom = kc + kl * d + kq * d * d;
-        L.weight[k] = 1.0f / std::max(denom, float(kMinAttenuationDenominator));
+        L.weight[k] = 1.0f / pick(denom < minDenominator, minDenominator, denom);  // std::max(denom, minDenominator)
       }
       if (light.type == LightType::Spot) {
         const float sx = light.direction.x, sy = light.direction.y, sz = light.direction.z;
@@ -168,7 +189,7 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
           std::copy(L.tmp, L.tmp + n, base);
           powLanes(n, base, light.spotExponent, L.spec);
         }
-        for (int k = 0; k < n; ++k) L.weight[k] = L.weight[k] * (L.tmp[k] < cosCutoff ? 0.0f : L.spec[k]);
+        for (int k = 0; k < n; ++k) L.weight[k] = L.weight[k] * pick(L.tmp[k] < cosCutoff, 0.0f, L.spec[k]);
       }
     }
     if (visibility) {
@@ -218,11 +239,11 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
         const bool ok = hlen > kEps;
         const float ux = hx / hlen, uy = hy / hlen, uz = hz / hlen;
         L.tmp[k] = L.nx[k] * ux + L.ny[k] * uy + L.nz[k] * uz;
-        L.spec[k] = ok ? 1.0f : 0.0f;  // mask: h undefined gives 0
+        L.spec[k] = pick(ok, 1.0f, 0.0f);  // mask: h undefined gives 0
       }
       float powered[N];
       powLanes(n, L.tmp, m.shininess, powered);
-      for (int k = 0; k < n; ++k) L.spec[k] = L.spec[k] != 0.0f ? powered[k] : 0.0f;
+      for (int k = 0; k < n; ++k) L.spec[k] = pick(L.spec[k] != 0.0f, powered[k], 0.0f);
     } else {
       for (int k = 0; k < n; ++k) L.spec[k] = 0.0f;
     }
@@ -233,9 +254,10 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
       const float r = (ld.x * L.dr[k] * L.nl[k] + ls.x * L.sr[k] * L.spec[k]) * w;
       const float g = (ld.y * L.dg[k] * L.nl[k] + ls.y * L.sg[k] * L.spec[k]) * w;
       const float bl = (ld.z * L.db[k] * L.nl[k] + ls.z * L.sb[k] * L.spec[k]) * w;
-      L.cr[k] = lit ? L.cr[k] + r : L.cr[k];
-      L.cg[k] = lit ? L.cg[k] + g : L.cg[k];
-      L.cb[k] = lit ? L.cb[k] + bl : L.cb[k];
+      const float cr = L.cr[k], cg = L.cg[k], cb = L.cb[k];
+      L.cr[k] = pick(lit, cr + r, cr);
+      L.cg[k] = pick(lit, cg + g, cg);
+      L.cb[k] = pick(lit, cb + bl, cb);
     }
   }
 }
@@ -260,15 +282,15 @@ __attribute__((target_clones("avx2", "default"))) void interpolateRun(ShadeBatch
   float w0[ShadeBatch::kMax], w1[ShadeBatch::kMax], w2[ShadeBatch::kMax], winv[ShadeBatch::kMax];  // for the UVs below
   for (int k = 0; k < n; ++k) {
     const float x = float(fx + k);
-    float q0 = std::max(0.0f, t.a[0] * x + t.b[0] * y + t.c[0]);
-    float q1 = std::max(0.0f, t.a[1] * x + t.b[1] * y + t.c[1]);
-    float q2 = std::max(0.0f, t.a[2] * x + t.b[2] * y + t.c[2]);
+    float q0 = maxLane(0.0f, t.a[0] * x + t.b[0] * y + t.c[0]);
+    float q1 = maxLane(0.0f, t.a[1] * x + t.b[1] * y + t.c[1]);
+    float q2 = maxLane(0.0f, t.a[2] * x + t.b[2] * y + t.c[2]);
     float sum = q0 + q1 + q2;
     const bool degenerate = !(sum > 0.0f);
-    q0 = degenerate ? 1.0f : q0;
-    q1 = degenerate ? 1.0f : q1;
-    q2 = degenerate ? 1.0f : q2;
-    sum = degenerate ? 3.0f : sum;
+    q0 = pick(degenerate, 1.0f, q0);
+    q1 = pick(degenerate, 1.0f, q1);
+    q2 = pick(degenerate, 1.0f, q2);
+    sum = pick(degenerate, 3.0f, sum);
     const float inv = 1.0f / sum;
     q0 *= inv;
     q1 *= inv;
