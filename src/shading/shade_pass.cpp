@@ -1,5 +1,7 @@
 #include "shading/shade_pass.h"
 
+#include <algorithm>
+
 #include "shading/fog.h"
 #include "shading/shade_batch.h"
 
@@ -187,13 +189,17 @@ Rgb backgroundPixel(const ShadeContext& ctx, const Film& film, int px, int py) {
 }  // namespace
 
 void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film) {
-  for (int py = rect.y0; py < rect.y1; ++py)
-    for (int px = rect.x0; px < rect.x1; ++px) {
-      const size_t i = film.index(px, py);
-      film.color[i] = backgroundPixel(ctx, film, px, py);
-      if (!film.depth.empty()) film.depth[i] = ctx.view->far;  // background: the far plane
-      if (!film.normal.empty()) film.normal[i] = Vec3(0.0f);
+  const size_t n = size_t(rect.x1 - rect.x0);
+  for (int py = rect.y0; py < rect.y1; ++py) {
+    const size_t row = film.index(rect.x0, py);
+    if (ctx.environment) {
+      for (int px = rect.x0; px < rect.x1; ++px) film.color[film.index(px, py)] = backgroundPixel(ctx, film, px, py);
+    } else {
+      std::fill_n(film.color.begin() + ptrdiff_t(row), n, ctx.scene->film.background);  // most of a typical frame's tiles
     }
+    if (!film.depth.empty()) std::fill_n(film.depth.begin() + ptrdiff_t(row), n, ctx.view->far);  // background: the far plane
+    if (!film.normal.empty()) std::fill_n(film.normal.begin() + ptrdiff_t(row), n, Vec3(0.0f));
+  }
 }
 
 ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film, const uint8_t* screenLit) {
