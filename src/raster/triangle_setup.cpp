@@ -65,24 +65,35 @@ struct ChunkWriter {
     }
   }
 
-  // Files a triangle whose vertices are already snapped. Returns false if it was dropped.
+  // Twice the signed area of snapped vertices (y down), and whether a triangle with that area is
+  // dropped before set-up: zero area, or a culled back face. Counter-clockwise in y-up NDC
+  // (negative area with y down) is a front face, unless the transform mirrors.
+  static int64_t area2(int32_t x0, int32_t y0, int32_t x1, int32_t y1, int32_t x2, int32_t y2) {
+    const int64_t ax = int64_t(x1) - x0, ay = int64_t(y1) - y0, bx = int64_t(x2) - x0, by = int64_t(y2) - y0;
+    return ax * by - bx * ay;
+  }
+  bool dropped(int64_t area, bool cullBack, bool mirrored) {
+    if (area == 0) { ++degenerate; return true; }
+    const bool front = (area < 0) != mirrored;
+    if (!front && cullBack) { ++culledBack; return true; }
+    return false;
+  }
+
+  // Files a triangle whose vertices are already snapped, unless it is dropped.
   void emit(SetupTriangle t, bool cullBack, bool mirrored, const ClipRecord* clip) {
-    int64_t ax = t.x[1] - t.x[0], ay = t.y[1] - t.y[0], bx = t.x[2] - t.x[0], by = t.y[2] - t.y[0];
-    int64_t area = ax * by - bx * ay;
-    if (area == 0) { ++degenerate; return; }
+    const int64_t area = area2(t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]);
+    if (dropped(area, cullBack, mirrored)) return;
     ClipRecord rec;
     if (clip) rec = *clip;
-    // Counter-clockwise in y-up NDC (negative area with y down) is a front face, unless the
-    // transform mirrors. Vertices are reordered to positive area either way.
+    // Vertices are reordered to positive area.
     const bool front = (area < 0) != mirrored;
     if (area < 0) {
       std::swap(t.x[1], t.x[2]); std::swap(t.y[1], t.y[2]);
       std::swap(t.depth[1], t.depth[2]); std::swap(t.invW[1], t.invW[2]);
       std::swap(t.corner[1], t.corner[2]);
-      std::swap(rec.bary[1], rec.bary[2]);
+      if (clip) std::swap(rec.bary[1], rec.bary[2]);
     }
     t.backFacing = front ? 0 : 1;
-    if (!front && cullBack) { ++culledBack; return; }
     // Pixels whose centre lies in the bounding box.
     int64_t minX = std::min({t.x[0], t.x[1], t.x[2]}), maxX = std::max({t.x[0], t.x[1], t.x[2]});
     int64_t minY = std::min({t.y[0], t.y[1], t.y[2]}), maxY = std::max({t.y[0], t.y[1], t.y[2]});
@@ -182,6 +193,9 @@ void setupAndBinInto(const std::vector<DrawItem>& draws, const PassState& state,
       t.primitive = prim;
       t.corner[0] = 0; t.corner[1] = 1; t.corner[2] = 2;
       if ((a.clipCode | b.clipCode | cc.clipCode) == 0) {
+        // Half of a closed mesh faces away: drop it before building its set-up record (emit's
+        // own test then passes; the same integer area decides both).
+        if (writer.dropped(ChunkWriter::area2(a.x, a.y, b.x, b.y, cc.x, cc.y), cullBack, draw.mirrored)) continue;
         const ScreenVertex* v[3] = {&a, &b, &cc};
         for (int k = 0; k < 3; ++k) { t.x[k] = v[k]->x; t.y[k] = v[k]->y; t.depth[k] = v[k]->depth; t.invW[k] = v[k]->invW; }
         writer.emit(t, cullBack, draw.mirrored, nullptr);
