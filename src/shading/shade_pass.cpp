@@ -1,6 +1,7 @@
 #include "shading/shade_pass.h"
 
 #include <algorithm>
+#include <array>
 
 #include "shading/fog.h"
 #include "shading/shade_batch.h"
@@ -206,7 +207,13 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
   const TileRect& rect = vis.rect;
   const View& view = *ctx.view;
   ShadeCounts counts;
-  TriangleShading ts;
+  // A tile's rows meet the same triangles again (a triangle of 25 pixels spans about 5 rows), so
+  // each one's shading set-up is kept in a small direct-mapped cache for the tile instead of being
+  // rebuilt for each run. Consecutive ids map to consecutive slots.
+  constexpr uint32_t kSlots = 32;
+  std::array<TriangleShading, kSlots> recent;
+  for (TriangleShading& slot : recent) slot.id = kNoTriangle;
+  const TriangleShading* current = nullptr;
   ShadeBatch batch;
   batch.screenLit = screenLit;
   for (int py = rect.y0; py < rect.y1; ++py) {
@@ -219,7 +226,12 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
         if (!film.normal.empty()) film.normal[i] = Vec3(0.0f);
         continue;
       }
-      if (id != ts.id) buildTriangle(ctx, bins, id, rect, ts);
+      if (!current || current->id != id) {
+        TriangleShading& slot = recent[id % kSlots];
+        if (slot.id != id) buildTriangle(ctx, bins, id, rect, slot);
+        current = &slot;
+      }
+      const TriangleShading& ts = *current;
       if (ts.batched) {
         // The run of pixels of this triangle on this row, interpolated and shaded in batches.
         int end = px + 1;
