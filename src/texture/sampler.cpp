@@ -66,10 +66,11 @@ Vec4 bilinear(const TextureImage& img, const MipLevel& l, const SamplerSettings&
 // their sum cannot overflow or lose the smaller term's significance, and the square root rounded
 // to float is glibc's own hypotf for finite arguments, without the library call (derivatives are
 // finite here: finiteOrZero).
-float texelLength(const TextureImage& img, Vec2 d) {
+double texelLengthSquared(const TextureImage& img, Vec2 d) {
   const double x = double(d.x * float(img.width())), y = double(d.y * float(img.height()));
-  return float(std::sqrt(x * x + y * y));
+  return x * x + y * y;
 }
+float texelLength(const TextureImage& img, Vec2 d) { return float(std::sqrt(texelLengthSquared(img, d))); }
 
 UvDerivatives finiteOrZero(UvDerivatives d) {
   if (!isFinite(d.dx) || !isFinite(d.dy)) return {};
@@ -190,7 +191,9 @@ Vec4 ewa(const TextureImage& img, const SamplerSettings& s, Vec2 uv, const UvDer
 }  // namespace
 
 float textureLod(const TextureImage& image, const UvDerivatives& d) {
-  const float rho = std::max(texelLength(image, d.dx), texelLength(image, d.dy));
+  // max(|dx|, |dy|) with one square root: the rounded square root is monotonic, so the root of
+  // the larger square is exactly the larger of the two roots.
+  const float rho = float(std::sqrt(std::max(texelLengthSquared(image, d.dx), texelLengthSquared(image, d.dy))));
   // ρ = 0 (no derivatives) is pure magnification: −∞, handled as λ ≤ 0 by every filter.
   return rho > 0.0f ? std::log2(rho) : -std::numeric_limits<float>::infinity();
 }
