@@ -16,6 +16,7 @@
 #include "raster/rasterizer.h"
 #include "raster/screen_shadows.h"
 #include "raster/triangle_setup.h"
+#include "shading/shade_batch.h"
 #include "shading/shade_pass.h"
 #include "trace/primary_pass.h"
 #include "trace/ray_tracer.h"
@@ -220,6 +221,7 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
     }
     stats.addPhase("allocate", sw.lap());
 
+    decideMaterialShading(shading);  // the passes are final: light maps, screen shadows
     // Rasterize and shade tile by tile: a tile's depth and ids are still in cache when shaded.
     std::atomic<uint64_t> rasterized{0}, shaded{0}, batched{0}, nonFinite{0}, shadowRays{0}, reflectionRays{0}, primaryRays{0}, stencilFragments{0};
     std::atomic<int> tilesDone{0};

@@ -23,6 +23,11 @@ bool batchShadable(const ShadeContext& ctx, const Material& m) {
          m.reflectivity == Rgb(0.0f) && !ctx.anyLightmap;
 }
 
+void decideMaterialShading(ShadeContext& ctx) {
+  ctx.materialShading.clear();
+  for (const Material& m : ctx.scene->materials) ctx.materialShading.push_back({batchShadable(ctx, m), m.textured()});
+}
+
 namespace {
 
 constexpr int N = ShadeBatch::kMax;

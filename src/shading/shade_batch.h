@@ -68,6 +68,9 @@ struct ShadeBatch {
 
 // True when `m`'s pixels can go through a ShadeBatch in this frame.
 bool batchShadable(const ShadeContext& ctx, const Material& m);
+// Fills ctx.materialShading for every material of the scene; call when ctx's passes (light maps,
+// batchedShading) are final, so that the shade pass need not decide per triangle.
+void decideMaterialShading(ShadeContext& ctx);
 
 // Shades the batch, applies fog, writes colour and AOVs like writeShadedPixel, counts, and
 // empties the batch.

@@ -48,6 +48,11 @@ struct ShadeContext {
   std::vector<const LightLightmaps*> lightmaps;
   bool anyLightmap = false;
   bool batchedShading = true;  // the shade pass may use ShadeBatch (shade_batch.h) where it applies
+  // Per material, decided once the frame's passes are known (decideMaterialShading, shade_batch.h):
+  // whether its pixels go through a ShadeBatch, and whether it reads textures. Empty: decided per
+  // triangle instead.
+  struct MaterialShading { bool batched, textured; };
+  std::vector<MaterialShading> materialShading;
 };
 
 // Radiance arriving from infinity along `dir`: the environment map, or the background colour.
