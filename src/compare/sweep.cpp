@@ -143,9 +143,9 @@ SweepResult runSweep(const SweepOptions& opt) {
   std::vector<Scene> scenes;
   for (const auto& c : combos) scenes.push_back(loadVariant(opt.scenePath, c, false, images));
   Scene referenceScene = loadVariant(opt.scenePath, base.compare.referenceOverrides, true, images);
-  // Their mip pyramids are shared too, and built lazily by the first render that filters with
-  // them. Built here, before anything is timed, so that no variant's time holds another's build
-  // (as the BVH is built by the untimed-for-variants reference).
+  // Their mip pyramids are shared too, and would be built lazily by the first render that filters
+  // with them. They are built here, before anything is timed, so that no variant's time holds a
+  // build another variant then reuses (the shared BVH is likewise built by the reference).
   buildMipsFilteredBy(referenceScene);
   for (const Scene& s : scenes) buildMipsFilteredBy(s);
   res.imagesDecoded = images.decoded();

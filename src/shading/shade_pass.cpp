@@ -141,7 +141,7 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
   for (int i = 0; i < 3; ++i) {
     if (t.clip == kNotClipped) {  // a corner: its attributes as they are (no 0·x terms to add)
       // Built whole: writing one component of a just-stored vector stalls its reload (no store
-      // forwarding), a measurable cost when triangles cover about a pixel.
+      // forwarding); perf showed that stall when triangles cover about a pixel.
       const int c = t.corner[i];
       bary[i] = Vec3(c == 0 ? 1.0f : 0.0f, c == 1 ? 1.0f : 0.0f, c == 2 ? 1.0f : 0.0f);
       ts.geo.position[i] = pw[t.corner[i]];
