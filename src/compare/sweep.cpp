@@ -73,10 +73,8 @@ void buildMipsFilteredBy(const Scene& s) {
     std::vector<const TextureBinding*> bindings{&m.normalMap, &m.heightMap};
     for (const TextureBinding& b : m.maps) bindings.push_back(&b);
     for (const TextureBinding* b : bindings) {
-      const FilterMode f = b->sampler.filter;
-      const bool mipmapped = f != FilterMode::Nearest && f != FilterMode::Bilinear;
       const Texture* t = b->bound() ? &s.textures[size_t(b->texture)] : nullptr;
-      if (mipmapped && t && t->image) (void)t->image->level(1);
+      if (readsMipLevels(b->sampler.filter) && t && t->image) (void)t->image->level(1);
     }
   }
 }

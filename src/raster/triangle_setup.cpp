@@ -80,9 +80,13 @@ struct ChunkWriter {
   }
 
   // Files a triangle whose vertices are already snapped, unless it is dropped.
-  void emit(SetupTriangle t, bool cullBack, bool mirrored, const ClipRecord* clip) {
+  void emit(const SetupTriangle& t, bool cullBack, bool mirrored, const ClipRecord* clip) {
     const int64_t area = area2(t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]);
-    if (dropped(area, cullBack, mirrored)) return;
+    if (!dropped(area, cullBack, mirrored)) emitKept(t, area, mirrored, clip);
+  }
+
+  // Files a triangle that `dropped` kept, of signed area `area`.
+  void emitKept(SetupTriangle t, int64_t area, bool mirrored, const ClipRecord* clip) {
     ClipRecord rec;
     if (clip) rec = *clip;
     // Vertices are reordered to positive area.
@@ -193,12 +197,12 @@ void setupAndBinInto(const std::vector<DrawItem>& draws, const PassState& state,
       t.primitive = prim;
       t.corner[0] = 0; t.corner[1] = 1; t.corner[2] = 2;
       if ((a.clipCode | b.clipCode | cc.clipCode) == 0) {
-        // Half of a closed mesh faces away: drop it before building its set-up record (emit's
-        // own test then passes; the same integer area decides both).
-        if (writer.dropped(ChunkWriter::area2(a.x, a.y, b.x, b.y, cc.x, cc.y), cullBack, draw.mirrored)) continue;
+        // Half of a closed mesh faces away: drop it before building its set-up record.
+        const int64_t area = ChunkWriter::area2(a.x, a.y, b.x, b.y, cc.x, cc.y);
+        if (writer.dropped(area, cullBack, draw.mirrored)) continue;
         const ScreenVertex* v[3] = {&a, &b, &cc};
         for (int k = 0; k < 3; ++k) { t.x[k] = v[k]->x; t.y[k] = v[k]->y; t.depth[k] = v[k]->depth; t.invW[k] = v[k]->invW; }
-        writer.emit(t, cullBack, draw.mirrored, nullptr);
+        writer.emitKept(t, area, draw.mirrored, nullptr);
         continue;
       }
       // Clipping path: redo the transform in double so that huge or non-finite float clip

@@ -13,6 +13,7 @@
 
 namespace glint {
 
+namespace {
 bool batchShadable(const ShadeContext& ctx, const Material& m) {
   // Anything that makes shadeSurface leave the lane-uniform Blinn-Phong sum: bent normals
   // (normal and height maps), a per-pixel exponent (the batch's pow shares one exponent across
@@ -22,6 +23,7 @@ bool batchShadable(const ShadeContext& ctx, const Material& m) {
   return ctx.batchedShading && !m.normalMap.bound() && !m.heightMap.bound() && !m.maps[kMapShininess].bound() &&
          m.reflectivity == Rgb(0.0f) && !ctx.anyLightmap;
 }
+}  // namespace
 
 void decideMaterialShading(ShadeContext& ctx) {
   ctx.materialShading.clear();
@@ -79,13 +81,15 @@ struct Lanes {
 void evaluateMaterialLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& L) {
   const int n = b.count;
   const Material& m = *b.material;
+  auto store = [&L](int k, const ShadedMaterial& t) {
+    L.ar[k] = t.ambient.x; L.ag[k] = t.ambient.y; L.ab[k] = t.ambient.z;
+    L.dr[k] = t.diffuse.x; L.dg[k] = t.diffuse.y; L.db[k] = t.diffuse.z;
+    L.sr[k] = t.specular.x; L.sg[k] = t.specular.y; L.sb[k] = t.specular.z;
+    L.cr[k] = t.emission.x; L.cg[k] = t.emission.y; L.cb[k] = t.emission.z;
+  };
   if (!b.textured) {
-    for (int k = 0; k < n; ++k) {
-      L.ar[k] = m.ambient.x; L.ag[k] = m.ambient.y; L.ab[k] = m.ambient.z;
-      L.dr[k] = m.diffuse.x; L.dg[k] = m.diffuse.y; L.db[k] = m.diffuse.z;
-      L.sr[k] = m.specular.x; L.sg[k] = m.specular.y; L.sb[k] = m.specular.z;
-      L.cr[k] = m.emission.x; L.cg[k] = m.emission.y; L.cb[k] = m.emission.z;
-    }
+    const ShadedMaterial plain(m);
+    for (int k = 0; k < n; ++k) store(k, plain);
     return;
   }
   for (int k = 0; k < n; ++k) {
@@ -96,11 +100,7 @@ void evaluateMaterialLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& 
     tp.objectPosition = Vec3(b.ox[k], b.oy[k], b.oz[k]);
     tp.normal = Vec3(L.nx[k], L.ny[k], L.nz[k]);
     tp.reflection = glm::reflect(-Vec3(L.vx[k], L.vy[k], L.vz[k]), tp.normal);
-    const ShadedMaterial t = evaluateMaterial(*ctx.scene, m, tp);
-    L.ar[k] = t.ambient.x; L.ag[k] = t.ambient.y; L.ab[k] = t.ambient.z;
-    L.dr[k] = t.diffuse.x; L.dg[k] = t.diffuse.y; L.db[k] = t.diffuse.z;
-    L.sr[k] = t.specular.x; L.sg[k] = t.specular.y; L.sb[k] = t.specular.z;
-    L.cr[k] = t.emission.x; L.cg[k] = t.emission.y; L.cb[k] = t.emission.z;
+    store(k, evaluateMaterial(*ctx.scene, m, tp));
   }
 }
 

@@ -66,10 +66,9 @@ struct ShadeBatch {
   void pushRun(const BatchTriangle& t, int fx, int fy, int n, size_t firstPixel);
 };
 
-// True when `m`'s pixels can go through a ShadeBatch in this frame.
-bool batchShadable(const ShadeContext& ctx, const Material& m);
-// Fills ctx.materialShading for every material of the scene; call when ctx's passes (light maps,
-// batchedShading) are final, so that the shade pass need not decide per triangle.
+// Fills ctx.materialShading for every material of the scene: whether its pixels can go through a
+// ShadeBatch in this frame. Call when ctx's passes (light maps, batchedShading) are final; the
+// shade pass reads the decisions.
 void decideMaterialShading(ShadeContext& ctx);
 
 // Shades the batch, applies fog, writes colour and AOVs like writeShadedPixel, counts, and

@@ -107,14 +107,9 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
   const uint32_t* tri = &mesh.indices[3 * size_t(t.primitive)];
   ts.id = id;
   ts.material = d.material;
-  if (ctx.materialShading.empty()) {
-    ts.batched = batchShadable(ctx, *d.material);
-    ts.textured = d.material->textured();
-  } else {
-    const ShadeContext::MaterialShading& ms = ctx.materialShading[size_t(d.material - ctx.scene->materials.data())];
-    ts.batched = ms.batched;
-    ts.textured = ms.textured;
-  }
+  const ShadeContext::MaterialShading& ms = ctx.materialShading[size_t(d.material - ctx.scene->materials.data())];
+  ts.batched = ms.batched;
+  ts.textured = ms.textured;
   ts.instance = ctx.drawInstance[t.draw];
   ts.primitive = t.primitive;
   ts.geo.backFacing = t.backFacing;

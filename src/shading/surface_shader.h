@@ -49,8 +49,8 @@ struct ShadeContext {
   bool anyLightmap = false;
   bool batchedShading = true;  // the shade pass may use ShadeBatch (shade_batch.h) where it applies
   // Per material, decided once the frame's passes are known (decideMaterialShading, shade_batch.h):
-  // whether its pixels go through a ShadeBatch, and whether it reads textures. Empty: decided per
-  // triangle instead.
+  // whether its pixels go through a ShadeBatch, and whether it reads textures. The shade pass
+  // needs it.
   struct MaterialShading { bool batched, textured; };
   std::vector<MaterialShading> materialShading;
 };

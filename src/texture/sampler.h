@@ -17,6 +17,8 @@ namespace glint {
 
 enum class WrapMode : uint8_t { Repeat, Clamp, Mirror };
 enum class FilterMode : uint8_t { Nearest, Bilinear, NearestMip, Trilinear, Anisotropic, Ewa };
+// Whether the filter reads mip levels beyond level 0 (and so makes the pyramid be built).
+inline bool readsMipLevels(FilterMode f) { return f != FilterMode::Nearest && f != FilterMode::Bilinear; }
 
 struct SamplerSettings {
   FilterMode filter = FilterMode::Trilinear;
