@@ -1,10 +1,10 @@
 #include "shading/shade_batch.h"
 
 #include <algorithm>
-#include <bit>
 #include <cmath>
 #include <limits>
 
+#include "core/lanes.h"
 #include "shading/fog.h"
 #include "shading/material_eval.h"
 #include "trace/ray_tracer.h"
@@ -33,17 +33,8 @@ void decideMaterialShading(ShadeContext& ctx) {
 namespace {
 
 constexpr int N = ShadeBatch::kMax;
+static_assert(kMaxTextureLanes >= N, "a batch's lanes go to sampleTextureLanes at once");
 constexpr float kEps = std::numeric_limits<float>::epsilon();
-
-// `c ? a : b` for lane loops, as a bitwise blend: GCC if-converts and vectorises a loop of these,
-// where several float `?:` (or any operation under a condition, which it may not speculate as it
-// could trap) leave the loop scalar. Both sides are computed; the chosen one's bits are returned.
-inline float pick(bool c, float a, float b) {
-  const uint32_t m = 0u - uint32_t(c);
-  return std::bit_cast<float>((std::bit_cast<uint32_t>(a) & m) | (std::bit_cast<uint32_t>(b) & ~m));
-}
-// std::max(a, b), which is (a < b) ? b : a, as a pick.
-inline float maxLane(float a, float b) { return pick(a < b, b, a); }
 
 // clampedPow (blinn_phong.h) lane by lane: the binary exponentiation's loop count depends only
 // on the exponent, shared by every lane, so the lane loops inside it vectorize.
@@ -75,33 +66,89 @@ struct Lanes {
   float ar[N], ag[N], ab[N], dr[N], dg[N], db[N], sr[N], sg[N], sb[N];
 };
 
-// shadeSurface's evaluateMaterial per lane, from the same texture point (the interpolated UV and
-// derivatives, the object position, the unit shading normal and the mirrored view direction).
-// Texture lookups are table reads and filters with data-dependent addresses: they stay scalar.
+// The value of binding `tb` at every lane, as evaluateTexture gives it at the lane's texture
+// point (the interpolated UV and derivatives, the object position, the unit shading normal, the
+// mirrored view direction). Image lookups go through sampleTextureLanes; look-up tables and
+// noise are evaluated lane by lane.
+void textureLanes(const ShadeContext& ctx, const ShadeBatch& b, const Lanes& L, const TextureBinding& tb, TexelLanes& out) {
+  const int n = b.count;
+  const Texture& t = ctx.scene->textures[size_t(tb.texture)];
+  auto normal = [&](int k) { return Vec3(L.nx[k], L.ny[k], L.nz[k]); };
+  auto reflection = [&](int k) { return glm::reflect(-Vec3(L.vx[k], L.vy[k], L.vz[k]), normal(k)); };
+  if (t.kind != TextureKind::Image) {
+    for (int k = 0; k < n; ++k) {
+      TexturePoint tp;
+      tp.uv = Vec2(b.u[k], b.v[k]);
+      tp.objectPosition = Vec3(b.ox[k], b.oy[k], b.oz[k]);
+      tp.normal = normal(k);
+      tp.reflection = reflection(k);
+      const Vec4 v = evaluateTexture(t, tb, tp);  // tables and noise read no derivatives
+      out.r[k] = v.x; out.g[k] = v.y; out.b[k] = v.z; out.a[k] = v.w;
+    }
+    return;
+  }
+  // evaluateTexture's coordinates for an image; only TEXCOORD_0 has derivatives.
+  TextureLanes in;
+  const UvTransform& x = tb.transform;
+  const UvTransform::Rotation r = x.rotation();
+  auto put = [&in](int k, Vec2 uv, Vec2 dx, Vec2 dy) {
+    in.u[k] = uv.x; in.v[k] = uv.y;
+    in.dudx[k] = dx.x; in.dvdx[k] = dx.y; in.dudy[k] = dy.x; in.dvdy[k] = dy.y;
+  };
+  for (int k = 0; k < n; ++k) {
+    switch (tb.coordinates) {
+      case TexCoordSource::Uv: {
+        const Vec2 uv(b.u[k], b.v[k]), dx(b.dudx[k], b.dvdx[k]), dy(b.dudy[k], b.dvdy[k]);
+        if (x.identity()) put(k, uv, dx, dy);
+        else put(k, x.apply(uv, r), x.linear(dx, r), x.linear(dy, r));
+        break;
+      }
+      case TexCoordSource::Object: put(k, x.apply(Vec2(b.ox[k], b.oy[k]), r), Vec2(0.0f), Vec2(0.0f)); break;
+      case TexCoordSource::Normal:
+      case TexCoordSource::Reflection: {
+        const Vec3 c = 0.5f * ((tb.coordinates == TexCoordSource::Normal ? normal(k) : reflection(k)) + Vec3(1.0f));
+        put(k, x.apply(Vec2(c), r), Vec2(0.0f), Vec2(0.0f));
+        break;
+      }
+    }
+  }
+  sampleTextureLanes(*t.image, tb.sampler, n, in, out);
+}
+
+// shadeSurface's evaluateMaterial per lane: the material's colour terms times their textures,
+// then clamped to ≥ 0 with a non-finite term cleared (evaluateMaterial's guard), in the same
+// operations. Shininess and reflectivity maps never reach the batch (or do not matter in it:
+// batchShadable).
 void evaluateMaterialLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& L) {
   const int n = b.count;
   const Material& m = *b.material;
-  auto store = [&L](int k, const ShadedMaterial& t) {
-    L.ar[k] = t.ambient.x; L.ag[k] = t.ambient.y; L.ab[k] = t.ambient.z;
-    L.dr[k] = t.diffuse.x; L.dg[k] = t.diffuse.y; L.db[k] = t.diffuse.z;
-    L.sr[k] = t.specular.x; L.sg[k] = t.specular.y; L.sb[k] = t.specular.z;
-    L.cr[k] = t.emission.x; L.cg[k] = t.emission.y; L.cb[k] = t.emission.z;
-  };
-  if (!b.textured) {
-    const ShadedMaterial plain(m);
-    for (int k = 0; k < n; ++k) store(k, plain);
-    return;
-  }
+  const ShadedMaterial plain(m);
   for (int k = 0; k < n; ++k) {
-    TexturePoint tp;
-    tp.uv = Vec2(b.u[k], b.v[k]);
-    tp.duv.dx = Vec2(b.dudx[k], b.dvdx[k]);
-    tp.duv.dy = Vec2(b.dudy[k], b.dvdy[k]);
-    tp.objectPosition = Vec3(b.ox[k], b.oy[k], b.oz[k]);
-    tp.normal = Vec3(L.nx[k], L.ny[k], L.nz[k]);
-    tp.reflection = glm::reflect(-Vec3(L.vx[k], L.vy[k], L.vz[k]), tp.normal);
-    store(k, evaluateMaterial(*ctx.scene, m, tp));
+    L.ar[k] = plain.ambient.x; L.ag[k] = plain.ambient.y; L.ab[k] = plain.ambient.z;
+    L.dr[k] = plain.diffuse.x; L.dg[k] = plain.diffuse.y; L.db[k] = plain.diffuse.z;
+    L.sr[k] = plain.specular.x; L.sg[k] = plain.specular.y; L.sb[k] = plain.specular.z;
+    L.cr[k] = plain.emission.x; L.cg[k] = plain.emission.y; L.cb[k] = plain.emission.z;
   }
+  if (!b.textured) return;
+  TexelLanes t;
+  auto term = [&](int slot, float* r, float* g, float* bl) {
+    if (m.maps[size_t(slot)].bound()) {
+      textureLanes(ctx, b, L, m.maps[size_t(slot)], t);
+      for (int k = 0; k < n; ++k) { r[k] *= t.r[k]; g[k] *= t.g[k]; bl[k] *= t.b[k]; }
+    }
+    constexpr float kMax = std::numeric_limits<float>::max();
+    for (int k = 0; k < n; ++k) {
+      const float cr = maxLane(r[k], 0.0f), cg = maxLane(g[k], 0.0f), cb = maxLane(bl[k], 0.0f);
+      const bool finite = (cr <= kMax) & (cg <= kMax) & (cb <= kMax);  // ≥ 0 or NaN here
+      r[k] = pick(finite, cr, 0.0f);
+      g[k] = pick(finite, cg, 0.0f);
+      bl[k] = pick(finite, cb, 0.0f);
+    }
+  };
+  term(kMapAmbient, L.ar, L.ag, L.ab);
+  term(kMapDiffuse, L.dr, L.dg, L.db);
+  term(kMapSpecular, L.sr, L.sg, L.sb);
+  term(kMapEmission, L.cr, L.cg, L.cb);
 }
 
 // The Blinn-Phong sum of shadeBlinnPhong (blinn_phong.h) with every light visible, in the same

@@ -1,7 +1,8 @@
 // Batched Blinn-Phong for the shade pass's common case: pixels of one material whose textures (if
 // any) only scale its colour terms — no normal, height or shininess map, not reflective — in
 // frames without light maps. Shadows are looked up lane by lane (shadow maps, screen-space masks,
-// shadow rays) between the vectorised steps, and so are the texture lookups.
+// shadow rays) between the vectorised steps; image textures through sampleTextureLanes (their
+// gathers per lane, their filter arithmetic vectorised), tables and noise lane by lane.
 // The per-pixel kernel of `shadeSurface` is then the same arithmetic for every pixel of a run,
 // so it is laid out as structure-of-arrays loops over up to 64 pixels that the compiler turns
 // into SIMD code (an AVX2 clone picked at run time, SSE2 otherwise; docs/PERFORMANCE.md).

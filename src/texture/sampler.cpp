@@ -1,6 +1,8 @@
 #include "texture/sampler.h"
 #include "texture/texture.h"
 
+#include "core/lanes.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -210,6 +212,118 @@ Vec4 sampleTexture(const TextureImage& image, const SamplerSettings& s, Vec2 uv,
     case FilterMode::Ewa: return ewa(image, s, uv, d);
   }
   return Vec4(0.0f);
+}
+
+namespace {
+
+constexpr int K = kMaxTextureLanes;
+
+// bilinear() for lanes k < n, lane k reading level *levels[k] at the finite (u[k], v[k]): the
+// same operations, the texel decode dispatched once for all lanes and the weighting as vector
+// loops. res[c][k] is channel c (RGBA). (File-local: see shade_batch.cpp on target_clones.)
+__attribute__((target_clones("avx2", "default"))) void bilinearLanes(const TextureImage& img, const SamplerSettings& s, int n,
+                                                                    const MipLevel* const* levels, const float* u, const float* v,
+                                                                    float (&res)[4][K]) {
+  int x0[K] = {}, x1[K] = {}, y0[K] = {}, y1[K] = {};  // (zeroed: GCC cannot see that n lanes are written)
+  float fx[K], fy[K];
+  for (int k = 0; k < n; ++k) {
+    const int w = levels[k]->width, h = levels[k]->height;
+    const float x = reduce(u[k], s.wrapU) * float(w) - 0.5f, y = reduce(v[k], s.wrapV) * float(h) - 0.5f;
+    const float xf = std::floor(x), yf = std::floor(y);
+    fx[k] = x - xf;
+    fy[k] = y - yf;
+    const int ix = int(xf), iy = int(yf);
+    x0[k] = wrapTexel(ix, w, s.wrapU);
+    x1[k] = wrapTexel(ix + 1, w, s.wrapU);
+    y0[k] = wrapTexel(iy, h, s.wrapV);
+    y1[k] = wrapTexel(iy + 1, h, s.wrapV);
+  }
+  float q[4][4][K];
+  img.quads(n, levels, x0, x1, y0, y1, q);
+  for (int c = 0; c < 4; ++c)
+    for (int k = 0; k < n; ++k) {
+      const float gx = 1.0f - fx[k], gy = 1.0f - fy[k];
+      res[c][k] = (q[0][c][k] * gx + q[1][c][k] * fx[k]) * gy + (q[2][c][k] * gx + q[3][c][k] * fx[k]) * fy[k];
+    }
+}
+
+// trilinearAt's blend a·(1 − f) + b·f of the lanes listed in `which` (b holds them packed).
+__attribute__((target_clones("avx2", "default"))) void blendLanes(int m, const int* which, const float* f, const float (&b)[4][K],
+                                                                 float (&a)[4][K]) {
+  for (int c = 0; c < 4; ++c)
+    for (int j = 0; j < m; ++j) {
+      const int k = which[j];
+      a[c][k] = a[c][k] * (1.0f - f[j]) + b[c][j] * f[j];
+    }
+}
+
+}  // namespace
+
+void sampleTextureLanes(const TextureImage& image, const SamplerSettings& s, int n, const TextureLanes& in, TexelLanes& out) {
+  n = std::clamp(n, 0, K);
+  const bool laneWise = s.filter == FilterMode::Bilinear || s.filter == FilterMode::NearestMip || s.filter == FilterMode::Trilinear;
+  if (!laneWise) {
+    for (int k = 0; k < n; ++k) {
+      const Vec4 t = sampleTexture(image, s, Vec2(in.u[k], in.v[k]), {Vec2(in.dudx[k], in.dvdx[k]), Vec2(in.dudy[k], in.dvdy[k])});
+      out.r[k] = t.x; out.g[k] = t.y; out.b[k] = t.z; out.a[k] = t.w;
+    }
+    return;
+  }
+  // sampleTexture's sanitising, then each lane's level(s) as trilinearAt / nearestMip choose them:
+  // `lo` is read by every lane; the lanes between two levels also read lo + 1, weighted by f.
+  float u[K], v[K];
+  int lo[K];
+  int two[K], twoCount = 0;  // the lanes that blend two levels
+  float f[K];
+  const int last = image.levelCount() - 1;
+  int deepest = 0;
+  for (int k = 0; k < n; ++k) {
+    const bool finite = std::isfinite(in.u[k]) && std::isfinite(in.v[k]);
+    u[k] = finite ? in.u[k] : 0.0f;
+    v[k] = finite ? in.v[k] : 0.0f;
+    lo[k] = 0;
+    if (s.filter == FilterMode::Bilinear) continue;
+    const UvDerivatives d = finiteOrZero({Vec2(in.dudx[k], in.dvdx[k]), Vec2(in.dudy[k], in.dvdy[k])});
+    const float lambda = textureLod(image, d) + s.lodBias;
+    if (s.filter == FilterMode::NearestMip) {
+      if (lambda > 0.5f) lo[k] = lambda >= float(last) ? last : std::min(last, int(std::ceil(lambda + 0.5f)) - 1);
+    } else if (!(lambda > 0.0f) || last == 0) {
+      lo[k] = 0;
+    } else if (lambda >= float(last)) {
+      lo[k] = last;
+    } else {
+      lo[k] = int(std::floor(lambda));
+      const float w = lambda - float(lo[k]);
+      if (w != 0.0f) {
+        f[twoCount] = w;
+        two[twoCount++] = k;
+        deepest = std::max(deepest, lo[k] + 1);
+      }
+    }
+    deepest = std::max(deepest, lo[k]);
+  }
+  // Level pointers; asking for a level above 0 builds the pyramid, as sampleTexture would.
+  const MipLevel* byLevel[32];
+  for (int j = 0; j <= deepest; ++j) byLevel[j] = &image.level(j);
+  const MipLevel* levels[K];
+  for (int k = 0; k < n; ++k) levels[k] = byLevel[lo[k]];
+  float a[4][K];
+  bilinearLanes(image, s, n, levels, u, v, a);
+  if (twoCount > 0) {
+    float u2[K], v2[K], b[4][K];
+    for (int j = 0; j < twoCount; ++j) {
+      const int k = two[j];
+      levels[j] = byLevel[lo[k] + 1];
+      u2[j] = u[k];
+      v2[j] = v[k];
+    }
+    bilinearLanes(image, s, twoCount, levels, u2, v2, b);
+    blendLanes(twoCount, two, f, b, a);
+  }
+  std::copy(a[0], a[0] + n, out.r);
+  std::copy(a[1], a[1] + n, out.g);
+  std::copy(a[2], a[2] + n, out.b);
+  std::copy(a[3], a[3] + n, out.a);
 }
 
 Vec4 LookupTable::sample(const Vec3& c) const {

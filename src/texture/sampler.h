@@ -38,6 +38,21 @@ struct UvDerivatives {
 // treated as zero (the finest level).
 Vec4 sampleTexture(const TextureImage& image, const SamplerSettings& s, Vec2 uv, const UvDerivatives& d = {});
 
+// Up to kMaxTextureLanes lookups at once, structure of arrays: the shade batch's lanes.
+struct TextureLanes {
+  float u[kMaxTextureLanes], v[kMaxTextureLanes];
+  float dudx[kMaxTextureLanes], dvdx[kMaxTextureLanes], dudy[kMaxTextureLanes], dvdy[kMaxTextureLanes];
+};
+struct TexelLanes {
+  float r[kMaxTextureLanes], g[kMaxTextureLanes], b[kMaxTextureLanes], a[kMaxTextureLanes];
+};
+
+// n ≤ kMaxTextureLanes lookups: lane k is bit for bit sampleTexture(image, s, (u_k, v_k),
+// {(dudx_k, dvdx_k), (dudy_k, dvdy_k)}). Bilinear, nearest_mip and trilinear run lane-wise (the
+// texel gathers with one format dispatch, the arithmetic as vector loops); the other filters
+// call sampleTexture per lane.
+void sampleTextureLanes(const TextureImage& image, const SamplerSettings& s, int n, const TextureLanes& in, TexelLanes& out);
+
 // The level of detail λ (before bias and clamping) for finite derivatives d on `image`.
 float textureLod(const TextureImage& image, const UvDerivatives& d);
 

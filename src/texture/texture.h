@@ -49,12 +49,18 @@ struct UvTransform {
   float rotationRadians = 0.0f;
 
   bool identity() const { return offset == Vec2(0.0f) && scale == Vec2(1.0f) && rotationRadians == 0.0f; }
-  Vec2 linear(Vec2 v) const {
-    const float c = std::cos(rotationRadians), s = std::sin(rotationRadians);
+  // cos r and sin r: computed once for many lookups (the shade batch's lanes).
+  struct Rotation {
+    float c, s;
+  };
+  Rotation rotation() const { return {std::cos(rotationRadians), std::sin(rotationRadians)}; }
+  Vec2 linear(Vec2 v, Rotation r) const {
     v *= scale;
-    return Vec2(c * v.x + s * v.y, -s * v.x + c * v.y);
+    return Vec2(r.c * v.x + r.s * v.y, -r.s * v.x + r.c * v.y);
   }
-  Vec2 apply(Vec2 uv) const { return linear(uv) + offset; }
+  Vec2 apply(Vec2 uv, Rotation r) const { return linear(uv, r) + offset; }
+  Vec2 linear(Vec2 v) const { return linear(v, rotation()); }
+  Vec2 apply(Vec2 uv) const { return apply(uv, rotation()); }
 };
 
 struct TextureBinding {

@@ -162,6 +162,49 @@ void TextureImage::quad(const MipLevel& level, int x0, int x1, int y0, int y1, V
   }
 }
 
+namespace {
+template <TexelFormat Format, int channels>
+void decodeQuads(int n, const MipLevel* const* levels, ColorSpace space, const int* x0, const int* x1, const int* y0, const int* y1,
+                 float (&out)[4][4][kMaxTextureLanes]) {
+  const size_t stride = size_t(channels) * texelBytes(Format);
+  const U8Tables& t = u8Tables();
+  for (int k = 0; k < n; ++k) {
+    const MipLevel& level = *levels[k];
+    const uint8_t* row0 = level.bytes.data() + size_t(y0[k]) * size_t(level.width) * stride;
+    const uint8_t* row1 = level.bytes.data() + size_t(y1[k]) * size_t(level.width) * stride;
+    const uint8_t* at[4] = {row0 + size_t(x0[k]) * stride, row0 + size_t(x1[k]) * stride, row1 + size_t(x0[k]) * stride,
+                            row1 + size_t(x1[k]) * stride};
+    for (int q = 0; q < 4; ++q) {
+      const Vec4 v = decodeTexel<Format>(at[q], channels, t, space);
+      out[q][0][k] = v.x;
+      out[q][1][k] = v.y;
+      out[q][2][k] = v.z;
+      out[q][3][k] = v.w;
+    }
+  }
+}
+
+template <TexelFormat Format>
+void decodeQuadsOf(int n, const MipLevel* const* levels, int channels, ColorSpace space, const int* x0, const int* x1, const int* y0,
+                   const int* y1, float (&out)[4][4][kMaxTextureLanes]) {
+  switch (channels) {
+    case 1: return decodeQuads<Format, 1>(n, levels, space, x0, x1, y0, y1, out);
+    case 2: return decodeQuads<Format, 2>(n, levels, space, x0, x1, y0, y1, out);
+    case 3: return decodeQuads<Format, 3>(n, levels, space, x0, x1, y0, y1, out);
+    default: return decodeQuads<Format, 4>(n, levels, space, x0, x1, y0, y1, out);
+  }
+}
+}  // namespace
+
+void TextureImage::quads(int n, const MipLevel* const* levels, const int* x0, const int* x1, const int* y0, const int* y1,
+                         float (&out)[4][4][kMaxTextureLanes]) const {
+  switch (format_) {
+    case TexelFormat::U8: return decodeQuadsOf<TexelFormat::U8>(n, levels, channels_, space_, x0, x1, y0, y1, out);
+    case TexelFormat::Half: return decodeQuadsOf<TexelFormat::Half>(n, levels, channels_, space_, x0, x1, y0, y1, out);
+    case TexelFormat::Float: return decodeQuadsOf<TexelFormat::Float>(n, levels, channels_, space_, x0, x1, y0, y1, out);
+  }
+}
+
 void TextureImage::store(MipLevel& level, size_t texel, const Vec4& linear) const {
   float v[4];
   switch (channels_) {

@@ -18,6 +18,9 @@ namespace glint {
 enum class TexelFormat : uint8_t { U8, Half, Float };
 enum class ColorSpace : uint8_t { Linear, Srgb };
 
+// The most lookups TextureImage::quads and sampleTextureLanes take at once (a shade batch).
+constexpr int kMaxTextureLanes = 64;
+
 struct MipLevel {
   int width = 0, height = 0;
   std::vector<uint8_t> bytes;  // row-major, channels interleaved, in the image's TexelFormat
@@ -54,6 +57,11 @@ class TextureImage {
   // The 2×2 texels (x0, y0), (x1, y0), (x0, y1), (x1, y1) of a bilinear footprint, as four
   // texel() calls give them, with the format dispatched once.
   void quad(const MipLevel& level, int x0, int x1, int y0, int y1, Vec4 out[4]) const;
+
+  // quad() for n ≤ kMaxTextureLanes lookups at once, lane k in level *levels[k]; the format and
+  // channel count are dispatched once. out[t][c][k] is channel c (RGBA) of the lane's texel t.
+  void quads(int n, const MipLevel* const* levels, const int* x0, const int* x1, const int* y0, const int* y1,
+             float (&out)[4][4][kMaxTextureLanes]) const;
 
   size_t bytes() const;  // memory held, all built levels
 

@@ -2,10 +2,12 @@
 // a supersampled reference), UV derivatives under perspective, Perlin noise, height and normal maps.
 #include <gtest/gtest.h>
 
+#include <Imath/half.h>
 #include <OpenImageIO/imageio.h>
 #include <OpenImageIO/texture.h>
 #include <fmt/format.h>
 
+#include <bit>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -559,4 +561,81 @@ TEST(Texture, ConcurrentFirstUseBuildsThePyramidOnce) {
     ASSERT_EQ(bad.load(), 0);
     EXPECT_TRUE(img->mipsBuilt());
   }
+}
+
+// The shade batch's lane-wise lookups must give exactly what one lookup per pixel gives: every
+// format, channel count, filter, wrap and bias, level sizes that are not powers of two, and lanes
+// with hostile coordinates and derivatives mixed among ordinary ones. Bits are compared (NaN,
+// from a texel that holds one, only as NaN).
+TEST(Texture, LaneLookupsAreBitIdenticalToSingleLookups) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::nanf("");
+  auto image = [&](TexelFormat format, int channels, ColorSpace space, int w, int h) {
+    const size_t count = size_t(w) * size_t(h) * size_t(channels);
+    std::vector<uint8_t> bytes;
+    if (format == TexelFormat::U8) {
+      for (size_t i = 0; i < count; ++i) bytes.push_back(uint8_t(rng() & 255u));
+    } else {
+      std::vector<float> v(count);
+      for (float& x : v) x = 4.0f * unit(rng) - 1.0f;
+      if (format == TexelFormat::Float && count > 4) { v[1] = inf; v[3] = nan; }
+      if (format == TexelFormat::Float) bytes = floatBytes(v);
+      else
+        for (float x : v) {
+          const uint16_t bits = Imath::half(x).bits();
+          bytes.push_back(uint8_t(bits & 255u));
+          bytes.push_back(uint8_t(bits >> 8));
+        }
+    }
+    return std::make_shared<TextureImage>("lanes", w, h, channels, format, space, std::move(bytes));
+  };
+  auto same = [](float a, float b) { return std::bit_cast<uint32_t>(a) == std::bit_cast<uint32_t>(b) || (std::isnan(a) && std::isnan(b)); };
+  const float hostile[] = {nan, inf, -inf, 1e30f, -1e30f, 3e38f, 1e-30f, 0.0f};
+  int compared = 0, mipmapped = 0;
+  for (TexelFormat format : {TexelFormat::U8, TexelFormat::Half, TexelFormat::Float})
+    for (int channels = 1; channels <= 4; ++channels)
+      for (auto [w, h] : {std::pair{64, 64}, std::pair{37, 23}, std::pair{1, 1}, std::pair{1, 8}}) {
+        const ColorSpace space = (format == TexelFormat::U8 && channels % 2) ? ColorSpace::Srgb : ColorSpace::Linear;
+        auto img = image(format, channels, space, w, h);
+        for (int f = 0; f <= int(FilterMode::Ewa); ++f)
+          for (WrapMode wrap : {WrapMode::Repeat, WrapMode::Clamp, WrapMode::Mirror})
+            for (float bias : {0.0f, 1.5f, -2.0f}) {
+              SamplerSettings s;
+              s.filter = FilterMode(f);
+              s.wrapU = wrap;
+              s.wrapV = wrap == WrapMode::Clamp ? WrapMode::Repeat : wrap;
+              s.lodBias = bias;
+              s.maxAnisotropy = 4;
+              for (int n : {kMaxTextureLanes, 37, 1}) {
+                TextureLanes in;
+                for (int k = 0; k < n; ++k) {
+                  const float scale = std::exp2(16.0f * unit(rng) - 12.0f);  // from 1/4096 to 16 texels per pixel…
+                  in.u[k] = 6.0f * unit(rng) - 3.0f;
+                  in.v[k] = 6.0f * unit(rng) - 3.0f;
+                  in.dudx[k] = scale * (unit(rng) - 0.5f);
+                  in.dvdx[k] = scale * (unit(rng) - 0.5f);
+                  in.dudy[k] = scale * (unit(rng) - 0.5f);
+                  in.dvdy[k] = scale * (unit(rng) - 0.5f);
+                  if (k % 7 == 3) {  // …and every seventh lane gets a hostile value somewhere
+                    float* field[] = {&in.u[k], &in.v[k], &in.dudx[k], &in.dvdx[k], &in.dudy[k], &in.dvdy[k]};
+                    *field[rng() % 6] = hostile[rng() % std::size(hostile)];
+                  }
+                }
+                TexelLanes out;
+                sampleTextureLanes(*img, s, n, in, out);
+                for (int k = 0; k < n; ++k) {
+                  const Vec4 one = sampleTexture(*img, s, Vec2(in.u[k], in.v[k]), {Vec2(in.dudx[k], in.dvdx[k]), Vec2(in.dudy[k], in.dvdy[k])});
+                  ASSERT_TRUE(same(out.r[k], one.x) && same(out.g[k], one.y) && same(out.b[k], one.z) && same(out.a[k], one.w))
+                      << "format " << int(format) << " channels " << channels << " size " << w << "x" << h << " filter " << f << " wrap "
+                      << int(wrap) << " bias " << bias << " lane " << k << " of " << n << ": (" << out.r[k] << ", " << out.g[k] << ", "
+                      << out.b[k] << ", " << out.a[k] << ") vs (" << one.x << ", " << one.y << ", " << one.z << ", " << one.w << ")";
+                  ++compared;
+                }
+              }
+            }
+        mipmapped += img->mipsBuilt();
+      }
+  EXPECT_EQ(compared, 3 * 4 * 4 * 6 * 3 * 3 * (kMaxTextureLanes + 37 + 1));
+  EXPECT_GT(mipmapped, 0);  // the mip filters did read levels above 0
 }

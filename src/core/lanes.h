@@ -1,0 +1,19 @@
+// Helpers for structure-of-arrays lane loops (the shade batch, lane-wise texture lookups) that
+// GCC should turn into SIMD code.
+#pragma once
+#include <bit>
+#include <cstdint>
+
+namespace glint {
+
+// `c ? a : b` for lane loops, as a bitwise blend: GCC if-converts and vectorises a loop of these,
+// where several float `?:` (or any operation under a condition, which it may not speculate as it
+// could trap) leave the loop scalar. Both sides are computed; the chosen one's bits are returned.
+inline float pick(bool c, float a, float b) {
+  const uint32_t m = 0u - uint32_t(c);
+  return std::bit_cast<float>((std::bit_cast<uint32_t>(a) & m) | (std::bit_cast<uint32_t>(b) & ~m));
+}
+// std::max(a, b), which is (a < b) ? b : a (and glm::max), as a pick.
+inline float maxLane(float a, float b) { return pick(a < b, b, a); }
+
+}  // namespace glint
