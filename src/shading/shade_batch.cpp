@@ -331,12 +331,17 @@ __attribute__((target_clones("avx2", "default"))) void interpolateRun(ShadeBatch
   uint16_t* __restrict tilePixel = batch.tilePixel;
   const float y = float(fy);
   const int o = batch.count;
+  // The triangle's data as local constants: read through `t`, which GCC must assume the lane
+  // stores may overwrite, they would be reloaded every lane and the loop left scalar.
+  const float a0 = t.a[0], a1 = t.a[1], a2 = t.a[2], b0 = t.b[0], b1 = t.b[1], b2 = t.b[2], c0 = t.c[0], c1 = t.c[1], c2 = t.c[2];
+  const Vec3 p0 = t.position[0], p1 = t.position[1], p2 = t.position[2];
+  const Vec3 n0 = t.normal[0], n1 = t.normal[1], n2 = t.normal[2];
   float w0[ShadeBatch::kMax], w1[ShadeBatch::kMax], w2[ShadeBatch::kMax], winv[ShadeBatch::kMax];  // for the UVs below
   for (int k = 0; k < n; ++k) {
     const float x = float(fx + k);
-    float q0 = maxLane(0.0f, t.a[0] * x + t.b[0] * y + t.c[0]);
-    float q1 = maxLane(0.0f, t.a[1] * x + t.b[1] * y + t.c[1]);
-    float q2 = maxLane(0.0f, t.a[2] * x + t.b[2] * y + t.c[2]);
+    float q0 = maxLane(0.0f, a0 * x + b0 * y + c0);
+    float q1 = maxLane(0.0f, a1 * x + b1 * y + c1);
+    float q2 = maxLane(0.0f, a2 * x + b2 * y + c2);
     float sum = q0 + q1 + q2;
     const bool degenerate = !(sum > 0.0f);
     q0 = pick(degenerate, 1.0f, q0);
@@ -351,39 +356,46 @@ __attribute__((target_clones("avx2", "default"))) void interpolateRun(ShadeBatch
     w1[k] = q1;
     w2[k] = q2;
     winv[k] = inv;
-    px[o + k] = q0 * t.position[0].x + q1 * t.position[1].x + q2 * t.position[2].x;
-    py[o + k] = q0 * t.position[0].y + q1 * t.position[1].y + q2 * t.position[2].y;
-    pz[o + k] = q0 * t.position[0].z + q1 * t.position[1].z + q2 * t.position[2].z;
-    nx[o + k] = q0 * t.normal[0].x + q1 * t.normal[1].x + q2 * t.normal[2].x;
-    ny[o + k] = q0 * t.normal[0].y + q1 * t.normal[1].y + q2 * t.normal[2].y;
-    nz[o + k] = q0 * t.normal[0].z + q1 * t.normal[1].z + q2 * t.normal[2].z;
-    gx[o + k] = t.geometricNormal.x;
-    gy[o + k] = t.geometricNormal.y;
-    gz[o + k] = t.geometricNormal.z;
-    back[o + k] = t.backFacing;
-    scale[o + k] = t.scale;
+    px[o + k] = q0 * p0.x + q1 * p1.x + q2 * p2.x;
+    py[o + k] = q0 * p0.y + q1 * p1.y + q2 * p2.y;
+    pz[o + k] = q0 * p0.z + q1 * p1.z + q2 * p2.z;
+    nx[o + k] = q0 * n0.x + q1 * n1.x + q2 * n2.x;
+    ny[o + k] = q0 * n0.y + q1 * n1.y + q2 * n2.y;
+    nz[o + k] = q0 * n0.z + q1 * n1.z + q2 * n2.z;
+  }
+  // What every lane of the run shares, and where the lanes go.
+  std::fill_n(gx + o, n, t.geometricNormal.x);
+  std::fill_n(gy + o, n, t.geometricNormal.y);
+  std::fill_n(gz + o, n, t.geometricNormal.z);
+  std::fill_n(back + o, n, t.backFacing);
+  std::fill_n(scale + o, n, t.scale);
+  const uint16_t firstTilePixel = static_cast<uint16_t>(fy * TileGrid::kTileSize + fx);
+  for (int k = 0; k < n; ++k) {
     pixel[o + k] = firstPixel + size_t(k);
-    tilePixel[o + k] = static_cast<uint16_t>(fy * TileGrid::kTileSize + fx + k);
+    tilePixel[o + k] = static_cast<uint16_t>(firstTilePixel + k);
   }
   if (batch.textured) {
     float* __restrict u = batch.u; float* __restrict v = batch.v;
     float* __restrict dudx = batch.dudx; float* __restrict dvdx = batch.dvdx;
     float* __restrict dudy = batch.dudy; float* __restrict dvdy = batch.dvdy;
     float* __restrict ox = batch.ox; float* __restrict oy = batch.oy; float* __restrict oz = batch.oz;
+    const Vec2 t0 = t.uv[0], t1 = t.uv[1], t2 = t.uv[2], uvA = t.uvA, uvB = t.uvB;
+    const float sumA = t.sumA, sumB = t.sumB;
+    const Vec3 o0 = t.objectPosition[0], o1 = t.objectPosition[1], o2 = t.objectPosition[2];
     for (int k = 0; k < n; ++k) {
       const float q0 = w0[k], q1 = w1[k], q2 = w2[k], inv = winv[k];
       // uv = Σ q_i uv_i; ∂uv/∂x = (Σ a_i uv_i − uv · Σ a_i) / S (shadeTile explains why).
-      const float uu = q0 * t.uv[0].x + q1 * t.uv[1].x + q2 * t.uv[2].x;
-      const float vv = q0 * t.uv[0].y + q1 * t.uv[1].y + q2 * t.uv[2].y;
+      const float uu = q0 * t0.x + q1 * t1.x + q2 * t2.x;
+      const float vv = q0 * t0.y + q1 * t1.y + q2 * t2.y;
       u[o + k] = uu;
       v[o + k] = vv;
-      dudx[o + k] = (t.uvA.x - uu * t.sumA) * inv;
-      dvdx[o + k] = (t.uvA.y - vv * t.sumA) * inv;
-      dudy[o + k] = (t.uvB.x - uu * t.sumB) * inv;
-      dvdy[o + k] = (t.uvB.y - vv * t.sumB) * inv;
-      ox[o + k] = q0 * t.objectPosition[0].x + q1 * t.objectPosition[1].x + q2 * t.objectPosition[2].x;
-      oy[o + k] = q0 * t.objectPosition[0].y + q1 * t.objectPosition[1].y + q2 * t.objectPosition[2].y;
-      oz[o + k] = q0 * t.objectPosition[0].z + q1 * t.objectPosition[1].z + q2 * t.objectPosition[2].z;
+      dudx[o + k] = (uvA.x - uu * sumA) * inv;
+      dvdx[o + k] = (uvA.y - vv * sumA) * inv;
+      dudy[o + k] = (uvB.x - uu * sumB) * inv;
+      dvdy[o + k] = (uvB.y - vv * sumB) * inv;
+      ox[o + k] = q0 * o0.x + q1 * o1.x + q2 * o2.x;
+      oy[o + k] = q0 * o0.y + q1 * o1.y + q2 * o2.y;
+      oz[o + k] = q0 * o0.z + q1 * o1.z + q2 * o2.z;
     }
   }
   batch.count += n;
