@@ -165,7 +165,7 @@ __attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeCon
   for (int k = 0; k < n; ++k) {
     const float x = b.nx[k], y = b.ny[k], z = b.nz[k];
     const float gx = b.gx[k], gy = b.gy[k], gz = b.gz[k];
-    const bool back = b.back[k];
+    const bool back = b.back[k] != 0;
     const float len = std::sqrt(x * x + y * y + z * z);
     const bool ok = (len > 0.0f) & (len <= std::numeric_limits<float>::max());  // std::isfinite(len) for len ≥ 0
     const float qx = x / len, qy = y / len, qz = z / len;
@@ -325,7 +325,7 @@ __attribute__((target_clones("avx2", "default"))) void interpolateRun(ShadeBatch
   float* __restrict px = batch.px; float* __restrict py = batch.py; float* __restrict pz = batch.pz;
   float* __restrict nx = batch.nx; float* __restrict ny = batch.ny; float* __restrict nz = batch.nz;
   float* __restrict gx = batch.gx; float* __restrict gy = batch.gy; float* __restrict gz = batch.gz;
-  bool* __restrict back = batch.back;
+  uint32_t* __restrict back = batch.back;
   float* __restrict scale = batch.scale;
   size_t* __restrict pixel = batch.pixel;
   uint16_t* __restrict tilePixel = batch.tilePixel;
@@ -367,7 +367,7 @@ __attribute__((target_clones("avx2", "default"))) void interpolateRun(ShadeBatch
   std::fill_n(gx + o, n, t.geometricNormal.x);
   std::fill_n(gy + o, n, t.geometricNormal.y);
   std::fill_n(gz + o, n, t.geometricNormal.z);
-  std::fill_n(back + o, n, t.backFacing);
+  std::fill_n(back + o, n, t.backFacing ? 1u : 0u);
   std::fill_n(scale + o, n, t.scale);
   const uint16_t firstTilePixel = static_cast<uint16_t>(fy * TileGrid::kTileSize + fx);
   for (int k = 0; k < n; ++k) {

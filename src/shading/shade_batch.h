@@ -49,7 +49,7 @@ struct ShadeBatch {
   float px[kMax], py[kMax], pz[kMax];
   float nx[kMax], ny[kMax], nz[kMax];
   float gx[kMax], gy[kMax], gz[kMax];
-  bool back[kMax];
+  uint32_t back[kMax];  // 0 or 1 (32-bit: a bool lane beside float lanes keeps GCC from vectorising)
   float scale[kMax];
   // Textured materials: UV, its screen derivatives and the object-space position (solid textures).
   bool textured = false;
