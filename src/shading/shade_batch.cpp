@@ -404,25 +404,51 @@ __attribute__((target_clones("avx2", "default"))) void interpolateRun(ShadeBatch
 
 void ShadeBatch::pushRun(const BatchTriangle& t, int fx, int fy, int n, size_t firstPixel) { interpolateRun(*this, t, fx, fy, n, firstPixel); }
 
+namespace {
+// writeShadedPixel's fog and non-finite guard, lane by lane: the view depth z = p · forward, the
+// fogged colour (back into L.cr/cg/cb) and how many lanes were not finite (then black). Fog's
+// exp stays a scalar call per lane (libm's, for the same bits); the rest vectorises.
+__attribute__((target_clones("avx2", "default"))) int fogLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& L, float* z) {
+  const int n = b.count;
+  const Vec3 fw = ctx.view->forward;
+  const Fog& fog = ctx.scene->fog;
+  for (int k = 0; k < n; ++k) z[k] = (b.px[k] * fw.x + b.py[k] * fw.y) + b.pz[k] * fw.z;  // glm::dot's order
+  if (fog.mode != FogMode::None) {
+    float f[N];
+    for (int k = 0; k < n; ++k) f[k] = fogFactor(fog, z[k]);
+    const Rgb fc = fog.color;
+    for (int k = 0; k < n; ++k) {
+      const float g = 1.0f - f[k];
+      L.cr[k] = L.cr[k] * f[k] + fc.x * g;
+      L.cg[k] = L.cg[k] * f[k] + fc.y * g;
+      L.cb[k] = L.cb[k] * f[k] + fc.z * g;
+    }
+  }
+  constexpr float kMax = std::numeric_limits<float>::max();
+  int nonFinite = 0;
+  for (int k = 0; k < n; ++k) {
+    const float r = L.cr[k], g = L.cg[k], bl = L.cb[k];
+    const bool finite = (std::abs(r) <= kMax) & (std::abs(g) <= kMax) & (std::abs(bl) <= kMax);
+    L.cr[k] = pick(finite, r, 0.0f);
+    L.cg[k] = pick(finite, g, 0.0f);
+    L.cb[k] = pick(finite, bl, 0.0f);
+    nonFinite += finite ? 0 : 1;
+  }
+  return nonFinite;
+}
+}  // namespace
+
 void flushShadeBatch(const ShadeContext& ctx, ShadeBatch& batch, Film& film, ShadeCounts& counts) {
   if (batch.count == 0) return;
   Lanes lanes;
   shadeLanes(ctx, batch, lanes, counts.rays);
-  const View& view = *ctx.view;
-  const Fog& fog = ctx.scene->fog;
-  for (int k = 0; k < batch.count; ++k) {
-    const Vec3 p(batch.px[k], batch.py[k], batch.pz[k]);
-    const float z = glm::dot(p, view.forward);
-    Rgb c = applyFog(fog, z, Rgb(lanes.cr[k], lanes.cg[k], lanes.cb[k]));
-    if (!isFinite(c)) {
-      c = Rgb(0.0f);
-      ++counts.nonFinite;
-    }
-    const size_t i = batch.pixel[k];
-    film.color[i] = c;
-    if (!film.depth.empty()) film.depth[i] = z;
-    if (!film.normal.empty()) film.normal[i] = Vec3(lanes.nx[k], lanes.ny[k], lanes.nz[k]);
-  }
+  float z[N];
+  counts.nonFinite += fogLanes(ctx, batch, lanes, z);
+  for (int k = 0; k < batch.count; ++k) film.color[batch.pixel[k]] = Rgb(lanes.cr[k], lanes.cg[k], lanes.cb[k]);
+  if (!film.depth.empty())
+    for (int k = 0; k < batch.count; ++k) film.depth[batch.pixel[k]] = z[k];
+  if (!film.normal.empty())
+    for (int k = 0; k < batch.count; ++k) film.normal[batch.pixel[k]] = Vec3(lanes.nx[k], lanes.ny[k], lanes.nz[k]);
   counts.shaded += batch.count;
   counts.batched += batch.count;
   batch.count = 0;
