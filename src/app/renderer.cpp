@@ -132,6 +132,7 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
     TriangleBins& bins = options.reuseBins ? *options.reuseBins : ownBins;
     if (!plan.rayTracedPrimary) {
       setupAndBinInto(plan.draws, plan.visibilityState, plan.viewport, counters, bins);
+      if (!options.reuseBins) bins.releaseScratch();  // a single render: not held through rasterization
       stats.trianglesIn = counters.trianglesIn;
       stats.frustumCulled = counters.frustumCulled;
       stats.backfaceCulled = counters.backfaceCulled;

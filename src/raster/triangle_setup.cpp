@@ -14,14 +14,6 @@ size_t TriangleBins::triangleCount() const {
 
 namespace {
 
-// A vertex after the vertex stage. x, y, depth and invW are valid only when `clipCode` is 0.
-struct ScreenVertex {
-  int32_t x, y;
-  float depth, invW;
-  uint32_t clipCode;     // near, far, guard band: non-zero means the triangle needs clipping
-  uint32_t frustumCode;  // the view frustum proper, for culling
-};
-
 struct Projector {
   double halfW, halfH;
   // Snap an NDC point to fixed-point screen coordinates (y down). Callers guarantee the
@@ -124,6 +116,7 @@ struct ChunkWriter {
 TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& state, const Viewport& vp, SetupCounters& counters) {
   TriangleBins out;
   setupAndBinInto(draws, state, vp, counters, out);
+  out.releaseScratch();
   return out;
 }
 
@@ -137,7 +130,8 @@ void setupAndBinInto(const std::vector<DrawItem>& draws, const PassState& state,
 
   // Vertex stage: clip-space position, out-codes and, where no clipping is needed, the snapped
   // screen position — once per vertex rather than once per triangle corner.
-  std::vector<FrameVector<ScreenVertex>> screen(draws.size());
+  std::vector<FrameVector<ScreenVertex>>& screen = out.vertexScratch;
+  screen.resize(draws.size());
   for (size_t d = 0; d < draws.size(); ++d) {
     const Mesh& mesh = *draws[d].mesh;
     const Mat4 m = draws[d].clipFromObject;

@@ -32,6 +32,15 @@ struct SetupTriangle {
   uint8_t backFacing;
 };
 
+// A vertex after the vertex stage (set-up's scratch). x, y, depth and invW are valid only when
+// `clipCode` is 0.
+struct ScreenVertex {
+  int32_t x, y;          // fixed point, y down
+  float depth, invW;
+  uint32_t clipCode;     // near, far, guard band: non-zero means the triangle needs clipping
+  uint32_t frustumCode;  // the view frustum proper, for culling
+};
+
 // Barycentric coordinates, with respect to the original triangle, of a clipped triangle's vertices.
 struct ClipRecord {
   Vec3 bary[3];
@@ -67,6 +76,12 @@ struct TriangleBins {
   TileGrid grid;
   std::vector<TriangleChunk> chunks;
 
+  // The vertex stage's output per draw, scratch of set-up. setupAndBinInto keeps it (its pages
+  // are reused by the next frame, like the chunks'); releaseScratch frees it for a render that
+  // does not repeat, so that rasterization does not hold it.
+  std::vector<FrameVector<ScreenVertex>> vertexScratch;
+  void releaseScratch() { std::vector<FrameVector<ScreenVertex>>().swap(vertexScratch); }
+
   const SetupTriangle& triangle(uint32_t id) const { return chunks[id >> kChunkShift].triangles[id & (kMaxTrianglesPerChunk - 1)]; }
   const ClipRecord& clipRecord(uint32_t id, uint32_t clip) const { return chunks[id >> kChunkShift].clips[clip]; }
   size_t triangleCount() const;
@@ -79,8 +94,9 @@ struct TriangleBins {
 
 // Runs vertex transform, culling, clipping, setup and binning for `draws` (parallel, deterministic).
 TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& state, const Viewport& viewport, SetupCounters& counters);
-// The same into `out`, reusing the storage its chunks already have: repeated frames then touch
-// no fresh pages (the first frame's page faults cost more than the set-up itself at 5 M triangles).
+// The same into `out`, reusing the storage its chunks and vertex scratch already have: repeated
+// frames then touch no fresh pages (the first frame's page faults cost more than the set-up
+// itself at 5 M triangles). The scratch stays in `out` (releaseScratch).
 void setupAndBinInto(const std::vector<DrawItem>& draws, const PassState& state, const Viewport& viewport, SetupCounters& counters,
                      TriangleBins& out);
 
