@@ -33,6 +33,7 @@ ClipPlanes guardBand(const Viewport& vp) {
 }
 
 struct ChunkWriter {
+  using TileSpan = TriangleChunk::TileSpan;
   TriangleChunk& chunk;
   const TileGrid& grid;
   const Viewport& vp;
@@ -77,6 +78,45 @@ struct ChunkWriter {
     if (!dropped(area, cullBack, mirrored)) emitKept(t, area, mirrored, clip);
   }
 
+  // emitKept for an unclipped triangle, straight from its screen vertices: the record is written
+  // once, in place. (Built on the stack and copied, perf showed the copy's reloads stalling on
+  // store forwarding at 5 M triangles.)
+  void emitUnclipped(const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& c, uint32_t draw, uint32_t primitive, int64_t area,
+                     bool mirrored) {
+    const bool swap = area < 0;  // reordered to positive area, as emitKept does
+    const ScreenVertex* v[3] = {&a, swap ? &c : &b, swap ? &b : &c};
+    const TileSpan span = pixelSpan(std::min({a.x, b.x, c.x}), std::max({a.x, b.x, c.x}), std::min({a.y, b.y, c.y}), std::max({a.y, b.y, c.y}));
+    if (span.tx0 > span.tx1) { ++degenerate; return; }  // covers no pixel centre
+    SetupTriangle& t = chunk.triangles.emplace_back();  // trivial: nothing is written twice
+    for (int k = 0; k < 3; ++k) {
+      t.x[k] = v[k]->x;
+      t.y[k] = v[k]->y;
+      t.depth[k] = v[k]->depth;
+      t.invW[k] = v[k]->invW;
+    }
+    t.draw = draw;
+    t.primitive = primitive;
+    t.clip = kNotClipped;
+    t.corner[0] = 0;
+    t.corner[1] = swap ? 2 : 1;
+    t.corner[2] = swap ? 1 : 2;
+    t.backFacing = ((area < 0) != mirrored) ? 0 : 1;
+    ++setupCount;
+    chunk.spans.push_back(span);
+  }
+
+  // The tiles of the pixels whose centre lies in the bounding box (x0..x1, y0..y1 in fixed point);
+  // tx0 > tx1 when it holds none.
+  TileSpan pixelSpan(int64_t minX, int64_t maxX, int64_t minY, int64_t maxY) const {
+    const int64_t px0 = std::max<int64_t>(0, ceilDiv(minX - kSubpixelHalf, kSubpixelOne));
+    const int64_t px1 = std::min<int64_t>(vp.width - 1, floorDiv(maxX - kSubpixelHalf, kSubpixelOne));
+    const int64_t py0 = std::max<int64_t>(0, ceilDiv(minY - kSubpixelHalf, kSubpixelOne));
+    const int64_t py1 = std::min<int64_t>(vp.height - 1, floorDiv(maxY - kSubpixelHalf, kSubpixelOne));
+    if (px0 > px1 || py0 > py1) return {1, 0, 0, 0};
+    return {static_cast<uint16_t>(px0 / TileGrid::kTileSize), static_cast<uint16_t>(py0 / TileGrid::kTileSize),
+            static_cast<uint16_t>(px1 / TileGrid::kTileSize), static_cast<uint16_t>(py1 / TileGrid::kTileSize)};
+  }
+
   // Files a triangle that `dropped` kept, of signed area `area`.
   void emitKept(SetupTriangle t, int64_t area, bool mirrored, const ClipRecord* clip) {
     ClipRecord rec;
@@ -90,14 +130,9 @@ struct ChunkWriter {
       if (clip) std::swap(rec.bary[1], rec.bary[2]);
     }
     t.backFacing = front ? 0 : 1;
-    // Pixels whose centre lies in the bounding box.
-    int64_t minX = std::min({t.x[0], t.x[1], t.x[2]}), maxX = std::max({t.x[0], t.x[1], t.x[2]});
-    int64_t minY = std::min({t.y[0], t.y[1], t.y[2]}), maxY = std::max({t.y[0], t.y[1], t.y[2]});
-    int64_t px0 = std::max<int64_t>(0, ceilDiv(minX - kSubpixelHalf, kSubpixelOne));
-    int64_t px1 = std::min<int64_t>(vp.width - 1, floorDiv(maxX - kSubpixelHalf, kSubpixelOne));
-    int64_t py0 = std::max<int64_t>(0, ceilDiv(minY - kSubpixelHalf, kSubpixelOne));
-    int64_t py1 = std::min<int64_t>(vp.height - 1, floorDiv(maxY - kSubpixelHalf, kSubpixelOne));
-    if (px0 > px1 || py0 > py1) { ++degenerate; return; }  // covers no pixel centre
+    const TileSpan span = pixelSpan(std::min({t.x[0], t.x[1], t.x[2]}), std::max({t.x[0], t.x[1], t.x[2]}), std::min({t.y[0], t.y[1], t.y[2]}),
+                                    std::max({t.y[0], t.y[1], t.y[2]}));
+    if (span.tx0 > span.tx1) { ++degenerate; return; }  // covers no pixel centre
     if (clip) {
       t.clip = static_cast<uint32_t>(chunk.clips.size());
       chunk.clips.push_back(rec);
@@ -106,8 +141,7 @@ struct ChunkWriter {
     }
     chunk.triangles.push_back(t);
     ++setupCount;
-    chunk.spans.push_back({static_cast<uint16_t>(px0 / TileGrid::kTileSize), static_cast<uint16_t>(py0 / TileGrid::kTileSize),
-                     static_cast<uint16_t>(px1 / TileGrid::kTileSize), static_cast<uint16_t>(py1 / TileGrid::kTileSize)});
+    chunk.spans.push_back(span);
   }
 };
 
@@ -186,19 +220,17 @@ void setupAndBinInto(const std::vector<DrawItem>& draws, const PassState& state,
       const ScreenVertex &a = sv[i0], &b = sv[i1], &cc = sv[i2];
       if (a.frustumCode & b.frustumCode & cc.frustumCode) { ++culledFrustum; continue; }
       bool cullBack = state.cullBackFaces && !draw.twoSided;
-      SetupTriangle t{};
-      t.draw = static_cast<uint32_t>(d);
-      t.primitive = prim;
-      t.corner[0] = 0; t.corner[1] = 1; t.corner[2] = 2;
       if ((a.clipCode | b.clipCode | cc.clipCode) == 0) {
         // Half of a closed mesh faces away: drop it before building its set-up record.
         const int64_t area = ChunkWriter::area2(a.x, a.y, b.x, b.y, cc.x, cc.y);
         if (writer.dropped(area, cullBack, draw.mirrored)) continue;
-        const ScreenVertex* v[3] = {&a, &b, &cc};
-        for (int k = 0; k < 3; ++k) { t.x[k] = v[k]->x; t.y[k] = v[k]->y; t.depth[k] = v[k]->depth; t.invW[k] = v[k]->invW; }
-        writer.emitKept(t, area, draw.mirrored, nullptr);
+        writer.emitUnclipped(a, b, cc, static_cast<uint32_t>(d), prim, area, draw.mirrored);
         continue;
       }
+      SetupTriangle t{};
+      t.draw = static_cast<uint32_t>(d);
+      t.primitive = prim;
+      t.corner[0] = 0; t.corner[1] = 1; t.corner[2] = 2;
       // Clipping path: redo the transform in double so that huge or non-finite float clip
       // coordinates do not poison the intersection points.
       ++clipped;
