@@ -374,12 +374,13 @@ int main(int argc, char** argv) {
     const std::vector<ShadowCaster> casters = {{scene.meshes[0].get(), Mat4(1.0f)}};
     const Bounds3 bounds = scene.meshes[0]->bounds;
     ShadowMap map;
+    TriangleBins bins;  // the set-up storage, kept across frames as in the main benchmark
     std::vector<double> t;
     tbb::task_arena arena(2);
     arena.execute([&] {
       for (int r = 0; r < repeats + 1; ++r) {
         double t0 = now();
-        map = renderShadowMap(light, eye, casters, bounds);
+        map = renderShadowMap(light, eye, casters, bounds, &bins);
         if (r > 0) t.push_back(now() - t0);
       }
     });

@@ -162,9 +162,10 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
         casters.push_back({inst.mesh, inst.renderFromObject});
         bounds.extend(transformBounds(inst.renderFromObject, inst.mesh->bounds));
       }
+      TriangleBins shadowBins;  // shared by every light's faces: their pages are faulted once
       for (size_t i = 0; i < scene.lights.size(); ++i) {
         if (!plan.shadowMapped[i]) continue;
-        shadowMaps.push_back(renderShadowMap(scene.lights[i], Vec3(shading.lights[i].position), casters, bounds));
+        shadowMaps.push_back(renderShadowMap(scene.lights[i], Vec3(shading.lights[i].position), casters, bounds, &shadowBins));
         shading.shadowMaps[i] = &shadowMaps.back();
         shading.anyShadowMap = true;
         stats.shadowMapFragments += shadowMaps.back().fragments;

@@ -30,7 +30,7 @@ Vec3 anyPerpendicular(const Vec3& f) {
   return glm::normalize(glm::cross(glm::cross(f, a), f)) * -1.0f;  // an "up" roughly towards +Y
 }
 
-void renderFace(ShadowMapFace& f, const std::vector<ShadowCaster>& casters, uint64_t& fragments) {
+void renderFace(ShadowMapFace& f, const std::vector<ShadowCaster>& casters, uint64_t& fragments, TriangleBins& bins) {
   Camera cam;
   cam.projection = f.orthographic ? Projection::Orthographic : Projection::Perspective;
   cam.fovYDegrees = float(glm::degrees(2.0 * std::atan(double(f.tanHalf))));
@@ -49,7 +49,7 @@ void renderFace(ShadowMapFace& f, const std::vector<ShadowCaster>& casters, uint
   PassState state;
   state.cullBackFaces = false;
   SetupCounters counters;
-  TriangleBins bins = setupAndBin(draws, state, Viewport{f.resolution, f.resolution}, counters);
+  setupAndBinInto(draws, state, Viewport{f.resolution, f.resolution}, counters, bins);
   // Not cleared here: every tile writes all of its texels (+∞ where nothing is), in parallel, so
   // the pages of a large map are first touched by the threads that fill them.
   f.distance.resize(size_t(f.resolution) * size_t(f.resolution));
@@ -86,7 +86,8 @@ int shadowMapFaceCount(const Light& light) {
   return 6;
 }
 
-ShadowMap renderShadowMap(const Light& light, const Vec3& position, const std::vector<ShadowCaster>& casters, const Bounds3& bounds) {
+ShadowMap renderShadowMap(const Light& light, const Vec3& position, const std::vector<ShadowCaster>& casters, const Bounds3& bounds,
+                          TriangleBins* reuseBins) {
   ShadowMap map;
   map.settings = light.shadowMap;
   const int res = light.shadowMap.resolution;
@@ -141,7 +142,9 @@ ShadowMap renderShadowMap(const Light& light, const Vec3& position, const std::v
       map.faces.push_back(std::move(f));
     }
   }
-  for (ShadowMapFace& f : map.faces) renderFace(f, casters, map.fragments);
+  TriangleBins ownBins;
+  TriangleBins& bins = reuseBins ? *reuseBins : ownBins;  // one set-up storage for every face
+  for (ShadowMapFace& f : map.faces) renderFace(f, casters, map.fragments, bins);
   return map;
 }
 

@@ -13,6 +13,7 @@
 #include "core/large_buffer.h"
 #include "core/math.h"
 #include "raster/pass_state.h"
+#include "raster/triangle_setup.h"
 #include "scene/scene.h"
 
 namespace glint {
@@ -45,7 +46,10 @@ int shadowMapFaceCount(const Light& light);
 
 // Renders the map of `light` (render-space position, unit direction) over `casters`, whose
 // render-space bounds are `sceneBounds` (directional maps are fitted to them). Tiles in parallel.
-ShadowMap renderShadowMap(const Light& light, const Vec3& position, const std::vector<ShadowCaster>& casters, const Bounds3& sceneBounds);
+// The faces' set-up goes into `reuseBins` when given (storage kept for the caller's next maps:
+// no fresh pages to fault, as with RenderOptions::reuseBins), else into storage of its own.
+ShadowMap renderShadowMap(const Light& light, const Vec3& position, const std::vector<ShadowCaster>& casters, const Bounds3& sceneBounds,
+                          TriangleBins* reuseBins = nullptr);
 
 // Fraction of the light reaching render-space point `p` with unit geometric normal `ng` on the
 // light's side, unit `l` towards the light: 1 lit, 0 shadowed.
