@@ -181,9 +181,8 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
       shading.anyScreenShadow = !screenShadows.empty();
       for (const ScreenShadowLight& slot : screenShadows.lights) {
         const std::string pass = slot.technique == ShadowTechnique::Stencil ? "shadow.stencil" : "shadow.projective";
-        const std::string& name = scene.lights[slot.light].name;
         for (PlannedPass& p : stats.passes)
-          if (p.name == pass && p.reason.find("light " + name + " ") == 0) p.reason += ": " + slot.summary;
+          if (p.name == pass && p.light == int(slot.light)) p.reason += ": " + slot.summary;
       }
       stats.addPhase("shadow.screen.setup", sw.lap());
     }

@@ -113,25 +113,26 @@ RenderPlan makeRenderPlan(const Scene& scene) {
     plan.tracedShadow.push_back(t == ShadowTechnique::RayTraced);
     plan.shadowMapped.push_back(t == ShadowTechnique::ShadowMap && !scene.instances.empty());
     plan.shadowTechnique.push_back(scene.instances.empty() ? ShadowTechnique::None : t);
+    const int li = int(&l - scene.lights.data());
     if (t == ShadowTechnique::Stencil && !scene.instances.empty()) {
       plan.screenShadows = true;
       plan.passes.push_back({"shadow.stencil", fmt::format("light {} casts stencil shadow volumes ({}, {}-bit wrapping counters)", l.name,
                                                            l.stencil.mode == StencilMode::Auto ? "z-pass or z-fail chosen per frame"
-                                                           : l.stencil.mode == StencilMode::ZPass ? "z-pass" : "z-fail", l.stencil.bits)});
+                                                           : l.stencil.mode == StencilMode::ZPass ? "z-pass" : "z-fail", l.stencil.bits), li});
     }
     if (t == ShadowTechnique::Lightmap && !scene.instances.empty())
       plan.passes.push_back({"shadow.lightmap", fmt::format("light {} is light-mapped: diffuse lighting and shadows baked with Embree rays at {:g} texels per unit, {}×{} samples per texel, into {} (cached on disk)",
                                                             l.name, l.lightmap.density, l.lightmap.samples, l.lightmap.samples,
-                                                            l.lightmap.receivers.empty() ? std::string("every object") : fmt::format("{} object part(s)", l.lightmap.receivers.size()))});
+                                                            l.lightmap.receivers.empty() ? std::string("every object") : fmt::format("{} object part(s)", l.lightmap.receivers.size())), li});
     if (t == ShadowTechnique::Projective && !scene.instances.empty()) {
       plan.screenShadows = true;
-      plan.passes.push_back({"shadow.projective", fmt::format("light {} casts projected planar shadows onto {}", l.name, l.projective.receiver)});
+      plan.passes.push_back({"shadow.projective", fmt::format("light {} casts projected planar shadows onto {}", l.name, l.projective.receiver), li});
     }
     shadowLights += t == ShadowTechnique::RayTraced;
     if (plan.shadowMapped.back())
       plan.passes.push_back({"shadow.map", fmt::format("light {} casts shadow-mapped shadows: {} of {}², pcf {}", l.name,
                                                        shadowMapFaceCount(l) == 1 ? "one depth map" : "six depth maps (a cube)",
-                                                       l.shadowMap.resolution, l.shadowMap.pcf)});
+                                                       l.shadowMap.resolution, l.shadowMap.pcf), li});
   }
   std::vector<char> materialUsed(scene.materials.size(), 0);
   for (const Instance& inst : scene.instances) materialUsed[inst.material] = 1;

@@ -14,6 +14,7 @@ namespace glint {
 struct PlannedPass {
   std::string name;    // e.g. "raster.visibility"
   std::string reason;  // why the scene needs it
+  int light = -1;      // the light a per-light pass serves (index into Scene::lights), else −1
 };
 
 struct RenderPlan {

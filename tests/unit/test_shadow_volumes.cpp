@@ -108,6 +108,25 @@ const char* kCameraInShadow = R"({"glint": 1, "film": {"width": 96, "height": 72
   "lights": [{"type": "point", "position": [0, 5, 2.5], "shadow": "stencil"}]})";
 }  // namespace
 
+// Each stencil pass's stated reason gets its own light's per-frame summary, and only that one,
+// even when one light's name begins with the other's ("key" and "key b").
+TEST(StencilShadow, PassReasonsNameTheirOwnLightsChoice) {
+  Scene s = sceneFromText(kCameraInShadow, {R"(lights=[{"name": "key", "type": "point", "position": [0, 5, 2.5], "shadow": "stencil"},
+                                                       {"name": "key b", "type": "point", "position": [0, 5, -6], "shadow": "stencil"}])"});
+  RenderResult r = renderScene(s);
+  std::string reasons;
+  int passes = 0;
+  for (const PlannedPass& p : r.stats.passes) {
+    if (p.name != "shadow.stencil") continue;
+    ++passes;
+    reasons += p.reason + "\n";
+    size_t summaries = 0;  // each begins ": z-pass: …" or ": z-fail: …"
+    for (size_t at = p.reason.find(": z-"); at != std::string::npos; at = p.reason.find(": z-", at + 1)) ++summaries;
+    EXPECT_EQ(summaries, 1u) << p.reason;
+  }
+  EXPECT_EQ(passes, 2) << reasons;
+}
+
 // The camera inside a volume: z-fail (chosen automatically) is right, z-pass is detectably wrong.
 TEST(StencilShadow, CameraInsideAVolumeNeedsZFail) {
   Scene s = sceneFromText(kCameraInShadow);
