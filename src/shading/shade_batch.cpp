@@ -336,8 +336,10 @@ __attribute__((target_clones("avx2", "default"))) void interpolateRun(ShadeBatch
   const float a0 = t.a[0], a1 = t.a[1], a2 = t.a[2], b0 = t.b[0], b1 = t.b[1], b2 = t.b[2], c0 = t.c[0], c1 = t.c[1], c2 = t.c[2];
   const Vec3 p0 = t.position[0], p1 = t.position[1], p2 = t.position[2];
   const Vec3 n0 = t.normal[0], n1 = t.normal[1], n2 = t.normal[2];
-  float w0[ShadeBatch::kMax], w1[ShadeBatch::kMax], w2[ShadeBatch::kMax], winv[ShadeBatch::kMax];  // for the UVs below
-  for (int k = 0; k < n; ++k) {
+  // Whole vectors of 8 lanes (ShadeBatch::kLanes): o + m ≤ kMax + 7.
+  const int m = (n + 7) & ~7;
+  float w0[ShadeBatch::kLanes], w1[ShadeBatch::kLanes], w2[ShadeBatch::kLanes], winv[ShadeBatch::kLanes];  // for the UVs below
+  for (int k = 0; k < m; ++k) {
     const float x = float(fx + k);
     float q0 = maxLane(0.0f, a0 * x + b0 * y + c0);
     float q1 = maxLane(0.0f, a1 * x + b1 * y + c1);
@@ -382,7 +384,7 @@ __attribute__((target_clones("avx2", "default"))) void interpolateRun(ShadeBatch
     const Vec2 t0 = t.uv[0], t1 = t.uv[1], t2 = t.uv[2], uvA = t.uvA, uvB = t.uvB;
     const float sumA = t.sumA, sumB = t.sumB;
     const Vec3 o0 = t.objectPosition[0], o1 = t.objectPosition[1], o2 = t.objectPosition[2];
-    for (int k = 0; k < n; ++k) {
+    for (int k = 0; k < m; ++k) {
       const float q0 = w0[k], q1 = w1[k], q2 = w2[k], inv = winv[k];
       // uv = Σ q_i uv_i; ∂uv/∂x = (Σ a_i uv_i − uv · Σ a_i) / S (shadeTile explains why).
       const float uu = q0 * t0.x + q1 * t1.x + q2 * t2.x;

@@ -41,22 +41,26 @@ struct BatchTriangle {
 
 struct ShadeBatch {
   static constexpr int kMax = 64;  // one tile row
+  // Lane arrays hold kLanes = kMax + 8 entries: pushRun interpolates whole vectors of 8 lanes
+  // (runs are 1–5 pixels on fine meshes, which would leave the loop in its scalar remainder);
+  // lanes past the run are scratch that the next run overwrites, and only `count` are shaded.
+  static constexpr int kLanes = kMax + 8;
   const Material* material = nullptr;
   int count = 0;
   // Render-space position; the interpolated (not yet unit) shading normal, the unit geometric
   // normal it falls back to when it vanishes, and whether the surface is seen from behind (both
   // then flip) — normalised in the batch as shadeTile does per pixel.
-  float px[kMax], py[kMax], pz[kMax];
-  float nx[kMax], ny[kMax], nz[kMax];
-  float gx[kMax], gy[kMax], gz[kMax];
-  uint32_t back[kMax];  // 0 or 1 (32-bit: a bool lane beside float lanes keeps GCC from vectorising)
-  float scale[kMax];
+  float px[kLanes], py[kLanes], pz[kLanes];
+  float nx[kLanes], ny[kLanes], nz[kLanes];
+  float gx[kLanes], gy[kLanes], gz[kLanes];
+  uint32_t back[kLanes];  // 0 or 1 (32-bit: a bool lane beside float lanes keeps GCC from vectorising)
+  float scale[kLanes];
   // Textured materials: UV, its screen derivatives and the object-space position (solid textures).
   bool textured = false;
-  float u[kMax], v[kMax], dudx[kMax], dvdx[kMax], dudy[kMax], dvdy[kMax];
-  float ox[kMax], oy[kMax], oz[kMax];
-  size_t pixel[kMax];       // film index
-  uint16_t tilePixel[kMax];  // index in the tile (TileTarget layout): the screen-space shadow masks
+  float u[kLanes], v[kLanes], dudx[kLanes], dvdx[kLanes], dudy[kLanes], dvdy[kLanes];
+  float ox[kLanes], oy[kLanes], oz[kLanes];
+  size_t pixel[kLanes];       // film index
+  uint16_t tilePixel[kLanes];  // index in the tile (TileTarget layout): the screen-space shadow masks
   const uint8_t* screenLit = nullptr;  // the tile's masks (shadeTile's screenLit), null without
 
   bool full() const { return count == kMax; }
