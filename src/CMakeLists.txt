@@ -47,9 +47,12 @@ add_library(glint_core STATIC
   app/progress.cpp
   app/stats.cpp
 )
-# The batched shading kernel's lane loops vectorize only if sqrt need not set errno (its inputs are
-# sums of squares, never negative: the results are the same).
+# The lane loops of the batched shading kernel and of the lane-wise texture lookups vectorize only
+# if sqrt need not set errno (its inputs are sums of squares, never negative): results are the same.
 set_source_files_properties(shading/shade_batch.cpp PROPERTIES COMPILE_OPTIONS -fno-math-errno)
+# The lane-wise texture lookups' floor vectorizes (AVX2 vroundps) only if floating-point
+# exceptions need not be preserved: Glint never reads the exception flags, and no value changes.
+set_source_files_properties(texture/sampler.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 target_include_directories(glint_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(glint_core PUBLIC GLINT_VERSION="${PROJECT_VERSION}"
   GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)

@@ -222,11 +222,32 @@ constexpr int K = kMaxTextureLanes;
 // same operations, the texel decode dispatched once for all lanes and the weighting as vector
 // loops. res[c][k] is channel c (RGBA). (File-local: see shade_batch.cpp on target_clones.)
 __attribute__((target_clones("avx2", "default"))) void bilinearLanes(const TextureImage& img, const SamplerSettings& s, int n,
-                                                                    const MipLevel* const* levels, const float* u, const float* v,
+                                                                    const MipLevel* const* levels, const float* __restrict u, const float* __restrict v,
                                                                     float (&res)[4][K]) {
   int x0[K] = {}, x1[K] = {}, y0[K] = {}, y1[K] = {};  // (zeroed: GCC cannot see that n lanes are written)
   float fx[K], fy[K];
-  for (int k = 0; k < n; ++k) {
+  // Repeat on a power-of-two texture (every level a power of two): the same operations as below
+  // (reduce: u − ⌊u⌋ of a finite u; wrapTexel: the mask), as a loop GCC vectorises.
+  const bool pow2 = (img.width() & (img.width() - 1)) == 0 && (img.height() & (img.height() - 1)) == 0;
+  if (pow2 && s.wrapU == WrapMode::Repeat && s.wrapV == WrapMode::Repeat) {
+    int ws[K], hs[K];
+    for (int k = 0; k < n; ++k) {
+      ws[k] = levels[k]->width;
+      hs[k] = levels[k]->height;
+    }
+    for (int k = 0; k < n; ++k) {
+      const float x = (u[k] - std::floor(u[k])) * float(ws[k]) - 0.5f, y = (v[k] - std::floor(v[k])) * float(hs[k]) - 0.5f;
+      const float xf = std::floor(x), yf = std::floor(y);
+      fx[k] = x - xf;
+      fy[k] = y - yf;
+      const int ix = int(xf), iy = int(yf);
+      x0[k] = ix & (ws[k] - 1);
+      x1[k] = (ix + 1) & (ws[k] - 1);
+      y0[k] = iy & (hs[k] - 1);
+      y1[k] = (iy + 1) & (hs[k] - 1);
+    }
+  }
+  else for (int k = 0; k < n; ++k) {
     const int w = levels[k]->width, h = levels[k]->height;
     const float x = reduce(u[k], s.wrapU) * float(w) - 0.5f, y = reduce(v[k], s.wrapV) * float(h) - 0.5f;
     const float xf = std::floor(x), yf = std::floor(y);
@@ -257,6 +278,23 @@ __attribute__((target_clones("avx2", "default"))) void blendLanes(int m, const i
     }
 }
 
+// textureLod + bias lane by lane: ρ in a vector loop (finiteOrZero, texelLengthSquared's
+// doubles, the one square root), then log2f per lane (libm's, for the same bits).
+__attribute__((target_clones("avx2", "default"))) void lodLanes(const TextureImage& img, const SamplerSettings& s, int n,
+                                                               const TextureLanes& in, float* lambda) {
+  constexpr float kMax = std::numeric_limits<float>::max();
+  const float w = float(img.width()), h = float(img.height());
+  float rho[K];
+  for (int k = 0; k < n; ++k) {
+    const bool finite = (std::abs(in.dudx[k]) <= kMax) & (std::abs(in.dvdx[k]) <= kMax) & (std::abs(in.dudy[k]) <= kMax) &
+                        (std::abs(in.dvdy[k]) <= kMax);
+    const double ax = double(pick(finite, in.dudx[k], 0.0f) * w), ay = double(pick(finite, in.dvdx[k], 0.0f) * h);
+    const double bx = double(pick(finite, in.dudy[k], 0.0f) * w), by = double(pick(finite, in.dvdy[k], 0.0f) * h);
+    rho[k] = float(std::sqrt(std::max(ax * ax + ay * ay, bx * bx + by * by)));
+  }
+  for (int k = 0; k < n; ++k) lambda[k] = (rho[k] > 0.0f ? std::log2(rho[k]) : -std::numeric_limits<float>::infinity()) + s.lodBias;
+}
+
 }  // namespace
 
 void sampleTextureLanes(const TextureImage& image, const SamplerSettings& s, int n, const TextureLanes& in, TexelLanes& out) {
@@ -277,14 +315,18 @@ void sampleTextureLanes(const TextureImage& image, const SamplerSettings& s, int
   float f[K];
   const int last = image.levelCount() - 1;
   int deepest = 0;
+  constexpr float kMax = std::numeric_limits<float>::max();
   for (int k = 0; k < n; ++k) {
-    const bool finite = std::isfinite(in.u[k]) && std::isfinite(in.v[k]);
-    u[k] = finite ? in.u[k] : 0.0f;
-    v[k] = finite ? in.v[k] : 0.0f;
+    const bool finite = (std::abs(in.u[k]) <= kMax) & (std::abs(in.v[k]) <= kMax);
+    u[k] = pick(finite, in.u[k], 0.0f);
+    v[k] = pick(finite, in.v[k], 0.0f);
+  }
+  float lambdas[K];
+  if (s.filter != FilterMode::Bilinear) lodLanes(image, s, n, in, lambdas);
+  for (int k = 0; k < n; ++k) {
     lo[k] = 0;
     if (s.filter == FilterMode::Bilinear) continue;
-    const UvDerivatives d = finiteOrZero({Vec2(in.dudx[k], in.dvdx[k]), Vec2(in.dudy[k], in.dvdy[k])});
-    const float lambda = textureLod(image, d) + s.lodBias;
+    const float lambda = lambdas[k];
     if (s.filter == FilterMode::NearestMip) {
       if (lambda > 0.5f) lo[k] = lambda >= float(last) ? last : std::min(last, int(std::ceil(lambda + 0.5f)) - 1);
     } else if (!(lambda > 0.0f) || last == 0) {
