@@ -7,7 +7,12 @@ namespace glint {
 
 std::string SourceLocation::format() const {
   std::string s = origin.empty() ? std::string("<input>") : origin;
-  if (line > 0) s += ":" + std::to_string(line) + ":" + std::to_string(column);
+  if (line > 0) {  // appended piece by piece: GCC 12 warns falsely (-Wrestrict, bug 105329) on ":" + std::to_string(…)
+    s += ':';
+    s += std::to_string(line);
+    s += ':';
+    s += std::to_string(column);
+  }
   s += ":";
   if (!jsonPath.empty()) s += " at " + jsonPath + ":";
   return s;
