@@ -135,7 +135,8 @@ std::vector<LightmapJob> prepareLightmaps(const Scene& scene, const RenderPlan& 
       job.maps->perInstance[i] = std::make_unique<Lightmap>(makeLightmapAtlas(mesh, renderFromObject, light.lightmap.density, light.lightmap.maxSize, scene.instances[i].name));
     }
     job.key = bakeKey(scene, light);
-    job.loaded = loadCached(job, options);
+    job.shared = options.lightmapsFrom && options.lightmapsFrom->fill(job);
+    job.loaded = job.shared || loadCached(job, options);
     jobs.push_back(std::move(job));
   }
   return jobs;
@@ -214,8 +215,31 @@ uint64_t bakeLightmaps(std::vector<LightmapJob>& jobs, const Scene& scene, const
       if (lm->fromTexcoord1) dilateLightmap(*lm, 2);
     }
     storeCached(job, options);
+    if (options.lightmapsInto) options.lightmapsInto->keep(job);
   }
   return rays;
+}
+
+bool LightmapMemory::fill(LightmapJob& job) const {
+  auto it = bakes_.find(job.key);
+  if (it == bakes_.end() || it->second.size() != job.maps->perInstance.size()) return false;
+  for (size_t i = 0; i < it->second.size(); ++i) {
+    const Lightmap* m = job.maps->perInstance[i].get();
+    if ((m ? m->texels.size() : 0) != it->second[i].size()) return false;  // another atlas under a colliding key: bake
+  }
+  for (size_t i = 0; i < it->second.size(); ++i)
+    if (Lightmap* m = job.maps->perInstance[i].get()) m->texels = it->second[i];
+  return true;
+}
+
+void LightmapMemory::keep(const LightmapJob& job) {
+  std::vector<std::vector<Vec4>> texels;
+  for (const auto& m : job.maps->perInstance) texels.push_back(m ? m->texels : std::vector<Vec4>{});
+  bakes_.emplace(job.key, std::move(texels));
+}
+
+void LightmapMemory::merge(LightmapMemory&& other) {
+  for (auto& [key, texels] : other.bakes_) bakes_.emplace(key, std::move(texels));
 }
 
 }  // namespace glint

@@ -7,6 +7,7 @@
 // reproducible whatever the cache holds). Materials are not in the key: the diffuse colour is
 // applied at shading, so material sweeps reuse the bake.
 #pragma once
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -20,8 +21,26 @@ struct LightmapJob {
   uint32_t light = 0;
   std::unique_ptr<LightLightmaps> maps;
   uint64_t key = 0;
-  bool loaded = false;  // filled from the cache
+  bool loaded = false;  // filled from the cache (the disk's, or a sweep's LightmapMemory)
+  bool shared = false;  // … from the sweep's memory
   int texcoord1Used = 0, texcoord1Rejected = 0;  // objects baked on their TEXCOORD_1 unwrap, or not (overlapping / outside [0, 1]²)
+};
+
+// Bakes kept in memory by a compare sweep for its later variants: the texels of every baked
+// instance, by bake key (the disk cache's key, which holds everything the texels depend on: a hit
+// gives the bits a fresh bake would). Renders read RenderOptions::lightmapsFrom and add their own
+// bakes to RenderOptions::lightmapsInto; the sweep merges a variant's bakes only after all its
+// repeats, so a variant's repeats all bake, or all reuse an earlier variant's bake.
+class LightmapMemory {
+ public:
+  // Fills job's texels from a kept bake of job.key with the same atlas; false if there is none.
+  bool fill(LightmapJob& job) const;
+  void keep(const LightmapJob& job);
+  void merge(LightmapMemory&& other);
+  size_t size() const { return bakes_.size(); }
+
+ private:
+  std::map<uint64_t, std::vector<std::vector<Vec4>>> bakes_;  // per instance (empty: not baked)
 };
 
 // Atlases and keys for every light-mapped light, and the cached texels where the cache has them.

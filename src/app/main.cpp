@@ -171,10 +171,12 @@ int cmdCompare(SweepOptions opt, const std::vector<std::string>& varies) {
   std::cout << fmt::format("reference: {:.2f} ms\n", r.referenceSeconds * 1e3);
   for (size_t i = 0; i < r.variants.size(); ++i) {
     const auto& v = r.variants[i];
-    std::cout << fmt::format("[{}]{} {}: {:.2f} ms  {}\n", i, v.pareto ? " *" : "", v.label, v.seconds * 1e3, formatErrors(v.errors));
+    std::cout << fmt::format("[{}]{} {}: {:.2f} ms{}  {}\n", i, v.pareto ? " *" : "", v.label, v.seconds * 1e3,
+                             v.lightmapsShared ? " (light-map bake shared)" : "", formatErrors(v.errors));
   }
   if (r.imagesDecoded > 0)
     std::cout << fmt::format("shared: {} image file(s) decoded once, reused by {} load(s)\n", r.imagesDecoded, r.imageLoadsShared);
+  if (r.lightmapBakesShared > 0) std::cout << fmt::format("shared: {} light-map bake(s) reused by later variants\n", r.lightmapBakesShared);
   std::cout << "wrote " << opt.outDir << "/results.csv, results.json, report.html (* = Pareto-optimal)\n";
   return kExitOk;
 }

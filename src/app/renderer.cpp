@@ -196,6 +196,7 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
       for (const LightmapJob& j : lightmaps) {
         bake |= !j.loaded;
         stats.lightmapsLoaded += j.loaded;
+        stats.lightmapsShared += j.shared;
         for (const auto& m : j.maps->perInstance) stats.lightmapTexels += m ? m->texels.size() : 0;
       }
       stats.addPhase("lightmap.prepare", sw.lap());

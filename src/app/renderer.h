@@ -20,6 +20,8 @@ struct RenderOptions {
   bool batchedShading = true;                      // SIMD batches for plain Blinn-Phong (shade_batch.h); off: per pixel, same bits
   class TracerCache* tracers = nullptr;            // share BVHs with other renders (glint compare); null: build each
   struct TriangleBins* reuseBins = nullptr;        // storage for the visibility pass's bins kept across renders (repeated frames)
+  const class LightmapMemory* lightmapsFrom = nullptr;  // light-map bakes of earlier renders (glint compare); null: none
+  class LightmapMemory* lightmapsInto = nullptr;        // where this render keeps the bakes it makes; null: nowhere
 };
 
 struct RenderStats {
@@ -29,7 +31,8 @@ struct RenderStats {
   uint64_t fragmentsBatched = 0;  // of fragmentsShaded: through SIMD batches (shade_batch.h)
   uint64_t shadowRays = 0, reflectionRays = 0, primaryRays = 0, shadowMapFragments = 0, stencilFragments = 0;
   uint64_t lightmapTexels = 0, lightmapRays = 0;  // texels baked or loaded; rays spent baking (0 on a cache hit)
-  int lightmapsLoaded = 0, lightmapsBaked = 0;     // per light: from the disk cache, or baked now
+  int lightmapsLoaded = 0, lightmapsBaked = 0;     // per light: from the disk cache (or an earlier render's bake), or baked now
+  int lightmapsShared = 0;                         // of lightmapsLoaded: from RenderOptions::lightmapsFrom
   int threads = 0;
   bool embreeDeviceCreated = false;
   bool bvhReused = false;  // the BVH came from RenderOptions::tracers, built by an earlier render

@@ -24,7 +24,7 @@ nlohmann::json statsToJson(const RenderStats& s, const std::vector<std::pair<std
   j["fragments"] = {{"rasterized", s.fragmentsRasterized}, {"shaded", s.fragmentsShaded}, {"shaded_in_batches", s.fragmentsBatched}, {"non_finite_repaired", s.nonFinitePixels},
                     {"shadow_map", s.shadowMapFragments}, {"stencil", s.stencilFragments}};
   j["rays"] = {{"shadow", s.shadowRays}, {"reflection", s.reflectionRays}, {"primary", s.primaryRays}, {"lightmap_bake", s.lightmapRays}};
-  j["lightmaps"] = {{"texels", s.lightmapTexels}, {"loaded_from_cache", s.lightmapsLoaded}, {"baked", s.lightmapsBaked}};
+  j["lightmaps"] = {{"texels", s.lightmapTexels}, {"loaded_from_cache", s.lightmapsLoaded}, {"shared_from_earlier_render", s.lightmapsShared}, {"baked", s.lightmapsBaked}};
   j["peak_memory_bytes"] = peakResidentBytes();
   nlohmann::json passes = nlohmann::json::array();
   for (const auto& p : s.passes) passes.push_back({{"name", p.name}, {"reason", p.reason}});

@@ -9,6 +9,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
+#include "app/lightmap_pass.h"
 #include "app/renderer.h"
 #include "app/tracer_cache.h"
 #include "compare/image_files.h"
@@ -80,7 +81,10 @@ void buildMipsFilteredBy(const Scene& s) {
 }
 
 // Renders `repeat` times; returns the film of the last render and the median timings.
-Film timedRender(const Scene& scene, int repeat, int threads, TracerCache& tracers, double& seconds, std::vector<std::pair<std::string, double>>& phases) {
+// Light-map bakes are read from `earlierBakes` (other variants'), and kept into `ownBakes`: never
+// read back by this variant's own repeats, which all do the same work.
+Film timedRender(const Scene& scene, int repeat, int threads, TracerCache& tracers, double& seconds, std::vector<std::pair<std::string, double>>& phases,
+                 const LightmapMemory* earlierBakes = nullptr, LightmapMemory* ownBakes = nullptr, int* lightmapsShared = nullptr) {
   Film film;
   std::vector<double> totals;
   std::map<std::string, std::vector<double>> perPhase;
@@ -89,8 +93,11 @@ Film timedRender(const Scene& scene, int repeat, int threads, TracerCache& trace
     RenderOptions o;
     o.threads = threads;
     o.tracers = &tracers;
+    o.lightmapsFrom = earlierBakes;
+    o.lightmapsInto = ownBakes;
     auto t0 = std::chrono::steady_clock::now();
     RenderStats st = renderInto(scene, o, film);
+    if (lightmapsShared) *lightmapsShared = st.lightmapsShared;
     totals.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     for (const auto& [name, sec] : st.phaseSeconds) {
       if (!perPhase.count(name)) order.push_back(name);
@@ -162,12 +169,18 @@ SweepResult runSweep(const SweepOptions& opt) {
   writeExr(refFilm, PixelType::Float, (fs::path(opt.outDir) / res.referenceExr).string(), meta);
   writePreviewPng(refFilm, (fs::path(opt.outDir) / res.referencePreview).string());
 
+  // Light-map bakes, shared by later variants whose bake inputs are the same (a material or fog
+  // sweep over light-mapped lights); a variant's own bakes join after all its repeats.
+  LightmapMemory bakes;
   for (size_t i = 0; i < combos.size(); ++i) {
     VariantResult v;
     v.overrides = combos[i];
     for (const auto& [k, val] : combos[i]) v.label += (v.label.empty() ? "" : ", ") + k + "=" + val;
     if (!opt.quiet) std::fprintf(stderr, "compare: [%zu/%zu] %s\n", i + 1, combos.size(), v.label.c_str());
-    Film film = timedRender(scenes[i], res.repeat, opt.threads, tracers, v.seconds, v.phases);
+    LightmapMemory ownBakes;
+    Film film = timedRender(scenes[i], res.repeat, opt.threads, tracers, v.seconds, v.phases, &bakes, &ownBakes, &v.lightmapsShared);
+    bakes.merge(std::move(ownBakes));
+    res.lightmapBakesShared += size_t(v.lightmapsShared);
     RgbImage img = imageOf(film);
     v.errors = compareImages(img, ref, res.threshold);
     v.exr = fmt::format("variant-{:02}.exr", i);
@@ -190,7 +203,7 @@ SweepResult runSweep(const SweepOptions& opt) {
   j["repeat"] = res.repeat;
   j["threshold"] = res.threshold;
   j["relmse_epsilon"] = kRelMseEpsilon;
-  j["shared"] = {{"images_decoded", res.imagesDecoded}, {"image_loads_shared", res.imageLoadsShared}};
+  j["shared"] = {{"images_decoded", res.imagesDecoded}, {"image_loads_shared", res.imageLoadsShared}, {"lightmap_bakes_shared", res.lightmapBakesShared}};
   j["variants"] = nlohmann::ordered_json::array();
   // RFC 4180: a quoted field doubles its quotes (labels hold JSON values such as {"technique": …}).
   auto csvField = [](const std::string& f) {
@@ -209,7 +222,7 @@ SweepResult runSweep(const SweepOptions& opt) {
     j["variants"].push_back({{"label", v.label}, {"overrides", ov}, {"seconds", v.seconds}, {"phases", phases},
                              {"rmse", e.rmse}, {"psnr_db", e.psnr}, {"relmse", e.relMse}, {"max_abs", e.maxAbs},
                              {"percent_above", e.percentAbove}, {"flip", e.flip}, {"ssim", e.ssim}, {"pareto", v.pareto},
-                             {"exr", v.exr}, {"heatmap", v.heatmap}});
+                             {"exr", v.exr}, {"heatmap", v.heatmap}, {"lightmaps_shared", v.lightmapsShared}});
   }
   auto writeText = [&](const std::string& name, const std::string& text) {
     writeAtomically((fs::path(opt.outDir) / name).string(), [&](const std::string& tmp) {

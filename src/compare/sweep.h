@@ -29,6 +29,7 @@ struct VariantResult {
   ImageErrors errors;
   std::string exr, heatmap, preview;                    // file names inside the output folder
   bool pareto = false;
+  int lightmapsShared = 0;                              // lights whose bake came from an earlier variant (its time holds no bake)
 };
 
 struct SweepResult {
@@ -40,6 +41,8 @@ struct SweepResult {
   // What the variants shared instead of redoing: image files decoded once for the whole sweep,
   // and the loads that reused them.
   size_t imagesDecoded = 0, imageLoadsShared = 0;
+  // Light-map bakes reused by a later variant with the same bake inputs (e.g. a material sweep).
+  size_t lightmapBakesShared = 0;
 };
 
 SweepResult runSweep(const SweepOptions& options);

@@ -12,6 +12,8 @@
 #include "compare/image_files.h"
 #include "compare/report_html.h"
 #include "compare/sweep.h"
+#include "scene/overrides.h"
+#include "scene/scene_parser.h"
 #include "texture/image_cache.h"
 #include "test_helpers.h"
 
@@ -249,6 +251,45 @@ TEST(Compare, VariantsShareDecodedImages) {
   std::ifstream in(fs::path(o.outDir) / "results.json");
   auto j = nlohmann::json::parse(in);
   EXPECT_EQ(j["shared"]["images_decoded"], 1);
+}
+
+// A material sweep over a light-mapped light bakes once: later variants with the same bake inputs
+// reuse the texels (their times hold no bake), and their images are the bits a fresh render
+// gives. Each variant's repeats do the same work (the first variant bakes in both).
+TEST(Compare, VariantsShareLightmapBakes) {
+  SweepOptions o;
+  o.scenePath = sourcePath("scenes/shadows-lightmap.json");
+  o.outDir = outputPath("compare-shared-lightmaps");
+  o.vary = {{"materials.warm.diffuse", {"[0.8, 0.5, 0.3]", "[0.2, 0.9, 0.4]", "0.5"}}};
+  o.repeat = 2;
+  o.quiet = true;
+  SweepResult r = runSweep(o);
+  ASSERT_EQ(r.variants.size(), 3u);
+  EXPECT_EQ(r.lightmapBakesShared, 2u);
+  auto baked = [](const VariantResult& v) {
+    for (const auto& [name, s] : v.phases)
+      if (name == "lightmap.bake") return true;
+    return false;
+  };
+  EXPECT_EQ(r.variants[0].lightmapsShared, 0);
+  EXPECT_TRUE(baked(r.variants[0])) << "both repeats of the first variant bake";
+  for (size_t i = 1; i < 3; ++i) {
+    EXPECT_EQ(r.variants[i].lightmapsShared, 1) << i;
+    EXPECT_FALSE(baked(r.variants[i])) << i;
+  }
+  // The last variant against a render of its own, with nothing shared.
+  ParseOptions po;
+  po.overrides.push_back(parseOverride("materials.warm.diffuse=0.5"));
+  const Film fresh = renderScene(loadScene(o.scenePath, po)).film;
+  const Image written = readExrRgb((fs::path(o.outDir) / r.variants[2].exr).string());
+  ASSERT_EQ(written.rgb.size(), fresh.color.size() * 3);
+  size_t differ = 0;
+  for (size_t i = 0; i < fresh.color.size(); ++i)
+    for (int c = 0; c < 3; ++c) differ += written.rgb[3 * i + size_t(c)] != fresh.color[i][c];
+  EXPECT_EQ(differ, 0u);
+  std::ifstream in(fs::path(o.outDir) / "results.json");
+  auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["shared"]["lightmap_bakes_shared"], 2);
 }
 
 // The cache hands out one image per file and decoding; a different decoding, or a file rewritten
