@@ -2,7 +2,9 @@
 // GCC should turn into SIMD code.
 #pragma once
 #include <bit>
+#include <cmath>
 #include <cstdint>
+#include <limits>
 
 namespace glint {
 
@@ -15,5 +17,8 @@ inline float pick(bool c, float a, float b) {
 }
 // std::max(a, b), which is (a < b) ? b : a (and glm::max), as a pick.
 inline float maxLane(float a, float b) { return pick(a < b, b, a); }
+// std::isfinite(x) as a comparison that vectorises: |x| ≤ FLT_MAX is false for ±∞ and NaN.
+// Combine several with `&` on bool variables (not `&&`, which may branch).
+inline bool finiteLane(float x) { return std::abs(x) <= std::numeric_limits<float>::max(); }
 
 }  // namespace glint

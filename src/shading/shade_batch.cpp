@@ -426,11 +426,11 @@ __attribute__((target_clones("avx2", "default"))) int fogLanes(const ShadeContex
       L.cb[k] = L.cb[k] * f[k] + fc.z * g;
     }
   }
-  constexpr float kMax = std::numeric_limits<float>::max();
   int nonFinite = 0;
   for (int k = 0; k < n; ++k) {
     const float r = L.cr[k], g = L.cg[k], bl = L.cb[k];
-    const bool finite = (std::abs(r) <= kMax) & (std::abs(g) <= kMax) & (std::abs(bl) <= kMax);
+    const bool fr = finiteLane(r), fg = finiteLane(g), fb = finiteLane(bl);
+    const bool finite = fr & fg & fb;
     L.cr[k] = pick(finite, r, 0.0f);
     L.cg[k] = pick(finite, g, 0.0f);
     L.cb[k] = pick(finite, bl, 0.0f);

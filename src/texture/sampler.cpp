@@ -282,12 +282,11 @@ __attribute__((target_clones("avx2", "default"))) void blendLanes(int m, const i
 // doubles, the one square root), then log2f per lane (libm's, for the same bits).
 __attribute__((target_clones("avx2", "default"))) void lodLanes(const TextureImage& img, const SamplerSettings& s, int n,
                                                                const TextureLanes& in, float* lambda) {
-  constexpr float kMax = std::numeric_limits<float>::max();
   const float w = float(img.width()), h = float(img.height());
   float rho[K];
   for (int k = 0; k < n; ++k) {
-    const bool finite = (std::abs(in.dudx[k]) <= kMax) & (std::abs(in.dvdx[k]) <= kMax) & (std::abs(in.dudy[k]) <= kMax) &
-                        (std::abs(in.dvdy[k]) <= kMax);
+    const bool fa = finiteLane(in.dudx[k]), fb = finiteLane(in.dvdx[k]), fc = finiteLane(in.dudy[k]), fd = finiteLane(in.dvdy[k]);
+    const bool finite = fa & fb & fc & fd;
     const double ax = double(pick(finite, in.dudx[k], 0.0f) * w), ay = double(pick(finite, in.dvdx[k], 0.0f) * h);
     const double bx = double(pick(finite, in.dudy[k], 0.0f) * w), by = double(pick(finite, in.dvdy[k], 0.0f) * h);
     rho[k] = float(std::sqrt(std::max(ax * ax + ay * ay, bx * bx + by * by)));
@@ -315,9 +314,9 @@ void sampleTextureLanes(const TextureImage& image, const SamplerSettings& s, int
   float f[K];
   const int last = image.levelCount() - 1;
   int deepest = 0;
-  constexpr float kMax = std::numeric_limits<float>::max();
   for (int k = 0; k < n; ++k) {
-    const bool finite = (std::abs(in.u[k]) <= kMax) & (std::abs(in.v[k]) <= kMax);
+    const bool fu = finiteLane(in.u[k]), fv = finiteLane(in.v[k]);
+    const bool finite = fu & fv;
     u[k] = pick(finite, in.u[k], 0.0f);
     v[k] = pick(finite, in.v[k], 0.0f);
   }
@@ -347,12 +346,12 @@ void sampleTextureLanes(const TextureImage& image, const SamplerSettings& s, int
   // Level pointers; asking for a level above 0 builds the pyramid, as sampleTexture would.
   const MipLevel* byLevel[32];
   for (int j = 0; j <= deepest; ++j) byLevel[j] = &image.level(j);
-  const MipLevel* levels[K];
+  const MipLevel* levels[K] = {};
   for (int k = 0; k < n; ++k) levels[k] = byLevel[lo[k]];
   float a[4][K];
   bilinearLanes(image, s, n, levels, u, v, a);
   if (twoCount > 0) {
-    float u2[K], v2[K], b[4][K];
+    float u2[K] = {}, v2[K] = {}, b[4][K];  // (zeroed: GCC cannot see that twoCount lanes are written)
     for (int j = 0; j < twoCount; ++j) {
       const int k = two[j];
       levels[j] = byLevel[lo[k] + 1];
