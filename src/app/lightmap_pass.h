@@ -37,7 +37,6 @@ class LightmapMemory {
   bool fill(LightmapJob& job) const;
   void keep(const LightmapJob& job);
   void merge(LightmapMemory&& other);
-  size_t size() const { return bakes_.size(); }
 
  private:
   std::map<uint64_t, std::vector<std::vector<Vec4>>> bakes_;  // per instance (empty: not baked)

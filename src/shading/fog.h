@@ -27,11 +27,16 @@ inline T fogFactor(const Fog& fog, T z) {
   return f < T(1e-30) ? T(0) : f;
 }
 
+// c' = f·c + (1 − f)·fog_color, per channel (V a colour, or one channel of it).
+template <class T, class V>
+inline V fogBlend(const V& color, const V& fogColor, T f) {
+  return color * f + fogColor * (T(1) - f);
+}
+
 template <class T, class V>
 inline V applyFog(const Fog& fog, T z, const V& color) {
   if (fog.mode == FogMode::None) return color;
-  T f = fogFactor(fog, z);
-  return color * f + V(fog.color) * (T(1) - f);
+  return fogBlend(color, V(fog.color), fogFactor(fog, z));
 }
 
 }  // namespace glint

@@ -420,10 +420,9 @@ __attribute__((target_clones("avx2", "default"))) int fogLanes(const ShadeContex
     for (int k = 0; k < n; ++k) f[k] = fogFactor(fog, z[k]);
     const Rgb fc = fog.color;
     for (int k = 0; k < n; ++k) {
-      const float g = 1.0f - f[k];
-      L.cr[k] = L.cr[k] * f[k] + fc.x * g;
-      L.cg[k] = L.cg[k] * f[k] + fc.y * g;
-      L.cb[k] = L.cb[k] * f[k] + fc.z * g;
+      L.cr[k] = fogBlend(L.cr[k], fc.x, f[k]);
+      L.cg[k] = fogBlend(L.cg[k], fc.y, f[k]);
+      L.cb[k] = fogBlend(L.cb[k], fc.z, f[k]);
     }
   }
   int nonFinite = 0;

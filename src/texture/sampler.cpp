@@ -74,29 +74,48 @@ double texelLengthSquared(const TextureImage& img, Vec2 d) {
 }
 float texelLength(const TextureImage& img, Vec2 d) { return float(std::sqrt(texelLengthSquared(img, d))); }
 
+// ρ = max(|dx|, |dy|) in level-0 texels, with one square root: the rounded square root is
+// monotonic, so the root of the larger square is exactly the larger of the two roots.
+inline float footprintRho(const TextureImage& img, Vec2 dx, Vec2 dy) {
+  return float(std::sqrt(std::max(texelLengthSquared(img, dx), texelLengthSquared(img, dy))));
+}
+// λ = log2 ρ. ρ = 0 (no derivatives) is pure magnification: −∞, handled as λ ≤ 0 by every filter.
+inline float lodOfRho(float rho) { return rho > 0.0f ? std::log2(rho) : -std::numeric_limits<float>::infinity(); }
+
 UvDerivatives finiteOrZero(UvDerivatives d) {
   if (!isFinite(d.dx) || !isFinite(d.dy)) return {};
   return d;
 }
 
-Vec4 trilinearAt(const TextureImage& img, const SamplerSettings& s, Vec2 uv, float lambda) {
+// The levels trilinear filtering reads at λ, for a chain of levels 0…last: `level`, and when f > 0
+// also level + 1 with weight f.
+struct TrilinearLevels {
+  int level = 0;
+  float f = 0.0f;
+};
+TrilinearLevels trilinearLevels(float lambda, int last) {
   // λ ≤ 0 magnifies: OpenGL switches to the magnification filter, bilinear on level 0.
-  const int last = img.levelCount() - 1;
-  if (!(lambda > 0.0f) || last == 0) return bilinear(img, img.level(0), s, uv);
-  if (lambda >= float(last)) return bilinear(img, img.level(last), s, uv);
+  if (!(lambda > 0.0f) || last == 0) return {0, 0.0f};
+  if (lambda >= float(last)) return {last, 0.0f};
   const int d1 = int(std::floor(lambda));
-  const float f = lambda - float(d1);
-  const Vec4 a = bilinear(img, img.level(d1), s, uv);
-  if (f == 0.0f) return a;
-  return a * (1.0f - f) + bilinear(img, img.level(d1 + 1), s, uv) * f;
+  return {d1, lambda - float(d1)};
+}
+
+// The level nearest_mip reads. OpenGL: d = 0 for λ ≤ ½, else ⌈λ + ½⌉ − 1, clamped to the last level.
+int nearestMipLevel(float lambda, int last) {
+  if (!(lambda > 0.5f)) return 0;
+  return lambda >= float(last) ? last : std::min(last, int(std::ceil(lambda + 0.5f)) - 1);
+}
+
+Vec4 trilinearAt(const TextureImage& img, const SamplerSettings& s, Vec2 uv, float lambda) {
+  const TrilinearLevels t = trilinearLevels(lambda, img.levelCount() - 1);
+  const Vec4 a = bilinear(img, img.level(t.level), s, uv);
+  if (t.f == 0.0f) return a;
+  return a * (1.0f - t.f) + bilinear(img, img.level(t.level + 1), s, uv) * t.f;
 }
 
 Vec4 nearestMip(const TextureImage& img, const SamplerSettings& s, Vec2 uv, float lambda) {
-  // OpenGL: d = 0 for λ ≤ ½, else ⌈λ + ½⌉ − 1, clamped to the last level.
-  const int last = img.levelCount() - 1;
-  int d = 0;
-  if (lambda > 0.5f) d = lambda >= float(last) ? last : std::min(last, int(std::ceil(lambda + 0.5f)) - 1);
-  return bilinear(img, img.level(d), s, uv);
+  return bilinear(img, img.level(nearestMipLevel(lambda, img.levelCount() - 1)), s, uv);
 }
 
 Vec4 anisotropic(const TextureImage& img, const SamplerSettings& s, Vec2 uv, const UvDerivatives& d) {
@@ -193,11 +212,7 @@ Vec4 ewa(const TextureImage& img, const SamplerSettings& s, Vec2 uv, const UvDer
 }  // namespace
 
 float textureLod(const TextureImage& image, const UvDerivatives& d) {
-  // max(|dx|, |dy|) with one square root: the rounded square root is monotonic, so the root of
-  // the larger square is exactly the larger of the two roots.
-  const float rho = float(std::sqrt(std::max(texelLengthSquared(image, d.dx), texelLengthSquared(image, d.dy))));
-  // ρ = 0 (no derivatives) is pure magnification: −∞, handled as λ ≤ 0 by every filter.
-  return rho > 0.0f ? std::log2(rho) : -std::numeric_limits<float>::infinity();
+  return lodOfRho(footprintRho(image, d.dx, d.dy));
 }
 
 Vec4 sampleTexture(const TextureImage& image, const SamplerSettings& s, Vec2 uv, const UvDerivatives& derivatives) {
@@ -282,16 +297,14 @@ __attribute__((target_clones("avx2", "default"))) void blendLanes(int m, const i
 // doubles, the one square root), then log2f per lane (libm's, for the same bits).
 __attribute__((target_clones("avx2", "default"))) void lodLanes(const TextureImage& img, const SamplerSettings& s, int n,
                                                                const TextureLanes& in, float* lambda) {
-  const float w = float(img.width()), h = float(img.height());
   float rho[K];
   for (int k = 0; k < n; ++k) {
     const bool fa = finiteLane(in.dudx[k]), fb = finiteLane(in.dvdx[k]), fc = finiteLane(in.dudy[k]), fd = finiteLane(in.dvdy[k]);
-    const bool finite = fa & fb & fc & fd;
-    const double ax = double(pick(finite, in.dudx[k], 0.0f) * w), ay = double(pick(finite, in.dvdx[k], 0.0f) * h);
-    const double bx = double(pick(finite, in.dudy[k], 0.0f) * w), by = double(pick(finite, in.dvdy[k], 0.0f) * h);
-    rho[k] = float(std::sqrt(std::max(ax * ax + ay * ay, bx * bx + by * by)));
+    const bool finite = fa & fb & fc & fd;  // finiteOrZero
+    rho[k] = footprintRho(img, Vec2(pick(finite, in.dudx[k], 0.0f), pick(finite, in.dvdx[k], 0.0f)),
+                          Vec2(pick(finite, in.dudy[k], 0.0f), pick(finite, in.dvdy[k], 0.0f)));
   }
-  for (int k = 0; k < n; ++k) lambda[k] = (rho[k] > 0.0f ? std::log2(rho[k]) : -std::numeric_limits<float>::infinity()) + s.lodBias;
+  for (int k = 0; k < n; ++k) lambda[k] = lodOfRho(rho[k]) + s.lodBias;
 }
 
 }  // namespace
@@ -325,18 +338,13 @@ void sampleTextureLanes(const TextureImage& image, const SamplerSettings& s, int
   for (int k = 0; k < n; ++k) {
     lo[k] = 0;
     if (s.filter == FilterMode::Bilinear) continue;
-    const float lambda = lambdas[k];
     if (s.filter == FilterMode::NearestMip) {
-      if (lambda > 0.5f) lo[k] = lambda >= float(last) ? last : std::min(last, int(std::ceil(lambda + 0.5f)) - 1);
-    } else if (!(lambda > 0.0f) || last == 0) {
-      lo[k] = 0;
-    } else if (lambda >= float(last)) {
-      lo[k] = last;
+      lo[k] = nearestMipLevel(lambdas[k], last);
     } else {
-      lo[k] = int(std::floor(lambda));
-      const float w = lambda - float(lo[k]);
-      if (w != 0.0f) {
-        f[twoCount] = w;
+      const TrilinearLevels t = trilinearLevels(lambdas[k], last);
+      lo[k] = t.level;
+      if (t.f != 0.0f) {
+        f[twoCount] = t.f;
         two[twoCount++] = k;
         deepest = std::max(deepest, lo[k] + 1);
       }

@@ -235,15 +235,23 @@ TEST(Compare, RendersShareTheBvhOfTheSameGeometry) {
   EXPECT_EQ(tracers.size(), 3u);
 }
 
+namespace {
+// A quiet sweep of a shipped scene over one key, into a test-output folder.
+SweepOptions sweepOf(const std::string& scene, const std::string& out, const std::string& key, std::vector<std::string> values, int repeat) {
+  SweepOptions o;
+  o.scenePath = sourcePath(scene);
+  o.outDir = outputPath(out);
+  o.vary = {{key, std::move(values)}};
+  o.repeat = repeat;
+  o.quiet = true;
+  return o;
+}
+}  // namespace
+
 // A sweep decodes each image file once: the variants (and the reference) of the environment-map
 // scene all read the one decoded environment, and results.json says so.
 TEST(Compare, VariantsShareDecodedImages) {
-  SweepOptions o;
-  o.scenePath = sourcePath("scenes/envmap-reflections.json");
-  o.outDir = outputPath("compare-shared-images");
-  o.vary = {{"materials.mirror.reflection.size", {"16", "32", "64"}}};
-  o.repeat = 1;
-  o.quiet = true;
+  const SweepOptions o = sweepOf("scenes/envmap-reflections.json", "compare-shared-images", "materials.mirror.reflection.size", {"16", "32", "64"}, 1);
   SweepResult r = runSweep(o);
   ASSERT_EQ(r.variants.size(), 3u);
   EXPECT_EQ(r.imagesDecoded, 1u);
@@ -257,12 +265,8 @@ TEST(Compare, VariantsShareDecodedImages) {
 // reuse the texels (their times hold no bake), and their images are the bits a fresh render
 // gives. Each variant's repeats do the same work (the first variant bakes in both).
 TEST(Compare, VariantsShareLightmapBakes) {
-  SweepOptions o;
-  o.scenePath = sourcePath("scenes/shadows-lightmap.json");
-  o.outDir = outputPath("compare-shared-lightmaps");
-  o.vary = {{"materials.warm.diffuse", {"[0.8, 0.5, 0.3]", "[0.2, 0.9, 0.4]", "0.5"}}};
-  o.repeat = 2;
-  o.quiet = true;
+  const SweepOptions o =
+      sweepOf("scenes/shadows-lightmap.json", "compare-shared-lightmaps", "materials.warm.diffuse", {"[0.8, 0.5, 0.3]", "[0.2, 0.9, 0.4]", "0.5"}, 2);
   SweepResult r = runSweep(o);
   ASSERT_EQ(r.variants.size(), 3u);
   EXPECT_EQ(r.lightmapBakesShared, 2u);
