@@ -9,6 +9,7 @@
 #include <GL/gl.h>
 #include <GL/glext.h>
 
+#include <malloc.h>
 #include <sys/resource.h>
 
 #include <tbb/task_arena.h>
@@ -301,6 +302,14 @@ int main(int argc, char** argv) {
     }
   }
   setenv("LP_NUM_THREADS", "2", 1);  // llvmpipe's rasterizer threads, read at context creation
+  // glibc's malloc starts with a 128 KiB mmap threshold and raises it only as mmapped blocks are
+  // freed, and it trims the heap top back to the OS. llvmpipe's first context in a process thus
+  // maps and faults fresh pages for its per-frame bins on every frame: its 1 M frame took
+  // 107–122 ms as a process's first context and 58–64 ms as its second, or as the first with
+  // these two settings. Fixed here so that llvmpipe is timed at its best whatever the run order
+  // (Glint reuses its own buffers and measures the same either way).
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   std::printf("%-10s %-11s %12s %12s %12s %10s %12s %12s %10s %10s\n", "triangles", "resolution", "glint2 ms", "glint1 ms", "llvmpipe ms",
               "ratio", "Mtri/s", "Mfrag/s", "1→2 thr", "mean|Δ|");
   for (long target : sizes) {
