@@ -24,6 +24,10 @@ if(GLINT_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 add_compile_options(-Wall -Wextra -Wno-missing-field-initializers)
+# No multiply-add fused into an FMA: the lane loops' AVX-512, AVX2 and portable clones (core/lanes.h)
+# and the scalar paths they are tested against must round alike. (GCC's ISO mode already does
+# this; said here so that no compiler or mode changes it.)
+add_compile_options(-ffp-contract=off)
 
 # Debian's OpenImageIO config names /usr/include/opencv4 as an include dir; scripts/ install
 # libopencv-core-dev so that it exists.

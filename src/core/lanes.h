@@ -6,6 +6,12 @@
 #include <cstdint>
 #include <limits>
 
+// The ISA versions a lane loop is compiled in, picked at load time by the CPU (GCC's ifunc
+// dispatch): AVX-512 (x86-64-v4: 16 float lanes and 32 vector registers), AVX2, and the portable
+// baseline. All give the same bits: the loops do lane-wise IEEE operations only (no reductions
+// reordered, and -ffp-contract=off forbids fusing a multiply and an add into an FMA).
+#define GLINT_LANE_CLONES __attribute__((target_clones("arch=x86-64-v4", "avx2", "default")))
+
 namespace glint {
 
 // `c ? a : b` for lane loops, as a bitwise blend: GCC if-converts and vectorises a loop of these,

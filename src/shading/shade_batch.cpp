@@ -154,7 +154,7 @@ void evaluateMaterialLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& 
 // The Blinn-Phong sum of shadeBlinnPhong (blinn_phong.h) with every light visible, in the same
 // operation order; comments there explain the guarded singularities (d → 0, h = 0, 0^0).
 // One function per ISA: the AVX2 clone is chosen at load time on CPUs that have it.
-__attribute__((target_clones("avx2", "default"))) void shadeLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& L, TraceCounts& rays) {
+GLINT_LANE_CLONES void shadeLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& L, TraceCounts& rays) {
   const int n = b.count;
   const Material& m = *b.material;
   const View& view = *ctx.view;
@@ -320,7 +320,7 @@ namespace {
 // The same operations as shadeTile's per-pixel interpolation, in the same order; the triangle's
 // data is shared by every lane. (A file-local function: Clang 14 emits no callable symbol for a
 // target_clones function called from another file.)
-__attribute__((target_clones("avx2", "default"))) void interpolateRun(ShadeBatch& batch, const BatchTriangle& t, int fx, int fy, int n,
+GLINT_LANE_CLONES void interpolateRun(ShadeBatch& batch, const BatchTriangle& t, int fx, int fy, int n,
                                                                      size_t firstPixel) {
   float* __restrict px = batch.px; float* __restrict py = batch.py; float* __restrict pz = batch.pz;
   float* __restrict nx = batch.nx; float* __restrict ny = batch.ny; float* __restrict nz = batch.nz;
@@ -410,7 +410,7 @@ namespace {
 // writeShadedPixel's fog and non-finite guard, lane by lane: the view depth z = p · forward, the
 // fogged colour (back into L.cr/cg/cb) and how many lanes were not finite (then black). Fog's
 // exp stays a scalar call per lane (libm's, for the same bits); the rest vectorises.
-__attribute__((target_clones("avx2", "default"))) int fogLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& L, float* z) {
+GLINT_LANE_CLONES int fogLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& L, float* z) {
   const int n = b.count;
   const Vec3 fw = ctx.view->forward;
   const Fog& fog = ctx.scene->fog;

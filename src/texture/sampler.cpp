@@ -236,7 +236,7 @@ constexpr int K = kMaxTextureLanes;
 // bilinear() for lanes k < n, lane k reading level *levels[k] at the finite (u[k], v[k]): the
 // same operations, the texel decode dispatched once for all lanes and the weighting as vector
 // loops. res[c][k] is channel c (RGBA). (File-local: see shade_batch.cpp on target_clones.)
-__attribute__((target_clones("avx2", "default"))) void bilinearLanes(const TextureImage& img, const SamplerSettings& s, int n,
+GLINT_LANE_CLONES void bilinearLanes(const TextureImage& img, const SamplerSettings& s, int n,
                                                                     const MipLevel* const* levels, const float* __restrict u, const float* __restrict v,
                                                                     float (&res)[4][K]) {
   int x0[K] = {}, x1[K] = {}, y0[K] = {}, y1[K] = {};  // (zeroed: GCC cannot see that n lanes are written)
@@ -284,7 +284,7 @@ __attribute__((target_clones("avx2", "default"))) void bilinearLanes(const Textu
 }
 
 // trilinearAt's blend a·(1 − f) + b·f of the lanes listed in `which` (b holds them packed).
-__attribute__((target_clones("avx2", "default"))) void blendLanes(int m, const int* which, const float* f, const float (&b)[4][K],
+GLINT_LANE_CLONES void blendLanes(int m, const int* which, const float* f, const float (&b)[4][K],
                                                                  float (&a)[4][K]) {
   for (int c = 0; c < 4; ++c)
     for (int j = 0; j < m; ++j) {
@@ -295,7 +295,7 @@ __attribute__((target_clones("avx2", "default"))) void blendLanes(int m, const i
 
 // textureLod + bias lane by lane: ρ in a vector loop (finiteOrZero, texelLengthSquared's
 // doubles, the one square root), then log2f per lane (libm's, for the same bits).
-__attribute__((target_clones("avx2", "default"))) void lodLanes(const TextureImage& img, const SamplerSettings& s, int n,
+GLINT_LANE_CLONES void lodLanes(const TextureImage& img, const SamplerSettings& s, int n,
                                                                const TextureLanes& in, float* lambda) {
   float rho[K];
   for (int k = 0; k < n; ++k) {
