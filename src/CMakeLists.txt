@@ -10,6 +10,7 @@ add_library(glint_core STATIC
   scene/builtin_shapes.cpp
   scene/mesh_repair.cpp
   scene/sandbox.cpp
+  scene/gltf_cache.cpp
   scene/gltf_import.cpp
   scene/scene_parser.cpp
   scene/scene_from_model.cpp

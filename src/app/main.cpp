@@ -176,6 +176,7 @@ int cmdCompare(SweepOptions opt, const std::vector<std::string>& varies) {
   }
   if (r.imagesDecoded > 0)
     std::cout << fmt::format("shared: {} image file(s) decoded once, reused by {} load(s)\n", r.imagesDecoded, r.imageLoadsShared);
+  if (r.modelsRead > 0) std::cout << fmt::format("shared: {} glTF file(s) read once, reused by {} load(s)\n", r.modelsRead, r.modelLoadsShared);
   if (r.lightmapBakesShared > 0) std::cout << fmt::format("shared: {} light-map bake(s) reused by later variants\n", r.lightmapBakesShared);
   std::cout << "wrote " << opt.outDir << "/results.csv, results.json, report.html (* = Pareto-optimal)\n";
   return kExitOk;

@@ -16,6 +16,7 @@
 #include "compare/report_html.h"
 #include "film/exr_writer.h"
 #include "scene/scene_parser.h"
+#include "scene/gltf_cache.h"
 #include "texture/image_cache.h"
 
 namespace fs = std::filesystem;
@@ -59,9 +60,10 @@ double median(std::vector<double> v) {
 }
 
 Scene loadVariant(const std::string& path, const std::vector<std::pair<std::string, std::string>>& overrides, bool reference,
-                  ImageCache& images) {
+                  ImageCache& images, GltfCache& models) {
   ParseOptions opts;
   opts.images = &images;
+  opts.models = &models;
   for (const auto& [k, v] : overrides) opts.overrides.push_back(parseOverride(k + "=" + v));
   Scene s = loadScene(path, opts);
   s.render.reference = reference;
@@ -143,11 +145,13 @@ SweepResult runSweep(const SweepOptions& opt) {
       }
     combos = next;
   }
-  // Image files are decoded once for the whole sweep: every variant reads the same texels.
+  // Image and glTF files are read once for the whole sweep: every variant reads the same texels
+  // and meshes.
   ImageCache images;
+  GltfCache models;
   std::vector<Scene> scenes;
-  for (const auto& c : combos) scenes.push_back(loadVariant(opt.scenePath, c, false, images));
-  Scene referenceScene = loadVariant(opt.scenePath, base.compare.referenceOverrides, true, images);
+  for (const auto& c : combos) scenes.push_back(loadVariant(opt.scenePath, c, false, images, models));
+  Scene referenceScene = loadVariant(opt.scenePath, base.compare.referenceOverrides, true, images, models);
   // Their mip pyramids are shared too, and would be built lazily by the first render that filters
   // with them. They are built here, before anything is timed, so that no variant's time holds a
   // build another variant then reuses (the shared BVH is likewise built by the reference).
@@ -155,6 +159,8 @@ SweepResult runSweep(const SweepOptions& opt) {
   for (const Scene& s : scenes) buildMipsFilteredBy(s);
   res.imagesDecoded = images.decoded();
   res.imageLoadsShared = images.reused();
+  res.modelsRead = models.read();
+  res.modelLoadsShared = models.reused();
 
   std::vector<std::pair<std::string, double>> refPhases;
   // One BVH per geometry and eye for the whole sweep: built by the reference, shared by every
@@ -203,7 +209,8 @@ SweepResult runSweep(const SweepOptions& opt) {
   j["repeat"] = res.repeat;
   j["threshold"] = res.threshold;
   j["relmse_epsilon"] = kRelMseEpsilon;
-  j["shared"] = {{"images_decoded", res.imagesDecoded}, {"image_loads_shared", res.imageLoadsShared}, {"lightmap_bakes_shared", res.lightmapBakesShared}};
+  j["shared"] = {{"images_decoded", res.imagesDecoded}, {"image_loads_shared", res.imageLoadsShared}, {"gltf_files_read", res.modelsRead},
+               {"gltf_loads_shared", res.modelLoadsShared}, {"lightmap_bakes_shared", res.lightmapBakesShared}};
   j["variants"] = nlohmann::ordered_json::array();
   // RFC 4180: a quoted field doubles its quotes (labels hold JSON values such as {"technique": …}).
   auto csvField = [](const std::string& f) {

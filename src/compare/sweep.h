@@ -41,6 +41,8 @@ struct SweepResult {
   // What the variants shared instead of redoing: image files decoded once for the whole sweep,
   // and the loads that reused them.
   size_t imagesDecoded = 0, imageLoadsShared = 0;
+  // Likewise glTF files read (their meshes, materials and images) and the loads that reused them.
+  size_t modelsRead = 0, modelLoadsShared = 0;
   // Light-map bakes reused by a later variant with the same bake inputs (e.g. a material sweep).
   size_t lightmapBakesShared = 0;
 };

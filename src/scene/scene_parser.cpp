@@ -6,6 +6,7 @@
 #include <map>
 
 #include "scene/builtin_shapes.h"
+#include "scene/gltf_cache.h"
 #include "scene/gltf_import.h"
 #include "scene/json_reader.h"
 #include "scene/mesh_repair.h"
@@ -28,8 +29,8 @@ struct ShapeDef {
 
 class SceneParser {
  public:
-  SceneParser(JsonSource& doc, std::string baseDir, bool sandbox, ImageCache* images)
-      : doc_(doc), baseDir_(std::move(baseDir)), sandboxRoot_(sandbox ? sandboxRoot(baseDir_) : std::string()), images_(images) {}
+  SceneParser(JsonSource& doc, std::string baseDir, bool sandbox, ImageCache* images, GltfCache* models)
+      : doc_(doc), baseDir_(std::move(baseDir)), sandboxRoot_(sandbox ? sandboxRoot(baseDir_) : std::string()), images_(images), models_(models) {}
 
   Scene parse() {
     scene_.sourceFile = doc_.origin();
@@ -71,6 +72,7 @@ class SceneParser {
   std::string baseDir_;
   std::string sandboxRoot_;  // empty: no sandbox
   ImageCache* images_;       // null: no sharing
+  GltfCache* models_;        // null: no sharing
   Scene scene_;
   std::map<std::string, uint32_t> materialIndex_;
   std::map<std::string, ShapeDef> shapes_;
@@ -496,7 +498,8 @@ class SceneParser {
       JsonNode file = r.require("file", "path of a .gltf or .glb file, relative to the scene");
       std::string path = resolvePath(file);
       bool lights = r.boolean("import_lights", true);
-      model = loadGltf(path, name, scene_, file.source->locate(file.path), sandboxRoot_);
+      const SourceLocation where = file.source->locate(file.path);
+      model = models_ ? models_->load(path, name, scene_, where, sandboxRoot_) : loadGltf(path, name, scene_, where, sandboxRoot_);
       if (!lights) model.lights.clear();
     }
     r.finish("a " + type + " shape");
@@ -741,7 +744,7 @@ class SceneParser {
 
 Scene parseScene(JsonSource& doc, const std::string& baseDir, const ParseOptions& options) {
   applyOverrides(doc, options.overrides);
-  return SceneParser(doc, baseDir, options.sandbox, options.images).parse();
+  return SceneParser(doc, baseDir, options.sandbox, options.images, options.models).parse();
 }
 
 Scene loadScene(const std::string& path, const ParseOptions& options) {

@@ -8,6 +8,7 @@
 
 namespace glint {
 
+class GltfCache;
 class ImageCache;
 
 constexpr int kSceneFormatVersion = 1;
@@ -18,8 +19,10 @@ struct ParseOptions {
   std::vector<Override> overrides;
   bool sandbox = false;  // file references may not leave the scene's folder
   // Decoded images shared with other loads (a compare sweep's variants); null: decode each file.
-  // Images inside glTF files are decoded with their model, not shared.
+  // Images inside glTF files are decoded with their model, and shared with it through `models`.
   ImageCache* images = nullptr;
+  // glTF models shared with other loads likewise (their meshes, materials, images); null: read each file.
+  GltfCache* models = nullptr;
 };
 
 // Reads, overrides, validates and loads everything the scene names (glTF files). Throws

@@ -261,6 +261,20 @@ TEST(Compare, VariantsShareDecodedImages) {
   EXPECT_EQ(j["shared"]["images_decoded"], 1);
 }
 
+// A sweep reads each glTF file once: the variants and the reference of the glTF shadow scene
+// place the one loaded Suzanne.
+TEST(Compare, VariantsShareLoadedModels) {
+  const SweepOptions o = sweepOf("scenes/compare-shadows-gltf.json", "compare-shared-models", "lights.key.shadow", {"none", "stencil"}, 1);
+  SweepResult r = runSweep(o);
+  ASSERT_EQ(r.variants.size(), 2u);
+  EXPECT_EQ(r.modelsRead, 1u);
+  EXPECT_EQ(r.modelLoadsShared, 2u) << "one more variant and the reference";
+  std::ifstream in(fs::path(o.outDir) / "results.json");
+  auto j = nlohmann::json::parse(in);
+  EXPECT_EQ(j["shared"]["gltf_files_read"], 1);
+  EXPECT_EQ(j["shared"]["gltf_loads_shared"], 2);
+}
+
 // A material sweep over a light-mapped light bakes once: later variants with the same bake inputs
 // reuse the texels (their times hold no bake), and their images are the bits a fresh render
 // gives. Each variant's repeats do the same work (the first variant bakes in both).

@@ -3,8 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <fstream>
 
+#include "scene/gltf_cache.h"
 #include "scene/gltf_import.h"
+#include "scene/json_source.h"
+#include "scene/scene_parser.h"
 #include "test_helpers.h"
 
 namespace fs = std::filesystem;
@@ -220,4 +224,87 @@ TEST(Gltf, FuzzFindingsLoadOrFailCleanly) {
     }
   }
   EXPECT_GE(replayed, 1u);
+}
+
+// A model from the cache gives the Scene what reading the file gives it: the same meshes (shared,
+// not copied), the model's materials with texture indices past the Scene's own textures, the same
+// images, warnings and parts, and so the same pixels. The scene's own texture and material come
+// first, so a cached load must move every index.
+TEST(Gltf, CachedModelsGiveTheSceneAFreshLoadGives) {
+  const std::string text = R"({"glint": 1, "film": {"width": 96, "height": 72},
+    "camera": {"look_at": {"eye": [3, 2, 4], "target": [0, 0, 0]}},
+    "textures": {"tiles": {"type": "checker", "resolution": 16, "squares": 2, "colors": [[1, 1, 1], [0.2, 0.2, 0.2]]}},
+    "materials": {"floor": {"diffuse": {"texture": "tiles"}}},
+    "shapes": {"model": {"type": "gltf", "file": "assets/multiuv/MultiUVTest.gltf"}},
+    "objects": [{"shape": {"type": "plane", "size": 6}, "material": "floor", "transform": {"translate": [0, -1, 0]}},
+                {"shape": "model"}, {"shape": "model", "transform": {"translate": [1.5, 0, 0]}}],
+    "lights": [{"type": "ambient", "intensity": 0.5}, {"type": "directional", "direction": [-1, -1, -1]}]})";
+  GltfCache cache;
+  auto load = [&](GltfCache* models) {
+    JsonSource doc = JsonSource::parse(text, "<test>");
+    ParseOptions o;
+    o.models = models;
+    return parseScene(doc, sourcePath("scenes"), o);
+  };
+  const Scene fresh = load(nullptr);
+  const Scene first = load(&cache), second = load(&cache);
+  EXPECT_EQ(cache.read(), 1u);
+  EXPECT_EQ(cache.reused(), 1u);
+  ASSERT_GT(fresh.textures.size(), 1u) << "the scene's texture and the model's";
+  for (const Scene* s : {&first, &second}) {
+    ASSERT_EQ(s->meshes.size(), fresh.meshes.size());
+    for (size_t i = 0; i < fresh.meshes.size(); ++i) {
+      EXPECT_EQ(s->meshes[i]->positions, fresh.meshes[i]->positions) << i;
+      EXPECT_EQ(s->meshes[i]->indices, fresh.meshes[i]->indices) << i;
+    }
+    ASSERT_EQ(s->materials.size(), fresh.materials.size());
+    for (size_t i = 0; i < fresh.materials.size(); ++i) {
+      EXPECT_EQ(s->materials[i].name, fresh.materials[i].name);
+      for (int m = 0; m < kMaterialMapCount; ++m) EXPECT_EQ(s->materials[i].maps[size_t(m)].texture, fresh.materials[i].maps[size_t(m)].texture) << i;
+      EXPECT_EQ(s->materials[i].normalMap.texture, fresh.materials[i].normalMap.texture) << i;
+    }
+    ASSERT_EQ(s->textures.size(), fresh.textures.size());
+    for (size_t i = 0; i < fresh.textures.size(); ++i) EXPECT_EQ(s->textures[i].name, fresh.textures[i].name) << i;
+    ASSERT_EQ(s->instances.size(), fresh.instances.size());
+    for (size_t i = 0; i < fresh.instances.size(); ++i) {
+      EXPECT_EQ(s->instances[i].mesh, fresh.instances[i].mesh) << i;
+      EXPECT_EQ(s->instances[i].material, fresh.instances[i].material) << i;
+    }
+    EXPECT_EQ(s->warnings.messages, fresh.warnings.messages);
+  }
+  // The second load shares the first one's mesh data and decoded images.
+  size_t shared = 0;
+  for (size_t i = 0; i < first.meshes.size(); ++i) shared += first.meshes[i] == second.meshes[i];
+  EXPECT_EQ(shared, fresh.meshes.size() - 1) << "all but the plane's, which each load builds";
+  EXPECT_EQ(first.textures.back().image, second.textures.back().image);
+  const Film a = renderScene(fresh).film, b = renderScene(second).film;
+  EXPECT_EQ(a.color, b.color);
+}
+
+// A model file rewritten between loads is read again; a file that cannot be read fails as it
+// does without the cache, and nothing is cached for it.
+TEST(Gltf, CacheRereadsRewrittenFilesAndCachesNoFailure) {
+  const fs::path dir = outputPath("gltf_cache_reread");
+  fs::create_directories(dir);
+  const fs::path model = dir / "Box.glb";
+  fs::copy_file(sourcePath("scenes/assets/box/Box.glb"), model, fs::copy_options::overwrite_existing);
+  GltfCache cache;
+  auto load = [&] {
+    Scene s;
+    return cache.load(model.string(), "box", s, SourceLocation{}).triangles;
+  };
+  EXPECT_EQ(load(), 12u);
+  EXPECT_EQ(load(), 12u);
+  EXPECT_EQ(cache.read(), 1u);
+  {  // the same model with 8 bytes of padding after it: a different size
+    std::ofstream out(model, std::ios::binary | std::ios::app);
+    out << std::string(8, '\0');
+  }
+  EXPECT_EQ(load(), 12u);
+  EXPECT_EQ(cache.read(), 2u);
+  fs::resize_file(model, 20);  // a truncated header
+  EXPECT_THROW(load(), InputError);
+  EXPECT_THROW(load(), InputError);
+  EXPECT_EQ(cache.read(), 2u);
+  EXPECT_EQ(cache.reused(), 1u);
 }

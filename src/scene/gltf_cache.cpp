@@ -1,0 +1,70 @@
+#include "scene/gltf_cache.h"
+
+#include <filesystem>
+
+namespace glint {
+
+namespace {
+// Shifts a binding's texture index from one Scene's numbering to another's; unbound stays −1.
+void shiftTexture(TextureBinding& b, int by) {
+  if (b.bound()) b.texture += by;
+}
+void shiftTextures(Material& m, int by) {
+  for (TextureBinding& b : m.maps) shiftTexture(b, by);
+  shiftTexture(m.normalMap, by);
+  shiftTexture(m.heightMap, by);
+}
+// Parts name meshes and materials by index; −1 (the model's default material) stays.
+void shiftParts(LoadedModel& model, int meshesBy, int materialsBy) {
+  for (ModelPart& p : model.parts) {
+    p.mesh = uint32_t(int64_t(p.mesh) + meshesBy);
+    if (p.material >= 0) p.material += materialsBy;
+  }
+}
+}  // namespace
+
+LoadedModel GltfCache::load(const std::string& path, const std::string& prefix, Scene& scene, const SourceLocation& where,
+                            const std::string& sandboxRoot) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path canonical = fs::weakly_canonical(path, ec);
+  const std::string name = ec ? path : canonical.string();
+  const uintmax_t size = fs::file_size(name, ec);
+  // A file that cannot be inspected is not cached: loadGltf reports why it cannot be read.
+  if (ec) return loadGltf(path, prefix, scene, where, sandboxRoot);
+  const long long mtime = fs::last_write_time(name, ec).time_since_epoch().count();
+  if (ec) return loadGltf(path, prefix, scene, where, sandboxRoot);
+  const Key key{name, prefix, sandboxRoot, size, mtime};
+  const int meshBase = int(scene.meshes.size()), materialBase = int(scene.materials.size()), textureBase = int(scene.textures.size());
+
+  if (auto it = models_.find(key); it != models_.end()) {
+    ++reused_;
+    const Entry& e = it->second;
+    scene.meshes.insert(scene.meshes.end(), e.meshes.begin(), e.meshes.end());
+    for (Material m : e.materials) {
+      shiftTextures(m, textureBase);
+      scene.materials.push_back(std::move(m));
+    }
+    scene.textures.insert(scene.textures.end(), e.textures.begin(), e.textures.end());
+    for (const std::string& w : e.warnings) scene.warnings.add(w);
+    LoadedModel model = e.model;
+    shiftParts(model, meshBase, materialBase);
+    return model;
+  }
+
+  const size_t warningBase = scene.warnings.messages.size();
+  LoadedModel model = loadGltf(path, prefix, scene, where, sandboxRoot);  // throws: nothing is cached
+  ++read_;
+  Entry e;
+  e.meshes.assign(scene.meshes.begin() + meshBase, scene.meshes.end());
+  e.materials.assign(scene.materials.begin() + materialBase, scene.materials.end());
+  for (Material& m : e.materials) shiftTextures(m, -textureBase);
+  e.textures.assign(scene.textures.begin() + textureBase, scene.textures.end());
+  e.warnings.assign(scene.warnings.messages.begin() + ptrdiff_t(warningBase), scene.warnings.messages.end());
+  e.model = model;
+  shiftParts(e.model, -meshBase, -materialBase);
+  models_.emplace(key, std::move(e));
+  return model;
+}
+
+}  // namespace glint

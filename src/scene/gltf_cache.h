@@ -1,0 +1,46 @@
+// Loaded glTF models shared by several scene loads: a compare sweep parses one scene per variant,
+// and its variants place the same models. A file is read, decoded (its images too) and repaired
+// once; every later load of it appends the same meshes (shared, immutable), copies of the same
+// materials and textures (whose images are shared) and the same warnings to its own Scene, so the
+// Scene is what loadGltf would have built.
+//
+// Keyed by the resolved path, the material prefix (the shape's name, which names the materials),
+// the sandbox root (which decides what the file may read) and the file's size and modification
+// time, so a file rewritten between loads is read again. The files a .gltf names (.bin, images)
+// are not part of the key: a sweep is one run, and its loads follow one another. One loader at a
+// time, as ImageCache.
+#pragma once
+#include <map>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "scene/gltf_import.h"
+
+namespace glint {
+
+class GltfCache {
+ public:
+  // loadGltf's result and its additions to `scene`, read from the file on the first request.
+  LoadedModel load(const std::string& path, const std::string& prefix, Scene& scene, const SourceLocation& where,
+                   const std::string& sandboxRoot = {});
+
+  size_t read() const { return read_; }      // files read and decoded
+  size_t reused() const { return reused_; }  // loads answered without reading
+
+ private:
+  // What one load added to its Scene, with indices relative to where they started (meshes,
+  // materials and textures are appended in order, so they are offsets from the Scene's sizes).
+  struct Entry {
+    LoadedModel model;
+    std::vector<std::shared_ptr<const Mesh>> meshes;
+    std::vector<Material> materials;
+    std::vector<Texture> textures;
+    std::vector<std::string> warnings;
+  };
+  using Key = std::tuple<std::string, std::string, std::string, uintmax_t, long long>;
+  std::map<Key, Entry> models_;
+  size_t read_ = 0, reused_ = 0;
+};
+
+}  // namespace glint
