@@ -65,33 +65,83 @@ inline TileRect tileRect(const TileGrid& g, int tile) {
   return {x0, y0, std::min(x0 + TileGrid::kTileSize, g.width), std::min(y0 + TileGrid::kTileSize, g.height)};
 }
 
+// What both traversals of a triangle start from: its edges, depth plane and pixel bounds
+// inside the tile (inclusive; empty when px0 > px1 or py0 > py1).
+struct TriangleCoverage {
+  EdgeFunction e0, e1, e2;
+  DepthPlane depth;
+  int64_t px0, px1, py0, py1;
+  static TriangleCoverage make(const SetupTriangle& t, const TileRect& rect) {
+    TriangleCoverage c;
+    c.e0 = EdgeFunction::make(t.x[0], t.y[0], t.x[1], t.y[1]);
+    c.e1 = EdgeFunction::make(t.x[1], t.y[1], t.x[2], t.y[2]);
+    c.e2 = EdgeFunction::make(t.x[2], t.y[2], t.x[0], t.y[0]);
+    int64_t minX = std::min({t.x[0], t.x[1], t.x[2]}), maxX = std::max({t.x[0], t.x[1], t.x[2]});
+    int64_t minY = std::min({t.y[0], t.y[1], t.y[2]}), maxY = std::max({t.y[0], t.y[1], t.y[2]});
+    c.px0 = std::max<int64_t>(rect.x0, ceilDiv(minX - kSubpixelHalf, kSubpixelOne));
+    c.px1 = std::min<int64_t>(rect.x1 - 1, floorDiv(maxX - kSubpixelHalf, kSubpixelOne));
+    c.py0 = std::max<int64_t>(rect.y0, ceilDiv(minY - kSubpixelHalf, kSubpixelOne));
+    c.py1 = std::min<int64_t>(rect.y1 - 1, floorDiv(maxY - kSubpixelHalf, kSubpixelOne));
+    if (!c.empty()) c.depth = DepthPlane::make(t);
+    return c;
+  }
+  bool empty() const { return px0 > px1 || py0 > py1; }
+  // The depth at the first covered pixel `lo` of row `py`; a row's others step from it by ddx.
+  float rowDepth(int64_t py, int64_t lo) const {
+    return depth.d0 + depth.ddy * (static_cast<float>(py) + 0.5f - depth.y0) + depth.ddx * (static_cast<float>(lo) + 0.5f - depth.x0);
+  }
+};
+
+// Span traversal: each row's covered columns from the three edges' bounds (clampSpan), at three
+// divisions per row whatever the row's width.
+template <class Visit>
+inline void rasterizeSpans(const TriangleCoverage& c, Visit&& visit) {
+  for (int64_t py = c.py0; py <= c.py1; ++py) {
+    int64_t sy = sampleCoord(static_cast<int>(py));
+    int64_t lo = c.px0, hi = c.px1;
+    c.e0.clampSpan(sy, lo, hi);
+    c.e1.clampSpan(sy, lo, hi);
+    c.e2.clampSpan(sy, lo, hi);
+    if (lo > hi) continue;
+    const float rowDepth = c.rowDepth(py, lo);
+    for (int64_t px = lo; px <= hi; ++px) visit(static_cast<int>(px), static_cast<int>(py), rowDepth + c.depth.ddx * static_cast<float>(px - lo));
+  }
+}
+
+// Column traversal: every pixel of the bounds tested, the edge functions stepped by −dy per
+// column. E ≥ 0 on all three edges is exactly clampSpan's bound, so the pixels and their depths
+// are rasterizeSpans' (tested); cheaper for the narrow triangles of a dense mesh.
+template <class Visit>
+inline void rasterizeColumns(const TriangleCoverage& c, Visit&& visit) {
+  const int64_t step0 = c.e0.dy * kSubpixelOne, step1 = c.e1.dy * kSubpixelOne, step2 = c.e2.dy * kSubpixelOne;
+  const int64_t sx0 = sampleCoord(static_cast<int>(c.px0));
+  for (int64_t py = c.py0; py <= c.py1; ++py) {
+    const int64_t sy = sampleCoord(static_cast<int>(py));
+    int64_t f0 = c.e0.at(sx0, sy), f1 = c.e1.at(sx0, sy), f2 = c.e2.at(sx0, sy);
+    int64_t lo = -1;
+    float rowDepth = 0.0f;
+    for (int64_t px = c.px0; px <= c.px1; ++px, f0 -= step0, f1 -= step1, f2 -= step2) {
+      if ((f0 | f1 | f2) < 0) continue;  // some edge function negative: outside
+      if (lo < 0) {
+        lo = px;
+        rowDepth = c.rowDepth(py, lo);
+      }
+      visit(static_cast<int>(px), static_cast<int>(py), rowDepth + c.depth.ddx * static_cast<float>(px - lo));
+    }
+  }
+}
+
+// Bounds narrower than this many columns are traversed by column, wider ones by span
+// (interleaved A/B at 1 M triangles: 4 and 8 columns both 7 % faster than spans only).
+constexpr int64_t kNarrowSpan = 8;
+
 // Visits the covered pixels of triangle `t` inside `rect`: visit(px, py, depth) per pixel.
 template <class Visit>
 inline void rasterizeTriangle(const SetupTriangle& t, const TileRect& rect, Visit&& visit) {
-  EdgeFunction e0 = EdgeFunction::make(t.x[0], t.y[0], t.x[1], t.y[1]);
-  EdgeFunction e1 = EdgeFunction::make(t.x[1], t.y[1], t.x[2], t.y[2]);
-  EdgeFunction e2 = EdgeFunction::make(t.x[2], t.y[2], t.x[0], t.y[0]);
-  int64_t minX = std::min({t.x[0], t.x[1], t.x[2]}), maxX = std::max({t.x[0], t.x[1], t.x[2]});
-  int64_t minY = std::min({t.y[0], t.y[1], t.y[2]}), maxY = std::max({t.y[0], t.y[1], t.y[2]});
-  int64_t px0 = std::max<int64_t>(rect.x0, ceilDiv(minX - kSubpixelHalf, kSubpixelOne));
-  int64_t px1 = std::min<int64_t>(rect.x1 - 1, floorDiv(maxX - kSubpixelHalf, kSubpixelOne));
-  int64_t py0 = std::max<int64_t>(rect.y0, ceilDiv(minY - kSubpixelHalf, kSubpixelOne));
-  int64_t py1 = std::min<int64_t>(rect.y1 - 1, floorDiv(maxY - kSubpixelHalf, kSubpixelOne));
-  if (px0 > px1 || py0 > py1) return;
-  DepthPlane dp = DepthPlane::make(t);
-  for (int64_t py = py0; py <= py1; ++py) {
-    int64_t sy = sampleCoord(static_cast<int>(py));
-    int64_t lo = px0, hi = px1;
-    e0.clampSpan(sy, lo, hi);
-    e1.clampSpan(sy, lo, hi);
-    e2.clampSpan(sy, lo, hi);
-    if (lo > hi) continue;
-    float rowDepth = dp.d0 + dp.ddy * (static_cast<float>(py) + 0.5f - dp.y0) + dp.ddx * (static_cast<float>(lo) + 0.5f - dp.x0);
-    for (int64_t px = lo; px <= hi; ++px) {
-      float d = rowDepth + dp.ddx * static_cast<float>(px - lo);
-      visit(static_cast<int>(px), static_cast<int>(py), d);
-    }
-  }
+  const TriangleCoverage c = TriangleCoverage::make(t, rect);
+  if (c.empty()) return;
+  if (c.px1 - c.px0 < kNarrowSpan) rasterizeColumns(c, visit);
+  else rasterizeSpans(c, visit);
 }
 
 // Depth and visibility (triangle id) of one tile, kept per tile so that it stays in cache and

@@ -3,6 +3,7 @@
 // triangles and triangles crossing the near plane.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <iomanip>
 
@@ -240,6 +241,38 @@ TEST(Raster, EdgeFunctionSpanMatchesPointTest) {
       }
     ASSERT_EQ(span, point) << "iteration " << iter;
   }
+}
+
+// The column traversal (narrow triangles) and the span traversal visit the same pixels in the same
+// order with the same depth bits, for wide, narrow, sliver and off-tile triangles alike.
+TEST(Raster, ColumnAndSpanTraversalsAgreeBitForBit) {
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int32_t> coord(-3000, 70 * 256), offset(-12 * 256, 12 * 256);
+  std::uniform_real_distribution<float> depth(0.0f, 1.0f);
+  struct Visit { int x, y; uint32_t depthBits; bool operator==(const Visit&) const = default; };
+  size_t narrow = 0;
+  for (int iter = 0; iter < 20000; ++iter) {
+    SetupTriangle t{};
+    t.x[0] = coord(rng);
+    t.y[0] = coord(rng);
+    for (int k = 1; k < 3; ++k) {  // half of them within 12 pixels of the first vertex: mostly narrow
+      t.x[k] = iter % 2 ? t.x[0] + offset(rng) / (iter % 7 == 1 ? 16 : 1) : coord(rng);
+      t.y[k] = iter % 2 ? t.y[0] + offset(rng) : coord(rng);
+    }
+    for (float& d : t.depth) d = depth(rng);
+    int64_t area = int64_t(t.x[1] - t.x[0]) * (t.y[2] - t.y[0]) - int64_t(t.x[2] - t.x[0]) * (t.y[1] - t.y[0]);
+    if (area == 0) continue;
+    if (area < 0) { std::swap(t.x[1], t.x[2]); std::swap(t.y[1], t.y[2]); std::swap(t.depth[1], t.depth[2]); }
+    const TileRect rect{16, 8, 80, 72};
+    const TriangleCoverage c = TriangleCoverage::make(t, rect);
+    if (c.empty()) continue;
+    narrow += c.px1 - c.px0 < kNarrowSpan;
+    std::vector<Visit> spans, columns;
+    rasterizeSpans(c, [&](int x, int y, float d) { spans.push_back({x, y, std::bit_cast<uint32_t>(d)}); });
+    rasterizeColumns(c, [&](int x, int y, float d) { columns.push_back({x, y, std::bit_cast<uint32_t>(d)}); });
+    ASSERT_EQ(columns, spans) << "iteration " << iter;
+  }
+  EXPECT_GT(narrow, 3000u) << "the narrow case is exercised";
 }
 
 // The shade pass interpolates with per-triangle float planes; they must agree with the exact
