@@ -21,6 +21,11 @@ inline float pick(bool c, float a, float b) {
   const uint32_t m = 0u - uint32_t(c);
   return std::bit_cast<float>((std::bit_cast<uint32_t>(a) & m) | (std::bit_cast<uint32_t>(b) & ~m));
 }
+// The same for doubles.
+inline double pick(bool c, double a, double b) {
+  const uint64_t m = 0u - uint64_t(c);
+  return std::bit_cast<double>((std::bit_cast<uint64_t>(a) & m) | (std::bit_cast<uint64_t>(b) & ~m));
+}
 // std::max(a, b), which is (a < b) ? b : a (and glm::max), as a pick.
 inline float maxLane(float a, float b) { return pick(a < b, b, a); }
 // std::isfinite(x) as a comparison that vectorises: |x| ≤ FLT_MAX is false for ±∞ and NaN.

@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include "core/lanes.h"
 #include "raster/fixed_point.h"
 
 namespace glint {
@@ -23,6 +24,57 @@ struct Projector {
     y = static_cast<int32_t>(roundHalfAway((1.0 - ndcY) * halfH * kSubpixelOne));
   }
 };
+
+// The vertex stage for `n` vertices of one draw: the clip-space position c = m·(p, w), the
+// out-codes and, where no clipping is needed, the snapped screen position, depth and 1/w. The
+// same operations in the same order as glm's m * Vec4, clipOutcode, frustumOutcode and
+// Projector::snap one vertex at a time (a test compares the bits), as lane loops over blocks:
+// GCC vectorises them, where the one-vertex code was half of set-up's vertex work.
+constexpr int kVertexBlock = 64;
+GLINT_LANE_CLONES void vertexStage(const Mat4& m, const Vec3* positions, const float* vertexW, size_t n, const ClipPlanes& planes,
+                                   uint32_t frustumMask, const Projector& proj, ScreenVertex* out) {
+  const float m00 = m[0][0], m01 = m[0][1], m02 = m[0][2], m03 = m[0][3], m10 = m[1][0], m11 = m[1][1], m12 = m[1][2], m13 = m[1][3];
+  const float m20 = m[2][0], m21 = m[2][1], m22 = m[2][2], m23 = m[2][3], m30 = m[3][0], m31 = m[3][1], m32 = m[3][2], m33 = m[3][3];
+  const float gx = static_cast<float>(planes.guardX), gy = static_cast<float>(planes.guardY);
+  const uint32_t farClip = planes.far ? 1u : 0u;
+  for (size_t b = 0; b < n; b += kVertexBlock) {
+    const int count = static_cast<int>(std::min<size_t>(kVertexBlock, n - b));
+    float px[kVertexBlock], py[kVertexBlock], pz[kVertexBlock], pw[kVertexBlock];
+    for (int k = 0; k < count; ++k) {
+      px[k] = positions[b + size_t(k)].x;
+      py[k] = positions[b + size_t(k)].y;
+      pz[k] = positions[b + size_t(k)].z;
+      pw[k] = vertexW ? vertexW[b + size_t(k)] : 1.0f;
+    }
+    float cx[kVertexBlock], cy[kVertexBlock], cz[kVertexBlock], cw[kVertexBlock];
+    uint32_t clip[kVertexBlock], frustum[kVertexBlock];
+    for (int k = 0; k < count; ++k) {
+      // glm: (m[0]·x + m[1]·y) + (m[2]·z + m[3]·w), column by column.
+      const float x = px[k], y = py[k], z = pz[k], w = pw[k];
+      const float X = (m00 * x + m10 * y) + (m20 * z + m30 * w), Y = (m01 * x + m11 * y) + (m21 * z + m31 * w);
+      const float Z = (m02 * x + m12 * y) + (m22 * z + m32 * w), W = (m03 * x + m13 * y) + (m23 * z + m33 * w);
+      cx[k] = X; cy[k] = Y; cz[k] = Z; cw[k] = W;
+      clip[k] = uint32_t(X < -gx * W) | uint32_t(X > gx * W) << 1 | uint32_t(Y < -gy * W) << 2 | uint32_t(Y > gy * W) << 3 |
+                uint32_t(Z > W) << 4 | (farClip & uint32_t(Z < 0.0f)) << 5 | uint32_t(!(W > 0.0f)) << 6;  // 64: behind the eye, or NaN
+      frustum[k] = (uint32_t(X < -W) | uint32_t(X > W) << 1 | uint32_t(Y < -W) << 2 | uint32_t(Y > W) << 3 | uint32_t(Z > W) << 4 |
+                    uint32_t(Z < 0.0f) << 5) & frustumMask;
+    }
+    int32_t ix[kVertexBlock], iy[kVertexBlock];
+    float depth[kVertexBlock], invW[kVertexBlock];
+    for (int k = 0; k < count; ++k) {
+      // Only vertices that need no clipping are projected (w > 0, inside the guard band); the
+      // others get zeros, computed from 0 so that no ∞ or NaN is converted to an integer.
+      const bool project = clip[k] == 0;
+      const double iw = pick(project, 1.0 / static_cast<double>(pick(project, cw[k], 1.0f)), 0.0);
+      const double nx = static_cast<double>(cx[k]) * iw, ny = static_cast<double>(cy[k]) * iw;
+      ix[k] = static_cast<int32_t>(roundHalfAway(pick(project, (nx + 1.0) * proj.halfW * kSubpixelOne, 0.0)));
+      iy[k] = static_cast<int32_t>(roundHalfAway(pick(project, (1.0 - ny) * proj.halfH * kSubpixelOne, 0.0)));
+      depth[k] = pick(project, static_cast<float>(static_cast<double>(cz[k]) * iw), 0.0f);
+      invW[k] = static_cast<float>(iw);
+    }
+    for (int k = 0; k < count; ++k) out[b + size_t(k)] = ScreenVertex{ix[k], iy[k], depth[k], invW[k], clip[k], frustum[k]};
+  }
+}
 
 // Guard band: ±2^18 pixels around the viewport keeps fixed-point products within int64.
 ClipPlanes guardBand(const Viewport& vp) {
@@ -173,21 +225,8 @@ void setupAndBinInto(const std::vector<DrawItem>& draws, const PassState& state,
     auto& sv = screen[d];
     sv.resize(mesh.positions.size());
     tbb::parallel_for(tbb::blocked_range<size_t>(0, sv.size(), 4096), [&](const tbb::blocked_range<size_t>& r) {
-      for (size_t i = r.begin(); i != r.end(); ++i) {
-        Vec4 c = m * Vec4(mesh.positions[i], vertexW ? vertexW[i] : 1.0f);
-        ScreenVertex& v = sv[i];
-        v.clipCode = clipOutcode(c, planes);
-        v.frustumCode = frustumOutcode(c) & frustumMask;
-        if (v.clipCode == 0) {
-          double iw = 1.0 / static_cast<double>(c.w);  // w > 0: ensured by the near-plane code
-          proj.snap(c.x * iw, c.y * iw, v.x, v.y);
-          v.depth = static_cast<float>(c.z * iw);
-          v.invW = static_cast<float>(iw);
-        } else {
-          v.x = v.y = 0;
-          v.depth = v.invW = 0.0f;
-        }
-      }
+      vertexStage(m, mesh.positions.data() + r.begin(), vertexW ? vertexW + r.begin() : nullptr, r.size(), planes, frustumMask, proj,
+                  sv.data() + r.begin());
     });
   }
 

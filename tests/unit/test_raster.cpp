@@ -12,6 +12,8 @@
 #include "plan/render_plan.h"
 #include "plan/view.h"
 #include "shading/shade_pass.h"
+#include "raster/clipper.h"
+#include "raster/fixed_point.h"
 #include "raster/rasterizer.h"
 
 using namespace glint;
@@ -273,6 +275,65 @@ TEST(Raster, ColumnAndSpanTraversalsAgreeBitForBit) {
     ASSERT_EQ(columns, spans) << "iteration " << iter;
   }
   EXPECT_GT(narrow, 3000u) << "the narrow case is exercised";
+}
+
+// The vertex stage's lane loops give each vertex the bits of the one-vertex formulas: glm's
+// clip-space product, clipOutcode, frustumOutcode and the snap (NDC → 1/256 pixel, halfway away
+// from zero), for vertices inside, outside the guard band, across the near and far planes and
+// behind the eye, with w = 1 and with per-vertex w (shadow volumes' w = 0 among them).
+TEST(Raster, VertexStageMatchesOneVertexFormulas) {
+  const int w = 16384, h = 8192;  // a fine snap grid: an ulp of clip-space x or y shows in it
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<float> near(-3.0f, 3.0f), far(-3000.0f, 3000.0f), weight(-0.5f, 2.0f);
+  Mesh mesh;
+  std::vector<float> vertexW;
+  for (int i = 0; i < 3000; ++i) {
+    auto& d = i % 3 == 0 ? far : near;
+    mesh.positions.push_back(Vec3(d(rng), d(rng), d(rng)));
+    vertexW.push_back(i % 10 == 0 ? 0.0f : weight(rng));
+  }
+  for (uint32_t i = 0; i + 2 < mesh.positions.size(); i += 3) mesh.indices.insert(mesh.indices.end(), {i, i + 1, i + 2});
+  mesh.normals.assign(mesh.positions.size(), Vec3(0, 0, 1));
+  const Mat4 clipFromObject = glm::perspective(0.9f, float(w) / h, 0.5f, 50.0f) * glm::lookAt(Vec3(0.3f, 0.2f, 4.0f), Vec3(0.0f), Vec3(0.2f, 1.0f, 0.1f));  // a tilted up: no zero entry
+  ClipPlanes planes;  // the guard band: ±2^18 pixels
+  planes.guardX = std::max(1.0, 262144.0 / w);
+  planes.guardY = std::max(1.0, 262144.0 / h);
+  for (bool perVertexW : {false, true}) {
+    SCOPED_TRACE(perVertexW ? "per-vertex w" : "w = 1");
+    DrawItem d{&mesh, clipFromObject, 0, true};
+    if (perVertexW) d.vertexW = vertexW.data();
+    PassState state;
+    state.cullBackFaces = false;
+    SetupCounters counters;
+    TriangleBins bins;
+    setupAndBinInto({d}, state, Viewport{w, h}, counters, bins);
+    ASSERT_EQ(bins.vertexScratch.size(), 1u);
+    const auto& sv = bins.vertexScratch[0];
+    ASSERT_EQ(sv.size(), mesh.positions.size());
+    size_t projected = 0;
+    for (size_t i = 0; i < sv.size(); ++i) {
+      const Vec4 c = clipFromObject * Vec4(mesh.positions[i], perVertexW ? vertexW[i] : 1.0f);
+      const uint32_t clip = clipOutcode(c, planes);
+      ASSERT_EQ(sv[i].clipCode, clip) << i;
+      ASSERT_EQ(sv[i].frustumCode, frustumOutcode(c)) << i;
+      int32_t x = 0, y = 0;
+      float depth = 0.0f, invW = 0.0f;
+      if (clip == 0) {
+        const double iw = 1.0 / static_cast<double>(c.w);
+        x = static_cast<int32_t>(roundHalfAway((c.x * iw + 1.0) * (0.5 * w) * kSubpixelOne));
+        y = static_cast<int32_t>(roundHalfAway((1.0 - c.y * iw) * (0.5 * h) * kSubpixelOne));
+        depth = static_cast<float>(c.z * iw);
+        invW = static_cast<float>(iw);
+        ++projected;
+      }
+      ASSERT_EQ(sv[i].x, x) << i;
+      ASSERT_EQ(sv[i].y, y) << i;
+      ASSERT_EQ(std::bit_cast<uint32_t>(sv[i].depth), std::bit_cast<uint32_t>(depth)) << i;
+      ASSERT_EQ(std::bit_cast<uint32_t>(sv[i].invW), std::bit_cast<uint32_t>(invW)) << i;
+    }
+    EXPECT_GT(projected, 300u);
+    EXPECT_LT(projected, sv.size() - 300) << "some vertices need clipping";
+  }
 }
 
 // The shade pass interpolates with per-triangle float planes; they must agree with the exact
