@@ -4,30 +4,6 @@
 
 namespace glint {
 
-uint32_t frustumOutcode(const Vec4& c) {
-  uint32_t code = 0;
-  if (c.x < -c.w) code |= 1;
-  if (c.x > c.w) code |= 2;
-  if (c.y < -c.w) code |= 4;
-  if (c.y > c.w) code |= 8;
-  if (c.z > c.w) code |= 16;   // nearer than the near plane
-  if (c.z < 0.0f) code |= 32;  // beyond the far plane
-  return code;
-}
-
-uint32_t clipOutcode(const Vec4& c, const ClipPlanes& p) {
-  uint32_t code = 0;
-  float gx = static_cast<float>(p.guardX), gy = static_cast<float>(p.guardY);
-  if (c.x < -gx * c.w) code |= 1;
-  if (c.x > gx * c.w) code |= 2;
-  if (c.y < -gy * c.w) code |= 4;
-  if (c.y > gy * c.w) code |= 8;
-  if (c.z > c.w) code |= 16;
-  if (p.far && c.z < 0.0f) code |= 32;
-  if (!(c.w > 0.0f)) code |= 64;  // behind the eye, or NaN
-  return code;
-}
-
 namespace {
 // Signed distance of v to plane i (≥ 0 is inside).
 double planeDistance(int i, const DVec4& v, const ClipPlanes& p) {

@@ -28,10 +28,22 @@ struct ClipPlanes {
   bool far = true;  // false for passes without far clipping: only near and the guard band clip
 };
 
-// Out-code bits of a vertex against the view frustum proper (not the guard band).
-uint32_t frustumOutcode(const Vec4& c);
-// Out-code bits against near, far and the guard band: a triangle with none needs no clipping.
-uint32_t clipOutcode(const Vec4& c, const ClipPlanes& planes);
+// Out-code bits of a vertex against the view frustum proper (not the guard band): left, right,
+// bottom, top, near (16: nearer than the near plane), far (32: beyond it). Branch-free, so that
+// the vertex stage's lane loop over these vectorises.
+inline uint32_t frustumOutcode(float x, float y, float z, float w) {
+  return uint32_t(x < -w) | uint32_t(x > w) << 1 | uint32_t(y < -w) << 2 | uint32_t(y > w) << 3 | uint32_t(z > w) << 4 | uint32_t(z < 0.0f) << 5;
+}
+inline uint32_t frustumOutcode(const Vec4& c) { return frustumOutcode(c.x, c.y, c.z, c.w); }
+// Out-code bits against near, far (when clipped) and the guard band ±g·w, plus 64 for a vertex
+// behind the eye (or NaN): a triangle with none needs no clipping.
+inline uint32_t clipOutcode(float x, float y, float z, float w, float gx, float gy, bool far) {
+  return uint32_t(x < -gx * w) | uint32_t(x > gx * w) << 1 | uint32_t(y < -gy * w) << 2 | uint32_t(y > gy * w) << 3 | uint32_t(z > w) << 4 |
+         (uint32_t(far) & uint32_t(z < 0.0f)) << 5 | uint32_t(!(w > 0.0f)) << 6;
+}
+inline uint32_t clipOutcode(const Vec4& c, const ClipPlanes& p) {
+  return clipOutcode(c.x, c.y, c.z, c.w, static_cast<float>(p.guardX), static_cast<float>(p.guardY), p.far);
+}
 
 // Clips triangle (a, b, c) against near, far and the guard band.
 ClipPolygon clipTriangle(const DVec4& a, const DVec4& b, const DVec4& c, const ClipPlanes& planes);

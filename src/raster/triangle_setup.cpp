@@ -27,8 +27,8 @@ struct Projector {
 
 // The vertex stage for `n` vertices of one draw: the clip-space position c = m·(p, w), the
 // out-codes and, where no clipping is needed, the snapped screen position, depth and 1/w. The
-// same operations in the same order as glm's m * Vec4, clipOutcode, frustumOutcode and
-// Projector::snap one vertex at a time (a test compares the bits), as lane loops over blocks:
+// same operations in the same order as glm's m * Vec4 and Projector::snap one vertex at a time (a
+// test compares the bits), as lane loops over blocks:
 // GCC vectorises them, where the one-vertex code was half of set-up's vertex work.
 constexpr int kVertexBlock = 64;
 GLINT_LANE_CLONES void vertexStage(const Mat4& m, const Vec3* positions, const float* vertexW, size_t n, const ClipPlanes& planes,
@@ -36,7 +36,7 @@ GLINT_LANE_CLONES void vertexStage(const Mat4& m, const Vec3* positions, const f
   const float m00 = m[0][0], m01 = m[0][1], m02 = m[0][2], m03 = m[0][3], m10 = m[1][0], m11 = m[1][1], m12 = m[1][2], m13 = m[1][3];
   const float m20 = m[2][0], m21 = m[2][1], m22 = m[2][2], m23 = m[2][3], m30 = m[3][0], m31 = m[3][1], m32 = m[3][2], m33 = m[3][3];
   const float gx = static_cast<float>(planes.guardX), gy = static_cast<float>(planes.guardY);
-  const uint32_t farClip = planes.far ? 1u : 0u;
+  const bool farClip = planes.far;
   for (size_t b = 0; b < n; b += kVertexBlock) {
     const int count = static_cast<int>(std::min<size_t>(kVertexBlock, n - b));
     float px[kVertexBlock], py[kVertexBlock], pz[kVertexBlock], pw[kVertexBlock];
@@ -54,10 +54,8 @@ GLINT_LANE_CLONES void vertexStage(const Mat4& m, const Vec3* positions, const f
       const float X = (m00 * x + m10 * y) + (m20 * z + m30 * w), Y = (m01 * x + m11 * y) + (m21 * z + m31 * w);
       const float Z = (m02 * x + m12 * y) + (m22 * z + m32 * w), W = (m03 * x + m13 * y) + (m23 * z + m33 * w);
       cx[k] = X; cy[k] = Y; cz[k] = Z; cw[k] = W;
-      clip[k] = uint32_t(X < -gx * W) | uint32_t(X > gx * W) << 1 | uint32_t(Y < -gy * W) << 2 | uint32_t(Y > gy * W) << 3 |
-                uint32_t(Z > W) << 4 | (farClip & uint32_t(Z < 0.0f)) << 5 | uint32_t(!(W > 0.0f)) << 6;  // 64: behind the eye, or NaN
-      frustum[k] = (uint32_t(X < -W) | uint32_t(X > W) << 1 | uint32_t(Y < -W) << 2 | uint32_t(Y > W) << 3 | uint32_t(Z > W) << 4 |
-                    uint32_t(Z < 0.0f) << 5) & frustumMask;
+      clip[k] = clipOutcode(X, Y, Z, W, gx, gy, farClip);
+      frustum[k] = frustumOutcode(X, Y, Z, W) & frustumMask;
     }
     int32_t ix[kVertexBlock], iy[kVertexBlock];
     float depth[kVertexBlock], invW[kVertexBlock];
