@@ -37,6 +37,11 @@ RgbImage gradient(int w, int h) {
       for (int c = 0; c < 3; ++c) img.rgb[(size_t(y) * w + x) * 3 + c] = 0.1f + 0.8f * float((x * (c + 1) + y * 3) % 97) / 97.0f;
   return img;
 }
+// A sweep's results.json.
+nlohmann::json resultsOf(const SweepOptions& o) {
+  std::ifstream in(fs::path(o.outDir) / "results.json");
+  return nlohmann::json::parse(in);
+}
 }  // namespace
 
 TEST(Metrics, IdenticalImagesHaveZeroError) {
@@ -152,8 +157,7 @@ TEST(Compare, SceneSweepWritesResults) {
   }
   ASSERT_TRUE(exact);
   EXPECT_EQ(exact->errors.rmse, 0.0);  // same techniques and depth as the reference
-  std::ifstream in(fs::path(o.outDir) / "results.json");
-  auto j = nlohmann::json::parse(in);
+  const auto j = resultsOf(o);
   for (const char* k : {"rmse", "psnr_db", "relmse", "max_abs", "percent_above", "flip", "ssim", "seconds", "phases", "pareto"})
     EXPECT_TRUE(j["variants"][0].contains(k)) << k;
   EXPECT_TRUE(fs::exists(fs::path(o.outDir) / "results.csv"));
@@ -256,8 +260,7 @@ TEST(Compare, VariantsShareDecodedImages) {
   ASSERT_EQ(r.variants.size(), 3u);
   EXPECT_EQ(r.imagesDecoded, 1u);
   EXPECT_EQ(r.imageLoadsShared, 3u) << "two more variants and the reference";
-  std::ifstream in(fs::path(o.outDir) / "results.json");
-  auto j = nlohmann::json::parse(in);
+  const auto j = resultsOf(o);
   EXPECT_EQ(j["shared"]["images_decoded"], 1);
 }
 
@@ -269,8 +272,7 @@ TEST(Compare, VariantsShareLoadedModels) {
   ASSERT_EQ(r.variants.size(), 2u);
   EXPECT_EQ(r.modelsRead, 1u);
   EXPECT_EQ(r.modelLoadsShared, 2u) << "one more variant and the reference";
-  std::ifstream in(fs::path(o.outDir) / "results.json");
-  auto j = nlohmann::json::parse(in);
+  const auto j = resultsOf(o);
   EXPECT_EQ(j["shared"]["gltf_files_read"], 1);
   EXPECT_EQ(j["shared"]["gltf_loads_shared"], 2);
 }
@@ -305,22 +307,18 @@ TEST(Compare, VariantsShareLightmapBakes) {
   for (size_t i = 0; i < fresh.color.size(); ++i)
     for (int c = 0; c < 3; ++c) differ += written.rgb[3 * i + size_t(c)] != fresh.color[i][c];
   EXPECT_EQ(differ, 0u);
-  std::ifstream in(fs::path(o.outDir) / "results.json");
-  auto j = nlohmann::json::parse(in);
+  const auto j = resultsOf(o);
   EXPECT_EQ(j["shared"]["lightmap_bakes_shared"], 2);
 }
 
 // The cache hands out one image per file and decoding; a different decoding, or a file rewritten
 // since, is decoded again; a file it cannot read is reported as without the cache.
 TEST(Compare, ImageCacheKeysByDecodingAndFileState) {
-  const fs::path dir = outputPath("image-cache");
-  fs::create_directories(dir);
-  const fs::path png = dir / "tex.png";
-  fs::copy_file(sourcePath("scenes/assets/plain_heightmap.png"), png, fs::copy_options::overwrite_existing);
+  const fs::path png = copyToOutput("scenes/assets/plain_heightmap.png", "image-cache"), dir = png.parent_path();
   ImageCache cache;
   const SourceLocation where{"test.json", 1, 1, "/textures/t"};
   auto a = cache.load(png.string(), ColorSpaceRequest::Auto, true, where);
-  auto b = cache.load((dir / "." / "tex.png").string(), ColorSpaceRequest::Auto, true, where);
+  auto b = cache.load((dir / "." / png.filename()).string(), ColorSpaceRequest::Auto, true, where);
   EXPECT_EQ(a.get(), b.get()) << "the same file by another spelling";
   auto linear = cache.load(png.string(), ColorSpaceRequest::Auto, false, where);
   EXPECT_NE(linear.get(), a.get()) << "read as data, an 8-bit image decodes linear";

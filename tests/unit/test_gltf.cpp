@@ -284,10 +284,7 @@ TEST(Gltf, CachedModelsGiveTheSceneAFreshLoadGives) {
 // A model file rewritten between loads is read again; a file that cannot be read fails as it
 // does without the cache, and nothing is cached for it.
 TEST(Gltf, CacheRereadsRewrittenFilesAndCachesNoFailure) {
-  const fs::path dir = outputPath("gltf_cache_reread");
-  fs::create_directories(dir);
-  const fs::path model = dir / "Box.glb";
-  fs::copy_file(sourcePath("scenes/assets/box/Box.glb"), model, fs::copy_options::overwrite_existing);
+  const fs::path model = copyToOutput("scenes/assets/box/Box.glb", "gltf_cache_reread");
   GltfCache cache;
   auto load = [&] {
     Scene s;

@@ -17,6 +17,15 @@ std::string outputPath(const std::string& name) {
   return std::string(GLINT_TEST_OUTPUT_DIR) + "/" + name;
 }
 
+std::string copyToOutput(const std::string& rel, const std::string& dir) {
+  namespace fs = std::filesystem;
+  const fs::path folder = outputPath(dir);
+  fs::create_directories(folder);
+  const fs::path copy = folder / fs::path(rel).filename();
+  fs::copy_file(sourcePath(rel), copy, fs::copy_options::overwrite_existing);
+  return copy.string();
+}
+
 std::vector<std::string> sceneFiles() {
   std::vector<std::string> out;
   for (const auto& e : fs::directory_iterator(sourcePath("scenes")))

@@ -11,6 +11,8 @@ namespace glint::test {
 inline std::string sourcePath(const std::string& rel) { return std::string(GLINT_SOURCE_DIR) + "/" + rel; }
 std::string outputPath(const std::string& name);  // under build/test-output, created on demand
 std::vector<std::string> sceneFiles();           // scenes/*.json, sorted
+// A copy of the source tree's file `rel` in the test-output folder `dir` (created), to modify.
+std::string copyToOutput(const std::string& rel, const std::string& dir);
 
 Scene sceneFromText(const std::string& json, const std::vector<std::string>& defines = {});
 RenderResult renderText(const std::string& json, int threads = 2);
