@@ -7,7 +7,9 @@
 // Keyed by the resolved path, the material prefix (the shape's name, which names the materials),
 // the sandbox root (which decides what the file may read) and the file's size and modification
 // time, so a file rewritten between loads is read again. The files a .gltf names (.bin, images)
-// are not part of the key: a sweep is one run, and its loads follow one another. One loader at a
+// are not part of the key: a sweep is one run, and its loads follow one another. Nor is the
+// shape's place in the scene file: a replayed warning about an unreadable image inside the model
+// names the first load's place, which in a sweep (one scene file) is the same. One loader at a
 // time, as ImageCache.
 #pragma once
 #include <map>
