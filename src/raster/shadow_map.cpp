@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/lanes.h"
 #include "plan/view.h"
 #include "raster/rasterizer.h"
 #include "raster/triangle_setup.h"
@@ -29,6 +30,19 @@ Vec3 anyPerpendicular(const Vec3& f) {
   const Vec3 a = std::abs(f.y) < 0.9f ? Vec3(0, 1, 0) : Vec3(1, 0, 0);
   return glm::normalize(glm::cross(glm::cross(f, a), f)) * -1.0f;  // an "up" roughly towards +Y
 }
+
+// shadowDistances' loop (file-local: see shade_batch.cpp on target_clones). The formula is computed
+// for every lane and the +∞ picked in, so that the loop vectorises; its ∞ or NaN on those lanes
+// (a division by d·(f − n) + n = 0) are discarded.
+GLINT_LANE_CLONES void distancesOfDepths(const float* depth, int n, bool orthographic, float near, float far, float* distance) {
+  const float none = std::numeric_limits<float>::infinity();
+  for (int k = 0; k < n; ++k) {
+    const float d = depth[k];
+    const float t = orthographic ? far - d * (far - near) : near * far / (d * (far - near) + near);
+    distance[k] = pick(d > 0.0f, t, none);
+  }
+}
+
 
 void renderFace(ShadowMapFace& f, const std::vector<ShadowCaster>& casters, uint64_t& fragments, TriangleBins& bins) {
   Camera cam;
@@ -56,28 +70,28 @@ void renderFace(ShadowMapFace& f, const std::vector<ShadowCaster>& casters, uint
   const float n = f.near, fa = f.far;
   std::atomic<uint64_t> frags{0};
   const float none = std::numeric_limits<float>::infinity();
-  tbb::parallel_for(0, bins.grid.count(), [&](int tile) {
-    const TileRect r = tileRect(bins.grid, tile);
-    if (bins.tileIsEmpty(tile)) {
-      for (int y = r.y0; y < r.y1; ++y) std::fill_n(&f.distance[size_t(y) * size_t(f.resolution) + size_t(r.x0)], r.x1 - r.x0, none);
-      return;
-    }
-    auto vis = std::make_unique<TileTarget>();
-    frags += rasterizeTile(bins, tile, state, *vis);
-    for (int y = r.y0; y < r.y1; ++y)
-      for (int x = r.x0; x < r.x1; ++x) {
-        const float d = vis->depth[vis->index(x, y)];
-        float t = none;  // cleared (−1) or at the far plane: nothing
-        // Invert the reversed-Z projection of plan/view.h: perspective d = n(f − t)/((f − n)t),
-        // orthographic d = (f − t)/(f − n).
-        if (d > 0.0f) t = f.orthographic ? fa - d * (fa - n) : n * fa / (d * (fa - n) + n);
-        f.distance[size_t(y) * size_t(f.resolution) + size_t(x)] = t;
+  tbb::parallel_for(tbb::blocked_range<int>(0, bins.grid.count(), 1), [&](const tbb::blocked_range<int>& range) {
+    std::unique_ptr<TileTarget> vis;  // 32 KiB, reused for the tiles of this range
+    for (int tile = range.begin(); tile != range.end(); ++tile) {
+      const TileRect r = tileRect(bins.grid, tile);
+      if (bins.tileIsEmpty(tile)) {
+        for (int y = r.y0; y < r.y1; ++y) std::fill_n(&f.distance[size_t(y) * size_t(f.resolution) + size_t(r.x0)], r.x1 - r.x0, none);
+        continue;
       }
+      if (!vis) vis = std::make_unique<TileTarget>();
+      frags += rasterizeTile(bins, tile, state, *vis);
+      for (int y = r.y0; y < r.y1; ++y)
+        shadowDistances(&vis->depth[vis->index(r.x0, y)], r.x1 - r.x0, f.orthographic, n, fa, &f.distance[size_t(y) * size_t(f.resolution) + size_t(r.x0)]);
+    }
   });
   fragments += frags;
 }
 
 }  // namespace
+
+void shadowDistances(const float* depth, int n, bool orthographic, float near, float far, float* distance) {
+  distancesOfDepths(depth, n, orthographic, near, far, distance);
+}
 
 int shadowMapFaceCount(const Light& light) {
   // A perspective map covers a spot cone up to 85° (fov 170°); wider spots and point lights need

@@ -44,6 +44,11 @@ struct ShadowCaster {
 // 1 (directional; spot up to an 85° cutoff) or 6 (point; wider spot).
 int shadowMapFaceCount(const Light& light);
 
+// A face's distances along its axis from `n` rasterized depths: the inverse of plan/view.h's
+// reversed-Z projection, perspective d = near(far − t)/((far − near)t) or orthographic
+// d = (far − t)/(far − near); +∞ (nothing) where d ≤ 0 (cleared, or at the far plane) or NaN.
+void shadowDistances(const float* depth, int n, bool orthographic, float near, float far, float* distance);
+
 // Renders the map of `light` (render-space position, unit direction) over `casters`, whose
 // render-space bounds are `sceneBounds` (directional maps are fitted to them). Tiles in parallel.
 // The faces' set-up goes into `reuseBins` when given (storage kept for the caller's next maps:

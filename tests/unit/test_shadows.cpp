@@ -4,6 +4,11 @@
 
 #include <fmt/format.h>
 
+#include <bit>
+#include <limits>
+#include <random>
+
+#include "raster/shadow_map.h"
 #include "test_helpers.h"
 
 using namespace glint;
@@ -29,6 +34,31 @@ Film renderWith(const std::string& path, const std::vector<std::string>& defines
 
 // With PCF off the shadow boundary converges to the ray-traced one as resolution grows: the
 // error against the reference falls at every doubling step measured.
+// The depth → distance conversion, done a row at a time for vectorisation, gives each texel the
+// bits of the one-texel formula, and +∞ for cleared, far-plane and NaN depths, in both projections
+// and for rows of every length.
+TEST(ShadowMap, DistancesOfARowAreTheOneTexelFormula) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+  std::vector<float> depth;
+  for (int i = 0; i < 997; ++i) depth.push_back(i % 11 == 0 ? -1.0f : i % 13 == 0 ? 0.0f : unit(rng));
+  depth[5] = std::numeric_limits<float>::quiet_NaN();
+  depth[6] = 1e-30f;
+  depth[7] = 1.0f;
+  for (bool ortho : {false, true})
+    for (const auto& [near, far] : {std::pair{0.01f, 100.0f}, std::pair{1e-5f, 3.0f}, std::pair{2.0f, 2.5f}})
+      for (int n : {1, 7, 64, 997}) {
+        std::vector<float> out(size_t(n), -7.0f);
+        shadowDistances(depth.data(), n, ortho, near, far, out.data());
+        for (int k = 0; k < n; ++k) {
+          const float d = depth[size_t(k)];
+          float t = std::numeric_limits<float>::infinity();
+          if (d > 0.0f) t = ortho ? far - d * (far - near) : near * far / (d * (far - near) + near);
+          ASSERT_EQ(std::bit_cast<uint32_t>(out[size_t(k)]), std::bit_cast<uint32_t>(t)) << k << (ortho ? " ortho" : " persp");
+        }
+      }
+}
+
 TEST(ShadowMap, ConvergesToRayTracedAsResolutionGrows) {
   for (const char* light : {"spot", "bulb", "sun"}) {
     SCOPED_TRACE(light);
