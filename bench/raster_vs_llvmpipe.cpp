@@ -3,6 +3,9 @@
 // fog, the same resolution, a float colour target and 2 threads (LP_NUM_THREADS=2). Prints
 // median times, triangles/s, fragments/s, Glint's 1→2 thread scaling, the glint/llvmpipe
 // ratio, and the mean difference between the two images as a check that both did the same work.
+// The ratio's Glint frames alternate with llvmpipe's, frame by frame, so that both see the same
+// machine state (these VMs' speed drifts by 20–40 % within minutes); the 1→2 thread scaling is
+// measured before, from consecutive frames.
 //
 //   raster_vs_llvmpipe [--repeats N] [--sizes 40000,1000000] [--width 1920 --height 1080] [--glint-only] [--frames] [--depth-only RES] [--textured]
 #include <GL/osmesa.h>
@@ -19,6 +22,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -109,7 +113,9 @@ void makeTextured(Scene& s) {
 
 struct LlvmpipeRun { double seconds; std::vector<float> rgba; };
 
-LlvmpipeRun runLlvmpipe(const Scene& scene, int repeats) {
+// `between(r)` runs before llvmpipe's frame r (untimed here): the caller's Glint frame, so that the
+// two renderers' frames alternate and the machine's drifting speed falls on both alike.
+LlvmpipeRun runLlvmpipe(const Scene& scene, int repeats, const std::function<void(int)>& between) {
   const int w = scene.film.width, h = scene.film.height;
   const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
                          OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
@@ -197,6 +203,7 @@ LlvmpipeRun runLlvmpipe(const Scene& scene, int repeats) {
   run.rgba.resize(size_t(w) * h * 4);
   std::vector<double> times;
   for (int r = 0; r < repeats + 1; ++r) {  // the first frame warms up (shader JIT)
+    between(r);
     double t0 = now();
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.indices.size()), GL_UNSIGNED_INT, nullptr);
@@ -338,15 +345,27 @@ int main(int argc, char** argv) {
       }
       return median(t);
     };
-    double g1 = timeGlint(1);
-    double g2 = timeGlint(2);
+    // The thread scaling from consecutive frames at 1 and at 2 threads (both with warm caches).
+    const double g1 = timeGlint(1), g2Consecutive = timeGlint(2);
     if (glintOnly) {
+      const double g2 = g2Consecutive;
       std::printf("%-10zu %4dx%-6d %12.2f %12.2f  (last frame:", scene.meshes[0]->triangleCount(), width, height, g2 * 1e3, g1 * 1e3);
       for (const auto& [name, seconds] : stats.phaseSeconds) std::printf(" %s %.2f", name.c_str(), seconds * 1e3);
       std::printf(" ms)\n");
       continue;
     }
-    LlvmpipeRun lp = runLlvmpipe(scene, repeats);
+    // The ratio from Glint's 2-thread frames alternating with llvmpipe's (each side's first frame
+    // untimed): each renderer's frame follows the other's, which evicts its data from the caches.
+    std::vector<double> glint2;
+    LlvmpipeRun lp = runLlvmpipe(scene, repeats, [&](int r) {
+      RenderOptions o;
+      o.threads = 2;
+      o.reuseBins = &bins;
+      const double t0 = now();
+      stats = renderInto(scene, o, film);
+      if (r > 0) glint2.push_back(now() - t0);
+    });
+    const double g2 = median(glint2);
     // Compare the images (llvmpipe's rows are bottom-up).
     double diff = 0.0;
     for (int y = 0; y < height; ++y)
@@ -364,7 +383,7 @@ int main(int argc, char** argv) {
     if (litGlint == 0 || litLlvmpipe == 0) std::printf("warning: an image is empty (glint %zu, llvmpipe %zu lit pixels)\n", litGlint, litLlvmpipe);
     size_t tris = scene.meshes[0]->triangleCount();
     std::printf("%-10zu %4dx%-6d %12.2f %12.2f %12.2f %10.3f %12.1f %12.1f %9.2fx %10.2e\n", tris, width, height, g2 * 1e3, g1 * 1e3,
-                lp.seconds * 1e3, g2 / lp.seconds, tris / g2 / 1e6, stats.fragmentsShaded / g2 / 1e6, g1 / g2, diff);
+                lp.seconds * 1e3, g2 / lp.seconds, tris / g2 / 1e6, stats.fragmentsShaded / g2 / 1e6, g1 / g2Consecutive, diff);
     std::fflush(stdout);
   }
   if (glintOnly || depthRes <= 0) return 0;
