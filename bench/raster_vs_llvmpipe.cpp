@@ -328,20 +328,26 @@ int main(int argc, char** argv) {
     Film film;
     TriangleBins bins;  // likewise the set-up storage (llvmpipe keeps its scene's bins memory)
     RenderStats stats;
+    // One Glint frame r (r = 0 warms up), its seconds.
+    auto glintFrame = [&](int threads, int r) {
+      RenderOptions o;
+      o.threads = threads;
+      o.reuseBins = &bins;
+      const double t0 = now();
+      struct rusage ru0, ru1; getrusage(RUSAGE_SELF, &ru0);
+      stats = renderInto(scene, o, film);
+      const double seconds = now() - t0;
+      getrusage(RUSAGE_SELF, &ru1);
+      if (perFrame)
+        std::fprintf(stderr, "%d thread(s), frame %d: %.2f ms, %ld page faults, setup+bin %.2f ms\n", threads, r, seconds * 1e3,
+                     ru1.ru_minflt - ru0.ru_minflt, stats.phase("setup+bin") * 1e3);
+      return seconds;
+    };
     auto timeGlint = [&](int threads) {
       std::vector<double> t;
       for (int r = 0; r < repeats + 1; ++r) {
-        RenderOptions o;
-        o.threads = threads;
-        o.reuseBins = &bins;
-        double t0 = now();
-        struct rusage ru0, ru1; getrusage(RUSAGE_SELF, &ru0);
-        stats = renderInto(scene, o, film);
-        getrusage(RUSAGE_SELF, &ru1);
-        if (perFrame)
-          std::fprintf(stderr, "%d thread(s), frame %d: %.2f ms, %ld page faults, setup+bin %.2f ms\n", threads, r, (now() - t0) * 1e3,
-                       ru1.ru_minflt - ru0.ru_minflt, stats.phase("setup+bin") * 1e3);
-        if (r > 0) t.push_back(now() - t0);
+        const double seconds = glintFrame(threads, r);
+        if (r > 0) t.push_back(seconds);
       }
       return median(t);
     };
@@ -358,12 +364,8 @@ int main(int argc, char** argv) {
     // untimed): each renderer's frame follows the other's, which evicts its data from the caches.
     std::vector<double> glint2;
     LlvmpipeRun lp = runLlvmpipe(scene, repeats, [&](int r) {
-      RenderOptions o;
-      o.threads = 2;
-      o.reuseBins = &bins;
-      const double t0 = now();
-      stats = renderInto(scene, o, film);
-      if (r > 0) glint2.push_back(now() - t0);
+      const double seconds = glintFrame(2, r);
+      if (r > 0) glint2.push_back(seconds);
     });
     const double g2 = median(glint2);
     // Compare the images (llvmpipe's rows are bottom-up).

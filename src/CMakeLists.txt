@@ -1,6 +1,7 @@
 # The stages, in the order data flows through them (docs/ARCHITECTURE.md).
 add_library(glint_core STATIC
   core/diagnostics.cpp
+  core/file_identity.cpp
   core/memory.cpp
   core/interrupt.cpp
   scene/json_source.cpp

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <type_traits>
 
 // The ISA versions a lane loop is compiled in, picked at load time by the CPU (GCC's ifunc
 // dispatch): AVX-512 (x86-64-v4: 16 float lanes and 32 vector registers), AVX2, and the portable
@@ -17,14 +18,13 @@ namespace glint {
 // `c ? a : b` for lane loops, as a bitwise blend: GCC if-converts and vectorises a loop of these,
 // where several float `?:` (or any operation under a condition, which it may not speculate as it
 // could trap) leave the loop scalar. Both sides are computed; the chosen one's bits are returned.
-inline float pick(bool c, float a, float b) {
-  const uint32_t m = 0u - uint32_t(c);
-  return std::bit_cast<float>((std::bit_cast<uint32_t>(a) & m) | (std::bit_cast<uint32_t>(b) & ~m));
-}
-// The same for doubles.
-inline double pick(bool c, double a, double b) {
-  const uint64_t m = 0u - uint64_t(c);
-  return std::bit_cast<double>((std::bit_cast<uint64_t>(a) & m) | (std::bit_cast<uint64_t>(b) & ~m));
+// (float or double: the same bits, as an integer of their width.)
+template <class T>
+  requires std::is_same_v<T, float> || std::is_same_v<T, double>
+inline T pick(bool c, T a, T b) {
+  using Bits = std::conditional_t<sizeof(T) == 8, uint64_t, uint32_t>;
+  const Bits m = Bits(0) - Bits(c);
+  return std::bit_cast<T>((std::bit_cast<Bits>(a) & m) | (std::bit_cast<Bits>(b) & ~m));
 }
 // std::max(a, b), which is (a < b) ? b : a (and glm::max), as a pick.
 inline float maxLane(float a, float b) { return pick(a < b, b, a); }

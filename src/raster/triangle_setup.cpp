@@ -27,9 +27,9 @@ struct Projector {
 
 // The vertex stage for `n` vertices of one draw: the clip-space position c = m·(p, w), the
 // out-codes and, where no clipping is needed, the snapped screen position, depth and 1/w. The
-// same operations in the same order as glm's m * Vec4 and Projector::snap one vertex at a time (a
-// test compares the bits), as lane loops over blocks:
-// GCC vectorises them, where the one-vertex code was half of set-up's vertex work.
+// same operations in the same order as glm's m * Vec4 one vertex at a time (a test compares the
+// bits), as lane loops over blocks: GCC vectorises them, where the one-vertex code was half of
+// set-up's vertex work.
 constexpr int kVertexBlock = 64;
 GLINT_LANE_CLONES void vertexStage(const Mat4& m, const Vec3* positions, const float* vertexW, size_t n, const ClipPlanes& planes,
                                    uint32_t frustumMask, const Projector& proj, ScreenVertex* out) {
@@ -61,12 +61,15 @@ GLINT_LANE_CLONES void vertexStage(const Mat4& m, const Vec3* positions, const f
     float depth[kVertexBlock], invW[kVertexBlock];
     for (int k = 0; k < count; ++k) {
       // Only vertices that need no clipping are projected (w > 0, inside the guard band); the
-      // others get zeros, computed from 0 so that no ∞ or NaN is converted to an integer.
+      // others get zeros, and are snapped from NDC 0 so that no ∞ or NaN is converted to an integer.
       const bool project = clip[k] == 0;
       const double iw = pick(project, 1.0 / static_cast<double>(pick(project, cw[k], 1.0f)), 0.0);
-      const double nx = static_cast<double>(cx[k]) * iw, ny = static_cast<double>(cy[k]) * iw;
-      ix[k] = static_cast<int32_t>(roundHalfAway(pick(project, (nx + 1.0) * proj.halfW * kSubpixelOne, 0.0)));
-      iy[k] = static_cast<int32_t>(roundHalfAway(pick(project, (1.0 - ny) * proj.halfH * kSubpixelOne, 0.0)));
+      const double nx = pick(project, static_cast<double>(cx[k]) * iw, 0.0), ny = pick(project, static_cast<double>(cy[k]) * iw, 0.0);
+      int32_t x, y;
+      proj.snap(nx, ny, x, y);
+      const int32_t keep = -int32_t(project);  // all ones, or zero: a select GCC vectorises
+      ix[k] = x & keep;
+      iy[k] = y & keep;
       depth[k] = pick(project, static_cast<float>(static_cast<double>(cz[k]) * iw), 0.0f);
       invW[k] = static_cast<float>(iw);
     }

@@ -1,6 +1,6 @@
 #include "scene/gltf_cache.h"
 
-#include <filesystem>
+#include "core/file_identity.h"
 
 namespace glint {
 
@@ -25,16 +25,9 @@ void shiftParts(LoadedModel& model, int meshesBy, int materialsBy) {
 
 LoadedModel GltfCache::load(const std::string& path, const std::string& prefix, Scene& scene, const SourceLocation& where,
                             const std::string& sandboxRoot) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  const fs::path canonical = fs::weakly_canonical(path, ec);
-  const std::string name = ec ? path : canonical.string();
-  const uintmax_t size = fs::file_size(name, ec);
-  // A file that cannot be inspected is not cached: loadGltf reports why it cannot be read.
-  if (ec) return loadGltf(path, prefix, scene, where, sandboxRoot);
-  const long long mtime = fs::last_write_time(name, ec).time_since_epoch().count();
-  if (ec) return loadGltf(path, prefix, scene, where, sandboxRoot);
-  const Key key{name, prefix, sandboxRoot, size, mtime};
+  const std::optional<FileIdentity> file = fileIdentity(path);
+  if (!file) return loadGltf(path, prefix, scene, where, sandboxRoot);  // not cached: loadGltf says why it cannot read it
+  const Key key{file->path, prefix, sandboxRoot, file->size, file->mtime};
   const int meshBase = int(scene.meshes.size()), materialBase = int(scene.materials.size()), textureBase = int(scene.textures.size());
 
   if (auto it = models_.find(key); it != models_.end()) {

@@ -321,7 +321,7 @@ namespace {
 // data is shared by every lane. (A file-local function: Clang 14 emits no callable symbol for a
 // target_clones function called from another file.)
 GLINT_LANE_CLONES void interpolateRun(ShadeBatch& batch, const BatchTriangle& t, int fx, int fy, int n,
-                                                                     size_t firstPixel) {
+                                      size_t firstPixel) {
   float* __restrict px = batch.px; float* __restrict py = batch.py; float* __restrict pz = batch.pz;
   float* __restrict nx = batch.nx; float* __restrict ny = batch.ny; float* __restrict nz = batch.nz;
   float* __restrict gx = batch.gx; float* __restrict gy = batch.gy; float* __restrict gz = batch.gz;

@@ -237,8 +237,8 @@ constexpr int K = kMaxTextureLanes;
 // same operations, the texel decode dispatched once for all lanes and the weighting as vector
 // loops. res[c][k] is channel c (RGBA). (File-local: see shade_batch.cpp on target_clones.)
 GLINT_LANE_CLONES void bilinearLanes(const TextureImage& img, const SamplerSettings& s, int n,
-                                                                    const MipLevel* const* levels, const float* __restrict u, const float* __restrict v,
-                                                                    float (&res)[4][K]) {
+                                     const MipLevel* const* levels, const float* __restrict u, const float* __restrict v,
+                                     float (&res)[4][K]) {
   int x0[K] = {}, x1[K] = {}, y0[K] = {}, y1[K] = {};  // (zeroed: GCC cannot see that n lanes are written)
   float fx[K], fy[K];
   // Repeat on a power-of-two texture (every level a power of two): the same operations as below
@@ -285,7 +285,7 @@ GLINT_LANE_CLONES void bilinearLanes(const TextureImage& img, const SamplerSetti
 
 // trilinearAt's blend a·(1 − f) + b·f of the lanes listed in `which` (b holds them packed).
 GLINT_LANE_CLONES void blendLanes(int m, const int* which, const float* f, const float (&b)[4][K],
-                                                                 float (&a)[4][K]) {
+                                  float (&a)[4][K]) {
   for (int c = 0; c < 4; ++c)
     for (int j = 0; j < m; ++j) {
       const int k = which[j];
@@ -296,7 +296,7 @@ GLINT_LANE_CLONES void blendLanes(int m, const int* which, const float* f, const
 // textureLod + bias lane by lane: ρ in a vector loop (finiteOrZero, texelLengthSquared's
 // doubles, the one square root), then log2f per lane (libm's, for the same bits).
 GLINT_LANE_CLONES void lodLanes(const TextureImage& img, const SamplerSettings& s, int n,
-                                                               const TextureLanes& in, float* lambda) {
+                                const TextureLanes& in, float* lambda) {
   float rho[K];
   for (int k = 0; k < n; ++k) {
     const bool fa = finiteLane(in.dudx[k]), fb = finiteLane(in.dvdx[k]), fc = finiteLane(in.dudy[k]), fd = finiteLane(in.dvdy[k]);
