@@ -39,6 +39,7 @@ find_package(glm CONFIG REQUIRED)
 find_package(CLI11 CONFIG REQUIRED)
 find_package(fmt CONFIG REQUIRED)
 find_package(embree 3 CONFIG REQUIRED)
+find_package(ZLIB REQUIRED)
 
 add_subdirectory(src)
 if(GLINT_BUILD_TESTS)

@@ -1,7 +1,9 @@
 # The stages, in the order data flows through them (docs/ARCHITECTURE.md).
 add_library(glint_core STATIC
   core/diagnostics.cpp
-  core/file_identity.cpp
+  core/input_file.cpp
+  core/json_nesting.cpp
+  core/output_file.cpp
   core/memory.cpp
   core/interrupt.cpp
   scene/json_source.cpp
@@ -10,12 +12,14 @@ add_library(glint_core STATIC
   scene/transform_parser.cpp
   scene/builtin_shapes.cpp
   scene/mesh_repair.cpp
-  scene/sandbox.cpp
+  scene/gltf_files.cpp
+  scene/gltf_accessors.cpp
   scene/gltf_cache.cpp
   scene/gltf_import.cpp
   scene/scene_parser.cpp
   scene/scene_from_model.cpp
   texture/texture_image.cpp
+  texture/image_checks.cpp
   texture/texture_loader.cpp
   texture/image_cache.cpp
   texture/sampler.cpp
@@ -60,7 +64,7 @@ target_compile_definitions(glint_core PUBLIC GLINT_VERSION="${PROJECT_VERSION}"
   GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
 target_link_libraries(glint_core PUBLIC
   OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
-  TBB::tbb glm::glm fmt::fmt embree)
+  TBB::tbb glm::glm fmt::fmt embree ZLIB::ZLIB)
 
-add_executable(glint app/main.cpp)
+add_executable(glint app/main.cpp app/commands.cpp)
 target_link_libraries(glint PRIVATE glint_core CLI11::CLI11)

@@ -1,5 +1,6 @@
 #include "app/lightmap_pass.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
@@ -9,6 +10,7 @@
 #include <filesystem>
 
 #include "core/hash.h"
+#include "core/input_file.h"
 #include "film/exr_writer.h"
 #include "shading/blinn_phong.h"
 
@@ -37,18 +39,30 @@ uint64_t bakeKey(const Scene& scene, const Light& light) {
 
 std::string cachePath(const RenderOptions& options, uint64_t key) { return (fs::path(options.lightmapCache) / fmt::format("{:016x}.exr", key)).string(); }
 
-// The cache file: every baked instance's atlas stacked vertically, RGBA float.
+// The cache file: every baked instance's atlas stacked vertically, RGBA float. It is read through
+// core/input_file like any input (a regular file, one descriptor: a FIFO planted in a shared cache
+// folder cannot hang the render) and decoded from memory; anything unexpected means "bake again".
 bool loadCached(LightmapJob& job, const RenderOptions& options) {
   if (options.lightmapCache.empty()) return false;
   const std::string path = cachePath(options, job.key);
-  std::error_code ec;
-  if (!fs::exists(path, ec)) return false;
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) return false;
-  const OIIO::ImageSpec& spec = in->spec();
+  OpenFailure failure;
+  std::string message;
+  const InputFile file = InputFile::tryOpen(path, nullptr, failure, message);
+  if (failure != OpenFailure::None) return false;
   int width = 0, height = 0;
   for (const auto& m : job.maps->perInstance)
     if (m) { width = std::max(width, m->width); height += m->height; }
+  std::vector<unsigned char> bytes;
+  try {
+    // A valid file is at most the atlas's floats plus headers; anything larger is not ours.
+    bytes = file.readAll(uint64_t(width) * uint64_t(height) * 16 * 2 + (1 << 20), SourceLocation{path, 0, 0, ""});
+  } catch (const InputError&) {
+    return false;
+  }
+  OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
+  auto in = OIIO::ImageInput::open("cache.exr", nullptr, &proxy);
+  if (!in) return false;
+  const OIIO::ImageSpec& spec = in->spec();
   if (spec.width != width || spec.height != height || spec.nchannels != 4 || spec.get_string_attribute("glint:lightmapKey") != fmt::format("{:016x}", job.key))
     return false;  // another bake under a colliding name, or a damaged file: bake again
   std::vector<float> pixels(size_t(width) * height * 4);
@@ -86,16 +100,14 @@ void storeCached(const LightmapJob& job, const RenderOptions& options) {
     y0 += m->height;
   }
   try {
-    writeAtomically(cachePath(options, job.key), [&](const std::string& tmp) {
-      OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::FLOAT);
-      spec.attribute("compression", "zip");
-      spec.attribute("glint:lightmapKey", fmt::format("{:016x}", job.key));
-      auto out = OIIO::ImageOutput::create(tmp);
-      if (!out || !out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, pixels.data()) || !out->close())
-        throw RenderError("cannot write the light-map cache " + tmp);
-    });
+    // Exclusive temporary + rename (core/output_file): concurrent renders sharing a cache folder
+    // each write their own temporary, and the last rename wins with a complete file.
+    OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::FLOAT);
+    spec.attribute("compression", "zip");
+    spec.attribute("glint:lightmapKey", fmt::format("{:016x}", job.key));
+    writeImageFile(cachePath(options, job.key), spec, [&](int y, float* row) { std::memcpy(row, &pixels[size_t(y) * width * 4], size_t(width) * 16); });
   } catch (const std::exception&) {
-    // The cache is an optimisation: a failed write leaves no file (writeAtomically) and no error.
+    // The cache is an optimisation: a failed write leaves no file (writeFileAtomically) and no error.
   }
 }
 

@@ -1,5 +1,7 @@
 #include "app/renderer.h"
 
+#include "core/checked_math.h"
+
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
 
@@ -102,13 +104,13 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
     stats.techniques = plan.techniques;
     stats.instancesCulled = plan.instancesCulled;
     stats.addPhase("plan", sw.lap());
-    const uint64_t limit = options.maxMemoryBytes ? options.maxMemoryBytes : physicalMemoryBytes() / 10 * 9;
-    const uint64_t need = estimateFrameBytes(scene, plan);
-    auto size = [](uint64_t b) { return b >= (1ull << 30) ? fmt::format("{:.2f} GiB", b / 1073741824.0) : fmt::format("{:.1f} MiB", b / 1048576.0); };
+    const uint64_t limit = options.maxMemoryBytes ? options.maxMemoryBytes : defaultMemoryLimit();
+    // What loading holds (decoded images, meshes) and what the frame will allocate.
+    const uint64_t need = saturatingAdd(estimateFrameBytes(scene, plan), scene.loadedBytes);
     if (limit && need > limit)
-      throw InputError(fmt::format("the render would need about {} ({}×{} film, {} triangles in view{}), more than the {} allowed (--max-memory)",
-                                   size(need), scene.film.width, scene.film.height, scene.triangleCount(), plan.needsRayTracing ? ", a BVH" : "",
-                                   size(limit)));
+      throw InputError(fmt::format("the render would need about {} ({}×{} film, {} triangles in view{}, {} loaded), more than the {} allowed (--max-memory)",
+                                   formatBytes(need), scene.film.width, scene.film.height, scene.triangleCount(), plan.needsRayTracing ? ", a BVH" : "",
+                                   formatBytes(scene.loadedBytes), formatBytes(limit)));
 
     // Environment maps that reflections read: converted environments and rendered probes.
     ReflectionMaps reflectionMaps = buildReflectionMaps(scene, plan, options);

@@ -3,24 +3,41 @@
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imageio.h>
 
-#include <fstream>
-#include <sstream>
+#include <OpenImageIO/filesystem.h>
+#include <fmt/format.h>
 
+#include <algorithm>
+#include <filesystem>
+
+#include "core/checked_math.h"
 #include "core/diagnostics.h"
+#include "core/input_file.h"
 #include "film/exr_writer.h"
 
 namespace glint {
 
-RgbImage readRgbImage(const std::string& path) {
-  OIIO::ImageBuf buf(path);
-  if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT)) throw InputError(path + ": cannot read image: " + buf.geterror());
-  const auto& spec = buf.spec();
-  if (spec.nchannels < 3) throw InputError(path + ": expected at least 3 channels (R, G, B), found " + std::to_string(spec.nchannels));
+RgbImage readRgbImage(const std::string& path, MemoryBudget* budget) {
+  const SourceLocation where{path, 0, 0, ""};
+  const InputFile file = InputFile::open(path, nullptr, where);
+  const std::vector<unsigned char> bytes = file.readAll(budget ? budget->remaining() : UINT64_MAX, where);
+  std::string ext = std::filesystem::path(path).extension().string();
+  OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
+  // From memory where the reader can; by the opened descriptor's /proc name where it cannot.
+  auto in = OIIO::ImageInput::open("image" + ext, nullptr, &proxy);
+  if (!in) in = OIIO::ImageInput::open(file.procPath());
+  if (!in) throw InputError(where, "cannot read image: " + OIIO::geterror());
+  const auto& spec = in->spec();
+  if (spec.nchannels < 3) throw InputError(where, "expected at least 3 channels (R, G, B), found " + std::to_string(spec.nchannels));
+  if (spec.width <= 0 || spec.height <= 0 || spec.depth > 1) throw InputError(where, fmt::format("unsupported image size {}×{}×{}", spec.width, spec.height, spec.depth));
+  const uint64_t pixels = uint64_t(spec.width) * uint64_t(spec.height);
+  if (budget) budget->charge(saturatingMul(pixels, kCompareBytesPerPixel / 2), fmt::format("{} ({}×{}) read and compared", path, spec.width, spec.height), where);
   RgbImage img;
   img.width = spec.width;
   img.height = spec.height;
-  img.rgb.resize(size_t(img.width) * img.height * 3);
-  buf.get_pixels(OIIO::ROI(spec.x, spec.x + spec.width, spec.y, spec.y + spec.height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, img.rgb.data());
+  img.rgb.resize(size_t(pixels) * 3);
+  const bool ok = in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, img.rgb.data());
+  const std::string err = in->geterror();
+  if (!ok || !err.empty()) throw InputError(where, "cannot read image: " + (err.empty() ? std::string("unknown error") : err));
   return img;
 }
 
@@ -35,18 +52,12 @@ void writeHeatmapPng(const std::vector<float>& values, int width, int height, co
     for (int c = 0; c < 3; ++c) px[3 * i + c] = stops[k][c] + t * (stops[k + 1][c] - stops[k][c]);
   }
   OIIO::ImageSpec spec(width, height, 3, OIIO::TypeDesc::UINT8);
-  writeAtomically(path, [&](const std::string& tmp) {
-    auto out = OIIO::ImageOutput::create(tmp);
-    if (!out || !out->open(tmp, spec) || !out->write_image(OIIO::TypeDesc::FLOAT, px.data()) || !out->close())
-      throw RenderError("cannot write " + tmp);
-  });
+  writeImageFile(path, spec, [&](int y, float* row) { std::copy_n(&px[size_t(y) * width * 3], size_t(width) * 3, row); });
 }
 
 std::string base64File(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string data = ss.str();
+  const SourceLocation where{path, 0, 0, ""};
+  const std::vector<unsigned char> data = InputFile::open(path, nullptr, where).readAll(UINT64_MAX, where);
   static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
   out.reserve((data.size() + 2) / 3 * 4);

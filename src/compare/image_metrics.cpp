@@ -218,6 +218,33 @@ double meanSsim(const std::vector<float>& a, const std::vector<float>& b, int w,
   return total / std::max<size_t>(n, 1);
 }
 
+namespace {
+bool sameValue(float a, float b) { return a == b || (std::isnan(a) && std::isnan(b)); }
+
+// Non-finite channels: counted, and where the two images disagree about one, its tone-mapped
+// value is set to the opposite extreme of the other's, so the LDR metrics see the largest error.
+void markNonFinite(const RgbImage& test, const RgbImage& ref, RgbImage& tt, RgbImage& tr, ImageErrors& e) {
+  const size_t n = size_t(test.width) * test.height;
+  for (size_t i = 0; i < n; ++i) {
+    bool t = false, r = false, mismatch = false;
+    for (int c = 0; c < 3; ++c) {
+      const size_t k = 3 * i + size_t(c);
+      const float a = test.rgb[k], b = ref.rgb[k];
+      t |= !std::isfinite(a);
+      r |= !std::isfinite(b);
+      if ((std::isfinite(a) && std::isfinite(b)) || sameValue(a, b)) continue;
+      mismatch = true;
+      if (!std::isfinite(a) && !std::isfinite(b)) { tt.rgb[k] = 1.0f; tr.rgb[k] = 0.0f; }
+      else if (!std::isfinite(a)) tt.rgb[k] = tr.rgb[k] >= 0.5f ? 0.0f : 1.0f;
+      else tr.rgb[k] = tt.rgb[k] >= 0.5f ? 0.0f : 1.0f;
+    }
+    e.nonFiniteTest += t;
+    e.nonFiniteReference += r;
+    e.nonFiniteMismatch += mismatch;
+  }
+}
+}  // namespace
+
 ImageErrors compareImages(const RgbImage& test, const RgbImage& ref, double threshold) {
   if (test.width != ref.width || test.height != ref.height)
     throw std::invalid_argument("image sizes differ: " + std::to_string(test.width) + "×" + std::to_string(test.height) + " vs " +
@@ -225,16 +252,20 @@ ImageErrors compareImages(const RgbImage& test, const RgbImage& ref, double thre
   ImageErrors e;
   const size_t n = size_t(test.width) * test.height;
   double se = 0, rel = 0;
+  size_t finite = 0;
   for (size_t i = 0; i < 3 * n; ++i) {
-    double a = std::isfinite(test.rgb[i]) ? test.rgb[i] : 0.0, b = std::isfinite(ref.rgb[i]) ? ref.rgb[i] : 0.0;
+    if (!std::isfinite(test.rgb[i]) || !std::isfinite(ref.rgb[i])) continue;  // counted by markNonFinite
+    double a = test.rgb[i], b = ref.rgb[i];
     double d = a - b;
     se += d * d;
     rel += d * d / (b * b + kRelMseEpsilon);
     e.maxAbs = std::max(e.maxAbs, std::abs(d));
+    ++finite;
   }
-  e.rmse = std::sqrt(se / std::max<size_t>(3 * n, 1));
-  e.relMse = rel / std::max<size_t>(3 * n, 1);
+  e.rmse = std::sqrt(se / double(std::max<size_t>(finite, 1)));
+  e.relMse = rel / double(std::max<size_t>(finite, 1));
   RgbImage tt = toneMap(test), tr = toneMap(ref);
+  markNonFinite(test, ref, tt, tr, e);
   double ldrSe = 0;
   size_t above = 0;
   std::vector<float> yt(n), yr(n);

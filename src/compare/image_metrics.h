@@ -29,6 +29,12 @@ struct ImageErrors {
   double percentAbove = 0;  // tone-mapped: pixels whose largest channel error exceeds the threshold, %
   double flip = 0;          // mean LDR-FLIP, in [0, 1]
   double ssim = 0;          // mean SSIM of the tone-mapped luminance, 1 for identical images
+  // Pixels with a NaN or ±Inf channel in each image, and pixels whose non-finite channels differ
+  // between them (NaN vs anything, +Inf vs a finite value, …). A non-finite channel is left out
+  // of the linear sums (RMSE, relMSE, max) and, where the images disagree about it, tone-mapped as
+  // the opposite extreme of the other image's value, so PSNR, above-threshold, FLIP and SSIM see
+  // the largest possible error there: an all-NaN image never compares as equal to anything.
+  size_t nonFiniteTest = 0, nonFiniteReference = 0, nonFiniteMismatch = 0;
 };
 
 // Throws std::invalid_argument when the sizes differ.

@@ -5,7 +5,6 @@
 #include <algorithm>
 #include <chrono>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 
@@ -14,6 +13,8 @@
 #include "app/tracer_cache.h"
 #include "compare/image_files.h"
 #include "compare/report_html.h"
+#include "core/checked_math.h"
+#include "core/output_file.h"
 #include "film/exr_writer.h"
 #include "scene/scene_parser.h"
 #include "scene/gltf_cache.h"
@@ -60,8 +61,9 @@ double median(std::vector<double> v) {
 }
 
 Scene loadVariant(const std::string& path, const std::vector<std::pair<std::string, std::string>>& overrides, bool reference,
-                  ImageCache& images, GltfCache& models) {
+                  ImageCache& images, GltfCache& models, uint64_t maxMemory) {
   ParseOptions opts;
+  opts.maxMemoryBytes = maxMemory;
   opts.images = &images;
   opts.models = &models;
   for (const auto& [k, v] : overrides) opts.overrides.push_back(parseOverride(k + "=" + v));
@@ -85,8 +87,9 @@ void buildMipsFilteredBy(const Scene& s) {
 // Renders `repeat` times; returns the film of the last render and the median timings.
 // Light-map bakes are read from `earlierBakes` (other variants'), and kept into `ownBakes`: never
 // read back by this variant's own repeats, which all do the same work.
-Film timedRender(const Scene& scene, int repeat, int threads, TracerCache& tracers, double& seconds, std::vector<std::pair<std::string, double>>& phases,
-                 const LightmapMemory* earlierBakes = nullptr, LightmapMemory* ownBakes = nullptr, int* lightmapsShared = nullptr) {
+Film timedRender(const Scene& scene, int repeat, int threads, uint64_t maxMemory, TracerCache& tracers, double& seconds,
+                 std::vector<std::pair<std::string, double>>& phases, const LightmapMemory* earlierBakes = nullptr, LightmapMemory* ownBakes = nullptr,
+                 int* lightmapsShared = nullptr) {
   Film film;
   std::vector<double> totals;
   std::map<std::string, std::vector<double>> perPhase;
@@ -94,6 +97,7 @@ Film timedRender(const Scene& scene, int repeat, int threads, TracerCache& trace
   for (int r = 0; r < repeat; ++r) {
     RenderOptions o;
     o.threads = threads;
+    o.maxMemoryBytes = maxMemory;
     o.tracers = &tracers;
     o.lightmapsFrom = earlierBakes;
     o.lightmapsInto = ownBakes;
@@ -125,7 +129,9 @@ RgbImage imageOf(const Film& f) {
 }  // namespace
 
 SweepResult runSweep(const SweepOptions& opt) {
-  Scene base = loadScene(opt.scenePath);
+  ParseOptions baseOptions;
+  baseOptions.maxMemoryBytes = opt.maxMemoryBytes;
+  Scene base = loadScene(opt.scenePath, baseOptions);
   auto vary = opt.vary.empty() ? base.compare.vary : opt.vary;
   if (vary.empty()) throw InputError(opt.scenePath + ": nothing to compare: give --vary KEY=V1,V2,… or a \"compare\" block in the scene");
   SweepResult res;
@@ -133,7 +139,15 @@ SweepResult runSweep(const SweepOptions& opt) {
   res.threshold = opt.threshold >= 0 ? opt.threshold : base.compare.threshold;
   fs::create_directories(opt.outDir);
 
-  // The cartesian product; every variant is parsed (and so validated) before anything renders.
+  // The cartesian product; every variant is parsed (and so validated) before anything renders. Its
+  // size is counted first (checked: 10⁴ × 10⁴ values would be 10⁸ variants, gigabytes of labels).
+  uint64_t variants = 1;
+  for (const auto& [key, values] : vary) variants = saturatingMul(variants, values.size());
+  if (variants > kMaxSweepVariants)
+    throw InputError(fmt::format("{}: the sweep is {} variants ({}); Glint runs at most {} in one compare: split it", opt.scenePath,
+                                 variants == UINT64_MAX ? std::string("more than 2^64") : std::to_string(variants),
+                                 [&] { std::string d; for (const auto& [k, v] : vary) d += (d.empty() ? "" : " × ") + std::to_string(v.size()) + " " + k; return d; }(),
+                                 kMaxSweepVariants));
   std::vector<std::vector<std::pair<std::string, std::string>>> combos = {{}};
   for (const auto& [key, values] : vary) {
     std::vector<std::vector<std::pair<std::string, std::string>>> next;
@@ -150,8 +164,8 @@ SweepResult runSweep(const SweepOptions& opt) {
   ImageCache images;
   GltfCache models;
   std::vector<Scene> scenes;
-  for (const auto& c : combos) scenes.push_back(loadVariant(opt.scenePath, c, false, images, models));
-  Scene referenceScene = loadVariant(opt.scenePath, base.compare.referenceOverrides, true, images, models);
+  for (const auto& c : combos) scenes.push_back(loadVariant(opt.scenePath, c, false, images, models, opt.maxMemoryBytes));
+  Scene referenceScene = loadVariant(opt.scenePath, base.compare.referenceOverrides, true, images, models, opt.maxMemoryBytes);
   // Their mip pyramids are shared too, and would be built lazily by the first render that filters
   // with them. They are built here, before anything is timed, so that no variant's time holds a
   // build another variant then reuses (the shared BVH is likewise built by the reference).
@@ -166,7 +180,7 @@ SweepResult runSweep(const SweepOptions& opt) {
   // One BVH per geometry and eye for the whole sweep: built by the reference, shared by every
   // variant that traces the same scene (their times then hold no BVH build).
   TracerCache tracers;
-  Film refFilm = timedRender(referenceScene, 1, opt.threads, tracers, res.referenceSeconds, refPhases);
+  Film refFilm = timedRender(referenceScene, 1, opt.threads, opt.maxMemoryBytes, tracers, res.referenceSeconds, refPhases);
   RgbImage ref = imageOf(refFilm);
   res.referenceExr = "reference.exr";
   res.referencePreview = "reference.png";
@@ -184,7 +198,7 @@ SweepResult runSweep(const SweepOptions& opt) {
     for (const auto& [k, val] : combos[i]) v.label += (v.label.empty() ? "" : ", ") + k + "=" + val;
     if (!opt.quiet) std::fprintf(stderr, "compare: [%zu/%zu] %s\n", i + 1, combos.size(), v.label.c_str());
     LightmapMemory ownBakes;
-    Film film = timedRender(scenes[i], res.repeat, opt.threads, tracers, v.seconds, v.phases, &bakes, &ownBakes, &v.lightmapsShared);
+    Film film = timedRender(scenes[i], res.repeat, opt.threads, opt.maxMemoryBytes, tracers, v.seconds, v.phases, &bakes, &ownBakes, &v.lightmapsShared);
     bakes.merge(std::move(ownBakes));
     res.lightmapBakesShared += size_t(v.lightmapsShared);
     RgbImage img = imageOf(film);
@@ -231,13 +245,7 @@ SweepResult runSweep(const SweepOptions& opt) {
                              {"percent_above", e.percentAbove}, {"flip", e.flip}, {"ssim", e.ssim}, {"pareto", v.pareto},
                              {"exr", v.exr}, {"heatmap", v.heatmap}, {"lightmaps_shared", v.lightmapsShared}});
   }
-  auto writeText = [&](const std::string& name, const std::string& text) {
-    writeAtomically((fs::path(opt.outDir) / name).string(), [&](const std::string& tmp) {
-      std::ofstream o(tmp, std::ios::binary);
-      o << text;
-      if (!o) throw RenderError("cannot write " + tmp);
-    });
-  };
+  auto writeText = [&](const std::string& name, const std::string& text) { writeTextFile((fs::path(opt.outDir) / name).string(), text); };
   writeText("results.csv", csv);
   writeText("results.json", j.dump(2) + "\n");
   writeText("report.html", reportHtml(opt.scenePath, res, opt.outDir));

@@ -3,6 +3,7 @@
 // measure each against the reference. Results go to DIR: results.csv, results.json, EXRs,
 // heatmaps and report.html.
 #pragma once
+#include <cstdint>
 #include <string>
 #include <utility>
 #include <vector>
@@ -19,7 +20,11 @@ struct SweepOptions {
   std::string outDir = "compare-out";
   int threads = 0;
   bool quiet = false;
+  uint64_t maxMemoryBytes = 0;  // --max-memory for every variant's load and render; 0: 90 % of RAM
 };
+
+// The most variants one compare runs (the product of its --vary lists is counted before it is built).
+constexpr uint64_t kMaxSweepVariants = 10000;
 
 struct VariantResult {
   std::string label;                                    // "lights.key.shadow=none, render.max_depth=2"

@@ -9,48 +9,24 @@
 #include <functional>
 
 #include "core/diagnostics.h"
-#include "core/interrupt.h"
+#include "core/output_file.h"
 
 namespace glint {
-namespace fs = std::filesystem;
-
-std::string temporaryPathFor(const std::string& path) {
-  fs::path p(path);
-  std::string name = ".";  // built by appending: GCC 12 warns falsely (-Wrestrict) on "." + string
-  name += p.stem().string();
-  name += ".glint-tmp-" + std::to_string(::getpid());
-  name += p.extension().string();
-  return (p.parent_path() / name).string();
-}
-
-void writeAtomically(const std::string& path, const std::function<void(const std::string&)>& write) {
-  std::string tmp = temporaryPathFor(path);
-  registerTemporaryFile(tmp);  // removed if the process is interrupted while writing
-  try {
-    write(tmp);
-    std::error_code ec;
-    fs::rename(tmp, path, ec);
-    if (ec) throw RenderError("cannot move " + tmp + " to " + path + ": " + ec.message());
-    unregisterTemporaryFile();
-  } catch (...) {
-    unregisterTemporaryFile();
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw;
-  }
-}
 
 // Rows converted and handed to OpenImageIO per call. A film is never copied whole (a 16384² float
 // film is 3 GiB): each strip is converted in parallel and written, and OpenEXR compresses a
 // strip's 16-row zip blocks on its own worker threads. A multiple of 16 so no block straddles.
 constexpr int kStripRows = 256;
 
-// `convert(y, row)` fills one row of `nch` interleaved floats.
-static void writeImage(const std::string& path, const OIIO::ImageSpec& spec,
-                       const std::function<void(int y, float* row)>& convert) {
+// OpenImageIO writes through the output file's I/O proxy, so the bytes go to the exclusively
+// created temporary and every write is checked. A writer without proxy support (a few rare
+// formats) writes by name to /proc/self/fd/N, which reopens that same temporary.
+static void writeImage(OutputFile& file, const OIIO::ImageSpec& spec, const std::function<void(int y, float* row)>& convert) {
+  const std::string& path = file.target();
   auto out = OIIO::ImageOutput::create(path);
   if (!out) throw RenderError("cannot create an image writer for " + path + ": " + OIIO::geterror());
-  if (!out->open(path, spec)) throw RenderError("cannot open " + path + " for writing: " + out->geterror());
+  const bool proxied = out->supports("ioproxy") && out->set_ioproxy(&file.proxy());
+  if (!out->open(proxied ? path : file.procPath(), spec)) throw RenderError("cannot open " + path + " for writing: " + out->geterror());
   const size_t rowFloats = static_cast<size_t>(spec.width) * spec.nchannels;
   std::vector<float> strip(rowFloats * std::min(kStripRows, spec.height));
   for (int y0 = 0; y0 < spec.height; y0 += kStripRows) {
@@ -60,6 +36,10 @@ static void writeImage(const std::string& path, const OIIO::ImageSpec& spec,
       throw RenderError("cannot write " + path + ": " + out->geterror());
   }
   if (!out->close()) throw RenderError("cannot finish writing " + path + ": " + out->geterror());
+}
+
+void writeImageFile(const std::string& path, const OIIO::ImageSpec& spec, const std::function<void(int y, float* row)>& convert) {
+  writeFileAtomically(path, [&](OutputFile& file) { writeImage(file, spec, convert); });
 }
 
 void writeExr(const Film& film, PixelType type, const std::string& path, const ExrMetadata& meta) {
@@ -89,7 +69,7 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
       for (int c = 0; c < nch; ++c) o[c] = std::isfinite(o[c]) ? std::clamp(o[c], -limit, limit) : 0.0f;
     }
   };
-  writeAtomically(path, [&](const std::string& tmp) { writeImage(tmp, spec, convert); });
+  writeImageFile(path, spec, convert);
 }
 
 void writePreviewPng(const Film& film, const std::string& path) {
@@ -104,7 +84,7 @@ void writePreviewPng(const Film& film, const std::string& path) {
         row[x * 3 + c] = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
       }
   };
-  writeAtomically(path, [&](const std::string& tmp) { writeImage(tmp, spec, convert); });
+  writeImageFile(path, spec, convert);
 }
 
 }  // namespace glint

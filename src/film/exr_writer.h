@@ -1,11 +1,13 @@
-// Film → files, through OpenImageIO. Every file is written to a temporary name in the same
-// folder and renamed over the target only when complete, so a failed or interrupted write
-// never leaves a partial file over a good one.
+// Film → files, through OpenImageIO. Every file goes through writeFileAtomically (core/output_file):
+// an exclusive temporary in the same folder, every write checked, renamed over the target only
+// when complete, so a failed or interrupted write never leaves a partial file over a good one.
 #pragma once
 #include <functional>
 #include <string>
 #include <utility>
 #include <vector>
+
+#include <OpenImageIO/imageio.h>
 
 #include "film/film.h"
 
@@ -23,10 +25,9 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
 // Tone-mapped preview: clamp to [0, 1] then the sRGB transfer curve, 8 bits.
 void writePreviewPng(const Film& film, const std::string& path);
 
-// Writes via `write(tmpPath)` then renames onto `path`; removes the temporary on failure.
-void writeAtomically(const std::string& path, const std::function<void(const std::string&)>& write);
-
-// Name of the temporary file used for `path` (same folder and extension; for cleanup on signals).
-std::string temporaryPathFor(const std::string& path);
+// Any image file OpenImageIO writes, the format chosen by `path`'s extension: `convert(y, row)`
+// fills row y with spec.nchannels interleaved floats, converted strip by strip (a frame-sized copy
+// is never made). Throws RenderError naming `path`.
+void writeImageFile(const std::string& path, const OIIO::ImageSpec& spec, const std::function<void(int y, float* row)>& convert);
 
 }  // namespace glint

@@ -1,6 +1,6 @@
 #include "scene/gltf_cache.h"
 
-#include "core/file_identity.h"
+#include <fmt/format.h>
 
 namespace glint {
 
@@ -24,15 +24,21 @@ void shiftParts(LoadedModel& model, int meshesBy, int materialsBy) {
 }  // namespace
 
 LoadedModel GltfCache::load(const std::string& path, const std::string& prefix, Scene& scene, const SourceLocation& where,
-                            const std::string& sandboxRoot) {
-  const std::optional<FileIdentity> file = fileIdentity(path);
-  if (!file) return loadGltf(path, prefix, scene, where, sandboxRoot);  // not cached: loadGltf says why it cannot read it
-  const Key key{file->path, prefix, sandboxRoot, file->size, file->mtime};
+                            const LoadContext& context) {
+  FileIdentity id;
+  {
+    const InputFile file = InputFile::open(path, context.sandbox, where);  // closed again: loadGltf reopens it on a miss
+    id = file.identity();
+  }
+  const Key key{id.device, id.inode, id.size, id.mtimeNs, prefix, context.sandbox ? context.sandbox->canonical() : std::string()};
   const int meshBase = int(scene.meshes.size()), materialBase = int(scene.materials.size()), textureBase = int(scene.textures.size());
 
   if (auto it = models_.find(key); it != models_.end()) {
     ++reused_;
     const Entry& e = it->second;
+    context.record(id);
+    for (const FileIdentity& f : e.files) context.record(f);
+    context.charge(e.bytesCharged, fmt::format("glTF {} (shared)", path), where);
     scene.meshes.insert(scene.meshes.end(), e.meshes.begin(), e.meshes.end());
     for (Material m : e.materials) {
       shiftTextures(m, textureBase);
@@ -46,9 +52,16 @@ LoadedModel GltfCache::load(const std::string& path, const std::string& prefix, 
   }
 
   const size_t warningBase = scene.warnings.messages.size();
-  LoadedModel model = loadGltf(path, prefix, scene, where, sandboxRoot);  // throws: nothing is cached
+  const uint64_t usedBefore = context.budget ? context.budget->used() : 0;
+  std::vector<FileIdentity> files;
+  LoadContext recording = context;
+  recording.filesRead = &files;
+  LoadedModel model = loadGltf(path, prefix, scene, where, recording);  // throws: nothing is cached
+  for (const FileIdentity& f : files) context.record(f);
   ++read_;
   Entry e;
+  e.files.assign(files.begin() + (files.empty() ? 0 : 1), files.end());  // the first is the model file itself, recorded on every load
+  e.bytesCharged = context.budget ? context.budget->used() - usedBefore : 0;
   e.meshes.assign(scene.meshes.begin() + meshBase, scene.meshes.end());
   e.materials.assign(scene.materials.begin() + materialBase, scene.materials.end());
   for (Material& m : e.materials) shiftTextures(m, -textureBase);

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "core/load_context.h"
 #include "scene/scene.h"
 
 namespace glint {
@@ -30,9 +31,11 @@ struct LoadedModel {
 // Loads `path`, appending its meshes and materials to `scene` (materials named
 // "<prefix>/<glTF name or index>"). Throws InputError (with `where` for context) on a file
 // that cannot be read or is malformed beyond repair; repairs are added to scene.warnings.
-// With a non-empty `sandboxRoot`, the files the glTF itself names (.bin, images) must lie inside it.
+// Every file is opened through `context` (scene/gltf_files: regular files, beneath its sandbox,
+// recorded), and what the model declares (accessor sizes, images, instances) is charged to its
+// budget before it is allocated (scene/gltf_accessors).
 LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& scene, const SourceLocation& where,
-                     const std::string& sandboxRoot = {});
+                     const LoadContext& context = {});
 
 // The glTF metallic-roughness → Blinn-Phong mapping, exposed for tests.
 Material materialFromPbr(const std::string& name, Rgb baseColor, float metallic, float roughness, Rgb emissive, bool doubleSided);

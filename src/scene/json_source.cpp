@@ -1,8 +1,12 @@
 #include "scene/json_source.h"
 
-#include <fstream>
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <iterator>
-#include <sstream>
+
+#include "core/checked_math.h"
+#include "core/json_nesting.h"
 
 namespace glint {
 
@@ -43,10 +47,10 @@ struct LocatingSax {
   const char* begin;
   const char* const* readPos;
   size_t lastEnd = 0;
-  struct Frame { Json* value; std::string path; std::string pendingKey; size_t pendingKeyOffset = 0; size_t index = 0; };
+  struct Frame { Json* value; uint32_t node; std::string pendingKey; size_t pendingKeyOffset = 0; };
   std::vector<Frame> stack;
   bool haveRoot = false;
-  std::string error;  // set for semantic errors (duplicate key, non-finite number)
+  std::string error;  // set for semantic errors (duplicate key, non-finite number, nesting)
   size_t errorOffset = 0;
 
   size_t tokenStart() {
@@ -58,35 +62,61 @@ struct LocatingSax {
   }
   void advance() { lastEnd = static_cast<size_t>(*readPos - begin); }
 
-  // Places a new value in the current container; returns it and its path.
-  Json* place(Json&& v, std::string& pathOut, size_t offset) {
+  // Records a value's location as the next child of the current container; returns its node.
+  uint32_t locate(size_t offset, bool container) {
+    const uint32_t id = uint32_t(src.located_.size());
+    JsonSource::Located l;
+    l.valueOffset = offset;
+    if (container) {
+      l.children = int32_t(src.children_.size());
+      src.children_.emplace_back();
+    }
+    if (!stack.empty()) {
+      l.parent = stack.back().node;
+      src.children_[size_t(src.located_[stack.back().node].children)].push_back(id);
+      if (stack.back().value->is_object()) {
+        l.keyOffset = stack.back().pendingKeyOffset;
+        l.hasKey = true;
+        l.key = int32_t(src.keys_.size());
+        src.keys_.push_back(stack.back().pendingKey);
+      }
+    }
+    src.located_.push_back(l);
+    return id;
+  }
+
+  // Places a new value in the current container and returns it.
+  Json* place(Json&& v) {
     if (stack.empty()) {
       src.root_ = std::move(v);
       haveRoot = true;
-      pathOut = "";
-      src.positions_[""].valueOffset = offset;
       return &src.root_;
     }
     Frame& f = stack.back();
     if (f.value->is_array()) {
-      pathOut = indexPath(f.path, f.index++);
       f.value->push_back(std::move(v));
-      src.positions_[pathOut].valueOffset = offset;
       return &f.value->back();
     }
-    pathOut = childPath(f.path, f.pendingKey);
     Json& slot = (*f.value)[f.pendingKey];
     slot = std::move(v);
-    auto& pos = src.positions_[pathOut];
-    pos.valueOffset = offset;
-    pos.keyOffset = f.pendingKeyOffset;
-    pos.hasKey = true;
     return &slot;
   }
+  bool open(Json&& container) {
+    const size_t start = tokenStart();
+    if (stack.size() >= size_t(kMaxJsonDepth)) {
+      error = "the document is nested more than " + std::to_string(kMaxJsonDepth) + " levels deep; Glint refuses deeper nesting";
+      errorOffset = start;
+      return false;
+    }
+    const uint32_t node = locate(start, true);
+    Json* v = place(std::move(container));
+    stack.push_back({v, node, {}, 0});
+    advance();
+    return true;
+  }
   bool scalar(Json&& v) {
-    size_t start = tokenStart();
-    std::string path;
-    place(std::move(v), path, start);
+    locate(tokenStart(), false);
+    place(std::move(v));
     advance();
     return true;
   }
@@ -105,19 +135,13 @@ struct LocatingSax {
   }
   bool string(std::string& s) { return scalar(Json(s)); }
   bool binary(Json::binary_t&) { return false; }
-  bool start_object(std::size_t) {
-    size_t start = tokenStart();
-    std::string path;
-    Json* v = place(Json::object(), path, start);
-    stack.push_back({v, path, {}, 0, 0});
-    advance();
-    return true;
-  }
+  bool start_object(std::size_t) { return open(Json::object()); }
   bool key(std::string& k) {
     size_t start = tokenStart();
     Frame& f = stack.back();
     if (f.value->contains(k)) {
-      error = "duplicate key \"" + k + "\" in " + (f.path.empty() ? std::string("the scene") : f.path);
+      const std::string where = src.pathOf(f.node);
+      error = "duplicate key \"" + k + "\" in " + (where.empty() ? std::string("the scene") : where);
       errorOffset = start;
       return false;
     }
@@ -127,14 +151,7 @@ struct LocatingSax {
     return true;
   }
   bool end_object() { stack.pop_back(); advance(); return true; }
-  bool start_array(std::size_t) {
-    size_t start = tokenStart();
-    std::string path;
-    Json* v = place(Json::array(), path, start);
-    stack.push_back({v, path, {}, 0, 0});
-    advance();
-    return true;
-  }
+  bool start_array(std::size_t) { return open(Json::array()); }
   bool end_array() { stack.pop_back(); advance(); return true; }
   bool parse_error(std::size_t position, const std::string&, const nlohmann::detail::exception& ex) {
     // nlohmann's message reads "[json.exception.parse_error.101] parse error at line 3, column 5:
@@ -166,6 +183,11 @@ JsonSource JsonSource::parse(std::string text, std::string origin) {
   src.lineStarts_.push_back(0);
   for (size_t i = 0; i < src.text_.size(); ++i)
     if (src.text_[i] == '\n') src.lineStarts_.push_back(i + 1);
+  // nlohmann's lexer would stop at a NUL byte and ignore the rest of the file.
+  if (const size_t nul = src.text_.find('\0'); nul != std::string::npos) {
+    auto [line, col] = src.lineColumn(nul);
+    throw InputError(SourceLocation{src.origin_, line, col, ""}, "the file contains a NUL byte; a scene file is JSON text (UTF-8)");
+  }
 
   const char* begin = src.text_.data();
   const char* readPos = begin;
@@ -180,27 +202,89 @@ JsonSource JsonSource::parse(std::string text, std::string origin) {
   return src;
 }
 
-JsonSource JsonSource::load(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(SourceLocation{path, 0, 0, ""}, "cannot open file");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  if (in.bad()) throw InputError(SourceLocation{path, 0, 0, ""}, "cannot read file");
-  return parse(ss.str(), path);
+JsonSource JsonSource::load(const std::string& path, MemoryBudget* budget, FileIdentity* identity) {
+  const SourceLocation where{path, 0, 0, ""};
+  const InputFile file = InputFile::open(path, nullptr, where);
+  if (budget) budget->charge(saturatingMul(file.size(), kParsedBytesPerTextByte), fmt::format("the scene file {} ({} bytes) parsed", path, file.size()), where);
+  const std::vector<unsigned char> bytes = file.readAll(file.size(), where);  // a file that grows while read is refused
+  if (identity) *identity = file.identity();
+  return parse(std::string(bytes.begin(), bytes.end()), path);
 }
 
 void JsonSource::setOverrideOrigin(const std::string& path, const std::string& origin) {
   overrideOrigins_[path] = origin;
 }
 
+std::string JsonSource::pathOf(uint32_t node) const {
+  std::vector<uint32_t> chain;
+  for (uint32_t n = node; n != 0; n = located_[n].parent) chain.push_back(n);
+  std::string path;
+  for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+    const Located& l = located_[*it];
+    if (l.key >= 0) path = childPath(path, keys_[size_t(l.key)]);
+    else {
+      const auto& siblings = children_[size_t(located_[l.parent].children)];
+      path = indexPath(path, size_t(std::find(siblings.begin(), siblings.end(), *it) - siblings.begin()));
+    }
+  }
+  return path;
+}
+
+// Follows `path` down the located tree as far as it goes. An object member matches the longest key
+// that `path` continues with (so a key holding '.' or '[' still matches); an array element its
+// "[index]". Each step records the node and how much of `path` leads to it.
+std::vector<std::pair<uint32_t, size_t>> JsonSource::descend(const std::string& path) const {
+  std::vector<std::pair<uint32_t, size_t>> steps;
+  if (located_.empty()) return steps;
+  uint32_t node = 0;
+  size_t pos = 0;
+  steps.push_back({0, 0});
+  while (pos < path.size() && located_[node].children >= 0) {
+    const auto& kids = children_[size_t(located_[node].children)];
+    size_t next = std::string::npos;
+    uint32_t child = 0;
+    if (path[pos] == '[') {
+      const size_t close = path.find(']', pos);
+      if (close == std::string::npos || close == pos + 1 || close - pos > 12) break;
+      const std::string digits = path.substr(pos + 1, close - pos - 1);
+      if (!std::all_of(digits.begin(), digits.end(), ::isdigit)) break;
+      const size_t index = std::stoull(digits);
+      if (index >= kids.size() || located_[kids[index]].key >= 0) break;
+      child = kids[index];
+      next = close + 1;
+    } else {
+      const size_t start = pos == 0 ? 0 : (path[pos] == '.' ? pos + 1 : std::string::npos);
+      if (start == std::string::npos) break;
+      for (uint32_t k : kids) {
+        if (located_[k].key < 0) break;
+        const std::string& key = keys_[size_t(located_[k].key)];
+        const size_t end = start + key.size();
+        if (path.compare(start, key.size(), key) == 0 && (end == path.size() || path[end] == '.' || path[end] == '[') &&
+            (next == std::string::npos || end > next)) {
+          next = end;
+          child = k;
+        }
+      }
+      if (next == std::string::npos) break;
+    }
+    node = child;
+    pos = next;
+    steps.push_back({node, pos});
+  }
+  return steps;
+}
+
 SourceLocation JsonSource::locate(const std::string& path, bool key) const {
   // Walk up the path until a located (or overridden) ancestor is found.
+  const auto steps = descend(path);
   std::string p = path;
   for (;;) {
     if (auto o = overrideOrigins_.find(p); o != overrideOrigins_.end())
       return SourceLocation{o->second, 0, 0, path};
-    if (auto it = positions_.find(p); it != positions_.end()) {
-      size_t off = (key && it->second.hasKey && p == path) ? it->second.keyOffset : it->second.valueOffset;
+    for (auto it = steps.rbegin(); it != steps.rend(); ++it) {
+      if (it->second != p.size()) continue;
+      const Located& l = located_[it->first];
+      size_t off = (key && l.hasKey && p == path) ? l.keyOffset : l.valueOffset;
       auto [line, col] = lineColumn(off);
       return SourceLocation{origin_, line, col, path};
     }

@@ -8,6 +8,8 @@
 #include <vector>
 
 #include "core/diagnostics.h"
+#include "core/input_file.h"
+#include "core/memory.h"
 
 namespace glint {
 
@@ -15,10 +17,17 @@ using Json = nlohmann::json;
 
 class JsonSource {
  public:
-  // Parses `text`; a syntax error, a duplicate key or a non-finite number throws InputError
-  // naming `origin`:line:column.
+  // Parses `text`; a syntax error, a duplicate key, a non-finite number, a NUL byte or nesting
+  // deeper than kMaxJsonDepth (core/json_nesting) throws InputError naming `origin`:line:column.
   static JsonSource parse(std::string text, std::string origin);
-  static JsonSource load(const std::string& path);  // reads the file, then parse()
+  // Reads the file (core/input_file: a regular file, read through one descriptor), then parse().
+  // The parsed document is charged to `budget` (kParsedBytesPerTextByte per byte of text) before
+  // it is read; `identity`, if given, receives the file's identity.
+  static JsonSource load(const std::string& path, MemoryBudget* budget = nullptr, FileIdentity* identity = nullptr);
+
+  // What the parsed document and its locations hold per byte of text, at most (a flat array of
+  // one-digit numbers: a 16-byte value, a location and a child entry per 2 bytes).
+  static constexpr uint64_t kParsedBytesPerTextByte = 32;
 
   const Json& root() const { return root_; }
   Json& mutableRoot() { return root_; }
@@ -32,14 +41,28 @@ class JsonSource {
 
  private:
   friend struct LocatingSax;
-  struct Position { size_t valueOffset = 0, keyOffset = 0; bool hasKey = false; };
+  // Where each value stands, as a tree that mirrors the document (memory linear in its size: a
+  // string path per value would grow with depth × values). Children of a container are listed
+  // in order; an object member also keeps its key.
+  struct Located {
+    size_t valueOffset = 0, keyOffset = 0;
+    bool hasKey = false;
+    int32_t children = -1;  // index into children_ for a container, −1 for a scalar
+    int32_t key = -1;       // index into keys_ for an object member
+    uint32_t parent = 0;    // the root is its own parent
+  };
+  std::string pathOf(uint32_t node) const;  // the Glint path syntax, as childPath/indexPath build it
   std::pair<int, int> lineColumn(size_t offset) const;
+  // The deepest located value along `path`: (node, characters of `path` it accounts for), root first.
+  std::vector<std::pair<uint32_t, size_t>> descend(const std::string& path) const;
 
   std::string text_;
   std::string origin_;
   Json root_;
   std::vector<size_t> lineStarts_;
-  std::unordered_map<std::string, Position> positions_;
+  std::vector<Located> located_;  // [0] the root, when there is one
+  std::vector<std::vector<uint32_t>> children_;
+  std::vector<std::string> keys_;
   std::unordered_map<std::string, std::string> overrideOrigins_;
 };
 

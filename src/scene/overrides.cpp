@@ -22,6 +22,25 @@ std::vector<std::string> splitPath(const std::string& path) {
   return out;
 }
 
+std::string pathSyntaxProblem(const std::string& path) {
+  if (path.front() == '.') return "it starts with '.'";
+  if (path.back() == '.') return "it ends with '.'";
+  if (path.find("..") != std::string::npos) return "it has an empty key between two '.'";
+  int open = 0;
+  for (size_t i = 0; i < path.size(); ++i) {
+    if (path[i] == '[') {
+      if (open) return "'[' inside '[…]'";
+      open = 1;
+      if (i + 1 < path.size() && path[i + 1] == ']') return "'[]' has no index";
+    } else if (path[i] == ']') {
+      if (!open) return "']' without '['";
+      open = 0;
+      if (i + 1 < path.size() && path[i + 1] != '.' && path[i + 1] != '[') return "']' must be followed by '.', '[' or the end";
+    }
+  }
+  return open ? "'[' is not closed" : "";
+}
+
 static bool isIndex(const std::string& s) {
   return !s.empty() && s.size() < 10 && std::all_of(s.begin(), s.end(), ::isdigit);
 }
@@ -31,6 +50,7 @@ void applyOverrides(JsonSource& doc, const std::vector<Override>& overrides) {
     SourceLocation where{o.text, 0, 0, o.path};
     auto segs = splitPath(o.path);
     if (segs.empty()) throw InputError(where, "empty key path");
+    if (const std::string why = pathSyntaxProblem(o.path); !why.empty()) throw InputError(where, "malformed key path: " + why);
     Json value;
     try {
       value = Json::parse(o.value);
@@ -61,7 +81,11 @@ void applyOverrides(JsonSource& doc, const std::vector<Override>& overrides) {
         canonical = indexPath(canonical, idx);
         node = &(*node)[idx];
       } else {
-        if (node->is_null()) *node = Json::object();
+        if (node->is_null()) {
+          *node = Json::object();
+          // An object this override creates stands in no file: errors about it name the -D.
+          if (!canonical.empty()) doc.setOverrideOrigin(canonical, o.text);
+        }
         if (!node->is_object()) throw InputError(where, "cannot set \"" + s + "\": " + (canonical.empty() ? "<root>" : canonical) + " is not an object");
         canonical = childPath(canonical, s);
         node = &(*node)[s];

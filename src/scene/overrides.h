@@ -19,6 +19,9 @@ struct Override {
 
 // Splits "key.path=value"; throws InputError on a missing '='.
 Override parseOverride(const std::string& arg);
+// "" for a well-formed key path, else what is wrong with it (a leading, trailing or doubled '.',
+// an unclosed or empty '[…]').
+std::string pathSyntaxProblem(const std::string& path);
 // Splits a path into segments: "a.b[2].c" → {a, b, 2, c}.
 std::vector<std::string> splitPath(const std::string& path);
 void applyOverrides(JsonSource& doc, const std::vector<Override>& overrides);

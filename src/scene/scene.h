@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "core/diagnostics.h"
+#include "core/input_file.h"
 #include "core/math.h"
 #include "texture/environment.h"
 #include "texture/texture.h"
@@ -225,6 +226,12 @@ struct Scene {
   std::vector<std::shared_ptr<const Mesh>> meshes;
   std::vector<Instance> instances;
   Warnings warnings;
+  // What loading holds in memory (decoded images, meshes, instances: what the load's MemoryBudget
+  // was charged), part of the render's memory estimate.
+  uint64_t loadedBytes = 0;
+  // Every file the scene was read from (the scene file, models and the buffers and images they
+  // name, textures, the environment): no output may be written over one of them.
+  std::vector<FileIdentity> inputFiles;
 
   size_t triangleCount() const {
     size_t n = 0;

@@ -4,9 +4,10 @@
 
 namespace glint {
 
-nlohmann::ordered_json sceneFromModel(const std::string& modelPath, const std::string& modelPathFromScene) {
+nlohmann::ordered_json sceneFromModel(const std::string& modelPath, const std::string& modelPathFromScene, uint64_t maxMemoryBytes) {
   Scene scratch;
-  LoadedModel model = loadGltf(modelPath, "model", scratch, SourceLocation{modelPath, 0, 0, ""});
+  MemoryBudget budget(maxMemoryBytes ? maxMemoryBytes : defaultMemoryLimit());
+  LoadedModel model = loadGltf(modelPath, "model", scratch, SourceLocation{modelPath, 0, 0, ""}, LoadContext{nullptr, &budget, nullptr});
   Bounds3 b = model.bounds;
   if (b.empty()) b.extend(Vec3(-1.0f)), b.extend(Vec3(1.0f));
   Vec3 c = b.center();

@@ -5,12 +5,12 @@
 #include <filesystem>
 #include <map>
 
+#include "core/checked_math.h"
 #include "scene/builtin_shapes.h"
 #include "scene/gltf_cache.h"
 #include "scene/gltf_import.h"
 #include "scene/json_reader.h"
 #include "scene/mesh_repair.h"
-#include "scene/sandbox.h"
 #include "scene/transform_parser.h"
 #include "texture/image_cache.h"
 #include "texture/texture_loader.h"
@@ -29,15 +29,18 @@ struct ShapeDef {
 
 class SceneParser {
  public:
-  SceneParser(JsonSource& doc, std::string baseDir, bool sandbox, ImageCache* images, GltfCache* models)
-      : doc_(doc), baseDir_(std::move(baseDir)), sandboxRoot_(sandbox ? sandboxRoot(baseDir_) : std::string()), images_(images), models_(models) {}
+  SceneParser(JsonSource& doc, std::string baseDir, const ParseOptions& options, MemoryBudget& budget)
+      : doc_(doc), baseDir_(std::move(baseDir)), images_(options.images), models_(options.models), budget_(budget) {
+    if (options.sandbox) sandbox_ = std::make_unique<Sandbox>(baseDir_);
+    context_ = LoadContext{sandbox_.get(), &budget_, &scene_.inputFiles};
+  }
 
   Scene parse() {
     scene_.sourceFile = doc_.origin();
     JsonNode root{&doc_, &doc_.root(), ""};
     ObjectReader top(root);
-    top.has("$schema");
-    top.has("description");
+    if (auto schema = top.get("$schema")) (void)schema->string();
+    if (auto description = top.get("description")) (void)description->string();
     auto version = top.get("glint");
     if (!version) root.fail("missing required key \"glint\": the scene format version (write \"glint\": 1)");
     int64_t v = version->integer(0, 1 << 30);
@@ -70,10 +73,12 @@ class SceneParser {
  private:
   JsonSource& doc_;
   std::string baseDir_;
-  std::string sandboxRoot_;  // empty: no sandbox
-  ImageCache* images_;       // null: no sharing
-  GltfCache* models_;        // null: no sharing
+  ImageCache* images_;             // null: no sharing
+  GltfCache* models_;              // null: no sharing
+  MemoryBudget& budget_;
+  std::unique_ptr<Sandbox> sandbox_;  // null: no sandbox
   Scene scene_;
+  LoadContext context_;  // every file is opened, charged and recorded through this
   std::map<std::string, uint32_t> materialIndex_;
   std::map<std::string, ShapeDef> shapes_;
   std::map<std::string, JsonNode> textureDefs_;
@@ -84,14 +89,13 @@ class SceneParser {
     const std::string& p = n.string();
     if (p.empty()) n.fail("expected a file path, found an empty string");
     fs::path fp(p);
-    if (!sandboxRoot_.empty()) {
+    // The clear message for what can be seen in the text; the open (core/input_file) enforces
+    // the sandbox on what the path resolves to, symbolic links included.
+    if (sandbox_) {
       bool dotdot = std::any_of(fp.begin(), fp.end(), [](const fs::path& part) { return part == ".."; });
       if (fp.is_absolute() || dotdot) n.fail("--sandbox: \"" + p + "\" leaves the scene's folder (absolute paths and \"..\" are refused)");
     }
-    std::string resolved = (fp.is_absolute() ? fp : fs::path(baseDir_) / fp).lexically_normal().string();
-    if (!sandboxRoot_.empty() && !insideSandbox(sandboxRoot_, resolved))
-      n.fail("--sandbox: \"" + p + "\" resolves outside the scene's folder " + sandboxRoot_ + " (through a symbolic link)");
-    return resolved;
+    return (fp.is_absolute() ? fp : fs::path(baseDir_) / fp).lexically_normal().string();
   }
 
   void parseFilm(const JsonNode& n) {
@@ -194,14 +198,12 @@ class SceneParser {
     auto bad = [&](const std::string& want) {
       file.fail(fmt::format("environment \"{}\" is {}×{}; a {} map must be {}", path, w, h, layout, want));
     };
-    if (e.layout == EnvLayout::Cube && h != 6 * w) bad("six square faces stacked vertically (height = 6 × width)");
-    if (e.layout == EnvLayout::Sphere && h != w) bad("square");
-    if (e.layout == EnvLayout::Healpix && (h != 12 * w || (w & (w - 1)) != 0)) bad("12 faces of N_side × N_side stacked vertically, N_side a power of two");
+    if (const std::string want = environmentShapeProblem(e.layout, w, h); !want.empty()) bad(want);
     r.finish("an environment (file, layout, intensity, rotation)");
   }
 
   std::shared_ptr<const TextureImage> loadImage(const std::string& path, ColorSpaceRequest space, bool asColor, const SourceLocation& where) {
-    return images_ ? images_->load(path, space, asColor, where) : loadTextureImage(path, space, asColor, where);
+    return images_ ? images_->load(path, space, asColor, where, context_) : loadTextureImage(path, space, asColor, where, context_);
   }
 
   void collectTextures(const JsonNode& n) {
@@ -255,6 +257,8 @@ class SceneParser {
         b = (*c)[1].rgb();
       }
       if (sx > w || sy > h) n.fail(fmt::format("checker: {}×{} squares do not fit in {}×{} texels", sx, sy, w, h));
+      context_.charge(textureBytesWithMips(w, h, 3, TexelFormat::Float), fmt::format("checker texture \"{}\" ({}×{} float RGB, with its mip levels)", name, w, h),
+                      doc_.locate(n.path));
       t.image = makeCheckerboard(name, w, h, sx, sy, a, b);
     } else if (type == "table") {
       t.kind = TextureKind::Table;
@@ -299,6 +303,8 @@ class SceneParser {
         // Baked: evaluated once over the UV square (2D noise at (u, v, 0)) into an image that the
         // filters then read like any other, instead of evaluating per shaded point.
         const int n = static_cast<int>(bake->integer(1, 8192));
+        context_.charge(textureBytesWithMips(n, n, 1, TexelFormat::Float), fmt::format("baked noise texture \"{}\" ({}×{} floats, with its mip levels)", name, n, n),
+                        doc_.locate(bake->path));
         std::vector<uint8_t> bytes(size_t(n) * size_t(n) * sizeof(float));
         float* px = reinterpret_cast<float*>(bytes.data());
         for (int y = 0; y < n; ++y)
@@ -432,6 +438,14 @@ class SceneParser {
     return static_cast<uint32_t>(scene_.meshes.size() - 1);
   }
 
+  // A built-in shape is an (a + 1) × (b + 1) grid of vertices (position, normal, uv: 32 bytes)
+  // and 2ab triangles (12 bytes), charged before it is built: objects that each place an inline
+  // sphere of tessellation 4096 would otherwise allocate 8 M triangles apiece unchecked.
+  void chargeGrid(int a, int b, const char* what, const JsonNode& n) {
+    const uint64_t vertices = uint64_t(a + 1) * uint64_t(b + 1), triangles = 2 * uint64_t(a) * uint64_t(b);
+    context_.charge(vertices * 32 + triangles * 12, fmt::format("{} of {} triangles", what, triangles), doc_.locate(n.path));
+  }
+
   LoadedModel loadShape(const JsonNode& n, const std::string& name) {
     ObjectReader r(n);
     std::string type = r.require("type", "one of plane, box, sphere, torus, mesh, gltf").choice({"plane", "box", "sphere", "torus", "mesh", "gltf"});
@@ -451,6 +465,7 @@ class SceneParser {
         else { Vec2 v = s->vec2(); sx = v.x; sz = v.y; }
       }
       int sub = static_cast<int>(r.integer("subdivisions", 1, 1, 2048));  // ≤ 8 M triangles
+      chargeGrid(sub, sub, "a plane", n);
       single(makePlane(sx, sz, sub));
     } else if (type == "box") {
       Vec3 size(1.0f);
@@ -459,11 +474,13 @@ class SceneParser {
     } else if (type == "sphere") {
       float radius = static_cast<float>(r.number("radius", 1.0, 1e-30, 1e30));
       int tess = static_cast<int>(r.integer("tessellation", 32, 3, 4096));  // ≤ 8 M triangles
+      chargeGrid(tess, std::max(2, tess / 2), "a sphere", n);
       single(makeSphere(radius, tess));
     } else if (type == "torus") {
       float major = static_cast<float>(r.number("major_radius", 1.0, 1e-30, 1e30));
       float minor = static_cast<float>(r.number("minor_radius", 0.3, 1e-30, 1e30));
       int tess = static_cast<int>(r.integer("tessellation", 48, 3, 4096));
+      chargeGrid(tess, std::max(3, tess / 2), "a torus", n);
       single(makeTorus(major, minor, tess));
     } else if (type == "mesh") {
       Mesh m;
@@ -499,7 +516,7 @@ class SceneParser {
       std::string path = resolvePath(file);
       bool lights = r.boolean("import_lights", true);
       const SourceLocation where = file.source->locate(file.path);
-      model = models_ ? models_->load(path, name, scene_, where, sandboxRoot_) : loadGltf(path, name, scene_, where, sandboxRoot_);
+      model = models_ ? models_->load(path, name, scene_, where, context_) : loadGltf(path, name, scene_, where, context_);
       if (!lights) model.lights.clear();
     }
     r.finish("a " + type + " shape");
@@ -540,6 +557,10 @@ class SceneParser {
       bool visible = r.boolean("visible", true);
       r.finish("an object");
       if (!visible) continue;
+      // An object places every part and light of its model: a model shared by many objects
+      // multiplies, so the instances are charged before they are made.
+      context_.charge(saturatingMul(model->parts.size() + model->lights.size(), sizeof(Instance) + 64), fmt::format("object \"{}\": {} instances", name, model->parts.size()),
+                      doc_.locate(o.path));
       for (const auto& part : model->parts) {
         uint32_t mat = material ? *material : (part.material >= 0 ? static_cast<uint32_t>(part.material) : defaultMaterial());
         DMat4 m = worldFromModel * part.modelFromMesh;
@@ -742,15 +763,28 @@ class SceneParser {
 
 }  // namespace
 
-Scene parseScene(JsonSource& doc, const std::string& baseDir, const ParseOptions& options) {
+namespace {
+Scene parseWithBudget(JsonSource& doc, const std::string& baseDir, const ParseOptions& options, MemoryBudget& budget) {
   applyOverrides(doc, options.overrides);
-  return SceneParser(doc, baseDir, options.sandbox, options.images, options.models).parse();
+  Scene scene = SceneParser(doc, baseDir, options, budget).parse();
+  scene.loadedBytes = budget.used();
+  return scene;
+}
+}  // namespace
+
+Scene parseScene(JsonSource& doc, const std::string& baseDir, const ParseOptions& options) {
+  MemoryBudget budget(options.maxMemoryBytes ? options.maxMemoryBytes : defaultMemoryLimit());
+  return parseWithBudget(doc, baseDir, options, budget);
 }
 
 Scene loadScene(const std::string& path, const ParseOptions& options) {
-  JsonSource doc = JsonSource::load(path);
+  MemoryBudget budget(options.maxMemoryBytes ? options.maxMemoryBytes : defaultMemoryLimit());
+  FileIdentity identity;
+  JsonSource doc = JsonSource::load(path, &budget, &identity);
   std::string dir = fs::path(path).parent_path().string();
-  return parseScene(doc, dir.empty() ? "." : dir, options);
+  Scene scene = parseWithBudget(doc, dir.empty() ? "." : dir, options, budget);
+  scene.inputFiles.insert(scene.inputFiles.begin(), identity);
+  return scene;
 }
 
 }  // namespace glint

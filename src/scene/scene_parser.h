@@ -18,6 +18,9 @@ constexpr int kMaxFilmSide = 16384;
 struct ParseOptions {
   std::vector<Override> overrides;
   bool sandbox = false;  // file references may not leave the scene's folder
+  // --max-memory: what loading may hold (decoded images, meshes, instances), charged before each
+  // allocation (core/memory MemoryBudget); 0: 90 % of the machine's memory.
+  uint64_t maxMemoryBytes = 0;
   // Decoded images shared with other loads (a compare sweep's variants); null: decode each file.
   // Images inside glTF files are decoded with their model, and shared with it through `models`.
   ImageCache* images = nullptr;

@@ -303,6 +303,17 @@ Rgb lookupEnvironment(const EnvironmentMap& env, Vec3 dir) {
   return isFinite(c) ? glm::max(c, Rgb(0.0f)) : Rgb(0.0f);
 }
 
+std::string environmentShapeProblem(EnvLayout layout, int w, int h) {
+  switch (layout) {
+    case EnvLayout::LatLong: return int64_t(w) == 2 * int64_t(h) ? "" : "twice as wide as high (2:1)";
+    case EnvLayout::Cube: return int64_t(h) == 6 * int64_t(w) ? "" : "six square faces stacked vertically (height = 6 × width)";
+    case EnvLayout::Sphere: return w == h ? "" : "square";
+    case EnvLayout::Healpix:
+      return int64_t(h) == 12 * int64_t(w) && w > 0 && (w & (w - 1)) == 0 ? "" : "12 faces of N_side × N_side stacked vertically, N_side a power of two";
+  }
+  return "";
+}
+
 void environmentImageSize(EnvLayout layout, int size, int& width, int& height) {
   switch (layout) {
     case EnvLayout::LatLong: width = 2 * size; height = size; break;

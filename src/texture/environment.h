@@ -46,6 +46,10 @@ bool environmentDirection(EnvLayout layout, int width, int height, float x, floa
 // healpix: N_side = s → s×12s).
 void environmentImageSize(EnvLayout layout, int size, int& width, int& height);
 
+// What a `layout` image's shape must be, when width × height is not it ("" when it fits):
+// lat-long 2:1, cube 1:6 (six square faces stacked), sphere 1:1, HEALPix 1:12 with N_side a power of two.
+std::string environmentShapeProblem(EnvLayout layout, int width, int height);
+
 // Builds a map of `layout` at `size` from any radiance-by-direction function (each output
 // texel the mean of 2×2 directions; HEALPix pixels the mean of ≥ 20 equal-area directions).
 EnvironmentMap makeEnvironment(const std::function<Rgb(const Vec3&)>& radiance, EnvLayout layout, int size);

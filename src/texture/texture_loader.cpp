@@ -6,80 +6,144 @@
 
 #include <algorithm>
 #include <cstring>
+#include <filesystem>
 #include <functional>
+
+#include "core/checked_math.h"
+#include "texture/image_checks.h"
 
 namespace glint {
 
 namespace {
 
-// `open` opens the image (from a file or memory); `path` names it in messages.
-std::shared_ptr<const TextureImage> decode(const std::function<std::unique_ptr<OIIO::ImageInput>()>& open, const std::string& path,
-                                           ColorSpaceRequest space, bool asColor, const SourceLocation& where) {
+size_t texelSize(TexelFormat f) { return f == TexelFormat::U8 ? 1 : f == TexelFormat::Half ? 2 : 4; }
+
+// What the decoder will produce from a header: the texel format, the channels kept, and whether
+// encoded half/float data is decoded from sRGB into a float copy.
+struct DecodePlan {
+  int width = 0, height = 0, channels = 0;
+  TexelFormat format = TexelFormat::Float;
+  OIIO::TypeDesc type = OIIO::TypeDesc::FLOAT;
+  ColorSpace space = ColorSpace::Linear;
+  uint64_t rawBytes = 0;  // level 0 as read
+};
+
+DecodePlan planDecode(const OIIO::ImageSpec& spec, ColorSpaceRequest request, bool asColor) {
+  DecodePlan p;
+  p.width = spec.width;
+  p.height = spec.height;
+  p.channels = std::clamp(spec.nchannels, 1, 4);
+  if (spec.format == OIIO::TypeDesc::UINT8) { p.format = TexelFormat::U8; p.type = OIIO::TypeDesc::UINT8; }
+  else if (spec.format == OIIO::TypeDesc::HALF) { p.format = TexelFormat::Half; p.type = OIIO::TypeDesc::HALF; }
+  p.rawBytes = uint64_t(p.width) * uint64_t(p.height) * uint64_t(p.channels) * texelSize(p.format);
+  if (request == ColorSpaceRequest::Srgb) p.space = ColorSpace::Srgb;
+  else if (request == ColorSpaceRequest::Auto && asColor && p.format == TexelFormat::U8) {
+    std::string fileSpace = spec.get_string_attribute("oiio:ColorSpace");
+    std::transform(fileSpace.begin(), fileSpace.end(), fileSpace.begin(), ::tolower);
+    p.space = fileSpace == "linear" || fileSpace == "lin_srgb" ? ColorSpace::Linear : ColorSpace::Srgb;
+  }
+  return p;
+}
+
+// Encoded half/float data: decoded from sRGB once here, so that only 8-bit texels decode per fetch.
+std::shared_ptr<const TextureImage> linearFloatCopy(const std::string& label, const DecodePlan& p, std::vector<uint8_t>&& data) {
+  std::vector<uint8_t> linear(size_t(p.width) * size_t(p.height) * size_t(p.channels) * 4);
+  TextureImage tmp(label, p.width, p.height, p.channels, p.format, ColorSpace::Linear, std::move(data));
+  float* out = reinterpret_cast<float*>(linear.data());
+  for (int y = 0; y < p.height; ++y)
+    for (int x = 0; x < p.width; ++x) {
+      Vec4 t = tmp.texel(tmp.level(0), x, y);
+      float v[4] = {srgbToLinear(t.x), srgbToLinear(t.y), srgbToLinear(t.z), t.w};
+      float* o = out + (size_t(y) * size_t(p.width) + size_t(x)) * size_t(p.channels);
+      if (p.channels == 1) o[0] = v[0];
+      else if (p.channels == 2) { o[0] = v[0]; o[1] = v[3]; }
+      else std::memcpy(o, v, sizeof(float) * size_t(p.channels));
+    }
+  return std::make_shared<TextureImage>(label, p.width, p.height, p.channels, TexelFormat::Float, ColorSpace::Linear, std::move(linear));
+}
+
+// `open` opens the image (from memory, or by a name that reopens the opened file); `label` names
+// it in messages. The header decides the size, which is charged before the pixels are allocated.
+std::shared_ptr<const TextureImage> decode(const std::function<std::unique_ptr<OIIO::ImageInput>()>& open, const std::string& label,
+                                           ColorSpaceRequest request, bool asColor, const SourceLocation& where, const LoadContext& ctx) {
   auto fail = [&](const std::string& why) -> std::shared_ptr<const TextureImage> {
-    throw InputError(where, fmt::format("texture \"{}\": {}", path, why));
+    throw InputError(where, fmt::format("texture \"{}\": {}", label, why));
   };
   auto in = open();
   if (!in) {
-    std::string err = OIIO::geterror();
-    return fail(err.empty() ? "cannot be opened" : err);
+    std::string err = condenseImageError(OIIO::geterror());
+    return fail(err.empty() ? "cannot be opened as an image" : err);
   }
   const OIIO::ImageSpec spec = in->spec();
   if (spec.width <= 0 || spec.height <= 0 || spec.width > kMaxTextureSide || spec.height > kMaxTextureSide)
     return fail(fmt::format("size {}×{} is outside 1…{} per side", spec.width, spec.height, kMaxTextureSide));
   if (spec.depth > 1) return fail("volume images are not supported as textures");
-  const int channels = std::clamp(spec.nchannels, 1, 4);
-  TexelFormat format = TexelFormat::Float;
-  OIIO::TypeDesc type = OIIO::TypeDesc::FLOAT;
-  if (spec.format == OIIO::TypeDesc::UINT8) { format = TexelFormat::U8; type = OIIO::TypeDesc::UINT8; }
-  else if (spec.format == OIIO::TypeDesc::HALF) { format = TexelFormat::Half; type = OIIO::TypeDesc::HALF; }
-  const size_t texelSize = format == TexelFormat::U8 ? 1 : format == TexelFormat::Half ? 2 : 4;
-  const size_t bytes = size_t(spec.width) * size_t(spec.height) * size_t(channels) * texelSize;
-  if (bytes > kMaxTextureBytes) return fail(fmt::format("{} bytes exceed the texture limit of {} bytes", bytes, kMaxTextureBytes));
-  std::vector<uint8_t> data(bytes);
-  // A truncated or corrupt file fails here, with OIIO's reason.
-  if (!in->read_image(0, 0, 0, channels, type, data.data())) {
-    std::string err = in->geterror();
-    return fail("cannot be read: " + (err.empty() ? std::string("unknown error") : err));
-  }
-  ColorSpace cs = ColorSpace::Linear;
-  if (space == ColorSpaceRequest::Srgb) cs = ColorSpace::Srgb;
-  else if (space == ColorSpaceRequest::Auto && asColor && format == TexelFormat::U8) {
-    std::string fileSpace = spec.get_string_attribute("oiio:ColorSpace");
-    std::transform(fileSpace.begin(), fileSpace.end(), fileSpace.begin(), ::tolower);
-    cs = fileSpace == "linear" || fileSpace == "lin_srgb" ? ColorSpace::Linear : ColorSpace::Srgb;
-  }
-  if (cs == ColorSpace::Srgb && format != TexelFormat::U8) {
-    // Encoded half/float data: decode once here, so that only 8-bit texels decode per fetch.
-    std::vector<uint8_t> linear(size_t(spec.width) * size_t(spec.height) * size_t(channels) * 4);
-    TextureImage tmp(path, spec.width, spec.height, channels, format, ColorSpace::Linear, std::move(data));
-    float* out = reinterpret_cast<float*>(linear.data());
-    for (int y = 0; y < spec.height; ++y)
-      for (int x = 0; x < spec.width; ++x) {
-        Vec4 t = tmp.texel(tmp.level(0), x, y);
-        float v[4] = {srgbToLinear(t.x), srgbToLinear(t.y), srgbToLinear(t.z), t.w};
-        float* o = out + (size_t(y) * size_t(spec.width) + size_t(x)) * size_t(channels);
-        if (channels == 1) o[0] = v[0];
-        else if (channels == 2) { o[0] = v[0]; o[1] = v[3]; }
-        else std::memcpy(o, v, sizeof(float) * size_t(channels));
-      }
-    return std::make_shared<TextureImage>(path, spec.width, spec.height, channels, TexelFormat::Float, ColorSpace::Linear, std::move(linear));
-  }
-  return std::make_shared<TextureImage>(path, spec.width, spec.height, channels, format, cs, std::move(data));
+  const DecodePlan p = planDecode(spec, request, asColor);
+  if (p.rawBytes > kMaxTextureBytes) return fail(fmt::format("{} bytes exceed the texture limit of {} bytes", p.rawBytes, kMaxTextureBytes));
+  const bool toFloat = p.space == ColorSpace::Srgb && p.format != TexelFormat::U8;
+  const TexelFormat kept = toFloat ? TexelFormat::Float : p.format;
+  // While a float copy is made both are held; afterwards the image and the mips it may build.
+  const uint64_t held = textureBytesWithMips(p.width, p.height, p.channels, kept);
+  ctx.checkTransient(saturatingAdd(held, toFloat ? p.rawBytes : 0),
+                     fmt::format("texture \"{}\" ({}×{}, {} channels, decoded with its mip levels)", label, p.width, p.height, p.channels), where);
+  ctx.charge(held, fmt::format("texture \"{}\" ({}×{}, {} channels, decoded with its mip levels)", label, p.width, p.height, p.channels), where);
+  std::vector<uint8_t> data(p.rawBytes);
+  // A truncated or corrupt file fails here, with OIIO's reason; so does a reader that completed
+  // but recorded an error on the way.
+  const bool ok = in->read_image(0, 0, 0, p.channels, p.type, data.data());
+  std::string err = condenseImageError(in->geterror());
+  if (!ok || !err.empty()) return fail("cannot be read: " + (err.empty() ? std::string("unknown error") : err));
+  if (toFloat) return linearFloatCopy(label, p, std::move(data));
+  return std::make_shared<TextureImage>(label, p.width, p.height, p.channels, p.format, p.space, std::move(data));
+}
+
+std::string lowerExtension(const std::string& path) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+  return ext;
 }
 
 }  // namespace
 
+uint64_t textureBytesWithMips(int width, int height, int channels, TexelFormat format) {
+  // The OpenGL chain TextureImage builds: level k is max(1, w >> k) × max(1, h >> k).
+  uint64_t texels = 0;
+  const int w = std::max(width, 1), h = std::max(height, 1);
+  for (int k = 0; (w >> k) > 0 || (h >> k) > 0; ++k) texels += uint64_t(std::max(1, w >> k)) * uint64_t(std::max(1, h >> k));
+  return saturatingMul(texels, uint64_t(channels) * texelSize(format));
+}
+
 std::shared_ptr<const TextureImage> loadTextureImage(const std::string& path, ColorSpaceRequest space, bool asColor,
-                                                     const SourceLocation& where) {
-  return decode([&] { return OIIO::ImageInput::open(path); }, path, space, asColor, where);
+                                                     const SourceLocation& where, const LoadContext& context) {
+  const InputFile file = context.open(path, where);
+  return loadTextureImage(file, space, asColor, where, context);
+}
+
+std::shared_ptr<const TextureImage> loadTextureImage(const InputFile& file, ColorSpaceRequest space, bool asColor,
+                                                     const SourceLocation& where, const LoadContext& context) {
+  context.checkTransient(file.size(), fmt::format("texture \"{}\" (the file itself, {} bytes)", file.path(), file.size()), where);
+  const std::vector<unsigned char> bytes = file.readAll(context.readLimit(), where);
+  const std::string ext = lowerExtension(file.path());
+  // Most OpenImageIO readers read from memory; the few that cannot read the opened file itself
+  // through /proc/self/fd (the same descriptor, so still no second lookup by name).
+  auto probe = OIIO::ImageInput::create(ext.empty() ? std::string("x.png") : "x" + ext);
+  if (probe && !probe->supports("ioproxy")) {
+    const std::string self = file.procPath();
+    return decode([&] { return OIIO::ImageInput::open(self); }, file.path(), space, asColor, where, context);
+  }
+  return decodeTextureImage(bytes, ext, file.path(), space, asColor, where, context);
 }
 
 std::shared_ptr<const TextureImage> decodeTextureImage(const std::vector<unsigned char>& bytes, const std::string& extension,
                                                        const std::string& label, ColorSpaceRequest space, bool asColor,
-                                                       const SourceLocation& where) {
+                                                       const SourceLocation& where, const LoadContext& context) {
+  if (const std::string problem = jpegStructureProblem(bytes); !problem.empty())
+    throw InputError(where, fmt::format("texture \"{}\": not a valid JPEG: {}", label, problem));
+  if (const std::string problem = pngStructureProblem(bytes); !problem.empty())
+    throw InputError(where, fmt::format("texture \"{}\": not a valid PNG: {}", label, problem));
   // The proxy must outlive the ImageInput, which reads through it until read_image returns.
   OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
-  return decode([&] { return OIIO::ImageInput::open("memory" + extension, nullptr, &proxy); }, label, space, asColor, where);
+  return decode([&] { return OIIO::ImageInput::open("memory" + extension, nullptr, &proxy); }, label, space, asColor, where, context);
 }
 
 std::shared_ptr<const TextureImage> makeCheckerboard(const std::string& name, int width, int height, int squaresX, int squaresY,

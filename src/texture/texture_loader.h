@@ -1,11 +1,18 @@
 // Reading texture images with OpenImageIO (PNG, JPEG, EXR, HDR, TIFF, … — whatever OIIO reads),
 // and generating the built-in ones (checkerboards) that tests and scenes use.
+//
+// A file is opened once (core/input_file: a regular file, beneath the sandbox) and decoded from
+// what was read through that descriptor. Its header is read first: the decoded size it declares
+// (with the mip levels a filter may build) is charged to the load's memory budget before any
+// pixel is allocated, so a small file declaring a huge image is refused with exit 2. A truncated
+// or corrupt file is an error, not an image filled with grey.
 #pragma once
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "core/diagnostics.h"
+#include "core/load_context.h"
 #include "texture/texture_image.h"
 
 namespace glint {
@@ -19,15 +26,22 @@ constexpr size_t kMaxTextureBytes = size_t(4) << 30;
 // Loads the first subimage's level 0. 8-bit files keep 8-bit texels, half keeps half, anything
 // else becomes float; at most 4 channels are kept. `Auto` means sRGB for an 8-bit image that is
 // sampled as a colour (`asColor`) unless the file says it is linear, and linear otherwise.
-// Errors (missing, unreadable, truncated, too large) throw InputError naming the file at `where`.
+// Errors (missing, not a regular file, unreadable, truncated, too large) throw InputError naming
+// the file at `where`.
 std::shared_ptr<const TextureImage> loadTextureImage(const std::string& path, ColorSpaceRequest space, bool asColor,
-                                                     const SourceLocation& where);
+                                                     const SourceLocation& where, const LoadContext& context = {});
+// The same for a file already opened (the image cache opens first, to key on what it opened).
+std::shared_ptr<const TextureImage> loadTextureImage(const InputFile& file, ColorSpaceRequest space, bool asColor,
+                                                     const SourceLocation& where, const LoadContext& context = {});
 
 // The same from an encoded image in memory (a glTF's embedded or buffer-view image);
 // `extension` (".png", ".jpg") picks the decoder, `label` names the image in messages.
 std::shared_ptr<const TextureImage> decodeTextureImage(const std::vector<unsigned char>& bytes, const std::string& extension,
                                                        const std::string& label, ColorSpaceRequest space, bool asColor,
-                                                       const SourceLocation& where);
+                                                       const SourceLocation& where, const LoadContext& context = {});
+
+// The memory an image of this size holds decoded, with every mip level a filter may build.
+uint64_t textureBytesWithMips(int width, int height, int channels, TexelFormat format);
 
 // A width × height checkerboard of squares × squares cells, cell (0, 0) in colour a; stored as
 // float RGB (no encoding) so that tests can reason about exact texel values.

@@ -206,7 +206,8 @@ TEST(Cli, SandboxRefusesEscapes) {
     std::string s = scene("escape.json", "escape.gltf");
     RunResult r = run("validate --sandbox " + s);
     EXPECT_EQ(r.code, 2) << r.output;
-    EXPECT_NE(r.output.find("outside the scene's folder"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("--sandbox"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("Box0.bin\" leaves the scene's folder"), std::string::npos) << r.output;
     EXPECT_EQ(run("validate " + s).code, 0);
   }
 }

@@ -1,0 +1,239 @@
+#include "app/commands.h"
+
+#include <fmt/format.h>
+#include <OpenImageIO/imageio.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+#include "app/lightmap_pass.h"
+#include "app/progress.h"
+#include "app/renderer.h"
+#include "app/stats.h"
+#include "compare/image_files.h"
+#include "core/checked_math.h"
+#include "core/memory.h"
+#include "core/output_file.h"
+#include "film/exr_writer.h"
+#include "scene/scene_from_model.h"
+#include "scene/scene_parser.h"
+#include "texture/environment.h"
+#include "texture/texture_loader.h"
+
+namespace fs = std::filesystem;
+
+namespace glint {
+
+namespace {
+
+double secondsSince(std::chrono::steady_clock::time_point t) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
+}
+
+std::vector<Override> parseDefines(const std::vector<std::string>& defines) {
+  std::vector<Override> out;
+  for (const auto& d : defines) out.push_back(parseOverride(d));
+  return out;
+}
+
+void checkOutputPath(const std::string& path, const std::string& ext, const std::string& what) {
+  fs::path p(path);
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), ::tolower);
+  if (e != ext) throw InputError(fmt::format("{} must end in {}: {}", what, ext, path));
+  fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(fmt::format("the folder for {} does not exist: {}", what, dir.string()));
+}
+
+void printWarnings(const Scene& scene, bool quiet) {
+  if (quiet) return;
+  for (const auto& w : scene.warnings.messages) std::cerr << "warning: " << printable(w) << "\n";
+}
+
+uint64_t limitOf(const std::string& maxMemory) {
+  const uint64_t m = parseMemorySize(maxMemory);
+  return m ? m : defaultMemoryLimit();
+}
+
+void writeRenderOutputs(const RenderCommand& c, const Scene& scene, const RenderResult& result, double renderSeconds) {
+  ExrMetadata meta;
+  meta.strings.emplace_back("glint:version", GLINT_VERSION);
+  meta.strings.emplace_back("glint:scene", c.scene);
+  std::string settings;
+  for (const auto& d : c.defines) {  // appended piece by piece: GCC 12's false -Wrestrict (bug 105329) on "-D " + d
+    if (!settings.empty()) settings += ' ';
+    settings += "-D ";
+    settings += d;
+  }
+  meta.strings.emplace_back("glint:overrides", settings);
+  meta.floats.emplace_back("glint:renderSeconds", static_cast<float>(renderSeconds));
+  meta.strings.emplace_back("glint:techniques", result.stats.techniques);
+  allocating("writing " + c.output, [&] { writeExr(result.film, scene.film.pixelType, c.output, meta); });
+  if (!c.preview.empty()) allocating("writing " + c.preview, [&] { writePreviewPng(result.film, c.preview); });
+}
+
+}  // namespace
+
+uint64_t parseMemorySize(const std::string& text) {
+  if (text.empty()) return 0;
+  size_t used = 0;
+  double v = 0;
+  try { v = std::stod(text, &used); } catch (...) { used = 0; }
+  std::string unit = text.substr(used);
+  double mult = unit.empty() || unit == "B" ? 1 : unit == "k" || unit == "K" ? 1024.0 : unit == "M" ? 1048576.0 : unit == "G" ? 1073741824.0 : -1;
+  if (used == 0 || mult < 0 || !(v > 0) || v * mult > 1.8e19)
+    throw InputError("--max-memory expects a size such as 8G, 512M or 1000000, found \"" + text + "\"");
+  return static_cast<uint64_t>(v * mult);
+}
+
+int runRender(const RenderCommand& c) {
+  checkOutputPath(c.output, ".exr", "the output (-o)");
+  if (!c.preview.empty()) checkOutputPath(c.preview, ".png", "the preview (--preview)");
+  if (!c.stats.empty()) checkOutputPath(c.stats, ".json", "the statistics file (--stats)");
+  std::vector<std::pair<std::string, double>> phases;
+  auto t0 = std::chrono::steady_clock::now();
+  ParseOptions opts{parseDefines(c.defines), c.sandbox};
+  opts.maxMemoryBytes = limitOf(c.maxMemory);
+  Scene scene = allocating("parsing and loading " + c.scene, [&] { return loadScene(c.scene, opts); });
+  refuseOutputsOverInputs({{c.output, "the output (-o)"}, {c.preview, "the preview (--preview)"}, {c.stats, "the statistics file (--stats)"}},
+                          scene.inputFiles);
+  scene.render.reference = c.reference;
+  phases.emplace_back("parse+load", secondsSince(t0));
+  printWarnings(scene, c.quiet);
+
+  Progress progress("render", !c.quiet);
+  RenderOptions ro;
+  ro.threads = c.threads;
+  ro.maxMemoryBytes = opts.maxMemoryBytes;
+  ro.lightmapCache = c.noLightmapCache ? "" : c.lightmapCache;
+  ro.progress = [&](double f) { progress.update(f); };
+  auto tr = std::chrono::steady_clock::now();
+  RenderResult result = allocating("rendering " + c.scene, [&] { return renderScene(scene, ro); });
+  double renderSeconds = secondsSince(tr);
+  progress.finish();
+
+  auto tw = std::chrono::steady_clock::now();
+  writeRenderOutputs(c, scene, result, renderSeconds);
+  phases.emplace_back("write", secondsSince(tw));
+  if (!c.stats.empty()) writeTextFile(c.stats, statsToJson(result.stats, phases).dump(2) + "\n");
+  if (!c.quiet)
+    std::cerr << printable(fmt::format("wrote {} ({}×{}, {} triangles, {:.3f}s)\n", c.output, scene.film.width, scene.film.height,
+                                       result.stats.trianglesIn, renderSeconds));
+  return kExitOk;
+}
+
+int runValidate(const ValidateCommand& c) {
+  ParseOptions opts{parseDefines(c.defines), c.sandbox};
+  opts.maxMemoryBytes = limitOf(c.maxMemory);
+  Scene scene = allocating("parsing and loading " + c.scene, [&] { return loadScene(c.scene, opts); });
+  printWarnings(scene, c.quiet);
+  if (!c.quiet)
+    std::cout << printable(fmt::format("{}: valid ({} instances, {} triangles, {} lights, {} materials)\n", c.scene, scene.instances.size(),
+                                       scene.triangleCount(), scene.lights.size(), scene.materials.size()));
+  return kExitOk;
+}
+
+int runSceneFrom(const std::string& model, const std::string& output, const std::string& maxMemory) {
+  checkOutputPath(output, ".json", "the scene (-o)");
+  const FileIdentity input = InputFile::open(model, nullptr, SourceLocation{model, 0, 0, ""}).identity();
+  refuseOutputsOverInputs({{output, "the scene (-o)"}}, {input});
+  fs::path outDir = fs::absolute(fs::path(output)).parent_path();
+  std::string rel = fs::relative(fs::absolute(model), outDir).generic_string();
+  std::string text = allocating("loading " + model, [&] { return sceneFromModel(model, rel, limitOf(maxMemory)).dump(2) + "\n"; });
+  writeTextFile(output, text);
+  std::cout << printable("wrote " + output) << "\n";
+  return kExitOk;
+}
+
+namespace {
+std::string formatErrors(const ImageErrors& e) {
+  return fmt::format("RMSE {:.6g}  PSNR {:.2f} dB  relMSE {:.6g}  max|Δ| {:.6g}  above-threshold {:.3f} %  FLIP {:.5f}  SSIM {:.5f}", e.rmse, e.psnr,
+                     e.relMse, e.maxAbs, e.percentAbove, e.flip, e.ssim);
+}
+}  // namespace
+
+int runDiff(const DiffCommand& c) {
+  if (!c.heatmap.empty()) checkOutputPath(c.heatmap, ".png", "the heatmap (--heatmap)");
+  std::vector<FileIdentity> inputs;
+  for (const std::string& p : {c.test, c.reference}) inputs.push_back(InputFile::open(p, nullptr, SourceLocation{p, 0, 0, ""}).identity());
+  refuseOutputsOverInputs({{c.heatmap, "the heatmap (--heatmap)"}}, inputs);
+  MemoryBudget budget(limitOf(c.maxMemory));
+  RgbImage ia = allocating("reading " + c.test, [&] { return readRgbImage(c.test, &budget); });
+  RgbImage ib = allocating("reading " + c.reference, [&] { return readRgbImage(c.reference, &budget); });
+  if (ia.width != ib.width || ia.height != ib.height)
+    throw InputError(fmt::format("image sizes differ: {} is {}×{}, {} is {}×{}", c.test, ia.width, ia.height, c.reference, ib.width, ib.height));
+  ImageErrors e = allocating("comparing the images", [&] { return compareImages(ia, ib, c.threshold); });
+  std::cout << formatErrors(e) << "\n";
+  if (e.nonFiniteTest || e.nonFiniteReference)
+    std::cout << fmt::format("non-finite pixels (NaN or ±Inf): {} in {}, {} in {}; {} pixels differ only in that (counted as maximally wrong by "
+                             "PSNR, above-threshold, FLIP and SSIM; left out of RMSE, relMSE and max)\n",
+                             e.nonFiniteTest, printable(c.test), e.nonFiniteReference, printable(c.reference), e.nonFiniteMismatch);
+  if (!c.heatmap.empty()) allocating("writing " + c.heatmap, [&] { writeHeatmapPng(flipMap(toneMap(ia), toneMap(ib)), ia.width, ia.height, c.heatmap); });
+  return kExitOk;
+}
+
+int runCompare(CompareCommand c) {
+  for (const auto& v : c.varies) c.sweep.vary.push_back(parseVary(v));
+  c.sweep.maxMemoryBytes = limitOf(c.maxMemory);
+  SweepResult r = allocating("running the sweep of " + c.sweep.scenePath, [&] { return runSweep(c.sweep); });
+  std::cout << fmt::format("reference: {:.2f} ms\n", r.referenceSeconds * 1e3);
+  for (size_t i = 0; i < r.variants.size(); ++i) {
+    const auto& v = r.variants[i];
+    std::cout << printable(fmt::format("[{}]{} {}: {:.2f} ms{}  {}\n", i, v.pareto ? " *" : "", v.label, v.seconds * 1e3,
+                                       v.lightmapsShared ? " (light-map bake shared)" : "", formatErrors(v.errors)));
+  }
+  if (r.imagesDecoded > 0)
+    std::cout << fmt::format("shared: {} image file(s) decoded once, reused by {} load(s)\n", r.imagesDecoded, r.imageLoadsShared);
+  if (r.modelsRead > 0) std::cout << fmt::format("shared: {} glTF file(s) read once, reused by {} load(s)\n", r.modelsRead, r.modelLoadsShared);
+  if (r.lightmapBakesShared > 0) std::cout << fmt::format("shared: {} light-map bake(s) reused by later variants\n", r.lightmapBakesShared);
+  std::cout << printable("wrote " + c.sweep.outDir + "/results.csv, results.json, report.html (* = Pareto-optimal)") << "\n";
+  return kExitOk;
+}
+
+// `glint envmap convert IN OUT --to LAYOUT --size N [--from LAYOUT]`: resample an environment
+// map between parameterisations; the input layout is guessed from the aspect ratio unless given,
+// and a given one must fit the image's shape.
+int runEnvmapConvert(const EnvmapConvertCommand& c) {
+  const SourceLocation where{c.input, 0, 0, ""};
+  MemoryBudget budget(limitOf(c.maxMemory));
+  std::vector<FileIdentity> inputs;
+  const LoadContext context{nullptr, &budget, &inputs};
+  const EnvLayout dst = layoutFromName(c.to);
+  if (dst == EnvLayout::Healpix && (c.size & (c.size - 1)) != 0) throw InputError(fmt::format("--size {}: HEALPix needs N_side a power of two", c.size));
+  int outW = 0, outH = 0;
+  environmentImageSize(dst, c.size, outW, outH);
+  // The converted map (float RGB with its mips) and the half copy the writer converts strip by strip.
+  budget.charge(textureBytesWithMips(outW, outH, 3, TexelFormat::Float), fmt::format("the {} {}×{} output", layoutName(dst), outW, outH), where);
+  EnvironmentMap src;
+  src.image = loadTextureImage(c.input, ColorSpaceRequest::Auto, true, where, context);
+  refuseOutputsOverInputs({{c.output, "the output"}}, inputs);
+  const int w = src.image->width(), h = src.image->height();
+  if (!c.from.empty()) {
+    src.layout = layoutFromName(c.from);
+    if (const std::string want = environmentShapeProblem(src.layout, w, h); !want.empty())
+      throw InputError(where, fmt::format("--from {}: the image is {}×{}, but a {} map is {}", c.from, w, h, c.from, want));
+  } else if (int64_t(w) == 2 * int64_t(h)) src.layout = EnvLayout::LatLong;
+  else if (int64_t(h) == 6 * int64_t(w)) src.layout = EnvLayout::Cube;
+  else if (environmentShapeProblem(EnvLayout::Healpix, w, h).empty()) src.layout = EnvLayout::Healpix;
+  else if (w == h) src.layout = EnvLayout::Sphere;
+  else throw InputError(fmt::format("{}: cannot tell the layout of a {}×{} image; give --from latlong|cube|sphere|healpix", c.input, w, h));
+  EnvironmentMap result = allocating("converting " + c.input, [&] { return convertEnvironment(src, dst, c.size); });
+  const MipLevel& l = result.image->level(0);
+  OIIO::ImageSpec spec(l.width, l.height, 3, OIIO::TypeDesc::HALF);
+  spec.attribute("compression", "zip");
+  spec.attribute("envmap", dst == EnvLayout::Cube ? "cube" : dst == EnvLayout::LatLong ? "latlong" : layoutName(dst));
+  const float* px = reinterpret_cast<const float*>(l.bytes.data());
+  writeImageFile(c.output, spec, [&](int y, float* row) {
+    for (int i = 0; i < l.width * 3; ++i) {
+      const float v = px[size_t(y) * size_t(l.width) * 3 + size_t(i)];
+      row[i] = std::isfinite(v) ? std::clamp(v, -65504.0f, 65504.0f) : 0.0f;  // half's finite range
+    }
+  });
+  std::cout << printable(fmt::format("wrote {} ({} {}×{} from {} {}×{})\n", c.output, layoutName(dst), l.width, l.height, layoutName(src.layout), w, h));
+  return kExitOk;
+}
+
+}  // namespace glint

@@ -1,0 +1,56 @@
+// The glint subcommands, each a function of its parsed options (main.cpp defines the command
+// line and maps exceptions to exit codes: 0 success, 1 render failure, 2 bad input or usage).
+// Every command applies --max-memory, writes only through core/output_file, refuses an output
+// that is one of its inputs, and names the phase an allocation failed in.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "compare/sweep.h"
+
+namespace glint {
+
+constexpr int kExitOk = 0, kExitRenderFailure = 1, kExitBadInput = 2;
+
+// "8G", "512M", "300k" or plain bytes; "" → 0 (the default limit). Throws InputError.
+uint64_t parseMemorySize(const std::string& text);
+
+struct RenderCommand {
+  std::string scene, output, stats, preview;
+  std::vector<std::string> defines;
+  std::string maxMemory, lightmapCache;
+  int threads = 0;
+  bool quiet = false, reference = false, sandbox = false, noLightmapCache = false;
+};
+int runRender(const RenderCommand& c);
+
+struct ValidateCommand {
+  std::string scene, maxMemory;
+  std::vector<std::string> defines;
+  bool quiet = false, sandbox = false;
+};
+int runValidate(const ValidateCommand& c);
+
+int runSceneFrom(const std::string& model, const std::string& output, const std::string& maxMemory);
+
+struct DiffCommand {
+  std::string test, reference, heatmap, maxMemory;
+  double threshold = 0.05;
+};
+int runDiff(const DiffCommand& c);
+
+struct CompareCommand {
+  SweepOptions sweep;
+  std::vector<std::string> varies;
+  std::string maxMemory;
+};
+int runCompare(CompareCommand c);
+
+struct EnvmapConvertCommand {
+  std::string input, output, from, to = "cube", maxMemory;
+  int size = 256;
+};
+int runEnvmapConvert(const EnvmapConvertCommand& c);
+
+}  // namespace glint

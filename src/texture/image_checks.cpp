@@ -1,0 +1,108 @@
+#include "texture/image_checks.h"
+
+#include <zlib.h>
+
+#include "core/checked_math.h"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <sstream>
+
+namespace glint {
+
+std::string jpegStructureProblem(const std::vector<unsigned char>& b) {
+  const size_t n = b.size();
+  if (n < 4 || b[0] != 0xFF || b[1] != 0xD8) return {};  // not a JPEG: the decoder decides
+  uint64_t width = 0, height = 0, scanBytes = 0;
+  bool huffman = true;
+  size_t i = 2;
+  for (;;) {
+    while (i < n && b[i] != 0xFF) ++i;  // stray bytes between segments are tolerated, as libjpeg does
+    while (i < n && b[i] == 0xFF) ++i;  // fill bytes
+    if (i >= n) return "the data ends before the end-of-image marker (a truncated file)";
+    const uint8_t marker = b[i++];
+    if (marker == 0xD9) break;                                           // end of image
+    if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) continue;  // markers without a length
+    if (i + 2 > n) return "the data ends inside a segment header (a truncated file)";
+    const size_t length = (size_t(b[i]) << 8) | b[i + 1];
+    if (length < 2) return {};  // corrupt: the decoder reports it
+    if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC && i + 7 <= n) {  // a frame header
+      height = (uint64_t(b[i + 3]) << 8) | b[i + 4];
+      width = (uint64_t(b[i + 5]) << 8) | b[i + 6];
+      huffman = marker < 0xC9;  // SOF9–SOF15 are arithmetic-coded
+    }
+    i += length;
+    if (i > n) return "the data ends inside a segment (a truncated file)";
+    if (marker == 0xDA) {  // a scan: entropy-coded data runs to the next marker that is not a restart or a stuffed 0xFF00
+      const size_t start = i;
+      while (i + 1 < n && !(b[i] == 0xFF && b[i + 1] != 0x00 && !(b[i + 1] >= 0xD0 && b[i + 1] <= 0xD7))) ++i;
+      if (i + 1 >= n) return "the data ends inside a scan, before the end-of-image marker (a truncated file)";
+      scanBytes += i - start;
+    }
+  }
+  // Huffman coding spends at least one bit on every 8×8 block's DC coefficient, so a frame of
+  // W×H pixels needs at least ⌈W/8⌉·⌈H/8⌉ / 8 bytes of scan data. Far less (a quarter of that
+  // bound) is a forged or cut header: libjpeg would "decode" it as gigabytes of grey.
+  const uint64_t blocks = ((width + 7) / 8) * ((height + 7) / 8);
+  if (huffman && blocks > 0 && scanBytes * 32 < blocks)
+    return fmt::format("its header declares {}×{} pixels, but it holds only {} bytes of image data (at least {} are needed): a truncated or "
+                       "forged file", width, height, scanBytes, blocks / 8);
+  return {};
+}
+
+std::string pngStructureProblem(const std::vector<unsigned char>& b) {
+  static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  if (b.size() < 8 || !std::equal(signature, signature + 8, b.begin())) return {};
+  size_t i = 8;
+  uint64_t width = 0, height = 0, bitsPerPixel = 0, idatBytes = 0;
+  for (int chunk = 0;; ++chunk) {
+    if (i + 12 > b.size()) return fmt::format("the file ends inside chunk {} (a truncated file)", chunk);
+    const uint64_t length = uint64_t(b[i]) << 24 | uint64_t(b[i + 1]) << 16 | uint64_t(b[i + 2]) << 8 | uint64_t(b[i + 3]);
+    const std::string type(reinterpret_cast<const char*>(&b[i + 4]), 4);
+    if (length > 0x7FFFFFFFu) return fmt::format("chunk {} ({}) declares {} bytes, more than PNG allows", chunk, type, length);
+    if (i + 12 + length > b.size()) return fmt::format("the file ends inside chunk {} ({}): a truncated file", chunk, type);
+    const uint32_t stored = uint32_t(b[i + 8 + length]) << 24 | uint32_t(b[i + 9 + length]) << 16 | uint32_t(b[i + 10 + length]) << 8 |
+                            uint32_t(b[i + 11 + length]);
+    const uint32_t crc = uint32_t(crc32(crc32(0, nullptr, 0), &b[i + 4], uInt(length + 4)));
+    if (crc != stored) return fmt::format("chunk {} ({}) is damaged (its CRC does not match)", chunk, type);
+    if (type == "IHDR" && length >= 13) {
+      const unsigned char* h = &b[i + 8];
+      width = uint64_t(h[0]) << 24 | uint64_t(h[1]) << 16 | uint64_t(h[2]) << 8 | h[3];
+      height = uint64_t(h[4]) << 24 | uint64_t(h[5]) << 16 | uint64_t(h[6]) << 8 | h[7];
+      const uint64_t samples = h[9] == 2 ? 3 : h[9] == 4 ? 2 : h[9] == 6 ? 4 : 1;  // RGB, grey + alpha, RGBA; grey or palette
+      bitsPerPixel = samples * h[8];
+    }
+    if (type == "IDAT") idatBytes += length;
+    if (type == "IEND") break;
+    i += 12 + length;
+  }
+  // Deflate compresses at most about 1032:1, so the image data cannot expand to more than that
+  // (each row is its pixels plus a filter byte). More is a forged header: a decompression bomb.
+  const uint64_t raw = saturatingMul(height, 1 + (width * bitsPerPixel + 7) / 8);  // width < 2^32, bits ≤ 64: the row fits
+  if (width > 0 && height > 0 && idatBytes * 1032 + 4096 < raw)
+    return fmt::format("its header declares {}×{} pixels ({} bytes), more than its {} bytes of compressed data can hold (deflate expands at "
+                       "most 1032:1): a truncated or forged file", width, height, raw, idatBytes);
+  return {};
+}
+
+std::string condenseImageError(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    while (!line.empty() && (line.back() == ' ' || line.back() == '\r')) line.pop_back();
+    if (line.empty() || line == "PNG library error") continue;
+    lines.push_back(line);
+  }
+  std::string out;
+  for (size_t i = 0; i < lines.size(); ++i) {
+    const bool repeated = std::any_of(lines.begin(), lines.end(), [&](const std::string& other) {
+      return &other != &lines[i] && other.size() > lines[i].size() && other.find(lines[i]) != std::string::npos;
+    }) || std::find(lines.begin(), lines.begin() + ptrdiff_t(i), lines[i]) != lines.begin() + ptrdiff_t(i);
+    if (repeated) continue;
+    out += (out.empty() ? "" : "; ") + lines[i];
+  }
+  return out.empty() ? text : out;
+}
+
+}  // namespace glint

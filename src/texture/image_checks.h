@@ -1,0 +1,25 @@
+// Checks on encoded image bytes made before a decoder sees them, for what the decoders handle
+// badly: libjpeg fills a truncated JPEG's missing rows with grey and only warns (a 1.3 KB file
+// declaring 65500² then "decodes" to gigabytes of grey), and libpng prints its own "libpng error"
+// line to stderr before OpenImageIO reports the same failure. The checks walk the container
+// (JPEG markers and segment lengths; PNG chunks with their CRCs) and say what is wrong.
+#pragma once
+#include <string>
+#include <vector>
+
+namespace glint {
+
+// For JPEG bytes: "" when the markers and segments run whole to the end-of-image marker after the
+// last scan, and the scans hold enough data for the size the frame header declares; otherwise
+// what is wrong. Bytes that are not a JPEG give "".
+std::string jpegStructureProblem(const std::vector<unsigned char>& bytes);
+
+// For PNG bytes: "" when every chunk is whole, its CRC right and IEND present; otherwise what is
+// wrong. Bytes that are not a PNG give "" (the decoder decides what they are).
+std::string pngStructureProblem(const std::vector<unsigned char>& bytes);
+
+// OpenImageIO's error text condensed to one line: repeated lines (libpng's and the reader's own
+// wording of one failure) and the generic "PNG library error" are dropped, the rest joined by "; ".
+std::string condenseImageError(const std::string& text);
+
+}  // namespace glint
