@@ -7,9 +7,10 @@
 #include "core/memory.h"
 
 namespace glint {
-// What comparing two images holds per pixel, at most: both images and their tone-mapped copies,
-// luminances, and FLIP's and SSIM's filtered planes in double (measured: docs/SECURITY.md).
-constexpr uint64_t kCompareBytesPerPixel = 400;
+// What comparing two images holds per pixel: both images and their tone-mapped copies, luminances,
+// and FLIP's and SSIM's filtered planes in double. Measured: 170 bytes per pixel for a 1080p pair
+// (peak RSS 486 MB against 134 MB for an empty validate); charged with half as much again.
+constexpr uint64_t kCompareBytesPerPixel = 256;
 
 // Reads the first three channels (R, G, B) of an image file, opened through core/input_file (a
 // regular file, one descriptor). `budget`, if given, is charged the image and its share of the

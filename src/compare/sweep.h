@@ -23,8 +23,6 @@ struct SweepOptions {
   uint64_t maxMemoryBytes = 0;  // --max-memory for every variant's load and render; 0: 90 % of RAM
 };
 
-// The most variants one compare runs (the product of its --vary lists is counted before it is built).
-constexpr uint64_t kMaxSweepVariants = 10000;
 
 struct VariantResult {
   std::string label;                                    // "lights.key.shadow=none, render.max_depth=2"

@@ -26,16 +26,18 @@ static void writeImage(OutputFile& file, const OIIO::ImageSpec& spec, const std:
   auto out = OIIO::ImageOutput::create(path);
   if (!out) throw RenderError("cannot create an image writer for " + path + ": " + OIIO::geterror());
   const bool proxied = out->supports("ioproxy") && out->set_ioproxy(&file.proxy());
-  if (!out->open(proxied ? path : file.procPath(), spec)) throw RenderError("cannot open " + path + " for writing: " + out->geterror());
+  // OpenImageIO's message for a failed write is its own ("Write failed"); the proxy's errno says why.
+  auto why = [&] { return file.error().empty() ? out->geterror() : file.error(); };
+  if (!out->open(proxied ? path : file.procPath(), spec)) throw RenderError("cannot open " + path + " for writing: " + why());
   const size_t rowFloats = static_cast<size_t>(spec.width) * spec.nchannels;
   std::vector<float> strip(rowFloats * std::min(kStripRows, spec.height));
   for (int y0 = 0; y0 < spec.height; y0 += kStripRows) {
     const int y1 = std::min(spec.height, y0 + kStripRows);
     tbb::parallel_for(y0, y1, [&](int y) { convert(y, &strip[(y - y0) * rowFloats]); });
     if (!out->write_scanlines(y0, y1, 0, OIIO::TypeDesc::FLOAT, strip.data()))
-      throw RenderError("cannot write " + path + ": " + out->geterror());
+      throw RenderError("cannot write " + path + ": " + why());
   }
-  if (!out->close()) throw RenderError("cannot finish writing " + path + ": " + out->geterror());
+  if (!out->close()) throw RenderError("cannot finish writing " + path + ": " + why());
 }
 
 void writeImageFile(const std::string& path, const OIIO::ImageSpec& spec, const std::function<void(int y, float* row)>& convert) {

@@ -201,6 +201,9 @@ struct RenderSettings {
 
 // A scene's default sweep for `glint compare`: each key path with the values (JSON text, as
 // a -D value) it takes.
+// The most variants one compare runs (the product of its lists is counted before it is built).
+constexpr uint64_t kMaxSweepVariants = 10000;
+
 struct CompareSettings {
   std::vector<std::pair<std::string, std::vector<std::string>>> vary;
   int repeat = 3;

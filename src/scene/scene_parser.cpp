@@ -724,10 +724,15 @@ class SceneParser {
     ObjectReader r(n);
     if (auto v = r.get("vary")) {
       ObjectReader vr(*v);
+      uint64_t variants = 1;
       for (auto it = v->value->begin(); it != v->value->end(); ++it) {
         JsonNode values = *vr.get(it.key());
         size_t count = values.size();
         if (count == 0) values.fail("a sweep needs at least one value");
+        variants = saturatingMul(variants, count);
+        if (variants > kMaxSweepVariants)
+          values.fail(fmt::format("the sweep is more than {} variants here (the product of the lists so far); Glint runs at most {} in one "
+                                  "compare: split it", kMaxSweepVariants, kMaxSweepVariants));
         std::vector<std::string> texts;
         for (size_t i = 0; i < count; ++i) texts.push_back(values[i].value->is_string() ? values[i].value->get<std::string>() : values[i].value->dump());
         scene_.compare.vary.emplace_back(it.key(), texts);

@@ -1,6 +1,7 @@
-// Fuzzes the glTF path (tinygltf, then Glint's import: accessors, nodes, materials, embedded
-// images, mesh repair): the input is a .glb, loaded as a scene's only object. Any input is a
-// scene or a located InputError, never a crash.
+// Fuzzes the glTF path (Glint's checks, tinygltf, then Glint's import: accessors, nodes,
+// materials, embedded images, mesh repair): the input is a .glb or a .gltf (told apart by its
+// magic number, as Glint does), loaded as a scene's only object under a 1 GiB memory budget. Any
+// input is a scene or a located InputError, never a crash or an allocation past the budget.
 #include <unistd.h>
 
 #include <cstddef>
@@ -23,7 +24,9 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   }
   try {
     glint::JsonSource doc = glint::JsonSource::parse(R"({"glint": 1, "objects": [{"shape": {"type": "gltf", "file": "model.glb"}}]})", "<fuzz>");
-    glint::Scene scene = glint::parseScene(doc, dir, {});
+    glint::ParseOptions options;
+    options.maxMemoryBytes = size_t(1) << 30;
+    glint::Scene scene = glint::parseScene(doc, dir, options);
     glint::RenderPlan plan = glint::makeRenderPlan(scene);
     (void)glint::estimateFrameBytes(scene, plan);
   } catch (const glint::InputError&) {

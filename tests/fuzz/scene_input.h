@@ -16,6 +16,7 @@ inline Scene sceneFromFuzzInput(const uint8_t* data, size_t size, const std::str
   std::string text(reinterpret_cast<const char*>(data), size);
   ParseOptions options;
   options.sandbox = true;
+  options.maxMemoryBytes = size_t(1) << 30;  // refusals, not allocations past libFuzzer's RSS limit
   while (text.rfind("#D ", 0) == 0) {
     const size_t end = text.find('\n');
     options.overrides.push_back(parseOverride(text.substr(3, end == std::string::npos ? std::string::npos : end - 3)));

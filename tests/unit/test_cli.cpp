@@ -124,7 +124,7 @@ TEST(Cli, InterruptLeavesNoTemporaryAndKeepsOutput) {
   std::string out = dir + "/out.exr";
   ASSERT_EQ(run("render " + sourcePath("scenes/minimal.json") + " -o " + out + " -q -D film.width=16 -D film.height=16").code, 0);
   std::string before = slurp(out);
-  for (int sig : {SIGTERM, SIGINT}) {
+  for (int sig : {SIGTERM, SIGINT, SIGHUP}) {
     pid_t pid = fork();
     ASSERT_GE(pid, 0);
     if (pid == 0) {
@@ -141,7 +141,7 @@ TEST(Cli, InterruptLeavesNoTemporaryAndKeepsOutput) {
       unsigned long long caught = 0;
       while (std::getline(st, line))
         if (line.rfind("SigCgt:", 0) == 0) caught = std::stoull(line.substr(7), nullptr, 16);
-      const unsigned long long want = (1ull << (SIGINT - 1)) | (1ull << (SIGTERM - 1));
+      const unsigned long long want = (1ull << (SIGINT - 1)) | (1ull << (SIGTERM - 1)) | (1ull << (SIGHUP - 1));
       if ((caught & want) == want) break;
       usleep(20 * 1000);
     }

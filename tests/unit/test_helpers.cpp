@@ -4,6 +4,13 @@
 #include <OpenImageIO/imageio.h>
 
 #include <Imath/half.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
 #include <filesystem>
 
 #include "film/exr_writer.h"
@@ -39,6 +46,60 @@ Scene sceneFromText(const std::string& json, const std::vector<std::string>& def
   ParseOptions opts;
   for (const auto& d : defines) opts.overrides.push_back(parseOverride(d));
   return parseScene(doc, sourcePath("scenes"), opts);
+}
+
+GlintRun runGlint(const std::vector<std::string>& args, const GlintLimits& limits, const std::function<void()>& beforeExec) {
+  int pipeFds[2];
+  GlintRun r;
+  if (pipe(pipeFds) != 0) return r;
+  const pid_t pid = fork();
+  if (pid < 0) return r;
+  if (pid == 0) {
+    dup2(pipeFds[1], 1);
+    dup2(pipeFds[1], 2);
+    close(pipeFds[0]);
+    close(pipeFds[1]);
+    if (limits.addressSpace) {
+      rlimit l{rlim_t(limits.addressSpace), rlim_t(limits.addressSpace)};
+      setrlimit(RLIMIT_AS, &l);
+    }
+    if (limits.fileSize) {
+      signal(SIGXFSZ, SIG_IGN);  // stays ignored across exec: writes fail with EFBIG instead
+      rlimit l{rlim_t(limits.fileSize), rlim_t(limits.fileSize)};
+      setrlimit(RLIMIT_FSIZE, &l);
+    }
+    if (beforeExec) beforeExec();
+    std::vector<char*> argv{const_cast<char*>(GLINT_EXE)};
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(GLINT_EXE, argv.data());
+    _exit(127);
+  }
+  close(pipeFds[1]);
+  fcntl(pipeFds[0], F_SETFL, O_NONBLOCK);
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(limits.timeoutSeconds);
+  int status = 0;
+  for (;;) {
+    char buf[4096];
+    ssize_t n;
+    while ((n = read(pipeFds[0], buf, sizeof buf)) > 0) r.output.append(buf, size_t(n));
+    const pid_t done = waitpid(pid, &status, WNOHANG);
+    if (done == pid) break;
+    if (std::chrono::steady_clock::now() > deadline) {
+      r.timedOut = true;
+      kill(pid, SIGKILL);
+      waitpid(pid, &status, 0);
+      break;
+    }
+    usleep(2000);
+  }
+  char buf[4096];
+  ssize_t n;
+  while ((n = read(pipeFds[0], buf, sizeof buf)) > 0) r.output.append(buf, size_t(n));
+  close(pipeFds[0]);
+  if (WIFEXITED(status)) r.code = WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) r.signal = WTERMSIG(status);
+  return r;
 }
 
 RenderResult renderText(const std::string& json, int threads) {

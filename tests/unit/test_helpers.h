@@ -1,5 +1,6 @@
 // Shared helpers for the test suite: paths, rendering a scene file, image comparison.
 #pragma once
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -15,6 +16,24 @@ std::vector<std::string> sceneFiles();           // scenes/*.json, sorted
 std::string copyToOutput(const std::string& rel, const std::string& dir);
 
 Scene sceneFromText(const std::string& json, const std::vector<std::string>& defines = {});
+
+// The glint executable run as a user (or an attacker) runs it: `args` as given (no shell), its
+// standard output and error together, under limits. `addressSpace` caps the virtual memory
+// (RLIMIT_AS; an allocation past it fails, so an input that would need more ends in exit 1 — or
+// in the exit 2 of a refusal, which is what the tests want); `fileSize` caps every file written
+// (RLIMIT_FSIZE, with SIGXFSZ ignored: a write past it fails with EFBIG, like a full disk);
+// `timeoutSeconds` kills a hang. `beforeExec` runs in the child (its pid is the glint process's).
+struct GlintRun {
+  int code = -1;      // exit code; −1 when killed by a signal
+  int signal = 0;     // the signal that ended it, if any
+  bool timedOut = false;
+  std::string output;
+};
+struct GlintLimits {
+  uint64_t addressSpace = 0, fileSize = 0;
+  int timeoutSeconds = 120;
+};
+GlintRun runGlint(const std::vector<std::string>& args, const GlintLimits& limits = {}, const std::function<void()>& beforeExec = {});
 RenderResult renderText(const std::string& json, int threads = 2);
 
 // An RGB image read from an EXR.
