@@ -9,6 +9,7 @@
 #include <zlib.h>
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -161,6 +162,8 @@ TEST(Security, SandboxOpensOnceAndReadsWhatItOpened) {
     EXPECT_EQ(std::string(bytes.begin(), bytes.end()), "inside");
     EXPECT_THROW(InputFile::open(link.string(), &sandbox, {}), InputError);  // the link leads out now
   }
+  fs::remove(link);
+  fs::create_symlink("real.txt", link);
   std::atomic<bool> stop{false};
   std::thread flipper([&] {
     const fs::path tmp = root / "inside" / "flip.tmp";
@@ -171,8 +174,11 @@ TEST(Security, SandboxOpensOnceAndReadsWhatItOpened) {
       fs::rename(tmp, link, ec);  // atomic replace: the link always exists, pointing in or out
     }
   });
+  // At least 3000 opens, and on until both outcomes were seen (the flipper may start late on a
+  // loaded machine), for at most 20 s.
   int inside = 0, refused = 0;
-  for (int i = 0; i < 3000; ++i) {
+  const auto giveUp = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  for (int i = 0; i < 3000 || ((inside == 0 || refused == 0) && std::chrono::steady_clock::now() < giveUp); ++i) {
     OpenFailure failure;
     std::string message;
     InputFile f = InputFile::tryOpen(link.string(), &sandbox, failure, message);
