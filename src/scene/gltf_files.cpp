@@ -5,6 +5,9 @@
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
+#include <map>
+
+#include <nlohmann/json.hpp>
 
 #include "core/checked_math.h"
 #include "core/json_nesting.h"
@@ -38,6 +41,58 @@ std::string_view glbJsonChunk(const std::vector<unsigned char>& b, const std::st
   }
   return std::string_view(reinterpret_cast<const char*>(&b[20]), size_t(jsonLength));
 }
+
+// Counts, with nlohmann's SAX parser (no document is built), the elements of the glTF's top-level
+// arrays and of the arrays inside their elements (a mesh's primitives, an animation's channels),
+// and what tinygltf will allocate for them.
+struct ElementCounter {
+  struct Frame { bool array; std::string key; uint64_t count = 0; };
+  std::vector<Frame> stack;
+  std::string pendingKey, overLimit;
+  uint64_t structBytes = 0;
+
+  static uint64_t structSize(const std::string& top, const std::string& inner) {
+    if (inner == "primitives") return sizeof(tinygltf::Primitive);
+    if (inner == "channels") return sizeof(tinygltf::AnimationChannel);
+    if (inner == "samplers" && top == "animations") return sizeof(tinygltf::AnimationSampler);
+    if (!inner.empty()) return 16;  // numbers and small values in a vector
+    static const std::map<std::string, uint64_t> sizes{
+        {"accessors", sizeof(tinygltf::Accessor)}, {"animations", sizeof(tinygltf::Animation)}, {"buffers", sizeof(tinygltf::Buffer)},
+        {"bufferViews", sizeof(tinygltf::BufferView)}, {"cameras", sizeof(tinygltf::Camera)}, {"images", sizeof(tinygltf::Image)},
+        {"materials", sizeof(tinygltf::Material)}, {"meshes", sizeof(tinygltf::Mesh)}, {"nodes", sizeof(tinygltf::Node)},
+        {"samplers", sizeof(tinygltf::Sampler)}, {"scenes", sizeof(tinygltf::Scene)}, {"skins", sizeof(tinygltf::Skin)},
+        {"textures", sizeof(tinygltf::Texture)}};
+    auto it = sizes.find(top);
+    return it == sizes.end() ? 16 : it->second;
+  }
+  // A value starts: it is an element of the innermost array, if that is one.
+  void element() {
+    if (stack.empty() || !stack.back().array) return;
+    Frame& a = stack.back();
+    if (++a.count > kMaxGltfArrayElements && overLimit.empty()) overLimit = a.key;
+    if (stack.size() == 2) structBytes += 2 * structSize(a.key, "");  // × 2: the old and the new buffer while a vector grows
+    else if (stack.size() == 4) structBytes += 2 * structSize(stack[1].key, a.key);
+  }
+  bool open(bool array) {
+    element();
+    stack.push_back({array, stack.empty() || stack.back().array ? (stack.empty() ? std::string() : stack.back().key) : pendingKey});
+    return overLimit.empty();
+  }
+  bool scalar() { element(); return overLimit.empty(); }
+  bool null() { return scalar(); }
+  bool boolean(bool) { return scalar(); }
+  bool number_integer(nlohmann::json::number_integer_t) { return scalar(); }
+  bool number_unsigned(nlohmann::json::number_unsigned_t) { return scalar(); }
+  bool number_float(nlohmann::json::number_float_t, const std::string&) { return scalar(); }
+  bool string(std::string&) { return scalar(); }
+  bool binary(nlohmann::json::binary_t&) { return scalar(); }
+  bool start_object(std::size_t) { return open(false); }
+  bool start_array(std::size_t) { return open(true); }
+  bool end_object() { stack.pop_back(); return true; }
+  bool end_array() { stack.pop_back(); return true; }
+  bool key(std::string& k) { pendingKey = k; return true; }
+  bool parse_error(std::size_t, const std::string&, const nlohmann::detail::exception&) { return false; }  // tinygltf reports it
+};
 
 GltfFileAccess& accessOf(void* user) { return *static_cast<GltfFileAccess*>(user); }
 
@@ -122,6 +177,14 @@ GltfSource readGltfSource(const std::string& path, const LoadContext& context, c
     throw InputError(where, fmt::format("{}:{}:{}{}: the JSON is nested more than {} levels deep; Glint refuses it (tinygltf reads JSON recursively)",
                                         path, line, column, s.binary ? " (in its JSON chunk)" : "", kMaxJsonDepth));
   }
+  ElementCounter counter;
+  (void)nlohmann::json::sax_parse(json.begin(), json.end(), &counter);
+  if (!counter.overLimit.empty())
+    throw InputError(where, fmt::format("{}: its \"{}\" array has more than {} elements; Glint reads at most that many (tinygltf parses such "
+                                        "arrays in time that grows faster than their size)", path, counter.overLimit, kMaxGltfArrayElements));
+  // tinygltf's own JSON document: at most 32 bytes per byte of text (the scene reader's bound).
+  s.modelBytes = saturatingAdd(saturatingMul(json.size(), 32), counter.structBytes);
+  context.charge(s.modelBytes, fmt::format("glTF {}: the parsed model ({} bytes of JSON)", path, json.size()), where);
   return s;
 }
 

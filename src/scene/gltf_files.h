@@ -23,7 +23,16 @@ struct GltfSource {
   std::vector<unsigned char> bytes;  // the whole file
   bool binary = false;               // a .glb (by its magic number, not its extension)
   std::string baseDir;               // absolute folder the file's URIs are relative to
+  // What tinygltf will hold while it parses and keeps the model: its JSON document and one
+  // struct per element of every array (a 9 MB file of 3 M empty nodes took 3.3 GB: a node is 456
+  // bytes, a material 2 144). Counted from the JSON before tinygltf sees it; charged while the
+  // model is loaded.
+  uint64_t modelBytes = 0;
 };
+
+// At most this many elements in any of a glTF's arrays (nodes, meshes, accessors, primitives of a
+// mesh, …): tinygltf copies its structs as their vectors grow, so 3 M nodes take 30 s to parse.
+constexpr uint64_t kMaxGltfArrayElements = uint64_t(1) << 20;
 
 // Reads and checks `path` as described above. Throws InputError at `where`.
 GltfSource readGltfSource(const std::string& path, const LoadContext& context, const SourceLocation& where);

@@ -183,8 +183,9 @@ struct ImageSink {
 };
 
 // The file → tinygltf::Model, every file it names read through `access`.
-void parseModel(const std::string& path, const LoadContext& context, const SourceLocation& where, tinygltf::Model& model, ImageSink& images,
-                Scene& scene, GltfFileAccess& access) {
+// Returns what was charged for the parsed model (released once the model is freed).
+uint64_t parseModel(const std::string& path, const LoadContext& context, const SourceLocation& where, tinygltf::Model& model, ImageSink& images,
+                    Scene& scene, GltfFileAccess& access) {
   const GltfSource source = readGltfSource(path, context, where);
   tinygltf::TinyGLTF loader;
   loader.SetFsCallbacks(access.callbacks());
@@ -203,6 +204,7 @@ void parseModel(const std::string& path, const LoadContext& context, const Sourc
   checkGltfReferences(model, access, path, context.sandbox != nullptr);
   while (!warn.empty() && (warn.back() == '\n' || warn.back() == ' ')) warn.pop_back();
   if (!warn.empty()) scene.warnings.add(path + ": " + warn);
+  return source.modelBytes;
 }
 
 // Materials → Scene::materials (named "<prefix>/<glTF name or index>"); textures bound on the way.
@@ -425,7 +427,7 @@ LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& 
   tinygltf::Model model;
   ImageSink images;
   GltfFileAccess access{context, where, {}, 0};
-  parseModel(path, context, where, model, images, scene, access);
+  const uint64_t modelBytes = parseModel(path, context, where, model, images, scene, access);
   // The buffers tinygltf holds count against the budget while meshes are built from them.
   context.charge(access.bytesRead, fmt::format("glTF {}: its buffers and images", path), where);
   const GltfAccessors rd(model, path, where, context);
@@ -445,7 +447,7 @@ LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& 
   LoadedModel out;
   NodeExpander expand{model, meshPrims, rd, prefix, scene, out};
   for (int r : roots) expand.visit(r, DMat4(1.0));
-  if (context.budget) context.budget->release(access.bytesRead);  // the model's buffers are freed on return
+  if (context.budget) context.budget->release(access.bytesRead + modelBytes);  // the model and its buffers are freed on return
   return out;
 }
 

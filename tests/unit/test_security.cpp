@@ -369,6 +369,17 @@ TEST(Security, InputsThatDeclareHugeSizesAreRefusedBeforeAllocating) {
   dag.replace(dag.find(R"("nodes": [{"mesh": 0}])"), 22, "\"nodes\": [" + nodes + "{\"mesh\": 0}]");
   writeFile(dir / "dag.gltf", dag);
   cases.push_back({"dag.json", gltfScene("dag.gltf"), {}, "instances (nodes shared by several parents"});
+  // tinygltf's own structs: a material is 2 144 bytes, from the three bytes "{}," of JSON (a 9 MB
+  // file of nodes took 3.3 GB and 30 s); arrays past 2²⁰ elements are refused, the rest charged.
+  auto manyEmpty = [](const std::string& key, size_t n) {
+    std::string g = R"({"asset": {"version": "2.0"}, ")" + key + R"(": [)";
+    for (size_t i = 0; i < n; ++i) g += i ? ",{}" : "{}";
+    return g + "]}";
+  };
+  writeFile(dir / "nodes.gltf", manyEmpty("nodes", (size_t(1) << 20) + 1));
+  cases.push_back({"nodes.json", gltfScene("nodes.gltf"), {}, "its \"nodes\" array has more than 1048576 elements"});
+  writeFile(dir / "materials.gltf", manyEmpty("materials", 200000));
+  cases.push_back({"materials.json", gltfScene("materials.gltf"), {"--max-memory", "512M"}, "the parsed model (600045 bytes of JSON) needs"});
   for (const Case& c : cases) {
     SCOPED_TRACE(c.name);
     writeFile(dir / c.name, c.scene);
