@@ -159,6 +159,15 @@ SweepResult runSweep(const SweepOptions& opt) {
       }
     combos = next;
   }
+  // Nothing the sweep writes may be one of the files the scene was read from (`-o .` beside a
+  // scene called results.json).
+  std::vector<PlannedOutput> outputs;
+  for (const char* name : {"results.csv", "results.json", "report.html", "reference.exr", "reference.png"})
+    outputs.push_back({(fs::path(opt.outDir) / name).string(), "the sweep's output"});
+  for (size_t i = 0; i < combos.size(); ++i)
+    for (const char* suffix : {".exr", ".png", "-flip.png"})
+      outputs.push_back({(fs::path(opt.outDir) / fmt::format("variant-{:02}{}", i, suffix)).string(), "the sweep's output"});
+  refuseOutputsOverInputs(outputs, base.inputFiles);
   // Image and glTF files are read once for the whole sweep: every variant reads the same texels
   // and meshes.
   ImageCache images;

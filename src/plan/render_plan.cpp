@@ -5,6 +5,8 @@
 #include <fmt/format.h>
 
 #include "raster/clipper.h"
+#include "texture/environment.h"
+#include "texture/texture_loader.h"
 
 namespace glint {
 
@@ -69,6 +71,16 @@ uint64_t estimateFrameBytes(const Scene& scene, const RenderPlan& plan) {
       }
       default: break;
     }
+  }
+  // Environment maps that reflections read: a converted environment or a rendered probe (its six
+  // faces' films while it is resampled), with the mips the lookup builds. Up to 8192² × 6 texels of
+  // float RGB each; counted once per material, which may overcount maps that materials share.
+  for (const Material& m : scene.materials) {
+    if (effectiveReflection(m, scene.render) != ReflectionTechnique::EnvMap || !(m.envmap.convert || m.envmap.probe)) continue;
+    int w = 0, h = 0;
+    environmentImageSize(m.envmap.layout, m.envmap.size, w, h);
+    bytes += textureBytesWithMips(w, h, 3, TexelFormat::Float);
+    if (m.envmap.probe) bytes += 6 * uint64_t(m.envmap.size) * uint64_t(m.envmap.size) * 16;
   }
   return bytes;
 }
