@@ -14,6 +14,8 @@ option(GLINT_BUILD_BENCH "Build the benchmarks in bench/" OFF)
 option(GLINT_FUZZ "Build the libFuzzer targets in tests/fuzz/ (clang; scripts/fuzz)" OFF)
 
 if(GLINT_SANITIZE)
+  # GLINT_SANITIZED: tests that cap a child's address space skip the cap (ASan reserves terabytes).
+  add_compile_definitions(GLINT_SANITIZED=1)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
 endif()

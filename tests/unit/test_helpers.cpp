@@ -59,10 +59,12 @@ GlintRun runGlint(const std::vector<std::string>& args, const GlintLimits& limit
     dup2(pipeFds[1], 2);
     close(pipeFds[0]);
     close(pipeFds[1]);
+#ifndef GLINT_SANITIZED
     if (limits.addressSpace) {
       rlimit l{rlim_t(limits.addressSpace), rlim_t(limits.addressSpace)};
       setrlimit(RLIMIT_AS, &l);
     }
+#endif
     if (limits.fileSize) {
       signal(SIGXFSZ, SIG_IGN);  // stays ignored across exec: writes fail with EFBIG instead
       rlimit l{rlim_t(limits.fileSize), rlim_t(limits.fileSize)};

@@ -20,7 +20,8 @@ Scene sceneFromText(const std::string& json, const std::vector<std::string>& def
 // The glint executable run as a user (or an attacker) runs it: `args` as given (no shell), its
 // standard output and error together, under limits. `addressSpace` caps the virtual memory
 // (RLIMIT_AS; an allocation past it fails, so an input that would need more ends in exit 1 — or
-// in the exit 2 of a refusal, which is what the tests want); `fileSize` caps every file written
+// in the exit 2 of a refusal, which is what the tests want; not applied under AddressSanitizer,
+// whose shadow memory needs terabytes of address space: the Release run checks the limits); `fileSize` caps every file written
 // (RLIMIT_FSIZE, with SIGXFSZ ignored: a write past it fails with EFBIG, like a full disk);
 // `timeoutSeconds` kills a hang. `beforeExec` runs in the child (its pid is the glint process's).
 struct GlintRun {

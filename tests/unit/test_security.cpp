@@ -478,6 +478,9 @@ TEST(Security, EveryCommandAppliesTheMemoryLimit) {
 // Every std::bad_alloc said "render failed: out of memory", from validate and diff too. Now the
 // command and the phase are named: here diff, told it may use 100 GB, runs out of address space.
 TEST(Security, OutOfMemoryNamesTheCommandAndPhase) {
+#ifdef GLINT_SANITIZED
+  GTEST_SKIP() << "needs an address-space limit, which AddressSanitizer's shadow memory does not allow (the Release run checks it)";
+#endif
   const fs::path dir = freshDir("oom");
   const std::string a = (dir / "a.exr").string();
   {
