@@ -37,6 +37,8 @@ add_test(NAME schema.validates_scenes_and_rejects_broken
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/schema_test.py ${PROJECT_SOURCE_DIR})
 add_test(NAME docs.format_md_is_generated_from_schema
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/gen_format_doc.py --check)
+add_test(NAME docs.format_md_lists_every_schema_key
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/format_doc_test.py ${PROJECT_SOURCE_DIR})
 # report.html in a real browser: headless Chromium from Debian.
 add_test(NAME report.renders_in_chromium
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/report_browser_test.py $<TARGET_FILE:glint> ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR}/test-output)
