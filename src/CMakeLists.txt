@@ -26,6 +26,7 @@ add_library(glint_core STATIC
   texture/perlin.cpp
   texture/lightmap.cpp
   texture/environment.cpp
+  texture/environment_layout.cpp
   plan/render_plan.cpp
   raster/clipper.cpp
   raster/triangle_setup.cpp

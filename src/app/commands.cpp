@@ -20,6 +20,7 @@
 #include "scene/scene_from_model.h"
 #include "scene/scene_parser.h"
 #include "texture/environment.h"
+#include "texture/environment_layout.h"
 #include "texture/texture_loader.h"
 
 namespace fs = std::filesystem;
@@ -211,20 +212,18 @@ int runEnvmapConvert(const EnvmapConvertCommand& c) {
   src.image = loadTextureImage(c.input, ColorSpaceRequest::Auto, true, where, context);
   refuseOutputsOverInputs({{c.output, "the output"}}, inputs);
   const int w = src.image->width(), h = src.image->height();
-  if (!c.from.empty()) {
-    src.layout = layoutFromName(c.from);
-    if (const std::string want = environmentShapeProblem(src.layout, w, h); !want.empty())
-      throw InputError(where, fmt::format("--from {}: the image is {}×{}, but a {} map is {}", c.from, w, h, c.from, want));
-  } else if (int64_t(w) == 2 * int64_t(h)) src.layout = EnvLayout::LatLong;
-  else if (int64_t(h) == 6 * int64_t(w)) src.layout = EnvLayout::Cube;
-  else if (environmentShapeProblem(EnvLayout::Healpix, w, h).empty()) src.layout = EnvLayout::Healpix;
-  else if (w == h) src.layout = EnvLayout::Sphere;
-  else throw InputError(fmt::format("{}: cannot tell the layout of a {}×{} image; give --from latlong|cube|sphere|healpix", c.input, w, h));
+  // --from must agree with the file's envmap attribute and its shape; without it, the attribute or the shape decides.
+  const ResolvedLayout layout = resolveEnvironmentLayout(*src.image, c.from, c.input, where);
+  src.layout = layout.layout;
+  if (layout.sideBySideCube) src.image = verticalCubeFrom(*src.image);
   EnvironmentMap result = allocating("converting " + c.input, [&] { return convertEnvironment(src, dst, c.size); });
   const MipLevel& l = result.image->level(0);
   OIIO::ImageSpec spec(l.width, l.height, 3, OIIO::TypeDesc::HALF);
   spec.attribute("compression", "zip");
-  spec.attribute("envmap", dst == EnvLayout::Cube ? "cube" : dst == EnvLayout::LatLong ? "latlong" : layoutName(dst));
+  // OpenEXR's envmap attribute for the layouts it knows (OpenImageIO writes it from "textureformat"),
+  // and Glint's own for every layout: a later load reads the layout from the file.
+  if (*openExrTextureFormat(dst)) spec.attribute("textureformat", openExrTextureFormat(dst));
+  spec.attribute("glint:envmap", layoutName(dst));
   const float* px = reinterpret_cast<const float*>(l.bytes.data());
   writeImageFile(c.output, spec, [&](int y, float* row) {
     for (int i = 0; i < l.width * 3; ++i) {

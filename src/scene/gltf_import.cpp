@@ -400,6 +400,7 @@ std::optional<Light> nodeLight(const tinygltf::Model& model, const tinygltf::Nod
 
 struct NodeExpander {
   const tinygltf::Model& model;
+  const std::vector<uint64_t>& placed;  // NodeCounter's count per node: subtrees that place nothing are not walked
   const std::vector<std::vector<std::pair<uint32_t, int>>>& meshPrims;
   const GltfAccessors& rd;
   const std::string& prefix;
@@ -417,7 +418,10 @@ struct NodeExpander {
         out.triangles += scene.meshes[meshIndex]->triangleCount();
       }
     if (std::optional<Light> l = nodeLight(model, node, m, prefix)) out.lights.push_back(*l);
-    for (int c : node.children) visit(c, m);
+    // A DAG of shared children that place nothing still has 2^depth paths (found by fuzzing: 2²⁵
+    // walks of empty nodes); only subtrees that place something are walked.
+    for (int c : node.children)
+      if (placed[size_t(c)] > 0) visit(c, m);
   }
 };
 
@@ -445,8 +449,9 @@ LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& 
                         "accepts at most {}", instances == UINT64_MAX ? std::string("more than 2^64") : std::to_string(instances), kMaxModelInstances));
   context.charge(saturatingMul(instances, sizeof(ModelPart) + sizeof(Instance) + 64), fmt::format("glTF {}: {} instances", path, instances), where);
   LoadedModel out;
-  NodeExpander expand{model, meshPrims, rd, prefix, scene, out};
-  for (int r : roots) expand.visit(r, DMat4(1.0));
+  NodeExpander expand{model, counter.memo, meshPrims, rd, prefix, scene, out};
+  for (int r : roots)
+    if (counter.memo[size_t(r)] > 0) expand.visit(r, DMat4(1.0));
   if (context.budget) context.budget->release(access.bytesRead + modelBytes);  // the model and its buffers are freed on return
   return out;
 }

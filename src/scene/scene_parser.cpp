@@ -12,6 +12,7 @@
 #include "scene/json_reader.h"
 #include "scene/mesh_repair.h"
 #include "scene/transform_parser.h"
+#include "texture/environment_layout.h"
 #include "texture/image_cache.h"
 #include "texture/texture_loader.h"
 
@@ -186,19 +187,18 @@ class SceneParser {
     ObjectReader r(n);
     EnvironmentMap& e = scene_.environment;
     JsonNode file = r.require("file", "path of an environment image, relative to the scene");
-    std::string layout = r.choice("layout", layoutNames(), "latlong");
-    e.layout = layoutFromName(layout);
+    const auto layoutNode = r.get("layout");
+    const std::string stated = layoutNode ? layoutNode->choice(layoutNames()) : std::string();
     e.intensity = static_cast<float>(r.number("intensity", 1.0, 0.0, 1e30));
     const double rotation = r.number("rotation", 0.0, -1e6, 1e6);
     // Rotating the map by +r about +Y turns world directions by −r into map directions.
     e.mapFromWorld = Mat3(glm::rotate(DMat4(1.0), glm::radians(-rotation), DVec3(0, 1, 0)));
     std::string path = resolvePath(file);
     e.image = loadImage(path, ColorSpaceRequest::Auto, true, file.source->locate(file.path));
-    const int w = e.image->width(), h = e.image->height();
-    auto bad = [&](const std::string& want) {
-      file.fail(fmt::format("environment \"{}\" is {}×{}; a {} map must be {}", path, w, h, layout, want));
-    };
-    if (const std::string want = environmentShapeProblem(e.layout, w, h); !want.empty()) bad(want);
+    // The layout: stated, else declared by the file, else from its shape (texture/environment_layout).
+    const ResolvedLayout layout = resolveEnvironmentLayout(*e.image, stated, path, doc_.locate(layoutNode ? layoutNode->path : file.path));
+    e.layout = layout.layout;
+    if (layout.sideBySideCube) e.image = verticalCubeFrom(*e.image);
     r.finish("an environment (file, layout, intensity, rotation)");
   }
 

@@ -65,6 +65,12 @@ class TextureImage {
 
   size_t bytes() const;  // memory held, all built levels
 
+  // The environment-map layout the file declares ("latlong", "cube", "sphere", "healpix"; "" for
+  // none): OpenEXR's envmap attribute (OpenImageIO's "textureformat") or Glint's "glint:envmap".
+  // Set by the loader before the image is shared.
+  const std::string& declaredLayout() const { return declaredLayout_; }
+  void setDeclaredLayout(std::string layout) { declaredLayout_ = std::move(layout); }
+
  private:
   void buildMips() const;
   void store(MipLevel& level, size_t texel, const Vec4& linear) const;
@@ -77,6 +83,7 @@ class TextureImage {
   mutable std::vector<MipLevel> levels_;  // sized once; [0] from the constructor, the rest filled by buildMips
   mutable std::once_flag mipOnce_;
   mutable std::atomic<bool> built_{false};
+  std::string declaredLayout_;
 };
 
 // sRGB transfer functions (IEC 61966-2-1), exact piecewise form.

@@ -62,6 +62,18 @@ std::shared_ptr<const TextureImage> linearFloatCopy(const std::string& label, co
   return std::make_shared<TextureImage>(label, p.width, p.height, p.channels, TexelFormat::Float, ColorSpace::Linear, std::move(linear));
 }
 
+// The layout an environment file declares: OpenEXR's envmap attribute, which OpenImageIO reads as
+// "textureformat" ("LatLong Environment", "CubeFace Environment"), or the "glint:envmap" that
+// `glint envmap convert` writes for every layout (OpenEXR has no value for sphere or HEALPix maps).
+std::string declaredEnvironmentLayout(const OIIO::ImageSpec& spec) {
+  std::string glint = spec.get_string_attribute("glint:envmap");
+  if (glint == "latlong" || glint == "cube" || glint == "sphere" || glint == "healpix") return glint;
+  const std::string format = spec.get_string_attribute("textureformat");
+  if (format == "LatLong Environment") return "latlong";
+  if (format == "CubeFace Environment") return "cube";
+  return "";
+}
+
 // `open` opens the image (from memory, or by a name that reopens the opened file); `label` names
 // it in messages. The header decides the size, which is charged before the pixels are allocated.
 std::shared_ptr<const TextureImage> decode(const std::function<std::unique_ptr<OIIO::ImageInput>()>& open, const std::string& label,
@@ -93,8 +105,10 @@ std::shared_ptr<const TextureImage> decode(const std::function<std::unique_ptr<O
   const bool ok = in->read_image(0, 0, 0, p.channels, p.type, data.data());
   std::string err = condenseImageError(in->geterror());
   if (!ok || !err.empty()) return fail("cannot be read: " + (err.empty() ? std::string("unknown error") : err));
-  if (toFloat) return linearFloatCopy(label, p, std::move(data));
-  return std::make_shared<TextureImage>(label, p.width, p.height, p.channels, p.format, p.space, std::move(data));
+  auto image = toFloat ? std::const_pointer_cast<TextureImage>(linearFloatCopy(label, p, std::move(data)))
+                       : std::make_shared<TextureImage>(label, p.width, p.height, p.channels, p.format, p.space, std::move(data));
+  image->setDeclaredLayout(declaredEnvironmentLayout(spec));
+  return image;
 }
 
 std::string lowerExtension(const std::string& path) {
