@@ -6,7 +6,10 @@
 extern "C" {
 #include <chealpix.h>
 }
+#include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
+
+#include <cstring>
 
 #include <filesystem>
 #include <numbers>
@@ -15,6 +18,7 @@ extern "C" {
 #include "app/environment_pass.h"
 #include "test_helpers.h"
 #include "texture/environment.h"
+#include "texture/environment_layout.h"
 #include "texture/texture_loader.h"
 
 namespace fs = std::filesystem;
@@ -144,6 +148,9 @@ TEST(Environment, OpenExrCubeAndLatLongSamplesAgree) {
   cube.image = loadTextureImage(dir + "/OrientationCube.exr", ColorSpaceRequest::Linear, true, where);
   latlong.layout = EnvLayout::LatLong;
   latlong.image = loadTextureImage(dir + "/OrientationLatLong.exr", ColorSpaceRequest::Linear, true, where);
+  // OpenEXR's envmap attribute is read: the files say what they are.
+  EXPECT_EQ(cube.image->declaredLayout(), "cube");
+  EXPECT_EQ(latlong.image->declaredLayout(), "latlong");
   // Agreement of the two maps over random directions: with the conventions right, and with the
   // cube read mirrored (x → −x) or turned (x ↔ z), as a wrong convention would read it.
   auto difference = [&](auto transform) {
@@ -215,4 +222,83 @@ TEST(Environment, ProbeErrorGrowsWithOffsetFromTheReflector) {
   RecordProperty("error", fmt::format("centre {:.5f} +0.5 {:.5f} +1.5 {:.5f}", centre, up, far));
   EXPECT_LT(centre, up);
   EXPECT_LT(up, far);
+}
+
+namespace {
+// A float RGB image of `w` × `h` with the given declared layout (the attribute a file would carry).
+std::shared_ptr<TextureImage> blankImage(int w, int h, const std::string& declared = "") {
+  auto img = std::make_shared<TextureImage>("img", w, h, 3, TexelFormat::Float, ColorSpace::Linear, std::vector<uint8_t>(size_t(w) * h * 12, 0));
+  img->setDeclaredLayout(declared);
+  return img;
+}
+std::string layoutError(const TextureImage& img, const std::string& stated) {
+  try {
+    (void)resolveEnvironmentLayout(img, stated, "env.exr", SourceLocation{"scene.json", 1, 1, "environment"});
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+// The layout of an environment file: stated, else declared by the file, else from its shape; a
+// cube map file was once read as lat-long without a word. A contradiction names both sides.
+TEST(Environment, LayoutIsStatedDeclaredOrInferredAndContradictionsAreErrors) {
+  struct Case { int w, h; std::string declared, stated; EnvLayout want; bool sideBySide; };
+  for (const Case& c : std::vector<Case>{{64, 32, "", "", EnvLayout::LatLong, false},  {16, 96, "", "", EnvLayout::Cube, false},
+                                         {96, 16, "", "", EnvLayout::Cube, true},       {8, 96, "", "", EnvLayout::Healpix, false},
+                                         {32, 32, "", "", EnvLayout::Sphere, false},    {16, 96, "cube", "", EnvLayout::Cube, false},
+                                         {32, 32, "healpix", "", EnvLayout::Healpix, false}, {32, 32, "", "sphere", EnvLayout::Sphere, false}}) {
+    if (c.declared == "healpix") continue;  // a 1:1 image declared HEALPix does not fit: tested below
+    SCOPED_TRACE(fmt::format("{}×{} declared '{}' stated '{}'", c.w, c.h, c.declared, c.stated));
+    const ResolvedLayout r = resolveEnvironmentLayout(*blankImage(c.w, c.h, c.declared), c.stated, "env.exr", {});
+    EXPECT_EQ(r.layout, c.want);
+    EXPECT_EQ(r.sideBySideCube, c.sideBySide);
+  }
+  EXPECT_NE(layoutError(*blankImage(16, 96, "cube"), "latlong").find("declares itself a cube map (its envmap attribute), but the layout given is latlong"),
+            std::string::npos);
+  EXPECT_NE(layoutError(*blankImage(64, 32), "cube").find("is 64×32, but the layout given is a cube map"), std::string::npos);
+  EXPECT_NE(layoutError(*blankImage(32, 32, "healpix"), "").find("its envmap attribute says it is a healpix map"), std::string::npos);
+  EXPECT_NE(layoutError(*blankImage(30, 20), "").find("none of latlong (2:1), cube (1:6 or 6:1), healpix (1:12, N_side a power of two) or sphere"),
+            std::string::npos);
+}
+
+// Six faces side by side (6:1) restacked are the 1:6 stack: every lookup reads the same texel.
+TEST(Environment, SideBySideCubeIsRestackedFaceForFace) {
+  EnvironmentMap vertical = makeEnvironment(probeFunction, EnvLayout::Cube, 8);
+  const MipLevel& v = vertical.image->level(0);
+  std::vector<uint8_t> side(v.bytes.size());
+  const size_t faceRow = 8 * 3 * sizeof(float);
+  for (int f = 0; f < 6; ++f)
+    for (int y = 0; y < 8; ++y) std::memcpy(&side[(size_t(y) * 6 + f) * faceRow], &v.bytes[(size_t(f) * 8 + y) * faceRow], faceRow);
+  TextureImage sideBySide("side", 48, 8, 3, TexelFormat::Float, ColorSpace::Linear, std::move(side));
+  EnvironmentMap restacked = vertical;
+  restacked.image = verticalCubeFrom(sideBySide);
+  EXPECT_EQ(restacked.image->level(0).bytes, v.bytes);
+}
+
+// `glint envmap convert` writes the layout into the file (OpenEXR's envmap attribute and
+// glint:envmap), so the file is read back as what it is; a --from that contradicts the input's
+// shape is refused (it once crashed on a 2:1 image given as a cube or HEALPix map).
+TEST(Environment, ConvertedFilesDeclareTheirLayout) {
+  const std::string dir = outputPath("envmap-attributes");
+  fs::create_directories(dir);
+  for (const std::string to : {"cube", "latlong", "sphere", "healpix"}) {
+    const std::string out = dir + "/" + to + ".exr";
+    GlintRun r = runGlint({"envmap", "convert", sourcePath("scenes/assets/venice_sunset_512.exr"), out, "--to", to, "--size", "8"});
+    ASSERT_EQ(r.code, 0) << r.output;
+    auto img = loadTextureImage(out, ColorSpaceRequest::Linear, true, {});
+    EXPECT_EQ(img->declaredLayout(), to);
+    auto in = OIIO::ImageInput::open(out);
+    const std::string openexr = in->spec().get_string_attribute("textureformat");
+    EXPECT_EQ(openexr, to == "cube" ? "CubeFace Environment" : to == "latlong" ? "LatLong Environment" : "");
+  }
+  for (const std::string from : {"cube", "healpix", "sphere"}) {
+    GlintRun r = runGlint({"envmap", "convert", sourcePath("scenes/assets/venice_sunset_512.exr"), dir + "/x.exr", "--to", "latlong", "--from", from});
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_NE(r.output.find("is 512×256, but the layout given is a " + from + " map"), std::string::npos) << r.output;
+  }
+  GlintRun r = runGlint({"envmap", "convert", dir + "/cube.exr", dir + "/x.exr", "--to", "latlong", "--from", "latlong"});
+  EXPECT_EQ(r.code, 2) << r.output;
+  EXPECT_NE(r.output.find("declares itself a cube map"), std::string::npos) << r.output;
 }
