@@ -19,6 +19,7 @@ add_executable(glint_tests
   unit/test_lightmap.cpp
   unit/test_shade_batch.cpp
   unit/test_security.cpp
+  unit/test_gltf_materials.cpp
 )
 # Debian's libchealpix: the reference for HEALPix pixel indices (tests only).
 find_library(CHEALPIX_LIBRARY chealpix REQUIRED)

@@ -21,6 +21,10 @@ uint64_t GltfAccessors::count(int index) const {
   return index >= 0 && index < static_cast<int>(model_.accessors.size()) ? uint64_t(model_.accessors[size_t(index)].count) : 0;
 }
 
+int GltfAccessors::components(int index) const {
+  return index >= 0 && index < static_cast<int>(model_.accessors.size()) ? tinygltf::GetNumComponentsInType(uint32_t(model_.accessors[size_t(index)].type)) : 0;
+}
+
 // Where the elements lie, after checking that the last byte of the last element is inside the
 // view and the view inside its buffer; every sum and product is checked (core/checked_math).
 GltfAccessors::View GltfAccessors::view(const tinygltf::Accessor& acc, int comps, const char* what, int index) const {

@@ -27,6 +27,8 @@ class GltfAccessors {
   std::vector<uint32_t> indices(int index) const;
   // Elements in accessor `index` (0 when it does not exist; the readers say why).
   uint64_t count(int index) const;
+  // Components per element (3 for VEC3, …; 0 when the accessor does not exist).
+  int components(int index) const;
 
   [[noreturn]] void fail(const std::string& msg) const;
 

@@ -13,6 +13,7 @@
 #include "scene/gltf_accessors.h"
 #include "scene/gltf_files.h"
 #include "scene/mesh_repair.h"
+#include "scene/pbr_mapping.h"
 #include "texture/texture_loader.h"
 
 namespace glint {
@@ -20,16 +21,12 @@ namespace glint {
 Material materialFromPbr(const std::string& name, Rgb baseColor, float metallic, float roughness, Rgb emissive, bool doubleSided) {
   Material m;
   m.name = name;
-  metallic = std::clamp(metallic, 0.0f, 1.0f);
-  roughness = std::clamp(roughness, 0.0f, 1.0f);
-  // Metals have no diffuse term and tinted specular; dielectrics reflect ~4 % at normal incidence.
-  m.diffuse = baseColor * (1.0f - metallic);
-  m.specular = glm::mix(Rgb(0.04f), baseColor, metallic);
+  // The one mapping (scene/pbr_mapping.h), here on the constants; textured materials apply it per point.
+  const BlinnPhongTerms t = blinnPhongFromPbr(baseColor, metallic, roughness);
+  m.diffuse = t.diffuse;
+  m.specular = t.specular;
+  m.shininess = t.shininess;
   m.ambient = m.diffuse;
-  // Blinn-Phong exponent matching a Beckmann lobe of width α = roughness² (Walter et al. 2007):
-  // s = 2/α² − 2. Singular at roughness 0 (a perfect mirror); capped at 10⁴.
-  float alpha = roughness * roughness;
-  m.shininess = alpha > 0.0f ? std::clamp(2.0f / (alpha * alpha) - 2.0f, 1.0f, 1.0e4f) : 1.0e4f;
   m.emission = emissive;
   m.twoSided = doubleSided;
   return m;
@@ -207,33 +204,58 @@ uint64_t parseModel(const std::string& path, const LoadContext& context, const S
   return source.modelBytes;
 }
 
-// Materials → Scene::materials (named "<prefix>/<glTF name or index>"); textures bound on the way.
-void importMaterials(const tinygltf::Model& model, const std::string& prefix, Scene& scene, GltfTextures& textures) {
-  for (size_t i = 0; i < model.materials.size(); ++i) {
-    const auto& gm = model.materials[i];
-    const auto& pbr = gm.pbrMetallicRoughness;
-    Rgb emissive = rgbOf(gm.emissiveFactor, Rgb(0.0f));
-    if (auto it = gm.extensions.find("KHR_materials_emissive_strength"); it != gm.extensions.end() && it->second.Has("emissiveStrength")) {
-      const double strength = it->second.Get("emissiveStrength").GetNumberAsDouble();
-      emissive *= std::isfinite(strength) && strength >= 0.0 ? static_cast<float>(strength) : 1.0f;
-    }
-    std::string name = prefix + "/" + (gm.name.empty() ? std::to_string(i) : gm.name);
-    Material m = materialFromPbr(name, rgbOf(pbr.baseColorFactor, Rgb(1.0f)), static_cast<float>(pbr.metallicFactor),
-                                 static_cast<float>(pbr.roughnessFactor), emissive, gm.doubleSided);
-    // Base colour multiplies the diffuse and ambient terms (both are the base colour there);
-    // the normal map and emission map onto their Glint counterparts.
-    if (pbr.baseColorTexture.index >= 0) {
-      m.maps[kMapDiffuse] = textures.bind(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord, pbr.baseColorTexture.extensions, true, name);
-      m.maps[kMapAmbient] = m.maps[kMapDiffuse];
-    }
-    if (gm.normalTexture.index >= 0) {
-      m.normalMap = textures.bind(gm.normalTexture.index, gm.normalTexture.texCoord, gm.normalTexture.extensions, false, name);
-      m.normalScale = static_cast<float>(std::isfinite(gm.normalTexture.scale) ? gm.normalTexture.scale : 1.0);
-    }
-    if (gm.emissiveTexture.index >= 0)
-      m.maps[kMapEmission] = textures.bind(gm.emissiveTexture.index, gm.emissiveTexture.texCoord, gm.emissiveTexture.extensions, true, name);
-    scene.materials.push_back(std::move(m));
+// One glTF material → a Glint material (named "<prefix>/<glTF name or index>"). Untextured
+// metallic-roughness is folded into constant Blinn-Phong terms (materialFromPbr); with a
+// baseColor, metallicRoughness or occlusion texture, or vertex colours on a primitive that uses
+// it, the terms are evaluated per shaded point (Material::pbr, scene/pbr_mapping.h).
+Material importMaterial(const tinygltf::Material& gm, size_t i, const std::string& prefix, bool vertexColors, GltfTextures& textures) {
+  const auto& pbr = gm.pbrMetallicRoughness;
+  Rgb emissive = rgbOf(gm.emissiveFactor, Rgb(0.0f));
+  if (auto it = gm.extensions.find("KHR_materials_emissive_strength"); it != gm.extensions.end() && it->second.Has("emissiveStrength")) {
+    const double strength = it->second.Get("emissiveStrength").GetNumberAsDouble();
+    emissive *= std::isfinite(strength) && strength >= 0.0 ? static_cast<float>(strength) : 1.0f;
   }
+  const std::string name = prefix + "/" + (gm.name.empty() ? std::to_string(i) : gm.name);
+  const Rgb base = rgbOf(pbr.baseColorFactor, Rgb(1.0f));
+  auto finiteOr = [](double v, double fallback) { return std::isfinite(v) ? static_cast<float>(v) : static_cast<float>(fallback); };
+  const float metallic = finiteOr(pbr.metallicFactor, 1.0), roughness = finiteOr(pbr.roughnessFactor, 1.0);
+  Material m = materialFromPbr(name, base, metallic, roughness, emissive, gm.doubleSided);
+  PbrTerms& p = m.pbr;
+  p.baseColorFactor = base;
+  p.metallicFactor = std::clamp(metallic, 0.0f, 1.0f);
+  p.roughnessFactor = std::clamp(roughness, 0.0f, 1.0f);
+  if (pbr.baseColorTexture.index >= 0)
+    p.baseColor = textures.bind(pbr.baseColorTexture.index, pbr.baseColorTexture.texCoord, pbr.baseColorTexture.extensions, true, name);
+  if (pbr.metallicRoughnessTexture.index >= 0)
+    p.metallicRoughness = textures.bind(pbr.metallicRoughnessTexture.index, pbr.metallicRoughnessTexture.texCoord,
+                                        pbr.metallicRoughnessTexture.extensions, false, name);
+  if (gm.occlusionTexture.index >= 0) {
+    p.occlusion = textures.bind(gm.occlusionTexture.index, gm.occlusionTexture.texCoord, gm.occlusionTexture.extensions, false, name);
+    p.occlusionStrength = std::clamp(finiteOr(gm.occlusionTexture.strength, 1.0), 0.0f, 1.0f);
+  }
+  p.enabled = p.baseColor.bound() || p.metallicRoughness.bound() || p.occlusion.bound() || vertexColors;
+  if (gm.normalTexture.index >= 0) {
+    m.normalMap = textures.bind(gm.normalTexture.index, gm.normalTexture.texCoord, gm.normalTexture.extensions, false, name);
+    m.normalScale = finiteOr(gm.normalTexture.scale, 1.0);
+  }
+  if (gm.emissiveTexture.index >= 0)
+    m.maps[kMapEmission] = textures.bind(gm.emissiveTexture.index, gm.emissiveTexture.texCoord, gm.emissiveTexture.extensions, true, name);
+  return m;
+}
+
+// The materials that some primitive with COLOR_0 uses (their base colour then varies per vertex).
+std::vector<char> materialsWithVertexColors(const tinygltf::Model& model) {
+  std::vector<char> used(model.materials.size(), 0);
+  for (const auto& mesh : model.meshes)
+    for (const auto& prim : mesh.primitives)
+      if (prim.attributes.count("COLOR_0") && prim.material >= 0 && size_t(prim.material) < used.size()) used[size_t(prim.material)] = 1;
+  return used;
+}
+
+void importMaterials(const tinygltf::Model& model, const std::string& prefix, Scene& scene, GltfTextures& textures) {
+  const std::vector<char> vertexColors = materialsWithVertexColors(model);
+  for (size_t i = 0; i < model.materials.size(); ++i)
+    scene.materials.push_back(importMaterial(model.materials[i], i, prefix, vertexColors[i] != 0, textures));
 }
 
 // An attribute copied into `out` when it has one element per vertex (otherwise it is left out).
@@ -282,6 +304,16 @@ std::optional<Mesh> importPrimitive(const GltfAccessors& rd, const tinygltf::Pri
   readAttribute<Vec2, 2>(rd, prim, "TEXCOORD_0", vertices, mesh.uvs);
   readAttribute<Vec2, 2>(rd, prim, "TEXCOORD_1", vertices, mesh.lightmapUvs);
   readAttribute<Vec4, 4>(rd, prim, "TANGENT", vertices, mesh.tangents);
+  // COLOR_0: VEC3 or VEC4, float or normalized unsigned byte/short, linear; multiplies the base colour.
+  if (auto c = prim.attributes.find("COLOR_0"); c != prim.attributes.end() && rd.count(c->second) == vertices) {
+    const int comps = rd.components(c->second);
+    if (comps == 3 || comps == 4) {
+      std::vector<float> f = rd.floats(c->second, comps, "COLOR_0");
+      mesh.colors.resize(vertices);
+      for (size_t v = 0; v < vertices; ++v)
+        mesh.colors[v] = Vec4(f[v * size_t(comps)], f[v * size_t(comps) + 1], f[v * size_t(comps) + 2], comps == 4 ? f[v * 4 + 3] : 1.0f);
+    }
+  }
   std::vector<uint32_t> idx;
   if (prim.indices >= 0) idx = rd.indices(prim.indices);
   else {
@@ -290,9 +322,7 @@ std::optional<Mesh> importPrimitive(const GltfAccessors& rd, const tinygltf::Pri
     std::iota(idx.begin(), idx.end(), 0u);
   }
   mesh.indices = triangleList(std::move(idx), mode, context, where);
-  RepairReport r = repairMesh(mesh);
-  total.badIndex += r.badIndex; total.repeatedIndex += r.repeatedIndex; total.nonFiniteVertex += r.nonFiniteVertex;
-  total.zeroArea += r.zeroArea; total.normalsRepaired += r.normalsRepaired; total.uvsRepaired += r.uvsRepaired;
+  total.add(repairMesh(mesh));
   return mesh;
 }
 
@@ -310,7 +340,15 @@ std::vector<std::vector<std::pair<uint32_t, int>>> importMeshes(const tinygltf::
       const auto& prim = gmesh.primitives[pi];
       const std::string name = fmt::format("{}/{}#{}", prefix, gmesh.name.empty() ? std::to_string(mi) : gmesh.name, pi);
       std::optional<Mesh> mesh = importPrimitive(rd, prim, name, context, where, total);
-      if (!mesh) { ++skipped; continue; }
+      if (!mesh) {
+        // Points and lines are not surfaces: named, up to a few, so the user knows what is missing.
+        static const char* modes[] = {"POINTS", "LINES", "LINE_LOOP", "LINE_STRIP"};
+        const int mode = prim.mode < 0 ? TINYGLTF_MODE_TRIANGLES : prim.mode;
+        if (++skipped <= 8)
+          scene.warnings.add(fmt::format("{}: meshes[{}] (\"{}\").primitives[{}] skipped: {}", path, mi, gmesh.name, pi,
+                                         mode >= 0 && mode <= 3 ? fmt::format("mode {}, which is not a surface", modes[mode]) : std::string("it has no POSITION")));
+        continue;
+      }
       const bool knownMaterial = prim.material >= 0 && prim.material < static_cast<int>(model.materials.size());
       if (prim.material >= static_cast<int>(model.materials.size()))
         scene.warnings.add(fmt::format("{}: primitive names material {} which does not exist; using the default", path, prim.material));
@@ -318,7 +356,7 @@ std::vector<std::vector<std::pair<uint32_t, int>>> importMeshes(const tinygltf::
       meshPrims[mi].push_back({static_cast<uint32_t>(scene.meshes.size() - 1), knownMaterial ? static_cast<int>(materialBase) + prim.material : -1});
     }
   }
-  if (skipped) scene.warnings.add(fmt::format("{}: {} primitives skipped (points, lines or no POSITION)", path, skipped));
+  if (skipped > 8) scene.warnings.add(fmt::format("{}: {} more primitives skipped (points, lines or no POSITION)", path, skipped - 8));
   if (total.anything()) scene.warnings.add(path + ": repaired: " + total.describe());
   return meshPrims;
 }
@@ -390,11 +428,14 @@ std::optional<Light> nodeLight(const tinygltf::Model& model, const tinygltf::Nod
   if (gl.type == "directional") l.type = LightType::Directional;
   else if (gl.type == "spot") {
     l.type = LightType::Spot;
-    // glTF blends smoothly between the inner and outer cone; Glint's spot model has a hard
-    // cutoff and an exponent, so the cutoff is the outer cone and the exponent 0.
-    const double outer = std::isfinite(gl.spot.outerConeAngle) ? gl.spot.outerConeAngle : 0.785398;
-    l.cutoffDegrees = static_cast<float>(glm::degrees(std::clamp(outer, 0.0, 1.5707963)));
+    // The extension's cones: the cutoff is the outer cone, the smooth falloff starts at the inner
+    // one (spotFactor in shading/blinn_phong.h), no exponent. Defaults 0 and π/4 as the spec says.
+    const double outer = std::isfinite(gl.spot.outerConeAngle) ? std::clamp(gl.spot.outerConeAngle, 0.0, 1.5707963) : 0.785398;
+    const double inner = std::isfinite(gl.spot.innerConeAngle) ? std::clamp(gl.spot.innerConeAngle, 0.0, outer) : 0.0;
+    l.cutoffDegrees = static_cast<float>(glm::degrees(outer));
+    l.innerCutoffDegrees = static_cast<float>(glm::degrees(inner));
   } else l.type = LightType::Point;
+  if (l.type != LightType::Directional && std::isfinite(gl.range) && gl.range > 0.0) l.range = static_cast<float>(gl.range);
   return l;
 }
 
@@ -425,6 +466,31 @@ struct NodeExpander {
   }
 };
 
+// Everything in the file that Glint does not draw, named once with its glTF path: nothing is
+// dropped silently (extensions, alpha modes, animations, skins, morph targets, cameras).
+void warnUnsupported(const tinygltf::Model& model, const std::string& path, Scene& scene) {
+  const auto& known = supportedGltfExtensions();
+  auto isKnown = [&](const std::string& e) { return std::find(known.begin(), known.end(), e) != known.end(); };
+  for (const std::string& e : model.extensionsUsed)
+    if (!isKnown(e)) scene.warnings.add(fmt::format("{}: extensionsUsed: {} is not implemented by Glint and is ignored", path, e));
+  for (size_t i = 0; i < model.materials.size(); ++i) {
+    const auto& m = model.materials[i];
+    for (const auto& [name, value] : m.extensions)
+      if (!isKnown(name)) scene.warnings.add(fmt::format("{}: materials[{}].extensions.{} is ignored (not implemented)", path, i, name));
+    if (m.alphaMode == "MASK" || m.alphaMode == "BLEND")
+      scene.warnings.add(fmt::format("{}: materials[{}].alphaMode \"{}\" is ignored: the surface is drawn opaque", path, i, m.alphaMode));
+  }
+  for (size_t i = 0; i < model.meshes.size(); ++i)
+    for (size_t j = 0; j < model.meshes[i].primitives.size(); ++j)
+      if (!model.meshes[i].primitives[j].targets.empty())
+        scene.warnings.add(fmt::format("{}: meshes[{}].primitives[{}].targets: morph targets are ignored (the base shape is drawn)", path, i, j));
+  if (!model.animations.empty())
+    scene.warnings.add(fmt::format("{}: animations: {} animation(s) ignored (the rest pose is drawn)", path, model.animations.size()));
+  if (!model.skins.empty()) scene.warnings.add(fmt::format("{}: skins: {} skin(s) ignored (meshes are drawn unskinned)", path, model.skins.size()));
+  if (!model.cameras.empty())
+    scene.warnings.add(fmt::format("{}: cameras: {} camera(s) not used by the scene (glint scene-from can start from one)", path, model.cameras.size()));
+}
+
 }  // namespace
 
 LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& scene, const SourceLocation& where, const LoadContext& context) {
@@ -434,6 +500,7 @@ LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& 
   const uint64_t modelBytes = parseModel(path, context, where, model, images, scene, access);
   // The buffers tinygltf holds count against the budget while meshes are built from them.
   context.charge(access.bytesRead, fmt::format("glTF {}: its buffers and images", path), where);
+  warnUnsupported(model, path, scene);
   const GltfAccessors rd(model, path, where, context);
   GltfTextures textures{model, path, prefix, where, scene, images.images, context, {}};
   const uint32_t materialBase = static_cast<uint32_t>(scene.materials.size());

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 namespace glint {
 
 std::string RepairReport::describe() const {
@@ -15,6 +17,7 @@ std::string RepairReport::describe() const {
   add(zeroArea, "zero-area triangles dropped");
   add(normalsRepaired, "zero-length or NaN normals recomputed");
   add(uvsRepaired, "NaN/Inf texture coordinates set to 0");
+  add(colorsRepaired, "NaN/Inf or negative vertex colour components set to 1");
   return s;
 }
 
@@ -76,6 +79,15 @@ RepairReport repairMesh(Mesh& mesh) {
   if (!mesh.lightmapUvs.empty() && mesh.lightmapUvs.size() != nv) mesh.lightmapUvs.clear();
   for (auto& uv : mesh.lightmapUvs)
     if (!isFinite(uv)) { uv = Vec2(0.0f); ++rep.uvsRepaired; }
+
+  // Vertex colours: one per vertex or none; a non-finite or negative component becomes 1 (white:
+  // the colour then changes nothing), alpha is clamped to [0, 1].
+  if (!mesh.colors.empty() && mesh.colors.size() != nv) mesh.colors.clear();
+  for (auto& c : mesh.colors) {
+    for (int k = 0; k < 3; ++k)
+      if (!std::isfinite(c[k]) || c[k] < 0.0f) { c[k] = 1.0f; ++rep.colorsRepaired; }
+    c.w = std::isfinite(c.w) ? std::clamp(c.w, 0.0f, 1.0f) : 1.0f;
+  }
 
   mesh.bounds = Bounds3{};
   for (size_t t = 0; t < mesh.indices.size(); ++t) mesh.bounds.extend(mesh.positions[mesh.indices[t]]);

@@ -11,8 +11,12 @@ namespace glint {
 
 struct RepairReport {
   size_t badIndex = 0, repeatedIndex = 0, nonFiniteVertex = 0, zeroArea = 0;
-  size_t normalsComputed = 0, normalsRepaired = 0, uvsRepaired = 0;
-  bool anything() const { return badIndex + repeatedIndex + nonFiniteVertex + zeroArea + normalsRepaired + uvsRepaired > 0; }
+  size_t normalsComputed = 0, normalsRepaired = 0, uvsRepaired = 0, colorsRepaired = 0;
+  bool anything() const { return badIndex + repeatedIndex + nonFiniteVertex + zeroArea + normalsRepaired + uvsRepaired + colorsRepaired > 0; }
+  void add(const RepairReport& r) {
+    badIndex += r.badIndex; repeatedIndex += r.repeatedIndex; nonFiniteVertex += r.nonFiniteVertex; zeroArea += r.zeroArea;
+    normalsComputed += r.normalsComputed; normalsRepaired += r.normalsRepaired; uvsRepaired += r.uvsRepaired; colorsRepaired += r.colorsRepaired;
+  }
   std::string describe() const;
 };
 

@@ -103,6 +103,19 @@ struct EnvmapReflection {
 // factor), as glTF's baseColorFactor × baseColorTexture. Shininess reads the red channel.
 enum MaterialMap : uint8_t { kMapAmbient, kMapDiffuse, kMapSpecular, kMapShininess, kMapEmission, kMapReflectivity, kMaterialMapCount };
 
+// glTF's metallic-roughness, read per shaded point and mapped onto the terms below by
+// scene/pbr_mapping.h: the base colour (baseColorTexture × baseColorFactor × COLOR_0), metallic
+// (the blue channel of metallicRoughnessTexture × metallicFactor) and roughness (green × its
+// factor); the occlusion texture's red channel scales the ambient term, 1 + strength·(R − 1).
+// `enabled` only when a texture or vertex colours make the terms vary: otherwise the import folds
+// the constants into ambient, diffuse, specular and shininess.
+struct PbrTerms {
+  bool enabled = false;
+  Rgb baseColorFactor{1.0f};
+  float metallicFactor = 1.0f, roughnessFactor = 1.0f, occlusionStrength = 1.0f;
+  TextureBinding baseColor, metallicRoughness, occlusion;
+};
+
 struct Material {
   std::string name;
   Rgb ambient{0.1f};
@@ -126,11 +139,12 @@ struct Material {
   TextureBinding heightMap;
   float heightStrength = 1.0f;
   float heightEpsilon = 0.0f;
+  PbrTerms pbr;  // glTF materials whose metallic-roughness varies per point
 
   bool textured() const {
     for (const TextureBinding& b : maps)
       if (b.bound()) return true;
-    return normalMap.bound() || heightMap.bound();
+    return normalMap.bound() || heightMap.bound() || pbr.enabled;
   }
 };
 
@@ -152,6 +166,12 @@ struct Light {
   Vec3 direction{0.0f, -1.0f, 0.0f};   // spot axis s, or the direction light travels (directional); unit
   float cutoffDegrees = 180.0f;        // spot: half-angle of the cone
   float spotExponent = 0.0f;
+  // spot: where KHR_lights_punctual's smooth falloff begins; from it out to the cutoff the spot
+  // factor falls as t², t = (cos θ − cos cutoff)/(cos inner − cos cutoff). < 0: a hard cutoff.
+  float innerCutoffDegrees = -1.0f;
+  // point, spot: KHR_lights_punctual's range: the attenuation is windowed by
+  // clamp(1 − (d/range)⁴, 0, 1), zero beyond it. 0: no range.
+  float range = 0.0f;
   Attenuation attenuation;
   ShadowTechnique shadow = ShadowTechnique::None;
   ShadowMapSettings shadowMap;  // shadow = ShadowMap
@@ -178,6 +198,9 @@ struct Mesh {
   std::vector<Vec2> uvs;       // TEXCOORD_0 when present, else empty
   std::vector<Vec4> tangents;  // glTF TANGENT (xyz, w = bitangent sign) when present, else empty
   std::vector<Vec2> lightmapUvs;  // glTF TEXCOORD_1 when present (a light-map unwrap), else empty
+  // Vertex colours (glTF COLOR_0, an inline mesh's "colors"), linear RGBA, when present: they
+  // multiply the base colour (glTF) or the diffuse and ambient terms (Glint's materials).
+  std::vector<Vec4> colors;
   std::vector<uint32_t> indices;  // three per triangle
   Bounds3 bounds;
 

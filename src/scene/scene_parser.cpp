@@ -497,6 +497,14 @@ class SceneParser {
         if (v.size() != pos.size() / 3 * 2) uv->fail(fmt::format("uvs: expected {} numbers (one u, v per position), found {}", pos.size() / 3 * 2, v.size()));
         for (size_t i = 0; i < v.size(); i += 2) m.uvs.push_back(Vec2(v[i], v[i + 1]));
       }
+      if (auto cn = r.get("colors")) {  // linear RGB or RGBA per position
+        auto v = cn->floats();
+        const size_t n = pos.size() / 3;
+        if (v.size() != 3 * n && v.size() != 4 * n)
+          cn->fail(fmt::format("colors: expected {} (RGB) or {} (RGBA) numbers, one colour per position, found {}", 3 * n, 4 * n, v.size()));
+        const size_t k = v.size() / std::max<size_t>(n, 1);
+        for (size_t i = 0; i < n; ++i) m.colors.push_back(Vec4(v[k * i], v[k * i + 1], v[k * i + 2], k == 4 ? v[k * i + 3] : 1.0f));
+      }
       if (auto ix = r.get("indices")) {
         size_t count = ix->size();
         if (count % 3 != 0) ix->fail(fmt::format("indices: expected a multiple of 3 (triangles), found {}", count));
@@ -613,7 +621,14 @@ class SceneParser {
       if (l.type == LightType::Spot) {
         l.cutoffDegrees = static_cast<float>(r.number("cutoff", 45.0, 0.0, 90.0));
         l.spotExponent = static_cast<float>(r.number("exponent", 0.0, 0.0, 1e30));
+        if (auto inner = r.get("inner_cutoff")) {
+          l.innerCutoffDegrees = static_cast<float>(inner->number(0.0, 90.0));
+          if (l.innerCutoffDegrees > l.cutoffDegrees)
+            inner->fail(fmt::format("inner_cutoff ({:g}°) must not exceed cutoff ({:g}°): the falloff runs from the inner cone out to the cutoff",
+                                    l.innerCutoffDegrees, l.cutoffDegrees));
+        }
       }
+      if (l.type == LightType::Point || l.type == LightType::Spot) l.range = static_cast<float>(r.number("range", 0.0, 0.0, 1e30));
       if (l.type != LightType::Ambient) l.shadow = parseShadow(r, l);
       r.finish("a " + type + " light");
       scene_.lights.push_back(l);

@@ -3,6 +3,7 @@
 //   c = M_E + Σ_ambient I_A·M_A
 //         + Σ_lights (I_D·M_D·(n·l)₊ + I_S·M_S·(n·h)₊^shininess) · att(d) · spot
 //   att(d) = 1 / (k_c + k_l·d + k_q·d²),   spot = (−l·s)₊^exponent inside the cutoff, else 0
+//   (glTF lights: spot also × t² from the inner cone out, att × clamp(1 − (d/range)⁴, 0, 1))
 //
 // Templated on the scalar so that the same arithmetic runs in float (renders) and double (the
 // precision reference of tests/extreme). shading/shade_batch.cpp evaluates the same sum in lane
@@ -39,7 +40,13 @@ struct ShadingLight {
   Light light;
   DVec3 position{0.0};      // point, spot: in render space
   double cosCutoff = -1.0;  // spot: cos(cutoff); −1 otherwise
+  // spot with a smooth falloff: 1 / max(0.001, cos inner − cos cutoff), KHR_lights_punctual's
+  // lightAngleScale (the guard keeps it finite when the cones coincide); 0: a hard cutoff.
+  double falloffScale = 0.0;
   bool hasSpecular = true;  // I_S ≠ 0
+  // A smooth spot falloff or a range window: shade_batch.cpp does not evaluate these, so frames
+  // with such a light shade per pixel (decideMaterialShading).
+  bool smooth() const { return falloffScale > 0.0 || light.range > 0.0f; }
 };
 
 inline std::vector<ShadingLight> prepareLights(const std::vector<Light>& lights, const DMat4& renderFromWorld = DMat4(1.0)) {
@@ -50,6 +57,8 @@ inline std::vector<ShadingLight> prepareLights(const std::vector<Light>& lights,
     s.light = l;
     s.position = DVec3(renderFromWorld * DVec4(l.position, 1.0));
     if (l.type == LightType::Spot) s.cosCutoff = std::cos(glm::radians(static_cast<double>(l.cutoffDegrees)));
+    if (l.type == LightType::Spot && l.innerCutoffDegrees >= 0.0f)
+      s.falloffScale = 1.0 / std::max(0.001, std::cos(glm::radians(static_cast<double>(l.innerCutoffDegrees))) - s.cosCutoff);
     s.hasSpecular = l.specular != Rgb(0.0f);
     out.push_back(s);
   }
@@ -97,7 +106,20 @@ inline T spotFactor(const ShadingLight& sl, const TVec3<T>& l) {
   if (light.type != LightType::Spot) return T(1);
   T cosAngle = -glm::dot(l, TVec3<T>(light.direction));
   if (cosAngle < T(sl.cosCutoff)) return T(0);
-  return light.spotExponent == 0.0f ? T(1) : clampedPow(cosAngle, T(light.spotExponent));
+  T f = light.spotExponent == 0.0f ? T(1) : clampedPow(cosAngle, T(light.spotExponent));
+  if (sl.falloffScale > 0.0) {  // KHR_lights_punctual: saturate((cos θ − cos outer)·scale)²
+    const T t = std::clamp((cosAngle - T(sl.cosCutoff)) * T(sl.falloffScale), T(0), T(1));
+    f *= t * t;
+  }
+  return f;
+}
+
+// KHR_lights_punctual's range window: clamp(1 − (d/range)⁴, 0, 1); 1 without a range.
+template <class T>
+inline T rangeWindow(const Light& light, T d) {
+  if (!(light.range > 0.0f)) return T(1);
+  const T x = d / T(light.range), x2 = x * x;
+  return std::clamp(T(1) - x2 * x2, T(0), T(1));
 }
 
 // Direction to the light (unit) and the attenuation·spot weight; weight 0 means unlit.
@@ -115,7 +137,8 @@ inline T lightDirection(const ShadingLight& sl, const SurfacePoint<T>& s, TVec3<
   // magnitude, so it scales with the scene.
   T tiny = std::numeric_limits<T>::epsilon() * std::max(T(1), glm::length(s.position));
   l = d > tiny ? toLight / d : s.normal;
-  return attenuation(light.attenuation, d) * spotFactor(sl, l);
+  const T w = attenuation(light.attenuation, d) * spotFactor(sl, l);
+  return light.range > 0.0f ? w * rangeWindow(light, d) : w;
 }
 
 // Blinn's specular term (n·h)^shininess with h the unit half vector of l and the view direction;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "scene/pbr_mapping.h"
+
 namespace glint {
 
 void triangleUvFrame(const Vec3 p[3], const Vec2 uv[3], Vec3& dpdu, Vec3& dpdv) {
@@ -44,9 +46,40 @@ Vec3 normalizedOr(const Vec3& v, const Vec3& fallback) {
 
 }  // namespace
 
+namespace {
+// glTF metallic-roughness at a point (Material::pbr, scene/pbr_mapping.h): base colour, metallic
+// (blue) and roughness (green) from their textures × factors × the vertex colour, then the
+// Blinn-Phong terms; occlusion (red) scales the ambient term by 1 + strength·(R − 1).
+void evaluatePbr(const Scene& scene, const Material& m, const TexturePoint& tp, ShadedMaterial& s) {
+  const PbrTerms& p = m.pbr;
+  Rgb base = p.baseColorFactor * Rgb(tp.color);
+  if (p.baseColor.bound()) base *= Rgb(lookup(scene, p.baseColor, tp));
+  float metallic = p.metallicFactor, roughness = p.roughnessFactor;
+  if (p.metallicRoughness.bound()) {
+    const Vec4 t = lookup(scene, p.metallicRoughness, tp);
+    roughness *= t.y;
+    metallic *= t.z;
+  }
+  const BlinnPhongTerms bp = blinnPhongFromPbr(isFinite(base) ? base : Rgb(0.0f), metallic, roughness);
+  s.diffuse = bp.diffuse;
+  s.specular = bp.specular;
+  s.shininess = bp.shininess;
+  float occlusion = 1.0f;
+  if (p.occlusion.bound()) occlusion = 1.0f + p.occlusionStrength * (lookup(scene, p.occlusion, tp).x - 1.0f);
+  s.ambient = bp.diffuse * (std::isfinite(occlusion) ? std::clamp(occlusion, 0.0f, 1.0f) : 1.0f);
+}
+}  // namespace
+
 ShadedMaterial evaluateMaterial(const Scene& scene, const Material& m, const TexturePoint& tp) {
   ShadedMaterial s(m);
   const auto& maps = m.maps;
+  if (m.pbr.enabled) {
+    evaluatePbr(scene, m, tp, s);
+  } else {
+    // Glint's own materials: a vertex colour multiplies the diffuse and ambient terms.
+    s.ambient *= Rgb(tp.color);
+    s.diffuse *= Rgb(tp.color);
+  }
   if (maps[kMapAmbient].bound()) s.ambient *= Rgb(lookup(scene, maps[kMapAmbient], tp));
   if (maps[kMapDiffuse].bound()) s.diffuse *= Rgb(lookup(scene, maps[kMapDiffuse], tp));
   if (maps[kMapSpecular].bound()) s.specular *= Rgb(lookup(scene, maps[kMapSpecular], tp));

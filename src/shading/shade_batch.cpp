@@ -17,17 +17,21 @@ namespace {
 bool batchShadable(const ShadeContext& ctx, const Material& m) {
   // Anything that makes shadeSurface leave the lane-uniform Blinn-Phong sum: bent normals
   // (normal and height maps), a per-pixel exponent (the batch's pow shares one exponent across
-  // lanes), reflections, and light maps (baked terms per triangle). Colour maps only change
+  // lanes: shininess maps, glTF metallic-roughness per point), reflections, and light maps (baked
+  // terms per triangle). Meshes with vertex colours are kept out per triangle by the shade pass. Colour maps only change
   // per-lane factors. A reflectivity map on a material whose reflectivity is 0 reads nothing that
   // matters (0 · texel is 0, and non-finite products are cleared to 0 by evaluateMaterial).
-  return ctx.batchedShading && !m.normalMap.bound() && !m.heightMap.bound() && !m.maps[kMapShininess].bound() &&
+  return ctx.batchedShading && !m.normalMap.bound() && !m.heightMap.bound() && !m.maps[kMapShininess].bound() && !m.pbr.enabled &&
          m.reflectivity == Rgb(0.0f) && !ctx.anyLightmap;
 }
 }  // namespace
 
 void decideMaterialShading(ShadeContext& ctx) {
   ctx.materialShading.clear();
-  for (const Material& m : ctx.scene->materials) ctx.materialShading.push_back({batchShadable(ctx, m), m.textured()});
+  // The lane loops evaluate the lecture's spot and attenuation only: a light with glTF's smooth
+  // falloff or range sends the frame to the per-pixel kernel.
+  const bool smoothLight = std::any_of(ctx.lights.begin(), ctx.lights.end(), [](const ShadingLight& l) { return l.smooth(); });
+  for (const Material& m : ctx.scene->materials) ctx.materialShading.push_back({batchShadable(ctx, m) && !smoothLight, m.textured()});
 }
 
 namespace {

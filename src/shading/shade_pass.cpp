@@ -98,6 +98,8 @@ struct TriangleShading {
   Vec4 tangent[3];
   bool hasTangents;
   SurfaceFrame frame;
+  bool hasColors;  // the mesh's vertex colours, per setup vertex
+  Vec4 color[3];
 };
 
 void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, const TileRect& rect, TriangleShading& ts) {
@@ -108,8 +110,10 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
   ts.id = id;
   ts.material = d.material;
   const ShadeContext::MaterialShading& ms = ctx.materialShading[size_t(d.material - ctx.scene->materials.data())];
-  ts.batched = ms.batched;
-  ts.textured = ms.textured;
+  // Vertex colours vary per pixel: such triangles take the per-pixel path, with texture points.
+  ts.hasColors = !mesh.colors.empty();
+  ts.batched = ms.batched && !ts.hasColors;
+  ts.textured = ms.textured || ts.hasColors;
   ts.instance = ctx.drawInstance[t.draw];
   ts.primitive = t.primitive;
   ts.geo.backFacing = t.backFacing;
@@ -161,6 +165,11 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
       ts.geo.objectPosition[i] = bo.x * mesh.positions[tri[0]] + bo.y * mesh.positions[tri[1]] + bo.z * mesh.positions[tri[2]];
       if (ts.hasTangents) ts.tangent[i] = bo.x * mesh.tangents[tri[0]] + bo.y * mesh.tangents[tri[1]] + bo.z * mesh.tangents[tri[2]];
     }
+    if (ts.hasColors)
+      for (int i = 0; i < 3; ++i) {
+        const Vec3& bo = bary[i];
+        ts.color[i] = bo.x * mesh.colors[tri[0]] + bo.y * mesh.colors[tri[1]] + bo.z * mesh.colors[tri[2]];
+      }
     triangleUvFrame(pw, uvo, ts.frame.dpdu, ts.frame.dpdv);
     ts.geo.sumA = ts.geo.a[0] + ts.geo.a[1] + ts.geo.a[2];
     ts.geo.sumB = ts.geo.b[0] + ts.geo.b[1] + ts.geo.b[2];
@@ -288,6 +297,7 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
         sample.texture.duv.dy = (ts.geo.uvB - uv * ts.geo.sumB) * inv;
         sample.texture.objectPosition = q0 * ts.geo.objectPosition[0] + q1 * ts.geo.objectPosition[1] + q2 * ts.geo.objectPosition[2];
         sample.frame = ts.frame;
+        if (ts.hasColors) sample.texture.color = q0 * ts.color[0] + q1 * ts.color[1] + q2 * ts.color[2];
         if (ts.hasTangents) {
           const Vec4 t = q0 * ts.tangent[0] + q1 * ts.tangent[1] + q2 * ts.tangent[2];
           const InstanceShading& d = ctx.instances[ctx.drawInstance[bins.triangle(id).draw]];

@@ -88,7 +88,8 @@ SurfaceSample surfaceFromHit(const ShadeContext& ctx, const RayHit& hit, const V
     n = -n;
     s.backFace = true;
   }
-  if (inst.material->textured()) {
+  if (inst.material->textured() || !mesh.colors.empty()) {
+    if (!mesh.colors.empty()) s.texture.color = b0 * mesh.colors[tri[0]] + b1 * mesh.colors[tri[1]] + b2 * mesh.colors[tri[2]];
     if (!mesh.uvs.empty()) {
       const Vec2 uv[3] = {mesh.uvs[tri[0]], mesh.uvs[tri[1]], mesh.uvs[tri[2]]};
       s.texture.uv = b0 * uv[0] + b1 * uv[1] + b2 * uv[2];
@@ -169,7 +170,7 @@ Rgb shadeSurface(const ShadeContext& ctx, const SurfaceSample& s, const Vec3& to
   const Material& m = *s.material;
   ShadedMaterial terms(m);
   Vec3 normal = s.normal;
-  if (m.textured()) {
+  if (m.textured() || s.texture.color != Vec4(1.0f)) {  // textures, or the mesh's vertex colours
     TexturePoint tp = s.texture;
     tp.normal = s.normal;
     tp.reflection = glm::reflect(-toViewer, s.normal);

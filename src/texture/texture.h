@@ -79,6 +79,7 @@ struct TexturePoint {
   Vec3 objectPosition{0.0f};
   Vec3 normal{0.0f, 0.0f, 1.0f};      // unit, world directions (render space is only translated)
   Vec3 reflection{0.0f, 0.0f, 1.0f};  // unit mirror direction of the view
+  Vec4 color{1.0f};                   // the mesh's interpolated vertex colour (1 without one)
 };
 
 inline Vec4 evaluateTexture(const Texture& t, const TextureBinding& b, const TexturePoint& p) {

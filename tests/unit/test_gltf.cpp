@@ -54,8 +54,10 @@ TEST(Gltf, BoxTexturedFormsAgree) {
   auto render = [](const std::string& file) {
     Scene s = sceneFromText(sceneAround(kAssimp + file));
     EXPECT_EQ(s.textures.size(), 1u);
-    for (Material& m : s.materials)
+    for (Material& m : s.materials) {
       for (TextureBinding& b : m.maps) b.sampler.wrapU = b.sampler.wrapV = WrapMode::Repeat;
+      for (TextureBinding* b : {&m.pbr.baseColor, &m.pbr.metallicRoughness, &m.pbr.occlusion}) b->sampler.wrapU = b->sampler.wrapV = WrapMode::Repeat;
+    }
     return renderScene(s).film;
   };
   Film a = render("BoxTextured-glTF/BoxTextured.gltf");
@@ -83,7 +85,7 @@ TEST(Gltf, MalformedModelsFailCleanlyOrAreRepaired) {
       {"SchemaFailures/sceneWrongType.gltf", true, "sceneWrongType.gltf"},
       {"TestNoRootNode/SceneWithoutNodes.gltf", false, ""},
       {"TestNoRootNode/NoScene.gltf", false, ""},
-      {"IncorrectVertexArrays/Cube.gltf", false, "primitives skipped"},
+      {"IncorrectVertexArrays/Cube.gltf", false, ".primitives[0] skipped"},
       // Ill-typed optional properties (a number for a name, a string for a scale): tinygltf
       // ignores them and the defaults apply.
       {"wrongTypes/badNumber.gltf", false, ""},
@@ -136,21 +138,29 @@ TEST(Gltf, InstancesShareMeshes) {
   EXPECT_EQ(s.instances.size(), 7u);
 }
 
+// The metallic-roughness mapping (scene/pbr_mapping.h) on constants: a dielectric keeps its base
+// colour as diffuse and reflects 4 %, a metal has no diffuse term and reflects its base colour;
+// the exponent is 2/α² − 2 (α = roughness²) and the specular colour carries the lobe's
+// normalisation (s + 8)/8.
 TEST(Gltf, MaterialMapping) {
   Material m = materialFromPbr("x", Rgb(0.8f, 0.4f, 0.2f), 0.0f, 0.5f, Rgb(0.0f), true);
   EXPECT_EQ(m.diffuse, Rgb(0.8f, 0.4f, 0.2f));
-  EXPECT_EQ(m.specular, Rgb(0.04f));
   EXPECT_NEAR(m.shininess, 2.0f / 0.0625f - 2.0f, 1e-3f);  // α = 0.25
+  EXPECT_NEAR(m.specular.x, 0.04f * (30.0f + 8.0f) / 8.0f, 1e-6f);
   EXPECT_TRUE(m.twoSided);
-  Material metal = materialFromPbr("y", Rgb(0.9f, 0.6f, 0.3f), 1.0f, 0.0f, Rgb(0.0f), false);
+  Material metal = materialFromPbr("y", Rgb(0.9f, 0.6f, 0.3f), 1.0f, 0.5f, Rgb(0.0f), false);
   EXPECT_EQ(metal.diffuse, Rgb(0.0f));
-  EXPECT_EQ(metal.specular, Rgb(0.9f, 0.6f, 0.3f));
-  EXPECT_TRUE(std::isfinite(metal.shininess));
+  EXPECT_NEAR(metal.specular.x / metal.specular.z, 3.0f, 1e-5f);  // tinted by the base colour
+  EXPECT_NEAR(metal.specular.y, 0.6f * 38.0f / 8.0f, 1e-5f);
+  Material mirror = materialFromPbr("z", Rgb(0.9f), 1.0f, 0.0f, Rgb(0.0f), false);
+  EXPECT_EQ(mirror.shininess, 1.0e4f);  // roughness 0: a mirror, capped
+  Material rough = materialFromPbr("w", Rgb(0.9f), 0.0f, 1.0f, Rgb(0.0f), false);
+  EXPECT_EQ(rough.shininess, 1.0f);  // roughness 1: s = 0, raised to 1
 }
 
 // glTF textures: the same BoxTextured model as .gltf + PNG file, .glb (buffer-view image) and
-// data-URI embedded decodes to the same texture, bound to the diffuse and ambient terms, and
-// renders identically.
+// data-URI embedded decodes to the same texture, bound as the base colour of the metallic-roughness
+// terms evaluated per point, and renders identically.
 TEST(Gltf, TexturesFromFileBufferViewAndDataUriAgree) {
   const std::string root = sourcePath("../shared/data/models/BoxTextured");
   if (!fs::exists(root)) GTEST_SKIP() << "../shared/data is absent on this machine: skipping BoxTextured";
@@ -163,7 +173,7 @@ TEST(Gltf, TexturesFromFileBufferViewAndDataUriAgree) {
     EXPECT_EQ(img.format(), TexelFormat::U8);
     EXPECT_EQ(img.colorSpace(), ColorSpace::Srgb);  // base colour: an 8-bit colour texture
     bool bound = false;
-    for (const Material& m : s.materials) bound |= m.maps[kMapDiffuse].bound() && m.maps[kMapAmbient].bound();
+    for (const Material& m : s.materials) bound |= m.pbr.enabled && m.pbr.baseColor.bound();
     EXPECT_TRUE(bound);
     films.push_back(renderScene(s).film);
   }
@@ -199,9 +209,9 @@ TEST(Gltf, SamplerWrapModes) {
   Scene s = sceneFromText(sceneAround(file));
   std::set<WrapMode> modes;
   for (const Material& m : s.materials)
-    if (m.maps[kMapDiffuse].bound()) {
-      modes.insert(m.maps[kMapDiffuse].sampler.wrapU);
-      modes.insert(m.maps[kMapDiffuse].sampler.wrapV);
+    if (m.pbr.baseColor.bound()) {
+      modes.insert(m.pbr.baseColor.sampler.wrapU);
+      modes.insert(m.pbr.baseColor.sampler.wrapV);
     }
   EXPECT_EQ(modes.size(), 3u);
 }
