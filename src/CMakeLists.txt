@@ -69,3 +69,5 @@ target_link_libraries(glint_core PUBLIC
 
 add_executable(glint app/main.cpp app/commands.cpp)
 target_link_libraries(glint PRIVATE glint_core CLI11::CLI11)
+# scene-from writes "$schema" as a path to this schema, relative to the scene it writes.
+target_compile_definitions(glint PRIVATE GLINT_SCHEMA_FILE="${PROJECT_SOURCE_DIR}/schema/scene.schema.json")

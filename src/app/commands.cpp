@@ -137,15 +137,28 @@ int runValidate(const ValidateCommand& c) {
   return kExitOk;
 }
 
-int runSceneFrom(const std::string& model, const std::string& output, const std::string& maxMemory) {
-  checkOutputPath(output, ".json", "the scene (-o)");
-  const FileIdentity input = InputFile::open(model, nullptr, SourceLocation{model, 0, 0, ""}).identity();
-  refuseOutputsOverInputs({{output, "the scene (-o)"}}, {input});
-  fs::path outDir = fs::absolute(fs::path(output)).parent_path();
-  std::string rel = fs::relative(fs::absolute(model), outDir).generic_string();
-  std::string text = allocating("loading " + model, [&] { return sceneFromModel(model, rel, limitOf(maxMemory)).dump(2) + "\n"; });
-  writeTextFile(output, text);
-  std::cout << printable("wrote " + output) << "\n";
+int runSceneFrom(const SceneFromCommand& c) {
+  checkOutputPath(c.output, ".json", "the scene (-o)");
+  std::vector<FileIdentity> inputs{InputFile::open(c.model, nullptr, SourceLocation{c.model, 0, 0, ""}).identity()};
+  if (!c.environment.empty()) inputs.push_back(InputFile::open(c.environment, nullptr, SourceLocation{c.environment, 0, 0, ""}).identity());
+  refuseOutputsOverInputs({{c.output, "the scene (-o)"}}, inputs);
+  const fs::path outDir = fs::absolute(fs::path(c.output)).parent_path();
+  SceneFromOptions o;
+  o.modelPathFromScene = fs::relative(fs::absolute(c.model), outDir).generic_string();
+  o.camera = c.frame ? -1 : c.camera;
+  o.ground = !c.noGround;
+  o.maxMemoryBytes = limitOf(c.maxMemory);
+  if (!c.environment.empty()) {
+    o.environmentPath = c.environment;
+    o.environmentPathFromScene = fs::relative(fs::absolute(c.environment), outDir).generic_string();
+  }
+  // "$schema": the schema beside this Glint's sources, relative to the scene so that editors resolve it.
+  std::error_code ec;
+  if (fs::exists(GLINT_SCHEMA_FILE, ec)) o.schemaPathFromScene = fs::relative(GLINT_SCHEMA_FILE, outDir, ec).generic_string();
+  SceneFromResult r = allocating("loading " + c.model, [&] { return sceneFromModel(c.model, o); });
+  writeTextFile(c.output, r.scene.dump(2) + "\n");
+  for (const std::string& line : r.summary) std::cout << printable(line) << "\n";
+  std::cout << printable("wrote " + c.output) << "\n";
   return kExitOk;
 }
 

@@ -32,7 +32,13 @@ struct ValidateCommand {
 };
 int runValidate(const ValidateCommand& c);
 
-int runSceneFrom(const std::string& model, const std::string& output, const std::string& maxMemory);
+struct SceneFromCommand {
+  std::string model, output, maxMemory, environment;
+  int camera = 0;       // the model's camera to start from (node order)
+  bool frame = false;   // frame the bounds instead of using the model's camera
+  bool noGround = false;
+};
+int runSceneFrom(const SceneFromCommand& c);
 
 struct DiffCommand {
   std::string test, reference, heatmap, maxMemory;

@@ -19,7 +19,7 @@ struct Commands {
   ValidateCommand validate;
   CompareCommand compare;
   DiffCommand diff;
-  std::string model, sceneOutput, sceneFromMaxMemory;
+  SceneFromCommand sceneFrom;
   EnvmapConvertCommand convert;
   CLI::App *renderApp = nullptr, *validateApp = nullptr, *compareApp = nullptr, *diffApp = nullptr, *sceneFromApp = nullptr, *convertApp = nullptr;
 };
@@ -74,10 +74,15 @@ void addDiff(CLI::App& app, Commands& c) {
 }
 
 void addSceneFromAndEnvmap(CLI::App& app, Commands& c) {
-  auto* s = c.sceneFromApp = app.add_subcommand("scene-from", "write a starting scene around a glTF model");
-  s->add_option("model", c.model, "model (.gltf or .glb)")->required();
-  s->add_option("-o,--output", c.sceneOutput, "scene file to write (.json)")->required();
-  s->add_option("--max-memory", c.sceneFromMaxMemory, "refuse models that need more to load (e.g. 8G; default 90 % of RAM)");
+  SceneFromCommand& f = c.sceneFrom;
+  auto* s = c.sceneFromApp = app.add_subcommand("scene-from", "write a starting scene around a glTF model, and say what was imported");
+  s->add_option("model", f.model, "model (.gltf or .glb)")->required();
+  s->add_option("-o,--output", f.output, "scene file to write (.json)")->required();
+  s->add_option("--camera", f.camera, "start from the model's camera N (node order; default: its first, if it has one)")->check(CLI::Range(0, 1 << 20));
+  s->add_flag("--frame", f.frame, "frame the model's bounds instead of using its camera");
+  s->add_flag("--no-ground", f.noGround, "no ground plane under the model");
+  s->add_option("--environment", f.environment, "an environment image: the background, and a fill light of its mean radiance");
+  s->add_option("--max-memory", f.maxMemory, "refuse models that need more to load (e.g. 8G; default 90 % of RAM)");
 
   EnvmapConvertCommand& e = c.convert;
   auto* envmap = app.add_subcommand("envmap", "environment-map tools");
@@ -95,7 +100,7 @@ void addSceneFromAndEnvmap(CLI::App& app, Commands& c) {
 int dispatch(const Commands& c) {
   if (*c.renderApp) return runRender(c.render);
   if (*c.validateApp) return runValidate(c.validate);
-  if (*c.sceneFromApp) return runSceneFrom(c.model, c.sceneOutput, c.sceneFromMaxMemory);
+  if (*c.sceneFromApp) return runSceneFrom(c.sceneFrom);
   if (*c.compareApp) return runCompare(c.compare);
   if (*c.diffApp) return runDiff(c.diff);
   if (*c.convertApp) return runEnvmapConvert(c.convert);

@@ -26,7 +26,7 @@ Material materialFromPbr(const std::string& name, Rgb baseColor, float metallic,
   m.diffuse = t.diffuse;
   m.specular = t.specular;
   m.shininess = t.shininess;
-  m.ambient = m.diffuse;
+  m.ambient = t.ambient;
   m.emission = emissive;
   m.twoSided = doubleSided;
   return m;
@@ -397,7 +397,7 @@ struct NodeCounter {
     if (state[size_t(ni)] == 2) return memo[size_t(ni)];
     state[size_t(ni)] = 1;
     const auto& node = model.nodes[size_t(ni)];
-    uint64_t n = node.extensions.count("KHR_lights_punctual") ? 1 : 0;
+    uint64_t n = node.extensions.count("KHR_lights_punctual") || node.camera >= 0 ? 1 : 0;
     if (node.mesh >= 0) {
       if (node.mesh >= static_cast<int>(model.meshes.size())) rd.fail(fmt::format("node {} names mesh {} which does not exist", ni, node.mesh));
       n += meshPrims[size_t(node.mesh)].size();
@@ -439,6 +439,26 @@ std::optional<Light> nodeLight(const tinygltf::Model& model, const tinygltf::Nod
   return l;
 }
 
+ModelCamera nodeCamera(const tinygltf::Camera& c, const DMat4& m) {
+  ModelCamera out;
+  out.name = c.name;
+  out.orthographic = c.type == "orthographic";
+  auto finite = [](double v) { return std::isfinite(v) ? v : 0.0; };
+  if (out.orthographic) {
+    out.xmag = std::abs(finite(c.orthographic.xmag));
+    out.ymag = std::abs(finite(c.orthographic.ymag));
+    out.znear = finite(c.orthographic.znear);
+    out.zfar = finite(c.orthographic.zfar);
+  } else {
+    out.yfovRadians = finite(c.perspective.yfov);
+    out.aspectRatio = finite(c.perspective.aspectRatio);
+    out.znear = finite(c.perspective.znear);
+    out.zfar = finite(c.perspective.zfar);
+  }
+  out.modelFromCamera = m;
+  return out;
+}
+
 struct NodeExpander {
   const tinygltf::Model& model;
   const std::vector<uint64_t>& placed;  // NodeCounter's count per node: subtrees that place nothing are not walked
@@ -459,6 +479,7 @@ struct NodeExpander {
         out.triangles += scene.meshes[meshIndex]->triangleCount();
       }
     if (std::optional<Light> l = nodeLight(model, node, m, prefix)) out.lights.push_back(*l);
+    if (node.camera >= 0 && node.camera < static_cast<int>(model.cameras.size())) out.cameras.push_back(nodeCamera(model.cameras[size_t(node.camera)], m));
     // A DAG of shared children that place nothing still has 2^depth paths (found by fuzzing: 2²⁵
     // walks of empty nodes); only subtrees that place something are walked.
     for (int c : node.children)
@@ -467,7 +488,8 @@ struct NodeExpander {
 };
 
 // Everything in the file that Glint does not draw, named once with its glTF path: nothing is
-// dropped silently (extensions, alpha modes, animations, skins, morph targets, cameras).
+// dropped silently (extensions, alpha modes, animations, skins, morph targets). Cameras are read
+// (LoadedModel::cameras: `glint scene-from` starts from one); a scene's camera is its own.
 void warnUnsupported(const tinygltf::Model& model, const std::string& path, Scene& scene) {
   const auto& known = supportedGltfExtensions();
   auto isKnown = [&](const std::string& e) { return std::find(known.begin(), known.end(), e) != known.end(); };
@@ -487,8 +509,6 @@ void warnUnsupported(const tinygltf::Model& model, const std::string& path, Scen
   if (!model.animations.empty())
     scene.warnings.add(fmt::format("{}: animations: {} animation(s) ignored (the rest pose is drawn)", path, model.animations.size()));
   if (!model.skins.empty()) scene.warnings.add(fmt::format("{}: skins: {} skin(s) ignored (meshes are drawn unskinned)", path, model.skins.size()));
-  if (!model.cameras.empty())
-    scene.warnings.add(fmt::format("{}: cameras: {} camera(s) not used by the scene (glint scene-from can start from one)", path, model.cameras.size()));
 }
 
 }  // namespace

@@ -21,9 +21,20 @@ struct ModelPart {
   std::string name;
 };
 
+// A glTF camera placed by its node (model space), as `glint scene-from` turns it into a scene camera.
+struct ModelCamera {
+  std::string name;
+  bool orthographic = false;
+  double yfovRadians = 0.0, aspectRatio = 0.0;  // perspective; aspect 0: not given
+  double xmag = 0.0, ymag = 0.0;                // orthographic half extents
+  double znear = 0.0, zfar = 0.0;               // zfar 0: infinite (perspective)
+  DMat4 modelFromCamera{1.0};                    // looks down its −Z, +Y up (as Glint's cameras)
+};
+
 struct LoadedModel {
   std::vector<ModelPart> parts;
   std::vector<Light> lights;  // in model space
+  std::vector<ModelCamera> cameras;  // in the order their nodes are reached
   Bounds3 bounds;             // of all parts, in model space
   size_t triangles = 0;
 };

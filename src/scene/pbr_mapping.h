@@ -13,7 +13,12 @@
 //                                                     M_D·I·(n·l) without the BRDF's 1/π, so both lobes
 //                                                     keep the same ratio as in the BRDF; Akenine-Möller
 //                                                     et al., Real-Time Rendering, 3rd ed., §7.6)
-//   M_A = M_D
+//   M_A = M_D + F0                                   (what the surface reflects of light arriving
+//                                                     equally from every direction: the diffuse
+//                                                     albedo plus the specular lobe's, which is about
+//                                                     F0 for all but grazing light. M_A = M_D alone
+//                                                     would make every metal black under an ambient
+//                                                     light, however bright the environment.)
 //
 // Singularities: roughness 0 makes α = 0 and s = 2/0 − 2 = ∞, a perfect mirror; it is capped at
 // 10⁴ (α < 0.0141 reaches the cap). Roughness 1 gives s = 0, a constant lobe over the
@@ -28,7 +33,7 @@
 namespace glint {
 
 struct BlinnPhongTerms {
-  Rgb diffuse, specular;
+  Rgb ambient, diffuse, specular;
   float shininess;
 };
 
@@ -40,7 +45,9 @@ inline BlinnPhongTerms blinnPhongFromPbr(Rgb base, float metallic, float roughne
   t.diffuse = base * (1.0f - metallic);
   const float alpha = roughness * roughness;
   t.shininess = alpha > 0.0141f ? std::clamp(2.0f / (alpha * alpha) - 2.0f, 1.0f, 1.0e4f) : 1.0e4f;
-  t.specular = glm::mix(Rgb(0.04f), base, metallic) * ((t.shininess + 8.0f) / 8.0f);
+  const Rgb f0 = glm::mix(Rgb(0.04f), base, metallic);
+  t.specular = f0 * ((t.shininess + 8.0f) / 8.0f);
+  t.ambient = t.diffuse + f0;
   return t;
 }
 

@@ -106,7 +106,8 @@ enum MaterialMap : uint8_t { kMapAmbient, kMapDiffuse, kMapSpecular, kMapShinine
 // glTF's metallic-roughness, read per shaded point and mapped onto the terms below by
 // scene/pbr_mapping.h: the base colour (baseColorTexture × baseColorFactor × COLOR_0), metallic
 // (the blue channel of metallicRoughnessTexture × metallicFactor) and roughness (green × its
-// factor); the occlusion texture's red channel scales the ambient term, 1 + strength·(R − 1).
+// factor); the occlusion texture's red channel scales the ambient term (M_D + F0), by
+// 1 + strength·(R − 1).
 // `enabled` only when a texture or vertex colours make the terms vary: otherwise the import folds
 // the constants into ambient, diffuse, specular and shininess.
 struct PbrTerms {

@@ -49,7 +49,7 @@ Vec3 normalizedOr(const Vec3& v, const Vec3& fallback) {
 namespace {
 // glTF metallic-roughness at a point (Material::pbr, scene/pbr_mapping.h): base colour, metallic
 // (blue) and roughness (green) from their textures × factors × the vertex colour, then the
-// Blinn-Phong terms; occlusion (red) scales the ambient term by 1 + strength·(R − 1).
+// Blinn-Phong terms; occlusion (red) scales the ambient term (M_D + F0) by 1 + strength·(R − 1).
 void evaluatePbr(const Scene& scene, const Material& m, const TexturePoint& tp, ShadedMaterial& s) {
   const PbrTerms& p = m.pbr;
   Rgb base = p.baseColorFactor * Rgb(tp.color);
@@ -66,7 +66,7 @@ void evaluatePbr(const Scene& scene, const Material& m, const TexturePoint& tp, 
   s.shininess = bp.shininess;
   float occlusion = 1.0f;
   if (p.occlusion.bound()) occlusion = 1.0f + p.occlusionStrength * (lookup(scene, p.occlusion, tp).x - 1.0f);
-  s.ambient = bp.diffuse * (std::isfinite(occlusion) ? std::clamp(occlusion, 0.0f, 1.0f) : 1.0f);
+  s.ambient = bp.ambient * (std::isfinite(occlusion) ? std::clamp(occlusion, 0.0f, 1.0f) : 1.0f);
 }
 }  // namespace
 

@@ -9,6 +9,8 @@
 #include <fstream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
 #include "test_helpers.h"
 
 namespace fs = std::filesystem;
@@ -114,6 +116,46 @@ TEST(Cli, SceneFromModelRenders) {
   RunResult render = run("render " + scene + " -o " + outputPath("scene-from.exr") + " -q -D film.width=80 -D film.height=60");
   EXPECT_EQ(render.code, 0) << render.output;
   // The schema test also validates this file when present (tests/schema_test.py).
+}
+
+// scene-from for real use: the ground a little below the lowest point (a flat model lying on the
+// ground no longer z-fights with it), a key light with a shadow map, a "$schema" that resolves
+// relative to the scene, a summary of what was imported; --no-ground; the model's own camera
+// (--frame to frame the bounds instead); --environment as background and fill.
+TEST(Cli, SceneFromModelIsReadyToUse) {
+  const fs::path dir = outputPath("scene-from-use");
+  fs::create_directories(dir);
+  const std::string scene = (dir / "box.json").string();
+  RunResult r = run("scene-from " + sourcePath("scenes/assets/box/Box.glb") + " -o " + scene);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(r.output.find("material model/"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("camera: framing the model's bounds"), std::string::npos) << r.output;
+  const nlohmann::json j = nlohmann::json::parse(slurp(scene));
+  ASSERT_TRUE(j.contains("$schema"));
+  EXPECT_TRUE(fs::exists(dir / j["$schema"].get<std::string>())) << j["$schema"];
+  const double groundY = j["objects"][1]["transform"]["translate"][1].get<double>();
+  EXPECT_LT(groundY, -0.5);            // Box.glb spans y ∈ [−0.5, 0.5]
+  EXPECT_GT(groundY, -0.5 - 0.01);     // … and the ground is just under it
+  bool shadowed = false;
+  for (const auto& l : j["lights"]) shadowed |= l.contains("shadow") && l["shadow"]["technique"] == "shadowmap";
+  EXPECT_TRUE(shadowed);
+  EXPECT_EQ(run("render " + scene + " -o " + (dir / "box.exr").string() + " -q -D film.width=64 -D film.height=48").code, 0);
+  ASSERT_EQ(run("scene-from " + sourcePath("scenes/assets/box/Box.glb") + " -o " + scene + " --no-ground").code, 0);
+  EXPECT_EQ(nlohmann::json::parse(slurp(scene))["objects"].size(), 1u);
+  r = run("scene-from " + sourcePath("scenes/assets/box/Box.glb") + " -o " + scene + " --environment " + sourcePath("scenes/assets/venice_sunset_512.exr"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  const nlohmann::json e = nlohmann::json::parse(slurp(scene));
+  EXPECT_TRUE(fs::exists(dir / e["environment"]["file"].get<std::string>()));
+  EXPECT_TRUE(e["lights"][0]["intensity"].is_array());  // the fill: the environment's mean radiance
+  const std::string cameras = sourcePath("../shared/data/models/Cameras/glTF/Cameras.gltf");
+  if (!fs::exists(cameras)) GTEST_SKIP() << "../shared/data is absent: skipping the model-camera case";
+  ASSERT_EQ(run("scene-from " + cameras + " -o " + scene).code, 0);
+  const nlohmann::json c = nlohmann::json::parse(slurp(scene));
+  EXPECT_TRUE(c["camera"].contains("transform"));
+  ASSERT_EQ(run("scene-from " + cameras + " -o " + scene + " --camera 1").code, 0);
+  EXPECT_EQ(nlohmann::json::parse(slurp(scene))["camera"]["type"], "orthographic");
+  ASSERT_EQ(run("scene-from " + cameras + " -o " + scene + " --frame").code, 0);
+  EXPECT_TRUE(nlohmann::json::parse(slurp(scene))["camera"].contains("look_at"));
 }
 
 // SIGTERM and SIGINT during a long render: exit 143/130, no temporary file, the existing output

@@ -98,10 +98,11 @@ fs::path writeModel(const std::string& dir, const std::string& gltf) {
 
 }  // namespace
 
-// Constant textures: an ambient-only render is I_A · M_A = I_A · base · (1 − metallic) · occlusion
-// at every pixel, with base = baseColorFactor × the sRGB-decoded texel, metallic = metallicFactor
-// × B, occlusion = 1 + strength·(R − 1): each read from its texture, not from the factors alone
-// (metallicFactor 1 without its texture would make the quad black: the helmet that rendered white).
+// Constant textures: an ambient-only render is I_A · M_A = I_A · (base · (1 − metallic) + F0) ·
+// occlusion at every pixel, F0 = mix(0.04, base, metallic), with base = baseColorFactor × the
+// sRGB-decoded texel, metallic = metallicFactor × B, occlusion = 1 + strength·(R − 1): each read
+// from its texture, not from the factors alone (metallicFactor 1 without its texture: the helmet
+// that rendered white).
 TEST(GltfMaterials, MetallicRoughnessIsReadPerTexel) {
   const fs::path model = writeModel("gltf-pbr", quadGltf(R"({"pbrMetallicRoughness": {"baseColorFactor": [1, 0.5, 0.25, 1],
       "baseColorTexture": {"index": 0}, "metallicFactor": 1, "roughnessFactor": 1, "metallicRoughnessTexture": {"index": 1}},
@@ -113,7 +114,7 @@ TEST(GltfMaterials, MetallicRoughnessIsReadPerTexel) {
   Film f = renderQuad(model, ambient);
   const Rgb base = Rgb(1.0f, 0.5f, 0.25f) * Rgb(srgbToLinear(200 / 255.0f), srgbToLinear(100 / 255.0f), srgbToLinear(50 / 255.0f));
   const float metallic = 51 / 255.0f, occlusion = 1.0f + 0.5f * (64 / 255.0f - 1.0f);
-  const Rgb want = ambient * base * (1.0f - metallic) * occlusion;
+  const Rgb want = ambient * (base * (1.0f - metallic) + glm::mix(Rgb(0.04f), base, metallic)) * occlusion;
   size_t checked = 0;
   for (const Rgb& c : f.color) {
     for (int k = 0; k < 3; ++k) ASSERT_NEAR(c[k], want[k], 1e-5f * std::max(1.0f, want[k]));
@@ -128,7 +129,7 @@ TEST(GltfMaterials, MetallicRoughnessIsReadPerTexel) {
 
 // A metal (metallic = 1) has no diffuse term and a specular colour of its base colour (times the
 // lobe's normalisation), the exponent from its roughness texel: the terms at a point, and an
-// ambient-only render that is black.
+// ambient-only render that reflects its base colour (M_A = M_D + F0 = base).
 TEST(GltfMaterials, MetalHasNoDiffuseAndReflectsItsBaseColour) {
   const fs::path model = writeModel("gltf-metal", quadGltf(R"({"pbrMetallicRoughness": {"baseColorFactor": [0.9, 0.6, 0.3, 1],
       "baseColorTexture": {"index": 0}, "metallicRoughnessTexture": {"index": 1}}})"));
@@ -145,7 +146,9 @@ TEST(GltfMaterials, MetalHasNoDiffuseAndReflectsItsBaseColour) {
   const BlinnPhongTerms want = blinnPhongFromPbr(Rgb(0.9f, 0.6f, 0.3f), 1.0f, 0.6f);
   EXPECT_NEAR(terms.shininess, want.shininess, 1e-4f);
   for (int k = 0; k < 3; ++k) EXPECT_NEAR(terms.specular[k], Rgb(0.9f, 0.6f, 0.3f)[k] * (want.shininess + 8.0f) / 8.0f, 1e-5f);
-  for (const Rgb& c : renderQuad(model, 1.0f).color) ASSERT_EQ(c, Rgb(0.0f));
+  EXPECT_EQ(terms.ambient, Rgb(0.9f, 0.6f, 0.3f));
+  for (const Rgb& c : renderQuad(model, 1.0f).color)
+    for (int k = 0; k < 3; ++k) ASSERT_NEAR(c[k], Rgb(0.9f, 0.6f, 0.3f)[k], 1e-6f);
 }
 
 // COLOR_0 multiplies the base colour: an ambient-only render of a quad whose corners are red,
@@ -173,7 +176,7 @@ TEST(GltfMaterials, VertexColoursMultiplyTheBaseColour) {
           c = b0 * c0 + b1 * c2 + b2 * c3;
         }
         if (std::abs(x - y) < 0.1f) continue;  // the diagonal: either triangle
-        const Rgb want = 0.5f * Rgb(c);
+        const Rgb want = 0.5f * Rgb(c) + Rgb(0.04f);  // M_A = base·(1 − 0) + F0, base = 0.5 × the vertex colour, F0 = 0.04
         for (int k = 0; k < 3; ++k) ASSERT_NEAR(f.color[f.index(px, py)][k], want[k], 2e-4f) << px << "," << py;
       }
   }
