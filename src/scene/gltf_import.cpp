@@ -116,7 +116,9 @@ struct GltfTextures {
       }
       if (v.Has("texCoord")) texCoord = v.Get("texCoord").GetNumberAsInt();
     }
-    if (texCoord != 0) scene.warnings.add(fmt::format("{}: material {} reads TEXCOORD_{}; Glint reads TEXCOORD_0 only", path, material, texCoord));
+    if (texCoord == 1) b.coordinates = TexCoordSource::Uv1;
+    else if (texCoord != 0)
+      scene.warnings.add(fmt::format("{}: material {} reads TEXCOORD_{}; Glint reads TEXCOORD_0 and TEXCOORD_1 only (TEXCOORD_0 is used)", path, material, texCoord));
     b.texture = image(tex.source, asColor);
     return b;
   }

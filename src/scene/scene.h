@@ -147,6 +147,14 @@ struct Material {
       if (b.bound()) return true;
     return normalMap.bound() || heightMap.bound() || pbr.enabled;
   }
+  // Whether any bound texture reads TEXCOORD_1.
+  bool readsUv1() const {
+    for (const TextureBinding* b : {&normalMap, &heightMap, &pbr.baseColor, &pbr.metallicRoughness, &pbr.occlusion})
+      if (b->bound() && b->coordinates == TexCoordSource::Uv1) return true;
+    for (const TextureBinding& b : maps)
+      if (b.bound() && b.coordinates == TexCoordSource::Uv1) return true;
+    return false;
+  }
 };
 
 enum class LightType { Ambient, Point, Spot, Directional };

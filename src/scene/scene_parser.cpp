@@ -336,9 +336,9 @@ class SceneParser {
       b.transform.rotationRadians = static_cast<float>(glm::radians(tr.number("rotation", 0.0, -1e6, 1e6)));
       tr.finish("a texture transform (offset, scale, rotation)");
     }
-    const std::string coords = r.choice("coordinates", {"uv", "object", "normal", "reflection"}, "uv");
+    const std::string coords = r.choice("coordinates", {"uv", "uv1", "object", "normal", "reflection"}, "uv");
     b.coordinates = coords == "object" ? TexCoordSource::Object : coords == "normal" ? TexCoordSource::Normal
-                  : coords == "reflection" ? TexCoordSource::Reflection : TexCoordSource::Uv;
+                  : coords == "reflection" ? TexCoordSource::Reflection : coords == "uv1" ? TexCoordSource::Uv1 : TexCoordSource::Uv;
   }
 
   TextureBinding parseBinding(ObjectReader& r, bool asColor) {

@@ -22,7 +22,7 @@ bool batchShadable(const ShadeContext& ctx, const Material& m) {
   // per-lane factors. A reflectivity map on a material whose reflectivity is 0 reads nothing that
   // matters (0 · texel is 0, and non-finite products are cleared to 0 by evaluateMaterial).
   return ctx.batchedShading && !m.normalMap.bound() && !m.heightMap.bound() && !m.maps[kMapShininess].bound() && !m.pbr.enabled &&
-         m.reflectivity == Rgb(0.0f) && !ctx.anyLightmap;
+         !m.readsUv1() && m.reflectivity == Rgb(0.0f) && !ctx.anyLightmap;
 }
 }  // namespace
 
@@ -114,6 +114,7 @@ void textureLanes(const ShadeContext& ctx, const ShadeBatch& b, const Lanes& L, 
         put(k, x.apply(Vec2(c), r), Vec2(0.0f), Vec2(0.0f));
         break;
       }
+      case TexCoordSource::Uv1: put(k, Vec2(0.0f), Vec2(0.0f), Vec2(0.0f)); break;  // never batched (batchShadable)
     }
   }
   sampleTextureLanes(*t.image, tb.sampler, n, in, out);

@@ -100,6 +100,8 @@ struct TriangleShading {
   SurfaceFrame frame;
   bool hasColors;  // the mesh's vertex colours, per setup vertex
   Vec4 color[3];
+  bool hasUv1;  // TEXCOORD_1 for a material that reads it: per setup vertex, and Σ a_i uv1_i, Σ b_i uv1_i
+  Vec2 uv1[3], uv1A, uv1B;
 };
 
 void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, const TileRect& rect, TriangleShading& ts) {
@@ -164,6 +166,15 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
       ts.geo.uv[i] = bo.x * uvo[0] + bo.y * uvo[1] + bo.z * uvo[2];
       ts.geo.objectPosition[i] = bo.x * mesh.positions[tri[0]] + bo.y * mesh.positions[tri[1]] + bo.z * mesh.positions[tri[2]];
       if (ts.hasTangents) ts.tangent[i] = bo.x * mesh.tangents[tri[0]] + bo.y * mesh.tangents[tri[1]] + bo.z * mesh.tangents[tri[2]];
+    }
+    ts.hasUv1 = !mesh.lightmapUvs.empty() && d.material->readsUv1();
+    if (ts.hasUv1) {
+      for (int i = 0; i < 3; ++i) {
+        const Vec3& bo = bary[i];
+        ts.uv1[i] = bo.x * mesh.lightmapUvs[tri[0]] + bo.y * mesh.lightmapUvs[tri[1]] + bo.z * mesh.lightmapUvs[tri[2]];
+      }
+      ts.uv1A = ts.geo.a[0] * ts.uv1[0] + ts.geo.a[1] * ts.uv1[1] + ts.geo.a[2] * ts.uv1[2];
+      ts.uv1B = ts.geo.b[0] * ts.uv1[0] + ts.geo.b[1] * ts.uv1[1] + ts.geo.b[2] * ts.uv1[2];
     }
     if (ts.hasColors)
       for (int i = 0; i < 3; ++i) {
@@ -298,6 +309,12 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
         sample.texture.objectPosition = q0 * ts.geo.objectPosition[0] + q1 * ts.geo.objectPosition[1] + q2 * ts.geo.objectPosition[2];
         sample.frame = ts.frame;
         if (ts.hasColors) sample.texture.color = q0 * ts.color[0] + q1 * ts.color[1] + q2 * ts.color[2];
+        if (ts.hasUv1) {  // as uv above
+          const Vec2 uv1 = q0 * ts.uv1[0] + q1 * ts.uv1[1] + q2 * ts.uv1[2];
+          sample.texture.uv1 = uv1;
+          sample.texture.duv1.dx = (ts.uv1A - uv1 * ts.geo.sumA) * inv;
+          sample.texture.duv1.dy = (ts.uv1B - uv1 * ts.geo.sumB) * inv;
+        }
         if (ts.hasTangents) {
           const Vec4 t = q0 * ts.tangent[0] + q1 * ts.tangent[1] + q2 * ts.tangent[2];
           const InstanceShading& d = ctx.instances[ctx.drawInstance[bins.triangle(id).draw]];

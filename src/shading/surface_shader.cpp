@@ -90,6 +90,7 @@ SurfaceSample surfaceFromHit(const ShadeContext& ctx, const RayHit& hit, const V
   }
   if (inst.material->textured() || !mesh.colors.empty()) {
     if (!mesh.colors.empty()) s.texture.color = b0 * mesh.colors[tri[0]] + b1 * mesh.colors[tri[1]] + b2 * mesh.colors[tri[2]];
+    if (!mesh.lightmapUvs.empty()) s.texture.uv1 = b0 * mesh.lightmapUvs[tri[0]] + b1 * mesh.lightmapUvs[tri[1]] + b2 * mesh.lightmapUvs[tri[2]];
     if (!mesh.uvs.empty()) {
       const Vec2 uv[3] = {mesh.uvs[tri[0]], mesh.uvs[tri[1]], mesh.uvs[tri[2]]};
       s.texture.uv = b0 * uv[0] + b1 * uv[1] + b2 * uv[2];

@@ -35,11 +35,11 @@ struct Texture {
   LookupTable table;                          // Table
 };
 
-// Where a binding's coordinates come from: the mesh's TEXCOORD_0, or the object-space position
-// (solid textures such as 3D noise).
+// Where a binding's coordinates come from: the mesh's TEXCOORD_0 or TEXCOORD_1 (glTF's second UV
+// set, `texCoord: 1`), or the object-space position (solid textures such as 3D noise).
 // Directions (the world-space shading normal, the mirror direction) are mapped from [−1, 1] to
 // [0, 1] per axis, the usual way of indexing a table by direction.
-enum class TexCoordSource : uint8_t { Uv, Object, Normal, Reflection };
+enum class TexCoordSource : uint8_t { Uv, Object, Normal, Reflection, Uv1 };
 
 // KHR_texture_transform's affine map uv' = T · R · S · uv, with R = [cos r, sin r; −sin r, cos r]
 // (a counter-clockwise rotation of the image in UV space). Derivatives go through the linear part.
@@ -76,6 +76,8 @@ struct TextureBinding {
 struct TexturePoint {
   Vec2 uv{0.0f};
   UvDerivatives duv;
+  Vec2 uv1{0.0f};      // TEXCOORD_1 (0 without one)
+  UvDerivatives duv1;  // zero where the shader does not know them (ray hits: the finest level)
   Vec3 objectPosition{0.0f};
   Vec3 normal{0.0f, 0.0f, 1.0f};      // unit, world directions (render space is only translated)
   Vec3 reflection{0.0f, 0.0f, 1.0f};  // unit mirror direction of the view
@@ -83,6 +85,14 @@ struct TexturePoint {
 };
 
 inline Vec4 evaluateTexture(const Texture& t, const TextureBinding& b, const TexturePoint& p) {
+  if (b.coordinates == TexCoordSource::Uv1) {  // the second UV set: the same lookup on it
+    TexturePoint q = p;
+    q.uv = p.uv1;
+    q.duv = p.duv1;
+    TextureBinding onUv = b;
+    onUv.coordinates = TexCoordSource::Uv;
+    return evaluateTexture(t, onUv, q);
+  }
   if (b.coordinates == TexCoordSource::Normal || b.coordinates == TexCoordSource::Reflection) {
     const Vec3 c = 0.5f * ((b.coordinates == TexCoordSource::Normal ? p.normal : p.reflection) + Vec3(1.0f));
     if (t.kind == TextureKind::Table) return t.table.sample(c);

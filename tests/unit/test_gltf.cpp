@@ -2,7 +2,11 @@
 // documented repair, never a crash.
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
+
+#include <algorithm>
 #include <filesystem>
+#include <iostream>
 #include <fstream>
 
 #include "scene/gltf_cache.h"
@@ -314,4 +318,37 @@ TEST(Gltf, CacheRereadsRewrittenFilesAndCachesNoFailure) {
   EXPECT_THROW(load(), InputError);
   EXPECT_EQ(cache.read(), 2u);
   EXPECT_EQ(cache.reused(), 1u);
+}
+
+// Every glTF the machine has (assimp-testmodels' glTF2 folder, ../shared/data/models): each loads —
+// with every feature Glint does not model named in a warning — or fails with an error that names
+// the file. The warnings are printed, model by model, so the log lists what was ignored where.
+TEST(Gltf, EveryAvailableModelLoadsOrFailsClearly) {
+  std::vector<std::string> files;
+  for (const std::string& root : {kAssimp, sourcePath("../shared/data/models")}) {
+    if (!fs::exists(root)) continue;
+    for (const auto& e : fs::recursive_directory_iterator(root))
+      if (e.path().extension() == ".gltf" || e.path().extension() == ".glb") files.push_back(e.path().string());
+  }
+  if (files.empty()) GTEST_SKIP() << "neither assimp-testmodels nor ../shared/data is on this machine";
+  std::sort(files.begin(), files.end());
+  size_t loaded = 0, refused = 0;
+  for (const std::string& f : files) {
+    SCOPED_TRACE(f);
+    ParseOptions o;
+    o.maxMemoryBytes = size_t(2) << 30;
+    JsonSource doc = JsonSource::parse(R"({"glint": 1, "objects": [{"shape": {"type": "gltf", "file": ")" + f + R"("}}]})", "<test>");
+    try {
+      Scene s = parseScene(doc, ".", o);
+      ++loaded;
+      std::cout << "loaded " << f << " (" << s.triangleCount() << " triangles)\n";
+      for (const auto& w : s.warnings.messages) std::cout << "  warning: " << w << "\n";
+    } catch (const InputError& e) {
+      ++refused;
+      std::cout << "refused " << f << ": " << e.what() << "\n";
+      EXPECT_NE(std::string(e.what()).find(fs::path(f).filename().string()), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_GT(loaded, refused);
+  RecordProperty("models", fmt::format("{} loaded, {} refused", loaded, refused));
 }

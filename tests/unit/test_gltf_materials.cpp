@@ -213,3 +213,38 @@ TEST(GltfMaterials, StripsAndFansEqualTheirTriangleLists) {
               renderQuad(list, 1.0f, false, R"(, {"type": "directional", "direction": [0.3, -0.2, -1]})").color);
   }
 }
+
+// A texture with `texCoord: 1` reads TEXCOORD_1 (MultiUVTest's emission map): bound to the second
+// UV set, interpolated per pixel with its own derivatives, and different from the same texture
+// read through TEXCOORD_0 (which it once was, with a warning). Without lights the image is the
+// emission alone, so what it reads shows directly.
+TEST(GltfMaterials, SecondUvSetIsRead) {
+  const std::string scene = R"({"glint": 1, "film": {"width": 64, "height": 64, "pixel_type": "float"},
+    "camera": {"look_at": {"eye": [0, 0, 3], "target": [0, 0, 0]}},
+    "objects": [{"shape": {"type": "gltf", "file": "assets/multiuv/MultiUVTest.gltf"}}]})";
+  Scene s = sceneFromText(scene);
+  ASSERT_EQ(s.materials.size(), 1u);
+  const TextureBinding& emission = s.materials[0].maps[kMapEmission];
+  ASSERT_TRUE(emission.bound());
+  EXPECT_EQ(emission.coordinates, TexCoordSource::Uv1);
+  EXPECT_TRUE(s.materials[0].readsUv1());
+  for (const auto& w : s.warnings.messages) EXPECT_EQ(w.find("TEXCOORD_1"), std::string::npos) << w;
+  const Film second = renderScene(s).film;
+  Scene first = sceneFromText(scene);
+  first.materials[0].maps[kMapEmission].coordinates = TexCoordSource::Uv;
+  const Film onUv0 = renderScene(first).film;
+  size_t differ = 0, lit = 0;
+  for (size_t i = 0; i < second.color.size(); ++i) {
+    differ += second.color[i] != onUv0.color[i];
+    lit += second.color[i] != Rgb(0.0f);
+  }
+  EXPECT_GT(lit, 500u);
+  EXPECT_GT(differ, lit / 4);
+  // The ray-traced primaries read the same set (at the finest level): close to the raster image.
+  Scene rays = sceneFromText(scene);
+  rays.render.rayTracedPrimary = true;
+  const Film traced = renderScene(rays).film;
+  double diff = 0.0;
+  for (size_t i = 0; i < traced.color.size(); ++i) diff += glm::length(traced.color[i] - second.color[i]);
+  EXPECT_LT(diff / double(traced.color.size()), 0.05);
+}
