@@ -20,3 +20,6 @@ target_compile_definitions(micro PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}
 
 add_executable(scaling scaling.cpp)
 target_link_libraries(scaling PRIVATE glint_core)
+
+add_executable(envmap_conversions envmap_conversions.cpp)
+target_link_libraries(envmap_conversions PRIVATE glint_core)

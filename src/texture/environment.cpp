@@ -6,6 +6,8 @@
 #include <numbers>
 #include <vector>
 
+#include <tbb/parallel_for.h>
+
 #include "texture/sampler.h"
 
 namespace glint {
@@ -345,12 +347,109 @@ bool environmentDirection(EnvLayout layout, int width, int height, float x, floa
   return false;
 }
 
-EnvironmentMap convertEnvironment(const EnvironmentMap& src, EnvLayout layout, int size) {
-  // The source applies its own rotation and intensity; the result has neither.
-  return makeEnvironment([&](const Vec3& d) { return lookupEnvironment(src, d); }, layout, size);
+namespace {
+
+constexpr int kMaxSamplesPerSide = 128;
+
+// The solid angle per unit texel area at texel position (x, y) of a layout, in closed form:
+//   lat-long: cos(latitude) · (2π/w) · (π/h);
+//   cube: (2/S)² / (1 + a² + b²)^{3/2} at face coordinates (a, b), S = side − 1 (OpenEXR's texel
+//     centres span the face edge to edge, so a texel is 2/S wide in a);
+//   sphere map: 4 · (2/w) · (2/h) inside the disk — a mirror ball's reflected direction has
+//     dω = 4 (n·v) dω_n, and the disk's orthographic area is dA = (n·v) dω_n: a constant 4 —
+//     and 0 outside it.
+// (HEALPix pixels are all 4π/(12·N²): not used for them.)
+double solidAngleDensity(EnvLayout layout, int w, int h, float x, float y) {
+  switch (layout) {
+    case EnvLayout::LatLong: return std::cos(kPi * (0.5 - double(y) / h)) * (2.0 * kPi / w) * (kPi / h);
+    case EnvLayout::Cube: {
+      const double S = double(w - 1);
+      if (!(S > 0.0)) return 4.0 * kPi / 6.0;
+      const double a = 2.0 * (double(x) - 0.5) / S - 1.0, b = 2.0 * (std::fmod(double(y), double(w)) - 0.5) / S - 1.0;
+      return (2.0 / S) * (2.0 / S) / std::pow(1.0 + a * a + b * b, 1.5);
+    }
+    case EnvLayout::Sphere: {
+      const double nx = 2.0 * x / w - 1.0, ny = 1.0 - 2.0 * y / h;
+      return nx * nx + ny * ny <= 1.0 ? 4.0 * (2.0 / w) * (2.0 / h) : 0.0;
+    }
+    case EnvLayout::Healpix: return 4.0 * kPi / (12.0 * double(w) * double(w));
+  }
+  return 0.0;
 }
 
-EnvironmentMap makeEnvironment(const std::function<Rgb(const Vec3&)>& radiance, EnvLayout layout, int size) {
+// Every texel the solid-angle-weighted mean of radiance over its footprint: n × n stratified
+// samples at (x + (i + ½)/n, y + (j + ½)/n), each weighted by the mapping's solid angle there (a
+// lat-long texel near a pole covers less of the sphere at its pole-ward edge). Rows in parallel;
+// each texel alone, so the result does not depend on the thread count.
+void gridFromRadiance(const std::function<Rgb(const Vec3&)>& radiance, EnvLayout layout, int w, int h, int n, std::vector<float>& data) {
+  tbb::parallel_for(0, h, [&](int y) {
+    for (int x = 0; x < w; ++x) {
+      DVec3 sum(0.0);
+      double weight = 0.0;
+      for (int j = 0; j < n; ++j)
+        for (int i = 0; i < n; ++i) {
+          const float sx = float(x) + (float(i) + 0.5f) / float(n), sy = float(y) + (float(j) + 0.5f) / float(n);
+          Vec3 d;
+          if (!environmentDirection(layout, w, h, sx, sy, d)) continue;  // outside a sphere map's disk
+          const double wgt = solidAngleDensity(layout, w, h, sx, sy);
+          if (!(wgt > 0.0)) continue;
+          sum += DVec3(radiance(d)) * wgt;
+          weight += wgt;
+        }
+      const Rgb c = weight > 0.0 ? Rgb(sum / weight) : Rgb(0.0f);
+      float* o = &data[(size_t(y) * size_t(w) + size_t(x)) * 3];
+      o[0] = c.x; o[1] = c.y; o[2] = c.z;
+    }
+  });
+}
+
+// HEALPix: a NESTED pixel at N_side is exactly the 4^k pixels of index p·4^k … (p + 1)·4^k − 1
+// at N_side·2^k, all of equal area; each pixel is the plain mean over their centres.
+void healpixFromRadiance(const std::function<Rgb(const Vec3&)>& radiance, int size, int k, std::vector<float>& data) {
+  const int64_t fine = int64_t(size) << k, children = int64_t(1) << (2 * k), pixels = 12 * int64_t(size) * size;
+  tbb::parallel_for(int64_t(0), pixels, [&](int64_t p) {
+    DVec3 sum(0.0);
+    for (int64_t c = 0; c < children; ++c) {
+      double theta, phi;
+      healpixNestAngles(int(fine), p * children + c, theta, phi);
+      sum += DVec3(radiance(Vec3(float(std::sin(theta) * std::sin(phi)), float(std::cos(theta)), float(std::sin(theta) * std::cos(phi)))));
+    }
+    // The image row and column of nested pixel p: face f's pixel (x, y) is f·N² + interleave(x, y).
+    const int64_t npface = int64_t(size) * size, face = p / npface, ipf = p % npface;
+    int64_t ix = 0, iy = 0;
+    for (int b = 0; b < 31; ++b) {
+      ix |= ((ipf >> (2 * b)) & 1) << b;
+      iy |= ((ipf >> (2 * b + 1)) & 1) << b;
+    }
+    const Rgb mean(sum / double(children));
+    float* o = &data[(size_t(face * size + iy) * size_t(size) + size_t(ix)) * 3];
+    o[0] = mean.x; o[1] = mean.y; o[2] = mean.z;
+  });
+}
+
+// Texels of a layout's image that lie on the sphere (a sphere map's disk is π/4 of its square).
+double texelsOnSphere(EnvLayout layout, int w, int h) { return double(w) * double(h) * (layout == EnvLayout::Sphere ? kPi / 4.0 : 1.0); }
+
+}  // namespace
+
+int conversionSamplesPerSide(EnvLayout from, int fromWidth, int fromHeight, EnvLayout to, int size) {
+  int w = 0, h = 0;
+  environmentImageSize(to, size, w, h);
+  // n² samples per output texel, about sixteen (4 × 4) per source texel its footprint covers (the
+  // ratio of their mean solid angles), at least 2 × 2, at most 128 × 128. Four per source texel
+  // keep the whole-sphere mean within 0.2 % even for a sun of 1678; sixteen also bring each texel
+  // of a tiny map near its exact area average (tests/unit/test_environment.cpp, docs/results/ENVMAPS.md).
+  const double ratio = texelsOnSphere(from, fromWidth, fromHeight) / texelsOnSphere(to, w, h);
+  return std::clamp(int(std::ceil(4.0 * std::sqrt(std::max(ratio, 0.0)))), 2, kMaxSamplesPerSide);
+}
+
+EnvironmentMap convertEnvironment(const EnvironmentMap& src, EnvLayout layout, int size) {
+  // The source applies its own rotation and intensity; the result has neither.
+  const int n = src.image ? conversionSamplesPerSide(src.layout, src.image->width(), src.image->height(), layout, size) : 2;
+  return makeEnvironment([&](const Vec3& d) { return lookupEnvironment(src, d); }, layout, size, n);
+}
+
+EnvironmentMap makeEnvironment(const std::function<Rgb(const Vec3&)>& radiance, EnvLayout layout, int size, int samplesPerSide) {
   int w = 0, h = 0;  // set by environmentImageSize (GCC cannot see that every layout sets them)
   environmentImageSize(layout, size, w, h);
   std::vector<float> data(size_t(w) * size_t(h) * 3, 0.0f);
@@ -358,59 +457,71 @@ EnvironmentMap makeEnvironment(const std::function<Rgb(const Vec3&)>& radiance, 
   out.layout = layout;
   out.intensity = 1.0f;
   out.mapFromWorld = Mat3(1.0f);
+  const int n = std::clamp(samplesPerSide, 1, kMaxSamplesPerSide);
   if (layout == EnvLayout::Healpix) {
-    // HEALPix: every pixel's centre (pix2ang), so none is left empty, then a uniform splat of
-    // about three more equal-area samples per pixel; each pixel the mean of what fell in it.
-    std::vector<float> weight(size_t(w) * size_t(h), 0.0f);
-    auto splat = [&](const Vec3& d) {
-      double hz, hs, hphi, x, y;
-      int face;
-      healpixAngles(d, hz, hs, hphi);
-      healpixFaceXY(size, hz, hs, hphi, face, x, y);
-      const size_t px = size_t(std::min(int(x), size - 1)), py = size_t(face) * size_t(size) + size_t(std::min(int(y), size - 1));
-      const Rgb c = radiance(d);
-      float* o = &data[(py * size_t(w) + px) * 3];
-      o[0] += c.x; o[1] += c.y; o[2] += c.z;
-      weight[py * size_t(w) + px] += 1.0f;
-    };
-    for (int64_t p = 0; p < 12 * int64_t(size) * size; ++p) {
-      double theta, phi;
-      healpixNestAngles(size, p, theta, phi);
-      splat(Vec3(float(std::sin(theta) * std::sin(phi)), float(std::cos(theta)), float(std::sin(theta) * std::cos(phi))));
-    }
-    const int n = 3 * size;  // rings of samples pole to pole, 4n per ring
-    for (int j = 0; j < n; ++j) {
-      const double z = 1.0 - 2.0 * (j + 0.5) / n;  // uniform in z: equal area
-      const double r = std::sqrt(std::max(0.0, 1.0 - z * z));
-      for (int i = 0; i < 4 * n; ++i) {
-        const double phi = 2.0 * kPi * (i + 0.5) / (4 * n);
-        splat(Vec3(float(r * std::sin(phi)), float(z), float(r * std::cos(phi))));
-      }
-    }
-    for (size_t p = 0; p < weight.size(); ++p)
-      if (weight[p] > 0.0f)
-        for (int c = 0; c < 3; ++c) data[p * 3 + size_t(c)] /= weight[p];
+    int k = 0;
+    while ((1 << k) < n) ++k;  // 4^k ≥ n² children per pixel
+    healpixFromRadiance(radiance, size, k, data);
   } else {
-    for (int y = 0; y < h; ++y)
-      for (int x = 0; x < w; ++x) {
-        Rgb sum(0.0f);
-        int count = 0;
-        for (int j = 0; j < 2; ++j)
-          for (int i = 0; i < 2; ++i) {
-            Vec3 d;
-            if (!environmentDirection(layout, w, h, float(x) + 0.25f + 0.5f * float(i), float(y) + 0.25f + 0.5f * float(j), d)) continue;
-            sum += radiance(d);
-            ++count;
-          }
-        if (count) sum /= float(count);
-        float* o = &data[(size_t(y) * size_t(w) + size_t(x)) * 3];
-        o[0] = sum.x; o[1] = sum.y; o[2] = sum.z;
-      }
+    gridFromRadiance(radiance, layout, w, h, n, data);
   }
   std::vector<uint8_t> bytes(data.size() * 4);
   std::memcpy(bytes.data(), data.data(), bytes.size());
   out.image = std::make_shared<TextureImage>(std::string("converted ") + layoutName(layout), w, h, 3, TexelFormat::Float, ColorSpace::Linear, std::move(bytes));
   return out;
+}
+
+double environmentTexelSolidAngle(EnvLayout layout, int w, int h, int x, int y) {
+  switch (layout) {
+    case EnvLayout::LatLong: {  // a band of latitude times its share of longitude
+      const double lat0 = kPi * (0.5 - double(y) / h), lat1 = kPi * (0.5 - double(y + 1) / h);
+      return (2.0 * kPi / w) * (std::sin(lat0) - std::sin(lat1));
+    }
+    case EnvLayout::Cube: {
+      // The texel's square on its face, clipped to the face (OpenEXR puts the edge texels' centres
+      // on the cube's edges, so their squares reach past them): the solid angle of a rectangle on
+      // the plane at distance 1 is Σ ± atan2(a·b, √(a² + b² + 1)) over its corners.
+      const double S = double(w - 1), px = double(x);
+      const double py = double(y % w);
+      auto coord = [&](double p) { return S > 0.0 ? std::clamp(p / S * 2.0 - 1.0, -1.0, 1.0) : 0.0; };
+      const double a0 = coord(px - 0.5), a1 = coord(px + 0.5), b0 = coord(py - 0.5), b1 = coord(py + 0.5);
+      auto F = [](double a, double b) { return std::atan2(a * b, std::sqrt(a * a + b * b + 1.0)); };
+      return S > 0.0 ? F(a1, b1) - F(a0, b1) - F(a1, b0) + F(a0, b0) : 4.0 * kPi / 6.0;
+    }
+    case EnvLayout::Healpix: return 4.0 * kPi / (12.0 * double(w) * double(w));
+    case EnvLayout::Sphere: {
+      // 4 × the texel's area inside the unit disk: whole inside or outside it by its corners, else
+      // counted on 256 × 256 points (only the texels the rim crosses).
+      auto in = [&](double px, double py) { const double nx = 2.0 * px / w - 1.0, ny = 1.0 - 2.0 * py / h; return nx * nx + ny * ny <= 1.0; };
+      const int corners = in(x, y) + in(x + 1, y) + in(x, y + 1) + in(x + 1, y + 1);
+      const double texel = 4.0 * (2.0 / w) * (2.0 / h);
+      if (corners == 4) return texel;  // the disk is convex: a texel with all four corners inside is inside
+      const double cx = 2.0 * (x + 0.5) / w - 1.0, cy = 1.0 - 2.0 * (y + 0.5) / h;
+      if (corners == 0 && std::sqrt(cx * cx + cy * cy) > 1.0 + 2.0 / std::min(w, h)) return 0.0;  // clearly outside
+      int inside = 0;
+      for (int j = 0; j < 256; ++j)
+        for (int i = 0; i < 256; ++i) inside += in(x + (i + 0.5) / 256.0, y + (j + 0.5) / 256.0);
+      return texel * double(inside) / 65536.0;
+    }
+  }
+  return 0.0;
+}
+
+Rgb environmentMean(const EnvironmentMap& env) {
+  const TextureImage& img = *env.image;
+  const MipLevel& l = img.level(0);
+  const int w = img.width(), h = img.height();
+  DVec3 sum(0.0);
+  double weight = 0.0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x) {
+      const double omega = environmentTexelSolidAngle(env.layout, w, h, x, y);
+      // As lookups read the map: radiance is never negative or non-finite (a file may hold both).
+      const Vec3 t(img.texel(l, x, y));
+      sum += DVec3(isFinite(t) ? glm::max(t, Vec3(0.0f)) : Vec3(0.0f)) * omega;
+      weight += omega;
+    }
+  return weight > 0.0 ? Rgb(sum / weight) : Rgb(0.0f);
 }
 
 }  // namespace glint

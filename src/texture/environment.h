@@ -50,11 +50,23 @@ void environmentImageSize(EnvLayout layout, int size, int& width, int& height);
 // lat-long 2:1, cube 1:6 (six square faces stacked), sphere 1:1, HEALPix 1:12 with N_side a power of two.
 std::string environmentShapeProblem(EnvLayout layout, int width, int height);
 
-// Builds a map of `layout` at `size` from any radiance-by-direction function (each output
-// texel the mean of 2×2 directions; HEALPix pixels the mean of ≥ 20 equal-area directions).
-EnvironmentMap makeEnvironment(const std::function<Rgb(const Vec3&)>& radiance, EnvLayout layout, int size);
-// Resamples `src` into `layout` at `size`.
+// Builds a map of `layout` at `size` from any radiance-by-direction function: each output texel
+// is the solid-angle-weighted mean of the radiance over its footprint, from n × n stratified
+// samples weighted by the mapping's solid angle (HEALPix: the centres of the 4^k equal-area
+// sub-pixels, 4^k ≥ n²).
+EnvironmentMap makeEnvironment(const std::function<Rgb(const Vec3&)>& radiance, EnvLayout layout, int size, int samplesPerSide = 2);
+// Resamples `src` into `layout` at `size`, each texel integrating its footprint of the source
+// (conversionSamplesPerSide): a small bright source (a sun) keeps its energy at any size.
 EnvironmentMap convertEnvironment(const EnvironmentMap& src, EnvLayout layout, int size);
+// Samples per side for a conversion: about 4 × 4 per source texel the output texel's footprint
+// covers, from 2 × 2 to 128 × 128.
+int conversionSamplesPerSide(EnvLayout from, int fromWidth, int fromHeight, EnvLayout to, int size);
+// The solid angle texel (x, y) of a w × h `layout` image stands for (the texels partition the
+// sphere: a cube map's edge texels count up to their face's edge).
+double environmentTexelSolidAngle(EnvLayout layout, int w, int h, int x, int y);
+// The map's mean radiance over the whole sphere: its texels (negative and non-finite ones read as
+// 0, as lookups do) weighted by their solid angles.
+Rgb environmentMean(const EnvironmentMap& env);
 
 // HEALPix, NESTED and RING pixel index of the direction (θ from +Z, φ from +X towards +Y, as
 // HEALPix defines it; N_side a power of two ≤ 2^13). Exposed for the test against libchealpix.

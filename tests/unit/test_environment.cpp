@@ -302,3 +302,69 @@ TEST(Environment, ConvertedFilesDeclareTheirLayout) {
   EXPECT_EQ(r.code, 2) << r.output;
   EXPECT_NE(r.output.find("declares itself a cube map"), std::string::npos) << r.output;
 }
+
+// Conversions integrate each output texel's footprint (solid-angle weighted, n² samples with n
+// from the footprint-to-source-texel ratio; HEALPix by its equal-area sub-pixels): the whole-sphere
+// mean of a sky with a sun survives every layout pair and size within 0.5 % (point samples lost
+// 10 % of a sky's energy at HEALPix N_side 64, 25 % at 8).
+TEST(Environment, ConversionsKeepTheWholeSphereMean) {
+  // The repository's sky (its sun peaks at 1765), its few negative texels — ringing of the
+  // resampling that made it, which no lookup returns — set to 0, so that its mean is unambiguous.
+  auto file = loadTextureImage(sourcePath("scenes/assets/venice_sunset_512.exr"), ColorSpaceRequest::Linear, true, {});
+  std::vector<uint8_t> bytes(size_t(file->width()) * file->height() * 3 * sizeof(float));
+  float* px = reinterpret_cast<float*>(bytes.data());
+  for (int y = 0; y < file->height(); ++y)
+    for (int x = 0; x < file->width(); ++x)
+      for (int c = 0; c < 3; ++c) px[(size_t(y) * file->width() + x) * 3 + c] = std::max(0.0f, file->texel(file->level(0), x, y)[c]);
+  EnvironmentMap sky;
+  sky.layout = EnvLayout::LatLong;
+  sky.image = std::make_shared<TextureImage>("sky", file->width(), file->height(), 3, TexelFormat::Float, ColorSpace::Linear, std::move(bytes));
+  const std::vector<EnvLayout> layouts{EnvLayout::LatLong, EnvLayout::Cube, EnvLayout::Sphere, EnvLayout::Healpix};
+  for (EnvLayout from : layouts) {
+    // Each source layout at a generous size, converted from the sky; its own mean is the target.
+    const EnvironmentMap src = from == EnvLayout::LatLong ? sky : convertEnvironment(sky, from, from == EnvLayout::Healpix ? 64 : 256);
+    const Rgb want = environmentMean(src);
+    for (EnvLayout to : layouts)
+      for (int size : {8, 64}) {
+        SCOPED_TRACE(fmt::format("{} → {} at {}", layoutName(from), layoutName(to), size));
+        const Rgb got = environmentMean(convertEnvironment(src, to, size));
+        for (int c = 0; c < 3; ++c) EXPECT_NEAR(got[c] / want[c], 1.0, 0.005);
+      }
+  }
+}
+
+// Per texel against the exact area average, by brute force (512² solid-angle-weighted samples per
+// texel): a 32 × 16 lat-long sky of 0.1 with one texel of a sun at 5000, converted to a cube of
+// 4² faces. 2 × 2 point samples per texel (the old conversion) miss the sun or spike on it.
+TEST(Environment, ConvertedTexelsAreAreaAverages) {
+  std::vector<uint8_t> bytes(32 * 16 * 3 * sizeof(float));
+  float* px = reinterpret_cast<float*>(bytes.data());
+  for (int i = 0; i < 32 * 16 * 3; ++i) px[i] = 0.1f;
+  for (int c = 0; c < 3; ++c) px[(5 * 32 + 11) * 3 + c] = 5000.0f;
+  EnvironmentMap sky;
+  sky.layout = EnvLayout::LatLong;
+  sky.image = std::make_shared<TextureImage>("sun", 32, 16, 3, TexelFormat::Float, ColorSpace::Linear, std::move(bytes));
+  auto radiance = [&](const Vec3& d) { return lookupEnvironment(sky, d); };
+  const EnvironmentMap filtered = convertEnvironment(sky, EnvLayout::Cube, 4);
+  const EnvironmentMap exact = makeEnvironment(radiance, EnvLayout::Cube, 4, 512);
+  const EnvironmentMap point = makeEnvironment(radiance, EnvLayout::Cube, 4, 2);
+  double worstFiltered = 0.0, worstPoint = 0.0, meanFiltered = 0.0, meanPoint = 0.0;
+  for (int y = 0; y < 24; ++y)
+    for (int x = 0; x < 4; ++x) {
+      const float e = exact.image->texel(exact.image->level(0), x, y).x;
+      const double f = std::abs(filtered.image->texel(filtered.image->level(0), x, y).x - e) / e;
+      const double p = std::abs(point.image->texel(point.image->level(0), x, y).x - e) / e;
+      worstFiltered = std::max(worstFiltered, f);
+      worstPoint = std::max(worstPoint, p);
+      meanFiltered += f / 96.0;
+      meanPoint += p / 96.0;
+    }
+  // Measured: n = 10 here, mean 0.29 %, worst 23 % (the texels at the sun's edge, 50 000 : 1);
+  // point samples mean 4 %, worst 100 % (the sun missed or hit).
+  EXPECT_LT(meanFiltered, 0.005);
+  EXPECT_LT(worstFiltered, 0.3);
+  EXPECT_GT(meanPoint, 10.0 * meanFiltered);
+  EXPECT_GT(worstPoint, 3.0 * worstFiltered);
+  RecordProperty("relative_error", fmt::format("filtered mean {:.5f} worst {:.4f}; 2x2 point samples mean {:.4f} worst {:.3f}", meanFiltered,
+                                               worstFiltered, meanPoint, worstPoint));
+}
