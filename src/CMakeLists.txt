@@ -12,6 +12,7 @@ add_library(glint_core STATIC
   scene/transform_parser.cpp
   scene/builtin_shapes.cpp
   scene/mesh_repair.cpp
+  scene/alpha_mask.cpp
   scene/gltf_files.cpp
   scene/gltf_accessors.cpp
   scene/gltf_cache.cpp

@@ -20,6 +20,7 @@ add_executable(glint_tests
   unit/test_shade_batch.cpp
   unit/test_security.cpp
   unit/test_gltf_materials.cpp
+  unit/test_alpha.cpp
 )
 # Debian's libchealpix: the reference for HEALPix pixel indices (tests only).
 find_library(CHEALPIX_LIBRARY chealpix REQUIRED)

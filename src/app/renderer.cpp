@@ -160,8 +160,9 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
     if (std::find(plan.shadowMapped.begin(), plan.shadowMapped.end(), 1) != plan.shadowMapped.end()) {
       std::vector<ShadowCaster> casters;
       Bounds3 bounds;
-      for (const InstanceShading& inst : shading.instances) {
-        casters.push_back({inst.mesh, inst.renderFromObject});
+      for (size_t k = 0; k < shading.instances.size(); ++k) {
+        const InstanceShading& inst = shading.instances[k];
+        casters.push_back({inst.mesh, inst.renderFromObject, plan.instanceAlphaMask[k]});
         bounds.extend(transformBounds(inst.renderFromObject, inst.mesh->bounds));
       }
       TriangleBins shadowBins;  // shared by every light's faces: their pages are faulted once
@@ -241,7 +242,7 @@ RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& f
           fillBackground(shading, tileRect(bins.grid, tile), film);
         } else {
           if (!vis) vis = std::make_unique<TileTarget>();
-          rasterized += rasterizeTile(bins, tile, plan.visibilityState, *vis);
+          rasterized += rasterizeTile(bins, tile, plan.visibilityState, *vis, plan.alphaMasks.empty() ? nullptr : &plan.draws);
           const uint8_t* lit = nullptr;
           if (!screenShadows.empty()) {
             stencilFragments += resolveScreenShadows(screenShadows, bins, shading.drawInstance, tile, *vis, screenTile);

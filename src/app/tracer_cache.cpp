@@ -8,7 +8,20 @@ std::shared_ptr<const RayTracer> TracerCache::get(const Scene& scene, const View
   Hasher h;
   h.value(view.renderFromWorld);
   h.value(scene.instances.size());
-  for (const Instance& inst : scene.instances) { h.value(inst.mesh); h.value(inst.worldFromObject); }
+  for (const Instance& inst : scene.instances) {
+    h.value(inst.mesh);
+    h.value(inst.worldFromObject);
+    // What an alpha-masked instance's filter reads: variants that differ in it need their own BVH.
+    const Material& m = scene.materials[inst.material];
+    h.value(m.alphaMode);
+    if (m.alphaMode == AlphaMode::Mask) {
+      h.value(m.alpha); h.value(m.alphaCutoff); h.value(m.alphaMap.coordinates); h.value(m.alphaMap.sampler.filter);
+      h.value(m.alphaMap.sampler.wrapU); h.value(m.alphaMap.sampler.wrapV); h.value(m.alphaMap.transform.offset); h.value(m.alphaMap.transform.scale);
+      h.value(m.alphaMap.transform.rotationRadians);
+      const void* image = m.alphaMap.bound() ? scene.textures[size_t(m.alphaMap.texture)].image.get() : nullptr;
+      h.value(reinterpret_cast<uintptr_t>(image));
+    }
+  }
   h.value(scene.meshes.size());
   for (const auto& m : scene.meshes) { h.vec(m->positions); h.vec(m->indices); }
   std::lock_guard<std::mutex> lock(mutex_);

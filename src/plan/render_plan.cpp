@@ -100,6 +100,14 @@ RenderPlan makeRenderPlan(const Scene& scene) {
   plan.viewport = {scene.film.width, scene.film.height};
   plan.view = makeView(scene.camera, scene.film.width, scene.film.height);
 
+  plan.instanceAlphaMask.assign(scene.instances.size(), nullptr);
+  for (uint32_t i = 0; i < scene.instances.size(); ++i) {
+    const Instance& inst = scene.instances[i];
+    if (std::optional<AlphaMask> mask = alphaMaskOf(scene, scene.materials[inst.material], *scene.meshes[inst.mesh])) {
+      plan.alphaMasks.push_back(*mask);
+      plan.instanceAlphaMask[i] = &plan.alphaMasks.back();
+    }
+  }
   for (uint32_t i = 0; i < scene.instances.size(); ++i) {
     const Instance& inst = scene.instances[i];
     const Mesh& mesh = *scene.meshes[inst.mesh];
@@ -114,12 +122,17 @@ RenderPlan makeRenderPlan(const Scene& scene) {
     }
     if (all != 0) { ++plan.instancesCulled; continue; }
     bool mirrored = glm::determinant(DMat3(inst.worldFromObject)) < 0.0;
-    plan.draws.push_back({&mesh, clipFromObject, i, scene.materials[inst.material].twoSided, mirrored});
+    plan.draws.push_back({&mesh, clipFromObject, i, scene.materials[inst.material].twoSided, mirrored, nullptr, plan.instanceAlphaMask[i]});
   }
 
   // Which effects are ray traced, and so whether a BVH is needed at all.
   std::vector<std::string> whyRays;
   size_t shadowLights = 0, mirrorMaterials = 0;
+  // Stencil volumes extrude the silhouettes of triangles and projected shadows flatten whole
+  // triangles: neither sees texels, so an alpha-masked caster casts them as if opaque (shadow maps
+  // and rays cut its holes). Said in those passes' reasons.
+  const std::string opaqueCasters = plan.alphaMasks.empty() ? std::string()
+      : fmt::format("; the {} alpha-masked instance(s) cast as opaque (a volume or a flattened occluder is made of triangles, not texels)", plan.alphaMasks.size());
   for (const Light& l : scene.lights) {
     const ShadowTechnique t = effectiveShadow(l, scene.render);
     plan.tracedShadow.push_back(t == ShadowTechnique::RayTraced);
@@ -128,9 +141,9 @@ RenderPlan makeRenderPlan(const Scene& scene) {
     const int li = int(&l - scene.lights.data());
     if (t == ShadowTechnique::Stencil && !scene.instances.empty()) {
       plan.screenShadows = true;
-      plan.passes.push_back({"shadow.stencil", fmt::format("light {} casts stencil shadow volumes ({}, {}-bit wrapping counters)", l.name,
+      plan.passes.push_back({"shadow.stencil", fmt::format("light {} casts stencil shadow volumes ({}, {}-bit wrapping counters){}", l.name,
                                                            l.stencil.mode == StencilMode::Auto ? "z-pass or z-fail chosen per frame"
-                                                           : l.stencil.mode == StencilMode::ZPass ? "z-pass" : "z-fail", l.stencil.bits), li});
+                                                           : l.stencil.mode == StencilMode::ZPass ? "z-pass" : "z-fail", l.stencil.bits, opaqueCasters), li});
     }
     if (t == ShadowTechnique::Lightmap && !scene.instances.empty())
       plan.passes.push_back({"shadow.lightmap", fmt::format("light {} is light-mapped: diffuse lighting and shadows baked with Embree rays at {:g} texels per unit, {}×{} samples per texel, into {} (cached on disk)",
@@ -138,7 +151,7 @@ RenderPlan makeRenderPlan(const Scene& scene) {
                                                             l.lightmap.receivers.empty() ? std::string("every object") : fmt::format("{} object part(s)", l.lightmap.receivers.size())), li});
     if (t == ShadowTechnique::Projective && !scene.instances.empty()) {
       plan.screenShadows = true;
-      plan.passes.push_back({"shadow.projective", fmt::format("light {} casts projected planar shadows onto {}", l.name, l.projective.receiver), li});
+      plan.passes.push_back({"shadow.projective", fmt::format("light {} casts projected planar shadows onto {}{}", l.name, l.projective.receiver, opaqueCasters), li});
     }
     shadowLights += t == ShadowTechnique::RayTraced;
     if (plan.shadowMapped.back())

@@ -2,6 +2,7 @@
 // executes (Tungsten's Scene → TraceableScene step). Nothing is built that no pass uses: no
 // Embree device or BVH without ray-traced effects, no shadow map for a light that casts none.
 #pragma once
+#include <deque>
 #include <string>
 #include <vector>
 
@@ -21,6 +22,10 @@ struct RenderPlan {
   View view;
   Viewport viewport;
   std::vector<DrawItem> draws;       // instances that survived instance-level frustum culling
+  // Per scene instance: its alpha mask (scene/alpha_mask.h), null for opaque materials; the
+  // masks live in `alphaMasks` (a deque: pointers stay valid as it grows and when the plan moves).
+  std::vector<const AlphaMask*> instanceAlphaMask;
+  std::deque<AlphaMask> alphaMasks;
   size_t instancesCulled = 0;
   PassState visibilityState;
   std::vector<PlannedPass> passes;

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/math.h"
+#include "scene/alpha_mask.h"
 #include "scene/scene.h"
 
 namespace glint {
@@ -53,6 +54,9 @@ struct DrawItem {
   // Homogeneous w per vertex (null: every w is 1). Shadow volumes put extruded vertices at
   // infinity with w = 0; positions are then directions.
   const float* vertexW = nullptr;
+  // An alpha-masked material: fragments where its alpha is below the cutoff are discarded before
+  // the depth test (scene/alpha_mask.h). Null: opaque.
+  const AlphaMask* alphaMask = nullptr;
 };
 
 struct Viewport {

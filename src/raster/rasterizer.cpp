@@ -2,7 +2,26 @@
 
 namespace glint {
 
-uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& state, TileTarget& target) {
+Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, const SetupTriangle& t, int px, int py) {
+  // λ_i ∝ the edge function of the edge opposite vertex i at the pixel centre (exact integers),
+  // times 1/w_i for perspective; then through the setup vertices' own barycentrics when clipped.
+  const int64_t sx = sampleCoord(px), sy = sampleCoord(py);
+  auto edge = [&](int a, int b) { return double(int64_t(t.x[b]) - t.x[a]) * double(sy - t.y[a]) - double(int64_t(t.y[b]) - t.y[a]) * double(sx - t.x[a]); };
+  double q0 = std::max(0.0, edge(1, 2)) * t.invW[0], q1 = std::max(0.0, edge(2, 0)) * t.invW[1], q2 = std::max(0.0, edge(0, 1)) * t.invW[2];
+  const double sum = q0 + q1 + q2;
+  if (!(sum > 0.0)) q0 = q1 = q2 = 1.0 / 3.0;  // a pixel on all three edges at once: a degenerate sliver
+  else { q0 /= sum; q1 /= sum; q2 /= sum; }
+  const Vec3 q(static_cast<float>(q0), static_cast<float>(q1), static_cast<float>(q2));
+  if (t.clip == kNotClipped) {
+    Vec3 b(0.0f);
+    for (int i = 0; i < 3; ++i) b[t.corner[i]] += q[i];
+    return b;
+  }
+  const ClipRecord& r = bins.clipRecord(id, t.clip);
+  return q.x * r.bary[0] + q.y * r.bary[1] + q.z * r.bary[2];
+}
+
+uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& state, TileTarget& target, const std::vector<DrawItem>* draws) {
   const TileRect rect = tileRect(bins.grid, tile);
   target.clear(rect);
   uint64_t passed = 0;
@@ -13,14 +32,20 @@ uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& stat
     for (uint32_t local : chunk.bin(tile)) {
       const uint32_t id = (c << kChunkShift) | local;
       const SetupTriangle& t = chunk.triangles[local];
-      rasterizeTriangle(t, rect, [&](int px, int py, float d) {
+      const AlphaMask* mask = draws ? (*draws)[t.draw].alphaMask : nullptr;
+      auto write = [&](int px, int py, float d) {
         size_t i = target.index(px, py);
         // Strictly greater: of two equal depths the earlier triangle stays (deterministic).
         if (state.depthTest == DepthTest::Greater && !(d > depth[i])) return;
         if (state.depthWrite) depth[i] = d;
         ids[i] = id;
         ++passed;
-      });
+      };
+      if (!mask) rasterizeTriangle(t, rect, write);
+      else  // the alpha test before the depth test: a cut-out fragment leaves what is behind it
+        rasterizeTriangle(t, rect, [&](int px, int py, float d) {
+          if (mask->keeps(t.primitive, originalBarycentrics(bins, id, t, px, py))) write(px, py, d);
+        });
     }
   }
   return passed;

@@ -161,8 +161,15 @@ struct TileTarget {
   size_t index(int x, int y) const { return size_t(y - rect.y0) * TileGrid::kTileSize + size_t(x - rect.x0); }
 };
 
-// Rasterizes one tile of `bins` into `target` with `state`; returns fragments that passed.
-uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& state, TileTarget& target);
+// Rasterizes one tile of `bins` into `target` with `state`; returns fragments that passed. With
+// `draws` (the list `bins` was set up from), the fragments of alpha-masked draws are tested first.
+uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& state, TileTarget& target,
+                       const std::vector<DrawItem>* draws = nullptr);
+
+// Perspective-correct barycentrics, in the original mesh triangle, of pixel (px, py)'s centre in
+// set-up triangle `t` (id `id` of `bins`): from the exact edge functions and 1/w, then through
+// the clipped vertices' own barycentrics.
+Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, const SetupTriangle& t, int px, int py);
 
 // A stencil-only pass over one tile: each fragment of `bins` runs the stencil test, then the
 // depth test against `depth` (the tile's visibility depth, not written), and applies the front or

@@ -58,12 +58,13 @@ void renderFace(ShadowMapFace& f, const std::vector<ShadowCaster>& casters, uint
     if (c.mesh->triangleCount() == 0) continue;
     // Both faces cast: a one-sided or open mesh still blocks light (culling would leak light
     // through the back of a single plane).
-    draws.push_back({c.mesh, clipFromRender * c.renderFromObject, i, true, mirrors(c.renderFromObject)});
+    draws.push_back({c.mesh, clipFromRender * c.renderFromObject, i, true, mirrors(c.renderFromObject), nullptr, c.alphaMask});
   }
   PassState state;
   state.cullBackFaces = false;
   SetupCounters counters;
   setupAndBinInto(draws, state, Viewport{f.resolution, f.resolution}, counters, bins);
+  const bool masked = std::any_of(draws.begin(), draws.end(), [](const DrawItem& d) { return d.alphaMask != nullptr; });
   // Not cleared here: every tile writes all of its texels (+∞ where nothing is), in parallel, so
   // the pages of a large map are first touched by the threads that fill them.
   f.distance.resize(size_t(f.resolution) * size_t(f.resolution));
@@ -79,7 +80,7 @@ void renderFace(ShadowMapFace& f, const std::vector<ShadowCaster>& casters, uint
         continue;
       }
       if (!vis) vis = std::make_unique<TileTarget>();
-      frags += rasterizeTile(bins, tile, state, *vis);
+      frags += rasterizeTile(bins, tile, state, *vis, masked ? &draws : nullptr);
       for (int y = r.y0; y < r.y1; ++y)
         shadowDistances(&vis->depth[vis->index(r.x0, y)], r.x1 - r.x0, f.orthographic, n, fa, &f.distance[size_t(y) * size_t(f.resolution) + size_t(r.x0)]);
     }

@@ -39,6 +39,7 @@ struct ShadowMap {
 struct ShadowCaster {
   const Mesh* mesh;
   Mat4 renderFromObject;
+  const AlphaMask* alphaMask = nullptr;  // an alpha-masked caster lets light through its cut-outs
 };
 
 // 1 (directional; spot up to an 85° cutoff) or 6 (point; wider spot).

@@ -242,6 +242,14 @@ Material importMaterial(const tinygltf::Material& gm, size_t i, const std::strin
   }
   if (gm.emissiveTexture.index >= 0)
     m.maps[kMapEmission] = textures.bind(gm.emissiveTexture.index, gm.emissiveTexture.texCoord, gm.emissiveTexture.extensions, true, name);
+  // Alpha: baseColorFactor.a × baseColorTexture.a × COLOR_0.a, tested against alphaCutoff. BLEND
+  // is drawn as MASK at 0.5 (warnUnsupported says so): no pass blends.
+  if (gm.alphaMode == "MASK" || gm.alphaMode == "BLEND") {
+    m.alphaMode = AlphaMode::Mask;
+    m.alpha = pbr.baseColorFactor.size() >= 4 ? std::clamp(finiteOr(pbr.baseColorFactor[3], 1.0), 0.0f, 1.0f) : 1.0f;
+    m.alphaCutoff = gm.alphaMode == "MASK" ? std::clamp(finiteOr(gm.alphaCutoff, 0.5), 0.0f, 1.0f) : 0.5f;
+    m.alphaMap = p.baseColor;
+  }
   return m;
 }
 
@@ -501,8 +509,8 @@ void warnUnsupported(const tinygltf::Model& model, const std::string& path, Scen
     const auto& m = model.materials[i];
     for (const auto& [name, value] : m.extensions)
       if (!isKnown(name)) scene.warnings.add(fmt::format("{}: materials[{}].extensions.{} is ignored (not implemented)", path, i, name));
-    if (m.alphaMode == "MASK" || m.alphaMode == "BLEND")
-      scene.warnings.add(fmt::format("{}: materials[{}].alphaMode \"{}\" is ignored: the surface is drawn opaque", path, i, m.alphaMode));
+    if (m.alphaMode == "BLEND")
+      scene.warnings.add(fmt::format("{}: materials[{}].alphaMode \"BLEND\" is drawn as MASK with alphaCutoff 0.5: Glint does not blend", path, i));
   }
   for (size_t i = 0; i < model.meshes.size(); ++i)
     for (size_t j = 0; j < model.meshes[i].primitives.size(); ++j)

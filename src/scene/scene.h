@@ -117,6 +117,10 @@ struct PbrTerms {
   TextureBinding baseColor, metallicRoughness, occlusion;
 };
 
+// Coverage: a surface is opaque, or alpha-tested — present where alpha ≥ alphaCutoff, cut out
+// elsewhere, in every pass that sees it (scene/alpha_mask.h). glTF's BLEND is drawn as MASK.
+enum class AlphaMode : uint8_t { Opaque, Mask };
+
 struct Material {
   std::string name;
   Rgb ambient{0.1f};
@@ -141,6 +145,12 @@ struct Material {
   float heightStrength = 1.0f;
   float heightEpsilon = 0.0f;
   PbrTerms pbr;  // glTF materials whose metallic-roughness varies per point
+  // alpha = alpha × the alpha map (its alpha channel; a one-channel image's value) × the vertex
+  // colour's alpha; glTF: baseColorFactor.a × baseColorTexture.a × COLOR_0.a.
+  AlphaMode alphaMode = AlphaMode::Opaque;
+  float alpha = 1.0f;
+  float alphaCutoff = 0.5f;
+  TextureBinding alphaMap;
 
   bool textured() const {
     for (const TextureBinding& b : maps)

@@ -359,6 +359,21 @@ class SceneParser {
     return factor;
   }
 
+  // "alpha": a number or {"texture", "factor", sampler…} (the texture's alpha channel, or a grey
+  // image's value); "alpha_mode": "opaque" | "mask"; "alpha_cutoff".
+  void parseAlpha(ObjectReader& r, Material& m) {
+    if (auto a = r.get("alpha"); a && a->isObject()) {
+      ObjectReader ar(*a);
+      m.alphaMap = parseBinding(ar, false);
+      m.alpha = static_cast<float>(ar.number("factor", 1.0, 0.0, 1.0));
+      ar.finish("a textured alpha (texture, factor, filter, wrap, transform, ...)");
+    } else {
+      m.alpha = static_cast<float>(r.number("alpha", 1.0, 0.0, 1.0));
+    }
+    m.alphaMode = r.choice("alpha_mode", {"opaque", "mask"}, "opaque") == "mask" ? AlphaMode::Mask : AlphaMode::Opaque;
+    m.alphaCutoff = static_cast<float>(r.number("alpha_cutoff", 0.5, 0.0, 1.0));
+  }
+
   Material parseMaterial(const std::string& name, const JsonNode& n) {
     ObjectReader r(n);
     Material m;
@@ -391,6 +406,7 @@ class SceneParser {
       hr.finish("a height map (texture, strength, epsilon, filter, wrap, transform, ...)");
     }
     if (m.normalMap.bound() && m.heightMap.bound()) n.fail("a material has either \"normal_map\" or \"height_map\", not both");
+    parseAlpha(r, m);
     parseReflection(r, m);
     r.finish("a material");
     return m;

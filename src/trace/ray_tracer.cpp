@@ -34,6 +34,19 @@ void errorCallback(void* user, RTCError code, const char* message) {
   *last = "Embree error " + std::to_string(static_cast<int>(code)) + ": " + (message ? message : "");
 }
 bool finite3(const Vec3& v) { return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z); }
+
+// Intersect and occlusion filter of a mesh some masked instance uses: a hit the instance's mask
+// cuts out is not a hit (valid = 0), so the ray goes on to what lies behind.
+void alphaFilter(const RTCFilterFunctionNArguments* args) {
+  const auto& masks = *static_cast<const std::vector<std::optional<AlphaMask>>*>(args->geometryUserPtr);
+  for (unsigned i = 0; i < args->N; ++i) {
+    if (args->valid[i] != -1) continue;
+    const unsigned instance = RTCHitN_instID(args->hit, args->N, i, 0);
+    if (instance >= masks.size() || !masks[instance]) continue;
+    const float u = RTCHitN_u(args->hit, args->N, i), v = RTCHitN_v(args->hit, args->N, i);
+    if (!masks[instance]->keeps(RTCHitN_primID(args->hit, args->N, i), Vec3(1.0f - u - v, u, v))) args->valid[i] = 0;
+  }
+}
 }  // namespace
 
 RayTracer::RayTracer(const Scene& scene, const View& view) {
@@ -44,8 +57,14 @@ RayTracer::RayTracer(const Scene& scene, const View& view) {
 
   // One Embree scene per mesh; geometry is copied into Embree's padded buffers.
   meshScenes_.assign(scene.meshes.size(), nullptr);
-  std::vector<char> used(scene.meshes.size(), 0);
+  std::vector<char> used(scene.meshes.size(), 0), masked(scene.meshes.size(), 0);
   for (const auto& inst : scene.instances) used[inst.mesh] = 1;
+  masks_.resize(scene.instances.size());
+  for (size_t i = 0; i < scene.instances.size(); ++i) {
+    const Instance& inst = scene.instances[i];
+    masks_[i] = alphaMaskOf(scene, scene.materials[inst.material], *scene.meshes[inst.mesh]);
+    if (masks_[i]) masked[inst.mesh] = 1;
+  }
   for (size_t m = 0; m < scene.meshes.size(); ++m) {
     const Mesh& mesh = *scene.meshes[m];
     if (!used[m] || mesh.triangleCount() == 0) continue;
@@ -57,6 +76,11 @@ RayTracer::RayTracer(const Scene& scene, const View& view) {
     if (!v || !ix) throw RenderError("Embree could not allocate geometry buffers: " + error_);
     std::memcpy(v, mesh.positions.data(), mesh.positions.size() * sizeof(Vec3));
     std::memcpy(ix, mesh.indices.data(), mesh.indices.size() * sizeof(uint32_t));
+    if (masked[m]) {
+      rtcSetGeometryUserData(g, &masks_);
+      rtcSetGeometryIntersectFilterFunction(g, alphaFilter);
+      rtcSetGeometryOccludedFilterFunction(g, alphaFilter);
+    }
     rtcCommitGeometry(g);
     rtcAttachGeometryByID(s, g, 0);
     rtcReleaseGeometry(g);

@@ -1,5 +1,6 @@
 // The ray-traced reference (Embree 3): an immutable BVH over every instance of the scene, in
-// render space, built only when the render plan needs rays. Meshes become Embree scenes shared
+// render space, built only when the render plan needs rays. Alpha-masked materials cut their
+// holes through filter functions (scene/alpha_mask.h), as the rasterizer does per fragment. Meshes become Embree scenes shared
 // by their instances (instancing is kept). Committed with RTC_SCENE_FLAG_ROBUST so that rays
 // along shared edges do not slip between triangles. Rays with a NaN/Inf origin or direction
 // are never traced: they count as unoccluded misses (callers count them).
@@ -9,7 +10,10 @@
 #include <string>
 #include <vector>
 
+#include <optional>
+
 #include "plan/view.h"
+#include "scene/alpha_mask.h"
 #include "scene/scene.h"
 
 namespace glint {
@@ -42,6 +46,9 @@ class RayTracer {
  private:
   RTCDevice device_ = nullptr;
   RTCScene top_ = nullptr;
+  // Per scene instance, its alpha mask (opaque: none): Embree's filter functions on the meshes of
+  // masked instances reject hits where the mask cuts the surface out, for every kind of ray.
+  std::vector<std::optional<AlphaMask>> masks_;
   std::vector<RTCScene> meshScenes_;
   double buildSeconds_ = 0.0;
   std::string error_;  // set by Embree's error callback
