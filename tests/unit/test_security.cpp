@@ -590,7 +590,7 @@ TEST(Security, HostileCorpusIsRefusedCleanly) {
       } else if (name.rfind("scene-", 0) == 0) {
         (void)loadLimited(e.path(), kGiB, false);
       } else {
-        continue;  // overrides-*: replayed by Parser.OverrideFuzzFindingsFailCleanly
+        continue;  // overrides-*: replayed by Parser.OverrideFuzzFindingsFailCleanly; seed-*: valid fuzz seeds
       }
     } catch (const InputError& err) {
       error = err.what();
