@@ -5,7 +5,7 @@
 
 #include <random>
 
-#include "app/renderer.h"
+#include "render/renderer.h"
 #include "compare/image_metrics.h"
 #include "raster/shadow_map.h"
 #include "scene/builtin_shapes.h"

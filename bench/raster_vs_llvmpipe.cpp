@@ -26,7 +26,7 @@
 #include <string>
 #include <vector>
 
-#include "app/renderer.h"
+#include "render/renderer.h"
 #include "bench_scene.h"
 #include "raster/shadow_map.h"
 #include "texture/texture_loader.h"

@@ -15,8 +15,9 @@
 #include <cstdio>
 #include <vector>
 
-#include "app/renderer.h"
+#include "render/renderer.h"
 #include "plan/render_plan.h"
+#include "technique/registry.h"
 #include "scene/scene_parser.h"
 #include "trace/ray_tracer.h"
 

@@ -20,7 +20,7 @@
 #include <string>
 #include <vector>
 
-#include "app/renderer.h"
+#include "render/renderer.h"
 #include "bench_scene.h"
 
 using namespace glint;

@@ -25,7 +25,6 @@ add_library(glint_core STATIC
   texture/image_cache.cpp
   texture/sampler.cpp
   texture/perlin.cpp
-  texture/lightmap.cpp
   texture/environment.cpp
   texture/environment_layout.cpp
   plan/render_plan.cpp
@@ -36,22 +35,32 @@ add_library(glint_core STATIC
   raster/shadow_volume.cpp
   raster/projective_shadow.cpp
   raster/screen_shadows.cpp
+  shading/lightmap.cpp
   shading/material_eval.cpp
   shading/surface_shader.cpp
   shading/shade_pass.cpp
   shading/shade_batch.cpp
   trace/ray_tracer.cpp
-  trace/primary_pass.cpp
+  technique/registry.cpp
+  technique/primary_pass.cpp
+  technique/raytraced_primary.cpp
+  technique/reflection_maps.cpp
+  technique/envmap_reflections.cpp
+  technique/shadow_map.cpp
+  technique/stencil_shadows.cpp
+  technique/projective_shadows.cpp
+  technique/lightmap_bake.cpp
+  technique/lightmap_shadows.cpp
+  technique/raytraced_shadows.cpp
+  technique/raytraced_reflections.cpp
+  render/renderer.cpp
+  render/tracer_cache.cpp
   film/film.cpp
   film/exr_writer.cpp
   compare/image_metrics.cpp
   compare/image_files.cpp
   compare/sweep.cpp
   compare/report_html.cpp
-  app/renderer.cpp
-  app/environment_pass.cpp
-  app/lightmap_pass.cpp
-  app/tracer_cache.cpp
   app/progress.cpp
   app/stats.cpp
 )

@@ -8,9 +8,9 @@
 #include <filesystem>
 #include <iostream>
 
-#include "app/lightmap_pass.h"
+#include "technique/lightmap_bake.h"
 #include "app/progress.h"
-#include "app/renderer.h"
+#include "render/renderer.h"
 #include "app/stats.h"
 #include "compare/image_files.h"
 #include "core/checked_math.h"

@@ -5,7 +5,7 @@
 #include <iostream>
 
 #include "app/commands.h"
-#include "app/lightmap_pass.h"
+#include "technique/lightmap_bake.h"
 #include "core/diagnostics.h"
 #include "core/interrupt.h"
 #include "texture/environment.h"

@@ -2,7 +2,7 @@
 #pragma once
 #include <nlohmann/json.hpp>
 
-#include "app/renderer.h"
+#include "render/renderer.h"
 
 namespace glint {
 nlohmann::json statsToJson(const RenderStats& stats, const std::vector<std::pair<std::string, double>>& outerPhases);

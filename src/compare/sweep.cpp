@@ -8,9 +8,9 @@
 #include <map>
 #include <nlohmann/json.hpp>
 
-#include "app/lightmap_pass.h"
-#include "app/renderer.h"
-#include "app/tracer_cache.h"
+#include "technique/lightmap_bake.h"
+#include "render/renderer.h"
+#include "render/tracer_cache.h"
 #include "compare/image_files.h"
 #include "compare/report_html.h"
 #include "core/checked_math.h"

@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-#include "plan/view.h"
+#include "scene/view.h"
 #include "raster/pass_state.h"
 #include "scene/scene.h"
 

@@ -44,15 +44,12 @@ ScreenShadows prepareScreenShadows(const Scene& scene, const View& view, const V
 }
 
 uint64_t resolveScreenShadows(const ScreenShadows& shadows, const TriangleBins& visibility, const std::vector<uint32_t>& drawInstance, int tile,
-                              const TileTarget& vis, ScreenShadowTile& out) {
+                              const TileTarget& vis, uint32_t* stencil, uint8_t* litSlots) {
   constexpr int kPixels = TileTarget::kPixels;
-  out.lit.resize(shadows.lights.size() * kPixels);
-  out.stencil.resize(kPixels);
   uint64_t fragments = 0;
   for (size_t s = 0; s < shadows.lights.size(); ++s) {
     const ScreenShadowLight& slot = shadows.lights[s];
-    uint32_t* stencil = out.stencil.data();
-    uint8_t* lit = out.lit.data() + s * kPixels;
+    uint8_t* lit = litSlots + s * kPixels;
     if (slot.technique == ShadowTechnique::Projective) {
       // Stencil 1 where the receiver is the visible surface; flattened occluders raise it to 2.
       for (int i = 0; i < kPixels; ++i) {

@@ -7,7 +7,7 @@
 #pragma once
 #include <vector>
 
-#include "plan/view.h"
+#include "scene/view.h"
 #include "raster/rasterizer.h"
 #include "raster/triangle_setup.h"
 #include "scene/scene.h"
@@ -34,15 +34,11 @@ struct ScreenShadows {
 // projective (`techniques`, per light) and sets them up against the view.
 ScreenShadows prepareScreenShadows(const Scene& scene, const View& view, const Viewport& viewport, const std::vector<ShadowTechnique>& techniques);
 
-// Per tile: lit[slot · kPixels + pixel] = 1 where the slot's light reaches the visible surface.
-struct ScreenShadowTile {
-  std::vector<uint8_t> lit;
-  std::vector<uint32_t> stencil;
-};
-
 // Runs every slot's stencil pass over `tile` against `vis` (its depth and triangle ids from
-// `visibility`, whose draws map to instances through `drawInstance`). Returns fragments drawn.
+// `visibility`, whose draws map to instances through `drawInstance`), writing
+// lit[slot · kPixels + pixel] = 1 where the slot's light reaches the visible surface; `stencil` is
+// kPixels of scratch. Returns fragments drawn.
 uint64_t resolveScreenShadows(const ScreenShadows& shadows, const TriangleBins& visibility, const std::vector<uint32_t>& drawInstance, int tile,
-                              const TileTarget& vis, ScreenShadowTile& out);
+                              const TileTarget& vis, uint32_t* stencil, uint8_t* lit);
 
 }  // namespace glint

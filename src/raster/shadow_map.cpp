@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "core/lanes.h"
-#include "plan/view.h"
+#include "scene/view.h"
 #include "raster/rasterizer.h"
 #include "raster/triangle_setup.h"
 

@@ -25,7 +25,7 @@
 #include <memory>
 #include <vector>
 
-#include "plan/view.h"
+#include "scene/view.h"
 #include "raster/pass_state.h"
 #include "raster/triangle_setup.h"
 #include "scene/scene.h"

@@ -8,7 +8,7 @@
 #include "shading/blinn_phong.h"
 #include "raster/shadow_map.h"
 #include "shading/material_eval.h"
-#include "texture/lightmap.h"
+#include "shading/lightmap.h"
 #include "trace/ray_tracer.h"
 
 namespace glint {

@@ -12,7 +12,7 @@
 
 #include <optional>
 
-#include "plan/view.h"
+#include "scene/view.h"
 #include "scene/alpha_mask.h"
 #include "scene/scene.h"
 

@@ -11,6 +11,7 @@
 
 #include "core/diagnostics.h"
 #include "plan/render_plan.h"
+#include "technique/registry.h"
 #include "scene/json_source.h"
 #include "scene/scene_parser.h"
 

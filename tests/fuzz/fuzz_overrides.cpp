@@ -5,6 +5,7 @@
 #include "core/diagnostics.h"
 #include "override_input.h"
 #include "plan/render_plan.h"
+#include "technique/registry.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {

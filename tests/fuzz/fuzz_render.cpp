@@ -9,7 +9,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "app/renderer.h"
+#include "render/renderer.h"
 #include "core/diagnostics.h"
 #include "scene_input.h"
 

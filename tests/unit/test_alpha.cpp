@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "plan/render_plan.h"
+#include "technique/registry.h"
 #include "scene/alpha_mask.h"
 #include "test_helpers.h"
 

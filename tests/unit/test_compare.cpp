@@ -8,7 +8,7 @@
 #include <fstream>
 #include <nlohmann/json.hpp>
 
-#include "app/tracer_cache.h"
+#include "render/tracer_cache.h"
 #include "compare/image_files.h"
 #include "compare/report_html.h"
 #include "compare/sweep.h"

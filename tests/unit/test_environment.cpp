@@ -15,7 +15,7 @@ extern "C" {
 #include <numbers>
 #include <random>
 
-#include "app/environment_pass.h"
+#include "technique/reflection_maps.h"
 #include "test_helpers.h"
 #include "texture/environment.h"
 #include "texture/environment_layout.h"

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "app/renderer.h"
+#include "render/renderer.h"
 #include "scene/scene_parser.h"
 
 namespace glint::test {

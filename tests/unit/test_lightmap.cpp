@@ -9,7 +9,7 @@
 
 #include "scene/builtin_shapes.h"
 #include "test_helpers.h"
-#include "texture/lightmap.h"
+#include "shading/lightmap.h"
 
 using namespace glint;
 using namespace glint::test;

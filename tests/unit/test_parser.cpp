@@ -7,6 +7,7 @@
 
 #include "../fuzz/override_input.h"
 #include "plan/render_plan.h"
+#include "technique/registry.h"
 #include "scene/transform_parser.h"
 #include "test_helpers.h"
 

@@ -10,7 +10,8 @@
 #include <random>
 
 #include "plan/render_plan.h"
-#include "plan/view.h"
+#include "technique/registry.h"
+#include "scene/view.h"
 #include "shading/shade_pass.h"
 #include "raster/clipper.h"
 #include "raster/fixed_point.h"

@@ -12,7 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "app/renderer.h"
+#include "plan/render_options.h"
+#include "plan/render_plan.h"
 #include "shading/surface_shader.h"
 
 namespace glint {

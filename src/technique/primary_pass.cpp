@@ -1,4 +1,4 @@
-#include "trace/primary_pass.h"
+#include "technique/primary_pass.h"
 
 namespace glint {
 

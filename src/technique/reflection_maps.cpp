@@ -1,4 +1,4 @@
-#include "app/environment_pass.h"
+#include "technique/reflection_maps.h"
 
 #include <map>
 #include <tuple>
@@ -25,7 +25,7 @@ DMat4 cameraAt(const DVec3& p, const Vec3& f, const Vec3& u, const Vec3& r) {
 }  // namespace
 
 EnvironmentMap renderProbe(const Scene& scene, const DVec3& position, const std::vector<char>& hidden, EnvLayout layout, int size,
-                           const RenderOptions& options) {
+                           const SceneRenderer& render) {
   Scene probe = scene;
   probe.film.width = probe.film.height = size;
   probe.film.depthAov = probe.film.normalAov = false;
@@ -41,15 +41,13 @@ EnvironmentMap renderProbe(const Scene& scene, const DVec3& position, const std:
   for (size_t i = 0; i < scene.instances.size(); ++i)
     if (!hidden[i]) probe.instances.push_back(scene.instances[i]);
   std::vector<ProbeFace> faces(6);
-  RenderOptions o = options;
-  o.progress = nullptr;
   for (int k = 0; k < 6; ++k) {
     ProbeFace& f = faces[size_t(k)];
     f.forward = kCubeFaceViews[k].forward;
     f.up = kCubeFaceViews[k].up;
     f.right = glm::cross(f.forward, f.up);
     probe.camera.worldFromCamera = cameraAt(position, f.forward, f.up, f.right);
-    f.film = renderScene(probe, o).film;
+    f.film = render(probe);
   }
   auto radiance = [&](const Vec3& d) {
     // The face of the major axis sees d within its 90° frustum: project and read bilinearly.
@@ -67,7 +65,7 @@ EnvironmentMap renderProbe(const Scene& scene, const DVec3& position, const std:
   return makeEnvironment(radiance, layout, size);
 }
 
-ReflectionMaps buildReflectionMaps(const Scene& scene, const RenderPlan& plan, const RenderOptions& options) {
+ReflectionMaps buildReflectionMaps(const Scene& scene, const RenderPlan& plan, const SceneRenderer& render) {
   ReflectionMaps out;
   out.perMaterial.assign(scene.materials.size(), nullptr);
   // One map per distinct request; materials asking for the same share it.
@@ -89,7 +87,7 @@ ReflectionMaps buildReflectionMaps(const Scene& scene, const RenderPlan& plan, c
         const Material& mk = scene.materials[scene.instances[k].material];
         hidden[k] = mk.reflection == ReflectionTechnique::EnvMap && mk.envmap.probe && mk.envmap.probePosition == e.probePosition;
       }
-      map = renderProbe(scene, e.probePosition, hidden, e.layout, e.size, options);
+      map = renderProbe(scene, e.probePosition, hidden, e.layout, e.size, render);
       ++out.probesRendered;
     } else {
       map = convertEnvironment(scene.environment, e.layout, e.size);

@@ -1,15 +1,18 @@
-// The driver: Scene → RenderPlan → passes → Film, with timings and counters for --stats.
-// Threads come from one oneTBB arena; the output does not depend on their number.
+// What a render is asked to do beyond the scene (threads, memory, caches shared across renders)
+// and what it reports (--stats): the types the render API, the techniques and their callers share.
 #pragma once
+#include <cstdint>
 #include <functional>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
 
-#include "film/film.h"
-#include "plan/render_plan.h"
+#include "plan/planned_pass.h"
 
 namespace glint {
+
+struct TechniqueEntry;  // plan/technique.h
 
 struct RenderOptions {
   int threads = 0;                                 // 0: all hardware threads
@@ -22,6 +25,7 @@ struct RenderOptions {
   struct TriangleBins* reuseBins = nullptr;        // storage for the visibility pass's bins kept across renders (repeated frames)
   const class LightmapMemory* lightmapsFrom = nullptr;  // light-map bakes of earlier renders (glint compare); null: none
   class LightmapMemory* lightmapsInto = nullptr;        // where this render keeps the bakes it makes; null: nowhere
+  const std::vector<TechniqueEntry>* techniques = nullptr;  // the technique table; null: the built-in one (technique/registry.h)
 };
 
 struct RenderStats {
@@ -38,21 +42,13 @@ struct RenderStats {
   bool bvhReused = false;  // the BVH came from RenderOptions::tracers, built by an earlier render
   std::vector<PlannedPass> passes;
   std::string rayTracing;
-  std::string techniques;  // RenderPlan::techniques
+  std::string techniques;  // RenderPlan::techniqueSummary
   double bvhSeconds = 0.0;
+  // Counters a technique reports under its own names (Technique::report), in --stats "counters".
+  std::map<std::string, uint64_t> counters;
 
   void addPhase(const std::string& name, double seconds) { phaseSeconds.emplace_back(name, seconds); }
   double phase(const std::string& name) const;
 };
-
-struct RenderResult {
-  Film film;
-  RenderStats stats;
-};
-
-RenderResult renderScene(const Scene& scene, const RenderOptions& options = {});
-// Renders into `film`, reusing its storage when it already has the scene's size and channels
-// (repeated frames then pay no page faults, as a GPU-style renderer reusing its framebuffer).
-RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& film);
 
 }  // namespace glint

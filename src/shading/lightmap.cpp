@@ -1,4 +1,4 @@
-#include "texture/lightmap.h"
+#include "shading/lightmap.h"
 
 #include <fmt/format.h>
 

@@ -9,7 +9,7 @@
 #include <mutex>
 #include <unordered_map>
 
-#include "plan/view.h"
+#include "scene/view.h"
 #include "trace/ray_tracer.h"
 
 namespace glint {

@@ -1,4 +1,4 @@
-#include "app/tracer_cache.h"
+#include "render/tracer_cache.h"
 
 #include "core/hash.h"
 

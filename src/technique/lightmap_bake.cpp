@@ -1,4 +1,4 @@
-#include "app/lightmap_pass.h"
+#include "technique/lightmap_bake.h"
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>

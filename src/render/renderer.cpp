@@ -1,0 +1,268 @@
+#include "render/renderer.h"
+
+#include "core/checked_math.h"
+
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
+#include <fmt/format.h>
+
+#include <atomic>
+#include <chrono>
+#include <memory>
+
+#include "core/memory.h"
+#include "raster/rasterizer.h"
+#include "raster/triangle_setup.h"
+#include "shading/shade_batch.h"
+#include "shading/shade_pass.h"
+#include "render/tracer_cache.h"
+#include "technique/frame.h"
+#include "technique/primary_pass.h"
+#include "technique/registry.h"
+#include "trace/ray_tracer.h"
+
+namespace glint {
+
+double RenderStats::phase(const std::string& name) const {
+  for (const auto& [n, s] : phaseSeconds)
+    if (n == name) return s;
+  return 0.0;
+}
+
+namespace {
+struct Stopwatch {
+  std::chrono::steady_clock::time_point start = std::chrono::steady_clock::now();
+  double lap() {
+    auto now = std::chrono::steady_clock::now();
+    double s = std::chrono::duration<double>(now - start).count();
+    start = now;
+    return s;
+  }
+};
+}  // namespace
+
+RenderResult renderScene(const Scene& scene, const RenderOptions& options) {
+  RenderResult result;
+  result.stats = renderInto(scene, options, result.film);
+  return result;
+}
+
+namespace {
+// Box filter of factor×factor blocks: the supersampled reference's pixel is the mean of its
+// samples (every channel, depth and normal included).
+void downsampleInto(const Film& big, int factor, const FilmSettings& settings, Film& film) {
+  film = Film(settings);
+  const float inv = 1.0f / float(factor * factor);
+  tbb::parallel_for(0, film.height, [&](int y) {
+    for (int x = 0; x < film.width; ++x) {
+      Rgb c(0.0f);
+      float z = 0.0f;
+      Vec3 n(0.0f);
+      for (int j = 0; j < factor; ++j)
+        for (int i = 0; i < factor; ++i) {
+          const size_t k = big.index(x * factor + i, y * factor + j);
+          c += big.color[k];
+          if (!big.depth.empty()) z += big.depth[k];
+          if (!big.normal.empty()) n += big.normal[k];
+        }
+      const size_t o = film.index(x, y);
+      film.color[o] = c * inv;
+      if (!film.depth.empty()) film.depth[o] = z * inv;
+      if (!film.normal.empty()) film.normal[o] = n * inv;
+    }
+  });
+}
+}  // namespace
+
+namespace {
+
+// The supersampled frame: rendered at n× the size, box-filtered down.
+RenderStats renderSupersampled(const Scene& scene, const RenderOptions& options, Film& film) {
+  const int n = scene.render.supersample;
+  Scene big = scene;
+  big.render.supersample = 1;
+  big.film.width *= n;
+  big.film.height *= n;
+  Film bigFilm;
+  RenderStats stats = renderInto(big, options, bigFilm);
+  Stopwatch sw;
+  int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+  tbb::task_arena(threads).execute([&] { downsampleInto(bigFilm, n, scene.film, film); });
+  film.nonFiniteRepaired = bigFilm.nonFiniteRepaired;
+  stats.addPhase("downsample", sw.lap());
+  return stats;
+}
+
+// What loading holds (decoded images, meshes) and what the frame will allocate, against the limit.
+void checkFrameMemory(const Scene& scene, const RenderPlan& plan, const RenderOptions& options) {
+  const uint64_t limit = options.maxMemoryBytes ? options.maxMemoryBytes : defaultMemoryLimit();
+  const uint64_t need = saturatingAdd(estimateFrameBytes(scene, plan), scene.loadedBytes);
+  if (limit && need > limit)
+    throw InputError(fmt::format("the render would need about {} ({}×{} film, {} triangles in view{}, {} loaded), more than the {} allowed (--max-memory)",
+                                 formatBytes(need), scene.film.width, scene.film.height, scene.triangleCount(), plan.needsRayTracing ? ", a BVH" : "",
+                                 formatBytes(scene.loadedBytes), formatBytes(limit)));
+}
+
+// The visibility pass's set-up: every drawn triangle through the vertex stage, clipped, snapped
+// and binned into the frame's tiles (none with ray-traced primaries: only the tile grid).
+void setupVisibility(const Scene& scene, const RenderPlan& plan, const RenderOptions& options, TriangleBins& bins, RenderStats& stats) {
+  if (plan.rayTracedPrimary) {
+    bins.grid = TileGrid(scene.film.width, scene.film.height);
+    stats.trianglesIn = scene.triangleCount();
+    return;
+  }
+  SetupCounters counters;
+  setupAndBinInto(plan.draws, plan.visibilityState, plan.viewport, counters, bins);
+  if (!options.reuseBins) bins.releaseScratch();  // a single render: not held through rasterization
+  stats.trianglesIn = counters.trianglesIn;
+  stats.frustumCulled = counters.frustumCulled;
+  stats.backfaceCulled = counters.backfaceCulled;
+  stats.degenerate = counters.degenerate;
+  stats.clipped = counters.clipped;
+  stats.trianglesSetup = counters.setup;
+}
+
+struct TileCounters {
+  std::atomic<uint64_t> rasterized{0}, shaded{0}, batched{0}, nonFinite{0}, shadowRays{0}, reflectionRays{0}, primaryRays{0}, tileStepFragments{0};
+  std::atomic<int> tilesDone{0};
+};
+
+// Rasterize and shade tile by tile: a tile's depth and ids are still in cache when its techniques'
+// tile steps (screen-space shadows) run and when it is shaded.
+void renderTiles(const RenderPlan& plan, const RenderOptions& options, const ShadeContext& shading, const TriangleBins& bins, const Frame& frame,
+                 const std::vector<const PreparedTechnique*>& tileSteps, Film& film, TileCounters& n) {
+  const int tiles = bins.grid.count();
+  tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& range) {
+    std::unique_ptr<TileTarget> vis;  // 32 KiB, reused for the tiles of this range
+    std::vector<uint32_t> stencil;
+    std::vector<uint8_t> lit;
+    for (int tile = range.begin(); tile != range.end(); ++tile) {
+      ShadeCounts c;
+      if (plan.rayTracedPrimary) {
+        c = tracePrimaryTile(shading, tileRect(bins.grid, tile), film);
+      } else if (bins.tileIsEmpty(tile)) {
+        fillBackground(shading, tileRect(bins.grid, tile), film);
+      } else {
+        if (!vis) {
+          vis = std::make_unique<TileTarget>();
+          stencil.resize(TileTarget::kPixels);
+          lit.resize(size_t(frame.screenSlots) * TileTarget::kPixels);
+        }
+        n.rasterized += rasterizeTile(bins, tile, plan.visibilityState, *vis, plan.alphaMasks.empty() ? nullptr : &plan.draws);
+        const TileStep step{bins, shading.drawInstance, tile, *vis, stencil.data(), lit.data()};
+        for (const PreparedTechnique* t : tileSteps) n.tileStepFragments += t->tileStep(step);
+        const uint8_t* litMasks = frame.screenSlots ? lit.data() : nullptr;
+        c = options.doubleShading ? shadeTileInDouble(shading, bins, *vis, film) : shadeTile(shading, bins, *vis, film, litMasks);
+      }
+      n.shaded += c.shaded;
+      n.batched += c.batched;
+      n.nonFinite += c.nonFinite;
+      n.shadowRays += c.rays.shadowRays;
+      n.reflectionRays += c.rays.reflectionRays;
+      n.primaryRays += c.rays.primaryRays;
+      int done = ++n.tilesDone;
+      if (options.progress) options.progress(static_cast<double>(done) / tiles);
+    }
+  });
+}
+
+// Each prepared technique's report: counters into the stats, details into its own passes.
+void reportTechniques(const RenderPlan& plan, const std::vector<std::unique_ptr<PreparedTechnique>>& prepared, RenderStats& stats) {
+  stats.passes = plan.passes;
+  for (size_t i = 0; i < plan.steps.size(); ++i) {
+    if (!prepared[i]) continue;
+    const PlanStep& step = plan.steps[i];
+    const auto first = stats.passes.begin() + std::ptrdiff_t(step.firstPass);
+    std::vector<PlannedPass> own(first, first + std::ptrdiff_t(step.passCount));
+    prepared[i]->report(stats, own);
+    std::copy(own.begin(), own.end(), first);
+  }
+}
+
+// One frame inside the render's arena: plan → BVH → visibility set-up → the plan's techniques
+// prepared in order → tiles → stats.
+void renderFrame(const Scene& scene, const RenderOptions& options, Film& film, RenderStats& stats) {
+  Stopwatch sw;
+  const RenderPlan plan = makeRenderPlan(scene, options.techniques ? *options.techniques : builtinTechniques());
+  stats.passes = plan.passes;
+  stats.rayTracing = plan.rayTracingReason;
+  stats.techniques = plan.techniqueSummary;
+  stats.instancesCulled = plan.instancesCulled;
+  stats.addPhase("plan", sw.lap());
+  checkFrameMemory(scene, plan, options);
+
+  // The BVH exists only when some pass traces rays; a sweep shares it between its renders.
+  auto makeTracer = [&]() {
+    bool built = true;
+    std::shared_ptr<const RayTracer> t = options.tracers ? options.tracers->get(scene, plan.view, built) : std::make_shared<const RayTracer>(scene, plan.view);
+    stats.embreeDeviceCreated = true;
+    if (built) stats.bvhSeconds = t->buildSeconds();
+    else stats.bvhReused = true;
+    stats.addPhase("bvh", sw.lap());
+    return t;
+  };
+  std::shared_ptr<const RayTracer> tracer;
+  if (plan.needsRayTracing) tracer = makeTracer();
+
+  TriangleBins ownBins;
+  TriangleBins& bins = options.reuseBins ? *options.reuseBins : ownBins;
+  setupVisibility(scene, plan, options, bins, stats);
+  if (!plan.rayTracedPrimary) stats.addPhase("setup+bin", sw.lap());
+
+  const size_t pixels = size_t(scene.film.width) * scene.film.height;
+  if (film.width != scene.film.width || film.height != scene.film.height || film.depth.size() != (scene.film.depthAov ? pixels : 0) ||
+      film.normal.size() != (scene.film.normalAov ? pixels : 0))
+    film = Film(scene.film);
+  ShadeContext shading = prepareShading(scene, plan, tracer.get());
+  shading.batchedShading = options.batchedShading;
+  stats.addPhase("allocate", sw.lap());
+
+  // The plan's techniques, in order: each binds its lookups into the shading context.
+  RenderOptions nested = options;
+  nested.progress = nullptr;
+  nested.reuseBins = nullptr;  // a probe's views must not overwrite this frame's bins
+  Frame frame{scene, plan, options, shading,
+              [&] { return tracer ? tracer : makeTracer(); },
+              [&](const Scene& s) { return renderScene(s, nested).film; },
+              [&](const std::string& name) { stats.addPhase(name, sw.lap()); }};
+  std::vector<std::unique_ptr<PreparedTechnique>> prepared;
+  std::vector<const PreparedTechnique*> tileSteps;
+  for (const PlanStep& step : plan.steps) {
+    prepared.push_back(step.technique->prepare(frame));
+    if (prepared.back() && prepared.back()->hasTileStep()) tileSteps.push_back(prepared.back().get());
+  }
+  decideMaterialShading(shading);  // the lookups are final: light maps, screen shadows
+
+  TileCounters n;
+  renderTiles(plan, options, shading, bins, frame, tileSteps, film, n);
+  stats.fragmentsRasterized = n.rasterized;
+  stats.stencilFragments = n.tileStepFragments;
+  stats.fragmentsShaded = n.shaded;
+  stats.fragmentsBatched = n.batched;
+  stats.nonFinitePixels = n.nonFinite;
+  stats.shadowRays = n.shadowRays;
+  stats.reflectionRays = n.reflectionRays;
+  stats.primaryRays = n.primaryRays;
+  film.nonFiniteRepaired = n.nonFinite;
+  stats.addPhase(plan.rayTracedPrimary ? "trace+shade" : "raster+shade", sw.lap());
+  reportTechniques(plan, prepared, stats);
+  // Handing the frame's set-up storage back to the system is not free (unmapping ~1 GiB at
+  // 10 M triangles): timed as its own phase so that the phases add up to the render.
+  prepared.clear();
+  ownBins = TriangleBins();
+  stats.addPhase("release", sw.lap());
+}
+
+}  // namespace
+
+RenderStats renderInto(const Scene& scene, const RenderOptions& options, Film& film) {
+  if (scene.render.supersample > 1) return renderSupersampled(scene, options, film);
+  RenderStats stats;
+  const int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
+  stats.threads = threads;
+  tbb::task_arena(threads).execute([&] { renderFrame(scene, options, film, stats); });
+  return stats;
+}
+
+}  // namespace glint
