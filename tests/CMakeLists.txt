@@ -38,6 +38,9 @@ gtest_discover_tests(glint_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVE
 # The schema is checked with a real JSON Schema validator (Debian's python3-jsonschema).
 add_test(NAME schema.validates_scenes_and_rejects_broken
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/schema_test.py ${PROJECT_SOURCE_DIR})
+# The stages of src/ include one way, and no function is over 100 lines (docs/ARCHITECTURE.md).
+add_test(NAME architecture.layers_and_function_length
+         COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/layers_test.py ${PROJECT_SOURCE_DIR}/src)
 add_test(NAME docs.format_md_is_generated_from_schema
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/gen_format_doc.py --check)
 add_test(NAME docs.format_md_lists_every_schema_key

@@ -87,72 +87,70 @@ std::vector<double> convolve(const std::vector<double>& img, int w, int h, const
 // The contrast sensitivity filters of FLIP §3.2 are, in the spatial domain, a sum of two
 // Gaussians per channel (flipMap builds them); exp(−π²(x²+y²)/b) is separable.
 
-}  // namespace
+// FLIP's opponent space (YyCxCz) of an sRGB image, per channel.
+std::array<std::vector<double>, 3> flipOpponent(const RgbImage& img) {
+  const size_t n = size_t(img.width) * img.height;
+  std::array<std::vector<double>, 3> ch;
+  for (auto& c : ch) c.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    Vec3d lin = {fromSrgb(img.rgb[3 * i]), fromSrgb(img.rgb[3 * i + 1]), fromSrgb(img.rgb[3 * i + 2])};
+    Vec3d o = xyzToYCxCz(linearRgbToXyz(lin));
+    for (int c = 0; c < 3; ++c) ch[c][i] = o[c];
+  }
+  return ch;
+}
 
-std::vector<float> flipMap(const RgbImage& test, const RgbImage& ref, double ppd) {
-  if (test.width != ref.width || test.height != ref.height) throw std::invalid_argument("FLIP: image sizes differ");
-  const int w = test.width, h = test.height;
+// Colour pipeline (§3.1–3.3): sRGB → linear → YyCxCz, filtered by the CSFs, → linear RGB
+// clamped → L*a*b* → Hunt.
+std::vector<Vec3d> flipFilteredLab(const RgbImage& img, double ppd) {
+  const int w = img.width, h = img.height;
   const size_t n = size_t(w) * h;
-  // Colour pipeline (§3.1–3.3): sRGB → linear → YyCxCz, filtered by the CSFs, → linear RGB
-  // clamped → L*a*b* → Hunt → HyAB.
-  auto opponent = [&](const RgbImage& img) {
-    std::array<std::vector<double>, 3> ch;
-    for (auto& c : ch) c.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-      Vec3d lin = {fromSrgb(img.rgb[3 * i]), fromSrgb(img.rgb[3 * i + 1]), fromSrgb(img.rgb[3 * i + 2])};
-      Vec3d o = xyzToYCxCz(linearRgbToXyz(lin));
-      for (int c = 0; c < 3; ++c) ch[c][i] = o[c];
+  auto ch = flipOpponent(img);
+  // (a1, b1, a2, b2) for the achromatic, red-green and blue-yellow channels.
+  const double p[3][4] = {{1.0, 0.0047, 0.0, 1e-5}, {1.0, 0.0053, 0.0, 1e-5}, {34.1, 0.04, 13.5, 0.025}};
+  for (int c = 0; c < 3; ++c) {
+    const double pi2 = std::numbers::pi * std::numbers::pi;
+    int radius = static_cast<int>(std::ceil(3.0 * std::sqrt(std::max(p[c][1], p[c][3]) / (2.0 * pi2)) * ppd));
+    // Build the 2D kernel as the two Gaussian terms, each separable, weights normalised jointly.
+    std::vector<double> k1(2 * radius + 1), k2(2 * radius + 1);
+    for (int i = -radius; i <= radius; ++i) {
+      double x = i / ppd;
+      k1[i + radius] = std::exp(-pi2 * x * x / p[c][1]);
+      k2[i + radius] = std::exp(-pi2 * x * x / p[c][3]);
     }
-    return ch;
-  };
-  auto filtered = [&](const RgbImage& img) {
-    auto ch = opponent(img);
-    // (a1, b1, a2, b2) for the achromatic, red-green and blue-yellow channels.
-    const double p[3][4] = {{1.0, 0.0047, 0.0, 1e-5}, {1.0, 0.0053, 0.0, 1e-5}, {34.1, 0.04, 13.5, 0.025}};
-    for (int c = 0; c < 3; ++c) {
-      const double pi2 = std::numbers::pi * std::numbers::pi;
-      int radius = static_cast<int>(std::ceil(3.0 * std::sqrt(std::max(p[c][1], p[c][3]) / (2.0 * pi2)) * ppd));
-      // Build the 2D kernel as the two Gaussian terms, each separable, weights normalised jointly.
-      std::vector<double> k1(2 * radius + 1), k2(2 * radius + 1);
-      for (int i = -radius; i <= radius; ++i) {
-        double x = i / ppd;
-        k1[i + radius] = std::exp(-pi2 * x * x / p[c][1]);
-        k2[i + radius] = std::exp(-pi2 * x * x / p[c][3]);
-      }
-      double s1 = 0, s2 = 0;
-      for (double a : k1) for (double b : k1) s1 += a * b;
-      for (double a : k2) for (double b : k2) s2 += a * b;
-      double w1 = p[c][0] * (std::numbers::pi / p[c][1]) * s1, w2 = p[c][2] * (std::numbers::pi / p[c][3]) * s2;
-      std::vector<double> t1 = convolve(convolve(ch[c], w, h, k1, true), w, h, k1, false);
-      std::vector<double> out(n);
-      if (w2 > 0.0) {
-        std::vector<double> t2 = convolve(convolve(ch[c], w, h, k2, true), w, h, k2, false);
-        for (size_t i = 0; i < n; ++i) out[i] = (w1 * t1[i] / s1 + w2 * t2[i] / s2) / (w1 + w2);
-      } else {
-        for (size_t i = 0; i < n; ++i) out[i] = t1[i] / s1;
-      }
-      ch[c] = out;
+    double s1 = 0, s2 = 0;
+    for (double a : k1) for (double b : k1) s1 += a * b;
+    for (double a : k2) for (double b : k2) s2 += a * b;
+    double w1 = p[c][0] * (std::numbers::pi / p[c][1]) * s1, w2 = p[c][2] * (std::numbers::pi / p[c][3]) * s2;
+    std::vector<double> t1 = convolve(convolve(ch[c], w, h, k1, true), w, h, k1, false);
+    std::vector<double> out(n);
+    if (w2 > 0.0) {
+      std::vector<double> t2 = convolve(convolve(ch[c], w, h, k2, true), w, h, k2, false);
+      for (size_t i = 0; i < n; ++i) out[i] = (w1 * t1[i] / s1 + w2 * t2[i] / s2) / (w1 + w2);
+    } else {
+      for (size_t i = 0; i < n; ++i) out[i] = t1[i] / s1;
     }
-    std::vector<Vec3d> lab(n);
-    for (size_t i = 0; i < n; ++i) {
-      Vec3d rgb = xyzToLinearRgb(yCxCzToXyz({ch[0][i], ch[1][i], ch[2][i]}));
-      for (double& v : rgb) v = std::clamp(v, 0.0, 1.0);
-      lab[i] = hunt(labFromLinearRgb(rgb));
-    }
-    return lab;
-  };
-  std::vector<Vec3d> labT = filtered(test), labR = filtered(ref);
-  const double qc = 0.7, pc = 0.4, pt = 0.95;
-  const double cmax = std::pow(hyab(hunt(labFromLinearRgb({0, 1, 0})), hunt(labFromLinearRgb({0, 0, 1}))), qc);
+    ch[c] = out;
+  }
+  std::vector<Vec3d> lab(n);
+  for (size_t i = 0; i < n; ++i) {
+    Vec3d rgb = xyzToLinearRgb(yCxCzToXyz({ch[0][i], ch[1][i], ch[2][i]}));
+    for (double& v : rgb) v = std::clamp(v, 0.0, 1.0);
+    lab[i] = hunt(labFromLinearRgb(rgb));
+  }
+  return lab;
+}
 
-  // Feature pipeline (§3.4): edges and points of the achromatic channel, normalised to [0, 1],
-  // with Gaussian first and second derivatives of σ = 0.5·0.082°·ppd.
-  auto luminance = [&](const RgbImage& img) {
-    std::vector<double> y(n);
-    auto ch = opponent(img);
+// Feature pipeline (§3.4): edges and points of the achromatic channel, normalised to [0, 1],
+// with Gaussian first and second derivatives of σ = 0.5·0.082°·ppd.
+void flipFeatures(const RgbImage& img, double ppd, std::vector<double>& edges, std::vector<double>& points) {
+  const int w = img.width, h = img.height;
+  const size_t n = size_t(w) * h;
+  std::vector<double> y(n);
+  {
+    auto ch = flipOpponent(img);
     for (size_t i = 0; i < n; ++i) y[i] = (ch[0][i] + 16.0) / 116.0;
-    return y;
-  };
+  }
   const double sigma = 0.5 * 0.082 * ppd;
   const int fr = static_cast<int>(std::ceil(3.0 * sigma));
   std::vector<double> g(2 * fr + 1), d1(2 * fr + 1), d2(2 * fr + 1);
@@ -172,21 +170,29 @@ std::vector<float> flipMap(const RgbImage& test, const RgbImage& ref, double ppd
   normalise(d1, true);
   // The second derivative kernel: subtract its mean, then scale positive and negative parts.
   { double m = 0; for (double v : d2) m += v; m /= d2.size(); for (double& v : d2) v -= m; normalise(d2, true); }
-  auto features = [&](const std::vector<double>& y, std::vector<double>& edges, std::vector<double>& points) {
-    std::vector<double> ex = convolve(convolve(y, w, h, d1, true), w, h, g, false);
-    std::vector<double> ey = convolve(convolve(y, w, h, g, true), w, h, d1, false);
-    std::vector<double> px = convolve(convolve(y, w, h, d2, true), w, h, g, false);
-    std::vector<double> py = convolve(convolve(y, w, h, g, true), w, h, d2, false);
-    edges.resize(n);
-    points.resize(n);
-    for (size_t i = 0; i < n; ++i) {
-      edges[i] = std::hypot(ex[i], ey[i]);
-      points[i] = std::hypot(px[i], py[i]);
-    }
-  };
+  std::vector<double> ex = convolve(convolve(y, w, h, d1, true), w, h, g, false);
+  std::vector<double> ey = convolve(convolve(y, w, h, g, true), w, h, d1, false);
+  std::vector<double> px = convolve(convolve(y, w, h, d2, true), w, h, g, false);
+  std::vector<double> py = convolve(convolve(y, w, h, g, true), w, h, d2, false);
+  edges.resize(n);
+  points.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    edges[i] = std::hypot(ex[i], ey[i]);
+    points[i] = std::hypot(px[i], py[i]);
+  }
+}
+
+}  // namespace
+
+std::vector<float> flipMap(const RgbImage& test, const RgbImage& ref, double ppd) {
+  if (test.width != ref.width || test.height != ref.height) throw std::invalid_argument("FLIP: image sizes differ");
+  const size_t n = size_t(test.width) * test.height;
+  std::vector<Vec3d> labT = flipFilteredLab(test, ppd), labR = flipFilteredLab(ref, ppd);
+  const double qc = 0.7, pc = 0.4, pt = 0.95;
+  const double cmax = std::pow(hyab(hunt(labFromLinearRgb({0, 1, 0})), hunt(labFromLinearRgb({0, 0, 1}))), qc);
   std::vector<double> eT, pT, eR, pR;
-  features(luminance(test), eT, pT);
-  features(luminance(ref), eR, pR);
+  flipFeatures(test, ppd, eT, pT);
+  flipFeatures(ref, ppd, eR, pR);
 
   std::vector<float> out(n);
   for (size_t i = 0; i < n; ++i) {

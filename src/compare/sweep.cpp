@@ -128,23 +128,17 @@ RgbImage imageOf(const Film& f) {
 
 }  // namespace
 
-SweepResult runSweep(const SweepOptions& opt) {
-  ParseOptions baseOptions;
-  baseOptions.maxMemoryBytes = opt.maxMemoryBytes;
-  Scene base = loadScene(opt.scenePath, baseOptions);
-  auto vary = opt.vary.empty() ? base.compare.vary : opt.vary;
-  if (vary.empty()) throw InputError(opt.scenePath + ": nothing to compare: give --vary KEY=V1,V2,… or a \"compare\" block in the scene");
-  SweepResult res;
-  res.repeat = opt.repeat > 0 ? opt.repeat : base.compare.repeat;
-  res.threshold = opt.threshold >= 0 ? opt.threshold : base.compare.threshold;
-  fs::create_directories(opt.outDir);
+namespace {
 
-  // The cartesian product; every variant is parsed (and so validated) before anything renders. Its
-  // size is counted first (checked: 10⁴ × 10⁴ values would be 10⁸ variants, gigabytes of labels).
+using Combination = std::vector<std::pair<std::string, std::string>>;
+
+// The cartesian product of the varied keys' values; its size is counted first (checked: 10⁴ × 10⁴
+// values would be 10⁸ variants, gigabytes of labels).
+std::vector<Combination> variantProduct(const std::string& scenePath, const std::vector<std::pair<std::string, std::vector<std::string>>>& vary) {
   uint64_t variants = 1;
   for (const auto& [key, values] : vary) variants = saturatingMul(variants, values.size());
   if (variants > kMaxSweepVariants)
-    throw InputError(fmt::format("{}: the sweep is {} variants ({}); Glint runs at most {} in one compare: split it", opt.scenePath,
+    throw InputError(fmt::format("{}: the sweep is {} variants ({}); Glint runs at most {} in one compare: split it", scenePath,
                                  variants == UINT64_MAX ? std::string("more than 2^64") : std::to_string(variants),
                                  [&] { std::string d; for (const auto& [k, v] : vary) d += (d.empty() ? "" : " × ") + std::to_string(v.size()) + " " + k; return d; }(),
                                  kMaxSweepVariants));
@@ -159,15 +153,75 @@ SweepResult runSweep(const SweepOptions& opt) {
       }
     combos = next;
   }
-  // Nothing the sweep writes may be one of the files the scene was read from (`-o .` beside a
-  // scene called results.json).
+  return combos;
+}
+
+// Nothing the sweep writes may be one of the files the scene was read from (`-o .` beside a
+// scene called results.json).
+void refuseSweepOutputsOverInputs(const std::string& outDir, size_t variants, const std::vector<FileIdentity>& inputs) {
   std::vector<PlannedOutput> outputs;
   for (const char* name : {"results.csv", "results.json", "report.html", "reference.exr", "reference.png"})
-    outputs.push_back({(fs::path(opt.outDir) / name).string(), "the sweep's output"});
-  for (size_t i = 0; i < combos.size(); ++i)
+    outputs.push_back({(fs::path(outDir) / name).string(), "the sweep's output"});
+  for (size_t i = 0; i < variants; ++i)
     for (const char* suffix : {".exr", ".png", "-flip.png"})
-      outputs.push_back({(fs::path(opt.outDir) / fmt::format("variant-{:02}{}", i, suffix)).string(), "the sweep's output"});
-  refuseOutputsOverInputs(outputs, base.inputFiles);
+      outputs.push_back({(fs::path(outDir) / fmt::format("variant-{:02}{}", i, suffix)).string(), "the sweep's output"});
+  refuseOutputsOverInputs(outputs, inputs);
+}
+
+// RFC 4180: a quoted field doubles its quotes (labels hold JSON values such as {"technique": …}).
+std::string csvField(const std::string& f) {
+  std::string q = "\"";
+  for (char ch : f) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+  return q + "\"";
+}
+
+// results.csv, results.json and report.html in the output folder.
+void writeSweepResults(const SweepOptions& opt, const SweepResult& res) {
+  std::string csv = "variant,seconds,rmse,psnr_db,relmse,max_abs,percent_above,flip,ssim,pareto\n";
+  nlohmann::ordered_json j;
+  j["scene"] = opt.scenePath;
+  j["reference"] = {{"exr", res.referenceExr}, {"seconds", res.referenceSeconds}};
+  j["repeat"] = res.repeat;
+  j["threshold"] = res.threshold;
+  j["relmse_epsilon"] = kRelMseEpsilon;
+  j["shared"] = {{"images_decoded", res.imagesDecoded}, {"image_loads_shared", res.imageLoadsShared}, {"gltf_files_read", res.modelsRead},
+               {"gltf_loads_shared", res.modelLoadsShared}, {"lightmap_bakes_shared", res.lightmapBakesShared}};
+  j["variants"] = nlohmann::ordered_json::array();
+  for (const auto& v : res.variants) {
+    const auto& e = v.errors;
+    csv += fmt::format("{},{:.6f},{:.6g},{:.3f},{:.6g},{:.6g},{:.4f},{:.6f},{:.6f},{}\n", csvField(v.label), v.seconds, e.rmse, e.psnr, e.relMse, e.maxAbs,
+                       e.percentAbove, e.flip, e.ssim, v.pareto ? 1 : 0);
+    nlohmann::ordered_json phases = nlohmann::ordered_json::object();
+    for (const auto& [n, s] : v.phases) phases[n] = s;
+    nlohmann::ordered_json ov = nlohmann::ordered_json::object();
+    for (const auto& [k, val] : v.overrides) ov[k] = val;
+    j["variants"].push_back({{"label", v.label}, {"overrides", ov}, {"seconds", v.seconds}, {"phases", phases},
+                             {"rmse", e.rmse}, {"psnr_db", e.psnr}, {"relmse", e.relMse}, {"max_abs", e.maxAbs},
+                             {"percent_above", e.percentAbove}, {"flip", e.flip}, {"ssim", e.ssim}, {"pareto", v.pareto},
+                             {"exr", v.exr}, {"heatmap", v.heatmap}, {"lightmaps_shared", v.lightmapsShared}});
+  }
+  auto writeText = [&](const std::string& name, const std::string& text) { writeTextFile((fs::path(opt.outDir) / name).string(), text); };
+  writeText("results.csv", csv);
+  writeText("results.json", j.dump(2) + "\n");
+  writeText("report.html", reportHtml(opt.scenePath, res, opt.outDir));
+}
+
+}  // namespace
+
+SweepResult runSweep(const SweepOptions& opt) {
+  ParseOptions baseOptions;
+  baseOptions.maxMemoryBytes = opt.maxMemoryBytes;
+  Scene base = loadScene(opt.scenePath, baseOptions);
+  auto vary = opt.vary.empty() ? base.compare.vary : opt.vary;
+  if (vary.empty()) throw InputError(opt.scenePath + ": nothing to compare: give --vary KEY=V1,V2,… or a \"compare\" block in the scene");
+  SweepResult res;
+  res.repeat = opt.repeat > 0 ? opt.repeat : base.compare.repeat;
+  res.threshold = opt.threshold >= 0 ? opt.threshold : base.compare.threshold;
+  fs::create_directories(opt.outDir);
+
+  // Every variant is parsed (and so validated) before anything renders.
+  const std::vector<Combination> combos = variantProduct(opt.scenePath, vary);
+  refuseSweepOutputsOverInputs(opt.outDir, combos.size(), base.inputFiles);
   // Image and glTF files are read once for the whole sweep: every variant reads the same texels
   // and meshes.
   ImageCache images;
@@ -224,40 +278,7 @@ SweepResult runSweep(const SweepOptions& opt) {
   }
   markPareto(res.variants);
 
-  // results.csv and results.json
-  std::string csv = "variant,seconds,rmse,psnr_db,relmse,max_abs,percent_above,flip,ssim,pareto\n";
-  nlohmann::ordered_json j;
-  j["scene"] = opt.scenePath;
-  j["reference"] = {{"exr", res.referenceExr}, {"seconds", res.referenceSeconds}};
-  j["repeat"] = res.repeat;
-  j["threshold"] = res.threshold;
-  j["relmse_epsilon"] = kRelMseEpsilon;
-  j["shared"] = {{"images_decoded", res.imagesDecoded}, {"image_loads_shared", res.imageLoadsShared}, {"gltf_files_read", res.modelsRead},
-               {"gltf_loads_shared", res.modelLoadsShared}, {"lightmap_bakes_shared", res.lightmapBakesShared}};
-  j["variants"] = nlohmann::ordered_json::array();
-  // RFC 4180: a quoted field doubles its quotes (labels hold JSON values such as {"technique": …}).
-  auto csvField = [](const std::string& f) {
-    std::string q = "\"";
-    for (char ch : f) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
-    return q + "\"";
-  };
-  for (const auto& v : res.variants) {
-    const auto& e = v.errors;
-    csv += fmt::format("{},{:.6f},{:.6g},{:.3f},{:.6g},{:.6g},{:.4f},{:.6f},{:.6f},{}\n", csvField(v.label), v.seconds, e.rmse, e.psnr, e.relMse, e.maxAbs,
-                       e.percentAbove, e.flip, e.ssim, v.pareto ? 1 : 0);
-    nlohmann::ordered_json phases = nlohmann::ordered_json::object();
-    for (const auto& [n, s] : v.phases) phases[n] = s;
-    nlohmann::ordered_json ov = nlohmann::ordered_json::object();
-    for (const auto& [k, val] : v.overrides) ov[k] = val;
-    j["variants"].push_back({{"label", v.label}, {"overrides", ov}, {"seconds", v.seconds}, {"phases", phases},
-                             {"rmse", e.rmse}, {"psnr_db", e.psnr}, {"relmse", e.relMse}, {"max_abs", e.maxAbs},
-                             {"percent_above", e.percentAbove}, {"flip", e.flip}, {"ssim", e.ssim}, {"pareto", v.pareto},
-                             {"exr", v.exr}, {"heatmap", v.heatmap}, {"lightmaps_shared", v.lightmapsShared}});
-  }
-  auto writeText = [&](const std::string& name, const std::string& text) { writeTextFile((fs::path(opt.outDir) / name).string(), text); };
-  writeText("results.csv", csv);
-  writeText("results.json", j.dump(2) + "\n");
-  writeText("report.html", reportHtml(opt.scenePath, res, opt.outDir));
+  writeSweepResults(opt, res);
   return res;
 }
 

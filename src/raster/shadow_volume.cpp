@@ -92,9 +92,88 @@ bool cameraMayBeShadowed(const Light& light, const Vec3& lightPosition, const Bo
   return true;
 }
 
+// The volume of instance `i` (its mesh and welded adjacency) for `light`: near and far caps of
+// the triangles whose shadow it bounds, and the sides extruded from their silhouette edges.
+// Counts open casters and silhouette edges into `out`.
+std::unique_ptr<ShadowVolumeMesh> instanceVolume(const Instance& inst, uint32_t i, const Mesh& mesh, const MeshAdjacency& adj, const Light& light,
+                                                 ShadowVolumes& out) {
+  const bool directional = light.type == LightType::Directional;
+  // The light in object space: a point, or the direction light travels.
+  const DMat4 objectFromWorld = glm::inverse(inst.worldFromObject);
+  const Vec3 lightObject = directional ? Vec3(glm::normalize(DMat3(objectFromWorld) * DVec3(light.direction))) : Vec3(objectFromWorld * DVec4(light.position, 1.0));
+  auto extruded = [&](const Vec3& p) { return directional ? lightObject : p - lightObject; };  // w = 0
+
+  auto volume = std::make_unique<ShadowVolumeMesh>();
+  ShadowVolumeMesh& vol = *volume;
+  vol.instance = i;
+  Mesh& vm = vol.mesh;
+  vm.name = mesh.name + " (shadow volume)";
+  // Finite vertices are copied verbatim (the near caps must transform bit-identically), and
+  // each gets an extruded twin at infinity.
+  vm.positions = mesh.positions;
+  vol.w.assign(mesh.positions.size(), 1.0f);
+  const uint32_t n = static_cast<uint32_t>(mesh.positions.size());
+  if (!directional) {
+    for (uint32_t v = 0; v < n; ++v) { vm.positions.push_back(extruded(mesh.positions[v])); vol.w.push_back(0.0f); }
+  } else {
+    vm.positions.push_back(lightObject);
+    vol.w.push_back(0.0f);
+  }
+  auto atInfinity = [&](uint32_t v) { return directional ? n : n + v; };
+
+  // The set S of oriented triangles whose region behind them (from the light) is in shadow.
+  // A closed mesh with the light outside: its light-facing triangles (a point on the dark side
+  // is then inside the volume, as a shadow ray from it finds the mesh). With the light inside
+  // (winding number 1), the light-facing set misses the first crossing: use the light-averted
+  // triangles, turned towards the light.
+  const bool closed = adj.closed;
+  const bool lightInside = closed && !directional && windingNumber(mesh, lightObject) > 0.5;
+  if (!closed) ++out.openCasters;
+  std::unordered_map<uint64_t, int> net;  // welded edge → net directed multiplicity (a<b positive)
+  std::unordered_map<uint64_t, std::pair<uint32_t, uint32_t>> representative;
+  for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+    uint32_t v[3] = {mesh.indices[t], mesh.indices[t + 1], mesh.indices[t + 2]};
+    uint32_t w[3] = {adj.weld[v[0]], adj.weld[v[1]], adj.weld[v[2]]};
+    if (w[0] == w[1] || w[1] == w[2] || w[2] == w[0]) continue;
+    const Vec3 &a = mesh.positions[v[0]], &b = mesh.positions[v[1]], &c = mesh.positions[v[2]];
+    const DVec3 nrm = glm::cross(DVec3(b) - DVec3(a), DVec3(c) - DVec3(a));
+    const DVec3 toLight = directional ? -DVec3(lightObject) : DVec3(lightObject) - DVec3(a);
+    const double facing = glm::dot(nrm, toLight);
+    if (closed && !lightInside && !(facing > 0.0)) continue;  // closed: only the light-facing triangles
+    if (closed && lightInside && !(facing < 0.0)) continue;   // … or only the averted ones
+    if (!closed && facing == 0.0) continue;   // edge-on to the light: casts nothing
+    if (facing < 0.0) { std::swap(v[1], v[2]); std::swap(w[1], w[2]); }  // turned to face the light
+    // Near cap, and the far cap reversed at infinity.
+    vm.indices.insert(vm.indices.end(), {v[0], v[1], v[2]});
+    if (!directional) vm.indices.insert(vm.indices.end(), {atInfinity(v[0]), atInfinity(v[2]), atInfinity(v[1])});
+    for (int k = 0; k < 3; ++k) {
+      const uint64_t key = edgeKey(w[k], w[(k + 1) % 3]);
+      net[key] += w[k] < w[(k + 1) % 3] ? 1 : -1;
+      auto& rep = representative[key];
+      if (w[k] < w[(k + 1) % 3]) rep = {v[k], v[(k + 1) % 3]};
+      else rep = {v[(k + 1) % 3], v[k]};
+    }
+  }
+  // Sides: each edge of S not cancelled by an oppositely directed neighbour, extruded. For an
+  // edge a→b of S the outward side is (b, a, a∞), (b, a∞, b∞).
+  for (const auto& [key, count] : net) {
+    if (count == 0) continue;
+    auto [lo, hi] = representative[key];
+    uint32_t a = count > 0 ? lo : hi, b = count > 0 ? hi : lo;
+    for (int k = 0; k < std::abs(count); ++k) {
+      ++out.silhouetteEdges;
+      if (directional) {
+        vm.indices.insert(vm.indices.end(), {b, a, atInfinity(a)});
+      } else {
+        vm.indices.insert(vm.indices.end(), {b, a, atInfinity(a), b, atInfinity(a), atInfinity(b)});
+      }
+    }
+  }
+  return volume;
+}
+
 ShadowVolumes buildShadowVolumes(const Scene& scene, const View& view, const Light& light, const std::vector<MeshAdjacency>& adjacency) {
   ShadowVolumes out;
-  const bool directional = light.type == LightType::Directional;
   const Vec3 lightRender = Vec3(view.renderFromWorld * DVec4(light.position, 1.0));
   const Camera& cam = scene.camera;
   const float aspect = float(scene.film.width) / float(scene.film.height);
@@ -108,77 +187,8 @@ ShadowVolumes buildShadowVolumes(const Scene& scene, const View& view, const Lig
     const Mesh& mesh = *scene.meshes[inst.mesh];
     const MeshAdjacency& adj = adjacency[inst.mesh];
     if (mesh.triangleCount() == 0) continue;
-    // The light in object space: a point, or the direction light travels.
-    const DMat4 objectFromWorld = glm::inverse(inst.worldFromObject);
-    const Vec3 lightObject = directional ? Vec3(glm::normalize(DMat3(objectFromWorld) * DVec3(light.direction))) : Vec3(objectFromWorld * DVec4(light.position, 1.0));
-    auto extruded = [&](const Vec3& p) { return directional ? lightObject : p - lightObject; };  // w = 0
-
-    auto volume = std::make_unique<ShadowVolumeMesh>();
-    ShadowVolumeMesh& vol = *volume;
-    vol.instance = i;
-    Mesh& vm = vol.mesh;
-    vm.name = mesh.name + " (shadow volume)";
-    // Finite vertices are copied verbatim (the near caps must transform bit-identically), and
-    // each gets an extruded twin at infinity.
-    vm.positions = mesh.positions;
-    vol.w.assign(mesh.positions.size(), 1.0f);
-    const uint32_t n = static_cast<uint32_t>(mesh.positions.size());
-    if (!directional) {
-      for (uint32_t v = 0; v < n; ++v) { vm.positions.push_back(extruded(mesh.positions[v])); vol.w.push_back(0.0f); }
-    } else {
-      vm.positions.push_back(lightObject);
-      vol.w.push_back(0.0f);
-    }
-    auto atInfinity = [&](uint32_t v) { return directional ? n : n + v; };
-
-    // The set S of oriented triangles whose region behind them (from the light) is in shadow.
-    // A closed mesh with the light outside: its light-facing triangles (a point on the dark side
-    // is then inside the volume, as a shadow ray from it finds the mesh). With the light inside
-    // (winding number 1), the light-facing set misses the first crossing: use the light-averted
-    // triangles, turned towards the light.
-    const bool closed = adj.closed;
-    const bool lightInside = closed && !directional && windingNumber(mesh, lightObject) > 0.5;
-    if (!closed) ++out.openCasters;
-    std::unordered_map<uint64_t, int> net;  // welded edge → net directed multiplicity (a<b positive)
-    std::unordered_map<uint64_t, std::pair<uint32_t, uint32_t>> representative;
-    for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-      uint32_t v[3] = {mesh.indices[t], mesh.indices[t + 1], mesh.indices[t + 2]};
-      uint32_t w[3] = {adj.weld[v[0]], adj.weld[v[1]], adj.weld[v[2]]};
-      if (w[0] == w[1] || w[1] == w[2] || w[2] == w[0]) continue;
-      const Vec3 &a = mesh.positions[v[0]], &b = mesh.positions[v[1]], &c = mesh.positions[v[2]];
-      const DVec3 nrm = glm::cross(DVec3(b) - DVec3(a), DVec3(c) - DVec3(a));
-      const DVec3 toLight = directional ? -DVec3(lightObject) : DVec3(lightObject) - DVec3(a);
-      const double facing = glm::dot(nrm, toLight);
-      if (closed && !lightInside && !(facing > 0.0)) continue;  // closed: only the light-facing triangles
-      if (closed && lightInside && !(facing < 0.0)) continue;   // … or only the averted ones
-      if (!closed && facing == 0.0) continue;   // edge-on to the light: casts nothing
-      if (facing < 0.0) { std::swap(v[1], v[2]); std::swap(w[1], w[2]); }  // turned to face the light
-      // Near cap, and the far cap reversed at infinity.
-      vm.indices.insert(vm.indices.end(), {v[0], v[1], v[2]});
-      if (!directional) vm.indices.insert(vm.indices.end(), {atInfinity(v[0]), atInfinity(v[2]), atInfinity(v[1])});
-      for (int k = 0; k < 3; ++k) {
-        const uint64_t key = edgeKey(w[k], w[(k + 1) % 3]);
-        net[key] += w[k] < w[(k + 1) % 3] ? 1 : -1;
-        auto& rep = representative[key];
-        if (w[k] < w[(k + 1) % 3]) rep = {v[k], v[(k + 1) % 3]};
-        else rep = {v[(k + 1) % 3], v[k]};
-      }
-    }
-    // Sides: each edge of S not cancelled by an oppositely directed neighbour, extruded. For an
-    // edge a→b of S the outward side is (b, a, a∞), (b, a∞, b∞).
-    for (const auto& [key, count] : net) {
-      if (count == 0) continue;
-      auto [lo, hi] = representative[key];
-      uint32_t a = count > 0 ? lo : hi, b = count > 0 ? hi : lo;
-      for (int k = 0; k < std::abs(count); ++k) {
-        ++out.silhouetteEdges;
-        if (directional) {
-          vm.indices.insert(vm.indices.end(), {b, a, atInfinity(a)});
-        } else {
-          vm.indices.insert(vm.indices.end(), {b, a, atInfinity(a), b, atInfinity(a), atInfinity(b)});
-        }
-      }
-    }
+    std::unique_ptr<ShadowVolumeMesh> volume = instanceVolume(inst, i, mesh, adj, light, out);
+    Mesh& vm = volume->mesh;
     if (vm.indices.empty()) continue;
     out.triangles += vm.triangleCount();
     vm.bounds = mesh.bounds;

@@ -198,6 +198,54 @@ struct ChunkWriter {
   }
 };
 
+// The clipping path of one triangle (some corner outside a clip plane): the transform redone in
+// double so that huge or non-finite float clip coordinates do not poison the intersection points,
+// the polygon clipped, snapped and emitted as a fan.
+void emitClipped(const DrawItem& draw, uint32_t d, uint32_t prim, const ScreenVertex& a, const ScreenVertex& b, const ScreenVertex& cc,
+                 const ClipPlanes& planes, const Projector& proj, const PassState& state, bool cullBack, ChunkWriter& writer) {
+  const Mesh& mesh = *draw.mesh;
+  const uint32_t i0 = mesh.indices[3 * prim], i1 = mesh.indices[3 * prim + 1], i2 = mesh.indices[3 * prim + 2];
+  SetupTriangle t{};
+  t.draw = static_cast<uint32_t>(d);
+  t.primitive = prim;
+  t.corner[0] = 0; t.corner[1] = 1; t.corner[2] = 2;
+  DMat4 dm(draw.clipFromObject);
+  auto w = [&](uint32_t i) { return draw.vertexW ? double(draw.vertexW[i]) : 1.0; };
+  DVec4 p0 = dm * DVec4(DVec3(mesh.positions[i0]), w(i0)), p1 = dm * DVec4(DVec3(mesh.positions[i1]), w(i1)),
+        p2 = dm * DVec4(DVec3(mesh.positions[i2]), w(i2));
+  ClipPolygon poly = clipTriangle(p0, p1, p2, planes);
+  if (poly.count < 3) return;
+  int32_t sx[12], sy[12];
+  float sd[12], siw[12];
+  bool ok = true;
+  const ScreenVertex* orig[3] = {&a, &b, &cc};
+  for (int k = 0; k < poly.count; ++k) {
+    // An original vertex inside every plane keeps the vertex stage's snapped position, so
+    // that it matches the unclipped neighbours that share it exactly.
+    if (poly.v[k].corner >= 0 && orig[poly.v[k].corner]->clipCode == 0) {
+      const ScreenVertex& o = *orig[poly.v[k].corner];
+      sx[k] = o.x; sy[k] = o.y; sd[k] = o.depth; siw[k] = o.invW;
+      continue;
+    }
+    const DVec4& q = poly.v[k].clip;
+    if (!(q.w > 0.0) || !std::isfinite(q.x + q.y + q.z + q.w)) { ok = false; break; }
+    double iw = 1.0 / q.w;
+    proj.snap(q.x * iw, q.y * iw, sx[k], sy[k]);
+    sd[k] = static_cast<float>(state.farClip ? std::clamp(q.z * iw, 0.0, 1.0) : std::min(q.z * iw, 1.0));
+    siw[k] = static_cast<float>(iw);
+  }
+  if (!ok) { ++writer.degenerate; return; }
+  for (int k = 1; k + 1 < poly.count; ++k) {
+    int idx[3] = {0, k, k + 1};
+    ClipRecord rec;
+    for (int j = 0; j < 3; ++j) {
+      t.x[j] = sx[idx[j]]; t.y[j] = sy[idx[j]]; t.depth[j] = sd[idx[j]]; t.invW[j] = siw[idx[j]];
+      rec.bary[j] = Vec3(poly.v[idx[j]].bary);
+    }
+    writer.emit(t, cullBack, draw.mirrored, &rec);
+  }
+}
+
 }  // namespace
 
 TriangleBins setupAndBin(const std::vector<DrawItem>& draws, const PassState& state, const Viewport& vp, SetupCounters& counters) {
@@ -267,48 +315,8 @@ void setupAndBinInto(const std::vector<DrawItem>& draws, const PassState& state,
         writer.emitUnclipped(a, b, cc, static_cast<uint32_t>(d), prim, area, draw.mirrored);
         continue;
       }
-      SetupTriangle t{};
-      t.draw = static_cast<uint32_t>(d);
-      t.primitive = prim;
-      t.corner[0] = 0; t.corner[1] = 1; t.corner[2] = 2;
-      // Clipping path: redo the transform in double so that huge or non-finite float clip
-      // coordinates do not poison the intersection points.
       ++clipped;
-      DMat4 dm(draw.clipFromObject);
-      auto w = [&](uint32_t i) { return draw.vertexW ? double(draw.vertexW[i]) : 1.0; };
-      DVec4 p0 = dm * DVec4(DVec3(mesh.positions[i0]), w(i0)), p1 = dm * DVec4(DVec3(mesh.positions[i1]), w(i1)),
-            p2 = dm * DVec4(DVec3(mesh.positions[i2]), w(i2));
-      ClipPolygon poly = clipTriangle(p0, p1, p2, planes);
-      if (poly.count < 3) continue;
-      int32_t sx[12], sy[12];
-      float sd[12], siw[12];
-      bool ok = true;
-      const ScreenVertex* orig[3] = {&a, &b, &cc};
-      for (int k = 0; k < poly.count; ++k) {
-        // An original vertex inside every plane keeps the vertex stage's snapped position, so
-        // that it matches the unclipped neighbours that share it exactly.
-        if (poly.v[k].corner >= 0 && orig[poly.v[k].corner]->clipCode == 0) {
-          const ScreenVertex& o = *orig[poly.v[k].corner];
-          sx[k] = o.x; sy[k] = o.y; sd[k] = o.depth; siw[k] = o.invW;
-          continue;
-        }
-        const DVec4& q = poly.v[k].clip;
-        if (!(q.w > 0.0) || !std::isfinite(q.x + q.y + q.z + q.w)) { ok = false; break; }
-        double iw = 1.0 / q.w;
-        proj.snap(q.x * iw, q.y * iw, sx[k], sy[k]);
-        sd[k] = static_cast<float>(state.farClip ? std::clamp(q.z * iw, 0.0, 1.0) : std::min(q.z * iw, 1.0));
-        siw[k] = static_cast<float>(iw);
-      }
-      if (!ok) { ++writer.degenerate; continue; }
-      for (int k = 1; k + 1 < poly.count; ++k) {
-        int idx[3] = {0, k, k + 1};
-        ClipRecord rec;
-        for (int j = 0; j < 3; ++j) {
-          t.x[j] = sx[idx[j]]; t.y[j] = sy[idx[j]]; t.depth[j] = sd[idx[j]]; t.invW[j] = siw[idx[j]];
-          rec.bary[j] = Vec3(poly.v[idx[j]].bary);
-        }
-        writer.emit(t, cullBack, draw.mirrored, &rec);
-      }
+      emitClipped(draw, static_cast<uint32_t>(d), prim, a, b, cc, planes, proj, state, cullBack, writer);
     }
     writer.bin();
     counters.frustumCulled += culledFrustum;

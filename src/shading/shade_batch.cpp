@@ -156,15 +156,11 @@ void evaluateMaterialLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& 
   term(kMapEmission, L.cr, L.cg, L.cb);
 }
 
-// The Blinn-Phong sum of shadeBlinnPhong (blinn_phong.h) with every light visible, in the same
-// operation order; comments there explain the guarded singularities (d → 0, h = 0, 0^0).
-// One function per ISA: the AVX2 clone is chosen at load time on CPUs that have it.
-GLINT_LANE_CLONES void shadeLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& L, TraceCounts& rays) {
+// shadeTile's normal (unit, the geometric one where the interpolated one vanishes, flipped for a
+// surface seen from behind), the offset scale and writeShadedPixel's view direction, per lane.
+[[gnu::always_inline]] inline void normalAndViewLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& L) {
   const int n = b.count;
-  const Material& m = *b.material;
   const View& view = *ctx.view;
-  // shadeTile's normal: unit, the geometric one where the interpolated one vanishes, flipped
-  // for a surface seen from behind.
   // Lane loops compute both sides of a choice (the quotients where they are not used, and every
   // load) and `pick` one: see `pick`. The selected values are the scalar kernel's.
   for (int k = 0; k < n; ++k) {
@@ -198,6 +194,134 @@ GLINT_LANE_CLONES void shadeLanes(const ShadeContext& ctx, const ShadeBatch& b, 
       L.vz[k] = pick(ok, qz, away.z);
     }
   }
+}
+
+// The direction to `sl` (l), its distance and its attenuation × spot weight, per lane.
+[[gnu::always_inline]] inline void lightDirectionLanes(const ShadingLight& sl, const ShadeBatch& b, Lanes& L) {
+  const int n = b.count;
+  const Light& light = sl.light;
+  if (light.type == LightType::Directional) {
+    for (int k = 0; k < n; ++k) {
+      L.lx[k] = -light.direction.x; L.ly[k] = -light.direction.y; L.lz[k] = -light.direction.z;
+      L.weight[k] = 1.0f;
+      L.dist[k] = std::numeric_limits<float>::infinity();
+    }
+  } else {
+    const float qx = float(sl.position.x), qy = float(sl.position.y), qz = float(sl.position.z);
+    const float kc = light.attenuation.constant, kl = light.attenuation.linear, kq = light.attenuation.quadratic;
+    const float minDenominator = float(kMinAttenuationDenominator);
+    for (int k = 0; k < n; ++k) {
+      const float tx = qx - b.px[k], ty = qy - b.py[k], tz = qz - b.pz[k];
+      const float d = std::sqrt(tx * tx + ty * ty + tz * tz);
+      L.dist[k] = d;
+      const bool far = d > L.tiny[k];
+      const float ux = tx / d, uy = ty / d, uz = tz / d;
+      const float nx = L.nx[k], ny = L.ny[k], nz = L.nz[k];
+      L.lx[k] = pick(far, ux, nx);
+      L.ly[k] = pick(far, uy, ny);
+      L.lz[k] = pick(far, uz, nz);
+      const float denom = kc + kl * d + kq * d * d;
+      L.weight[k] = 1.0f / pick(denom < minDenominator, minDenominator, denom);  // std::max(denom, minDenominator)
+    }
+    if (light.type == LightType::Spot) {
+      const float sx = light.direction.x, sy = light.direction.y, sz = light.direction.z;
+      const float cosCutoff = float(sl.cosCutoff);
+      for (int k = 0; k < n; ++k) L.tmp[k] = -(L.lx[k] * sx + L.ly[k] * sy + L.lz[k] * sz);  // cos of the angle off the axis
+      if (light.spotExponent == 0.0f) {
+        for (int k = 0; k < n; ++k) L.spec[k] = 1.0f;
+      } else {
+        float base[N];
+        std::copy(L.tmp, L.tmp + n, base);
+        powLanes(n, base, light.spotExponent, L.spec);
+      }
+      for (int k = 0; k < n; ++k) L.weight[k] = L.weight[k] * pick(L.tmp[k] < cosCutoff, 0.0f, L.spec[k]);
+    }
+  }
+}
+
+// The step that is not vectorised: per lit lane (shadeBlinnPhong asks only for lights that
+// contribute), a lookup, or a shadow ray — traced as packets of 8 neighbouring pixels.
+[[gnu::always_inline]] inline void lightVisibilityLanes(const ShadeContext& ctx, size_t li, const ShadeBatch& b, Lanes& L, TraceCounts& rays) {
+  const int n = b.count;
+  auto geometric = [&](int k) { return b.back[k] ? -Vec3(b.gx[k], b.gy[k], b.gz[k]) : Vec3(b.gx[k], b.gy[k], b.gz[k]); };
+  const VisibilitySource source = visibilitySource(ctx, li, b.screenLit != nullptr);
+  if (source == VisibilitySource::Unshadowed) {
+    // weight × 1: nothing to look up
+  } else if (source == VisibilitySource::Ray) {
+    Vec3 origin[8], dir[8];
+    float tFar[8];
+    bool blocked[8];
+    int lane[8], m = 0;
+    auto trace = [&] {
+      ctx.tracer->occluded8(m, origin, dir, tFar, blocked);
+      rays.shadowRays += m;
+      for (int j = 0; j < m; ++j) L.weight[lane[j]] *= blocked[j] ? 0.0f : 1.0f;
+      m = 0;
+    };
+    for (int k = 0; k < n; ++k) {
+      if (!(L.weight[k] > 0.0f)) continue;
+      const ShadowRay r = shadowRay(Vec3(b.px[k], b.py[k], b.pz[k]), geometric(k), b.scale[k], Vec3(L.lx[k], L.ly[k], L.lz[k]), L.dist[k]);
+      origin[m] = r.origin;
+      dir[m] = r.dir;
+      tFar[m] = r.tFar;
+      lane[m++] = k;
+      if (m == 8) trace();
+    }
+    if (m) trace();
+  } else {
+    for (int k = 0; k < n; ++k) {
+      if (!(L.weight[k] > 0.0f)) continue;
+      const uint8_t* lit = b.screenLit ? b.screenLit + b.tilePixel[k] : nullptr;
+      L.weight[k] *= lightVisibility(ctx, li, Vec3(b.px[k], b.py[k], b.pz[k]), geometric(k), b.scale[k], lit, TileTarget::kPixels,
+                                     Vec3(L.lx[k], L.ly[k], L.lz[k]), L.dist[k], rays);
+    }
+  }
+}
+
+// n·l, the Blinn-Phong specular power and the light's weighted diffuse and specular terms added
+// to the colour, per lane (lanes the light does not reach keep their colour).
+[[gnu::always_inline]] inline void addLightLanes(const ShadingLight& sl, const Material& m, bool materialSpecular, const ShadeBatch& b, Lanes& L) {
+  const int n = b.count;
+  const Light& light = sl.light;
+  for (int k = 0; k < n; ++k) L.nl[k] = std::max(0.0f, L.nx[k] * L.lx[k] + L.ny[k] * L.ly[k] + L.nz[k] * L.lz[k]);
+  const bool specular = materialSpecular && sl.hasSpecular;
+  if (specular) {
+    for (int k = 0; k < n; ++k) {
+      const float hx = L.lx[k] + L.vx[k], hy = L.ly[k] + L.vy[k], hz = L.lz[k] + L.vz[k];
+      const float hlen = std::sqrt(hx * hx + hy * hy + hz * hz);
+      const bool ok = hlen > kEps;
+      const float ux = hx / hlen, uy = hy / hlen, uz = hz / hlen;
+      L.tmp[k] = L.nx[k] * ux + L.ny[k] * uy + L.nz[k] * uz;
+      L.spec[k] = pick(ok, 1.0f, 0.0f);  // mask: h undefined gives 0
+    }
+    float powered[N];
+    powLanes(n, L.tmp, m.shininess, powered);
+    for (int k = 0; k < n; ++k) L.spec[k] = pick(L.spec[k] != 0.0f, powered[k], 0.0f);
+  } else {
+    for (int k = 0; k < n; ++k) L.spec[k] = 0.0f;
+  }
+  const Rgb ld = light.diffuse, ls = light.specular;
+  for (int k = 0; k < n; ++k) {
+    const float w = L.weight[k];
+    const bool lit = w > 0.0f;  // shadeBlinnPhong skips the light otherwise (its terms may be Inf·0)
+    const float r = (ld.x * L.dr[k] * L.nl[k] + ls.x * L.sr[k] * L.spec[k]) * w;
+    const float g = (ld.y * L.dg[k] * L.nl[k] + ls.y * L.sg[k] * L.spec[k]) * w;
+    const float bl = (ld.z * L.db[k] * L.nl[k] + ls.z * L.sb[k] * L.spec[k]) * w;
+    const float cr = L.cr[k], cg = L.cg[k], cb = L.cb[k];
+    L.cr[k] = pick(lit, cr + r, cr);
+    L.cg[k] = pick(lit, cg + g, cg);
+    L.cb[k] = pick(lit, cb + bl, cb);
+  }
+}
+
+// The Blinn-Phong sum of shadeBlinnPhong (blinn_phong.h) with every light visible, in the same
+// operation order; comments there explain the guarded singularities (d → 0, h = 0, 0^0).
+// One function per ISA: the AVX2 clone is chosen at load time on CPUs that have it; the helpers
+// above are inlined into each clone.
+GLINT_LANE_CLONES void shadeLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& L, TraceCounts& rays) {
+  const int n = b.count;
+  const Material& m = *b.material;
+  normalAndViewLanes(ctx, b, L);
   evaluateMaterialLanes(ctx, b, L);  // the colour starts at the emission
   // The material's specular colour before texturing: a specular map only scales it, so 0 stays 0
   // (shadeBlinnPhong's per-pixel test of the textured value skips the pow where the batch
@@ -212,110 +336,9 @@ GLINT_LANE_CLONES void shadeLanes(const ShadeContext& ctx, const ShadeBatch& b, 
       for (int k = 0; k < n; ++k) { L.cr[k] += a.x * L.ar[k]; L.cg[k] += a.y * L.ag[k]; L.cb[k] += a.z * L.ab[k]; }
       continue;
     }
-    if (light.type == LightType::Directional) {
-      for (int k = 0; k < n; ++k) {
-        L.lx[k] = -light.direction.x; L.ly[k] = -light.direction.y; L.lz[k] = -light.direction.z;
-        L.weight[k] = 1.0f;
-        L.dist[k] = std::numeric_limits<float>::infinity();
-      }
-    } else {
-      const float qx = float(sl.position.x), qy = float(sl.position.y), qz = float(sl.position.z);
-      const float kc = light.attenuation.constant, kl = light.attenuation.linear, kq = light.attenuation.quadratic;
-      const float minDenominator = float(kMinAttenuationDenominator);
-      for (int k = 0; k < n; ++k) {
-        const float tx = qx - b.px[k], ty = qy - b.py[k], tz = qz - b.pz[k];
-        const float d = std::sqrt(tx * tx + ty * ty + tz * tz);
-        L.dist[k] = d;
-        const bool far = d > L.tiny[k];
-        const float ux = tx / d, uy = ty / d, uz = tz / d;
-        const float nx = L.nx[k], ny = L.ny[k], nz = L.nz[k];
-        L.lx[k] = pick(far, ux, nx);
-        L.ly[k] = pick(far, uy, ny);
-        L.lz[k] = pick(far, uz, nz);
-        const float denom = kc + kl * d + kq * d * d;
-        L.weight[k] = 1.0f / pick(denom < minDenominator, minDenominator, denom);  // std::max(denom, minDenominator)
-      }
-      if (light.type == LightType::Spot) {
-        const float sx = light.direction.x, sy = light.direction.y, sz = light.direction.z;
-        const float cosCutoff = float(sl.cosCutoff);
-        for (int k = 0; k < n; ++k) L.tmp[k] = -(L.lx[k] * sx + L.ly[k] * sy + L.lz[k] * sz);  // cos of the angle off the axis
-        if (light.spotExponent == 0.0f) {
-          for (int k = 0; k < n; ++k) L.spec[k] = 1.0f;
-        } else {
-          float base[N];
-          std::copy(L.tmp, L.tmp + n, base);
-          powLanes(n, base, light.spotExponent, L.spec);
-        }
-        for (int k = 0; k < n; ++k) L.weight[k] = L.weight[k] * pick(L.tmp[k] < cosCutoff, 0.0f, L.spec[k]);
-      }
-    }
-    if (visibility) {
-      // The step that is not vectorised: per lit lane (shadeBlinnPhong asks only for lights that
-      // contribute), a lookup, or a shadow ray — traced as packets of 8 neighbouring pixels.
-      const size_t li = size_t(&sl - ctx.lights.data());
-      auto geometric = [&](int k) { return b.back[k] ? -Vec3(b.gx[k], b.gy[k], b.gz[k]) : Vec3(b.gx[k], b.gy[k], b.gz[k]); };
-      const VisibilitySource source = visibilitySource(ctx, li, b.screenLit != nullptr);
-      if (source == VisibilitySource::Unshadowed) {
-        // weight × 1: nothing to look up
-      } else if (source == VisibilitySource::Ray) {
-        Vec3 origin[8], dir[8];
-        float tFar[8];
-        bool blocked[8];
-        int lane[8], m = 0;
-        auto trace = [&] {
-          ctx.tracer->occluded8(m, origin, dir, tFar, blocked);
-          rays.shadowRays += m;
-          for (int j = 0; j < m; ++j) L.weight[lane[j]] *= blocked[j] ? 0.0f : 1.0f;
-          m = 0;
-        };
-        for (int k = 0; k < n; ++k) {
-          if (!(L.weight[k] > 0.0f)) continue;
-          const ShadowRay r = shadowRay(Vec3(b.px[k], b.py[k], b.pz[k]), geometric(k), b.scale[k], Vec3(L.lx[k], L.ly[k], L.lz[k]), L.dist[k]);
-          origin[m] = r.origin;
-          dir[m] = r.dir;
-          tFar[m] = r.tFar;
-          lane[m++] = k;
-          if (m == 8) trace();
-        }
-        if (m) trace();
-      } else {
-        for (int k = 0; k < n; ++k) {
-          if (!(L.weight[k] > 0.0f)) continue;
-          const uint8_t* lit = b.screenLit ? b.screenLit + b.tilePixel[k] : nullptr;
-          L.weight[k] *= lightVisibility(ctx, li, Vec3(b.px[k], b.py[k], b.pz[k]), geometric(k), b.scale[k], lit, TileTarget::kPixels,
-                                         Vec3(L.lx[k], L.ly[k], L.lz[k]), L.dist[k], rays);
-        }
-      }
-    }
-    for (int k = 0; k < n; ++k) L.nl[k] = std::max(0.0f, L.nx[k] * L.lx[k] + L.ny[k] * L.ly[k] + L.nz[k] * L.lz[k]);
-    const bool specular = materialSpecular && sl.hasSpecular;
-    if (specular) {
-      for (int k = 0; k < n; ++k) {
-        const float hx = L.lx[k] + L.vx[k], hy = L.ly[k] + L.vy[k], hz = L.lz[k] + L.vz[k];
-        const float hlen = std::sqrt(hx * hx + hy * hy + hz * hz);
-        const bool ok = hlen > kEps;
-        const float ux = hx / hlen, uy = hy / hlen, uz = hz / hlen;
-        L.tmp[k] = L.nx[k] * ux + L.ny[k] * uy + L.nz[k] * uz;
-        L.spec[k] = pick(ok, 1.0f, 0.0f);  // mask: h undefined gives 0
-      }
-      float powered[N];
-      powLanes(n, L.tmp, m.shininess, powered);
-      for (int k = 0; k < n; ++k) L.spec[k] = pick(L.spec[k] != 0.0f, powered[k], 0.0f);
-    } else {
-      for (int k = 0; k < n; ++k) L.spec[k] = 0.0f;
-    }
-    const Rgb ld = light.diffuse, ls = light.specular;
-    for (int k = 0; k < n; ++k) {
-      const float w = L.weight[k];
-      const bool lit = w > 0.0f;  // shadeBlinnPhong skips the light otherwise (its terms may be Inf·0)
-      const float r = (ld.x * L.dr[k] * L.nl[k] + ls.x * L.sr[k] * L.spec[k]) * w;
-      const float g = (ld.y * L.dg[k] * L.nl[k] + ls.y * L.sg[k] * L.spec[k]) * w;
-      const float bl = (ld.z * L.db[k] * L.nl[k] + ls.z * L.sb[k] * L.spec[k]) * w;
-      const float cr = L.cr[k], cg = L.cg[k], cb = L.cb[k];
-      L.cr[k] = pick(lit, cr + r, cr);
-      L.cg[k] = pick(lit, cg + g, cg);
-      L.cb[k] = pick(lit, cb + bl, cb);
-    }
+    lightDirectionLanes(sl, b, L);
+    if (visibility) lightVisibilityLanes(ctx, size_t(&sl - ctx.lights.data()), b, L, rays);
+    addLightLanes(sl, m, materialSpecular, b, L);
   }
 }
 

@@ -224,6 +224,66 @@ void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film) {
   }
 }
 
+// The surface point of an unbatched pixel at (fx, fy) in the tile, from its triangle's shading
+// set-up: perspective-correct weights, the interpolated attributes and their exact derivatives.
+// Inlined: it is the per-pixel path's body, split out only to be read on its own.
+[[gnu::always_inline]] inline SurfaceSample pixelSample(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, const TriangleShading& ts, float fx, float fy,
+                                                        const uint8_t* screenLit, int tilePixel) {
+  // Perspective-correct weights: the planes already carry 1/w_i; renormalise. The sum is
+  // > 0 inside the triangle (w > 0 after clipping); guard it anyway.
+  float q0 = std::max(0.0f, ts.geo.a[0] * fx + ts.geo.b[0] * fy + ts.geo.c[0]);
+  float q1 = std::max(0.0f, ts.geo.a[1] * fx + ts.geo.b[1] * fy + ts.geo.c[1]);
+  float q2 = std::max(0.0f, ts.geo.a[2] * fx + ts.geo.b[2] * fy + ts.geo.c[2]);
+  float sum = q0 + q1 + q2;
+  if (!(sum > 0.0f)) { q0 = q1 = q2 = 1.0f; sum = 3.0f; }
+  const float inv = 1.0f / sum;
+  q0 *= inv; q1 *= inv; q2 *= inv;
+  const Vec3 position = q0 * ts.geo.position[0] + q1 * ts.geo.position[1] + q2 * ts.geo.position[2];
+  Vec3 n = q0 * ts.geo.normal[0] + q1 * ts.geo.normal[1] + q2 * ts.geo.normal[2];
+  float nlen = glm::length(n);
+  // Opposite vertex normals can cancel: fall back to the geometric normal.
+  n = nlen > 0.0f && std::isfinite(nlen) ? n / nlen : ts.geo.geometricNormal;
+  // Only two-sided surfaces reach here back-facing: seen from behind, both normals flip.
+  if (ts.geo.backFacing) n = -n;
+  SurfaceSample sample;
+  sample.material = ts.material;
+  sample.scale = ts.geo.scale;
+  sample.position = position;
+  sample.normal = n;
+  sample.geometricNormal = ts.geo.backFacing ? -ts.geo.geometricNormal : ts.geo.geometricNormal;
+  sample.backFace = ts.geo.backFacing;
+  sample.instance = ts.instance;
+  sample.primitive = ts.primitive;
+  sample.bary = q0 * ts.bary[0] + q1 * ts.bary[1] + q2 * ts.bary[2];
+  if (screenLit) {
+    sample.screenLit = screenLit + tilePixel;
+    sample.screenStride = TileTarget::kPixels;
+  }
+  if (ts.textured) {
+    // uv = Σ q_i uv_i / S with S = Σ q_i, each q_i affine in the pixel position: the
+    // derivative is exact under perspective, ∂uv/∂x = (Σ a_i uv_i − uv · Σ a_i) / S.
+    const Vec2 uv = q0 * ts.geo.uv[0] + q1 * ts.geo.uv[1] + q2 * ts.geo.uv[2];
+    sample.texture.uv = uv;
+    sample.texture.duv.dx = (ts.geo.uvA - uv * ts.geo.sumA) * inv;
+    sample.texture.duv.dy = (ts.geo.uvB - uv * ts.geo.sumB) * inv;
+    sample.texture.objectPosition = q0 * ts.geo.objectPosition[0] + q1 * ts.geo.objectPosition[1] + q2 * ts.geo.objectPosition[2];
+    sample.frame = ts.frame;
+    if (ts.hasColors) sample.texture.color = q0 * ts.color[0] + q1 * ts.color[1] + q2 * ts.color[2];
+    if (ts.hasUv1) {  // as uv above
+      const Vec2 uv1 = q0 * ts.uv1[0] + q1 * ts.uv1[1] + q2 * ts.uv1[2];
+      sample.texture.uv1 = uv1;
+      sample.texture.duv1.dx = (ts.uv1A - uv1 * ts.geo.sumA) * inv;
+      sample.texture.duv1.dy = (ts.uv1B - uv1 * ts.geo.sumB) * inv;
+    }
+    if (ts.hasTangents) {
+      const Vec4 t = q0 * ts.tangent[0] + q1 * ts.tangent[1] + q2 * ts.tangent[2];
+      const InstanceShading& d = ctx.instances[ctx.drawInstance[bins.triangle(id).draw]];
+      sample.frame.tangent = Vec4(Mat3(d.renderFromObject) * Vec3(t), ts.frame.tangent.w);
+    }
+  }
+  return sample;
+}
+
 ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film, const uint8_t* screenLit) {
   const TileRect& rect = vis.rect;
   const View& view = *ctx.view;
@@ -268,59 +328,7 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
         px = end - 1;
         continue;
       }
-      // Perspective-correct weights: the planes already carry 1/w_i; renormalise. The sum is
-      // > 0 inside the triangle (w > 0 after clipping); guard it anyway.
-      const float fx = float(px - rect.x0), fy = float(py - rect.y0);
-      float q0 = std::max(0.0f, ts.geo.a[0] * fx + ts.geo.b[0] * fy + ts.geo.c[0]);
-      float q1 = std::max(0.0f, ts.geo.a[1] * fx + ts.geo.b[1] * fy + ts.geo.c[1]);
-      float q2 = std::max(0.0f, ts.geo.a[2] * fx + ts.geo.b[2] * fy + ts.geo.c[2]);
-      float sum = q0 + q1 + q2;
-      if (!(sum > 0.0f)) { q0 = q1 = q2 = 1.0f; sum = 3.0f; }
-      const float inv = 1.0f / sum;
-      q0 *= inv; q1 *= inv; q2 *= inv;
-      const Vec3 position = q0 * ts.geo.position[0] + q1 * ts.geo.position[1] + q2 * ts.geo.position[2];
-      Vec3 n = q0 * ts.geo.normal[0] + q1 * ts.geo.normal[1] + q2 * ts.geo.normal[2];
-      float nlen = glm::length(n);
-      // Opposite vertex normals can cancel: fall back to the geometric normal.
-      n = nlen > 0.0f && std::isfinite(nlen) ? n / nlen : ts.geo.geometricNormal;
-      // Only two-sided surfaces reach here back-facing: seen from behind, both normals flip.
-      if (ts.geo.backFacing) n = -n;
-      SurfaceSample sample;
-      sample.material = ts.material;
-      sample.scale = ts.geo.scale;
-      sample.position = position;
-      sample.normal = n;
-      sample.geometricNormal = ts.geo.backFacing ? -ts.geo.geometricNormal : ts.geo.geometricNormal;
-      sample.backFace = ts.geo.backFacing;
-      sample.instance = ts.instance;
-      sample.primitive = ts.primitive;
-      sample.bary = q0 * ts.bary[0] + q1 * ts.bary[1] + q2 * ts.bary[2];
-      if (screenLit) {
-        sample.screenLit = screenLit + vis.index(px, py);
-        sample.screenStride = TileTarget::kPixels;
-      }
-      if (ts.textured) {
-        // uv = Σ q_i uv_i / S with S = Σ q_i, each q_i affine in the pixel position: the
-        // derivative is exact under perspective, ∂uv/∂x = (Σ a_i uv_i − uv · Σ a_i) / S.
-        const Vec2 uv = q0 * ts.geo.uv[0] + q1 * ts.geo.uv[1] + q2 * ts.geo.uv[2];
-        sample.texture.uv = uv;
-        sample.texture.duv.dx = (ts.geo.uvA - uv * ts.geo.sumA) * inv;
-        sample.texture.duv.dy = (ts.geo.uvB - uv * ts.geo.sumB) * inv;
-        sample.texture.objectPosition = q0 * ts.geo.objectPosition[0] + q1 * ts.geo.objectPosition[1] + q2 * ts.geo.objectPosition[2];
-        sample.frame = ts.frame;
-        if (ts.hasColors) sample.texture.color = q0 * ts.color[0] + q1 * ts.color[1] + q2 * ts.color[2];
-        if (ts.hasUv1) {  // as uv above
-          const Vec2 uv1 = q0 * ts.uv1[0] + q1 * ts.uv1[1] + q2 * ts.uv1[2];
-          sample.texture.uv1 = uv1;
-          sample.texture.duv1.dx = (ts.uv1A - uv1 * ts.geo.sumA) * inv;
-          sample.texture.duv1.dy = (ts.uv1B - uv1 * ts.geo.sumB) * inv;
-        }
-        if (ts.hasTangents) {
-          const Vec4 t = q0 * ts.tangent[0] + q1 * ts.tangent[1] + q2 * ts.tangent[2];
-          const InstanceShading& d = ctx.instances[ctx.drawInstance[bins.triangle(id).draw]];
-          sample.frame.tangent = Vec4(Mat3(d.renderFromObject) * Vec3(t), ts.frame.tangent.w);
-        }
-      }
+      const SurfaceSample sample = pixelSample(ctx, bins, id, ts, float(px - rect.x0), float(py - rect.y0), screenLit, vis.index(px, py));
       writeShadedPixel(ctx, sample, i, film, counts);
     }
   }
