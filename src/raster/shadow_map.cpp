@@ -163,6 +163,107 @@ ShadowMap renderShadowMap(const Light& light, const Vec3& position, const std::v
   return map;
 }
 
+namespace {
+
+// Receiver-plane depth per tap (after Isidoro, "Shadow mapping: GPU-based tips and techniques",
+// GDC 2006): each tap compares the depth its texel stores — the nearest surface along the ray
+// through the texel's centre — with the depth of the receiver's own plane (through q, normal ng)
+// along that same ray, so that a lit plane is lit under any kernel. Exactly: perspective rays
+// d = forward + tan(fov/2)·(u·right + v·up) from the light give t = (ng·(q − o))/(ng·d);
+// orthographic rays start at o + halfExtent·(u·right + v·up) along forward, t = (ng·(q − ray
+// start))/(ng·forward); so t_tap = A/B with A and B linear in the texel's (u, v). (A slope
+// measured along the map's axis and applied linearly in the tap's offset, as before, is wrong off
+// the axis: a spot's or a cube face's taps then shadowed lit planes in bands growing with the
+// kernel — 44 % of the light gone at pcf 9 at 80°, R10.)
+// The comparison t_tap − bias ≤ stored is made as A ≤ (stored + bias)·B with B > 0 (signs flipped
+// together): no division per tap, and an empty texel (stored = +∞) stays lit. Singular where a
+// tap's ray runs parallel to the plane (B → 0) or meets it behind the light (perspective A/B ≤ 0):
+// that tap falls back to the linear estimate t + i·∂t/∂i + j·∂t/∂j with the slopes capped like
+// tan θ. An exact depth is also clamped to within 100 texels per tap of t (the same cap), so that
+// a plane seen almost edge-on cannot reach far behind it.
+struct ReceiverPlane {
+  const ShadowMapFace& f;
+  float t, texel, bias;
+  float nq, nf, nr, nu;  // ng·(q − origin), ng·forward, ng·right, ng·up
+  float k;               // how a ray's offset enters A (orthographic: −halfExtent) or B (tan(fov/2))
+  float invRes;
+  int px, py, h;         // the kernel's centre texel and half width
+
+  int clampTexel(int i) const { return std::clamp(i, 0, f.resolution - 1); }
+  void ratio(int x, int y, float& A, float& B) const {  // t_tap = A/B at texel (x, y), unflipped
+    const float along = k * ((float(2 * x + 1) * invRes - 1.0f) * nr + (1.0f - float(2 * y + 1) * invRes) * nu);
+    A = f.orthographic ? nq + along : nq;
+    B = f.orthographic ? nf : nf + along;
+  }
+
+  // The usual case, decided at the kernel's corners (A and B are linear in the texel, so t_tap is
+  // monotonic along rows and columns and its extremes are at the corners): every tap's ray meets
+  // the plane in front, within the cap of t. `sign` makes B positive.
+  bool regular(float& sign) const {
+    const int x0 = clampTexel(px - h), x1 = clampTexel(px + h), y0 = clampTexel(py - h), y1 = clampTexel(py + h);
+    sign = 0.0f;
+    bool ok = true;
+    for (const auto& [cx, cy] : {std::pair{x0, y0}, std::pair{x1, y0}, std::pair{x0, y1}, std::pair{x1, y1}}) {
+      float A, B;
+      ratio(cx, cy, A, B);
+      if (sign == 0.0f) sign = B < 0.0f ? -1.0f : 1.0f;
+      A *= sign;
+      B *= sign;
+      ok = ok && B > 0.0f && (f.orthographic || A > 0.0f) && std::abs(A / B - t) <= 100.0f * texel;
+    }
+    return ok;
+  }
+
+  // Then each tap is one multiply and compare: A and B split into a row term and a column term
+  // (k·v·nu and k·u·nr), the column terms and clamped columns tabled once (pcf ≤ 15).
+  int litRegular(float sign) const {
+    constexpr int kMaxTaps = 16;
+    float colTerm[kMaxTaps];
+    int colX[kMaxTaps];
+    const int taps = std::min(2 * h + 1, kMaxTaps);
+    for (int i = 0; i < taps; ++i) {
+      colX[i] = clampTexel(px - h + i);
+      colTerm[i] = sign * k * ((float(2 * colX[i] + 1) * invRes - 1.0f) * nr);
+    }
+    const float sq = sign * nq, sf = sign * nf;
+    int lit = 0;
+    for (int j = -h; j <= h; ++j) {
+      const int y = clampTexel(py + j);
+      const float* row = &f.distance[size_t(y) * size_t(f.resolution)];
+      const float rowTerm = sign * k * ((1.0f - float(2 * y + 1) * invRes) * nu);
+      for (int i = 0; i < taps; ++i) {
+        const float along = rowTerm + colTerm[i];
+        const float A = f.orthographic ? sq + along : sq, B = f.orthographic ? sf : sf + along;
+        lit += A <= (row[colX[i]] + bias) * B;
+      }
+    }
+    return lit;
+  }
+
+  // Near the singular cases, tap by tap.
+  int litGeneral() const {
+    const float slopeRight = std::abs(nf) > 0.0f ? -nr / nf : 0.0f, slopeUp = std::abs(nf) > 0.0f ? nu / nf : 0.0f;
+    const float dtdi = std::clamp(slopeRight, -100.0f, 100.0f) * texel, dtdj = std::clamp(slopeUp, -100.0f, 100.0f) * texel;
+    int lit = 0;
+    for (int j = -h; j <= h; ++j) {
+      const int y = clampTexel(py + j);
+      const float* row = &f.distance[size_t(y) * size_t(f.resolution)];
+      for (int i = -h; i <= h; ++i) {
+        float A, B;
+        ratio(clampTexel(px + i), y, A, B);
+        if (B < 0.0f) { A = -A; B = -B; }
+        const float c = row[clampTexel(px + i)] + bias;  // the tap is lit where its receiver depth ≤ c
+        const float cap = 100.0f * texel * float(std::abs(i) + std::abs(j) + 1);
+        const bool exact = B > 0.0f && (f.orthographic || A > 0.0f) && std::isfinite(A);
+        lit += exact ? (A <= c * B || t + cap <= c) && t - cap <= c : t + float(i) * dtdi + float(j) * dtdj <= c;
+      }
+    }
+    return lit;
+  }
+};
+
+}  // namespace
+
 float shadowMapVisibility(const ShadowMap& map, const Vec3& p, const Vec3& ng, const Vec3& l) {
   const ShadowMapFace* face = &map.faces[0];
   if (map.faces.size() == 6) face = &map.faces[size_t(cubeFaceOf(p - map.faces[0].origin))];
@@ -183,27 +284,14 @@ float shadowMapVisibility(const ShadowMap& map, const Vec3& p, const Vec3& ng, c
   // tan θ = sin/cos, singular at grazing light (cos → 0): capped at 100 (θ ≈ 89.4°). A cap of 20
   // (87°) left acne on a plane lit 1° above its horizon (tests/unit/test_extreme.cpp, case 1).
   const float tanTheta = c > 0.0f ? std::min(std::sqrt(std::max(0.0f, 1.0f - c * c)) / c, 100.0f) : 100.0f;
-  const float bias = (s.bias + s.slopeBias * tanTheta) * texel;
-  const int px = std::clamp(int((nx + 1.0f) * 0.5f * res), 0, f.resolution - 1);
-  const int py = std::clamp(int((1.0f - ny) * 0.5f * res), 0, f.resolution - 1);
-  const int h = s.pcf / 2;
-  // Receiver-plane depth for the PCF taps (Isidoro, "Shadow mapping: GPU-based tips and
-  // techniques", GDC 2006): the tap i, j texels away reads the map where the receiver's own plane
-  // lies at t + Δt, Δt = −(ng·Δ)/(ng·forward), Δ = texel·(i·right − j·up); comparing every tap with
-  // the centre's t instead makes a wide kernel shadow the lit plane itself (43 % of the pixels at
-  // pcf 5, bias 0.5 in docs/results/SHADOWS.md). Singular when the light grazes the plane
-  // (ng·forward → 0): the slope is capped like tan θ above.
-  const float nf = glm::dot(ng, f.forward);
-  const float slopeRight = std::abs(nf) > 0.0f ? -glm::dot(ng, f.right) / nf : 0.0f, slopeUp = std::abs(nf) > 0.0f ? glm::dot(ng, f.up) / nf : 0.0f;
-  const float dtdi = std::clamp(slopeRight, -100.0f, 100.0f) * texel, dtdj = std::clamp(slopeUp, -100.0f, 100.0f) * texel;
-  int lit = 0;
-  for (int j = -h; j <= h; ++j)
-    for (int i = -h; i <= h; ++i) {
-      const int x = std::clamp(px + i, 0, f.resolution - 1), y = std::clamp(py + j, 0, f.resolution - 1);
-      const float tap = t + float(i) * dtdi + float(j) * dtdj;
-      lit += tap - bias <= f.distance[size_t(y) * size_t(f.resolution) + size_t(x)];
-    }
-  return float(lit) / float((2 * h + 1) * (2 * h + 1));
+  const ReceiverPlane plane{f, t, texel, (s.bias + s.slopeBias * tanTheta) * texel,
+                            glm::dot(ng, q - f.origin), glm::dot(ng, f.forward), glm::dot(ng, f.right), glm::dot(ng, f.up),
+                            f.orthographic ? -f.halfExtent : f.tanHalf, 1.0f / res,
+                            std::clamp(int((nx + 1.0f) * 0.5f * res), 0, f.resolution - 1),
+                            std::clamp(int((1.0f - ny) * 0.5f * res), 0, f.resolution - 1), s.pcf / 2};
+  float sign = 1.0f;
+  const int lit = plane.regular(sign) ? plane.litRegular(sign) : plane.litGeneral();
+  return float(lit) / float((2 * plane.h + 1) * (2 * plane.h + 1));
 }
 
 }  // namespace glint
