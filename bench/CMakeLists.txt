@@ -23,3 +23,7 @@ target_link_libraries(scaling PRIVATE glint_core)
 
 add_executable(envmap_conversions envmap_conversions.cpp)
 target_link_libraries(envmap_conversions PRIVATE glint_core)
+
+add_executable(cascades cascades.cpp)
+target_link_libraries(cascades PRIVATE glint_core)
+target_compile_definitions(cascades PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -23,6 +23,7 @@ add_executable(glint_tests
   unit/test_alpha.cpp
   unit/test_techniques.cpp
   unit/test_pcf_acne.cpp
+  unit/test_cascades.cpp
 )
 # Debian's libchealpix: the reference for HEALPix pixel indices (tests only).
 find_library(CHEALPIX_LIBRARY chealpix REQUIRED)

@@ -3,6 +3,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "core/lanes.h"
@@ -101,8 +102,122 @@ int shadowMapFaceCount(const Light& light) {
   return 6;
 }
 
+ShadowView shadowViewOf(const Camera& camera, const View& view, int width, int height) {
+  ShadowView v;
+  const Mat3 axes = Mat3(glm::mat3(camera.worldFromCamera));  // render space is world space translated
+  v.right = glm::normalize(axes[0]);
+  v.up = glm::normalize(axes[1]);
+  v.forward = view.forward;
+  v.orthographic = camera.projection == Projection::Orthographic;
+  v.tanHalfY = std::tan(glm::radians(camera.fovYDegrees) * 0.5f);
+  v.aspect = float(width) / float(std::max(height, 1));
+  v.orthoHalfHeight = 0.5f * camera.orthoHeight;
+  v.near = camera.near;
+  v.far = camera.far;
+  v.eyeWorld = -DVec3(view.renderFromWorld[3]);
+  return v;
+}
+
+namespace {
+
+// The practical split scheme (Zhang et al. 2006): z_i = λ·n·(f/n)^(i/N) + (1 − λ)·(n + (f − n)·i/N).
+// n > 0 (the camera's near plane, at least 10⁻⁶ of f): the logarithmic term's singularity at n = 0.
+std::vector<float> cascadeSplits(float n, float f, int count, float lambda) {
+  std::vector<float> z(size_t(count) + 1);
+  n = std::max(n, 1e-6f * f);
+  for (int i = 0; i <= count; ++i) {
+    const double s = double(i) / count;
+    z[size_t(i)] = float(lambda * n * std::pow(double(f) / n, s) + (1.0 - lambda) * (n + (f - n) * s));
+  }
+  z.front() = n;
+  z.back() = f;
+  return z;
+}
+
+// The eight corners (render space) of the view between depths z0 and z1.
+std::array<Vec3, 8> sliceCorners(const ShadowView& v, float z0, float z1) {
+  std::array<Vec3, 8> c;
+  for (int k = 0; k < 8; ++k) {
+    const float z = (k & 4) ? z1 : z0, sx = (k & 1) ? 1.0f : -1.0f, sy = (k & 2) ? 1.0f : -1.0f;
+    const float halfH = v.orthographic ? v.orthoHalfHeight : z * v.tanHalfY, halfW = halfH * v.aspect;
+    c[size_t(k)] = z * v.forward + sx * halfW * v.right + sy * halfH * v.up;
+  }
+  return c;
+}
+
+// Directional maps fitted to the view: the view's depth range clipped to the scene's, split into
+// cascades; each cascade an
+// orthographic map around the bounding sphere of its slice of the frustum (its size then does not
+// change as the camera turns), its centre snapped to whole texels in world-anchored light
+// coordinates (the map does not swim as the camera moves), shrunk to the scene's own square when
+// that is smaller; depth from the scene's nearest point towards the light (every caster that can
+// shadow the slice) to the slice's farthest receiver.
+void fitCascades(const Light& light, const Bounds3& bounds, const ShadowView& v, ShadowMap& map) {
+  const ShadowMapSettings& s = light.shadowMap;
+  const Vec3 fwd = glm::normalize(light.direction), up = anyPerpendicular(fwd), right = glm::cross(fwd, up);
+  const Bounds3 b = bounds.empty() ? Bounds3{Vec3(-1.0f), Vec3(1.0f)} : bounds;
+  // The depth range to split: from the camera's near plane (or the scene's bounds, if they start
+  // further) to its far plane or the farthest corner of the bounds, whichever is nearer. Distances
+  // from the eye, not depths along the view: the splits, and so the cascades' sizes, do not change
+  // as the camera turns.
+  float farthest = 0.0f;
+  Bounds3 light3;  // the scene's bounds in light coordinates (right, up, forward)
+  for (int k = 0; k < 8; ++k) {
+    const Vec3 c{(k & 1) ? b.hi.x : b.lo.x, (k & 2) ? b.hi.y : b.lo.y, (k & 4) ? b.hi.z : b.lo.z};
+    farthest = std::max(farthest, glm::length(c));
+    light3.extend(Vec3(glm::dot(c, right), glm::dot(c, up), glm::dot(c, fwd)));
+  }
+  const float nearest = glm::length(glm::max(glm::max(b.lo, -b.hi), Vec3(0.0f)));  // 0 with the eye inside
+  const float n = std::max(v.near, nearest), f = std::max(std::min(v.far, farthest), n * 1.001f + 1e-20f);
+  const std::vector<float> z = cascadeSplits(n, f, s.cascades, s.splitLambda);
+  const float diag = std::max(glm::length(b.extent()), 1e-20f);
+  const float margin = 0.01f * diag;
+  const Vec3 sceneCentre = light3.center(), sceneHalf = 0.5f * light3.extent();
+  map.viewForward = v.forward;
+  for (int i = 0; i < s.cascades; ++i) {
+    const std::array<Vec3, 8> corners = sliceCorners(v, z[size_t(i)], z[size_t(i) + 1]);
+    Vec3 centre(0.0f);
+    for (const Vec3& c : corners) centre += c / 8.0f;
+    float radius = 0.0f, deepest = -std::numeric_limits<float>::max();
+    for (const Vec3& c : corners) {
+      radius = std::max(radius, glm::length(c - centre));
+      deepest = std::max(deepest, glm::dot(c, fwd));
+    }
+    ShadowMapFace face;
+    face.orthographic = true;
+    face.forward = fwd;
+    face.up = up;
+    face.right = right;
+    face.resolution = s.resolution;
+    float cx, cy;
+    if (std::max(sceneHalf.x, sceneHalf.y) <= radius) {  // the whole scene is smaller: cover it
+      face.halfExtent = std::max(sceneHalf.x, sceneHalf.y) * 1.01f + 1e-20f;
+      cx = sceneCentre.x;
+      cy = sceneCentre.y;
+    } else {
+      // Rounded up to a step of an eighth of an octave: a slice's sphere grows and shrinks a little
+      // as the camera moves (the scene's extent bounds the splits), and a map whose size did too
+      // would move its texel grid; this way it keeps its size, at up to 9 % of its texels.
+      face.halfExtent = float(std::exp2(std::ceil(std::log2(double(radius) * 1.01) * 8.0) / 8.0));
+      const double texel = 2.0 * double(face.halfExtent) / s.resolution;
+      // Snapped in world-anchored coordinates: render space moves with the eye.
+      const double ex = glm::dot(v.eyeWorld, DVec3(right)), ey = glm::dot(v.eyeWorld, DVec3(up));
+      cx = float(std::floor((glm::dot(centre, right) + ex) / texel) * texel - ex);
+      cy = float(std::floor((glm::dot(centre, up) + ey) / texel) * texel - ey);
+    }
+    const float zNear = light3.lo.z - margin, zFar = std::min(light3.hi.z, deepest) + margin;
+    face.origin = cx * right + cy * up + zNear * fwd;
+    face.near = 0.5f * margin;
+    face.far = std::max(zFar - zNear, face.near * 2.0f);
+    map.faces.push_back(std::move(face));
+    map.cascadeFar.push_back(z[size_t(i) + 1]);
+  }
+}
+
+}  // namespace
+
 ShadowMap renderShadowMap(const Light& light, const Vec3& position, const std::vector<ShadowCaster>& casters, const Bounds3& bounds,
-                          TriangleBins* reuseBins) {
+                          TriangleBins* reuseBins, const ShadowView* view) {
   ShadowMap map;
   map.settings = light.shadowMap;
   const int res = light.shadowMap.resolution;
@@ -116,7 +231,9 @@ ShadowMap renderShadowMap(const Light& light, const Vec3& position, const std::v
     }
     return std::max(far * 1.01f, 1e-20f);
   };
-  if (light.type == LightType::Directional) {
+  if (light.type == LightType::Directional && view && light.shadowMap.fit == ShadowMapSettings::Fit::View) {
+    fitCascades(light, bounds, *view, map);
+  } else if (light.type == LightType::Directional) {
     // Orthographic, fitted to the scene's bounds as seen along the light.
     ShadowMapFace f;
     f.orthographic = true;
@@ -179,8 +296,10 @@ namespace {
 // together): no division per tap, and an empty texel (stored = +∞) stays lit. Singular where a
 // tap's ray runs parallel to the plane (B → 0) or meets it behind the light (perspective A/B ≤ 0):
 // that tap falls back to the linear estimate t + i·∂t/∂i + j·∂t/∂j with the slopes capped like
-// tan θ. An exact depth is also clamped to within 100 texels per tap of t (the same cap), so that
-// a plane seen almost edge-on cannot reach far behind it.
+// tan θ. Exact depths are not clamped: far from t they are what the plane really is along that ray
+// (a plane lit at grazing angles changes depth by hundreds of texels per texel), and on a convex
+// receiver the surface lies behind its tangent plane along every tap's ray, so they never shadow
+// it; a concave crease can (a tap's ray meets the other surface in front of this one's plane).
 struct ReceiverPlane {
   const ShadowMapFace& f;
   float t, texel, bias;
@@ -196,9 +315,9 @@ struct ReceiverPlane {
     B = f.orthographic ? nf : nf + along;
   }
 
-  // The usual case, decided at the kernel's corners (A and B are linear in the texel, so t_tap is
-  // monotonic along rows and columns and its extremes are at the corners): every tap's ray meets
-  // the plane in front, within the cap of t. `sign` makes B positive.
+  // The usual case, decided at the kernel's corners (A and B are linear in the texel, so B keeps
+  // its sign over the kernel when it has it at the corners): every tap's ray meets the plane in
+  // front of the light. `sign` makes B positive.
   bool regular(float& sign) const {
     const int x0 = clampTexel(px - h), x1 = clampTexel(px + h), y0 = clampTexel(py - h), y1 = clampTexel(py + h);
     sign = 0.0f;
@@ -209,7 +328,7 @@ struct ReceiverPlane {
       if (sign == 0.0f) sign = B < 0.0f ? -1.0f : 1.0f;
       A *= sign;
       B *= sign;
-      ok = ok && B > 0.0f && (f.orthographic || A > 0.0f) && std::abs(A / B - t) <= 100.0f * texel;
+      ok = ok && B > 0.0f && (f.orthographic || A > 0.0f);
     }
     return ok;
   }
@@ -253,9 +372,8 @@ struct ReceiverPlane {
         ratio(clampTexel(px + i), y, A, B);
         if (B < 0.0f) { A = -A; B = -B; }
         const float c = row[clampTexel(px + i)] + bias;  // the tap is lit where its receiver depth ≤ c
-        const float cap = 100.0f * texel * float(std::abs(i) + std::abs(j) + 1);
         const bool exact = B > 0.0f && (f.orthographic || A > 0.0f) && std::isfinite(A);
-        lit += exact ? (A <= c * B || t + cap <= c) && t - cap <= c : t + float(i) * dtdi + float(j) * dtdj <= c;
+        lit += exact ? A <= c * B : t + float(i) * dtdi + float(j) * dtdj <= c;
       }
     }
     return lit;
@@ -264,11 +382,34 @@ struct ReceiverPlane {
 
 }  // namespace
 
+namespace {
+
+float faceVisibility(const ShadowMapFace& f, const ShadowMapSettings& s, const Vec3& p, const Vec3& ng, const Vec3& l, float outside = 1.0f);
+
+}  // namespace
+
 float shadowMapVisibility(const ShadowMap& map, const Vec3& p, const Vec3& ng, const Vec3& l) {
-  const ShadowMapFace* face = &map.faces[0];
-  if (map.faces.size() == 6) face = &map.faces[size_t(cubeFaceOf(p - map.faces[0].origin))];
-  const ShadowMapFace& f = *face;
-  const ShadowMapSettings& s = map.settings;
+  if (map.faces.size() == 6) return faceVisibility(map.faces[size_t(cubeFaceOf(p - map.faces[0].origin))], map.settings, p, ng, l);
+  if (map.cascadeFar.empty()) return faceVisibility(map.faces[0], map.settings, p, ng, l);
+  // Cascades: the first whose depth range holds the point (beyond the last: the last). In the
+  // band at a cascade's far end, blend linearly into the next one's lookup. A point outside its
+  // cascade's square (a reflection ray's hit out of view) is not covered: kShadowMapNotCovered.
+  const float d = glm::dot(p, map.viewForward);
+  size_t k = 0;
+  while (k + 1 < map.cascadeFar.size() && d > map.cascadeFar[k]) ++k;
+  const float v = faceVisibility(map.faces[k], map.settings, p, ng, l, kShadowMapNotCovered);
+  if (v < 0.0f || k + 1 == map.cascadeFar.size() || !(map.settings.cascadeBlend > 0.0f)) return v;
+  const float start = k == 0 ? 0.0f : map.cascadeFar[k - 1];
+  const float band = map.settings.cascadeBlend * (map.cascadeFar[k] - start);
+  const float w = band > 0.0f ? (d - (map.cascadeFar[k] - band)) / band : 0.0f;
+  if (!(w > 0.0f)) return v;
+  const float next = faceVisibility(map.faces[k + 1], map.settings, p, ng, l, kShadowMapNotCovered);
+  return next < 0.0f ? v : v + (next - v) * std::min(w, 1.0f);
+}
+
+namespace {
+
+float faceVisibility(const ShadowMapFace& f, const ShadowMapSettings& s, const Vec3& p, const Vec3& ng, const Vec3& l, float outside) {
   const float res = float(f.resolution);
   float t = glm::dot(p - f.origin, f.forward);
   if (!f.orthographic && !(t > 0.0f)) return 1.0f;  // behind the light: not in this map
@@ -279,7 +420,7 @@ float shadowMapVisibility(const ShadowMap& map, const Vec3& p, const Vec3& ng, c
   if (!f.orthographic && !(t > 0.0f)) return 1.0f;
   const float scale = f.orthographic ? f.halfExtent : t * f.tanHalf;
   const float nx = glm::dot(q - f.origin, f.right) / scale, ny = glm::dot(q - f.origin, f.up) / scale;
-  if (!(std::abs(nx) <= 1.0f && std::abs(ny) <= 1.0f)) return 1.0f;  // outside the map: unshadowed
+  if (!(std::abs(nx) <= 1.0f && std::abs(ny) <= 1.0f)) return outside;  // outside the map: unshadowed, or not covered
   const float c = std::clamp(glm::dot(ng, l), 0.0f, 1.0f);
   // tan θ = sin/cos, singular at grazing light (cos → 0): capped at 100 (θ ≈ 89.4°). A cap of 20
   // (87°) left acne on a plane lit 1° above its horizon (tests/unit/test_extreme.cpp, case 1).
@@ -293,5 +434,7 @@ float shadowMapVisibility(const ShadowMap& map, const Vec3& p, const Vec3& ng, c
   const int lit = plane.regular(sign) ? plane.litRegular(sign) : plane.litGeneral();
   return float(lit) / float((2 * plane.h + 1) * (2 * plane.h + 1));
 }
+
+}  // namespace
 
 }  // namespace glint

@@ -15,6 +15,7 @@
 #include "raster/pass_state.h"
 #include "raster/triangle_setup.h"
 #include "scene/scene.h"
+#include "scene/view.h"
 
 namespace glint {
 
@@ -31,9 +32,25 @@ struct ShadowMapFace {
 
 struct ShadowMap {
   ShadowMapSettings settings;
-  std::vector<ShadowMapFace> faces;  // 1, or 6 (±X, ±Y, ±Z) for point lights and wide spots
+  std::vector<ShadowMapFace> faces;  // 1, 6 (±X, ±Y, ±Z) for point lights and wide spots, or one per cascade
   uint64_t fragments = 0;
+  // Cascades (directional, fit view): face k covers view depths up to cascadeFar[k] along
+  // viewForward (render space, the eye at the origin); empty for the other maps.
+  std::vector<float> cascadeFar;
+  Vec3 viewForward{0.0f, 0.0f, -1.0f};
 };
+
+// The camera as a directional map fitted to the view needs it, in render space (the eye at the
+// origin): its axes, projection and frustum, and the eye's world position (texel snapping is done
+// in world-anchored coordinates, so that moving the camera does not move the texel grid).
+struct ShadowView {
+  Vec3 right{1, 0, 0}, up{0, 1, 0}, forward{0, 0, -1};
+  bool orthographic = false;
+  float tanHalfY = 1.0f, aspect = 1.0f, orthoHalfHeight = 1.0f;
+  float near = 0.1f, far = 1000.0f;
+  DVec3 eyeWorld{0.0};
+};
+ShadowView shadowViewOf(const Camera& camera, const View& view, int width, int height);
 
 // One instance as the depth pass sees it.
 struct ShadowCaster {
@@ -54,11 +71,17 @@ void shadowDistances(const float* depth, int n, bool orthographic, float near, f
 // render-space bounds are `sceneBounds` (directional maps are fitted to them). Tiles in parallel.
 // The faces' set-up goes into `reuseBins` when given (storage kept for the caller's next maps:
 // no fresh pages to fault, as with RenderOptions::reuseBins), else into storage of its own.
+// A directional light with fit "view" needs `view` (null: fitted to the scene, as "scene").
 ShadowMap renderShadowMap(const Light& light, const Vec3& position, const std::vector<ShadowCaster>& casters, const Bounds3& sceneBounds,
-                          TriangleBins* reuseBins = nullptr);
+                          TriangleBins* reuseBins = nullptr, const ShadowView* view = nullptr);
+
+// What a map fitted to the view returns for a point outside it (a reflection ray's hit out of the
+// camera's view): the caller decides (a shadow ray where a BVH exists, else lit).
+constexpr float kShadowMapNotCovered = -1.0f;
 
 // Fraction of the light reaching render-space point `p` with unit geometric normal `ng` on the
-// light's side, unit `l` towards the light: 1 lit, 0 shadowed.
+// light's side, unit `l` towards the light: 1 lit, 0 shadowed; kShadowMapNotCovered outside a map
+// fitted to the view (points outside the other maps are lit).
 float shadowMapVisibility(const ShadowMap& map, const Vec3& p, const Vec3& ng, const Vec3& l);
 
 }  // namespace glint

@@ -53,6 +53,15 @@ struct ShadowMapSettings {
   float slopeBias = 1.0f;     // in texels × tan(angle between normal and light)
   float normalOffset = 0.0f;  // lookup point moved along the normal, in texels
   int pcf = 1;                // kernel width in texels (1: one comparison, hard shadows)
+  // Directional lights: what the orthographic map covers — "view", the camera's frustum clipped to
+  // the scene's depth range (split into `cascades` maps by the practical scheme, λ between uniform
+  // and logarithmic splits, with an optional blend band at each cascade's far end as a fraction of
+  // its depth range), or "scene", the whole scene's bounds (one map).
+  enum class Fit : uint8_t { View, Scene };
+  Fit fit = Fit::View;
+  int cascades = 1;
+  float splitLambda = 0.75f;
+  float cascadeBlend = 0.0f;
 };
 
 // "shadow": {"technique": "stencil", ...}: shadow volumes (silhouette edges extruded to infinity)

@@ -689,7 +689,17 @@ class SceneParser {
       m.normalOffset = static_cast<float>(o.number("normal_offset", m.normalOffset, 0.0, 1e6));
       m.pcf = static_cast<int>(o.integer("pcf", m.pcf, 1, 15));
       if (m.pcf % 2 == 0) o.get("pcf")->fail(fmt::format("pcf: the kernel width must be odd (1, 3, 5, …), found {}", m.pcf));
-      return "a shadow map (technique, resolution, bias, slope_bias, normal_offset, pcf)";
+      const std::string fit = o.choice("fit", {"view", "scene"}, "view");
+      m.fit = fit == "scene" ? ShadowMapSettings::Fit::Scene : ShadowMapSettings::Fit::View;
+      m.cascades = static_cast<int>(o.integer("cascades", m.cascades, 1, 8));
+      m.splitLambda = static_cast<float>(o.number("split_lambda", m.splitLambda, 0.0, 1.0));
+      m.cascadeBlend = static_cast<float>(o.number("cascade_blend", m.cascadeBlend, 0.0, 0.5));
+      if (m.cascades > 1 && l.type != LightType::Directional)
+        o.get("cascades")->fail(fmt::format("cascades: only a directional light's map is split into cascades (this light is a {} light); remove it, or use 1",
+                                            l.type == LightType::Spot ? "spot" : "point"));
+      if (m.cascades > 1 && m.fit == ShadowMapSettings::Fit::Scene)
+        o.get("cascades")->fail("cascades: cascades split the camera's view, so they need \"fit\": \"view\" (the default), not \"scene\"");
+      return "a shadow map (technique, resolution, bias, slope_bias, normal_offset, pcf, fit, cascades, split_lambda, cascade_blend)";
     });
     if (t == "projective" && !n->isObject()) n->fail("a projective shadow needs its receiver: {\"technique\": \"projective\", \"receiver\": \"<object name>\"}");
     return t == "raytraced" ? ShadowTechnique::RayTraced : t == "shadowmap" ? ShadowTechnique::ShadowMap

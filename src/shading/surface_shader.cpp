@@ -128,7 +128,12 @@ float lightVisibility(const ShadeContext& ctx, size_t light, const Vec3& positio
   switch (visibilitySource(ctx, light, screenLit != nullptr)) {
     case VisibilitySource::ShadowMap: {
       const Vec3 ng = glm::dot(geometricNormal, dir) >= 0.0f ? geometricNormal : -geometricNormal;
-      return shadowMapVisibility(*ctx.shadowMaps[light], position, ng, dir);
+      const float v = shadowMapVisibility(*ctx.shadowMaps[light], position, ng, dir);
+      if (v >= 0.0f) return v;
+      // Outside a map fitted to the view (a reflection's hit out of view): a shadow ray where a BVH
+      // exists, else unshadowed.
+      if (!ctx.tracer) return 1.0f;
+      break;
     }
     case VisibilitySource::ScreenMask: return screenLit[size_t(ctx.screenShadowSlot[light]) * screenStride] ? 1.0f : 0.0f;
     case VisibilitySource::Unshadowed: return 1.0f;

@@ -15,8 +15,24 @@ namespace {
 class PreparedShadowMaps : public PreparedTechnique {
  public:
   std::vector<ShadowMap> maps;  // reserved up front: ShadeContext points into it
-  void report(RenderStats& stats, std::vector<PlannedPass>&) const override {
-    for (const ShadowMap& m : maps) stats.shadowMapFragments += m.fragments;
+  std::vector<uint32_t> lights;  // maps[k] is lights[k]'s
+  // Fragments into the stats; each cascade's depth range and texel density (texels per scene
+  // unit, and the texel's size) into its light's pass reason and the counters.
+  void report(RenderStats& stats, std::vector<PlannedPass>& ownPasses) const override {
+    for (size_t k = 0; k < maps.size(); ++k) {
+      const ShadowMap& m = maps[k];
+      stats.shadowMapFragments += m.fragments;
+      if (m.cascadeFar.empty()) continue;
+      std::string what;
+      for (size_t c = 0; c < m.faces.size(); ++c) {
+        const ShadowMapFace& f = m.faces[c];
+        const double texel = 2.0 * double(f.halfExtent) / f.resolution;
+        what += fmt::format("{}cascade {} to depth {:.4g}: {:.4g} texels per unit", c ? "; " : "", c, m.cascadeFar[c], 1.0 / texel);
+        stats.counters[fmt::format("shadow.map.light{}.cascade{}.texels_per_unit", lights[k], c)] = uint64_t(std::llround(1.0 / texel));
+      }
+      for (PlannedPass& p : ownPasses)
+        if (p.light == int(lights[k])) p.reason += ": " + what;
+    }
   }
 };
 
@@ -25,8 +41,15 @@ class ShadowMaps : public Technique {
   ShadowMaps(std::vector<uint32_t> lights, const Scene& scene) : lights_(std::move(lights)) {
     for (uint32_t i : lights_) {
       const Light& l = scene.lights[i];
-      passes_.push_back({"shadow.map", fmt::format("light {} casts shadow-mapped shadows: {} of {}², pcf {}", l.name,
-                                                   shadowMapFaceCount(l) == 1 ? "one depth map" : "six depth maps (a cube)", l.shadowMap.resolution,
+      const bool directional = l.type == LightType::Directional, view = directional && l.shadowMap.fit == ShadowMapSettings::Fit::View;
+      const std::string maps = view && l.shadowMap.cascades > 1
+                                   ? fmt::format("{} cascades (split λ {:g}{}) fitted to the view", l.shadowMap.cascades, l.shadowMap.splitLambda,
+                                                 l.shadowMap.cascadeBlend > 0.0f ? fmt::format(", blend band {:g}", l.shadowMap.cascadeBlend) : "")
+                               : view                          ? std::string("one depth map fitted to the view")
+                               : directional                   ? std::string("one depth map fitted to the scene")
+                               : shadowMapFaceCount(l) == 1    ? std::string("one depth map")
+                                                               : std::string("six depth maps (a cube)");
+      passes_.push_back({"shadow.map", fmt::format("light {} casts shadow-mapped shadows: {} of {}², pcf {}", l.name, maps, l.shadowMap.resolution,
                                                    l.shadowMap.pcf), int(i)});
     }
   }
@@ -40,7 +63,8 @@ class ShadowMaps : public Technique {
     for (uint32_t i : lights_) {
       const Light& l = scene.lights[i];
       const uint64_t res = uint64_t(l.shadowMap.resolution);
-      bytes = saturatingAdd(bytes, res * res * 4 * uint64_t(shadowMapFaceCount(l)) + triangles * (64 + 4));
+      const uint64_t faces = l.type == LightType::Directional ? uint64_t(l.shadowMap.cascades) : uint64_t(shadowMapFaceCount(l));
+      bytes = saturatingAdd(bytes, res * res * 4 * faces + triangles * (64 + 4));
     }
     return bytes;
   }
@@ -56,9 +80,11 @@ class ShadowMaps : public Technique {
       bounds.extend(transformBounds(inst.renderFromObject, inst.mesh->bounds));
     }
     out->maps.reserve(lights_.size());
+    out->lights = lights_;
+    const ShadowView view = shadowViewOf(frame.scene.camera, frame.plan.view, frame.scene.film.width, frame.scene.film.height);
     TriangleBins bins;  // shared by every light's faces: their pages are faulted once
     for (uint32_t i : lights_) {
-      out->maps.push_back(renderShadowMap(frame.scene.lights[i], Vec3(shading.lights[i].position), casters, bounds, &bins));
+      out->maps.push_back(renderShadowMap(frame.scene.lights[i], Vec3(shading.lights[i].position), casters, bounds, &bins, &view));
       shading.shadowMaps[i] = &out->maps.back();
       shading.anyShadowMap = true;
     }

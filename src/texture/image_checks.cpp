@@ -51,6 +51,29 @@ std::string jpegStructureProblem(const std::vector<unsigned char>& b) {
   return {};
 }
 
+std::vector<unsigned char> jpegWithoutMetadata(const std::vector<unsigned char>& b) {
+  const size_t n = b.size();
+  if (n < 4 || b[0] != 0xFF || b[1] != 0xD8) return b;
+  std::vector<unsigned char> out(b.begin(), b.begin() + 2);
+  out.reserve(n);
+  size_t i = 2;
+  while (i + 4 <= n) {
+    if (b[i] != 0xFF) {  // stray bytes between segments, which libjpeg skips: kept, as it will skip them
+      out.push_back(b[i++]);
+      continue;
+    }
+    const uint8_t marker = b[i + 1];
+    if (marker == 0xDA || marker == 0xD9 || marker == 0xFF || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) break;  // the scan and the rest: verbatim
+    const size_t length = (size_t(b[i + 2]) << 8) | b[i + 3];
+    if (length < 2 || i + 2 + length > n) return b;
+    const bool metadata = marker == 0xE1 || marker == 0xEC || marker == 0xED;
+    if (!metadata) out.insert(out.end(), b.begin() + std::ptrdiff_t(i), b.begin() + std::ptrdiff_t(i + 2 + length));
+    i += 2 + length;
+  }
+  out.insert(out.end(), b.begin() + std::ptrdiff_t(std::min(i, n)), b.end());
+  return out;
+}
+
 std::string pngStructureProblem(const std::vector<unsigned char>& b) {
   static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
   if (b.size() < 8 || !std::equal(signature, signature + 8, b.begin())) return {};

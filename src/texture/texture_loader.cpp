@@ -155,8 +155,12 @@ std::shared_ptr<const TextureImage> decodeTextureImage(const std::vector<unsigne
     throw InputError(where, fmt::format("texture \"{}\": not a valid JPEG: {}", label, problem));
   if (const std::string problem = pngStructureProblem(bytes); !problem.empty())
     throw InputError(where, fmt::format("texture \"{}\": not a valid PNG: {}", label, problem));
+  // JPEG metadata is dropped before OpenImageIO parses it (image_checks.h says why).
+  const bool jpeg = bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8;
+  const std::vector<unsigned char> stripped = jpeg ? jpegWithoutMetadata(bytes) : std::vector<unsigned char>();
+  const std::vector<unsigned char>& data = jpeg ? stripped : bytes;
   // The proxy must outlive the ImageInput, which reads through it until read_image returns.
-  OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
+  OIIO::Filesystem::IOMemReader proxy(data.data(), data.size());
   return decode([&] { return OIIO::ImageInput::open("memory" + extension, nullptr, &proxy); }, label, space, asColor, where, context);
 }
 

@@ -601,3 +601,31 @@ TEST(Security, HostileCorpusIsRefusedCleanly) {
   }
   EXPECT_GE(replayed, 20u);
 }
+
+// JPEG metadata never reaches OpenImageIO's parsers (a fuzzed APP13 overflowed the heap in
+// decode_iptc_iim: tests/data/fuzz/image-jpeg-app13-iptc-overflows.jpg, replayed above under
+// ASan): APP1, APP12 and APP13 are dropped, every other segment, stray byte and the scan kept.
+TEST(Security, JpegMetadataIsDroppedBeforeDecoding) {
+  auto segment = [](uint8_t marker, std::vector<unsigned char> payload) {
+    std::vector<unsigned char> s{0xFF, marker, uint8_t((payload.size() + 2) >> 8), uint8_t(payload.size() + 2)};
+    s.insert(s.end(), payload.begin(), payload.end());
+    return s;
+  };
+  std::vector<unsigned char> in{0xFF, 0xD8}, want{0xFF, 0xD8};
+  for (const auto& [marker, keep] : std::vector<std::pair<uint8_t, bool>>{{0xE0, true}, {0xE1, false}, {0xE2, true}, {0xED, false}, {0xEC, false}, {0xEE, true}, {0xDB, true}}) {
+    const auto s = segment(marker, {1, 2, 3, marker});
+    in.insert(in.end(), s.begin(), s.end());
+    if (keep) want.insert(want.end(), s.begin(), s.end());
+  }
+  in.push_back(0x42);  // a stray byte, which libjpeg skips
+  want.push_back(0x42);
+  const std::vector<unsigned char> scan{0xFF, 0xDA, 0x00, 0x03, 0x01, 0x10, 0xFF, 0x00, 0xFF, 0xED, 0xFF, 0xD9};  // an 0xFFED inside the scan stays
+  in.insert(in.end(), scan.begin(), scan.end());
+  want.insert(want.end(), scan.begin(), scan.end());
+  EXPECT_EQ(jpegWithoutMetadata(in), want);
+  // Not a JPEG, or segments that do not parse: unchanged.
+  const std::vector<unsigned char> png{0x89, 'P', 'N', 'G'};
+  EXPECT_EQ(jpegWithoutMetadata(png), png);
+  const std::vector<unsigned char> cut{0xFF, 0xD8, 0xFF, 0xE1, 0x40, 0x00, 1, 2};
+  EXPECT_EQ(jpegWithoutMetadata(cut), cut);
+}
