@@ -23,7 +23,7 @@ int main(int argc, char** argv) {
   std::vector<Scene> scenes;
   for (const auto& [shadow, n] : variants) {
     ParseOptions o;
-    for (const std::string d : {"film.width=1920", "film.height=1080", "lights.sun.shadow=" + shadow}) o.overrides.push_back(parseOverride(d));
+    for (const std::string& d : std::vector<std::string>{"film.width=1920", "film.height=1080", "lights.sun.shadow=" + shadow}) o.overrides.push_back(parseOverride(d));
     scenes.push_back(loadScene(std::string(GLINT_SOURCE_DIR) + "/scenes/compare-shadows-cascades.json", o));
   }
   std::map<size_t, std::vector<double>> pass, frame;
