@@ -58,6 +58,14 @@ ReflectionTechnique effectiveReflection(const Material& material, const RenderSe
 // built-in table, and makeRenderPlan(scene) with it).
 RenderPlan makeRenderPlan(const Scene& scene, const TechniqueRegistry& registry);
 
+// The lights whose effective shadow technique is `technique` (what a module's factory asks).
+inline std::vector<uint32_t> lightsUsing(const RenderPlan& plan, ShadowTechnique technique) {
+  std::vector<uint32_t> out;
+  for (uint32_t i = 0; i < plan.shadowTechnique.size(); ++i)
+    if (plan.shadowTechnique[i] == technique) out.push_back(i);
+  return out;
+}
+
 // Bytes the passes of `plan` will allocate (film, output staging, per-frame triangle setup and
 // bins, the BVH, and each step's Technique::frameBytes: shadow maps, volumes, flattened occluders,
 // light-map atlases, reflection maps), an estimate made before anything is allocated; the meshes

@@ -384,32 +384,8 @@ struct ReceiverPlane {
 
 namespace {
 
-float faceVisibility(const ShadowMapFace& f, const ShadowMapSettings& s, const Vec3& p, const Vec3& ng, const Vec3& l, float outside = 1.0f);
-
-}  // namespace
-
-float shadowMapVisibility(const ShadowMap& map, const Vec3& p, const Vec3& ng, const Vec3& l) {
-  if (map.faces.size() == 6) return faceVisibility(map.faces[size_t(cubeFaceOf(p - map.faces[0].origin))], map.settings, p, ng, l);
-  if (map.cascadeFar.empty()) return faceVisibility(map.faces[0], map.settings, p, ng, l);
-  // Cascades: the first whose depth range holds the point (beyond the last: the last). In the
-  // band at a cascade's far end, blend linearly into the next one's lookup. A point outside its
-  // cascade's square (a reflection ray's hit out of view) is not covered: kShadowMapNotCovered.
-  const float d = glm::dot(p, map.viewForward);
-  size_t k = 0;
-  while (k + 1 < map.cascadeFar.size() && d > map.cascadeFar[k]) ++k;
-  const float v = faceVisibility(map.faces[k], map.settings, p, ng, l, kShadowMapNotCovered);
-  if (v < 0.0f || k + 1 == map.cascadeFar.size() || !(map.settings.cascadeBlend > 0.0f)) return v;
-  const float start = k == 0 ? 0.0f : map.cascadeFar[k - 1];
-  const float band = map.settings.cascadeBlend * (map.cascadeFar[k] - start);
-  const float w = band > 0.0f ? (d - (map.cascadeFar[k] - band)) / band : 0.0f;
-  if (!(w > 0.0f)) return v;
-  const float next = faceVisibility(map.faces[k + 1], map.settings, p, ng, l, kShadowMapNotCovered);
-  return next < 0.0f ? v : v + (next - v) * std::min(w, 1.0f);
-}
-
-namespace {
-
-float faceVisibility(const ShadowMapFace& f, const ShadowMapSettings& s, const Vec3& p, const Vec3& ng, const Vec3& l, float outside) {
+// One face's lookup; `outside` is what a point outside the face's square gets.
+float faceVisibility(const ShadowMapFace& f, const ShadowMapSettings& s, const Vec3& p, const Vec3& ng, const Vec3& l, float outside = 1.0f) {
   const float res = float(f.resolution);
   float t = glm::dot(p - f.origin, f.forward);
   if (!f.orthographic && !(t > 0.0f)) return 1.0f;  // behind the light: not in this map
@@ -436,5 +412,24 @@ float faceVisibility(const ShadowMapFace& f, const ShadowMapSettings& s, const V
 }
 
 }  // namespace
+
+float shadowMapVisibility(const ShadowMap& map, const Vec3& p, const Vec3& ng, const Vec3& l) {
+  if (map.faces.size() == 6) return faceVisibility(map.faces[size_t(cubeFaceOf(p - map.faces[0].origin))], map.settings, p, ng, l);
+  if (map.cascadeFar.empty()) return faceVisibility(map.faces[0], map.settings, p, ng, l);
+  // Cascades: the first whose depth range holds the point (beyond the last: the last). In the
+  // band at a cascade's far end, blend linearly into the next one's lookup. A point outside its
+  // cascade's square (a reflection ray's hit out of view) is not covered: kShadowMapNotCovered.
+  const float d = glm::dot(p, map.viewForward);
+  size_t k = 0;
+  while (k + 1 < map.cascadeFar.size() && d > map.cascadeFar[k]) ++k;
+  const float v = faceVisibility(map.faces[k], map.settings, p, ng, l, kShadowMapNotCovered);
+  if (v < 0.0f || k + 1 == map.cascadeFar.size() || !(map.settings.cascadeBlend > 0.0f)) return v;
+  const float start = k == 0 ? 0.0f : map.cascadeFar[k - 1];
+  const float band = map.settings.cascadeBlend * (map.cascadeFar[k] - start);
+  const float w = band > 0.0f ? (d - (map.cascadeFar[k] - band)) / band : 0.0f;
+  if (!(w > 0.0f)) return v;
+  const float next = faceVisibility(map.faces[k + 1], map.settings, p, ng, l, kShadowMapNotCovered);
+  return next < 0.0f ? v : v + (next - v) * std::min(w, 1.0f);
+}
 
 }  // namespace glint

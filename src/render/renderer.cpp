@@ -185,7 +185,6 @@ void reportTechniques(const RenderPlan& plan, const std::vector<std::unique_ptr<
 void renderFrame(const Scene& scene, const RenderOptions& options, Film& film, RenderStats& stats) {
   Stopwatch sw;
   const RenderPlan plan = makeRenderPlan(scene, options.techniques ? *options.techniques : builtinTechniques());
-  stats.passes = plan.passes;
   stats.rayTracing = plan.rayTracingReason;
   stats.techniques = plan.techniqueSummary;
   stats.instancesCulled = plan.instancesCulled;

@@ -104,9 +104,7 @@ std::unique_ptr<PreparedTechnique> LightmapShadows::prepare(Frame& frame) const 
 }  // namespace
 
 std::shared_ptr<const Technique> makeLightmapShadows(const Scene& scene, const RenderPlan& plan) {
-  std::vector<uint32_t> lights;
-  for (uint32_t i = 0; i < plan.shadowTechnique.size(); ++i)
-    if (plan.shadowTechnique[i] == ShadowTechnique::Lightmap) lights.push_back(i);
+  std::vector<uint32_t> lights = lightsUsing(plan, ShadowTechnique::Lightmap);
   return lights.empty() ? nullptr : std::make_shared<LightmapShadows>(scene, std::move(lights));
 }
 

@@ -20,8 +20,7 @@ class ProjectiveShadows : public Technique {
   std::vector<PlannedPass> passes() const override { return passes_; }
   // Flattened occluders: about two triangles per caster triangle after slab clipping, set up.
   uint64_t frameBytes(const Scene& scene, const RenderPlan&) const override {
-    uint64_t triangles = 0;
-    for (const Instance& inst : scene.instances) triangles += scene.meshes[inst.mesh]->triangleCount();
+    const uint64_t triangles = scene.triangleCount();
     return uint64_t(lights_.size()) * triangles * 2 * (64 + 4 + 12 * 3);
   }
   std::unique_ptr<PreparedTechnique> prepare(Frame& frame) const override {

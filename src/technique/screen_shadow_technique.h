@@ -27,14 +27,6 @@ class PreparedScreenShadows : public PreparedTechnique {
   }
 };
 
-// The lights whose effective technique is `technique`.
-inline std::vector<uint32_t> lightsUsing(const RenderPlan& plan, ShadowTechnique technique) {
-  std::vector<uint32_t> out;
-  for (uint32_t i = 0; i < plan.shadowTechnique.size(); ++i)
-    if (plan.shadowTechnique[i] == technique) out.push_back(i);
-  return out;
-}
-
 // Sets up `technique`'s lights (none when primaries are ray traced: there is no visibility buffer
 // to run on, and those lights' points trace shadow rays instead, see prepareShading) and binds
 // their slots into the shading context.

@@ -58,8 +58,8 @@ class ShadowMaps : public Technique {
 
   // One float per texel and face, and the casters set up like the camera pass's triangles.
   uint64_t frameBytes(const Scene& scene, const RenderPlan&) const override {
-    uint64_t triangles = 0, bytes = 0;
-    for (const Instance& inst : scene.instances) triangles += scene.meshes[inst.mesh]->triangleCount();
+    const uint64_t triangles = scene.triangleCount();
+    uint64_t bytes = 0;
     for (uint32_t i : lights_) {
       const Light& l = scene.lights[i];
       const uint64_t res = uint64_t(l.shadowMap.resolution);
@@ -100,9 +100,7 @@ class ShadowMaps : public Technique {
 }  // namespace
 
 std::shared_ptr<const Technique> makeShadowMaps(const Scene& scene, const RenderPlan& plan) {
-  std::vector<uint32_t> lights;
-  for (uint32_t i = 0; i < plan.shadowMapped.size(); ++i)
-    if (plan.shadowMapped[i]) lights.push_back(i);
+  std::vector<uint32_t> lights = lightsUsing(plan, ShadowTechnique::ShadowMap);
   return lights.empty() ? nullptr : std::make_shared<ShadowMaps>(std::move(lights), scene);
 }
 

@@ -25,8 +25,7 @@ class StencilShadows : public Technique {
   std::vector<PlannedPass> passes() const override { return passes_; }
   // Caps and sides: about four triangles per caster triangle, set up like the camera pass's.
   uint64_t frameBytes(const Scene& scene, const RenderPlan&) const override {
-    uint64_t triangles = 0;
-    for (const Instance& inst : scene.instances) triangles += scene.meshes[inst.mesh]->triangleCount();
+    const uint64_t triangles = scene.triangleCount();
     return uint64_t(lights_.size()) * triangles * 4 * (64 + 4 + 2 * 16);
   }
   std::unique_ptr<PreparedTechnique> prepare(Frame& frame) const override {
