@@ -49,7 +49,7 @@ class ShadowMaps : public Technique {
                                : directional                   ? std::string("one depth map fitted to the scene")
                                : shadowMapFaceCount(l) == 1    ? std::string("one depth map")
                                                                : std::string("six depth maps (a cube)");
-      passes_.push_back({"shadow.map", fmt::format("light {} casts shadow-mapped shadows: {} of {}², pcf {}", l.name, maps, l.shadowMap.resolution,
+      passes_.push_back({"shadow.map", fmt::format("light {} casts shadow-mapped shadows: {}² per map, {}, pcf {}", l.name, l.shadowMap.resolution, maps,
                                                    l.shadowMap.pcf), int(i)});
     }
   }
