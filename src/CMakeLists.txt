@@ -32,9 +32,11 @@ add_library(glint_core STATIC
   raster/triangle_setup.cpp
   raster/rasterizer.cpp
   raster/shadow_map.cpp
+  raster/soft_shadow.cpp
   raster/shadow_volume.cpp
   raster/projective_shadow.cpp
   raster/screen_shadows.cpp
+  shading/area_light.cpp
   shading/lightmap.cpp
   shading/material_eval.cpp
   shading/surface_shader.cpp
@@ -50,6 +52,8 @@ add_library(glint_core STATIC
   technique/stencil_shadows.cpp
   technique/projective_shadows.cpp
   technique/lightmap_bake.cpp
+  technique/pcss_shadows.cpp
+  technique/variance_shadows.cpp
   technique/lightmap_shadows.cpp
   technique/raytraced_shadows.cpp
   technique/raytraced_reflections.cpp

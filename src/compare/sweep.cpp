@@ -181,6 +181,12 @@ void writeSweepResults(const SweepOptions& opt, const SweepResult& res) {
   nlohmann::ordered_json j;
   j["scene"] = opt.scenePath;
   j["reference"] = {{"exr", res.referenceExr}, {"seconds", res.referenceSeconds}};
+  if (res.referenceNoiseMeasured) {
+    const auto& e = res.referenceNoise;
+    j["reference"]["area_samples"] = res.referenceAreaSamples;
+    j["reference"]["independent_reference_error"] = {{"rmse", e.rmse}, {"psnr_db", e.psnr}, {"relmse", e.relMse}, {"max_abs", e.maxAbs},
+                                                     {"percent_above", e.percentAbove}, {"flip", e.flip}, {"ssim", e.ssim}};
+  }
   j["repeat"] = res.repeat;
   j["threshold"] = res.threshold;
   j["relmse_epsilon"] = kRelMseEpsilon;
@@ -204,6 +210,26 @@ void writeSweepResults(const SweepOptions& opt, const SweepResult& res) {
   writeText("results.csv", csv);
   writeText("results.json", j.dump(2) + "\n");
   writeText("report.html", reportHtml(opt.scenePath, res, opt.outDir));
+}
+
+// A scene with area lights: a second reference with independent jitter, and its error against the
+// first (the reference's own convergence, docs/SOFT_SHADOWS.md). Not timed.
+void measureReferenceNoise(const SweepOptions& opt, const Scene& referenceScene, const RgbImage& ref, TracerCache& tracers, SweepResult& res) {
+  Scene second = referenceScene;
+  for (Light& l : second.lights)
+    if (l.area.present() && l.shadow != ShadowTechnique::None) {
+      ++l.area.seed;
+      res.referenceNoiseMeasured = true;
+      res.referenceAreaSamples = std::max(res.referenceAreaSamples, l.area.samples);
+    }
+  if (!res.referenceNoiseMeasured) return;
+  double seconds = 0.0;
+  std::vector<std::pair<std::string, double>> phases;
+  const Film film = timedRender(second, 1, opt.threads, opt.maxMemoryBytes, tracers, seconds, phases);
+  res.referenceNoise = compareImages(imageOf(film), ref, res.threshold);
+  if (!opt.quiet)
+    std::fprintf(stderr, "compare: two independent references at %d² rays per point differ by FLIP %.5f, RMSE %.3g\n", res.referenceAreaSamples,
+                 res.referenceNoise.flip, res.referenceNoise.rmse);
 }
 
 }  // namespace
@@ -251,6 +277,8 @@ SweepResult runSweep(const SweepOptions& opt) {
   meta.strings.emplace_back("glint:techniques", "reference");
   writeExr(refFilm, PixelType::Float, (fs::path(opt.outDir) / res.referenceExr).string(), meta);
   writePreviewPng(refFilm, (fs::path(opt.outDir) / res.referencePreview).string());
+
+  measureReferenceNoise(opt, referenceScene, ref, tracers, res);
 
   // Light-map bakes, shared by later variants whose bake inputs are the same (a material or fog
   // sweep over light-mapped lights); a variant's own bakes join after all its repeats.

@@ -48,6 +48,12 @@ struct SweepResult {
   size_t modelsRead = 0, modelLoadsShared = 0;
   // Light-map bakes reused by a later variant with the same bake inputs (e.g. a material sweep).
   size_t lightmapBakesShared = 0;
+  // Scenes with area lights: the reference's own noise, measured as the error of a second
+  // reference whose stratified jitter is independent (every area light's seed + 1). Its RMSE is
+  // √2 times either reference's own.
+  bool referenceNoiseMeasured = false;
+  ImageErrors referenceNoise;
+  int referenceAreaSamples = 0;  // the largest area light's samples per side
 };
 
 SweepResult runSweep(const SweepOptions& options);

@@ -1,4 +1,4 @@
-// FNV-1a, 64 bits: content hashes for cache keys (light-map bakes, shared BVHs). Not a security
+// FNV-1a, 64 bits (and PCG's integer hash, below): content hashes for cache keys (light-map bakes, shared BVHs). Not a security
 // boundary: whoever reads a cached result also checks what it can (sizes, the key it records).
 #pragma once
 #include <cstddef>
@@ -18,5 +18,13 @@ struct Hasher {
   template <class T>
   void vec(const std::vector<T>& v) { value(v.size()); bytes(v.data(), v.size() * sizeof(T)); }
 };
+
+// PCG's output permutation as a 32-bit integer hash (Jarzynski and Olano, "Hash Functions for GPU
+// Rendering", 2020): decorrelated jitter from a point's coordinates, the same on every thread.
+inline uint32_t pcgHash(uint32_t v) {
+  const uint32_t state = v * 747796405u + 2891336453u;
+  const uint32_t word = ((state >> ((state >> 28u) + 4u)) ^ state) * 277803737u;
+  return (word >> 22u) ^ word;
+}
 
 }  // namespace glint

@@ -58,6 +58,8 @@ std::string techniqueSummary(const Scene& scene, const RenderPlan& plan) {
                        : plan.shadowTechnique[i] == ShadowTechnique::Stencil    ? std::string("stencil")
                        : plan.shadowTechnique[i] == ShadowTechnique::Projective ? std::string("projective")
                        : plan.shadowTechnique[i] == ShadowTechnique::Lightmap   ? fmt::format("lightmap({:g})", scene.lights[i].lightmap.density)
+                       : plan.shadowTechnique[i] == ShadowTechnique::Pcss       ? fmt::format("pcss({})", scene.lights[i].shadowMap.resolution)
+                       : plan.shadowTechnique[i] == ShadowTechnique::Vsm        ? fmt::format("vsm({})", scene.lights[i].shadowMap.resolution)
                                                                                 : std::string("none"));
   for (size_t i = 0; i < scene.materials.size(); ++i)
     if (materialUsed[i] && scene.materials[i].reflectivity != Rgb(0.0f))

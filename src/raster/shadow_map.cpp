@@ -414,6 +414,8 @@ float faceVisibility(const ShadowMapFace& f, const ShadowMapSettings& s, const V
 }  // namespace
 
 float shadowMapVisibility(const ShadowMap& map, const Vec3& p, const Vec3& ng, const Vec3& l) {
+  if (map.soft.kind != SoftShadow::Kind::None)
+    return softShadowVisibility(map, map.faces.size() == 6 ? size_t(cubeFaceOf(p - map.faces[0].origin)) : 0, p, ng, l);
   if (map.faces.size() == 6) return faceVisibility(map.faces[size_t(cubeFaceOf(p - map.faces[0].origin))], map.settings, p, ng, l);
   if (map.cascadeFar.empty()) return faceVisibility(map.faces[0], map.settings, p, ng, l);
   // Cascades: the first whose depth range holds the point (beyond the last: the last). In the

@@ -30,8 +30,27 @@ struct ShadowMapFace {
   FrameVector<float> distance;            // resolution², row 0 at the top (+up); huge pages, first touched by the pass
 };
 
+// How a map is read for an area light (raster/soft_shadow.cpp, docs/SOFT_SHADOWS.md): PCF with
+// the kernel as wide as the light, PCSS's blocker search and variable kernel, or variance
+// shadow maps over the face's moment sums. `lightSide`: the side of the light's equal-area square.
+struct SoftShadow {
+  enum class Kind : uint8_t { None, LightPcf, Pcss, Vsm };
+  Kind kind = Kind::None;
+  float lightSide = 0.0f;
+};
+
+// A variance shadow map's face: summed-area tables of z and z², z = distance/far (empty texels
+// at the far plane), (res + 1)² entries in double (a float table loses the variance to
+// cancellation past a few hundred texels). Also PCSS's nearest caster distance.
+struct FaceMoments {
+  std::vector<DVec2> sums;  // sums[y·(res+1) + x]: over texels [0, x) × [0, y)
+  float nearest = 0.0f;     // smallest stored distance (+∞: an empty face)
+};
+
 struct ShadowMap {
   ShadowMapSettings settings;
+  SoftShadow soft;
+  std::vector<FaceMoments> moments;  // per face: "vsm" (sums) and "pcss" (nearest)
   std::vector<ShadowMapFace> faces;  // 1, 6 (±X, ±Y, ±Z) for point lights and wide spots, or one per cascade
   uint64_t fragments = 0;
   // Cascades (directional, fit view): face k covers view depths up to cascadeFar[k] along
@@ -83,5 +102,13 @@ constexpr float kShadowMapNotCovered = -1.0f;
 // light's side, unit `l` towards the light: 1 lit, 0 shadowed; kShadowMapNotCovered outside a map
 // fitted to the view (points outside the other maps are lit).
 float shadowMapVisibility(const ShadowMap& map, const Vec3& p, const Vec3& ng, const Vec3& l);
+
+// Fills map.moments for a soft technique: the nearest distance per face, and for "vsm" the
+// moment sums. In parallel over rows; deterministic.
+void prepareSoftShadow(ShadowMap& map, SoftShadow soft);
+
+// The soft lookup (map.soft.kind ≠ None): a face's visibility fraction for point `p`, as
+// shadowMapVisibility.
+float softShadowVisibility(const ShadowMap& map, size_t face, const Vec3& p, const Vec3& ng, const Vec3& l);
 
 }  // namespace glint

@@ -41,7 +41,7 @@ struct FilmSettings {
 
 // How an effect is computed: an approximation, or the ray-traced reference. R3 and R4 add
 // techniques (environment maps, shadow maps, ...); "reference" rendering maps each to RayTraced.
-enum class ShadowTechnique { None, RayTraced, ShadowMap, Stencil, Projective, Lightmap };
+enum class ShadowTechnique { None, RayTraced, ShadowMap, Stencil, Projective, Lightmap, Pcss, Vsm };
 
 // "shadow": {"technique": "shadowmap", ...}: a depth map rendered from the light (perspective for
 // spot lights, six 90° faces for point lights, orthographic fitted to the scene for directional
@@ -62,6 +62,16 @@ struct ShadowMapSettings {
   int cascades = 1;
   float splitLambda = 0.75f;
   float cascadeBlend = 0.0f;
+  // Area lights (docs/SOFT_SHADOWS.md). "pcf": "light": the kernel is as wide at the receiver as
+  // the light (the penumbra of an occluder halfway to it: the fixed-penumbra classic).
+  bool pcfFromLight = false;
+  // "pcss" (Fernando 2005): a blockerSearch² search over the region of the map the light's area
+  // sees through the point, then the penumbra w = L·(d_r − d_b)/d_b filtered by up to
+  // filterTaps² bilinear comparisons. "vsm": variance shadow maps over a summed-area table, the
+  // light-sized kernel; lightBleeding ∈ [0, 1) cuts Chebyshev's bound below that fraction.
+  int blockerSearch = 4;
+  int filterTaps = 4;
+  float lightBleeding = 0.2f;
 };
 
 // "shadow": {"technique": "stencil", ...}: shadow volumes (silhouette edges extruded to infinity)
@@ -185,6 +195,26 @@ struct Attenuation {
   float quadratic = 0.0f;
 };
 
+// "area": {"shape": ...}: a point or spot light with a size (docs/SOFT_SHADOWS.md). Its
+// unshadowed Blinn-Phong term is the centre's; shadows scale it by the fraction V of the light's
+// area visible from the point. Sphere: the disk of `radius` facing the point (its silhouette,
+// exact for a distant point); disk of `radius` and rectangle `width` × `height` face along
+// `normal` (the spot axis for spots), the rectangle's width along normal × Y (× Z when normal ∥ Y).
+// The ray-traced V is `samples`² stratified occlusion rays per point, jittered by `seed`.
+struct AreaLight {
+  enum class Shape : uint8_t { None, Sphere, Disk, Rect };
+  Shape shape = Shape::None;
+  float radius = 0.0f, width = 0.0f, height = 0.0f;
+  Vec3 normal{0.0f, -1.0f, 0.0f};
+  int samples = 8;
+  uint32_t seed = 0;
+  bool present() const { return shape != Shape::None; }
+  // The side of the square of the same area: the width a square kernel stands for.
+  float squareSide() const {
+    return shape == Shape::Rect ? std::sqrt(width * height) : std::sqrt(3.14159265f) * radius;
+  }
+};
+
 struct Light {
   std::string name;
   LightType type = LightType::Point;
@@ -206,6 +236,7 @@ struct Light {
   StencilShadowSettings stencil;          // shadow = Stencil
   ProjectiveShadowSettings projective;    // shadow = Projective
   LightmapSettings lightmap;              // shadow = Lightmap
+  AreaLight area;                         // point, spot: a size (soft shadows)
 };
 
 enum class FogMode { None, Linear, Exp, Exp2 };

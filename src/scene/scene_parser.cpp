@@ -644,11 +644,45 @@ class SceneParser {
                                     l.innerCutoffDegrees, l.cutoffDegrees));
         }
       }
-      if (l.type == LightType::Point || l.type == LightType::Spot) l.range = static_cast<float>(r.number("range", 0.0, 0.0, 1e30));
+      if (l.type == LightType::Point || l.type == LightType::Spot) {
+        l.range = static_cast<float>(r.number("range", 0.0, 0.0, 1e30));
+        if (auto a = r.get("area")) l.area = parseArea(*a, l);
+      }
       if (l.type != LightType::Ambient) l.shadow = parseShadow(r, l);
       r.finish("a " + type + " light");
       scene_.lights.push_back(l);
     }
+  }
+
+  // "area": {"shape": "sphere" | "disk" | "rect", "radius" | "width", "height", "normal", "samples", "seed"}.
+  AreaLight parseArea(const JsonNode& n, const Light& l) {
+    ObjectReader o(n);
+    AreaLight a;
+    const std::string shape = o.require("shape", "sphere, disk or rect").choice({"sphere", "disk", "rect"});
+    a.shape = shape == "sphere" ? AreaLight::Shape::Sphere : shape == "disk" ? AreaLight::Shape::Disk : AreaLight::Shape::Rect;
+    if (a.shape == AreaLight::Shape::Rect) {
+      a.width = static_cast<float>(o.require("width", "the rectangle's width (> 0)").number(1e-30, 1e30));
+      a.height = static_cast<float>(o.require("height", "the rectangle's height (> 0)").number(1e-30, 1e30));
+    } else {
+      a.radius = static_cast<float>(o.require("radius", "the " + shape + "'s radius (> 0)").number(1e-30, 1e30));
+    }
+    if (a.shape != AreaLight::Shape::Sphere) {
+      // Faces along the spot's axis, or "normal" (a point light's panel; default facing down).
+      if (auto nn = o.get("normal")) {
+        const DVec3 v = nn->dvec3();
+        const double len = glm::length(v);
+        if (!(len > 0.0) || !std::isfinite(len)) nn->fail("normal: the direction the light's face looks must be a non-zero vector");
+        a.normal = Vec3(v / len);
+      } else if (l.type == LightType::Spot) {
+        a.normal = l.direction;
+      }
+    }
+    a.samples = static_cast<int>(o.integer("samples", a.samples, 1, 64));
+    a.seed = static_cast<uint32_t>(o.integer("seed", 0, 0, 0xffffffffLL));
+    o.finish(a.shape == AreaLight::Shape::Rect ? "a rectangle light (shape, width, height, normal, samples, seed)"
+             : a.shape == AreaLight::Shape::Disk ? "a disk light (shape, radius, normal, samples, seed)"
+                                                 : "a sphere light (shape, radius, samples, seed)");
+    return a;
   }
 
   // "shadow": "none" | "raytraced" | "shadowmap" | "stencil" | "projective", or {"technique": ...,
@@ -656,7 +690,7 @@ class SceneParser {
   ShadowTechnique parseShadow(ObjectReader& r, Light& l) {
     auto n = r.get("shadow");
     if (!n) return ShadowTechnique::None;
-    const std::string t = techniqueChoice(*n, {"none", "raytraced", "shadowmap", "stencil", "projective", "lightmap"}, [&](ObjectReader& o, const std::string& t) -> std::string {
+    const std::string t = techniqueChoice(*n, {"none", "raytraced", "shadowmap", "stencil", "projective", "lightmap", "pcss", "vsm"}, [&](ObjectReader& o, const std::string& t) -> std::string {
       if (t == "lightmap") {
         LightmapSettings& m = l.lightmap;
         m.density = static_cast<float>(o.number("density", m.density, 1e-30, 1e30));
@@ -681,14 +715,22 @@ class SceneParser {
         parseReceiver(o.require("receiver", "the name of the object the shadows fall on (a planar object)"), l.projective);
         return "a projective shadow (technique, receiver)";
       }
-      if (t != "shadowmap") return "a shadow (technique)";
+      if (t != "shadowmap" && t != "pcss" && t != "vsm") return "a shadow (technique)";
       ShadowMapSettings& m = l.shadowMap;
+      if (t != "shadowmap") return parseSoftShadowMap(o, t, l);
       m.resolution = static_cast<int>(o.integer("resolution", m.resolution, 1, 16384));
       m.bias = static_cast<float>(o.number("bias", m.bias, 0.0, 1e30));
       m.slopeBias = static_cast<float>(o.number("slope_bias", m.slopeBias, 0.0, 1e6));
       m.normalOffset = static_cast<float>(o.number("normal_offset", m.normalOffset, 0.0, 1e6));
-      m.pcf = static_cast<int>(o.integer("pcf", m.pcf, 1, 15));
-      if (m.pcf % 2 == 0) o.get("pcf")->fail(fmt::format("pcf: the kernel width must be odd (1, 3, 5, …), found {}", m.pcf));
+      if (auto pcf = o.get("pcf"); pcf && pcf->isString()) {
+        pcf->choice({"light"});
+        if (!l.area.present()) pcf->fail("pcf: \"light\" sizes the kernel from the light's area, and this light has none (give it \"area\", or a kernel width 1, 3, 5, …)");
+        m.pcfFromLight = true;
+        m.filterTaps = static_cast<int>(o.integer("filter_taps", m.filterTaps, 1, 16));
+      } else {
+        m.pcf = static_cast<int>(o.integer("pcf", m.pcf, 1, 15));
+        if (m.pcf % 2 == 0) o.get("pcf")->fail(fmt::format("pcf: the kernel width must be odd (1, 3, 5, …), found {}", m.pcf));
+      }
       const std::string fit = o.choice("fit", {"view", "scene"}, "view");
       m.fit = fit == "scene" ? ShadowMapSettings::Fit::Scene : ShadowMapSettings::Fit::View;
       m.cascades = static_cast<int>(o.integer("cascades", m.cascades, 1, 8));
@@ -699,12 +741,34 @@ class SceneParser {
                                             l.type == LightType::Spot ? "spot" : "point"));
       if (m.cascades > 1 && m.fit == ShadowMapSettings::Fit::Scene)
         o.get("cascades")->fail("cascades: cascades split the camera's view, so they need \"fit\": \"view\" (the default), not \"scene\"");
-      return "a shadow map (technique, resolution, bias, slope_bias, normal_offset, pcf, fit, cascades, split_lambda, cascade_blend)";
+      return m.pcfFromLight ? "a shadow map with a light-sized kernel (technique, resolution, bias, slope_bias, normal_offset, pcf, filter_taps, fit)"
+                            : "a shadow map (technique, resolution, bias, slope_bias, normal_offset, pcf, fit, cascades, split_lambda, cascade_blend)";
     });
     if (t == "projective" && !n->isObject()) n->fail("a projective shadow needs its receiver: {\"technique\": \"projective\", \"receiver\": \"<object name>\"}");
+    if ((t == "pcss" || t == "vsm") && !n->isObject()) n->fail(t + " needs a light with an \"area\"; give the shadow as {\"technique\": \"" + t + "\", ...} on such a light");
+    if (t == "pcss") return ShadowTechnique::Pcss;
+    if (t == "vsm") return ShadowTechnique::Vsm;
     return t == "raytraced" ? ShadowTechnique::RayTraced : t == "shadowmap" ? ShadowTechnique::ShadowMap
          : t == "stencil"   ? ShadowTechnique::Stencil   : t == "projective" ? ShadowTechnique::Projective
          : t == "lightmap"  ? ShadowTechnique::Lightmap  : ShadowTechnique::None;
+  }
+
+  // "pcss" and "vsm": a perspective depth map from an area light (point or spot), and the
+  // technique's own parameters.
+  std::string parseSoftShadowMap(ObjectReader& o, const std::string& t, Light& l) {
+    if (!l.area.present())
+      o.node().fail(t + " softens shadows by the light's size, and this light has no \"area\" (give it {\"shape\": \"sphere\" | \"disk\" | \"rect\", ...}, or use \"shadowmap\")");
+    ShadowMapSettings& m = l.shadowMap;
+    m.resolution = static_cast<int>(o.integer("resolution", m.resolution, 1, 16384));
+    m.bias = static_cast<float>(o.number("bias", m.bias, 0.0, 1e30));
+    m.slopeBias = static_cast<float>(o.number("slope_bias", m.slopeBias, 0.0, 1e6));
+    if (t == "pcss") {
+      m.blockerSearch = static_cast<int>(o.integer("blocker_search", m.blockerSearch, 1, 16));
+      m.filterTaps = static_cast<int>(o.integer("filter_taps", m.filterTaps, 1, 16));
+      return "a pcss shadow (technique, resolution, bias, slope_bias, blocker_search, filter_taps)";
+    }
+    m.lightBleeding = static_cast<float>(o.number("light_bleeding", m.lightBleeding, 0.0, 0.99));
+    return "a vsm shadow (technique, resolution, bias, slope_bias, light_bleeding)";
   }
 
   // The receiver of projective shadows: every instance the object made (all parts of a model),

@@ -247,6 +247,10 @@ void evaluateMaterialLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& 
   const VisibilitySource source = visibilitySource(ctx, li, b.screenLit != nullptr);
   if (source == VisibilitySource::Unshadowed) {
     // weight × 1: nothing to look up
+  } else if (source == VisibilitySource::Ray && ctx.lights[li].light.area.present()) {
+    for (int k = 0; k < n; ++k)
+      if (L.weight[k] > 0.0f)
+        L.weight[k] *= areaLightVisibility(ctx, li, Vec3(b.px[k], b.py[k], b.pz[k]), geometric(k), b.scale[k], Vec3(L.lx[k], L.ly[k], L.lz[k]), rays);
   } else if (source == VisibilitySource::Ray) {
     Vec3 origin[8], dir[8];
     float tFar[8];

@@ -1,5 +1,7 @@
 #include "shading/surface_shader.h"
 
+#include "shading/area_light.h"
+
 namespace glint {
 
 ShadeContext prepareShading(const Scene& scene, const RenderPlan& plan, const RayTracer* tracer) {
@@ -123,6 +125,41 @@ ShadowRay shadowRay(const Vec3& position, const Vec3& geometricNormal, float sca
   return {offsetRayOrigin(position, ng, scale), dir, tFar};
 }
 
+float areaLightVisibility(const ShadeContext& ctx, size_t light, const Vec3& position, const Vec3& geometricNormal, float scale, const Vec3& dir,
+                          TraceCounts& counts) {
+  const AreaLight& area = ctx.lights[light].light.area;
+  const AreaFrame frame = areaFrame(area, Vec3(ctx.lights[light].position), dir);
+  // The offset is on the side of the light's centre; a sample behind the surface's plane (a light
+  // straddling the horizon) is not seen from the point, and counts as occluded.
+  const Vec3 ng = glm::dot(geometricNormal, dir) >= 0.0f ? geometricNormal : -geometricNormal;
+  const Vec3 origin = offsetRayOrigin(position, ng, scale);
+  StratumJitter jitter(position, uint32_t(light), area.seed);
+  const int n = area.samples;
+  Vec3 origins[8], dirs[8];
+  float tFar[8];
+  bool blocked[8];
+  int m = 0, visible = 0;
+  auto trace = [&] {
+    ctx.tracer->occluded8(m, origins, dirs, tFar, blocked);
+    counts.shadowRays += uint64_t(m);
+    for (int k = 0; k < m; ++k) visible += blocked[k] ? 0 : 1;
+    m = 0;
+  };
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const float u = (float(i) + jitter.next()) / float(n), v = (float(j) + jitter.next()) / float(n);
+      const Vec3 d = areaPoint(frame, u, v) - position;
+      const float len = glm::length(d);
+      if (!(len > 0.0f) || !(glm::dot(d, ng) > 0.0f)) continue;  // at the point itself, or below its horizon
+      origins[m] = origin;
+      dirs[m] = d / len;
+      tFar[m] = len * (1.0f - 1e-4f);
+      if (++m == 8) trace();
+    }
+  if (m) trace();
+  return float(visible) / float(n * n);
+}
+
 float lightVisibility(const ShadeContext& ctx, size_t light, const Vec3& position, const Vec3& geometricNormal, float scale,
                       const uint8_t* screenLit, size_t screenStride, const Vec3& dir, float distance, TraceCounts& counts) {
   switch (visibilitySource(ctx, light, screenLit != nullptr)) {
@@ -139,6 +176,7 @@ float lightVisibility(const ShadeContext& ctx, size_t light, const Vec3& positio
     case VisibilitySource::Unshadowed: return 1.0f;
     case VisibilitySource::Ray: break;
   }
+  if (ctx.lights[light].light.area.present()) return areaLightVisibility(ctx, light, position, geometricNormal, scale, dir, counts);
   const ShadowRay ray = shadowRay(position, geometricNormal, scale, dir, distance);
   ++counts.shadowRays;
   return ctx.tracer->occluded(ray.origin, ray.dir, ray.tFar) ? 0.0f : 1.0f;

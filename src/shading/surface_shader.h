@@ -118,6 +118,11 @@ ShadowRay shadowRay(const Vec3& position, const Vec3& geometricNormal, float sca
 float lightVisibility(const ShadeContext& ctx, size_t light, const Vec3& position, const Vec3& geometricNormal, float scale,
                       const uint8_t* screenLit, size_t screenStride, const Vec3& l, float distance, TraceCounts& counts);
 
+// An area light's V by ray tracing: samples² stratified occlusion rays from the point to jittered
+// points on the light's face (shading/area_light.h), the fraction that reach it.
+float areaLightVisibility(const ShadeContext& ctx, size_t light, const Vec3& position, const Vec3& geometricNormal, float scale, const Vec3& dir,
+                          TraceCounts& counts);
+
 // Radiance leaving `s` towards the viewer (unit `toViewer`), before fog. `depth` counts the
 // reflection bounces that led here.
 Rgb shadeSurface(const ShadeContext& ctx, const SurfaceSample& s, const Vec3& toViewer, int depth, TraceCounts& counts);

@@ -1,5 +1,7 @@
 #include "technique/lightmap_bake.h"
 
+#include "shading/area_light.h"
+
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
@@ -22,12 +24,14 @@ namespace {
 
 uint64_t bakeKey(const Scene& scene, const Light& light) {
   Hasher h;
-  const char version[] = "glint-lightmap-2";
+  const char version[] = "glint-lightmap-3";
   h.bytes(version, sizeof version);
   h.value(light.type); h.value(light.diffuse); h.value(light.position); h.value(light.direction);
   h.value(light.cutoffDegrees); h.value(light.spotExponent); h.value(light.attenuation);
   h.value(light.lightmap.density); h.value(light.lightmap.maxSize); h.value(light.lightmap.samples);
   h.vec(light.lightmap.receivers);
+  h.value(light.area.shape); h.value(light.area.radius); h.value(light.area.width); h.value(light.area.height);
+  h.value(light.area.normal); h.value(light.area.seed);
   h.value(DVec3(scene.camera.worldFromCamera[3]));
   for (const Instance& inst : scene.instances) {
     h.value(inst.worldFromObject);
@@ -160,6 +164,8 @@ uint64_t bakeLightmaps(std::vector<LightmapJob>& jobs, const Scene& scene, const
     if (job.loaded) continue;
     const ShadingLight& sl = shading.lights[job.light];
     const int n = std::max(1, scene.lights[job.light].lightmap.samples);
+    // An area light: one visibility ray per sample to a stratified point of its face.
+    const AreaLight* area = scene.lights[job.light].area.present() ? &scene.lights[job.light].area : nullptr;
     for (uint32_t i = 0; i < job.maps->perInstance.size(); ++i) {
       Lightmap* lm = job.maps->perInstance[i].get();
       if (!lm) continue;
@@ -196,6 +202,8 @@ uint64_t bakeLightmaps(std::vector<LightmapJob>& jobs, const Scene& scene, const
               if (lm->fromTexcoord1 && lm->owner[size_t(y) * lm->width + x] != int32_t(t)) continue;
               Vec3 irradiance(0.0f);
               float visible = 0.0f;
+              StratumJitter jitter(Vec3(float(x), float(y), float(t)), job.light, area ? area->seed : 0u);
+              const int rotation = int(jitter.next() * float(n * n));
               for (int sy = 0; sy < n; ++sy)
                 for (int sx = 0; sx < n; ++sx) {
                   const Vec2 q(float(x) + (float(sx) + 0.5f) / float(n), float(y) + (float(sy) + 0.5f) / float(n));
@@ -210,11 +218,23 @@ uint64_t bakeLightmaps(std::vector<LightmapJob>& jobs, const Scene& scene, const
                   float distance;
                   const float weight = lightDirection(sl, sp, l, distance);
                   if (!(weight > 0.0f)) { visible += 1.0f; continue; }  // nothing to block
-                  // The same shadow ray as the ray-traced reference (surface_shader.cpp).
+                  // The same shadow ray as the ray-traced reference (surface_shader.cpp); to a
+                  // point of the area light's face (stratum sx, sy, rotated per texel so that
+                  // sub-texel position and light stratum are not paired alike everywhere).
                   const Vec3 side = glm::dot(ng, l) >= 0.0f ? ng : -ng;
-                  const float tFar = std::isfinite(distance) ? distance * (1.0f - 1e-4f) : std::numeric_limits<float>::infinity();
+                  Vec3 dir = l;
+                  float tFar = std::isfinite(distance) ? distance * (1.0f - 1e-4f) : std::numeric_limits<float>::infinity();
+                  if (area) {
+                    const int k = (sy * n + sx + rotation) % (n * n);
+                    const Vec3 d = areaPoint(areaFrame(*area, Vec3(sl.position), l), (float(k % n) + jitter.next()) / float(n),
+                                             (float(k / n) + jitter.next()) / float(n)) - sp.position;
+                    const float len = glm::length(d);
+                    if (!(len > 0.0f) || !(glm::dot(d, side) > 0.0f)) continue;  // below the texel's horizon: not seen
+                    dir = d / len;
+                    tFar = len * (1.0f - 1e-4f);
+                  }
                   ++local;
-                  if (tracer.occluded(offsetRayOrigin(sp.position, side, scale), l, tFar)) continue;
+                  if (tracer.occluded(offsetRayOrigin(sp.position, side, scale), dir, tFar)) continue;
                   visible += 1.0f;
                   irradiance += sl.light.diffuse * (weight * std::max(0.0f, glm::dot(sp.normal, l)));
                 }

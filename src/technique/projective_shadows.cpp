@@ -14,7 +14,7 @@ class ProjectiveShadows : public Technique {
   ProjectiveShadows(const Scene& scene, const RenderPlan& plan) : lights_(lightsUsing(plan, ShadowTechnique::Projective)) {
     for (uint32_t i : lights_) {
       const Light& l = scene.lights[i];
-      passes_.push_back({"shadow.projective", fmt::format("light {} casts projected planar shadows onto {}{}", l.name, l.projective.receiver, opaqueCastersNote(plan)), int(i)});
+      passes_.push_back({"shadow.projective", fmt::format("light {} casts projected planar shadows onto {}{}", l.name, l.projective.receiver, opaqueCastersNote(plan) + hardFromAreaNote(l)), int(i)});
     }
   }
   std::vector<PlannedPass> passes() const override { return passes_; }

@@ -51,4 +51,11 @@ inline std::string opaqueCastersNote(const RenderPlan& plan) {
                                                plan.alphaMasks.size());
 }
 
+// Nor do they apply to an area light: a volume or a flattened occluder is a yes/no test against
+// one point, the light's centre, so the shadows stay hard. Said in their reasons.
+inline std::string hardFromAreaNote(const Light& light) {
+  return light.area.present() ? "; the area light's shadows stay hard, cast from its centre (a shadow volume has no penumbra: use pcss, vsm, a light map or raytraced)"
+                              : std::string();
+}
+
 }  // namespace glint

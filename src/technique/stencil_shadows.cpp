@@ -18,7 +18,7 @@ class StencilShadows : public Technique {
                                                        l.stencil.mode == StencilMode::Auto    ? "z-pass or z-fail chosen per frame"
                                                        : l.stencil.mode == StencilMode::ZPass ? "z-pass"
                                                                                               : "z-fail",
-                                                       l.stencil.bits, opaqueCastersNote(plan)),
+                                                       l.stencil.bits, opaqueCastersNote(plan) + hardFromAreaNote(l)),
                          int(i)});
     }
   }
