@@ -43,7 +43,7 @@ struct SoftShadow {
 // at the far plane), (res + 1)² entries in double (a float table loses the variance to
 // cancellation past a few hundred texels). Also PCSS's nearest caster distance.
 struct FaceMoments {
-  std::vector<DVec2> sums;  // sums[y·(res+1) + x]: over texels [0, x) × [0, y)
+  FrameVector<DVec2> sums;  // sums[y·(res+1) + x]: over texels [0, x) × [0, y)
   float nearest = 0.0f;     // smallest stored distance (+∞: an empty face)
 };
 

@@ -8,6 +8,7 @@
 //     light-sized kernel from summed-area tables, and Chebyshev's bound σ²/(σ² + (z − μ)²).
 // Each tap compares with the receiver's own plane along the tap's ray (as shadow_map.cpp's
 // ReceiverPlane), so that a lit plane is lit under every kernel.
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -128,12 +129,16 @@ void prepareSoftShadow(ShadowMap& map, SoftShadow soft) {
     for (size_t i = 0; i < r * r; ++i) nearest = std::min(nearest, f.distance[i]);
     m.nearest = nearest;
     if (soft.kind != SoftShadow::Kind::Vsm) continue;
-    // Row prefix sums in parallel, then the column pass: each entry is a sum of the same terms in
-    // the same order whatever the thread count.
-    m.sums.assign(w * w, DVec2(0.0));
+    // Row prefix sums in parallel, then the column pass row by row (each row adds the one above,
+    // in parallel over column blocks: contiguous, where a walk down each column strides a whole
+    // row per step). Each entry is a sum of the same terms in the same order whatever the thread
+    // count.
+    m.sums.resize(w * w);  // huge pages, first touched by the passes below (which write every entry)
+    for (size_t x = 0; x < w; ++x) m.sums[x] = DVec2(0.0);
     const double invFar = 1.0 / double(f.far);  // far > 0: fitted to the casters' bounds
     tbb::parallel_for(size_t(0), r, [&](size_t y) {
       DVec2 run(0.0);
+      m.sums[(y + 1) * w] = run;
       for (size_t x = 0; x < r; ++x) {
         const float d = f.distance[y * r + x];
         const double z = std::isfinite(d) ? std::min(double(d) * invFar, 1.0) : 1.0;
@@ -141,8 +146,12 @@ void prepareSoftShadow(ShadowMap& map, SoftShadow soft) {
         m.sums[(y + 1) * w + x + 1] = run;
       }
     });
-    tbb::parallel_for(size_t(1), w, [&](size_t x) {
-      for (size_t y = 1; y < w; ++y) m.sums[y * w + x] += m.sums[(y - 1) * w + x];
+    tbb::parallel_for(tbb::blocked_range<size_t>(1, w, 512), [&](const tbb::blocked_range<size_t>& cols) {
+      for (size_t y = 2; y < w; ++y) {
+        DVec2* row = &m.sums[y * w];
+        const DVec2* above = &m.sums[(y - 1) * w];
+        for (size_t x = cols.begin(); x != cols.end(); ++x) row[x] += above[x];
+      }
     });
   }
 }
