@@ -62,6 +62,8 @@ add_library(glint_core STATIC
   film/film.cpp
   film/exr_writer.cpp
   compare/image_metrics.cpp
+  compare/diff_gate.cpp
+  compare/timing.cpp
   compare/image_files.cpp
   compare/sweep.cpp
   compare/report_html.cpp
@@ -76,7 +78,7 @@ set_source_files_properties(shading/shade_batch.cpp PROPERTIES COMPILE_OPTIONS -
 set_source_files_properties(texture/sampler.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 target_include_directories(glint_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_compile_definitions(glint_core PUBLIC GLINT_VERSION="${PROJECT_VERSION}"
-  GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
+  GLINT_BUILD_TYPE="${CMAKE_BUILD_TYPE}" GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
 target_link_libraries(glint_core PUBLIC
   OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
   TBB::tbb glm::glm fmt::fmt embree ZLIB::ZLIB)

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 #include <OpenImageIO/imageio.h>
+#include <nlohmann/json.hpp>
 
 #include <chrono>
 #include <cmath>
@@ -12,6 +13,7 @@
 #include "app/progress.h"
 #include "render/renderer.h"
 #include "app/stats.h"
+#include "compare/diff_gate.h"
 #include "compare/image_files.h"
 #include "core/checked_math.h"
 #include "core/memory.h"
@@ -169,24 +171,58 @@ std::string formatErrors(const ImageErrors& e) {
 }
 }  // namespace
 
+// The metrics as one JSON object (`glint diff --json`), with the gate's verdicts.
+std::string diffJson(const DiffCommand& c, const ImageErrors& e, bool srgb[2], const std::vector<std::string>& failed, const std::vector<std::string>& warned) {
+  nlohmann::ordered_json j;
+  j["test"] = {{"path", c.test}, {"decoded_from_srgb", srgb[0]}, {"non_finite_pixels", e.nonFiniteTest}};
+  j["reference"] = {{"path", c.reference}, {"decoded_from_srgb", srgb[1]}, {"non_finite_pixels", e.nonFiniteReference}};
+  j["threshold"] = c.threshold;
+  nlohmann::ordered_json m;
+  for (const std::string& name : metricNames()) m[name] = metricValue(e, name);
+  j["metrics"] = m;
+  j["non_finite_mismatch"] = e.nonFiniteMismatch;
+  j["failed"] = failed;
+  j["warned"] = warned;
+  return j.dump(2);
+}
+
 int runDiff(const DiffCommand& c) {
   if (!c.heatmap.empty()) checkOutputPath(c.heatmap, ".png", "the heatmap (--heatmap)");
+  std::vector<MetricLimit> fails, warns;
+  for (const std::string& f : c.fail) fails.push_back(parseMetricLimit(f, "--fail"));
+  for (const std::string& w : c.warn) warns.push_back(parseMetricLimit(w, "--warn"));
+  const ImageEncoding encoding = c.colorspace == "linear" ? ImageEncoding::Linear : c.colorspace == "srgb" ? ImageEncoding::Srgb : ImageEncoding::Auto;
   std::vector<FileIdentity> inputs;
   for (const std::string& p : {c.test, c.reference}) inputs.push_back(InputFile::open(p, nullptr, SourceLocation{p, 0, 0, ""}).identity());
   refuseOutputsOverInputs({{c.heatmap, "the heatmap (--heatmap)"}}, inputs);
   MemoryBudget budget(limitOf(c.maxMemory));
-  RgbImage ia = allocating("reading " + c.test, [&] { return readRgbImage(c.test, &budget); });
-  RgbImage ib = allocating("reading " + c.reference, [&] { return readRgbImage(c.reference, &budget); });
+  bool srgb[2] = {false, false};
+  RgbImage ia = allocating("reading " + c.test, [&] { return readRgbImage(c.test, &budget, encoding, &srgb[0]); });
+  RgbImage ib = allocating("reading " + c.reference, [&] { return readRgbImage(c.reference, &budget, encoding, &srgb[1]); });
   if (ia.width != ib.width || ia.height != ib.height)
     throw InputError(fmt::format("image sizes differ: {} is {}×{}, {} is {}×{}", c.test, ia.width, ia.height, c.reference, ib.width, ib.height));
   ImageErrors e = allocating("comparing the images", [&] { return compareImages(ia, ib, c.threshold); });
+  std::vector<std::string> failed, warned;
+  for (const MetricLimit& l : fails)
+    if (exceeds(e, l)) failed.push_back(describeExceeded(e, l));
+  for (const MetricLimit& l : warns)
+    if (exceeds(e, l)) warned.push_back(describeExceeded(e, l));
+  if (!c.heatmap.empty()) allocating("writing " + c.heatmap, [&] { writeHeatmapPng(flipMap(toneMap(ia), toneMap(ib)), ia.width, ia.height, c.heatmap); });
+  if (c.json) {
+    std::cout << diffJson(c, e, srgb, failed, warned) << "\n";
+    return failed.empty() ? kExitOk : kExitRenderFailure;
+  }
+  for (int k = 0; k < 2; ++k)
+    if (srgb[k]) std::cout << printable(fmt::format("{}: integer pixels, decoded from sRGB to linear (--colorspace linear to read them as they are)\n", k ? c.reference : c.test));
   std::cout << formatErrors(e) << "\n";
+  std::cout << fmt::format("mean |Δ| {:.6g}  99th percentile |Δ| {:.6g}  99th percentile FLIP {:.5f}\n", e.meanAbs, e.absP99, e.flipP99);
   if (e.nonFiniteTest || e.nonFiniteReference)
     std::cout << fmt::format("non-finite pixels (NaN or ±Inf): {} in {}, {} in {}; {} pixels differ only in that (counted as maximally wrong by "
                              "PSNR, above-threshold, FLIP and SSIM; left out of RMSE, relMSE and max)\n",
                              e.nonFiniteTest, printable(c.test), e.nonFiniteReference, printable(c.reference), e.nonFiniteMismatch);
-  if (!c.heatmap.empty()) allocating("writing " + c.heatmap, [&] { writeHeatmapPng(flipMap(toneMap(ia), toneMap(ib)), ia.width, ia.height, c.heatmap); });
-  return kExitOk;
+  for (const std::string& w : warned) std::cout << "WARNING: " << w << "\n";
+  for (const std::string& f : failed) std::cout << "FAILURE: " << f << "\n";
+  return failed.empty() ? kExitOk : kExitRenderFailure;
 }
 
 int runCompare(CompareCommand c) {
@@ -196,14 +232,15 @@ int runCompare(CompareCommand c) {
   std::cout << fmt::format("reference: {:.2f} ms\n", r.referenceSeconds * 1e3);
   for (size_t i = 0; i < r.variants.size(); ++i) {
     const auto& v = r.variants[i];
-    std::cout << printable(fmt::format("[{}]{} {}: {:.2f} ms{}  {}\n", i, v.pareto ? " *" : "", v.label, v.seconds * 1e3,
-                                       v.lightmapsShared ? " (light-map bake shared)" : "", formatErrors(v.errors)));
+    std::cout << printable(fmt::format("[{}]{} {}: {:.2f} ms (95 % {:.2f}–{:.2f}){}  {}\n", i, v.pareto ? " *" : v.withinNoise ? " ~" : "", v.label,
+                                       v.seconds * 1e3, v.timing.ciLow * 1e3, v.timing.ciHigh * 1e3, v.lightmapsShared ? " (light-map bake shared)" : "",
+                                       formatErrors(v.errors)));
   }
   if (r.imagesDecoded > 0)
     std::cout << fmt::format("shared: {} image file(s) decoded once, reused by {} load(s)\n", r.imagesDecoded, r.imageLoadsShared);
   if (r.modelsRead > 0) std::cout << fmt::format("shared: {} glTF file(s) read once, reused by {} load(s)\n", r.modelsRead, r.modelLoadsShared);
   if (r.lightmapBakesShared > 0) std::cout << fmt::format("shared: {} light-map bake(s) reused by later variants\n", r.lightmapBakesShared);
-  std::cout << printable("wrote " + c.sweep.outDir + "/results.csv, results.json, report.html (* = Pareto-optimal)") << "\n";
+  std::cout << printable("wrote " + c.sweep.outDir + "/results.csv, results.json, report.html (* = Pareto-optimal, ~ = within timing noise of it)") << "\n";
   return kExitOk;
 }
 

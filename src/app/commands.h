@@ -43,6 +43,9 @@ int runSceneFrom(const SceneFromCommand& c);
 struct DiffCommand {
   std::string test, reference, heatmap, maxMemory;
   double threshold = 0.05;
+  std::vector<std::string> fail, warn;  // METRIC=THRESHOLD: exit 1 / print a warning when worse
+  bool json = false;                    // the metrics as one JSON object on standard output
+  std::string colorspace = "auto";      // auto | linear | srgb: how the inputs' values are encoded
 };
 int runDiff(const DiffCommand& c);
 

@@ -71,6 +71,12 @@ void addDiff(CLI::App& app, Commands& c) {
   s->add_option("--heatmap", c.diff.heatmap, "write the per-pixel FLIP map as a PNG");
   s->add_option("--threshold", c.diff.threshold, "per-pixel error threshold on tone-mapped values")->check(CLI::Range(0.0, 1.0));
   s->add_option("--max-memory", c.diff.maxMemory, "refuse images that need more to compare (e.g. 8G; default 90 % of RAM)");
+  s->add_option("--fail", c.diff.fail, "METRIC=THRESHOLD (repeatable): exit 1 when the metric is worse (flip, flip_p99, rmse, relmse, max, mean, p99, "
+                                       "percent, nonfinite: above; ssim, psnr: below)");
+  s->add_option("--warn", c.diff.warn, "METRIC=THRESHOLD (repeatable): print a warning when the metric is worse; the exit code stays 0");
+  s->add_flag("--json", c.diff.json, "print the metrics as one JSON object");
+  s->add_option("--colorspace", c.diff.colorspace, "how the inputs are encoded: auto (8- and 16-bit images are sRGB, float ones linear), linear or srgb")
+      ->check(CLI::IsMember({"auto", "linear", "srgb"}));
 }
 
 void addSceneFromAndEnvmap(CLI::App& app, Commands& c) {

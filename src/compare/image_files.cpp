@@ -16,7 +16,7 @@
 
 namespace glint {
 
-RgbImage readRgbImage(const std::string& path, MemoryBudget* budget) {
+RgbImage readRgbImage(const std::string& path, MemoryBudget* budget, ImageEncoding encoding, bool* decodedFromSrgb) {
   const SourceLocation where{path, 0, 0, ""};
   const InputFile file = InputFile::open(path, nullptr, where);
   const std::vector<unsigned char> bytes = file.readAll(budget ? budget->remaining() : UINT64_MAX, where);
@@ -38,6 +38,10 @@ RgbImage readRgbImage(const std::string& path, MemoryBudget* budget) {
   const bool ok = in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, img.rgb.data());
   const std::string err = in->geterror();
   if (!ok || !err.empty()) throw InputError(where, "cannot read image: " + (err.empty() ? std::string("unknown error") : err));
+  const bool srgb = encoding == ImageEncoding::Srgb || (encoding == ImageEncoding::Auto && !spec.format.is_floating_point());
+  if (srgb)
+    for (float& v : img.rgb) v = fromSrgb(v);
+  if (decodedFromSrgb) *decodedFromSrgb = srgb;
   return img;
 }
 

@@ -12,10 +12,16 @@ namespace glint {
 // (peak RSS 486 MB against 134 MB for an empty validate); charged with half as much again.
 constexpr uint64_t kCompareBytesPerPixel = 256;
 
+// How an image's values are encoded: `Auto` takes integer pixels (8- and 16-bit PNG, JPEG, TIFF)
+// as sRGB-encoded, as such files nearly always are, and floating-point ones (EXR, HDR) as linear.
+enum class ImageEncoding { Auto, Linear, Srgb };
+
 // Reads the first three channels (R, G, B) of an image file, opened through core/input_file (a
-// regular file, one descriptor). `budget`, if given, is charged the image and its share of the
-// metrics' memory before the pixels are read. Throws InputError naming the file.
-RgbImage readRgbImage(const std::string& path, MemoryBudget* budget = nullptr);
+// regular file, one descriptor), as linear values (sRGB-encoded ones decoded, by `encoding`).
+// `budget`, if given, is charged the image and its share of the metrics' memory before the pixels
+// are read. Throws InputError naming the file. `decodedFromSrgb`, if given, says which it did.
+RgbImage readRgbImage(const std::string& path, MemoryBudget* budget = nullptr, ImageEncoding encoding = ImageEncoding::Auto,
+                      bool* decodedFromSrgb = nullptr);
 // Writes values in [0, 1] as a colour-mapped PNG (black → purple → orange → yellow, like magma).
 void writeHeatmapPng(const std::vector<float>& values, int width, int height, const std::string& path);
 // The bytes of a file, base64-encoded (for self-contained HTML).

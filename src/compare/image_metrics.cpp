@@ -249,6 +249,13 @@ void markNonFinite(const RgbImage& test, const RgbImage& ref, RgbImage& tt, RgbI
     e.nonFiniteMismatch += mismatch;
   }
 }
+// The value below which 99 % of `v` lies (nearest rank; 0 for an empty image). Reorders v.
+double percentile99(std::vector<float>& v) {
+  if (v.empty()) return 0.0;
+  const size_t k = std::min(v.size() - 1, size_t(std::ceil(0.99 * double(v.size()))) - 1);
+  std::nth_element(v.begin(), v.begin() + std::ptrdiff_t(k), v.end());
+  return v[k];
+}
 }  // namespace
 
 ImageErrors compareImages(const RgbImage& test, const RgbImage& ref, double threshold) {
@@ -257,19 +264,24 @@ ImageErrors compareImages(const RgbImage& test, const RgbImage& ref, double thre
                                 std::to_string(ref.width) + "×" + std::to_string(ref.height));
   ImageErrors e;
   const size_t n = size_t(test.width) * test.height;
-  double se = 0, rel = 0;
+  double se = 0, rel = 0, abs = 0;
   size_t finite = 0;
+  std::vector<float> pixelAbs(n, 0.0f);  // each pixel's largest finite channel difference
   for (size_t i = 0; i < 3 * n; ++i) {
     if (!std::isfinite(test.rgb[i]) || !std::isfinite(ref.rgb[i])) continue;  // counted by markNonFinite
     double a = test.rgb[i], b = ref.rgb[i];
     double d = a - b;
     se += d * d;
     rel += d * d / (b * b + kRelMseEpsilon);
+    abs += std::abs(d);
     e.maxAbs = std::max(e.maxAbs, std::abs(d));
+    pixelAbs[i / 3] = std::max(pixelAbs[i / 3], float(std::abs(d)));
     ++finite;
   }
   e.rmse = std::sqrt(se / double(std::max<size_t>(finite, 1)));
   e.relMse = rel / double(std::max<size_t>(finite, 1));
+  e.meanAbs = abs / double(std::max<size_t>(finite, 1));
+  e.absP99 = percentile99(pixelAbs);
   RgbImage tt = toneMap(test), tr = toneMap(ref);
   markNonFinite(test, ref, tt, tr, e);
   double ldrSe = 0;
@@ -293,6 +305,7 @@ ImageErrors compareImages(const RgbImage& test, const RgbImage& ref, double thre
   double fs = 0;
   for (float v : f) fs += v;
   e.flip = fs / std::max<size_t>(n, 1);
+  e.flipP99 = percentile99(f);
   e.ssim = meanSsim(yt, yr, test.width, test.height);
   return e;
 }

@@ -29,6 +29,9 @@ struct ImageErrors {
   double percentAbove = 0;  // tone-mapped: pixels whose largest channel error exceeds the threshold, %
   double flip = 0;          // mean LDR-FLIP, in [0, 1]
   double ssim = 0;          // mean SSIM of the tone-mapped luminance, 1 for identical images
+  double meanAbs = 0;       // linear, mean channel difference
+  double absP99 = 0;        // linear: the 99th percentile of each pixel's largest channel difference
+  double flipP99 = 0;       // the 99th percentile of the per-pixel FLIP map
   // Pixels with a NaN or ±Inf channel in each image, and pixels whose non-finite channels differ
   // between them (NaN vs anything, +Inf vs a finite value, …). A non-finite channel is left out
   // of the linear sums (RMSE, relMSE, max) and, where the images disagree about it, tone-mapped as

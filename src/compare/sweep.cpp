@@ -13,6 +13,7 @@
 #include "render/tracer_cache.h"
 #include "compare/image_files.h"
 #include "compare/report_html.h"
+#include "compare/timing.h"
 #include "core/checked_math.h"
 #include "core/output_file.h"
 #include "film/exr_writer.h"
@@ -45,11 +46,15 @@ std::pair<std::string, std::vector<std::string>> parseVary(const std::string& ar
 void markPareto(std::vector<VariantResult>& variants) {
   for (auto& v : variants) {
     v.pareto = true;
+    bool everyDominatorOverlaps = true;
     for (const auto& o : variants)
       if (&o != &v && o.seconds <= v.seconds && o.errors.flip <= v.errors.flip && (o.seconds < v.seconds || o.errors.flip < v.errors.flip)) {
         v.pareto = false;
-        break;
+        // v could be faster than o (their medians' intervals overlap), and then o would not
+        // dominate it. v is within noise of the front when that holds for every o.
+        everyDominatorOverlaps = everyDominatorOverlaps && o.timing.ciHigh >= v.timing.ciLow;
       }
+    v.withinNoise = !v.pareto && everyDominatorOverlaps;
   }
 }
 
@@ -84,36 +89,42 @@ void buildMipsFilteredBy(const Scene& s) {
   }
 }
 
-// Renders `repeat` times; returns the film of the last render and the median timings.
-// Light-map bakes are read from `earlierBakes` (other variants'), and kept into `ownBakes`: never
-// read back by this variant's own repeats, which all do the same work.
-Film timedRender(const Scene& scene, int repeat, int threads, uint64_t maxMemory, TracerCache& tracers, double& seconds,
-                 std::vector<std::pair<std::string, double>>& phases, const LightmapMemory* earlierBakes = nullptr, LightmapMemory* ownBakes = nullptr,
-                 int* lightmapsShared = nullptr) {
-  Film film;
-  std::vector<double> totals;
+// One render with the sweep's options: its film, total seconds and per-phase seconds. Light-map
+// bakes are read from `earlierBakes` (the variants' before this one) and kept into `ownBakes`.
+struct TimedRender {
+  double seconds = 0;
+  std::vector<std::pair<std::string, double>> phases;
+  int lightmapsShared = 0;
+};
+TimedRender renderOnce(const Scene& scene, int threads, uint64_t maxMemory, TracerCache& tracers, Film& film,
+                       const LightmapMemory* earlierBakes = nullptr, LightmapMemory* ownBakes = nullptr) {
+  RenderOptions o;
+  o.threads = threads;
+  o.maxMemoryBytes = maxMemory;
+  o.tracers = &tracers;
+  o.lightmapsFrom = earlierBakes;
+  o.lightmapsInto = ownBakes;
+  TimedRender t;
+  const auto t0 = std::chrono::steady_clock::now();
+  const RenderStats st = renderInto(scene, o, film);
+  t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  t.phases = st.phaseSeconds;
+  t.lightmapsShared = st.lightmapsShared;
+  return t;
+}
+
+// The median of each phase over a variant's timed renders, in the order phases first appear.
+std::vector<std::pair<std::string, double>> medianPhases(const std::vector<TimedRender>& runs) {
   std::map<std::string, std::vector<double>> perPhase;
   std::vector<std::string> order;
-  for (int r = 0; r < repeat; ++r) {
-    RenderOptions o;
-    o.threads = threads;
-    o.maxMemoryBytes = maxMemory;
-    o.tracers = &tracers;
-    o.lightmapsFrom = earlierBakes;
-    o.lightmapsInto = ownBakes;
-    auto t0 = std::chrono::steady_clock::now();
-    RenderStats st = renderInto(scene, o, film);
-    if (lightmapsShared) *lightmapsShared = st.lightmapsShared;
-    totals.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
-    for (const auto& [name, sec] : st.phaseSeconds) {
+  for (const TimedRender& r : runs)
+    for (const auto& [name, sec] : r.phases) {
       if (!perPhase.count(name)) order.push_back(name);
       perPhase[name].push_back(sec);
     }
-  }
-  seconds = median(totals);
-  phases.clear();
-  for (const auto& name : order) phases.emplace_back(name, median(perPhase[name]));
-  return film;
+  std::vector<std::pair<std::string, double>> out;
+  for (const auto& name : order) out.emplace_back(name, median(perPhase[name]));
+  return out;
 }
 
 RgbImage imageOf(const Film& f) {
@@ -175,12 +186,24 @@ std::string csvField(const std::string& f) {
   return q + "\"";
 }
 
+nlohmann::ordered_json timingJson(const TimingSummary& t) {
+  return {{"min", t.min}, {"median", t.median}, {"q1", t.q1}, {"q3", t.q3}, {"median_ci95", {t.ciLow, t.ciHigh}}, {"each", t.samples}};
+}
+
 // results.csv, results.json and report.html in the output folder.
 void writeSweepResults(const SweepOptions& opt, const SweepResult& res) {
-  std::string csv = "variant,seconds,rmse,psnr_db,relmse,max_abs,percent_above,flip,ssim,pareto\n";
+  std::string csv =
+      "variant,seconds,rmse,psnr_db,relmse,max_abs,percent_above,flip,ssim,pareto,seconds_min,seconds_q1,seconds_q3,seconds_ci_low,seconds_ci_high,"
+      "within_noise,seconds_each\n";
   nlohmann::ordered_json j;
   j["scene"] = opt.scenePath;
-  j["reference"] = {{"exr", res.referenceExr}, {"seconds", res.referenceSeconds}};
+  j["machine"] = {{"cpu", res.machine.cpu}, {"hardware_threads", res.machine.hardwareThreads}, {"threads_used", res.threads},
+                  {"glint_version", GLINT_VERSION}, {"build_type", GLINT_BUILD_TYPE}};
+  j["timing"] = {{"method", "one untimed render of the reference and of each variant first (their images); then `repeat` rounds, each timing every "
+                            "render once, in an order shuffled per round from order_seed; per render the median, quartiles and a bootstrap 95 % "
+                            "interval of the median (2000 resamples)"},
+                 {"order_seed", res.orderSeed}};
+  j["reference"] = {{"exr", res.referenceExr}, {"seconds", res.referenceSeconds}, {"timing", timingJson(res.referenceTiming)}};
   if (res.referenceNoiseMeasured) {
     const auto& e = res.referenceNoise;
     j["reference"]["area_samples"] = res.referenceAreaSamples;
@@ -195,13 +218,18 @@ void writeSweepResults(const SweepOptions& opt, const SweepResult& res) {
   j["variants"] = nlohmann::ordered_json::array();
   for (const auto& v : res.variants) {
     const auto& e = v.errors;
-    csv += fmt::format("{},{:.6f},{:.6g},{:.3f},{:.6g},{:.6g},{:.4f},{:.6f},{:.6f},{}\n", csvField(v.label), v.seconds, e.rmse, e.psnr, e.relMse, e.maxAbs,
-                       e.percentAbove, e.flip, e.ssim, v.pareto ? 1 : 0);
+    std::string each;
+    for (double t : v.timing.samples) each += fmt::format("{}{:.6f}", each.empty() ? "" : ";", t);
+    const TimingSummary& t = v.timing;
+    csv += fmt::format("{},{:.6f},{:.6g},{:.3f},{:.6g},{:.6g},{:.4f},{:.6f},{:.6f},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{}\n", csvField(v.label), v.seconds,
+                       e.rmse, e.psnr, e.relMse, e.maxAbs, e.percentAbove, e.flip, e.ssim, v.pareto ? 1 : 0, t.min, t.q1, t.q3, t.ciLow, t.ciHigh,
+                       v.withinNoise ? 1 : 0, each);
     nlohmann::ordered_json phases = nlohmann::ordered_json::object();
     for (const auto& [n, s] : v.phases) phases[n] = s;
     nlohmann::ordered_json ov = nlohmann::ordered_json::object();
     for (const auto& [k, val] : v.overrides) ov[k] = val;
-    j["variants"].push_back({{"label", v.label}, {"overrides", ov}, {"seconds", v.seconds}, {"phases", phases},
+    j["variants"].push_back({{"label", v.label}, {"overrides", ov}, {"seconds", v.seconds}, {"timing", timingJson(v.timing)},
+                             {"within_noise", v.withinNoise}, {"phases", phases},
                              {"rmse", e.rmse}, {"psnr_db", e.psnr}, {"relmse", e.relMse}, {"max_abs", e.maxAbs},
                              {"percent_above", e.percentAbove}, {"flip", e.flip}, {"ssim", e.ssim}, {"pareto", v.pareto},
                              {"exr", v.exr}, {"heatmap", v.heatmap}, {"lightmaps_shared", v.lightmapsShared}});
@@ -223,13 +251,90 @@ void measureReferenceNoise(const SweepOptions& opt, const Scene& referenceScene,
       res.referenceAreaSamples = std::max(res.referenceAreaSamples, l.area.samples);
     }
   if (!res.referenceNoiseMeasured) return;
-  double seconds = 0.0;
-  std::vector<std::pair<std::string, double>> phases;
-  const Film film = timedRender(second, 1, opt.threads, opt.maxMemoryBytes, tracers, seconds, phases);
+  Film film;
+  (void)renderOnce(second, opt.threads, opt.maxMemoryBytes, tracers, film);
   res.referenceNoise = compareImages(imageOf(film), ref, res.threshold);
   if (!opt.quiet)
     std::fprintf(stderr, "compare: two independent references at %d² rays per point differ by FLIP %.5f, RMSE %.3g\n", res.referenceAreaSamples,
                  res.referenceNoise.flip, res.referenceNoise.rmse);
+}
+
+// The reference's image: its first render (which builds the shared BVH), written out.
+RgbImage renderReference(const SweepOptions& opt, const Scene& referenceScene, TracerCache& tracers, SweepResult& res) {
+  Film refFilm;
+  (void)renderOnce(referenceScene, opt.threads, opt.maxMemoryBytes, tracers, refFilm);
+  res.referenceExr = "reference.exr";
+  res.referencePreview = "reference.png";
+  ExrMetadata meta;
+  meta.strings.emplace_back("glint:techniques", "reference");
+  writeExr(refFilm, PixelType::Float, (fs::path(opt.outDir) / res.referenceExr).string(), meta);
+  writePreviewPng(refFilm, (fs::path(opt.outDir) / res.referencePreview).string());
+  return imageOf(refFilm);
+}
+
+// Each variant's first render, in sweep order: its image, errors and files, and which bakes it
+// shares. Light-map bakes are shared by later variants whose bake inputs are the same (a material
+// or fog sweep over light-mapped lights): returns, per variant, the bakes of the variants before
+// it, which its timed renders read too (so that they bake exactly when this render did).
+std::vector<LightmapMemory> renderVariants(const SweepOptions& opt, const std::vector<Combination>& combos, const std::vector<Scene>& scenes,
+                                           const RgbImage& ref, TracerCache& tracers, SweepResult& res) {
+  std::vector<LightmapMemory> readable(combos.size());
+  LightmapMemory bakes;
+  for (size_t i = 0; i < combos.size(); ++i) {
+    VariantResult v;
+    v.overrides = combos[i];
+    for (const auto& [k, val] : combos[i]) v.label += (v.label.empty() ? "" : ", ") + k + "=" + val;
+    if (!opt.quiet) std::fprintf(stderr, "compare: [%zu/%zu] %s\n", i + 1, combos.size(), v.label.c_str());
+    readable[i] = bakes;  // shares the texels: cheap
+    LightmapMemory ownBakes;
+    Film film;
+    v.lightmapsShared = renderOnce(scenes[i], opt.threads, opt.maxMemoryBytes, tracers, film, &readable[i], &ownBakes).lightmapsShared;
+    bakes.merge(std::move(ownBakes));
+    res.lightmapBakesShared += size_t(v.lightmapsShared);
+    RgbImage img = imageOf(film);
+    v.errors = compareImages(img, ref, res.threshold);
+    v.exr = fmt::format("variant-{:02}.exr", i);
+    v.preview = fmt::format("variant-{:02}.png", i);
+    v.heatmap = fmt::format("variant-{:02}-flip.png", i);
+    ExrMetadata m;
+    m.strings.emplace_back("glint:overrides", v.label);
+    writeExr(film, PixelType::Float, (fs::path(opt.outDir) / v.exr).string(), m);
+    writePreviewPng(film, (fs::path(opt.outDir) / v.preview).string());
+    writeHeatmapPng(flipMap(toneMap(img), toneMap(ref)), img.width, img.height, (fs::path(opt.outDir) / v.heatmap).string());
+    res.variants.push_back(v);
+  }
+  return readable;
+}
+
+// The timed renders, after every variant and the reference have rendered once (their warm-ups,
+// not timed): `repeat` rounds, each rendering the reference and every variant once, in an order
+// shuffled per round from a fixed seed, so that the machine's drift and cache state spread over
+// all of them (docs/COMPARE.md).
+void timeRounds(const SweepOptions& opt, const std::vector<Scene>& scenes, const Scene& referenceScene, const std::vector<LightmapMemory>& readable,
+                TracerCache& tracers, SweepResult& res) {
+  const size_t n = scenes.size();
+  std::vector<std::vector<TimedRender>> runs(n + 1);  // [n]: the reference
+  Film film;
+  for (int r = 0; r < res.repeat; ++r) {
+    if (!opt.quiet) std::fprintf(stderr, "compare: timing, round %d of %d\n", r + 1, res.repeat);
+    for (size_t k : roundOrder(n + 1, r, res.orderSeed)) {
+      if (k == n) runs[k].push_back(renderOnce(referenceScene, opt.threads, opt.maxMemoryBytes, tracers, film));
+      else runs[k].push_back(renderOnce(scenes[k], opt.threads, opt.maxMemoryBytes, tracers, film, &readable[k], nullptr));
+    }
+  }
+  auto summary = [&](size_t k) {
+    std::vector<double> t;
+    for (const TimedRender& x : runs[k]) t.push_back(x.seconds);
+    return summarizeTimes(t, res.orderSeed + k);
+  };
+  for (size_t i = 0; i < n; ++i) {
+    VariantResult& v = res.variants[i];
+    v.timing = summary(i);
+    v.seconds = v.timing.median;
+    v.phases = medianPhases(runs[i]);
+  }
+  res.referenceTiming = summary(n);
+  res.referenceSeconds = res.referenceTiming.median;
 }
 
 }  // namespace
@@ -241,6 +346,9 @@ SweepResult runSweep(const SweepOptions& opt) {
   auto vary = opt.vary.empty() ? base.compare.vary : opt.vary;
   if (vary.empty()) throw InputError(opt.scenePath + ": nothing to compare: give --vary KEY=V1,V2,… or a \"compare\" block in the scene");
   SweepResult res;
+  res.machine = machineInfo();
+  res.threads = opt.threads > 0 ? opt.threads : int(res.machine.hardwareThreads);
+  res.orderSeed = 0x676c696e74ull;  // "glint": fixed, so that a sweep's order is reproducible
   res.repeat = opt.repeat > 0 ? opt.repeat : base.compare.repeat;
   res.threshold = opt.threshold >= 0 ? opt.threshold : base.compare.threshold;
   fs::create_directories(opt.outDir);
@@ -265,45 +373,13 @@ SweepResult runSweep(const SweepOptions& opt) {
   res.modelsRead = models.read();
   res.modelLoadsShared = models.reused();
 
-  std::vector<std::pair<std::string, double>> refPhases;
-  // One BVH per geometry and eye for the whole sweep: built by the reference, shared by every
-  // variant that traces the same scene (their times then hold no BVH build).
+  // One BVH per geometry and eye for the whole sweep: built by the reference's first render,
+  // shared by every variant that traces the same scene (their times then hold no BVH build).
   TracerCache tracers;
-  Film refFilm = timedRender(referenceScene, 1, opt.threads, opt.maxMemoryBytes, tracers, res.referenceSeconds, refPhases);
-  RgbImage ref = imageOf(refFilm);
-  res.referenceExr = "reference.exr";
-  res.referencePreview = "reference.png";
-  ExrMetadata meta;
-  meta.strings.emplace_back("glint:techniques", "reference");
-  writeExr(refFilm, PixelType::Float, (fs::path(opt.outDir) / res.referenceExr).string(), meta);
-  writePreviewPng(refFilm, (fs::path(opt.outDir) / res.referencePreview).string());
-
+  const RgbImage ref = renderReference(opt, referenceScene, tracers, res);
   measureReferenceNoise(opt, referenceScene, ref, tracers, res);
-
-  // Light-map bakes, shared by later variants whose bake inputs are the same (a material or fog
-  // sweep over light-mapped lights); a variant's own bakes join after all its repeats.
-  LightmapMemory bakes;
-  for (size_t i = 0; i < combos.size(); ++i) {
-    VariantResult v;
-    v.overrides = combos[i];
-    for (const auto& [k, val] : combos[i]) v.label += (v.label.empty() ? "" : ", ") + k + "=" + val;
-    if (!opt.quiet) std::fprintf(stderr, "compare: [%zu/%zu] %s\n", i + 1, combos.size(), v.label.c_str());
-    LightmapMemory ownBakes;
-    Film film = timedRender(scenes[i], res.repeat, opt.threads, opt.maxMemoryBytes, tracers, v.seconds, v.phases, &bakes, &ownBakes, &v.lightmapsShared);
-    bakes.merge(std::move(ownBakes));
-    res.lightmapBakesShared += size_t(v.lightmapsShared);
-    RgbImage img = imageOf(film);
-    v.errors = compareImages(img, ref, res.threshold);
-    v.exr = fmt::format("variant-{:02}.exr", i);
-    v.preview = fmt::format("variant-{:02}.png", i);
-    v.heatmap = fmt::format("variant-{:02}-flip.png", i);
-    ExrMetadata m;
-    m.strings.emplace_back("glint:overrides", v.label);
-    writeExr(film, PixelType::Float, (fs::path(opt.outDir) / v.exr).string(), m);
-    writePreviewPng(film, (fs::path(opt.outDir) / v.preview).string());
-    writeHeatmapPng(flipMap(toneMap(img), toneMap(ref)), img.width, img.height, (fs::path(opt.outDir) / v.heatmap).string());
-    res.variants.push_back(v);
-  }
+  const std::vector<LightmapMemory> readable = renderVariants(opt, combos, scenes, ref, tracers, res);
+  timeRounds(opt, scenes, referenceScene, readable, tracers, res);
   markPareto(res.variants);
 
   writeSweepResults(opt, res);

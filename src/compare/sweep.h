@@ -1,6 +1,7 @@
-// `glint compare`: render the reference once and every variant of a sweep (the cartesian product
-// of --vary lists, each value a -D override), time each (median of N renders, per phase), and
-// measure each against the reference. Results go to DIR: results.csv, results.json, EXRs,
+// `glint compare`: render the reference and every variant of a sweep (the cartesian product of
+// --vary lists, each value a -D override) once for their images, then time each N times,
+// interleaved round-robin in shuffled order (compare/timing.h), and measure each against the
+// reference. Results go to DIR: results.csv, results.json, EXRs,
 // heatmaps and report.html.
 #pragma once
 #include <cstdint>
@@ -9,6 +10,7 @@
 #include <vector>
 
 #include "compare/image_metrics.h"
+#include "compare/timing.h"
 
 namespace glint {
 
@@ -27,16 +29,24 @@ struct SweepOptions {
 struct VariantResult {
   std::string label;                                    // "lights.key.shadow=none, render.max_depth=2"
   std::vector<std::pair<std::string, std::string>> overrides;
-  double seconds = 0;                                   // median total render time
+  double seconds = 0;                                   // median total render time (timing.median)
+  TimingSummary timing;                                 // every timed repeat, quartiles, the median's 95 % interval
   std::vector<std::pair<std::string, double>> phases;   // median per phase
   ImageErrors errors;
   std::string exr, heatmap, preview;                    // file names inside the output folder
   bool pareto = false;
+  // Off the front, but a variant that dominates it has an overlapping interval of the median:
+  // it may not really be slower.
+  bool withinNoise = false;
   int lightmapsShared = 0;                              // lights whose bake came from an earlier variant (its time holds no bake)
 };
 
 struct SweepResult {
-  double referenceSeconds = 0;
+  double referenceSeconds = 0;  // the reference's median
+  TimingSummary referenceTiming;
+  MachineInfo machine;
+  int threads = 0;              // worker threads every render used
+  uint64_t orderSeed = 0;       // the rounds' shuffles
   std::string referenceExr, referencePreview;
   std::vector<VariantResult> variants;
   double threshold = 0.05;
@@ -61,8 +71,9 @@ SweepResult runSweep(const SweepOptions& options);
 // Splits "KEY=V1,V2,…" (commas inside [] or {} do not split).
 std::pair<std::string, std::vector<std::string>> parseVary(const std::string& arg);
 
-// Marks the variants on the lower-left front of (seconds, mean FLIP): no other variant is both
-// faster and more accurate.
+// Marks the variants on the lower-left front of (median seconds, mean FLIP): no other variant is
+// both faster and more accurate; and, off the front, those within noise of a variant that
+// dominates them (their intervals of the median overlap).
 void markPareto(std::vector<VariantResult>& variants);
 
 }  // namespace glint

@@ -254,19 +254,21 @@ uint64_t bakeLightmaps(std::vector<LightmapJob>& jobs, const Scene& scene, const
 
 bool LightmapMemory::fill(LightmapJob& job) const {
   auto it = bakes_.find(job.key);
-  if (it == bakes_.end() || it->second.size() != job.maps->perInstance.size()) return false;
-  for (size_t i = 0; i < it->second.size(); ++i) {
+  if (it == bakes_.end()) return false;
+  const Texels& kept = *it->second;
+  if (kept.size() != job.maps->perInstance.size()) return false;
+  for (size_t i = 0; i < kept.size(); ++i) {
     const Lightmap* m = job.maps->perInstance[i].get();
-    if ((m ? m->texels.size() : 0) != it->second[i].size()) return false;  // another atlas under a colliding key: bake
+    if ((m ? m->texels.size() : 0) != kept[i].size()) return false;  // another atlas under a colliding key: bake
   }
-  for (size_t i = 0; i < it->second.size(); ++i)
-    if (Lightmap* m = job.maps->perInstance[i].get()) m->texels = it->second[i];
+  for (size_t i = 0; i < kept.size(); ++i)
+    if (Lightmap* m = job.maps->perInstance[i].get()) m->texels = kept[i];
   return true;
 }
 
 void LightmapMemory::keep(const LightmapJob& job) {
-  std::vector<std::vector<Vec4>> texels;
-  for (const auto& m : job.maps->perInstance) texels.push_back(m ? m->texels : std::vector<Vec4>{});
+  auto texels = std::make_shared<Texels>();
+  for (const auto& m : job.maps->perInstance) texels->push_back(m ? m->texels : std::vector<Vec4>{});
   bakes_.emplace(job.key, std::move(texels));
 }
 

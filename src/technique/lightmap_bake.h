@@ -30,8 +30,9 @@ struct LightmapJob {
 // Bakes kept in memory by a compare sweep for its later variants: the texels of every baked
 // instance, by bake key (the disk cache's key, which holds everything the texels depend on: a hit
 // gives the bits a fresh bake would). Renders read RenderOptions::lightmapsFrom and add their own
-// bakes to RenderOptions::lightmapsInto; the sweep merges a variant's bakes only after all its
-// repeats, so a variant's repeats all bake, or all reuse an earlier variant's bake.
+// bakes to RenderOptions::lightmapsInto; the sweep gives each variant the bakes of the variants
+// before it (a copy, cheap: the texels are shared), so that all its repeats bake, or all reuse
+// an earlier variant's bake.
 class LightmapMemory {
  public:
   // Fills job's texels from a kept bake of job.key with the same atlas; false if there is none.
@@ -40,7 +41,8 @@ class LightmapMemory {
   void merge(LightmapMemory&& other);
 
  private:
-  std::map<uint64_t, std::vector<std::vector<Vec4>>> bakes_;  // per instance (empty: not baked)
+  using Texels = std::vector<std::vector<Vec4>>;  // per instance (empty: not baked)
+  std::map<uint64_t, std::shared_ptr<const Texels>> bakes_;
 };
 
 // Atlases and keys for every light-mapped light, and the cached texels where the cache has them.

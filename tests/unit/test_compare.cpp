@@ -171,7 +171,7 @@ TEST(Compare, SceneSweepWritesResults) {
 }
 
 // Variant labels holding JSON values ({"technique": …}) are valid CSV: quotes doubled, so every
-// row parses into the header's ten fields. And on the thin-occluder scene the shadow map's bias
+// row parses into the header's fields. And on the thin-occluder scene the shadow map's bias
 // leaks light under the plate where stencil volumes do not.
 TEST(Compare, CsvQuotesJsonLabelsAndThinOccludersLeakOnlyInShadowMaps) {
   SweepOptions o;
@@ -183,6 +183,8 @@ TEST(Compare, CsvQuotesJsonLabelsAndThinOccludersLeakOnlyInShadowMaps) {
   std::ifstream in(fs::path(o.outDir) / "results.csv");
   std::string line;
   std::getline(in, line);
+  const size_t headerFields = size_t(std::count(line.begin(), line.end(), ',')) + 1;
+  EXPECT_EQ(headerFields, 17u) << line;
   size_t rows = 0;
   while (std::getline(in, line)) {
     ++rows;
@@ -197,7 +199,7 @@ TEST(Compare, CsvQuotesJsonLabelsAndThinOccludersLeakOnlyInShadowMaps) {
       }
     }
     EXPECT_FALSE(quoted) << line;
-    EXPECT_EQ(fields, 10u) << line;
+    EXPECT_EQ(fields, headerFields) << line;
   }
   EXPECT_EQ(rows, r.variants.size());
   double shadowMapDefault = -1.0, stencil = -1.0;
@@ -342,4 +344,55 @@ TEST(Compare, ImageCacheKeysByDecodingAndFileState) {
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("missing.png"), std::string::npos) << e.what();
   }
+}
+
+// Timing that survives a noisy machine (R11 item 1): four identical variants and one made
+// deliberately slower (supersampled 2×2: four times the pixels). The identical ones rank within
+// each other's intervals — one on the front, the rest within its noise — and the slow one
+// ranks slower than all of them, outside their intervals. Every repeat's time is recorded.
+TEST(Compare, IdenticalVariantsRankWithinTheirIntervals) {
+  const SweepOptions o = sweepOf("scenes/compare-shadows.json", "compare-timing", "render.supersample", {"1", "1", "1", "1", "2"}, 5);
+  SweepResult r = runSweep(o);
+  ASSERT_EQ(r.variants.size(), 5u);
+  int front = 0, noise = 0;
+  for (size_t i = 0; i < 4; ++i) {
+    const VariantResult& v = r.variants[i];
+    EXPECT_EQ(v.timing.samples.size(), 5u);
+    EXPECT_LE(v.timing.ciLow, v.timing.median);
+    EXPECT_GE(v.timing.ciHigh, v.timing.median);
+    EXPECT_LE(v.timing.min, v.timing.q1);
+    EXPECT_LE(v.timing.q1, v.timing.median);
+    EXPECT_LE(v.timing.median, v.timing.q3);
+    front += v.pareto;
+    noise += v.withinNoise;
+  }
+  EXPECT_GE(front, 1);
+  EXPECT_EQ(front + noise, 4) << "every identical variant is on the front or within its noise";
+  const VariantResult& slow = r.variants[4];
+  for (size_t i = 0; i < 4; ++i) EXPECT_GT(slow.timing.ciLow, r.variants[i].timing.ciHigh) << i;
+  const auto j = resultsOf(o);
+  EXPECT_EQ(j["variants"][0]["timing"]["each"].size(), 5u);
+  EXPECT_FALSE(j["machine"]["cpu"].get<std::string>().empty());
+  EXPECT_EQ(j["reference"]["timing"]["each"].size(), 5u);
+}
+
+TEST(Compare, TimingStatisticsAndRoundOrders) {
+  const TimingSummary t = summarizeTimes({5, 1, 4, 2, 3}, 7);
+  EXPECT_EQ(t.min, 1);
+  EXPECT_EQ(t.median, 3);
+  EXPECT_EQ(t.q1, 2);
+  EXPECT_EQ(t.q3, 4);
+  EXPECT_GE(t.ciLow, 1);
+  EXPECT_LE(t.ciHigh, 5);
+  EXPECT_LT(t.ciLow, t.ciHigh);
+  EXPECT_EQ(summarizeTimes({5, 1, 4, 2, 3}, 7).ciLow, t.ciLow) << "deterministic";
+  const TimingSummary one = summarizeTimes({2.5}, 1);
+  EXPECT_EQ(one.ciLow, 2.5);
+  EXPECT_EQ(one.ciHigh, 2.5);
+  // Each round is a permutation, and the rounds differ.
+  std::vector<size_t> a = roundOrder(8, 0, 42), b = roundOrder(8, 1, 42);
+  EXPECT_NE(a, b);
+  std::sort(a.begin(), a.end());
+  for (size_t i = 0; i < 8; ++i) EXPECT_EQ(a[i], i);
+  EXPECT_EQ(roundOrder(8, 1, 42), b);
 }
