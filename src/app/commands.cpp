@@ -227,6 +227,11 @@ int runDiff(const DiffCommand& c) {
 
 int runCompare(CompareCommand c) {
   for (const auto& v : c.varies) c.sweep.vary.push_back(parseVary(v));
+  for (const auto& d : c.defines) {
+    const Override o = parseOverride(d);
+    c.sweep.baseOverrides.emplace_back(o.path, o.value);
+  }
+  if (!c.variantsFile.empty()) c.sweep.groups = loadSweepFile(c.variantsFile);
   c.sweep.maxMemoryBytes = limitOf(c.maxMemory);
   SweepResult r = allocating("running the sweep of " + c.sweep.scenePath, [&] { return runSweep(c.sweep); });
   std::cout << fmt::format("reference: {:.2f} ms\n", r.referenceSeconds * 1e3);

@@ -51,7 +51,8 @@ int runDiff(const DiffCommand& c);
 
 struct CompareCommand {
   SweepOptions sweep;
-  std::vector<std::string> varies;
+  std::vector<std::string> varies, defines;
+  std::string variantsFile;
   std::string maxMemory;
 };
 int runCompare(CompareCommand c);

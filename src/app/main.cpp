@@ -55,9 +55,14 @@ void addCompare(CLI::App& app, Commands& c) {
   SweepOptions& sw = c.compare.sweep;
   auto* s = c.compareApp = app.add_subcommand("compare", "render the reference and a sweep of variants; report error against time");
   s->add_option("scene", sw.scenePath, "scene file (.json)")->required();
-  s->add_option("--vary", c.compare.varies, "KEY=V1,V2,… (repeatable; the sweep is the cartesian product; replaces the scene's compare block)");
+  s->add_option("--vary", c.compare.varies,
+                "KEY=V1,V2,… (repeatable; the sweep is the cartesian product; values may be JSON: {\"technique\": …}; replaces the scene's compare block)");
+  s->add_option("--variants", c.compare.variantsFile,
+                "a JSON file of named variants and groups ({\"variants\": [{\"name\", \"set\"}], \"groups\": [{\"name\", \"set\", \"vary\"}]}); replaces the scene's compare block");
+  s->add_option("-D,--define", c.compare.defines, "override a scene value under every variant and the reference: -D key.path=value (repeatable)");
+  s->add_option("--repeat", sw.repeat, "timed renders per variant, interleaved round-robin across variants; median, quartiles and a 95 % interval reported")
+      ->check(CLI::Range(1, 100));
   s->add_option("-o,--output", sw.outDir, "output folder (default compare-out)");
-  s->add_option("--repeat", sw.repeat, "renders per variant; the median time is reported")->check(CLI::Range(1, 100));
   s->add_option("--threshold", sw.threshold, "per-pixel error threshold on tone-mapped values")->check(CLI::Range(0.0, 1.0));
   s->add_option("--threads", sw.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024));
   s->add_option("--max-memory", c.compare.maxMemory, "for every variant's load and render (e.g. 8G; default 90 % of RAM)");

@@ -143,6 +143,11 @@ namespace {
 
 using Combination = std::vector<std::pair<std::string, std::string>>;
 
+struct Variant {
+  Combination overrides;
+  std::string label;
+};
+
 // The cartesian product of the varied keys' values; its size is counted first (checked: 10⁴ × 10⁴
 // values would be 10⁸ variants, gigabytes of labels).
 std::vector<Combination> variantProduct(const std::string& scenePath, const std::vector<std::pair<std::string, std::vector<std::string>>>& vary) {
@@ -165,6 +170,53 @@ std::vector<Combination> variantProduct(const std::string& scenePath, const std:
     combos = next;
   }
   return combos;
+}
+
+// A JSON value as a label: an object's entries as "key=value" (its "technique" first, bare),
+// without quotes or braces; any other value as written.
+std::string readableValue(const std::string& text) {
+  const nlohmann::json v = nlohmann::json::parse(text, nullptr, false);
+  if (!v.is_object()) return text;
+  std::string out;
+  if (v.contains("technique") && v["technique"].is_string()) out = v["technique"].get<std::string>();
+  for (auto it = v.begin(); it != v.end(); ++it) {
+    if (it.key() == "technique") continue;
+    out += (out.empty() ? "" : " ") + it.key() + "=" + (it->is_string() ? it->get<std::string>() : it->dump());
+  }
+  return out;
+}
+
+// "resolution=512, pcf=3", "shadow: pcss resolution=1024": each varied key by its last segment.
+std::string readableLabel(const Combination& varied) {
+  std::string label;
+  for (const auto& [key, value] : varied) {
+    const std::string leaf = key.substr(key.find_last_of('.') == std::string::npos ? 0 : key.find_last_of('.') + 1);
+    const bool object = !value.empty() && value.front() == '{';
+    label += (label.empty() ? "" : ", ") + leaf + (object ? ": " : "=") + readableValue(value);
+  }
+  return label;
+}
+
+// Every group's variants in order, each with its overrides (the base overrides, the group's
+// "set", then its varied keys) and its label (the group's name, and the varied keys' values).
+std::vector<Variant> sweepVariants(const std::string& scenePath, const std::vector<SweepGroup>& groups, const Combination& base) {
+  std::vector<Variant> out;
+  for (const SweepGroup& g : groups) {
+    for (const Combination& varied : variantProduct(scenePath, g.vary)) {
+      Variant v;
+      v.overrides = base;
+      v.overrides.insert(v.overrides.end(), g.set.begin(), g.set.end());
+      v.overrides.insert(v.overrides.end(), varied.begin(), varied.end());
+      const std::string keys = readableLabel(varied);
+      v.label = g.name.empty() ? keys : keys.empty() ? g.name : g.name + ": " + keys;
+      if (v.label.empty()) v.label = readableLabel(g.set);
+      out.push_back(std::move(v));
+    }
+    if (out.size() > kMaxSweepVariants)
+      throw InputError(fmt::format("{}: the sweep is more than {} variants; Glint runs at most {} in one compare: split it", scenePath, kMaxSweepVariants,
+                                   kMaxSweepVariants));
+  }
+  return out;
 }
 
 // Nothing the sweep writes may be one of the files the scene was read from (`-o .` beside a
@@ -276,14 +328,14 @@ RgbImage renderReference(const SweepOptions& opt, const Scene& referenceScene, T
 // shares. Light-map bakes are shared by later variants whose bake inputs are the same (a material
 // or fog sweep over light-mapped lights): returns, per variant, the bakes of the variants before
 // it, which its timed renders read too (so that they bake exactly when this render did).
-std::vector<LightmapMemory> renderVariants(const SweepOptions& opt, const std::vector<Combination>& combos, const std::vector<Scene>& scenes,
+std::vector<LightmapMemory> renderVariants(const SweepOptions& opt, const std::vector<Variant>& combos, const std::vector<Scene>& scenes,
                                            const RgbImage& ref, TracerCache& tracers, SweepResult& res) {
   std::vector<LightmapMemory> readable(combos.size());
   LightmapMemory bakes;
   for (size_t i = 0; i < combos.size(); ++i) {
     VariantResult v;
-    v.overrides = combos[i];
-    for (const auto& [k, val] : combos[i]) v.label += (v.label.empty() ? "" : ", ") + k + "=" + val;
+    v.overrides = combos[i].overrides;
+    v.label = combos[i].label;
     if (!opt.quiet) std::fprintf(stderr, "compare: [%zu/%zu] %s\n", i + 1, combos.size(), v.label.c_str());
     readable[i] = bakes;  // shares the texels: cheap
     LightmapMemory ownBakes;
@@ -343,8 +395,11 @@ SweepResult runSweep(const SweepOptions& opt) {
   ParseOptions baseOptions;
   baseOptions.maxMemoryBytes = opt.maxMemoryBytes;
   Scene base = loadScene(opt.scenePath, baseOptions);
-  auto vary = opt.vary.empty() ? base.compare.vary : opt.vary;
-  if (vary.empty()) throw InputError(opt.scenePath + ": nothing to compare: give --vary KEY=V1,V2,… or a \"compare\" block in the scene");
+  std::vector<SweepGroup> groups = opt.groups;
+  if (!opt.vary.empty()) groups.insert(groups.begin(), SweepGroup{"", {}, opt.vary});
+  if (groups.empty()) groups = base.compare.groups;
+  if (groups.empty())
+    throw InputError(opt.scenePath + ": nothing to compare: give --vary KEY=V1,V2,…, --variants FILE or a \"compare\" block in the scene");
   SweepResult res;
   res.machine = machineInfo();
   res.threads = opt.threads > 0 ? opt.threads : int(res.machine.hardwareThreads);
@@ -354,15 +409,17 @@ SweepResult runSweep(const SweepOptions& opt) {
   fs::create_directories(opt.outDir);
 
   // Every variant is parsed (and so validated) before anything renders.
-  const std::vector<Combination> combos = variantProduct(opt.scenePath, vary);
+  const std::vector<Variant> combos = sweepVariants(opt.scenePath, groups, opt.baseOverrides);
   refuseSweepOutputsOverInputs(opt.outDir, combos.size(), base.inputFiles);
   // Image and glTF files are read once for the whole sweep: every variant reads the same texels
   // and meshes.
   ImageCache images;
   GltfCache models;
   std::vector<Scene> scenes;
-  for (const auto& c : combos) scenes.push_back(loadVariant(opt.scenePath, c, false, images, models, opt.maxMemoryBytes));
-  Scene referenceScene = loadVariant(opt.scenePath, base.compare.referenceOverrides, true, images, models, opt.maxMemoryBytes);
+  for (const auto& c : combos) scenes.push_back(loadVariant(opt.scenePath, c.overrides, false, images, models, opt.maxMemoryBytes));
+  Combination referenceOverrides = opt.baseOverrides;
+  referenceOverrides.insert(referenceOverrides.end(), base.compare.referenceOverrides.begin(), base.compare.referenceOverrides.end());
+  Scene referenceScene = loadVariant(opt.scenePath, referenceOverrides, true, images, models, opt.maxMemoryBytes);
   // Their mip pyramids are shared too, and would be built lazily by the first render that filters
   // with them. They are built here, before anything is timed, so that no variant's time holds a
   // build another variant then reuses (the shared BVH is likewise built by the reference).

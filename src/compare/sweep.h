@@ -11,12 +11,15 @@
 
 #include "compare/image_metrics.h"
 #include "compare/timing.h"
+#include "scene/scene.h"
 
 namespace glint {
 
 struct SweepOptions {
   std::string scenePath;
-  std::vector<std::pair<std::string, std::vector<std::string>>> vary;  // empty: the scene's own "compare" block
+  std::vector<std::pair<std::string, std::vector<std::string>>> vary;  // --vary: one unnamed group, first
+  std::vector<SweepGroup> groups;                                     // --variants FILE; with vary empty too: the scene's "compare" block
+  std::vector<std::pair<std::string, std::string>> baseOverrides;     // compare -D: under every variant and the reference
   int repeat = 0;                                                     // 0: the scene's (default 3)
   double threshold = -1.0;                                            // < 0: the scene's (default 0.05)
   std::string outDir = "compare-out";

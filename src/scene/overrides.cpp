@@ -86,6 +86,10 @@ void applyOverrides(JsonSource& doc, const std::vector<Override>& overrides) {
           // An object this override creates stands in no file: errors about it name the -D.
           if (!canonical.empty()) doc.setOverrideOrigin(canonical, o.text);
         }
+        // A technique written as its name ("shadow": "shadowmap") is the object {"technique": name}:
+        // so that `shadow.technique` or `shadow.resolution` can be set on it.
+        const bool techniqueKey = canonical.size() >= 6 && (canonical.ends_with(".shadow") || canonical.ends_with(".reflection"));
+        if (node->is_string() && techniqueKey) *node = Json{{"technique", node->get<std::string>()}};
         if (!node->is_object()) throw InputError(where, "cannot set \"" + s + "\": " + (canonical.empty() ? "<root>" : canonical) + " is not an object");
         canonical = childPath(canonical, s);
         node = &(*node)[s];

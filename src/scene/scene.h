@@ -286,8 +286,17 @@ struct RenderSettings {
 // The most variants one compare runs (the product of its lists is counted before it is built).
 constexpr uint64_t kMaxSweepVariants = 10000;
 
-struct CompareSettings {
+// One part of a sweep: the cartesian product of `vary` (a variant per combination; one variant
+// when empty), each with the overrides `set` under it. A named variant is a group with `set`
+// only; the block's plain "vary" is a group without a name.
+struct SweepGroup {
+  std::string name;
+  std::vector<std::pair<std::string, std::string>> set;
   std::vector<std::pair<std::string, std::vector<std::string>>> vary;
+};
+
+struct CompareSettings {
+  std::vector<SweepGroup> groups;  // the sweep: "vary", then "variants", then "groups", in order
   int repeat = 3;
   double threshold = 0.05;
   // -D overrides applied to the reference render on top of --reference, e.g. a supersampled

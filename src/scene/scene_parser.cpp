@@ -21,6 +21,86 @@ namespace fs = std::filesystem;
 
 namespace {
 
+// {"key.path": value, ...} → -D overrides (strings as they are, other values as JSON text).
+std::vector<std::pair<std::string, std::string>> overridesOf(const JsonNode& n) {
+  ObjectReader r(n);
+  std::vector<std::pair<std::string, std::string>> out;
+  for (auto it = n.value->begin(); it != n.value->end(); ++it) {
+    JsonNode v = *r.get(it.key());
+    if (std::string bad = pathSyntaxProblem(it.key()); !bad.empty()) v.failKey("\"" + it.key() + "\": " + bad);
+    out.emplace_back(it.key(), v.value->is_string() ? v.value->get<std::string>() : v.value->dump());
+  }
+  return out;
+}
+
+// {"key.path": [values], ...} → the lists of a product, counted against kMaxSweepVariants.
+std::vector<std::pair<std::string, std::vector<std::string>>> varyOf(const JsonNode& n, uint64_t& variants) {
+  ObjectReader vr(n);
+  std::vector<std::pair<std::string, std::vector<std::string>>> out;
+  uint64_t product = 1;
+  for (auto it = n.value->begin(); it != n.value->end(); ++it) {
+    JsonNode values = *vr.get(it.key());
+    if (std::string bad = pathSyntaxProblem(it.key()); !bad.empty()) values.failKey("\"" + it.key() + "\": " + bad);
+    size_t count = values.size();
+    if (count == 0) values.fail("a sweep needs at least one value");
+    product = saturatingMul(product, count);
+    if (saturatingAdd(variants, product) > kMaxSweepVariants)
+      values.fail(fmt::format("the sweep is more than {} variants here (the product of the lists so far); Glint runs at most {} in one "
+                              "compare: split it", kMaxSweepVariants, kMaxSweepVariants));
+    std::vector<std::string> texts;
+    for (size_t i = 0; i < count; ++i) texts.push_back(values[i].value->is_string() ? values[i].value->get<std::string>() : values[i].value->dump());
+    out.emplace_back(it.key(), texts);
+  }
+  variants = saturatingAdd(variants, product);
+  return out;
+}
+
+}  // namespace
+
+std::vector<SweepGroup> parseSweepGroups(ObjectReader& r) {
+  std::vector<SweepGroup> groups;
+  uint64_t variants = 0;
+  if (auto v = r.get("vary")) groups.push_back({"", {}, varyOf(*v, variants)});
+  if (auto list = r.get("variants")) {
+    for (size_t i = 0; i < list->size(); ++i) {
+      JsonNode item = (*list)[i];
+      ObjectReader o(item);
+      SweepGroup g;
+      g.name = o.require("name", "the variant's name (its label)").string();
+      g.set = overridesOf(o.require("set", "the variant's overrides, {\"key.path\": value, ...}"));
+      o.finish("a variant (name, set)");
+      if (++variants > kMaxSweepVariants) item.fail(fmt::format("more than {} variants: Glint runs at most {} in one compare", kMaxSweepVariants, kMaxSweepVariants));
+      groups.push_back(std::move(g));
+    }
+  }
+  if (auto list = r.get("groups")) {
+    for (size_t i = 0; i < list->size(); ++i) {
+      JsonNode item = (*list)[i];
+      ObjectReader o(item);
+      SweepGroup g;
+      g.name = o.require("name", "the group's name (its variants' labels begin with it)").string();
+      if (auto set = o.get("set")) g.set = overridesOf(*set);
+      if (auto vary = o.get("vary")) g.vary = varyOf(*vary, variants);
+      else ++variants;
+      o.finish("a group (name, set, vary)");
+      groups.push_back(std::move(g));
+    }
+  }
+  return groups;
+}
+
+std::vector<SweepGroup> loadSweepFile(const std::string& path) {
+  JsonSource doc = JsonSource::load(path);
+  JsonNode root{&doc, &doc.root(), ""};
+  ObjectReader r(root);
+  std::vector<SweepGroup> groups = parseSweepGroups(r);
+  r.finish("a sweep file (vary, variants, groups)");
+  if (groups.empty()) root.fail("the sweep file names no variant: give \"variants\": [{\"name\": …, \"set\": {…}}], \"groups\" or \"vary\"");
+  return groups;
+}
+
+namespace {
+
 // A shape once loaded: the meshes it adds (each with the model's own material or −1) and lights.
 struct ShapeDef {
   LoadedModel model;
@@ -827,32 +907,11 @@ class SceneParser {
 
   void parseCompare(const JsonNode& n) {
     ObjectReader r(n);
-    if (auto v = r.get("vary")) {
-      ObjectReader vr(*v);
-      uint64_t variants = 1;
-      for (auto it = v->value->begin(); it != v->value->end(); ++it) {
-        JsonNode values = *vr.get(it.key());
-        size_t count = values.size();
-        if (count == 0) values.fail("a sweep needs at least one value");
-        variants = saturatingMul(variants, count);
-        if (variants > kMaxSweepVariants)
-          values.fail(fmt::format("the sweep is more than {} variants here (the product of the lists so far); Glint runs at most {} in one "
-                                  "compare: split it", kMaxSweepVariants, kMaxSweepVariants));
-        std::vector<std::string> texts;
-        for (size_t i = 0; i < count; ++i) texts.push_back(values[i].value->is_string() ? values[i].value->get<std::string>() : values[i].value->dump());
-        scene_.compare.vary.emplace_back(it.key(), texts);
-      }
-    }
-    if (auto ref = r.get("reference")) {
-      ObjectReader rr(*ref);
-      for (auto it = ref->value->begin(); it != ref->value->end(); ++it) {
-        JsonNode v = *rr.get(it.key());
-        scene_.compare.referenceOverrides.emplace_back(it.key(), v.value->is_string() ? v.value->get<std::string>() : v.value->dump());
-      }
-    }
+    scene_.compare.groups = parseSweepGroups(r);
+    if (auto ref = r.get("reference")) scene_.compare.referenceOverrides = overridesOf(*ref);
     scene_.compare.repeat = static_cast<int>(r.integer("repeat", 3, 1, 100));
     scene_.compare.threshold = r.number("threshold", 0.05, 0.0, 1e30);
-    r.finish("compare (vary, reference, repeat, threshold)");
+    r.finish("compare (vary, variants, groups, reference, repeat, threshold)");
   }
 
   void parseFog(const JsonNode& n) {

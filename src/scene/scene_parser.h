@@ -3,6 +3,7 @@
 #include <string>
 #include <vector>
 
+#include "scene/json_reader.h"
 #include "scene/overrides.h"
 #include "scene/scene.h"
 
@@ -31,6 +32,11 @@ struct ParseOptions {
 // Reads, overrides, validates and loads everything the scene names (glTF files). Throws
 // InputError naming file:line:column and the JSON path on the first problem.
 Scene loadScene(const std::string& path, const ParseOptions& options = {});
+
+// A compare block's sweep ("vary", "variants", "groups"), read from an object; and a sweep file
+// for `glint compare --variants FILE` (the same keys at its top). Throw InputError like loadScene.
+std::vector<SweepGroup> parseSweepGroups(ObjectReader& r);
+std::vector<SweepGroup> loadSweepFile(const std::string& path);
 // Same for a document already in memory; `origin` names it in messages, `baseDir` resolves paths.
 Scene parseScene(JsonSource& doc, const std::string& baseDir, const ParseOptions& options = {});
 

@@ -152,7 +152,7 @@ TEST(Compare, SceneSweepWritesResults) {
   for (const auto& v : r.variants) {
     EXPECT_TRUE(fs::exists(fs::path(o.outDir) / v.exr));
     EXPECT_TRUE(fs::exists(fs::path(o.outDir) / v.heatmap));
-    if (v.label == "materials.chrome.reflection=raytraced, render.max_depth=6") exact = &v;
+    if (v.label == "reflection=raytraced, max_depth=6") exact = &v;
     if (v.label.find("reflection=none") != std::string::npos) { EXPECT_GT(v.errors.flip, 0.05) << v.label; }
   }
   ASSERT_TRUE(exact);
@@ -204,8 +204,8 @@ TEST(Compare, CsvQuotesJsonLabelsAndThinOccludersLeakOnlyInShadowMaps) {
   EXPECT_EQ(rows, r.variants.size());
   double shadowMapDefault = -1.0, stencil = -1.0;
   for (const auto& v : r.variants) {
-    if (v.label == R"(lights.sun.shadow={"resolution":1024,"technique":"shadowmap"})") shadowMapDefault = v.errors.rmse;
-    if (v.label == "lights.sun.shadow=stencil") stencil = v.errors.rmse;
+    if (v.label == "shadow: shadowmap resolution=1024") shadowMapDefault = v.errors.rmse;
+    if (v.label == "shadow=stencil") stencil = v.errors.rmse;
   }
   ASSERT_GE(shadowMapDefault, 0.0);
   ASSERT_GE(stencil, 0.0);
@@ -395,4 +395,49 @@ TEST(Compare, TimingStatisticsAndRoundOrders) {
   std::sort(a.begin(), a.end());
   for (size_t i = 0; i < 8; ++i) EXPECT_EQ(a[i], i);
   EXPECT_EQ(roundOrder(8, 1, 42), b);
+}
+
+// Any sweep (R11 item 2): named variants and groups from a file, base overrides under every
+// variant and the reference, readable labels, and a technique written as a string varied by its
+// keys. A group holds shadow maps × resolutions where a plain product with stencil would not parse.
+TEST(Compare, GroupsNamedVariantsAndBaseOverrides) {
+  const fs::path dir = outputPath("compare-groups");
+  fs::create_directories(dir);
+  const std::string file = (dir / "sweep.json").string();
+  {
+    std::ofstream f(file);
+    f << R"({"groups": [{"name": "map", "set": {"lights.key.shadow.technique": "shadowmap"}, "vary": {"lights.key.shadow.resolution": [128, 512]}},
+                       {"name": "volumes", "set": {"lights.key.shadow": "stencil"}}],
+             "variants": [{"name": "unshadowed", "set": {"lights.key.shadow": "none"}}]})";
+  }
+  SweepOptions o;
+  o.scenePath = sourcePath("scenes/shadows-raytraced.json");  // "shadow": "raytraced", a string
+  o.outDir = (dir / "out").string();
+  o.repeat = 1;
+  o.quiet = true;
+  o.groups = loadSweepFile(file);
+  o.baseOverrides = {{"film.width", "64"}, {"film.height", "40"}};
+  SweepResult r = runSweep(o);
+  ASSERT_EQ(r.variants.size(), 4u);
+  EXPECT_EQ(r.variants[0].label, "unshadowed");
+  EXPECT_EQ(r.variants[1].label, "map: resolution=128");
+  EXPECT_EQ(r.variants[2].label, "map: resolution=512");
+  EXPECT_EQ(r.variants[3].label, "volumes");
+  EXPECT_GT(r.variants[0].errors.flip, r.variants[3].errors.flip) << "stencil volumes are exact, no shadows are not";
+  const Image ref = readExrRgb((fs::path(o.outDir) / "reference.exr").string());
+  EXPECT_EQ(ref.width, 64) << "base overrides apply to the reference too";
+  const Image v = readExrRgb((fs::path(o.outDir) / r.variants[1].exr).string());
+  EXPECT_EQ(v.width, 64);
+  // A file that names nothing, or an unknown key, is refused with its place.
+  {
+    std::ofstream f(file);
+    f << R"({"variants": [{"name": "x", "sett": {}}]})";
+  }
+  try {
+    (void)loadSweepFile(file);
+    ADD_FAILURE() << "no error";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("set"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("variants[0]"), std::string::npos) << e.what();
+  }
 }
