@@ -1,6 +1,10 @@
 #include "compare/image_metrics.h"
 
+#include "core/large_buffer.h"
+
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <array>
@@ -25,6 +29,10 @@ RgbImage toneMap(const RgbImage& linear) {
 namespace {
 
 using Vec3d = std::array<double, 3>;
+// A frame-sized plane of doubles: huge pages, not zero-filled (core/large_buffer.h). A 1080p
+// plane is 16 MB, and FLIP makes dozens: on 4 KiB pages their first-touch faults and zeroing
+// were most of a diff's time.
+using Plane = FrameVector<double>;
 
 // sRGB-linear → XYZ (D65) and back.
 Vec3d linearRgbToXyz(const Vec3d& c) {
@@ -61,51 +69,118 @@ double hyab(const Vec3d& a, const Vec3d& b) {
 }
 Vec3d labFromLinearRgb(const Vec3d& c) { return xyzToLab(linearRgbToXyz(c)); }
 
-// Separable 1D convolution with clamp-to-edge borders; rows in parallel (each output value is
-// computed alone, in a fixed order: the result does not depend on the thread count).
-std::vector<double> convolve(const std::vector<double>& img, int w, int h, const std::vector<double>& k, bool horizontal) {
+// Separable 1D convolution with clamp-to-edge borders. Each output value is the sum
+// k[0]·v[−r] + … + k[2r]·v[r] in that order whatever the thread count (rows in parallel).
+// Horizontal: each row copied once into a clamped, padded buffer, then a branch-free dot product
+// per pixel. Vertical: each output row accumulates the 2r + 1 input rows in turn, the inner loop
+// running along the row (contiguous, vectorised) rather than down a column.
+// Planes recycled within one metric's computation: a freed 16 MB plane goes back to the system,
+// and the next one would be faulted in (and zeroed by the kernel) again.
+class PlanePool {
+ public:
+  Plane take(size_t n) {
+    if (free_.empty()) return Plane(n);
+    Plane p = std::move(free_.back());
+    free_.pop_back();
+    p.resize(n);
+    return p;
+  }
+  void give(Plane&& p) { free_.push_back(std::move(p)); }
+  bool straightforward = false;  // convolve by the plain per-pixel loop (flipMapStraightforward)
+
+ private:
+  std::vector<Plane> free_;
+};
+
+// The plain convolution the fast one must equal: per output pixel, the clamped taps in order.
+Plane convolveStraightforward(const Plane& img, int w, int h, const std::vector<double>& k, bool horizontal) {
   const int r = static_cast<int>(k.size() / 2);
-  std::vector<double> out(img.size());
-  tbb::parallel_for(0, h, [&](int y) {
+  Plane out(img.size());
+  for (int y = 0; y < h; ++y)
     for (int x = 0; x < w; ++x) {
-      double s = 0.0;
-      if (horizontal && x >= r && x + r < w) {  // interior: no clamping
-        const double* row = &img[size_t(y) * w + size_t(x - r)];
-        for (int i = 0; i <= 2 * r; ++i) s += k[i] * row[i];
-      } else {
-        for (int i = -r; i <= r; ++i) {
-          int xx = horizontal ? std::clamp(x + i, 0, w - 1) : x, yy = horizontal ? y : std::clamp(y + i, 0, h - 1);
-          s += k[i + r] * img[size_t(yy) * w + xx];
+      double sum = 0.0;
+      for (int i = -r; i <= r; ++i) {
+        const int xx = horizontal ? std::clamp(x + i, 0, w - 1) : x, yy = horizontal ? y : std::clamp(y + i, 0, h - 1);
+        sum += k[size_t(i + r)] * img[size_t(yy) * w + size_t(xx)];
+      }
+      out[size_t(y) * w + size_t(x)] = sum;
+    }
+  return out;
+}
+
+Plane convolve(PlanePool& pool, const Plane& img, int w, int h, const std::vector<double>& k, bool horizontal) {
+  if (pool.straightforward) return convolveStraightforward(img, w, h, k, horizontal);
+  const int r = static_cast<int>(k.size() / 2);
+  Plane out = pool.take(img.size());
+  if (horizontal) {
+    tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
+      std::vector<double> pad(size_t(w) + 2 * size_t(r));
+      for (int y = rows.begin(); y != rows.end(); ++y) {
+        const double* row = &img[size_t(y) * w];
+        for (int x = -r; x < w + r; ++x) pad[size_t(x + r)] = row[std::clamp(x, 0, w - 1)];
+        double* o = &out[size_t(y) * w];
+        for (int x = 0; x < w; ++x) {
+          const double* p = &pad[size_t(x)];
+          double sum = 0.0;
+          for (int i = 0; i <= 2 * r; ++i) sum += k[size_t(i)] * p[i];
+          o[x] = sum;
         }
       }
-      out[size_t(y) * w + x] = s;
+    });
+    return out;
+  }
+  tbb::parallel_for(tbb::blocked_range<int>(0, h, 8), [&](const tbb::blocked_range<int>& rows) {
+    for (int y = rows.begin(); y != rows.end(); ++y) {
+      double* o = &out[size_t(y) * w];
+      std::fill(o, o + w, 0.0);
+      for (int i = -r; i <= r; ++i) {
+        const double* src = &img[size_t(std::clamp(y + i, 0, h - 1)) * w];
+        const double ki = k[size_t(i + r)];
+        for (int x = 0; x < w; ++x) o[x] += ki * src[x];
+      }
     }
   });
+  return out;
+}
+
+// The horizontal pass with kh, then the vertical with kv (the intermediate plane recycled).
+Plane separable(PlanePool& pool, const Plane& img, int w, int h, const std::vector<double>& kh, const std::vector<double>& kv) {
+  Plane tmp = convolve(pool, img, w, h, kh, true);
+  Plane out = convolve(pool, tmp, w, h, kv, false);
+  pool.give(std::move(tmp));
   return out;
 }
 
 // The contrast sensitivity filters of FLIP §3.2 are, in the spatial domain, a sum of two
 // Gaussians per channel (flipMap builds them); exp(−π²(x²+y²)/b) is separable.
 
+// Per-pixel loops over frame-sized images, in parallel (each pixel alone: thread-count
+// independent).
+template <class F>
+void forPixels(size_t n, F&& f) {
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 16384), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) f(i);
+  });
+}
+
 // FLIP's opponent space (YyCxCz) of an sRGB image, per channel.
-std::array<std::vector<double>, 3> flipOpponent(const RgbImage& img) {
+std::array<Plane, 3> flipOpponent(const RgbImage& img) {
   const size_t n = size_t(img.width) * img.height;
-  std::array<std::vector<double>, 3> ch;
+  std::array<Plane, 3> ch;
   for (auto& c : ch) c.resize(n);
-  for (size_t i = 0; i < n; ++i) {
+  forPixels(n, [&](size_t i) {
     Vec3d lin = {fromSrgb(img.rgb[3 * i]), fromSrgb(img.rgb[3 * i + 1]), fromSrgb(img.rgb[3 * i + 2])};
     Vec3d o = xyzToYCxCz(linearRgbToXyz(lin));
-    for (int c = 0; c < 3; ++c) ch[c][i] = o[c];
-  }
+    for (int c = 0; c < 3; ++c) ch[size_t(c)][i] = o[size_t(c)];
+  });
   return ch;
 }
 
-// Colour pipeline (§3.1–3.3): sRGB → linear → YyCxCz, filtered by the CSFs, → linear RGB
-// clamped → L*a*b* → Hunt.
-std::vector<Vec3d> flipFilteredLab(const RgbImage& img, double ppd) {
-  const int w = img.width, h = img.height;
+// Colour pipeline (§3.1–3.3): the opponent channels filtered by the CSFs, → linear RGB clamped →
+// L*a*b* → Hunt.
+std::vector<Vec3d> flipFilteredLab(PlanePool& pool, const std::array<Plane, 3>& opponent, int w, int h, double ppd) {
   const size_t n = size_t(w) * h;
-  auto ch = flipOpponent(img);
+  std::array<Plane, 3> ch;
   // (a1, b1, a2, b2) for the achromatic, red-green and blue-yellow channels.
   const double p[3][4] = {{1.0, 0.0047, 0.0, 1e-5}, {1.0, 0.0053, 0.0, 1e-5}, {34.1, 0.04, 13.5, 0.025}};
   for (int c = 0; c < 3; ++c) {
@@ -122,35 +197,32 @@ std::vector<Vec3d> flipFilteredLab(const RgbImage& img, double ppd) {
     for (double a : k1) for (double b : k1) s1 += a * b;
     for (double a : k2) for (double b : k2) s2 += a * b;
     double w1 = p[c][0] * (std::numbers::pi / p[c][1]) * s1, w2 = p[c][2] * (std::numbers::pi / p[c][3]) * s2;
-    std::vector<double> t1 = convolve(convolve(ch[c], w, h, k1, true), w, h, k1, false);
-    std::vector<double> out(n);
+    Plane t1 = separable(pool, opponent[size_t(c)], w, h, k1, k1);
     if (w2 > 0.0) {
-      std::vector<double> t2 = convolve(convolve(ch[c], w, h, k2, true), w, h, k2, false);
-      for (size_t i = 0; i < n; ++i) out[i] = (w1 * t1[i] / s1 + w2 * t2[i] / s2) / (w1 + w2);
+      Plane t2 = separable(pool, opponent[size_t(c)], w, h, k2, k2);
+      forPixels(n, [&](size_t i) { t1[i] = (w1 * t1[i] / s1 + w2 * t2[i] / s2) / (w1 + w2); });
+      pool.give(std::move(t2));
     } else {
-      for (size_t i = 0; i < n; ++i) out[i] = t1[i] / s1;
+      forPixels(n, [&](size_t i) { t1[i] = t1[i] / s1; });
     }
-    ch[c] = out;
+    ch[size_t(c)] = std::move(t1);
   }
   std::vector<Vec3d> lab(n);
-  for (size_t i = 0; i < n; ++i) {
+  forPixels(n, [&](size_t i) {
     Vec3d rgb = xyzToLinearRgb(yCxCzToXyz({ch[0][i], ch[1][i], ch[2][i]}));
     for (double& v : rgb) v = std::clamp(v, 0.0, 1.0);
     lab[i] = hunt(labFromLinearRgb(rgb));
-  }
+  });
+  for (Plane& c : ch) pool.give(std::move(c));
   return lab;
 }
 
 // Feature pipeline (§3.4): edges and points of the achromatic channel, normalised to [0, 1],
 // with Gaussian first and second derivatives of σ = 0.5·0.082°·ppd.
-void flipFeatures(const RgbImage& img, double ppd, std::vector<double>& edges, std::vector<double>& points) {
-  const int w = img.width, h = img.height;
+void flipFeatures(PlanePool& pool, const Plane& opponentY, int w, int h, double ppd, Plane& edges, Plane& points) {
   const size_t n = size_t(w) * h;
-  std::vector<double> y(n);
-  {
-    auto ch = flipOpponent(img);
-    for (size_t i = 0; i < n; ++i) y[i] = (ch[0][i] + 16.0) / 116.0;
-  }
+  Plane y = pool.take(n);
+  forPixels(n, [&](size_t i) { y[i] = (opponentY[i] + 16.0) / 116.0; });
   const double sigma = 0.5 * 0.082 * ppd;
   const int fr = static_cast<int>(std::ceil(3.0 * sigma));
   std::vector<double> g(2 * fr + 1), d1(2 * fr + 1), d2(2 * fr + 1);
@@ -170,39 +242,53 @@ void flipFeatures(const RgbImage& img, double ppd, std::vector<double>& edges, s
   normalise(d1, true);
   // The second derivative kernel: subtract its mean, then scale positive and negative parts.
   { double m = 0; for (double v : d2) m += v; m /= d2.size(); for (double& v : d2) v -= m; normalise(d2, true); }
-  std::vector<double> ex = convolve(convolve(y, w, h, d1, true), w, h, g, false);
-  std::vector<double> ey = convolve(convolve(y, w, h, g, true), w, h, d1, false);
-  std::vector<double> px = convolve(convolve(y, w, h, d2, true), w, h, g, false);
-  std::vector<double> py = convolve(convolve(y, w, h, g, true), w, h, d2, false);
-  edges.resize(n);
-  points.resize(n);
-  for (size_t i = 0; i < n; ++i) {
-    edges[i] = std::hypot(ex[i], ey[i]);
-    points[i] = std::hypot(px[i], py[i]);
-  }
+  Plane gx = convolve(pool, y, w, h, g, true);  // shared by the two vertical derivatives
+  Plane ey = convolve(pool, gx, w, h, d1, false);
+  Plane py = convolve(pool, gx, w, h, d2, false);
+  pool.give(std::move(gx));
+  Plane ex = separable(pool, y, w, h, d1, g);
+  Plane px = separable(pool, y, w, h, d2, g);
+  pool.give(std::move(y));
+  forPixels(n, [&](size_t i) {
+    ex[i] = std::hypot(ex[i], ey[i]);
+    px[i] = std::hypot(px[i], py[i]);
+  });
+  pool.give(std::move(ey));
+  pool.give(std::move(py));
+  edges = std::move(ex);
+  points = std::move(px);
 }
 
 }  // namespace
 
-std::vector<float> flipMap(const RgbImage& test, const RgbImage& ref, double ppd) {
+namespace {
+std::vector<float> flipMapWith(const RgbImage& test, const RgbImage& ref, double ppd, bool straightforward) {
   if (test.width != ref.width || test.height != ref.height) throw std::invalid_argument("FLIP: image sizes differ");
-  const size_t n = size_t(test.width) * test.height;
-  std::vector<Vec3d> labT = flipFilteredLab(test, ppd), labR = flipFilteredLab(ref, ppd);
+  const int w = test.width, h = test.height;
+  const size_t n = size_t(w) * h;
+  PlanePool pool;
+  pool.straightforward = straightforward;
+  const std::array<Plane, 3> oT = flipOpponent(test), oR = flipOpponent(ref);
+  const std::vector<Vec3d> labT = flipFilteredLab(pool, oT, w, h, ppd), labR = flipFilteredLab(pool, oR, w, h, ppd);
   const double qc = 0.7, pc = 0.4, pt = 0.95;
   const double cmax = std::pow(hyab(hunt(labFromLinearRgb({0, 1, 0})), hunt(labFromLinearRgb({0, 0, 1}))), qc);
-  std::vector<double> eT, pT, eR, pR;
-  flipFeatures(test, ppd, eT, pT);
-  flipFeatures(ref, ppd, eR, pR);
+  Plane eT, pT, eR, pR;
+  flipFeatures(pool, oT[0], w, h, ppd, eT, pT);
+  flipFeatures(pool, oR[0], w, h, ppd, eR, pR);
 
   std::vector<float> out(n);
-  for (size_t i = 0; i < n; ++i) {
+  forPixels(n, [&](size_t i) {
     double ec = std::pow(hyab(labT[i], labR[i]), qc);
     double dc = ec < pc * cmax ? pt / (pc * cmax) * ec : pt + (ec - pc * cmax) / (cmax - pc * cmax) * (1.0 - pt);
     double df = std::pow(std::max(std::abs(eT[i] - eR[i]), std::abs(pT[i] - pR[i])) / std::numbers::sqrt2, 0.5);
     out[i] = static_cast<float>(std::clamp(std::pow(dc, 1.0 - df), 0.0, 1.0));
-  }
+  });
   return out;
 }
+}  // namespace
+
+std::vector<float> flipMap(const RgbImage& test, const RgbImage& ref, double ppd) { return flipMapWith(test, ref, ppd, false); }
+std::vector<float> flipMapStraightforward(const RgbImage& test, const RgbImage& ref, double ppd) { return flipMapWith(test, ref, ppd, true); }
 
 double meanSsim(const std::vector<float>& a, const std::vector<float>& b, int w, int h) {
   const int r = 5;
@@ -212,15 +298,31 @@ double meanSsim(const std::vector<float>& a, const std::vector<float>& b, int w,
   for (int i = -r; i <= r; ++i) s += k[i + r] = std::exp(-i * i / (2 * sigma * sigma));
   for (double& v : k) v /= s;
   const size_t n = size_t(w) * h;
-  std::vector<double> A(a.begin(), a.end()), B(b.begin(), b.end()), AA(n), BB(n), AB(n);
-  for (size_t i = 0; i < n; ++i) { AA[i] = A[i] * A[i]; BB[i] = B[i] * B[i]; AB[i] = A[i] * B[i]; }
-  auto blur = [&](const std::vector<double>& x) { return convolve(convolve(x, w, h, k, true), w, h, k, false); };
-  auto ma = blur(A), mb = blur(B), saa = blur(AA), sbb = blur(BB), sab = blur(AB);
+  Plane A(n), B(n), AA(n), BB(n), AB(n);
+  forPixels(n, [&](size_t i) {
+    A[i] = a[i];
+    B[i] = b[i];
+    AA[i] = A[i] * A[i];
+    BB[i] = B[i] * B[i];
+    AB[i] = A[i] * B[i];
+  });
+  PlanePool pool;
+  auto blur = [&](const Plane& x) { return separable(pool, x, w, h, k, k); };
+  const Plane ma = blur(A), mb = blur(B), saa = blur(AA), sbb = blur(BB), sab = blur(AB);
+  // The sum in a fixed order (rows in blocks of 64, then the blocks in order): the same total
+  // whatever the thread count.
+  const size_t blocks = (size_t(h) + 63) / 64;
+  std::vector<double> partial(blocks, 0.0);
+  tbb::parallel_for(size_t(0), blocks, [&](size_t bl) {
+    double t = 0;
+    for (size_t i = bl * 64 * size_t(w); i < std::min(n, (bl + 1) * 64 * size_t(w)); ++i) {
+      double va = std::max(0.0, saa[i] - ma[i] * ma[i]), vb = std::max(0.0, sbb[i] - mb[i] * mb[i]), cov = sab[i] - ma[i] * mb[i];
+      t += ((2 * ma[i] * mb[i] + c1) * (2 * cov + c2)) / ((ma[i] * ma[i] + mb[i] * mb[i] + c1) * (va + vb + c2));
+    }
+    partial[bl] = t;
+  });
   double total = 0;
-  for (size_t i = 0; i < n; ++i) {
-    double va = std::max(0.0, saa[i] - ma[i] * ma[i]), vb = std::max(0.0, sbb[i] - mb[i] * mb[i]), cov = sab[i] - ma[i] * mb[i];
-    total += ((2 * ma[i] * mb[i] + c1) * (2 * cov + c2)) / ((ma[i] * ma[i] + mb[i] * mb[i] + c1) * (va + vb + c2));
-  }
+  for (double t : partial) total += t;
   return total / std::max<size_t>(n, 1);
 }
 

@@ -47,6 +47,9 @@ ImageErrors compareImages(const RgbImage& test, const RgbImage& reference, doubl
 // Images", HPG), for tone-mapped sRGB inputs in [0, 1], at `pixelsPerDegree` (67: a 0.7 m
 // viewing distance from a 24" 4K monitor, the paper's default).
 std::vector<float> flipMap(const RgbImage& testSrgb, const RgbImage& referenceSrgb, double pixelsPerDegree = 67.0);
+// The same map with every filter applied by the plain per-pixel loop, one thread: what the fast
+// separable, vectorised, threaded path must equal (tests/unit/test_compare.cpp).
+std::vector<float> flipMapStraightforward(const RgbImage& testSrgb, const RgbImage& referenceSrgb, double pixelsPerDegree = 67.0);
 
 // Mean SSIM (Wang et al. 2004) of two single-channel images in [0, 1]: 11×11 Gaussian window,
 // σ = 1.5, K1 = 0.01, K2 = 0.03.

@@ -441,3 +441,27 @@ TEST(Compare, GroupsNamedVariantsAndBaseOverrides) {
     EXPECT_NE(std::string(e.what()).find("variants[0]"), std::string::npos) << e.what();
   }
 }
+
+// The fast FLIP (padded rows, row-wise vertical passes, threads, recycled planes) equals the
+// plain per-pixel convolution within 1e-6 per pixel, on a render with edges, gradients and
+// shadows, at the film's odd size (borders on every side).
+TEST(Metrics, FastFlipEqualsTheStraightforwardOne) {
+  const Film a = renderScene(sceneFromText(R"({"glint": 1, "film": {"width": 123, "height": 77},
+    "objects": [{"shape": {"type": "sphere"}}, {"shape": {"type": "plane", "size": 6}, "transform": {"translate": [0, -1, 0]}}],
+    "lights": [{"type": "spot", "position": [2, 4, 3], "target": [0, 0, 0], "shadow": "raytraced"}, {"type": "ambient", "intensity": 0.1}]})")).film;
+  RgbImage test{a.width, a.height, {}}, ref{a.width, a.height, {}};
+  for (size_t i = 0; i < a.color.size(); ++i)
+    for (int c = 0; c < 3; ++c) {
+      test.rgb.push_back(toSrgb(a.color[i][c]));
+      ref.rgb.push_back(toSrgb(a.color[i][c] * (0.8f + 0.4f * float((i * 7919) % 13) / 13.0f)));
+    }
+  const std::vector<float> fast = flipMap(test, ref), plain = flipMapStraightforward(test, ref);
+  ASSERT_EQ(fast.size(), plain.size());
+  double worst = 0.0, mean = 0.0;
+  for (size_t i = 0; i < fast.size(); ++i) {
+    worst = std::max(worst, double(std::abs(fast[i] - plain[i])));
+    mean += fast[i] / double(fast.size());
+  }
+  EXPECT_LE(worst, 1e-6);
+  EXPECT_GT(mean, 0.01) << "the pair must differ for the test to mean something";
+}
