@@ -9,6 +9,7 @@
 #include <map>
 
 #include "render/renderer.h"
+#include "round_robin.h"
 #include "scene/overrides.h"
 #include "scene/scene_parser.h"
 
@@ -27,19 +28,13 @@ int main(int argc, char** argv) {
     scenes.push_back(loadScene(std::string(GLINT_SOURCE_DIR) + "/scenes/compare-shadows-cascades.json", o));
   }
   std::map<size_t, std::vector<double>> pass, frame;
-  for (size_t v = 0; v < scenes.size(); ++v) (void)renderScene(scenes[v]);  // warm-up, discarded
-  for (int r = 0; r < rounds; ++r)
-    for (size_t v = 0; v < scenes.size(); ++v) {
-      const RenderStats s = renderScene(scenes[v]).stats;
-      double total = 0.0;
-      for (const auto& [name, sec] : s.phaseSeconds) total += sec;
+  const auto stats = bench::roundRobin(scenes, rounds);
+  for (size_t v = 0; v < scenes.size(); ++v)
+    for (const RenderStats& s : stats[v]) {
       pass[v].push_back(s.phase("shadowmap"));
-      frame[v].push_back(total);
+      frame[v].push_back(bench::totalSeconds(s));
     }
-  auto median = [](std::vector<double> x) {
-    std::sort(x.begin(), x.end());
-    return x[x.size() / 2];
-  };
+  auto median = bench::median;
   fmt::print("| shadow | cascades | shadow-map pass ms | per cascade ms | frame ms |\n|---|---|---|---|---|\n");
   for (size_t v = 0; v < scenes.size(); ++v)
     fmt::print("| {} | {} | {:.2f} | {:.2f} | {:.2f} |\n", variants[v].first, variants[v].second, 1e3 * median(pass[v]), 1e3 * median(pass[v]) / variants[v].second,

@@ -12,6 +12,7 @@
 #include <map>
 
 #include "render/renderer.h"
+#include "round_robin.h"
 #include "scene/overrides.h"
 #include "scene/scene_parser.h"
 
@@ -41,20 +42,14 @@ int main(int argc, char** argv) {
   }
   std::map<size_t, std::vector<double>> frame, shade;
   std::map<size_t, uint64_t> rays;
-  for (size_t v = 0; v < scenes.size(); ++v) (void)renderScene(scenes[v]);  // warm-up, discarded
-  for (int r = 0; r < rounds; ++r)
-    for (size_t v = 0; v < scenes.size(); ++v) {
-      const RenderStats s = renderScene(scenes[v]).stats;
-      double total = 0.0;
-      for (const auto& [name, sec] : s.phaseSeconds) total += sec;
-      frame[v].push_back(total);
+  const auto stats = bench::roundRobin(scenes, rounds);
+  for (size_t v = 0; v < scenes.size(); ++v)
+    for (const RenderStats& s : stats[v]) {
+      frame[v].push_back(bench::totalSeconds(s));
       shade[v].push_back(s.phase("raster+shade"));
       rays[v] = s.shadowRays;
     }
-  auto median = [](std::vector<double> x) {
-    std::sort(x.begin(), x.end());
-    return x[x.size() / 2];
-  };
+  auto median = bench::median;
   const double base = median(frame[0]);
   fmt::print("| variant | frame ms | × PCF 5×5 | shadow rays | Mrays/s |\n|---|---|---|---|---|\n");
   for (size_t v = 0; v < scenes.size(); ++v) {

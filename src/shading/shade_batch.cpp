@@ -231,7 +231,7 @@ void evaluateMaterialLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& 
         for (int k = 0; k < n; ++k) L.spec[k] = 1.0f;
       } else {
         float base[N];
-        std::copy(L.tmp, L.tmp + n, base);
+        for (int k = 0; k < n; ++k) base[k] = L.tmp[k];  // (std::copy here drew a false -Wstringop-overflow from GCC 12 under ASan)
         powLanes(n, base, light.spotExponent, L.spec);
       }
       for (int k = 0; k < n; ++k) L.weight[k] = L.weight[k] * pick(L.tmp[k] < cosCutoff, 0.0f, L.spec[k]);
