@@ -30,3 +30,8 @@ target_compile_definitions(cascades PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_D
 add_executable(soft_shadows soft_shadows.cpp)
 target_link_libraries(soft_shadows PRIVATE glint_core)
 target_compile_definitions(soft_shadows PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_executable(metrics metrics.cpp)
+target_link_libraries(metrics PRIVATE glint_core)
+target_compile_definitions(metrics PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GLINT_BUILD_DIR="${PROJECT_BINARY_DIR}"
+  GLINT_BINARY="$<TARGET_FILE:glint>")
+add_dependencies(metrics glint)

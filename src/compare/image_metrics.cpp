@@ -1,5 +1,6 @@
 #include "compare/image_metrics.h"
 
+#include "core/lanes.h"
 #include "core/large_buffer.h"
 
 #include <tbb/blocked_range.h>
@@ -108,6 +109,20 @@ Plane convolveStraightforward(const Plane& img, int w, int h, const std::vector<
   return out;
 }
 
+// The row kernels, cloned per ISA (core/lanes.h: the same bits on each, no FMA contraction):
+// out[x] = Σ_i k[i]·in[x + i·stride], summed in the order of i for every x, vectorised along x.
+GLINT_LANE_CLONES void accumulateRow(double* out, const double* in, double k, int w) {
+  for (int x = 0; x < w; ++x) out[x] += k * in[x];
+}
+GLINT_LANE_CLONES void horizontalRow(double* out, const double* pad, const double* k, int taps, int w) {
+  for (int x = 0; x < w; ++x) out[x] = 0.0;
+  for (int i = 0; i < taps; ++i) {
+    const double ki = k[i];
+    const double* p = pad + i;
+    for (int x = 0; x < w; ++x) out[x] += ki * p[x];
+  }
+}
+
 Plane convolve(PlanePool& pool, const Plane& img, int w, int h, const std::vector<double>& k, bool horizontal) {
   if (pool.straightforward) return convolveStraightforward(img, w, h, k, horizontal);
   const int r = static_cast<int>(k.size() / 2);
@@ -118,13 +133,7 @@ Plane convolve(PlanePool& pool, const Plane& img, int w, int h, const std::vecto
       for (int y = rows.begin(); y != rows.end(); ++y) {
         const double* row = &img[size_t(y) * w];
         for (int x = -r; x < w + r; ++x) pad[size_t(x + r)] = row[std::clamp(x, 0, w - 1)];
-        double* o = &out[size_t(y) * w];
-        for (int x = 0; x < w; ++x) {
-          const double* p = &pad[size_t(x)];
-          double sum = 0.0;
-          for (int i = 0; i <= 2 * r; ++i) sum += k[size_t(i)] * p[i];
-          o[x] = sum;
-        }
+        horizontalRow(&out[size_t(y) * w], pad.data(), k.data(), 2 * r + 1, w);
       }
     });
     return out;
@@ -135,8 +144,7 @@ Plane convolve(PlanePool& pool, const Plane& img, int w, int h, const std::vecto
       std::fill(o, o + w, 0.0);
       for (int i = -r; i <= r; ++i) {
         const double* src = &img[size_t(std::clamp(y + i, 0, h - 1)) * w];
-        const double ki = k[size_t(i + r)];
-        for (int x = 0; x < w; ++x) o[x] += ki * src[x];
+        accumulateRow(o, src, k[size_t(i + r)], w);
       }
     }
   });
@@ -164,10 +172,10 @@ void forPixels(size_t n, F&& f) {
 }
 
 // FLIP's opponent space (YyCxCz) of an sRGB image, per channel.
-std::array<Plane, 3> flipOpponent(const RgbImage& img) {
+std::array<Plane, 3> flipOpponent(PlanePool& pool, const RgbImage& img) {
   const size_t n = size_t(img.width) * img.height;
   std::array<Plane, 3> ch;
-  for (auto& c : ch) c.resize(n);
+  for (auto& c : ch) c = pool.take(n);
   forPixels(n, [&](size_t i) {
     Vec3d lin = {fromSrgb(img.rgb[3 * i]), fromSrgb(img.rgb[3 * i + 1]), fromSrgb(img.rgb[3 * i + 2])};
     Vec3d o = xyzToYCxCz(linearRgbToXyz(lin));
@@ -178,7 +186,7 @@ std::array<Plane, 3> flipOpponent(const RgbImage& img) {
 
 // Colour pipeline (§3.1–3.3): the opponent channels filtered by the CSFs, → linear RGB clamped →
 // L*a*b* → Hunt.
-std::vector<Vec3d> flipFilteredLab(PlanePool& pool, const std::array<Plane, 3>& opponent, int w, int h, double ppd) {
+FrameVector<Vec3d> flipFilteredLab(PlanePool& pool, const std::array<Plane, 3>& opponent, int w, int h, double ppd) {
   const size_t n = size_t(w) * h;
   std::array<Plane, 3> ch;
   // (a1, b1, a2, b2) for the achromatic, red-green and blue-yellow channels.
@@ -207,7 +215,7 @@ std::vector<Vec3d> flipFilteredLab(PlanePool& pool, const std::array<Plane, 3>& 
     }
     ch[size_t(c)] = std::move(t1);
   }
-  std::vector<Vec3d> lab(n);
+  FrameVector<Vec3d> lab(n);  // every element written below
   forPixels(n, [&](size_t i) {
     Vec3d rgb = xyzToLinearRgb(yCxCzToXyz({ch[0][i], ch[1][i], ch[2][i]}));
     for (double& v : rgb) v = std::clamp(v, 0.0, 1.0);
@@ -268,8 +276,8 @@ std::vector<float> flipMapWith(const RgbImage& test, const RgbImage& ref, double
   const size_t n = size_t(w) * h;
   PlanePool pool;
   pool.straightforward = straightforward;
-  const std::array<Plane, 3> oT = flipOpponent(test), oR = flipOpponent(ref);
-  const std::vector<Vec3d> labT = flipFilteredLab(pool, oT, w, h, ppd), labR = flipFilteredLab(pool, oR, w, h, ppd);
+  const std::array<Plane, 3> oT = flipOpponent(pool, test), oR = flipOpponent(pool, ref);
+  const FrameVector<Vec3d> labT = flipFilteredLab(pool, oT, w, h, ppd), labR = flipFilteredLab(pool, oR, w, h, ppd);
   const double qc = 0.7, pc = 0.4, pt = 0.95;
   const double cmax = std::pow(hyab(hunt(labFromLinearRgb({0, 1, 0})), hunt(labFromLinearRgb({0, 0, 1}))), qc);
   Plane eT, pT, eR, pR;
