@@ -191,7 +191,7 @@ std::string readableLabel(const Combination& varied) {
   std::string label;
   for (const auto& [key, value] : varied) {
     const std::string leaf = key.substr(key.find_last_of('.') == std::string::npos ? 0 : key.find_last_of('.') + 1);
-    const bool object = !value.empty() && value.front() == '{';
+    const bool object = nlohmann::json::parse(value, nullptr, false).is_object();
     label += (label.empty() ? "" : ", ") + leaf + (object ? ": " : "=") + readableValue(value);
   }
   return label;
