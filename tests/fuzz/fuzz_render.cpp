@@ -19,6 +19,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     scene.film.width = std::min(scene.film.width, 16);
     scene.film.height = std::min(scene.film.height, 16);
     scene.render.supersample = std::min(scene.render.supersample, 2);
+    for (glint::Light& l : scene.lights) l.area.samples = std::min(l.area.samples, 4);  // area lights: ≤ 16 rays per point
     glint::RenderOptions render;
     render.threads = 1;
     render.maxMemoryBytes = 96ull << 20;
