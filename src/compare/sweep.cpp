@@ -173,10 +173,11 @@ std::vector<Combination> variantProduct(const std::string& scenePath, const std:
 }
 
 // A JSON value as a label: an object's entries as "key=value" (its "technique" first, bare),
-// without quotes or braces; any other value as written.
-std::string readableValue(const std::string& text) {
+// without quotes or braces; any other value as written. `object` says which it was.
+std::string readableValue(const std::string& text, bool& object) {
   const nlohmann::json v = nlohmann::json::parse(text, nullptr, false);
-  if (!v.is_object()) return text;
+  object = v.is_object();
+  if (!object) return text;
   std::string out;
   if (v.contains("technique") && v["technique"].is_string()) out = v["technique"].get<std::string>();
   for (auto it = v.begin(); it != v.end(); ++it) {
@@ -191,8 +192,9 @@ std::string readableLabel(const Combination& varied) {
   std::string label;
   for (const auto& [key, value] : varied) {
     const std::string leaf = key.substr(key.find_last_of('.') == std::string::npos ? 0 : key.find_last_of('.') + 1);
-    const bool object = nlohmann::json::parse(value, nullptr, false).is_object();
-    label += (label.empty() ? "" : ", ") + leaf + (object ? ": " : "=") + readableValue(value);
+    bool object = false;
+    const std::string shown = readableValue(value, object);
+    label += (label.empty() ? "" : ", ") + leaf + (object ? ": " : "=") + shown;
   }
   return label;
 }

@@ -103,8 +103,8 @@ constexpr float kShadowMapNotCovered = -1.0f;
 // fitted to the view (points outside the other maps are lit).
 float shadowMapVisibility(const ShadowMap& map, const Vec3& p, const Vec3& ng, const Vec3& l);
 
-// Fills map.moments for a soft technique: the nearest distance per face, and for "vsm" the
-// moment sums. In parallel over rows; deterministic.
+// Sets the map's soft lookup, and fills map.moments where it needs them: the nearest distance
+// per face ("pcss", "vsm"), and for "vsm" the moment sums. In parallel over rows; deterministic.
 void prepareSoftShadow(ShadowMap& map, SoftShadow soft);
 
 // The soft lookup (map.soft.kind ≠ None): a face's visibility fraction for point `p`, as

@@ -120,6 +120,7 @@ float varianceVisibility(const FaceMoments& m, const ShadowMapFace& f, float cx,
 
 void prepareSoftShadow(ShadowMap& map, SoftShadow soft) {
   map.soft = soft;
+  if (soft.kind == SoftShadow::Kind::LightPcf) return;  // reads the depths alone
   map.moments.assign(map.faces.size(), {});
   for (size_t k = 0; k < map.faces.size(); ++k) {
     const ShadowMapFace& f = map.faces[k];

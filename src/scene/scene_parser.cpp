@@ -798,9 +798,7 @@ class SceneParser {
       if (t != "shadowmap" && t != "pcss" && t != "vsm") return "a shadow (technique)";
       ShadowMapSettings& m = l.shadowMap;
       if (t != "shadowmap") return parseSoftShadowMap(o, t, l);
-      m.resolution = static_cast<int>(o.integer("resolution", m.resolution, 1, 16384));
-      m.bias = static_cast<float>(o.number("bias", m.bias, 0.0, 1e30));
-      m.slopeBias = static_cast<float>(o.number("slope_bias", m.slopeBias, 0.0, 1e6));
+      parseDepthMap(o, m);
       m.normalOffset = static_cast<float>(o.number("normal_offset", m.normalOffset, 0.0, 1e6));
       if (auto pcf = o.get("pcf"); pcf && pcf->isString()) {
         pcf->choice({"light"});
@@ -833,15 +831,20 @@ class SceneParser {
          : t == "lightmap"  ? ShadowTechnique::Lightmap  : ShadowTechnique::None;
   }
 
+  // What every depth-map technique reads: the map's size and its biases (in texels).
+  static void parseDepthMap(ObjectReader& o, ShadowMapSettings& m) {
+    m.resolution = static_cast<int>(o.integer("resolution", m.resolution, 1, 16384));
+    m.bias = static_cast<float>(o.number("bias", m.bias, 0.0, 1e30));
+    m.slopeBias = static_cast<float>(o.number("slope_bias", m.slopeBias, 0.0, 1e6));
+  }
+
   // "pcss" and "vsm": a perspective depth map from an area light (point or spot), and the
   // technique's own parameters.
   std::string parseSoftShadowMap(ObjectReader& o, const std::string& t, Light& l) {
     if (!l.area.present())
       o.node().fail(t + " softens shadows by the light's size, and this light has no \"area\" (give it {\"shape\": \"sphere\" | \"disk\" | \"rect\", ...}, or use \"shadowmap\")");
     ShadowMapSettings& m = l.shadowMap;
-    m.resolution = static_cast<int>(o.integer("resolution", m.resolution, 1, 16384));
-    m.bias = static_cast<float>(o.number("bias", m.bias, 0.0, 1e30));
-    m.slopeBias = static_cast<float>(o.number("slope_bias", m.slopeBias, 0.0, 1e6));
+    parseDepthMap(o, m);
     if (t == "pcss") {
       m.blockerSearch = static_cast<int>(o.integer("blocker_search", m.blockerSearch, 1, 16));
       m.filterTaps = static_cast<int>(o.integer("filter_taps", m.filterTaps, 1, 16));
