@@ -63,6 +63,7 @@ struct PlaneDepth {
   // leaves noise rather than copies of the occluder's edge.
   float kernel(float cx, float cy, float width, int maxTaps, uint32_t jitter) const {
     if (!(width > 1.0f)) return bilinear(cx, cy);
+    width = std::min(width, 2.0f * float(f.resolution));  // a light larger than the map's view (or +∞): the whole map, and ints stay in range
     const int taps = std::clamp(int(std::ceil(width * 0.5f)), 1, maxTaps);
     const float step = width / float(taps), first = -0.5f * width;
     const bool sparse = step > 2.0f;
@@ -101,7 +102,7 @@ float meanBlocker(const PlaneDepth& pd, float cx, float cy, float width, int n, 
 // Chebyshev's one-sided bound over the kernel's box, from the moment sums.
 float varianceVisibility(const FaceMoments& m, const ShadowMapFace& f, float cx, float cy, float width, float z, float minVariance, float bleeding) {
   const int r = f.resolution;
-  const float half = 0.5f * std::max(width, 1.0f);
+  const float half = 0.5f * std::clamp(width, 1.0f, 2.0f * float(r));  // NaN-free: width > 0; capped so that the rounding stays in int range
   const int x0 = std::clamp(int(std::lround(cx - half)), 0, r - 1), y0 = std::clamp(int(std::lround(cy - half)), 0, r - 1);
   const int x1 = std::clamp(int(std::lround(cx + half)), x0 + 1, r), y1 = std::clamp(int(std::lround(cy + half)), y0 + 1, r);
   const size_t w = size_t(r) + 1;

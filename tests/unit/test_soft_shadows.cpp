@@ -188,3 +188,17 @@ TEST(SoftShadows, StencilSaysItsShadowsStayHard) {
   for (const PlannedPass& p : plan.passes) said |= p.name == "shadow.stencil" && p.reason.find("stay hard") != std::string::npos;
   EXPECT_TRUE(said);
 }
+
+// A light far larger than anything (radius 1e30, the schema's largest): kernels and search
+// regions are capped at the map, so no lookup converts an out-of-range float to an int
+// (undefined behaviour, which UBSan reports), and every pixel is finite.
+TEST(SoftShadows, HugeLightsStayFinite) {
+  for (const char* shadow : {R"({"technique": "pcss", "resolution": 256})", R"({"technique": "vsm", "resolution": 256})",
+                             R"({"technique": "shadowmap", "resolution": 256, "pcf": "light"})"}) {
+    SCOPED_TRACE(shadow);
+    Scene s = sceneFromText(halfPlaneScene(shadow, 1));
+    s.lights[0].area.radius = 1e30f;
+    const Film f = renderScene(s).film;
+    for (const Rgb& c : f.color) ASSERT_TRUE(std::isfinite(c.x) && std::isfinite(c.y) && std::isfinite(c.z));
+  }
+}
