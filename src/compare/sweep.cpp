@@ -297,14 +297,15 @@ void writeSweepResults(const SweepOptions& opt, const SweepResult& res) {
 // A scene with area lights: a second reference with independent jitter, and its error against the
 // first (the reference's own convergence, docs/SOFT_SHADOWS.md). Not timed.
 void measureReferenceNoise(const SweepOptions& opt, const Scene& referenceScene, const RgbImage& ref, TracerCache& tracers, SweepResult& res) {
+  auto soft = [](const Light& l) { return l.area.present() && l.shadow != ShadowTechnique::None; };
+  if (std::none_of(referenceScene.lights.begin(), referenceScene.lights.end(), soft)) return;  // no copy of the scene for nothing
   Scene second = referenceScene;
   for (Light& l : second.lights)
-    if (l.area.present() && l.shadow != ShadowTechnique::None) {
+    if (soft(l)) {
       ++l.area.seed;
       res.referenceNoiseMeasured = true;
       res.referenceAreaSamples = std::max(res.referenceAreaSamples, l.area.samples);
     }
-  if (!res.referenceNoiseMeasured) return;
   Film film;
   (void)renderOnce(second, opt.threads, opt.maxMemoryBytes, tracers, film);
   res.referenceNoise = compareImages(imageOf(film), ref, res.threshold);
