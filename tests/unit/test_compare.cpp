@@ -347,11 +347,12 @@ TEST(Compare, ImageCacheKeysByDecodingAndFileState) {
 }
 
 // Timing that survives a noisy machine (R11 item 1): four identical variants and one made
-// deliberately slower (supersampled 2×2: four times the pixels). The identical ones rank within
-// each other's intervals — one on the front, the rest within its noise — and the slow one
-// ranks slower than all of them, outside their intervals. Every repeat's time is recorded.
+// deliberately slower (supersampled 4×4: sixteen times the pixels; at 2×2 the frame's fixed
+// costs — the 1024² shadow map — left it within noise of the others on a loaded machine). The
+// identical ones rank within each other's intervals — one on the front, the rest within its
+// noise — and the slow one's interval lies above all of theirs. Every repeat is recorded.
 TEST(Compare, IdenticalVariantsRankWithinTheirIntervals) {
-  const SweepOptions o = sweepOf("scenes/compare-shadows.json", "compare-timing", "render.supersample", {"1", "1", "1", "1", "2"}, 5);
+  const SweepOptions o = sweepOf("scenes/compare-shadows.json", "compare-timing", "render.supersample", {"1", "1", "1", "1", "4"}, 5);
   SweepResult r = runSweep(o);
   ASSERT_EQ(r.variants.size(), 5u);
   int front = 0, noise = 0;
