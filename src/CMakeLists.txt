@@ -65,6 +65,7 @@ add_library(glint_core STATIC
   compare/diff_gate.cpp
   compare/timing.cpp
   compare/image_files.cpp
+  compare/worst_region.cpp
   compare/sweep.cpp
   compare/report_html.cpp
   app/progress.cpp
@@ -77,6 +78,12 @@ set_source_files_properties(shading/shade_batch.cpp PROPERTIES COMPILE_OPTIONS -
 # exceptions need not be preserved: Glint never reads the exception flags, and no value changes.
 set_source_files_properties(texture/sampler.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 target_include_directories(glint_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# report.html's template, embedded as a C++ raw string literal (compare/report_html.cpp); editing
+# it re-runs the configure step.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/compare/report_page.html GLINT_REPORT_PAGE)
+configure_file(compare/report_page.inc.in ${CMAKE_CURRENT_BINARY_DIR}/generated/report_page.inc @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS compare/report_page.html)
+target_include_directories(glint_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(glint_core PUBLIC GLINT_VERSION="${PROJECT_VERSION}"
   GLINT_BUILD_TYPE="${CMAKE_BUILD_TYPE}" GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
 target_link_libraries(glint_core PUBLIC

@@ -1,7 +1,13 @@
 #!/usr/bin/env python3
 """Loads a `glint compare` report.html in real headless Chromium (Debian's chromium) and checks
-that it rendered: no console errors, the SVG plot and every image present and decoded, and a
-screenshot that is not blank. Usage: report_browser_test.py GLINT_EXE SOURCE_DIR WORK_DIR"""
+that it works: no console errors; the plot drawn; every embedded image (RGBE payloads and heatmap
+PNGs) decoded; and that zooming (a wheel event on the viewer), A/B flipping (the space key) and
+the exposure slider each change the viewer's pixels, both by the page's own checksum of its
+canvases and by the difference of screenshots taken before and after.
+
+The interactions are DOM events the page dispatches to its own handlers when loaded with
+#test=zoom|flip|exposure (Chromium's command line cannot send input). Usage:
+report_browser_test.py GLINT_EXE SOURCE_DIR WORK_DIR"""
 import os
 import re
 import shutil
@@ -21,38 +27,71 @@ subprocess.run([glint, "compare", os.path.join(root, "scenes", "compare-shadows.
                check=True, stdout=subprocess.DEVNULL)
 page = "file://" + os.path.abspath(os.path.join(out, "report.html"))
 flags = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run", "--disable-background-networking",
-         "--disable-component-update", "--disable-sync", "--hide-scrollbars", "--window-size=1200,1600",
-         "--virtual-time-budget=5000", "--enable-logging=stderr", "--v=0"]
-failures = 0
-with tempfile.TemporaryDirectory() as profile:
-    dom = subprocess.run([chromium, *flags, f"--user-data-dir={profile}", "--dump-dom", page], capture_output=True, text=True, timeout=120)
-with tempfile.TemporaryDirectory() as profile:
-    shot = os.path.join(out, "screenshot.png")
-    shotrun = subprocess.run([chromium, *flags, f"--user-data-dir={profile}", f"--screenshot={shot}", page],
-                             capture_output=True, text=True, timeout=120)
+         "--disable-component-update", "--disable-sync", "--hide-scrollbars", "--window-size=1300,1700",
+         "--virtual-time-budget=8000", "--enable-logging=stderr", "--v=0"]
+failures, checks = 0, 0
 
-body = re.search(r"<body([^>]*)>", dom.stdout)
-attrs = dict(re.findall(r'data-([a-z-]+)="([^"]*)"', body.group(1))) if body else {}
-total, ok = int(attrs.get("images-total", "-1")), int(attrs.get("images-ok", "-2"))
-if total <= 0 or ok != total:
-    print(f"FAIL images: {ok} of {total} decoded (body attributes {attrs})")
-    failures += 1
-if attrs.get("plot-ok") != "1":
-    print(f"FAIL the SVG plot did not render (plot-ok={attrs.get('plot-ok')})")
-    failures += 1
-console_errors = [l for l in (dom.stderr + shotrun.stderr).splitlines() if "CONSOLE" in l and ("Uncaught" in l or "Error" in l)]
-if console_errors:
-    print("FAIL console errors:\n  " + "\n  ".join(console_errors))
-    failures += 1
-# Not blank: the screenshot's pixel values vary (oiiotool from openimageio-tools).
-if not os.path.exists(shot):
-    print("FAIL no screenshot written")
-    failures += 1
-else:
-    stats = subprocess.run(["oiiotool", "--stats", shot], capture_output=True, text=True).stdout
-    m = re.search(r"Stats StdDev:\s*([\d.eE+-]+)\s+([\d.eE+-]+)\s+([\d.eE+-]+)", stats)
-    if not m or max(float(v) for v in m.groups()) < 0.02:
-        print(f"FAIL the screenshot looks blank: {stats.strip()[:300]}")
+
+def check(ok, message):
+    global failures, checks
+    checks += 1
+    if not ok:
+        print("FAIL " + message)
         failures += 1
-print(f"{4 - failures} passed, {failures} failed")
+
+
+def load(hook):
+    """The page's body attributes, console lines and a screenshot, with #test=hook ("" for none)."""
+    url = page + (f"#test={hook}" if hook else "")
+    with tempfile.TemporaryDirectory() as profile:
+        dom = subprocess.run([chromium, *flags, f"--user-data-dir={profile}", "--dump-dom", url], capture_output=True, text=True, timeout=120)
+    shot = os.path.join(out, f"screenshot-{hook or 'plain'}.png")
+    with tempfile.TemporaryDirectory() as profile:
+        run = subprocess.run([chromium, *flags, f"--user-data-dir={profile}", f"--screenshot={shot}", url], capture_output=True, text=True, timeout=120)
+    body = re.search(r"<body([^>]*)>", dom.stdout)
+    attrs = dict(re.findall(r'data-([a-z-]+)="([^"]*)"', body.group(1))) if body else {}
+    errors = re.search(r'<p id="errors">([^<]*)</p>', dom.stdout)
+    console = [l for l in (dom.stderr + run.stderr).splitlines() if "CONSOLE" in l]
+    return attrs, (errors.group(1).strip() if errors else "no #errors element"), console, shot
+
+
+def viewer_crop(shot, box):
+    """The viewer's panes cut out of a screenshot (box: "x,y,w,h" from the page)."""
+    x, y, w, h = (int(v) for v in box.split(","))
+    cropped = shot[:-4] + "-viewer.png"
+    subprocess.run(["oiiotool", shot, "--cut", f"{w}x{h}+{x}+{y}", "-o", cropped], check=True)
+    return cropped
+
+
+def screenshots_differ(a, b, box):
+    """idiff exits 2 (FAILURE) when over 1 % of the viewer's pixels differ by more than 0.02."""
+    r = subprocess.run(["idiff", "-fail", "0.02", "-failpercent", "1", viewer_crop(a, box), viewer_crop(b, box)], capture_output=True, text=True)
+    return r.returncode >= 2, (r.stdout or r.stderr).strip().splitlines()[-2:]
+
+
+plain, plain_errors, plain_console, plain_shot = load("")
+total, ok = int(plain.get("images-total", "-1")), int(plain.get("images-ok", "-2"))
+check(total > 0 and ok == total, f"images: {ok} of {total} decoded (body attributes {plain})")
+check(plain.get("plot-ok") == "1", f"the SVG plot did not render (plot-ok={plain.get('plot-ok')})")
+check(re.fullmatch(r"\d+,\d+,\d+,\d+", plain.get("viewer-box", "")), f"no viewer box ({plain})")
+check(plain.get("ready") == "1" and not plain_errors, f"the page did not finish: {plain_errors!r}")
+check(os.path.exists(plain_shot), "no screenshot written")
+if os.path.exists(plain_shot):
+    stats = subprocess.run(["oiiotool", "--stats", plain_shot], capture_output=True, text=True).stdout
+    m = re.search(r"Stats StdDev:\s*([\d.eE+-]+)\s+([\d.eE+-]+)\s+([\d.eE+-]+)", stats)
+    check(m and max(float(v) for v in m.groups()) >= 0.02, f"the screenshot looks blank: {stats.strip()[:300]}")
+console = list(plain_console)
+for hook in ["zoom", "flip", "exposure"]:
+    attrs, errors, lines, shot = load(hook)
+    console += lines
+    check(attrs.get("test-hook") == hook and not errors, f"#{hook}: the hook did not run ({attrs}, {errors!r})")
+    check(attrs.get("panes-changed") == "1", f"#{hook}: the viewer's canvases did not change ({attrs})")
+    if hook == "flip":
+        check(attrs.get("flip-changed") == "1", f"#flip: the space key did not change the variant pane ({attrs})")
+    if os.path.exists(plain_shot) and os.path.exists(shot):
+        differ, summary = screenshots_differ(plain_shot, shot, plain.get("viewer-box", "0,0,1300,1700"))
+        check(differ, f"#{hook}: the screenshot is the same as without it ({summary})")
+bad = [l for l in console if re.search(r"Uncaught|Error|error|failed|warn", l)]
+check(not bad, "console errors or warnings:\n  " + "\n  ".join(bad))
+print(f"{checks - failures} passed, {failures} failed")
 sys.exit(1 if failures else 0)

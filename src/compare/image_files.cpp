@@ -46,8 +46,7 @@ RgbImage readRgbImage(const std::string& path, MemoryBudget* budget, ImageEncodi
 }
 
 void writeHeatmapPng(const std::vector<float>& values, int width, int height, const std::string& path) {
-  // Piecewise-linear approximation of matplotlib's magma.
-  const float stops[5][3] = {{0.0f, 0.0f, 0.02f}, {0.32f, 0.07f, 0.43f}, {0.72f, 0.21f, 0.47f}, {0.99f, 0.55f, 0.38f}, {0.99f, 0.99f, 0.75f}};
+  const auto& stops = kHeatmapStops;
   std::vector<float> px(size_t(width) * height * 3);
   for (size_t i = 0; i < values.size(); ++i) {
     float v = std::isfinite(values[i]) ? std::clamp(values[i], 0.0f, 1.0f) * 4.0f : 0.0f;
@@ -62,17 +61,21 @@ void writeHeatmapPng(const std::vector<float>& values, int width, int height, co
 std::string base64File(const std::string& path) {
   const SourceLocation where{path, 0, 0, ""};
   const std::vector<unsigned char> data = InputFile::open(path, nullptr, where).readAll(UINT64_MAX, where);
+  return base64Bytes(data.data(), data.size());
+}
+
+std::string base64Bytes(const unsigned char* data, size_t size) {
   static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
   std::string out;
-  out.reserve((data.size() + 2) / 3 * 4);
-  for (size_t i = 0; i < data.size(); i += 3) {
+  out.reserve((size + 2) / 3 * 4);
+  for (size_t i = 0; i < size; i += 3) {
     uint32_t n = uint8_t(data[i]) << 16;
-    if (i + 1 < data.size()) n |= uint8_t(data[i + 1]) << 8;
-    if (i + 2 < data.size()) n |= uint8_t(data[i + 2]);
+    if (i + 1 < size) n |= uint8_t(data[i + 1]) << 8;
+    if (i + 2 < size) n |= uint8_t(data[i + 2]);
     out += table[(n >> 18) & 63];
     out += table[(n >> 12) & 63];
-    out += i + 1 < data.size() ? table[(n >> 6) & 63] : '=';
-    out += i + 2 < data.size() ? table[n & 63] : '=';
+    out += i + 1 < size ? table[(n >> 6) & 63] : '=';
+    out += i + 2 < size ? table[n & 63] : '=';
   }
   return out;
 }

@@ -22,8 +22,13 @@ enum class ImageEncoding { Auto, Linear, Srgb };
 // are read. Throws InputError naming the file. `decodedFromSrgb`, if given, says which it did.
 RgbImage readRgbImage(const std::string& path, MemoryBudget* budget = nullptr, ImageEncoding encoding = ImageEncoding::Auto,
                       bool* decodedFromSrgb = nullptr);
-// Writes values in [0, 1] as a colour-mapped PNG (black → purple → orange → yellow, like magma).
+// The heatmaps' colour map: a piecewise-linear approximation of matplotlib's magma, five stops
+// evenly spaced over [0, 1] (black → purple → orange → yellow). report.html draws its colour bar
+// from the same stops.
+inline constexpr float kHeatmapStops[5][3] = {{0.0f, 0.0f, 0.02f}, {0.32f, 0.07f, 0.43f}, {0.72f, 0.21f, 0.47f}, {0.99f, 0.55f, 0.38f}, {0.99f, 0.99f, 0.75f}};
+// Writes values in [0, 1] as a colour-mapped PNG (kHeatmapStops).
 void writeHeatmapPng(const std::vector<float>& values, int width, int height, const std::string& path);
-// The bytes of a file, base64-encoded (for self-contained HTML).
+// Bytes, and the bytes of a file, base64-encoded (for self-contained HTML).
+std::string base64Bytes(const unsigned char* data, size_t size);
 std::string base64File(const std::string& path);
 }  // namespace glint

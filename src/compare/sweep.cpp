@@ -286,7 +286,8 @@ void writeSweepResults(const SweepOptions& opt, const SweepResult& res) {
                              {"within_noise", v.withinNoise}, {"phases", phases},
                              {"rmse", e.rmse}, {"psnr_db", e.psnr}, {"relmse", e.relMse}, {"max_abs", e.maxAbs},
                              {"percent_above", e.percentAbove}, {"flip", e.flip}, {"ssim", e.ssim}, {"pareto", v.pareto},
-                             {"exr", v.exr}, {"heatmap", v.heatmap}, {"lightmaps_shared", v.lightmapsShared}});
+                             {"exr", v.exr}, {"heatmap", v.heatmap}, {"lightmaps_shared", v.lightmapsShared},
+                             {"worst_region", {{"x", v.worst.x}, {"y", v.worst.y}, {"size", v.worst.size}, {"mean_flip", v.worst.meanError}}}});
   }
   auto writeText = [&](const std::string& name, const std::string& text) { writeTextFile((fs::path(opt.outDir) / name).string(), text); };
   writeText("results.csv", csv);
@@ -355,7 +356,9 @@ std::vector<LightmapMemory> renderVariants(const SweepOptions& opt, const std::v
     m.strings.emplace_back("glint:overrides", v.label);
     writeExr(film, PixelType::Float, (fs::path(opt.outDir) / v.exr).string(), m);
     writePreviewPng(film, (fs::path(opt.outDir) / v.preview).string());
-    writeHeatmapPng(flipMap(toneMap(img), toneMap(ref)), img.width, img.height, (fs::path(opt.outDir) / v.heatmap).string());
+    const std::vector<float> flip = flipMap(toneMap(img), toneMap(ref));
+    v.worst = worstRegion(flip, img.width, img.height, worstRegionSize(img.width, img.height));
+    writeHeatmapPng(flip, img.width, img.height, (fs::path(opt.outDir) / v.heatmap).string());
     res.variants.push_back(v);
   }
   return readable;

@@ -11,6 +11,7 @@
 
 #include "compare/image_metrics.h"
 #include "compare/timing.h"
+#include "compare/worst_region.h"
 #include "scene/scene.h"
 
 namespace glint {
@@ -36,6 +37,7 @@ struct VariantResult {
   TimingSummary timing;                                 // every timed repeat, quartiles, the median's 95 % interval
   std::vector<std::pair<std::string, double>> phases;   // median per phase
   ImageErrors errors;
+  ErrorRegion worst;                                    // the FLIP map's worst window (report crops)
   std::string exr, heatmap, preview;                    // file names inside the output folder
   bool pareto = false;
   // Off the front, but a variant that dominates it has an overlapping interval of the median:

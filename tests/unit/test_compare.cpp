@@ -164,10 +164,17 @@ TEST(Compare, SceneSweepWritesResults) {
   std::ifstream html(fs::path(o.outDir) / "report.html");
   std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
   EXPECT_NE(page.find("<svg id=\"plot\""), std::string::npos);
-  EXPECT_NE(page.find("pareto"), std::string::npos);
-  size_t images = 0;
-  for (size_t p = page.find("data:image/png;base64,"); p != std::string::npos; p = page.find("data:image/png;base64,", p + 1)) ++images;
-  EXPECT_EQ(images, 1 + 2 * r.variants.size());
+  // The page's data: every variant with its image and heatmap (decoded in tests/unit/test_report.cpp).
+  const std::string open = "<script type=\"application/json\" id=\"glint-data\">";
+  const size_t from = page.find(open), to = page.find("</script>", from);
+  ASSERT_NE(from, std::string::npos);
+  const auto data = nlohmann::json::parse(page.substr(from + open.size(), to - from - open.size()));
+  ASSERT_EQ(data["variants"].size(), r.variants.size());
+  EXPECT_FALSE(data["reference"]["hdr"].get<std::string>().empty());
+  for (const auto& v : data["variants"]) {
+    EXPECT_FALSE(v["hdr"].get<std::string>().empty());
+    EXPECT_FALSE(v["heatmap"].get<std::string>().empty());
+  }
 }
 
 // Variant labels holding JSON values ({"technique": …}) are valid CSV: quotes doubled, so every
