@@ -244,6 +244,8 @@ int runCompare(CompareCommand c) {
   if (r.imagesDecoded > 0)
     std::cout << fmt::format("shared: {} image file(s) decoded once, reused by {} load(s)\n", r.imagesDecoded, r.imageLoadsShared);
   if (r.modelsRead > 0) std::cout << fmt::format("shared: {} glTF file(s) read once, reused by {} load(s)\n", r.modelsRead, r.modelLoadsShared);
+  for (const SharedBuild& b : r.bvhBuilds)
+    std::cout << fmt::format("shared: a BVH built in {:.1f} ms by the untimed first render of {} (in no timed render)\n", b.seconds * 1e3, b.builtBy);
   if (r.lightmapBakesShared > 0) std::cout << fmt::format("shared: {} light-map bake(s) reused by later variants\n", r.lightmapBakesShared);
   std::cout << printable("wrote " + c.sweep.outDir + "/results.csv, results.json, report.html (* = Pareto-optimal, ~ = within timing noise of it)") << "\n";
   return kExitOk;

@@ -114,6 +114,8 @@ std::string reportHtml(const std::string& scenePath, const SweepResult& r, const
   for (const auto& s : kHeatmapStops) d["heatmap_stops"].push_back({s[0], s[1], s[2]});
   d["reference"] = {{"seconds", r.referenceSeconds}, {"timing", timingJson(r.referenceTiming)}, {"hdr", rgbePayload(reference)}};
   if (r.referenceNoiseMeasured) d["reference"]["independent_reference"] = {{"samples", r.referenceAreaSamples}, {"errors", errorsJson(r.referenceNoise)}};
+  d["bvh_builds"] = nlohmann::ordered_json::array();
+  for (const SharedBuild& b : r.bvhBuilds) d["bvh_builds"].push_back({{"built_by", b.builtBy}, {"seconds", b.seconds}});
   d["variants"] = nlohmann::ordered_json::array();
   for (const auto& v : r.variants) d["variants"].push_back(variantJson(v, dir));
   std::string page = kReportPage;

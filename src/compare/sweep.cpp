@@ -95,6 +95,7 @@ struct TimedRender {
   double seconds = 0;
   std::vector<std::pair<std::string, double>> phases;
   int lightmapsShared = 0;
+  double bvhBuildSeconds = 0;  // > 0: this render built a BVH that later renders share
 };
 TimedRender renderOnce(const Scene& scene, int threads, uint64_t maxMemory, TracerCache& tracers, Film& film,
                        const LightmapMemory* earlierBakes = nullptr, LightmapMemory* ownBakes = nullptr) {
@@ -110,6 +111,7 @@ TimedRender renderOnce(const Scene& scene, int threads, uint64_t maxMemory, Trac
   t.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   t.phases = st.phaseSeconds;
   t.lightmapsShared = st.lightmapsShared;
+  t.bvhBuildSeconds = st.bvhSeconds;
   return t;
 }
 
@@ -268,7 +270,9 @@ void writeSweepResults(const SweepOptions& opt, const SweepResult& res) {
   j["threshold"] = res.threshold;
   j["relmse_epsilon"] = kRelMseEpsilon;
   j["shared"] = {{"images_decoded", res.imagesDecoded}, {"image_loads_shared", res.imageLoadsShared}, {"gltf_files_read", res.modelsRead},
-               {"gltf_loads_shared", res.modelLoadsShared}, {"lightmap_bakes_shared", res.lightmapBakesShared}};
+               {"gltf_loads_shared", res.modelLoadsShared}, {"lightmap_bakes_shared", res.lightmapBakesShared},
+               {"bvh_builds", nlohmann::ordered_json::array()}};
+  for (const SharedBuild& b : res.bvhBuilds) j["shared"]["bvh_builds"].push_back({{"built_by", b.builtBy}, {"seconds", b.seconds}});
   j["variants"] = nlohmann::ordered_json::array();
   for (const auto& v : res.variants) {
     const auto& e = v.errors;
@@ -318,7 +322,8 @@ void measureReferenceNoise(const SweepOptions& opt, const Scene& referenceScene,
 // The reference's image: its first render (which builds the shared BVH), written out.
 RgbImage renderReference(const SweepOptions& opt, const Scene& referenceScene, TracerCache& tracers, SweepResult& res) {
   Film refFilm;
-  (void)renderOnce(referenceScene, opt.threads, opt.maxMemoryBytes, tracers, refFilm);
+  const TimedRender first = renderOnce(referenceScene, opt.threads, opt.maxMemoryBytes, tracers, refFilm);
+  if (first.bvhBuildSeconds > 0) res.bvhBuilds.push_back({"reference", first.bvhBuildSeconds});
   res.referenceExr = "reference.exr";
   res.referencePreview = "reference.png";
   ExrMetadata meta;
@@ -344,7 +349,9 @@ std::vector<LightmapMemory> renderVariants(const SweepOptions& opt, const std::v
     readable[i] = bakes;  // shares the texels: cheap
     LightmapMemory ownBakes;
     Film film;
-    v.lightmapsShared = renderOnce(scenes[i], opt.threads, opt.maxMemoryBytes, tracers, film, &readable[i], &ownBakes).lightmapsShared;
+    const TimedRender first = renderOnce(scenes[i], opt.threads, opt.maxMemoryBytes, tracers, film, &readable[i], &ownBakes);
+    v.lightmapsShared = first.lightmapsShared;
+    if (first.bvhBuildSeconds > 0) res.bvhBuilds.push_back({v.label, first.bvhBuildSeconds});
     bakes.merge(std::move(ownBakes));
     res.lightmapBakesShared += size_t(v.lightmapsShared);
     RgbImage img = imageOf(film);

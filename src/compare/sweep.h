@@ -46,6 +46,13 @@ struct VariantResult {
   int lightmapsShared = 0;                              // lights whose bake came from an earlier variant (its time holds no bake)
 };
 
+// A BVH built by one untimed first render (the reference's, or a variant's whose geometry or eye
+// differs) and read by every later render of that geometry: its build time is in no timed render.
+struct SharedBuild {
+  std::string builtBy;  // "reference" or the variant's label
+  double seconds = 0;
+};
+
 struct SweepResult {
   double referenceSeconds = 0;  // the reference's median
   TimingSummary referenceTiming;
@@ -63,6 +70,7 @@ struct SweepResult {
   size_t modelsRead = 0, modelLoadsShared = 0;
   // Light-map bakes reused by a later variant with the same bake inputs (e.g. a material sweep).
   size_t lightmapBakesShared = 0;
+  std::vector<SharedBuild> bvhBuilds;  // who paid for each BVH the sweep shared
   // Scenes with area lights: the reference's own noise, measured as the error of a second
   // reference whose stratified jitter is independent (every area light's seed + 1). Its RMSE is
   // √2 times either reference's own.
