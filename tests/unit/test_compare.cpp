@@ -160,6 +160,10 @@ TEST(Compare, SceneSweepWritesResults) {
   const auto j = resultsOf(o);
   for (const char* k : {"rmse", "psnr_db", "relmse", "max_abs", "percent_above", "flip", "ssim", "seconds", "phases", "pareto"})
     EXPECT_TRUE(j["variants"][0].contains(k)) << k;
+  // Who paid for the shared BVH: the reference's untimed first render, and nobody after it.
+  ASSERT_EQ(j["shared"]["bvh_builds"].size(), 1u) << j["shared"].dump();
+  EXPECT_EQ(j["shared"]["bvh_builds"][0]["built_by"], "reference");
+  EXPECT_GT(j["shared"]["bvh_builds"][0]["seconds"].get<double>(), 0.0);
   EXPECT_TRUE(fs::exists(fs::path(o.outDir) / "results.csv"));
   std::ifstream html(fs::path(o.outDir) / "report.html");
   std::string page((std::istreambuf_iterator<char>(html)), std::istreambuf_iterator<char>());
