@@ -35,3 +35,6 @@ target_link_libraries(metrics PRIVATE glint_core)
 target_compile_definitions(metrics PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}" GLINT_BUILD_DIR="${PROJECT_BINARY_DIR}"
   GLINT_BINARY="$<TARGET_FILE:glint>")
 add_dependencies(metrics glint)
+add_executable(exr_write exr_write.cpp)
+target_link_libraries(exr_write PRIVATE glint_core)
+target_compile_definitions(exr_write PRIVATE GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

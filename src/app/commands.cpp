@@ -41,14 +41,19 @@ std::vector<Override> parseDefines(const std::vector<std::string>& defines) {
   return out;
 }
 
-void checkOutputPath(const std::string& path, const std::string& ext, const std::string& what) {
+void checkOutputPath(const std::string& path, const std::vector<std::string>& extensions, const std::string& what) {
   fs::path p(path);
   std::string e = p.extension().string();
   std::transform(e.begin(), e.end(), e.begin(), ::tolower);
-  if (e != ext) throw InputError(fmt::format("{} must end in {}: {}", what, ext, path));
+  if (std::find(extensions.begin(), extensions.end(), e) == extensions.end())
+    throw InputError(fmt::format("{} must end in {}: {}", what, fmt::join(extensions, ", "), path));
   fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
   std::error_code ec;
   if (!fs::is_directory(dir, ec)) throw InputError(fmt::format("the folder for {} does not exist: {}", what, dir.string()));
+}
+
+void checkOutputPath(const std::string& path, const std::string& extension, const std::string& what) {
+  checkOutputPath(path, std::vector<std::string>{extension}, what);
 }
 
 void printWarnings(const Scene& scene, bool quiet) {
@@ -74,7 +79,7 @@ void writeRenderOutputs(const RenderCommand& c, const Scene& scene, const Render
   meta.strings.emplace_back("glint:overrides", settings);
   meta.floats.emplace_back("glint:renderSeconds", static_cast<float>(renderSeconds));
   meta.strings.emplace_back("glint:techniques", result.stats.techniques);
-  allocating("writing " + c.output, [&] { writeExr(result.film, scene.film.pixelType, c.output, meta); });
+  allocating("writing " + c.output, [&] { writeRenderImage(result.film, scene.film, c.output, meta); });
   if (!c.preview.empty()) allocating("writing " + c.preview, [&] { writePreviewPng(result.film, c.preview); });
 }
 
@@ -93,7 +98,7 @@ uint64_t parseMemorySize(const std::string& text) {
 }
 
 int runRender(const RenderCommand& c) {
-  checkOutputPath(c.output, ".exr", "the output (-o)");
+  checkOutputPath(c.output, renderOutputExtensions(), "the output (-o)");
   if (!c.preview.empty()) checkOutputPath(c.preview, ".png", "the preview (--preview)");
   if (!c.stats.empty()) checkOutputPath(c.stats, ".json", "the statistics file (--stats)");
   std::vector<std::pair<std::string, double>> phases;

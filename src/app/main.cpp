@@ -27,9 +27,9 @@ struct Commands {
 void addRender(CLI::App& app, Commands& c) {
   RenderCommand& r = c.render;
   r.lightmapCache = defaultLightmapCache();
-  auto* s = c.renderApp = app.add_subcommand("render", "render a scene to OpenEXR");
+  auto* s = c.renderApp = app.add_subcommand("render", "render a scene to OpenEXR (or TIFF, HDR, PNG, JPEG)");
   s->add_option("scene", r.scene, "scene file (.json)")->required();
-  s->add_option("-o,--output", r.output, "output image (.exr)")->required();
+  s->add_option("-o,--output", r.output, "output image: .exr (every channel), .tif/.tiff or .hdr (linear float), .png or .jpg (8-bit sRGB)")->required();
   s->add_option("-D,--define", r.defines, "override a scene value: -D key.path=value (repeatable)");
   s->add_option("--threads", r.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024));
   s->add_option("--stats", r.stats, "write timings, counters and the render plan as JSON");

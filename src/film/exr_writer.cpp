@@ -44,8 +44,22 @@ void writeImageFile(const std::string& path, const OIIO::ImageSpec& spec, const 
   writeFileAtomically(path, [&](OutputFile& file) { writeImage(file, spec, convert); });
 }
 
-void writeExr(const Film& film, PixelType type, const std::string& path, const ExrMetadata& meta) {
+namespace {
+const char* compressionName(ExrCompression c) {
+  switch (c) {
+    case ExrCompression::Piz: return "piz";
+    case ExrCompression::Dwaa: return "dwaa";
+    case ExrCompression::None: return "none";
+    case ExrCompression::Zip: break;
+  }
+  return "zip";
+}
+}  // namespace
+
+void writeExr(const Film& film, PixelType type, const std::string& path, const ExrMetadata& meta, ExrCompression compression) {
   std::vector<std::string> names = {"R", "G", "B"};
+  if (!film.alpha.empty()) names.push_back("A");
+  const int zChannel = static_cast<int>(names.size());
   if (!film.depth.empty()) names.push_back("Z");
   if (!film.normal.empty()) names.insert(names.end(), {"N.X", "N.Y", "N.Z"});
   const int nch = static_cast<int>(names.size());
@@ -53,9 +67,9 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
   const float limit = half ? 65504.0f : std::numeric_limits<float>::max();
   OIIO::ImageSpec spec(film.width, film.height, nch, half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
   spec.channelnames = names;
-  spec.alpha_channel = -1;
-  if (!film.depth.empty()) spec.z_channel = 3;
-  spec.attribute("compression", "zip");
+  spec.alpha_channel = film.alpha.empty() ? -1 : 3;
+  spec.z_channel = film.depth.empty() ? -1 : zChannel;
+  spec.attribute("compression", compressionName(compression));
   spec.attribute("Software", std::string("Glint ") + GLINT_VERSION);
   for (const auto& [k, v] : meta.strings) spec.attribute(k, v);
   for (const auto& [k, v] : meta.floats) spec.attribute(k, v);
@@ -65,10 +79,38 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
       float* o = row + static_cast<size_t>(x) * nch;
       int k = 0;
       for (int c = 0; c < 3; ++c) o[k++] = film.color[i][c];
+      if (!film.alpha.empty()) o[k++] = film.alpha[i];
       if (!film.depth.empty()) o[k++] = film.depth[i];
       if (!film.normal.empty())
         for (int c = 0; c < 3; ++c) o[k++] = film.normal[i][c];
       for (int c = 0; c < nch; ++c) o[c] = std::isfinite(o[c]) ? std::clamp(o[c], -limit, limit) : 0.0f;
+    }
+  };
+  writeImageFile(path, spec, convert);
+}
+
+const std::vector<std::string>& renderOutputExtensions() {
+  static const std::vector<std::string> kExtensions = {".exr", ".tif", ".tiff", ".hdr", ".png", ".jpg", ".jpeg"};
+  return kExtensions;
+}
+
+void writeRenderImage(const Film& film, const FilmSettings& settings, const std::string& path, const ExrMetadata& meta) {
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  if (ext == ".exr") return writeExr(film, settings.pixelType, path, meta, settings.compression);
+  if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") return writePreviewPng(film, path);
+  // Linear float formats: TIFF keeps alpha, Radiance HDR has only RGB.
+  const bool alpha = ext != ".hdr" && !film.alpha.empty();
+  const int nch = alpha ? 4 : 3;
+  OIIO::ImageSpec spec(film.width, film.height, nch, OIIO::TypeDesc::FLOAT);
+  spec.alpha_channel = alpha ? 3 : -1;
+  spec.attribute("Software", std::string("Glint ") + GLINT_VERSION);
+  for (const auto& [k, v] : meta.strings) spec.attribute(k, v);
+  auto convert = [&](int y, float* row) {
+    for (int x = 0; x < film.width; ++x) {
+      const size_t i = film.index(x, y);
+      for (int c = 0; c < 3; ++c) row[x * nch + c] = std::isfinite(film.color[i][c]) ? film.color[i][c] : 0.0f;
+      if (alpha) row[x * nch + 3] = film.alpha[i];
     }
   };
   writeImageFile(path, spec, convert);

@@ -18,12 +18,22 @@ struct ExrMetadata {
   std::vector<std::pair<std::string, float>> floats;         // e.g. glint:renderSeconds
 };
 
-// Channels R G B, then Z (depth AOV), then N.X N.Y N.Z (normal AOV). Half pixels are clamped
-// to ±65504 (half's largest finite value) so that no Inf is written. Throws RenderError.
-void writeExr(const Film& film, PixelType type, const std::string& path, const ExrMetadata& meta);
+// Channels R G B, then A (coverage, unless film.alpha is off), Z (depth AOV), N.X N.Y N.Z
+// (normal AOV). RGB is the film as rendered: with a black background (and no environment) it is
+// premultiplied by A, ready to composite "over". Half pixels are clamped to ±65504 (half's
+// largest finite value) so that no Inf is written. Throws RenderError.
+void writeExr(const Film& film, PixelType type, const std::string& path, const ExrMetadata& meta, ExrCompression compression = ExrCompression::Zip);
 
-// Tone-mapped preview: clamp to [0, 1] then the sRGB transfer curve, 8 bits.
+// Tone-mapped preview: clamp to [0, 1] then the sRGB transfer curve, 8 bits (PNG, or JPEG by
+// the extension).
 void writePreviewPng(const Film& film, const std::string& path);
+
+// The image formats `glint render -o` writes, by extension: .exr (every channel, the scene's
+// pixel type and compression); .tif/.tiff (float, linear RGB and A); .hdr (Radiance RGBE, linear
+// RGB); .png, .jpg/.jpeg (8-bit, the preview's view transform, RGB).
+const std::vector<std::string>& renderOutputExtensions();
+// Writes the film to `path` in the format its extension names (one of renderOutputExtensions()).
+void writeRenderImage(const Film& film, const FilmSettings& settings, const std::string& path, const ExrMetadata& meta);
 
 // Any image file OpenImageIO writes, the format chosen by `path`'s extension: `convert(y, row)`
 // fills row y with spec.nchannels interleaved floats, converted strip by strip (a frame-sized copy

@@ -6,5 +6,6 @@ Film::Film(const FilmSettings& s) : width(s.width), height(s.height) {
   color.resize(n);
   if (s.depthAov) depth.resize(n);
   if (s.normalAov) normal.resize(n);
+  if (s.alpha) alpha.resize(n);
 }
 }  // namespace glint

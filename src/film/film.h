@@ -14,6 +14,7 @@ struct Film {
   FrameVector<Rgb> color;
   FrameVector<float> depth;    // empty unless the depth AOV is on
   FrameVector<Vec3> normal;    // empty unless the normal AOV is on
+  FrameVector<float> alpha;    // coverage; empty when film.alpha is off
   uint64_t nonFiniteRepaired = 0;  // pixels whose shading produced NaN/Inf, written as 0
 
   Film() = default;

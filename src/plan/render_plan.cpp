@@ -9,7 +9,7 @@ namespace glint {
 
 uint64_t estimateFrameBytes(const Scene& scene, const RenderPlan& plan) {
   const uint64_t pixels = uint64_t(scene.film.width) * uint64_t(scene.film.height);
-  const uint64_t channels = 3 + (scene.film.depthAov ? 1 : 0) + (scene.film.normalAov ? 3 : 0);
+  const uint64_t channels = 3 + (scene.film.alpha ? 1 : 0) + (scene.film.depthAov ? 1 : 0) + (scene.film.normalAov ? 3 : 0);
   uint64_t bytes = pixels * channels * 4;  // the film
   bytes += pixels * channels * (4 + 2);    // EXR staging (float) and the half copy the writer makes
   uint64_t drawTriangles = 0, drawVertices = 0;

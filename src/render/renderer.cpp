@@ -50,7 +50,7 @@ RenderResult renderScene(const Scene& scene, const RenderOptions& options) {
 
 namespace {
 // Box filter of factor×factor blocks: the supersampled reference's pixel is the mean of its
-// samples (every channel, depth and normal included).
+// samples (every channel: depth, normal and alpha, the pixel's covered fraction, included).
 void downsampleInto(const Film& big, int factor, const FilmSettings& settings, Film& film) {
   film = Film(settings);
   const float inv = 1.0f / float(factor * factor);
@@ -59,17 +59,20 @@ void downsampleInto(const Film& big, int factor, const FilmSettings& settings, F
       Rgb c(0.0f);
       float z = 0.0f;
       Vec3 n(0.0f);
+      float a = 0.0f;
       for (int j = 0; j < factor; ++j)
         for (int i = 0; i < factor; ++i) {
           const size_t k = big.index(x * factor + i, y * factor + j);
           c += big.color[k];
           if (!big.depth.empty()) z += big.depth[k];
           if (!big.normal.empty()) n += big.normal[k];
+          if (!big.alpha.empty()) a += big.alpha[k];
         }
       const size_t o = film.index(x, y);
       film.color[o] = c * inv;
       if (!film.depth.empty()) film.depth[o] = z * inv;
       if (!film.normal.empty()) film.normal[o] = n * inv;
+      if (!film.alpha.empty()) film.alpha[o] = a * inv;
     }
   });
 }

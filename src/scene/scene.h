@@ -30,6 +30,10 @@ struct Camera {
 
 enum class PixelType { Half, Float };
 
+// OpenEXR's compression of the output: zip (lossless, 16-row blocks; the default), piz
+// (lossless wavelet), dwaa (lossy DCT, 32-row blocks) or none.
+enum class ExrCompression { Zip, Piz, Dwaa, None };
+
 struct FilmSettings {
   int width = 640;
   int height = 480;
@@ -37,6 +41,8 @@ struct FilmSettings {
   Rgb background{0.0f};
   bool depthAov = false;   // channel Z: eye-space depth along the view axis
   bool normalAov = false;  // channels N.X N.Y N.Z: world-space shading normal
+  bool alpha = true;       // channel A: coverage (1 where a surface is seen, 0 on the background)
+  ExrCompression compression = ExrCompression::Zip;
 };
 
 // How an effect is computed: an approximation, or the ray-traced reference. R3 and R4 add

@@ -186,6 +186,9 @@ class SceneParser {
     f.height = static_cast<int>(r.integer("height", f.height, 1, kMaxFilmSide));
     f.pixelType = r.choice("pixel_type", {"half", "float"}, "half") == "float" ? PixelType::Float : PixelType::Half;
     f.background = r.rgb("background", f.background);
+    f.alpha = r.boolean("alpha", f.alpha);
+    const std::string compression = r.choice("compression", {"zip", "piz", "dwaa", "none"}, "zip");
+    f.compression = compression == "piz" ? ExrCompression::Piz : compression == "dwaa" ? ExrCompression::Dwaa : compression == "none" ? ExrCompression::None : ExrCompression::Zip;
     if (auto a = r.get("aovs")) {
       for (size_t i = 0; i < a->size(); ++i) {
         std::string s = (*a)[i].choice({"depth", "normal"});

@@ -482,6 +482,8 @@ void flushShadeBatch(const ShadeContext& ctx, ShadeBatch& batch, Film& film, Sha
     for (int k = 0; k < batch.count; ++k) film.depth[batch.pixel[k]] = z[k];
   if (!film.normal.empty())
     for (int k = 0; k < batch.count; ++k) film.normal[batch.pixel[k]] = Vec3(lanes.nx[k], lanes.ny[k], lanes.nz[k]);
+  if (!film.alpha.empty())
+    for (int k = 0; k < batch.count; ++k) film.alpha[batch.pixel[k]] = 1.0f;
   counts.shaded += batch.count;
   counts.batched += batch.count;
   batch.count = 0;

@@ -40,7 +40,11 @@ ShadeCounts shadeTileInDouble(const ShadeContext& ctx, const TriangleBins& bins,
     for (int px = rect.x0; px < rect.x1; ++px) {
       const size_t i = film.index(px, py);
       const uint32_t id = vis.id[vis.index(px, py)];
-      if (id == kNoTriangle) { film.color[i] = scene.film.background; continue; }
+      if (id == kNoTriangle) {
+        film.color[i] = scene.film.background;
+        if (!film.alpha.empty()) film.alpha[i] = 0.0f;
+        continue;
+      }
       const SetupTriangle& t = bins.triangle(id);
       const uint32_t instance = ctx.drawInstance[t.draw];
       const Instance& inst = scene.instances[instance];
@@ -72,6 +76,7 @@ ShadeCounts shadeTileInDouble(const ShadeContext& ctx, const TriangleBins& bins,
       Rgb out(c);
       if (!isFinite(out)) { out = Rgb(0.0f); ++counts.nonFinite; }
       film.color[i] = out;
+      if (!film.alpha.empty()) film.alpha[i] = 1.0f;
       ++counts.shaded;
     }
   return counts;
@@ -221,6 +226,7 @@ void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film) {
     }
     if (!film.depth.empty()) std::fill_n(film.depth.begin() + ptrdiff_t(row), n, ctx.view->far);  // background: the far plane
     if (!film.normal.empty()) std::fill_n(film.normal.begin() + ptrdiff_t(row), n, Vec3(0.0f));
+    if (!film.alpha.empty()) std::fill_n(film.alpha.begin() + ptrdiff_t(row), n, 0.0f);  // nothing covers it
   }
 }
 
@@ -305,6 +311,7 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
         film.color[i] = backgroundPixel(ctx, film, px, py);
         if (!film.depth.empty()) film.depth[i] = view.far;
         if (!film.normal.empty()) film.normal[i] = Vec3(0.0f);
+        if (!film.alpha.empty()) film.alpha[i] = 0.0f;
         continue;
       }
       if (!current || current->id != id) {
@@ -352,6 +359,7 @@ void writeShadedPixel(const ShadeContext& ctx, const SurfaceSample& s, size_t i,
   film.color[i] = c;
   if (!film.depth.empty()) film.depth[i] = z;
   if (!film.normal.empty()) film.normal[i] = s.normal;
+  if (!film.alpha.empty()) film.alpha[i] = 1.0f;
   ++counts.shaded;
 }
 

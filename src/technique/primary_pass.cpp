@@ -69,6 +69,7 @@ ShadeCounts tracePrimaryTile(const ShadeContext& ctx, const TileRect& rect, Film
       film.color[i] = ctx.environment ? lookupEnvironment(*ctx.environment, dir) : ctx.scene->film.background;
       if (!film.depth.empty()) film.depth[i] = view.far;
       if (!film.normal.empty()) film.normal[i] = Vec3(0.0f);
+      if (!film.alpha.empty()) film.alpha[i] = 0.0f;
     }
   return counts;
 }

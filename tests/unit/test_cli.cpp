@@ -93,7 +93,7 @@ TEST(Cli, UsageErrorsExit2) {
   EXPECT_EQ(run("").code, 2);
   EXPECT_EQ(run("render").code, 2);
   EXPECT_EQ(run("frobnicate x").code, 2);
-  EXPECT_EQ(run("render " + sourcePath("scenes/minimal.json") + " -o out.png").code, 2);
+  EXPECT_EQ(run("render " + sourcePath("scenes/minimal.json") + " -o out.bmp").code, 2);
   EXPECT_EQ(run("render " + sourcePath("scenes/minimal.json") + " -o /no/such/dir/x.exr").code, 2);
   EXPECT_EQ(run("--help").code, 0);
 }

@@ -1,0 +1,146 @@
+// What `glint render` writes: the coverage channel A (raster, ray-traced primaries and
+// supersampling alike), the formats chosen by the output's extension, and EXR compression.
+#include <gtest/gtest.h>
+#include <OpenImageIO/imageio.h>
+#include <sys/wait.h>
+
+#include <filesystem>
+
+#include "film/exr_writer.h"
+#include "render/renderer.h"
+#include "test_helpers.h"
+
+namespace fs = std::filesystem;
+using namespace glint;
+using namespace glint::test;
+
+namespace {
+const char* kSphere = R"({"glint": 1, "film": {"width": 64, "height": 48, "background": [0, 0, 0]},
+  "objects": [{"shape": {"type": "sphere"}}], "lights": [{"type": "point", "position": [2, 3, 4]}]})";
+
+int runGlint(const std::string& args, std::string* output = nullptr) {
+  FILE* p = popen((std::string(GLINT_EXE) + " " + args + " 2>&1").c_str(), "r");
+  std::string out;
+  char buf[4096];
+  for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+  const int status = pclose(p);
+  if (output) *output = out;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+struct ReadBack {
+  OIIO::ImageSpec spec;
+  std::vector<float> pixels;
+};
+ReadBack readBack(const std::string& path) {
+  ReadBack r;
+  auto in = OIIO::ImageInput::open(path);
+  if (!in) return r;
+  r.spec = in->spec();
+  r.pixels.resize(size_t(r.spec.width) * r.spec.height * r.spec.nchannels);
+  in->read_image(0, 0, 0, -1, OIIO::TypeDesc::FLOAT, r.pixels.data());
+  return r;
+}
+}  // namespace
+
+// Alpha is 1 on the sphere and 0 around it; where it is 0 a black background leaves RGB 0 (so RGB
+// is premultiplied); ray-traced primaries cover the same pixels.
+TEST(Outputs, AlphaIsCoverage) {
+  const Film raster = renderScene(sceneFromText(kSphere)).film;
+  ASSERT_EQ(raster.alpha.size(), raster.color.size());
+  size_t covered = 0, empty = 0;
+  for (size_t i = 0; i < raster.alpha.size(); ++i) {
+    ASSERT_TRUE(raster.alpha[i] == 0.0f || raster.alpha[i] == 1.0f) << i;
+    if (raster.alpha[i] == 1.0f) ++covered;
+    else {
+      ++empty;
+      EXPECT_EQ(raster.color[i], Rgb(0.0f)) << i;
+    }
+  }
+  EXPECT_GT(covered, 200u);
+  EXPECT_GT(empty, 200u);
+  const Film traced = renderScene(sceneFromText(kSphere, {"render.primary=\"raytraced\""})).film;
+  size_t differ = 0;
+  for (size_t i = 0; i < raster.alpha.size(); ++i) differ += raster.alpha[i] != traced.alpha[i];
+  EXPECT_LE(differ, raster.alpha.size() / 200) << "ray-traced primaries disagree about coverage on " << differ << " pixels";
+  EXPECT_TRUE(renderScene(sceneFromText(kSphere, {"film.alpha=false"})).film.alpha.empty());
+}
+
+// Supersampled, A is the covered fraction: fractional on the silhouette, and RGB over a black
+// background is at most A times the brightest covered pixel (premultiplied).
+TEST(Outputs, SupersampledAlphaIsTheCoveredFraction) {
+  const Film f = renderScene(sceneFromText(kSphere, {"render.supersample=4"})).film;
+  size_t partial = 0;
+  float brightest = 0;
+  for (size_t i = 0; i < f.alpha.size(); ++i)
+    if (f.alpha[i] == 1.0f) brightest = std::max({brightest, f.color[i][0], f.color[i][1], f.color[i][2]});
+  for (size_t i = 0; i < f.alpha.size(); ++i) {
+    ASSERT_GE(f.alpha[i], 0.0f);
+    ASSERT_LE(f.alpha[i], 1.0f);
+    if (f.alpha[i] > 0.0f && f.alpha[i] < 1.0f) {
+      ++partial;
+      EXPECT_LE(f.color[i][0], f.alpha[i] * brightest * 1.0001f) << i;
+    }
+  }
+  EXPECT_GT(partial, 20u);  // the silhouette's pixels
+}
+
+// The output's extension picks the format; a format Glint does not write is refused, naming the
+// choices; the EXR holds A beside RGB.
+TEST(Outputs, FormatByExtension) {
+  const std::string dir = outputPath("outputs-formats");
+  fs::create_directories(dir);
+  const std::string scene = dir + "/sphere.json";
+  {
+    FILE* f = fopen(scene.c_str(), "w");
+    fputs(kSphere, f);
+    fclose(f);
+  }
+  ASSERT_EQ(runGlint("render " + scene + " -q -o " + dir + "/a.exr --preview " + dir + "/preview.png"), 0);
+  const ReadBack exr = readBack(dir + "/a.exr");
+  ASSERT_EQ(exr.spec.nchannels, 4);
+  EXPECT_EQ(exr.spec.channelnames[3], "A");
+  EXPECT_EQ(exr.spec.alpha_channel, 3);
+  struct Case { const char* ext; int channels; OIIO::TypeDesc type; };
+  for (const Case& c : {Case{"tif", 4, OIIO::TypeDesc::FLOAT}, Case{"hdr", 3, OIIO::TypeDesc::FLOAT}, Case{"png", 3, OIIO::TypeDesc::UINT8},
+                        Case{"jpg", 3, OIIO::TypeDesc::UINT8}}) {
+    const std::string out = dir + "/a." + c.ext;
+    ASSERT_EQ(runGlint("render " + scene + " -q -o " + out), 0) << c.ext;
+    const ReadBack r = readBack(out);
+    EXPECT_EQ(r.spec.nchannels, c.channels) << c.ext;
+    EXPECT_EQ(r.spec.format, c.type) << c.ext;
+    EXPECT_EQ(r.spec.width, 64) << c.ext;
+  }
+  // Linear TIFF equals the EXR (half) within half's precision; the PNG is the preview.
+  const ReadBack tif = readBack(dir + "/a.tif");
+  for (size_t i = 0; i < exr.pixels.size(); ++i) EXPECT_NEAR(tif.pixels[i], exr.pixels[i], 1e-3f * std::max(1.0f, exr.pixels[i])) << i;
+  EXPECT_EQ(readBack(dir + "/a.png").pixels, readBack(dir + "/preview.png").pixels);
+  std::string said;
+  EXPECT_EQ(runGlint("render " + scene + " -q -o " + dir + "/a.bmp", &said), 2);
+  EXPECT_NE(said.find(".exr, .tif, .tiff, .hdr, .png, .jpg, .jpeg"), std::string::npos) << said;
+  EXPECT_FALSE(fs::exists(dir + "/a.bmp"));
+}
+
+// Lossless compressions give the same pixels; DWAA is lossy but close; the file says which.
+TEST(Outputs, ExrCompression) {
+  const Film f = renderScene(sceneFromText(kSphere)).film;
+  const std::string dir = outputPath("outputs-compression");
+  fs::create_directories(dir);
+  std::vector<float> zip;
+  for (const auto& [name, mode] : {std::pair{"zip", ExrCompression::Zip}, std::pair{"piz", ExrCompression::Piz}, std::pair{"none", ExrCompression::None},
+                                   std::pair{"dwaa", ExrCompression::Dwaa}}) {
+    const std::string path = dir + "/" + name + ".exr";
+    writeExr(f, PixelType::Half, path, {}, mode);
+    const ReadBack r = readBack(path);
+    EXPECT_EQ(r.spec.get_string_attribute("compression").substr(0, std::string(name).size()), name);
+    if (zip.empty()) zip = r.pixels;
+    if (mode == ExrCompression::Dwaa) {
+      double worst = 0;
+      for (size_t i = 0; i < zip.size(); ++i) worst = std::max(worst, double(std::abs(r.pixels[i] - zip[i])));
+      EXPECT_LT(worst, 0.05) << "dwaa";
+    } else {
+      EXPECT_EQ(r.pixels, zip) << name;
+    }
+  }
+  EXPECT_EQ(sceneFromText(kSphere, {"film.compression=\"piz\""}).film.compression, ExrCompression::Piz);
+}
