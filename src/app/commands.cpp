@@ -66,7 +66,7 @@ uint64_t limitOf(const std::string& maxMemory) {
   return m ? m : defaultMemoryLimit();
 }
 
-void writeRenderOutputs(const RenderCommand& c, const Scene& scene, const RenderResult& result, double renderSeconds) {
+void writeRenderOutputs(const RenderCommand& c, const Scene& scene, const RenderResult& result, double renderSeconds, const PixelWindow& crop) {
   ExrMetadata meta;
   meta.strings.emplace_back("glint:version", GLINT_VERSION);
   meta.strings.emplace_back("glint:scene", c.scene);
@@ -79,11 +79,30 @@ void writeRenderOutputs(const RenderCommand& c, const Scene& scene, const Render
   meta.strings.emplace_back("glint:overrides", settings);
   meta.floats.emplace_back("glint:renderSeconds", static_cast<float>(renderSeconds));
   meta.strings.emplace_back("glint:techniques", result.stats.techniques);
-  allocating("writing " + c.output, [&] { writeRenderImage(result.film, scene.film, c.output, meta); });
-  if (!c.preview.empty()) allocating("writing " + c.preview, [&] { writePreviewPng(result.film, c.preview); });
+  if (!crop.whole()) meta.strings.emplace_back("glint:crop", fmt::format("{},{},{},{}", crop.x0, crop.x1, crop.y0, crop.y1));
+  allocating("writing " + c.output, [&] { writeRenderImage(result.film, scene.film, c.output, meta, crop); });
+  if (!c.preview.empty()) allocating("writing " + c.preview, [&] { writePreviewPng(result.film, c.preview, crop); });
 }
 
 }  // namespace
+
+PixelWindow parseCrop(const std::string& text, int width, int height) {
+  const std::string expected = fmt::format("--crop expects x0,x1,y0,y1: integer pixels with 0 ≤ x0 < x1 ≤ {} and 0 ≤ y0 < y1 ≤ {} (half-open, "
+                                           "the film is {}×{}), found \"{}\"", width, height, width, height, text);
+  int v[4];
+  size_t at = 0;
+  for (int k = 0; k < 4; ++k) {
+    size_t used = 0;
+    try { v[k] = std::stoi(text.substr(at), &used); } catch (...) { throw InputError(expected); }
+    if (used == 0 || !std::isdigit(static_cast<unsigned char>(text[at])) ) throw InputError(expected);
+    at += used;
+    if (k < 3 && (at >= text.size() || text[at++] != ',')) throw InputError(expected);
+  }
+  if (at != text.size()) throw InputError(expected);
+  const PixelWindow w{v[0], v[1], v[2], v[3]};
+  if (w.x0 < 0 || w.x1 > width || w.x0 >= w.x1 || w.y0 < 0 || w.y1 > height || w.y0 >= w.y1) throw InputError(expected);
+  return w;
+}
 
 uint64_t parseMemorySize(const std::string& text) {
   if (text.empty()) return 0;
@@ -118,13 +137,14 @@ int runRender(const RenderCommand& c) {
   ro.maxMemoryBytes = opts.maxMemoryBytes;
   ro.lightmapCache = c.noLightmapCache ? "" : c.lightmapCache;
   ro.progress = [&](double f) { progress.update(f); };
+  ro.crop = c.crop.empty() ? PixelWindow{} : parseCrop(c.crop, scene.film.width, scene.film.height);
   auto tr = std::chrono::steady_clock::now();
   RenderResult result = allocating("rendering " + c.scene, [&] { return renderScene(scene, ro); });
   double renderSeconds = secondsSince(tr);
   progress.finish();
 
   auto tw = std::chrono::steady_clock::now();
-  writeRenderOutputs(c, scene, result, renderSeconds);
+  writeRenderOutputs(c, scene, result, renderSeconds, ro.crop);
   phases.emplace_back("write", secondsSince(tw));
   if (!c.stats.empty()) writeTextFile(c.stats, statsToJson(result.stats, phases).dump(2) + "\n");
   if (!c.quiet)

@@ -3,6 +3,7 @@
 // Every command applies --max-memory, writes only through core/output_file, refuses an output
 // that is one of its inputs, and names the phase an allocation failed in.
 #pragma once
+#include "core/pixel_window.h"
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -20,10 +21,15 @@ struct RenderCommand {
   std::string scene, output, stats, preview;
   std::vector<std::string> defines;
   std::string maxMemory, lightmapCache;
+  std::string crop;  // --crop x0,x1,y0,y1 (empty: the whole frame)
   int threads = 0;
   bool quiet = false, reference = false, sandbox = false, noLightmapCache = false;
 };
 int runRender(const RenderCommand& c);
+
+// --crop's "x0,x1,y0,y1": integer pixels, half-open, inside a width×height film. Throws InputError
+// saying what was expected.
+PixelWindow parseCrop(const std::string& text, int width, int height);
 
 struct ValidateCommand {
   std::string scene, maxMemory;

@@ -37,6 +37,7 @@ void addRender(CLI::App& app, Commands& c) {
   s->add_flag("-q,--quiet", r.quiet, "print nothing but errors");
   s->add_flag("--reference", r.reference, "replace every technique by its ray-traced counterpart (the reference image)");
   s->add_flag("--sandbox", r.sandbox, "refuse file references that leave the scene's folder");
+  s->add_option("--crop", r.crop, "render and write only the pixels x0 ≤ x < x1, y0 ≤ y < y1: x0,x1,y0,y1 (the same pixels as the full frame; an EXR keeps its place in the frame)");
   s->add_option("--max-memory", r.maxMemory, "refuse inputs and renders estimated to need more (e.g. 8G; default 90 % of RAM)");
   s->add_option("--lightmap-cache", r.lightmapCache, "folder for baked light maps, keyed by what they depend on")->capture_default_str();
   s->add_flag("--no-lightmap-cache", r.noLightmapCache, "bake light maps every time, read and write no cache");

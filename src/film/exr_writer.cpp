@@ -34,7 +34,8 @@ static void writeImage(OutputFile& file, const OIIO::ImageSpec& spec, const std:
   for (int y0 = 0; y0 < spec.height; y0 += kStripRows) {
     const int y1 = std::min(spec.height, y0 + kStripRows);
     tbb::parallel_for(y0, y1, [&](int y) { convert(y, &strip[(y - y0) * rowFloats]); });
-    if (!out->write_scanlines(y0, y1, 0, OIIO::TypeDesc::FLOAT, strip.data()))
+    // Scanline numbers are in the data window's coordinates (an EXR crop starts at spec.y).
+    if (!out->write_scanlines(spec.y + y0, spec.y + y1, 0, OIIO::TypeDesc::FLOAT, strip.data()))
       throw RenderError("cannot write " + path + ": " + why());
   }
   if (!out->close()) throw RenderError("cannot finish writing " + path + ": " + why());
@@ -56,7 +57,23 @@ const char* compressionName(ExrCompression c) {
 }
 }  // namespace
 
-void writeExr(const Film& film, PixelType type, const std::string& path, const ExrMetadata& meta, ExrCompression compression) {
+namespace {
+// A spec for the window's pixels: for EXR a data window inside the full frame's display window.
+OIIO::ImageSpec windowSpec(const Film& film, const PixelWindow& crop, int nch, OIIO::TypeDesc type, bool dataWindow) {
+  const PixelWindow w = crop.within(film.width, film.height);
+  OIIO::ImageSpec spec(w.width(), w.height(), nch, type);
+  if (dataWindow) {
+    spec.x = w.x0;
+    spec.y = w.y0;
+    spec.full_x = spec.full_y = 0;
+    spec.full_width = film.width;
+    spec.full_height = film.height;
+  }
+  return spec;
+}
+}  // namespace
+
+void writeExr(const Film& film, PixelType type, const std::string& path, const ExrMetadata& meta, ExrCompression compression, const PixelWindow& crop) {
   std::vector<std::string> names = {"R", "G", "B"};
   if (!film.alpha.empty()) names.push_back("A");
   const int zChannel = static_cast<int>(names.size());
@@ -65,7 +82,8 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
   const int nch = static_cast<int>(names.size());
   const bool half = type == PixelType::Half;
   const float limit = half ? 65504.0f : std::numeric_limits<float>::max();
-  OIIO::ImageSpec spec(film.width, film.height, nch, half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT);
+  const PixelWindow w = crop.within(film.width, film.height);
+  OIIO::ImageSpec spec = windowSpec(film, crop, nch, half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT, true);
   spec.channelnames = names;
   spec.alpha_channel = film.alpha.empty() ? -1 : 3;
   spec.z_channel = film.depth.empty() ? -1 : zChannel;
@@ -74,8 +92,8 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
   for (const auto& [k, v] : meta.strings) spec.attribute(k, v);
   for (const auto& [k, v] : meta.floats) spec.attribute(k, v);
   auto convert = [&](int y, float* row) {
-    for (int x = 0; x < film.width; ++x) {
-      const size_t i = film.index(x, y);
+    for (int x = 0; x < w.width(); ++x) {
+      const size_t i = film.index(w.x0 + x, w.y0 + y);
       float* o = row + static_cast<size_t>(x) * nch;
       int k = 0;
       for (int c = 0; c < 3; ++c) o[k++] = film.color[i][c];
@@ -94,21 +112,22 @@ const std::vector<std::string>& renderOutputExtensions() {
   return kExtensions;
 }
 
-void writeRenderImage(const Film& film, const FilmSettings& settings, const std::string& path, const ExrMetadata& meta) {
+void writeRenderImage(const Film& film, const FilmSettings& settings, const std::string& path, const ExrMetadata& meta, const PixelWindow& crop) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  if (ext == ".exr") return writeExr(film, settings.pixelType, path, meta, settings.compression);
-  if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") return writePreviewPng(film, path);
+  if (ext == ".exr") return writeExr(film, settings.pixelType, path, meta, settings.compression, crop);
+  if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") return writePreviewPng(film, path, crop);
   // Linear float formats: TIFF keeps alpha, Radiance HDR has only RGB.
   const bool alpha = ext != ".hdr" && !film.alpha.empty();
   const int nch = alpha ? 4 : 3;
-  OIIO::ImageSpec spec(film.width, film.height, nch, OIIO::TypeDesc::FLOAT);
+  const PixelWindow w = crop.within(film.width, film.height);
+  OIIO::ImageSpec spec = windowSpec(film, crop, nch, OIIO::TypeDesc::FLOAT, false);
   spec.alpha_channel = alpha ? 3 : -1;
   spec.attribute("Software", std::string("Glint ") + GLINT_VERSION);
   for (const auto& [k, v] : meta.strings) spec.attribute(k, v);
   auto convert = [&](int y, float* row) {
-    for (int x = 0; x < film.width; ++x) {
-      const size_t i = film.index(x, y);
+    for (int x = 0; x < w.width(); ++x) {
+      const size_t i = film.index(w.x0 + x, w.y0 + y);
       for (int c = 0; c < 3; ++c) row[x * nch + c] = std::isfinite(film.color[i][c]) ? film.color[i][c] : 0.0f;
       if (alpha) row[x * nch + 3] = film.alpha[i];
     }
@@ -116,13 +135,14 @@ void writeRenderImage(const Film& film, const FilmSettings& settings, const std:
   writeImageFile(path, spec, convert);
 }
 
-void writePreviewPng(const Film& film, const std::string& path) {
-  OIIO::ImageSpec spec(film.width, film.height, 3, OIIO::TypeDesc::UINT8);
+void writePreviewPng(const Film& film, const std::string& path, const PixelWindow& crop) {
+  const PixelWindow w = crop.within(film.width, film.height);
+  OIIO::ImageSpec spec = windowSpec(film, crop, 3, OIIO::TypeDesc::UINT8, false);
   spec.attribute("oiio:ColorSpace", "sRGB");
   auto convert = [&](int y, float* row) {
-    for (int x = 0; x < film.width; ++x)
+    for (int x = 0; x < w.width(); ++x)
       for (int c = 0; c < 3; ++c) {
-        float v = film.color[film.index(x, y)][c];
+        float v = film.color[film.index(w.x0 + x, w.y0 + y)][c];
         v = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
         // sRGB transfer function (IEC 61966-2-1).
         row[x * 3 + c] = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;

@@ -9,6 +9,7 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include "core/pixel_window.h"
 #include "film/film.h"
 
 namespace glint {
@@ -22,18 +23,21 @@ struct ExrMetadata {
 // (normal AOV). RGB is the film as rendered: with a black background (and no environment) it is
 // premultiplied by A, ready to composite "over". Half pixels are clamped to ±65504 (half's
 // largest finite value) so that no Inf is written. Throws RenderError.
-void writeExr(const Film& film, PixelType type, const std::string& path, const ExrMetadata& meta, ExrCompression compression = ExrCompression::Zip);
+// With a crop window: only its pixels, as a data window inside the full frame's display window.
+void writeExr(const Film& film, PixelType type, const std::string& path, const ExrMetadata& meta, ExrCompression compression = ExrCompression::Zip,
+              const PixelWindow& crop = {});
 
 // Tone-mapped preview: clamp to [0, 1] then the sRGB transfer curve, 8 bits (PNG, or JPEG by
 // the extension).
-void writePreviewPng(const Film& film, const std::string& path);
+void writePreviewPng(const Film& film, const std::string& path, const PixelWindow& crop = {});
 
 // The image formats `glint render -o` writes, by extension: .exr (every channel, the scene's
 // pixel type and compression); .tif/.tiff (float, linear RGB and A); .hdr (Radiance RGBE, linear
 // RGB); .png, .jpg/.jpeg (8-bit, the preview's view transform, RGB).
 const std::vector<std::string>& renderOutputExtensions();
 // Writes the film to `path` in the format its extension names (one of renderOutputExtensions()).
-void writeRenderImage(const Film& film, const FilmSettings& settings, const std::string& path, const ExrMetadata& meta);
+// A crop window's pixels only (the non-EXR formats have no data window: the crop is the image).
+void writeRenderImage(const Film& film, const FilmSettings& settings, const std::string& path, const ExrMetadata& meta, const PixelWindow& crop = {});
 
 // Any image file OpenImageIO writes, the format chosen by `path`'s extension: `convert(y, row)`
 // fills row y with spec.nchannels interleaved floats, converted strip by strip (a frame-sized copy

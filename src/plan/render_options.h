@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "core/pixel_window.h"
 #include "plan/planned_pass.h"
 
 namespace glint {
@@ -26,6 +27,10 @@ struct RenderOptions {
   const class LightmapMemory* lightmapsFrom = nullptr;  // light-map bakes of earlier renders (glint compare); null: none
   class LightmapMemory* lightmapsInto = nullptr;        // where this render keeps the bakes it makes; null: nowhere
   const std::vector<TechniqueEntry>* techniques = nullptr;  // the technique table; null: the built-in one (technique/registry.h)
+  // Only the tiles that share a pixel with this window are rasterized and shaded; the film's
+  // other pixels are left unwritten. Whole (the default): every tile. Techniques' own renders
+  // (maps, probes, bakes) are never cropped, so the window's pixels equal the full frame's.
+  PixelWindow crop;
 };
 
 struct RenderStats {

@@ -51,11 +51,12 @@ RenderResult renderScene(const Scene& scene, const RenderOptions& options) {
 namespace {
 // Box filter of factor×factor blocks: the supersampled reference's pixel is the mean of its
 // samples (every channel: depth, normal and alpha, the pixel's covered fraction, included).
-void downsampleInto(const Film& big, int factor, const FilmSettings& settings, Film& film) {
+void downsampleInto(const Film& big, int factor, const FilmSettings& settings, const PixelWindow& crop, Film& film) {
   film = Film(settings);
   const float inv = 1.0f / float(factor * factor);
-  tbb::parallel_for(0, film.height, [&](int y) {
-    for (int x = 0; x < film.width; ++x) {
+  const PixelWindow w = crop.within(film.width, film.height);  // only the pixels rendered
+  tbb::parallel_for(w.y0, w.y1, [&](int y) {
+    for (int x = w.x0; x < w.x1; ++x) {
       Rgb c(0.0f);
       float z = 0.0f;
       Vec3 n(0.0f);
@@ -88,10 +89,12 @@ RenderStats renderSupersampled(const Scene& scene, const RenderOptions& options,
   big.film.width *= n;
   big.film.height *= n;
   Film bigFilm;
-  RenderStats stats = renderInto(big, options, bigFilm);
+  RenderOptions bigOptions = options;
+  bigOptions.crop = options.crop.whole() ? PixelWindow{} : options.crop.scaled(n);
+  RenderStats stats = renderInto(big, bigOptions, bigFilm);
   Stopwatch sw;
   int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
-  tbb::task_arena(threads).execute([&] { downsampleInto(bigFilm, n, scene.film, film); });
+  tbb::task_arena(threads).execute([&] { downsampleInto(bigFilm, n, scene.film, options.crop, film); });
   film.nonFiniteRepaired = bigFilm.nonFiniteRepaired;
   stats.addPhase("downsample", sw.lap());
   return stats;
@@ -135,12 +138,20 @@ struct TileCounters {
 // tile steps (screen-space shadows) run and when it is shaded.
 void renderTiles(const RenderPlan& plan, const RenderOptions& options, const ShadeContext& shading, const TriangleBins& bins, const Frame& frame,
                  const std::vector<const PreparedTechnique*>& tileSteps, Film& film, TileCounters& n) {
-  const int tiles = bins.grid.count();
+  // The tiles the crop window touches (all of them without one); a tile is always processed whole,
+  // so each pixel's computation is the same as in the full frame.
+  std::vector<int> work;
+  for (int tile = 0; tile < bins.grid.count(); ++tile) {
+    const TileRect r = tileRect(bins.grid, tile);
+    if (options.crop.overlaps(r.x0, r.y0, r.x1, r.y1)) work.push_back(tile);
+  }
+  const int tiles = int(work.size());
   tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& range) {
     std::unique_ptr<TileTarget> vis;  // 32 KiB, reused for the tiles of this range
     std::vector<uint32_t> stencil;
     std::vector<uint8_t> lit;
-    for (int tile = range.begin(); tile != range.end(); ++tile) {
+    for (int k = range.begin(); k != range.end(); ++k) {
+      const int tile = work[size_t(k)];
       ShadeCounts c;
       if (plan.rayTracedPrimary) {
         c = tracePrimaryTile(shading, tileRect(bins.grid, tile), film);
@@ -214,7 +225,7 @@ void renderFrame(const Scene& scene, const RenderOptions& options, Film& film, R
 
   const size_t pixels = size_t(scene.film.width) * scene.film.height;
   if (film.width != scene.film.width || film.height != scene.film.height || film.depth.size() != (scene.film.depthAov ? pixels : 0) ||
-      film.normal.size() != (scene.film.normalAov ? pixels : 0))
+      film.normal.size() != (scene.film.normalAov ? pixels : 0) || film.alpha.size() != (scene.film.alpha ? pixels : 0))
     film = Film(scene.film);
   ShadeContext shading = prepareShading(scene, plan, tracer.get());
   shading.batchedShading = options.batchedShading;
@@ -224,6 +235,7 @@ void renderFrame(const Scene& scene, const RenderOptions& options, Film& film, R
   RenderOptions nested = options;
   nested.progress = nullptr;
   nested.reuseBins = nullptr;  // a probe's views must not overwrite this frame's bins
+  nested.crop = {};            // nor be cropped
   Frame frame{scene, plan, options, shading,
               [&] { return tracer ? tracer : makeTracer(); },
               [&](const Scene& s) { return renderScene(s, nested).film; },

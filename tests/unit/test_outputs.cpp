@@ -4,9 +4,12 @@
 #include <OpenImageIO/imageio.h>
 #include <sys/wait.h>
 
+#include <cstring>
 #include <filesystem>
 
 #include "film/exr_writer.h"
+#include "scene/overrides.h"
+#include "scene/scene_parser.h"
 #include "render/renderer.h"
 #include "test_helpers.h"
 
@@ -143,4 +146,71 @@ TEST(Outputs, ExrCompression) {
     }
   }
   EXPECT_EQ(sceneFromText(kSphere, {"film.compression=\"piz\""}).film.compression, ExrCompression::Piz);
+}
+
+// A crop window's pixels are bit for bit the full frame's, on every path: rasterized with
+// screen-space (stencil) and map shadows, ray-traced primaries, supersampled; outside it nothing
+// is shaded.
+TEST(Outputs, CropIsTheFullFramesPixels) {
+  const PixelWindow crop{13, 77, 9, 50};  // not aligned to the tiles
+  const std::string scene = sourcePath("scenes/compare-shadows.json");
+  for (const std::vector<std::string>& defines :
+       {std::vector<std::string>{"lights.key.shadow=\"stencil\""}, {"lights.key.shadow={\"technique\":\"shadowmap\",\"resolution\":512,\"pcf\":3}"},
+        {"render.primary=\"raytraced\""}, {"render.supersample=2"}, {"film.aovs=[\"depth\",\"normal\"]"}}) {
+    std::vector<std::string> all = {"film.width=128", "film.height=96", "film.pixel_type=\"float\""};
+    all.insert(all.end(), defines.begin(), defines.end());
+    ParseOptions po;
+    for (const std::string& d : all) po.overrides.push_back(parseOverride(d));
+    const Scene s = loadScene(scene, po);
+    // The cropped render first, into a film poisoned with NaN, so that no pixel can pass by
+    // holding what an earlier render left in reused memory.
+    RenderOptions o;
+    o.crop = crop;
+    RenderResult cropped;
+    cropped.film = Film(s.film);
+    std::fill(cropped.film.color.begin(), cropped.film.color.end(), Rgb(std::nanf("")));
+    cropped.stats = renderInto(s, o, cropped.film);
+    const uint64_t shaded = cropped.stats.fragmentsShaded;
+    const Film full = renderScene(s).film;
+    for (int y = crop.y0; y < crop.y1; ++y)
+      for (int x = crop.x0; x < crop.x1; ++x) {
+        const size_t i = full.index(x, y);
+        ASSERT_EQ(std::memcmp(&full.color[i], &cropped.film.color[i], sizeof(Rgb)), 0) << defines[0] << " at " << x << "," << y;
+        ASSERT_EQ(full.alpha[i], cropped.film.alpha[i]) << defines[0];
+        if (!full.depth.empty()) ASSERT_EQ(std::memcmp(&full.depth[i], &cropped.film.depth[i], sizeof(float)), 0) << defines[0];
+        if (!full.normal.empty()) ASSERT_EQ(std::memcmp(&full.normal[i], &cropped.film.normal[i], sizeof(Vec3)), 0) << defines[0];
+      }
+    EXPECT_LT(shaded, renderScene(s).stats.fragmentsShaded) << defines[0] << ": the crop shaded as much as the frame";
+  }
+}
+
+// --crop writes an EXR whose data window is the crop inside the full display window, with the
+// full frame's pixels there; bad windows are refused, saying what was expected.
+TEST(Outputs, CropCommandLine) {
+  const std::string dir = outputPath("outputs-crop");
+  fs::create_directories(dir);
+  const std::string scene = sourcePath("scenes/compare-shadows.json"), size = " -D film.width=128 -D film.height=96 -D film.pixel_type=\"float\"";
+  ASSERT_EQ(runGlint("render " + scene + " -q -o " + dir + "/full.exr" + size), 0);
+  ASSERT_EQ(runGlint("render " + scene + " -q -o " + dir + "/crop.exr --crop 13,77,9,50" + size), 0);
+  const ReadBack full = readBack(dir + "/full.exr"), crop = readBack(dir + "/crop.exr");
+  EXPECT_EQ(crop.spec.x, 13);
+  EXPECT_EQ(crop.spec.y, 9);
+  EXPECT_EQ(crop.spec.width, 64);
+  EXPECT_EQ(crop.spec.height, 41);
+  EXPECT_EQ(crop.spec.full_width, 128);
+  EXPECT_EQ(crop.spec.full_height, 96);
+  EXPECT_EQ(crop.spec.get_string_attribute("glint:crop"), "13,77,9,50");
+  const int nch = full.spec.nchannels;
+  ASSERT_EQ(crop.spec.nchannels, nch);
+  for (int y = 0; y < 41; ++y)
+    for (int x = 0; x < 64; ++x)
+      for (int c = 0; c < nch; ++c)
+        ASSERT_EQ(crop.pixels[(size_t(y) * 64 + x) * nch + c], full.pixels[(size_t(y + 9) * 128 + x + 13) * nch + c]) << x << "," << y << " channel " << c;
+  for (const char* bad : {"0,0,0,10", "10,5,0,10", "0,129,0,10", "-1,10,0,10", "1,2,3", "1,2,3,4,5", "a,b,c,d", "1,2,3,4x"}) {
+    std::string said;
+    EXPECT_EQ(runGlint("render " + scene + " -q -o " + dir + "/bad.exr --crop " + bad + size, &said), 2) << bad;
+    EXPECT_NE(said.find("--crop expects x0,x1,y0,y1"), std::string::npos) << bad << ": " << said;
+    EXPECT_NE(said.find("128×96"), std::string::npos) << said;
+  }
+  EXPECT_FALSE(fs::exists(dir + "/bad.exr"));
 }
