@@ -136,16 +136,18 @@ int runRender(const RenderCommand& c) {
   ro.threads = c.threads;
   ro.maxMemoryBytes = opts.maxMemoryBytes;
   ro.lightmapCache = c.noLightmapCache ? "" : c.lightmapCache;
-  ro.progress = [&](double f) { progress.update(f); };
+  ro.progress = [&](const std::string& phase, double f) { progress.update(phase, f); };
   ro.crop = c.crop.empty() ? PixelWindow{} : parseCrop(c.crop, scene.film.width, scene.film.height);
   auto tr = std::chrono::steady_clock::now();
   RenderResult result = allocating("rendering " + c.scene, [&] { return renderScene(scene, ro); });
   double renderSeconds = secondsSince(tr);
-  progress.finish();
 
   auto tw = std::chrono::steady_clock::now();
+  progress.update("write", 0.0);
   writeRenderOutputs(c, scene, result, renderSeconds, ro.crop);
+  progress.update("write", 1.0);
   phases.emplace_back("write", secondsSince(tw));
+  progress.finish();
   if (!c.stats.empty()) writeTextFile(c.stats, statsToJson(result.stats, phases).dump(2) + "\n");
   if (!c.quiet)
     std::cerr << printable(fmt::format("wrote {} ({}×{}, {} triangles, {:.3f}s)\n", c.output, scene.film.width, scene.film.height,

@@ -18,7 +18,11 @@ struct TechniqueEntry;  // plan/technique.h
 struct RenderOptions {
   int threads = 0;                                 // 0: all hardware threads
   uint64_t maxMemoryBytes = 0;                     // 0: 90 % of the machine's memory
-  std::function<void(double fraction)> progress;   // called from worker threads, throttled by the callee
+  // The phase under way ("bvh", "setup+bin", a technique's step such as "shadow.shadowmap" or
+  // "lightmap.bake", "raster+shade") and the fraction of it done: 0 when a phase starts, then as
+  // it advances where it can tell (the tiles, a bake's charts). Called from worker threads;
+  // the callee throttles.
+  std::function<void(const std::string& phase, double fraction)> progress;
   std::string lightmapCache;                       // folder for baked light maps; empty: no disk cache
   bool doubleShading = false;                      // the precision reference: shadeTileInDouble (tests, R5)
   bool batchedShading = true;                      // SIMD batches for plain Blinn-Phong (shade_batch.h); off: per pixel, same bits

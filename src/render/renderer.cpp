@@ -176,7 +176,7 @@ void renderTiles(const RenderPlan& plan, const RenderOptions& options, const Sha
       n.reflectionRays += c.rays.reflectionRays;
       n.primaryRays += c.rays.primaryRays;
       int done = ++n.tilesDone;
-      if (options.progress) options.progress(static_cast<double>(done) / tiles);
+      if (options.progress) options.progress(plan.rayTracedPrimary ? "trace+shade" : "raster+shade", static_cast<double>(done) / tiles);
     }
   });
 }
@@ -207,6 +207,7 @@ void renderFrame(const Scene& scene, const RenderOptions& options, Film& film, R
 
   // The BVH exists only when some pass traces rays; a sweep shares it between its renders.
   auto makeTracer = [&]() {
+    if (options.progress) options.progress("bvh", 0.0);
     bool built = true;
     std::shared_ptr<const RayTracer> t = options.tracers ? options.tracers->get(scene, plan.view, built) : std::make_shared<const RayTracer>(scene, plan.view);
     stats.embreeDeviceCreated = true;
@@ -220,6 +221,7 @@ void renderFrame(const Scene& scene, const RenderOptions& options, Film& film, R
 
   TriangleBins ownBins;
   TriangleBins& bins = options.reuseBins ? *options.reuseBins : ownBins;
+  if (options.progress && !plan.rayTracedPrimary) options.progress("setup+bin", 0.0);
   setupVisibility(scene, plan, options, bins, stats);
   if (!plan.rayTracedPrimary) stats.addPhase("setup+bin", sw.lap());
 
@@ -243,6 +245,7 @@ void renderFrame(const Scene& scene, const RenderOptions& options, Film& film, R
   std::vector<std::unique_ptr<PreparedTechnique>> prepared;
   std::vector<const PreparedTechnique*> tileSteps;
   for (const PlanStep& step : plan.steps) {
+    if (options.progress) options.progress(step.name, 0.0);
     prepared.push_back(step.technique->prepare(frame));
     if (prepared.back() && prepared.back()->hasTileStep()) tileSteps.push_back(prepared.back().get());
   }

@@ -158,8 +158,22 @@ std::vector<LightmapJob> prepareLightmaps(const Scene& scene, const RenderPlan& 
   return jobs;
 }
 
+namespace {
+size_t chartsToBake(const std::vector<LightmapJob>& jobs) {
+  size_t n = 0;
+  for (const LightmapJob& job : jobs)
+    if (!job.loaded)
+      for (const auto& lm : job.maps->perInstance) n += lm ? lm->charts.size() : 0;
+  return n;
+}
+}  // namespace
+
 uint64_t bakeLightmaps(std::vector<LightmapJob>& jobs, const Scene& scene, const ShadeContext& shading, const RayTracer& tracer, const RenderOptions& options) {
   std::atomic<uint64_t> rays{0};
+  // Progress: charts baked of all the charts to bake (each a triangle's cell, roughly equal work).
+  const size_t chartsTotal = chartsToBake(jobs);
+  std::atomic<size_t> chartsDone{0};
+  if (options.progress) options.progress("lightmap.bake", 0.0);
   for (LightmapJob& job : jobs) {
     if (job.loaded) continue;
     const ShadingLight& sl = shading.lights[job.light];
@@ -243,6 +257,8 @@ uint64_t bakeLightmaps(std::vector<LightmapJob>& jobs, const Scene& scene, const
             }
         }
         rays += local;
+        const size_t done = chartsDone += range.size();
+        if (options.progress && chartsTotal) options.progress("lightmap.bake", double(done) / double(chartsTotal));
       });
       if (lm->fromTexcoord1) dilateLightmap(*lm, 2);
     }

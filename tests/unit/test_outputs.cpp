@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 
 #include <cstring>
+#include <mutex>
 #include <filesystem>
 
 #include "film/exr_writer.h"
@@ -213,4 +214,42 @@ TEST(Outputs, CropCommandLine) {
     EXPECT_NE(said.find("128×96"), std::string::npos) << said;
   }
   EXPECT_FALSE(fs::exists(dir + "/bad.exr"));
+}
+
+// Progress names each phase as it starts and reports the long ones' fractions, in order: the BVH,
+// the light-map bake (its charts, rising to 1), the tiles (rising to 1).
+TEST(Outputs, ProgressReportsEveryPhase) {
+  ParseOptions po;
+  for (const char* d : {"film.width=320", "film.height=240"}) po.overrides.push_back(parseOverride(d));  // 20 tiles
+  const Scene s = loadScene(sourcePath("scenes/shadows-lightmap.json"), po);
+  std::mutex m;
+  std::vector<std::pair<std::string, double>> seen;
+  RenderOptions o;
+  o.lightmapCache = "";  // bake now
+  o.progress = [&](const std::string& phase, double f) {
+    std::lock_guard<std::mutex> lock(m);
+    seen.emplace_back(phase, f);
+  };
+  (void)renderScene(s, o);
+  auto first = [&](const std::string& phase) {
+    for (size_t i = 0; i < seen.size(); ++i)
+      if (seen[i].first == phase) return i;
+    return seen.size();
+  };
+  const size_t bvh = first("bvh"), bake = first("lightmap.bake"), tiles = first("raster+shade");
+  ASSERT_LT(bake, seen.size()) << "no bake progress";
+  ASSERT_LT(tiles, seen.size());
+  EXPECT_LT(bvh, bake);
+  EXPECT_LT(bake, tiles);
+  for (const std::string phase : {"lightmap.bake", "raster+shade"}) {
+    double top = 0;
+    size_t reports = 0;
+    for (const auto& [p, f] : seen)
+      if (p == phase) {
+        ++reports;
+        top = std::max(top, f);
+      }
+    EXPECT_EQ(top, 1.0) << phase;
+    EXPECT_GT(reports, 2u) << phase << " reported no progress within it (" << reports << " reports)";
+  }
 }
