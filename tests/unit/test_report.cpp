@@ -4,13 +4,19 @@
 #include <zlib.h>
 
 #include <cmath>
+#include <filesystem>
 #include <limits>
+#include <nlohmann/json.hpp>
 
+#include "compare/image_files.h"
 #include "compare/report_html.h"
+#include "film/exr_writer.h"
+#include "test_helpers.h"
 #include "compare/worst_region.h"
 
 namespace glint {
 namespace {
+using test::outputPath;
 
 std::vector<unsigned char> fromBase64(const std::string& s) {
   std::vector<unsigned char> out;
@@ -91,4 +97,40 @@ TEST(Report, WorstRegionFindsTheLargestWindowMean) {
 }
 
 }  // namespace
+}  // namespace glint
+
+namespace glint {
+// A hostile label (a scene path or variant name holding "</script>", "<!--" or invalid UTF-8)
+// cannot end the page's data early: the data parses back to the same text, and no "<" survives
+// inside it.
+TEST(Report, HostileLabelsStayInsideTheData) {
+  const std::string dir = test::outputPath("report-hostile");
+  std::filesystem::create_directories(dir);
+  Film film;
+  film.width = 8;
+  film.height = 8;
+  film.color.resize(64, Rgb(0.5f));
+  writeExr(film, PixelType::Float, dir + "/reference.exr", {});
+  writeExr(film, PixelType::Float, dir + "/variant-00.exr", {});
+  writeHeatmapPng(std::vector<float>(64, 0.0f), 8, 8, dir + "/variant-00-flip.png");
+  SweepResult r;
+  r.referenceExr = "reference.exr";
+  VariantResult v;
+  v.label = "</script><script>alert(1)</script><!-- \xff";
+  v.exr = "variant-00.exr";
+  v.heatmap = "variant-00-flip.png";
+  v.timing.samples = {0.001};
+  r.variants.push_back(v);
+  const std::string page = reportHtml("scene</script>.json", r, dir);
+  const std::string open = "<script type=\"application/json\" id=\"glint-data\">";
+  const size_t from = page.find(open) + open.size(), to = page.find("</script>", from);
+  const std::string data = page.substr(from, to - from);
+  EXPECT_EQ(data.find('<'), std::string::npos);
+  const auto j = nlohmann::json::parse(data);
+  // The invalid byte becomes U+FFFD (JSON must be UTF-8); the rest is the label as given.
+  EXPECT_EQ(j["variants"][0]["label"].get<std::string>(), "</script><script>alert(1)</script><!-- \xEF\xBF\xBD");
+  EXPECT_EQ(j["scene"], "scene</script>.json");
+  EXPECT_NE(page.find("<title>glint compare: scene&lt;/script&gt;.json</title>"), std::string::npos);
+}
+
 }  // namespace glint
