@@ -30,13 +30,24 @@ static void writeImage(OutputFile& file, const OIIO::ImageSpec& spec, const std:
   auto why = [&] { return file.error().empty() ? out->geterror() : file.error(); };
   if (!out->open(proxied ? path : file.procPath(), spec)) throw RenderError("cannot open " + path + " for writing: " + why());
   const size_t rowFloats = static_cast<size_t>(spec.width) * spec.nchannels;
-  std::vector<float> strip(rowFloats * std::min(kStripRows, spec.height));
+  const int stripRows = std::min(kStripRows, spec.height);
+  std::vector<float> strip(rowFloats * stripRows);
+  // Files of another pixel type (half EXR, 8-bit PNG) get their rows converted here, in parallel,
+  // by the routine OpenImageIO would call on one thread inside write_scanlines: the same bits.
+  const bool native = spec.format != OIIO::TypeDesc::FLOAT;
+  const size_t rowBytes = rowFloats * spec.format.size();
+  std::vector<unsigned char> nativeStrip(native ? rowBytes * stripRows : 0);
   for (int y0 = 0; y0 < spec.height; y0 += kStripRows) {
     const int y1 = std::min(spec.height, y0 + kStripRows);
-    tbb::parallel_for(y0, y1, [&](int y) { convert(y, &strip[(y - y0) * rowFloats]); });
+    tbb::parallel_for(y0, y1, [&](int y) {
+      float* row = &strip[(y - y0) * rowFloats];
+      convert(y, row);
+      if (native) OIIO::convert_pixel_values(OIIO::TypeDesc::FLOAT, row, spec.format, &nativeStrip[(y - y0) * rowBytes], int(rowFloats));
+    });
     // Scanline numbers are in the data window's coordinates (an EXR crop starts at spec.y).
-    if (!out->write_scanlines(spec.y + y0, spec.y + y1, 0, OIIO::TypeDesc::FLOAT, strip.data()))
-      throw RenderError("cannot write " + path + ": " + why());
+    const bool ok = native ? out->write_scanlines(spec.y + y0, spec.y + y1, 0, spec.format, nativeStrip.data())
+                           : out->write_scanlines(spec.y + y0, spec.y + y1, 0, OIIO::TypeDesc::FLOAT, strip.data());
+    if (!ok) throw RenderError("cannot write " + path + ": " + why());
   }
   if (!out->close()) throw RenderError("cannot finish writing " + path + ": " + why());
 }
