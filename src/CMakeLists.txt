@@ -31,6 +31,7 @@ add_library(glint_core STATIC
   raster/clipper.cpp
   raster/triangle_setup.cpp
   raster/rasterizer.cpp
+  raster/barycentric_planes.cpp
   raster/shadow_map.cpp
   raster/soft_shadow.cpp
   raster/shadow_volume.cpp

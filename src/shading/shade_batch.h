@@ -31,7 +31,7 @@ struct BatchTriangle {
   Vec3 geometricNormal;
   bool backFacing;
   float scale;  // largest coordinate magnitude of the original triangle (shadow-ray offsets)
-  // Textured materials only: UV and object position at the setup vertices, and for the exact
+  // Textured materials only: UV and object position at the corners, and for the exact
   // perspective UV derivatives Σ a_i uv_i, Σ b_i uv_i, Σ a_i and Σ b_i (shadeTile's formula).
   Vec2 uv[3];
   Vec3 objectPosition[3];

@@ -8,28 +8,59 @@
 
 namespace glint {
 
-DVec3 originalBarycentricsDouble(const TriangleBins& bins, uint32_t id, int px, int py) {
+namespace {
+// The snapped setup triangle's planes (the integer edge functions over twice the area, times
+// 1/w_i), carried over to the original corners: the fallback for a triangle whose unsnapped
+// homogeneous vertices are degenerate. A clipped triangle's setup vertex i is Σ_k bary_i[k]·corner
+// k, so corner k's plane is Σ_i bary_i[k]·plane_i.
+BarycentricPlanes snappedPlanes(const TriangleBins& bins, uint32_t id, int originX, int originY) {
   const SetupTriangle& t = bins.triangle(id);
-  const int64_t sx = sampleCoord(px), sy = sampleCoord(py);
-  // Screen-space barycentrics: λ_i is the edge function of the edge opposite vertex i, over
-  // twice the area (> 0 after setup).
-  auto edge = [&](int a, int b) {
-    return double(int64_t(t.x[b]) - t.x[a]) * double(sy - t.y[a]) - double(int64_t(t.y[b]) - t.y[a]) * double(sx - t.x[a]);
-  };
-  double q0 = edge(1, 2) * t.invW[0], q1 = edge(2, 0) * t.invW[1], q2 = edge(0, 1) * t.invW[2];
-  double sum = q0 + q1 + q2;
-  if (!(sum > 0.0)) { q0 = q1 = q2 = 1.0; sum = 3.0; }
-  const DVec3 b(q0 / sum, q1 / sum, q2 / sum);
-  if (t.clip == kNotClipped) {
-    DVec3 orig(0.0);
-    for (int i = 0; i < 3; ++i) orig[t.corner[i]] = b[i];
-    return orig;
+  const double area2 = double(int64_t(t.x[1]) - t.x[0]) * double(int64_t(t.y[2]) - t.y[0]) - double(int64_t(t.x[2]) - t.x[0]) * double(int64_t(t.y[1]) - t.y[0]);
+  const double ox = double(sampleCoord(originX)), oy = double(sampleCoord(originY));
+  BarycentricPlanes p{};
+  for (int i = 0; i < 3; ++i) {
+    const int j = (i + 1) % 3, k = (i + 2) % 3;
+    const double dx = double(t.x[k]) - t.x[j], dy = double(t.y[k]) - t.y[j];
+    // E(sx, sy) = dx·(sy − y_j) − dy·(sx − x_j), one pixel = kSubpixelOne sample units; area2 > 0 after setup.
+    const double scale = t.invW[i] / area2;
+    const double a = -dy * kSubpixelOne * scale, b = dx * kSubpixelOne * scale, c = (dx * (oy - t.y[j]) - dy * (ox - t.x[j])) * scale;
+    DVec3 bary(0.0);
+    if (t.clip == kNotClipped) bary[t.corner[i]] = 1.0;
+    else bary = DVec3(bins.clipRecord(id, t.clip).bary[i]);
+    for (int corner = 0; corner < 3; ++corner) {
+      p.a[corner] += bary[corner] * a;
+      p.b[corner] += bary[corner] * b;
+      p.c[corner] += bary[corner] * c;
+    }
   }
-  const ClipRecord& rec = bins.clipRecord(id, t.clip);
-  return b[0] * DVec3(rec.bary[0]) + b[1] * DVec3(rec.bary[1]) + b[2] * DVec3(rec.bary[2]);
+  return p;
+}
+}  // namespace
+
+BarycentricPlanes interpolationPlanes(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, int originX, int originY) {
+  const SetupTriangle& t = bins.triangle(id);
+  const InstanceShading& d = ctx.instances[ctx.drawInstance[t.draw]];
+  const uint32_t* tri = &d.mesh->indices[3 * size_t(t.primitive)];
+  // The corners' clip-space x, y and w (z is not needed), in double.
+  const DMat4& m = d.clipFromObject;
+  DVec3 hom[3];
+  for (int k = 0; k < 3; ++k) {
+    const DVec3 p(d.mesh->positions[tri[k]]);
+    hom[k] = DVec3(m[0][0] * p.x + m[1][0] * p.y + m[2][0] * p.z + m[3][0], m[0][1] * p.x + m[1][1] * p.y + m[2][1] * p.z + m[3][1],
+                   m[0][3] * p.x + m[1][3] * p.y + m[2][3] * p.z + m[3][3]);
+  }
+  BarycentricPlanes planes;
+  if (barycentricPlanes(hom, bins.grid.width, bins.grid.height, originX, originY, planes)) return planes;
+  return snappedPlanes(bins, id, originX, originY);
 }
 
-Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, int px, int py) { return Vec3(originalBarycentricsDouble(bins, id, px, py)); }
+DVec3 originalBarycentricsDouble(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, int px, int py) {
+  return interpolationPlanes(ctx, bins, id, px, py).at(px, py, px, py);
+}
+
+Vec3 originalBarycentrics(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, int px, int py) {
+  return Vec3(originalBarycentricsDouble(ctx, bins, id, px, py));
+}
 
 ShadeCounts shadeTileInDouble(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film) {
   const TileRect& rect = vis.rect;
@@ -52,7 +83,7 @@ ShadeCounts shadeTileInDouble(const ShadeContext& ctx, const TriangleBins& bins,
       const uint32_t* tri = &mesh.indices[3 * size_t(t.primitive)];
       const DMat4 renderFromObject = view.renderFromWorld * inst.worldFromObject;
       const DMat3 normalFromObject = glm::transpose(glm::inverse(DMat3(renderFromObject)));
-      const DVec3 b = originalBarycentricsDouble(bins, id, px, py);
+      const DVec3 b = originalBarycentricsDouble(ctx, bins, id, px, py);
       DVec3 p(0.0), n(0.0);
       DVec3 pr[3];
       for (int k = 0; k < 3; ++k) {
@@ -88,24 +119,23 @@ namespace {
 // usually share it, so it is built once per run of equal ids.
 struct TriangleShading {
   uint32_t id = kNoTriangle;
-  // Screen-space barycentric planes λ_i = a_i·x + b_i·y + c_i, in pixel units relative to the
-  // tile origin so that float keeps full precision; premultiplied by 1/w_i. Render-space
-  // attributes of the setup triangle's three vertices (clipped vertices are interpolated from
-  // the original triangle); the unit geometric normal of the front side (counter-clockwise).
+  // Screen-space barycentric planes q_k = a_k·x + b_k·y + c_k of the original triangle's corners
+  // (from its unsnapped vertices, interpolationPlanes), in pixel units relative to the tile
+  // origin so that float keeps full precision; λ_k = q_k / Σ q. Render-space attributes of the
+  // three corners; the unit geometric normal of the front side (counter-clockwise).
   BatchTriangle geo;
   const Material* material;
   bool batched;  // shaded through a ShadeBatch (plain Blinn-Phong, shade_batch.h)
   uint32_t instance, primitive;
-  Vec3 bary[3];  // the setup vertices' barycentrics in the original triangle
-  // Textured materials only (UVs and object positions are in `geo`): per setup vertex tangent;
+  // Textured materials only (UVs and object positions are in `geo`): per corner tangent;
   // the triangle's UV frame.
   bool textured;
   Vec4 tangent[3];
   bool hasTangents;
   SurfaceFrame frame;
-  bool hasColors;  // the mesh's vertex colours, per setup vertex
+  bool hasColors;  // the mesh's vertex colours, per corner
   Vec4 color[3];
-  bool hasUv1;  // TEXCOORD_1 for a material that reads it: per setup vertex, and Σ a_i uv1_i, Σ b_i uv1_i
+  bool hasUv1;  // TEXCOORD_1 for a material that reads it: per corner, and Σ a_i uv1_i, Σ b_i uv1_i
   Vec2 uv1[3], uv1A, uv1B;
 };
 
@@ -124,69 +154,36 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
   ts.instance = ctx.drawInstance[t.draw];
   ts.primitive = t.primitive;
   ts.geo.backFacing = t.backFacing;
-  // Edge opposite vertex i runs from vertex j to k; its edge function is affine in the sample
-  // position. Normalised by twice the area so that the three sum to one.
-  double area2 = double(int64_t(t.x[1]) - t.x[0]) * double(int64_t(t.y[2]) - t.y[0]) - double(int64_t(t.x[2]) - t.x[0]) * double(int64_t(t.y[1]) - t.y[0]);
-  const double ox = double(sampleCoord(rect.x0)), oy = double(sampleCoord(rect.y0));
-  for (int i = 0; i < 3; ++i) {
-    int j = (i + 1) % 3, k = (i + 2) % 3;
-    double dx = double(t.x[k]) - t.x[j], dy = double(t.y[k]) - t.y[j];
-    // E(sx, sy) = dx·(sy − y_j) − dy·(sx − x_j), one pixel = kSubpixelOne sample units.
-    double scale = t.invW[i] / area2;
-    ts.geo.a[i] = static_cast<float>(-dy * kSubpixelOne * scale);
-    ts.geo.b[i] = static_cast<float>(dx * kSubpixelOne * scale);
-    ts.geo.c[i] = static_cast<float>((dx * (oy - t.y[j]) - dy * (ox - t.x[j])) * scale);
+  // Planes and attributes are the original triangle's, corner by corner (clipped or not).
+  const BarycentricPlanes planes = interpolationPlanes(ctx, bins, id, rect.x0, rect.y0);
+  for (int k = 0; k < 3; ++k) {
+    ts.geo.a[k] = static_cast<float>(planes.a[k]);
+    ts.geo.b[k] = static_cast<float>(planes.b[k]);
+    ts.geo.c[k] = static_cast<float>(planes.c[k]);
   }
-  Vec3 pw[3], nw[3];
-  for (int v = 0; v < 3; ++v) {
-    pw[v] = Vec3(d.renderFromObject * Vec4(mesh.positions[tri[v]], 1.0f));
-    nw[v] = d.normalFromObject * mesh.normals[tri[v]];
-  }
-  // Barycentrics of the setup vertices in the original triangle (the corners, or clip points).
-  Vec3 bary[3];
-  for (int i = 0; i < 3; ++i) {
-    if (t.clip == kNotClipped) {  // a corner: its attributes as they are (no 0·x terms to add)
-      // Built whole: writing one component of a just-stored vector stalls its reload (no store
-      // forwarding); perf showed that stall when triangles cover about a pixel.
-      const int c = t.corner[i];
-      bary[i] = Vec3(c == 0 ? 1.0f : 0.0f, c == 1 ? 1.0f : 0.0f, c == 2 ? 1.0f : 0.0f);
-      ts.geo.position[i] = pw[t.corner[i]];
-      ts.geo.normal[i] = nw[t.corner[i]];
-    } else {
-      bary[i] = bins.clipRecord(id, t.clip).bary[i];
-      const Vec3& bo = bary[i];
-      ts.geo.position[i] = bo.x * pw[0] + bo.y * pw[1] + bo.z * pw[2];
-      ts.geo.normal[i] = bo.x * nw[0] + bo.y * nw[1] + bo.z * nw[2];
-    }
-    ts.bary[i] = bary[i];
+  Vec3 pw[3];
+  for (int k = 0; k < 3; ++k) {
+    pw[k] = Vec3(d.renderFromObject * Vec4(mesh.positions[tri[k]], 1.0f));
+    ts.geo.position[k] = pw[k];
+    ts.geo.normal[k] = d.normalFromObject * mesh.normals[tri[k]];
   }
   if (ts.textured) {
     const bool hasUv = !mesh.uvs.empty();
     ts.hasTangents = !mesh.tangents.empty();
-    Vec2 uvo[3] = {Vec2(0.0f), Vec2(0.0f), Vec2(0.0f)};
-    for (int v = 0; v < 3; ++v)
-      if (hasUv) uvo[v] = mesh.uvs[tri[v]];
-    for (int i = 0; i < 3; ++i) {
-      const Vec3& bo = bary[i];
-      ts.geo.uv[i] = bo.x * uvo[0] + bo.y * uvo[1] + bo.z * uvo[2];
-      ts.geo.objectPosition[i] = bo.x * mesh.positions[tri[0]] + bo.y * mesh.positions[tri[1]] + bo.z * mesh.positions[tri[2]];
-      if (ts.hasTangents) ts.tangent[i] = bo.x * mesh.tangents[tri[0]] + bo.y * mesh.tangents[tri[1]] + bo.z * mesh.tangents[tri[2]];
+    for (int k = 0; k < 3; ++k) {
+      ts.geo.uv[k] = hasUv ? mesh.uvs[tri[k]] : Vec2(0.0f);
+      ts.geo.objectPosition[k] = mesh.positions[tri[k]];
+      if (ts.hasTangents) ts.tangent[k] = mesh.tangents[tri[k]];
     }
     ts.hasUv1 = !mesh.lightmapUvs.empty() && d.material->readsUv1();
     if (ts.hasUv1) {
-      for (int i = 0; i < 3; ++i) {
-        const Vec3& bo = bary[i];
-        ts.uv1[i] = bo.x * mesh.lightmapUvs[tri[0]] + bo.y * mesh.lightmapUvs[tri[1]] + bo.z * mesh.lightmapUvs[tri[2]];
-      }
+      for (int k = 0; k < 3; ++k) ts.uv1[k] = mesh.lightmapUvs[tri[k]];
       ts.uv1A = ts.geo.a[0] * ts.uv1[0] + ts.geo.a[1] * ts.uv1[1] + ts.geo.a[2] * ts.uv1[2];
       ts.uv1B = ts.geo.b[0] * ts.uv1[0] + ts.geo.b[1] * ts.uv1[1] + ts.geo.b[2] * ts.uv1[2];
     }
     if (ts.hasColors)
-      for (int i = 0; i < 3; ++i) {
-        const Vec3& bo = bary[i];
-        ts.color[i] = bo.x * mesh.colors[tri[0]] + bo.y * mesh.colors[tri[1]] + bo.z * mesh.colors[tri[2]];
-      }
-    triangleUvFrame(pw, uvo, ts.frame.dpdu, ts.frame.dpdv);
+      for (int k = 0; k < 3; ++k) ts.color[k] = mesh.colors[tri[k]];
+    triangleUvFrame(pw, ts.geo.uv, ts.frame.dpdu, ts.frame.dpdv);
     ts.geo.sumA = ts.geo.a[0] + ts.geo.a[1] + ts.geo.a[2];
     ts.geo.sumB = ts.geo.b[0] + ts.geo.b[1] + ts.geo.b[2];
     ts.geo.uvA = ts.geo.a[0] * ts.geo.uv[0] + ts.geo.a[1] * ts.geo.uv[1] + ts.geo.a[2] * ts.geo.uv[2];
@@ -260,7 +257,7 @@ void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film) {
   sample.backFace = ts.geo.backFacing;
   sample.instance = ts.instance;
   sample.primitive = ts.primitive;
-  sample.bary = q0 * ts.bary[0] + q1 * ts.bary[1] + q2 * ts.bary[2];
+  sample.bary = Vec3(q0, q1, q2);  // the planes are the original corners'
   if (screenLit) {
     sample.screenLit = screenLit + tilePixel;
     sample.screenStride = TileTarget::kPixels;

@@ -5,6 +5,7 @@
 #pragma once
 #include "film/film.h"
 #include "plan/render_plan.h"
+#include "raster/barycentric_planes.h"
 #include "raster/rasterizer.h"
 #include "shading/surface_shader.h"
 
@@ -24,7 +25,7 @@ void writeShadedPixel(const ShadeContext& ctx, const SurfaceSample& s, size_t pi
 // screen-space shadow results (slot-major, TileTarget::kPixels per slot), null without any.
 ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film, const uint8_t* screenLit = nullptr);
 // The precision reference (R5): the same pixels — the same visibility buffer — reconstructed and
-// shaded in double: barycentrics from the integer edge functions, vertices and normals transformed
+// shaded in double: barycentrics from the unsnapped vertices in double, vertices and normals transformed
 // by the scene's double transforms, Blinn-Phong and fog evaluated with T = double, rounded to
 // float once when written. Untextured terms, every light visible: shadows are binary decisions,
 // not arithmetic, so a comparison renders the float side without shadows too.
@@ -33,9 +34,13 @@ ShadeCounts shadeTileInDouble(const ShadeContext& ctx, const TriangleBins& bins,
 // Writes the background into a tile no triangle touches.
 void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film);
 
-// Perspective-correct barycentrics of the original triangle at pixel (px, py), from the exact
-// integer edge functions (the reference the shading loop's per-triangle planes are tested against).
-Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, int px, int py);
-DVec3 originalBarycentricsDouble(const TriangleBins& bins, uint32_t id, int px, int py);
+// The interpolation planes of visible triangle `id` relative to pixel (originX, originY): the
+// original triangle's perspective-correct barycentrics from its unsnapped clip-space vertices in
+// double (raster/barycentric_planes.h), or from the snapped setup triangle where those are degenerate.
+BarycentricPlanes interpolationPlanes(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, int originX, int originY);
+// Those barycentrics at pixel (px, py), evaluated in double (the shading loop's float planes are
+// tested against them; the precision reference shades with them).
+Vec3 originalBarycentrics(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, int px, int py);
+DVec3 originalBarycentricsDouble(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, int px, int py);
 
 }  // namespace glint

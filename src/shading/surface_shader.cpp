@@ -14,7 +14,9 @@ ShadeContext prepareShading(const Scene& scene, const RenderPlan& plan, const Ra
   for (const Instance& inst : scene.instances) {
     const Material& m = scene.materials[inst.material];
     Mat4 renderFromObject = plan.view.renderFrom(inst.worldFromObject);
-    ctx.instances.push_back({scene.meshes[inst.mesh].get(), &m, renderFromObject, normalMatrix(renderFromObject), mirrors(renderFromObject)});
+    const DMat4 clipFromObject = DMat4(plan.view.clipFromRender) * (plan.view.renderFromWorld * inst.worldFromObject);
+    ctx.instances.push_back(
+        {scene.meshes[inst.mesh].get(), &m, renderFromObject, normalMatrix(renderFromObject), mirrors(renderFromObject), clipFromObject});
   }
   for (size_t i = 0; i < scene.materials.size(); ++i) ctx.tracedReflection.push_back(tracer && plan.tracedReflection[i]);
   for (const DrawItem& d : plan.draws) ctx.drawInstance.push_back(d.instance);

@@ -21,6 +21,9 @@ struct InstanceShading {
   Mat4 renderFromObject;
   Mat3 normalFromObject;
   bool mirrored;  // the transform reverses winding
+  // The view's projection after the double transform, for the interpolation planes
+  // (raster/barycentric_planes.h): what a pixel's point is, from the unsnapped vertices.
+  DMat4 clipFromObject;
 };
 
 struct ShadeContext {

@@ -1,6 +1,7 @@
 // Rasterizer coverage: every pixel centre a mesh covers is written exactly once (top-left
 // rule, fixed-point snapping), for shared-edge grids, sliver fans, sub-pixel triangles, huge
 // triangles and triangles crossing the near plane.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <bit>
@@ -337,8 +338,9 @@ TEST(Raster, VertexStageMatchesOneVertexFormulas) {
   }
 }
 
-// The shade pass interpolates with per-triangle float planes; they must agree with the exact
-// integer edge-function barycentrics (originalBarycentrics) everywhere, including clipped
+// The shade pass interpolates with the original triangle's barycentrics from its unsnapped
+// vertices (interpolationPlanes): the point they give must project back onto the pixel centre —
+// to float rounding, not to the 1/512 pixel of the snapped vertices — everywhere, including
 // triangles crossing the near plane.
 TEST(Raster, ShadingBarycentricsMatchExactReference) {
   Scene scene;
@@ -363,6 +365,7 @@ TEST(Raster, ShadingBarycentricsMatchExactReference) {
   TriangleBins bins = setupAndBin(plan.draws, plan.visibilityState, plan.viewport, c);
   ASSERT_EQ(plan.draws.size(), 1u);
   ASSERT_GT(c.clipped.load(), 0u) << "in " << c.trianglesIn.load() << " frustum-culled " << c.frustumCulled.load() << " setup " << c.setup.load();
+  const ShadeContext ctx = prepareShading(scene, plan, nullptr);
   double worst = 0.0;
   size_t checked = 0;
   for (int tile = 0; tile < bins.grid.count(); ++tile) {
@@ -371,21 +374,29 @@ TEST(Raster, ShadingBarycentricsMatchExactReference) {
       for (uint32_t local : bins.chunks[ch].bin(tile)) {
         uint32_t id = (ch << kChunkShift) | local;
         rasterizeTriangle(bins.triangle(id), rect, [&](int x, int y, float) {
-          Vec3 b = originalBarycentrics(bins, id, x, y);
-          EXPECT_NEAR(b.x + b.y + b.z, 1.0f, 1e-5f);
-          for (int k = 0; k < 3; ++k) EXPECT_GE(b[k], -1e-5f);
-          // World position from b, projected back, lands on the pixel centre.
+          const DVec3 b = originalBarycentricsDouble(ctx, bins, id, x, y);
+          EXPECT_NEAR(b.x + b.y + b.z, 1.0, 1e-12);
+          for (int k = 0; k < 3; ++k) EXPECT_GE(b[k], 0.0);
+          // World position from b, projected back in double, lands on the pixel centre. Pixels
+          // the snapped edge owns may lie up to 1/512 pixel outside the unsnapped triangle
+          // (clamped to its edge there): only interior pixels are held to the tight bound.
           const uint32_t* tri = &m.indices[3 * bins.triangle(id).primitive];
-          Vec3 p = b.x * m.positions[tri[0]] + b.y * m.positions[tri[1]] + b.z * m.positions[tri[2]];
-          Vec4 clip = plan.view.clipFromRender * Vec4(Vec3(plan.view.renderFromWorld * DVec4(DVec3(p), 1.0)), 1.0f);
+          const DVec3 p = b.x * DVec3(m.positions[tri[0]]) + b.y * DVec3(m.positions[tri[1]]) + b.z * DVec3(m.positions[tri[2]]);
+          const DVec4 clip = DMat4(plan.view.clipFromRender) * (plan.view.renderFromWorld * DVec4(p, 1.0));
           double sx = (clip.x / clip.w * 0.5 + 0.5) * scene.film.width, sy = (0.5 - clip.y / clip.w * 0.5) * scene.film.height;
-          worst = std::max({worst, std::abs(sx - (x + 0.5)), std::abs(sy - (y + 0.5))});
+          const double err = std::max(std::abs(sx - (x + 0.5)), std::abs(sy - (y + 0.5)));
+          if (std::min({b.x, b.y, b.z}) > 1e-3) worst = std::max(worst, err);
+          else EXPECT_LT(err, 1.0 / 256.0);
           ++checked;
         });
       }
   }
   EXPECT_GT(checked, 5000u);
-  EXPECT_LT(worst, 0.01) << "perspective-correct barycentrics must reproject onto the pixel centre (pixels)";
+  // Snapped vertices reproject up to 1/512 pixel off (measured 2.0e-3 before R12); unsnapped,
+  // the double evaluation is exact to rounding (measured below 1e-9).
+  EXPECT_LT(worst, 1e-7) << "perspective-correct barycentrics must reproject onto the pixel centre (pixels)";
+  RecordProperty("worst_reprojection_px", fmt::format("{:.3g}", worst));
+  std::cout << "worst interior reprojection " << worst << " px over " << checked << " pixels\n";
 }
 
 // The vertex stage's rounding equals std::llround: halfway cases away from zero, both signs,
