@@ -18,10 +18,6 @@ constexpr const char* kReportPage =
 #include "report_page.inc"
     ;
 
-nlohmann::ordered_json timingJson(const TimingSummary& t) {
-  return {{"min", t.min}, {"median", t.median}, {"q1", t.q1}, {"q3", t.q3}, {"ci_low", t.ciLow}, {"ci_high", t.ciHigh}, {"samples", t.samples}};
-}
-
 nlohmann::ordered_json errorsJson(const ImageErrors& e) {
   return {{"rmse", e.rmse}, {"psnr_db", e.psnr}, {"relmse", e.relMse}, {"max_abs", e.maxAbs}, {"mean_abs", e.meanAbs},
           {"percent_above", e.percentAbove}, {"flip", e.flip}, {"flip_p99", e.flipP99}, {"ssim", e.ssim}};

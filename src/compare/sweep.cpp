@@ -242,10 +242,6 @@ std::string csvField(const std::string& f) {
   return q + "\"";
 }
 
-nlohmann::ordered_json timingJson(const TimingSummary& t) {
-  return {{"min", t.min}, {"median", t.median}, {"q1", t.q1}, {"q3", t.q3}, {"median_ci95", {t.ciLow, t.ciHigh}}, {"each", t.samples}};
-}
-
 // results.csv, results.json and report.html in the output folder.
 void writeSweepResults(const SweepOptions& opt, const SweepResult& res) {
   std::string csv =

@@ -64,4 +64,8 @@ MachineInfo machineInfo() {
   return m;
 }
 
+nlohmann::ordered_json timingJson(const TimingSummary& t) {
+  return {{"min", t.min}, {"median", t.median}, {"q1", t.q1}, {"q3", t.q3}, {"median_ci95", {t.ciLow, t.ciHigh}}, {"each", t.samples}};
+}
+
 }  // namespace glint

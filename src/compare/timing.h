@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 namespace glint {
 
 struct TimingSummary {
@@ -19,6 +21,10 @@ struct TimingSummary {
 // by `seed` (deterministic: the same times give the same interval), their medians' 2.5th and
 // 97.5th percentiles. One sample: every statistic is that sample.
 TimingSummary summarizeTimes(std::vector<double> samples, uint64_t seed);
+
+// The summary as results.json and report.html both hold it: min, median, q1, q3, median_ci95
+// [low, high] and each repeat ("each", in measured order).
+nlohmann::ordered_json timingJson(const TimingSummary& t);
 
 // The order of round `round` over `n` renders: a permutation shuffled by a generator seeded from
 // (seed, round).
