@@ -42,6 +42,7 @@ add_library(glint_core STATIC
   shading/material_eval.cpp
   shading/surface_shader.cpp
   shading/shade_pass.cpp
+  shading/surface_aovs.cpp
   shading/shade_batch.cpp
   trace/ray_tracer.cpp
   technique/registry.cpp

@@ -80,6 +80,17 @@ void writeRenderOutputs(const RenderCommand& c, const Scene& scene, const Render
   meta.floats.emplace_back("glint:renderSeconds", static_cast<float>(renderSeconds));
   meta.strings.emplace_back("glint:techniques", result.stats.techniques);
   if (!crop.whole()) meta.strings.emplace_back("glint:crop", fmt::format("{},{},{},{}", crop.x0, crop.x1, crop.y0, crop.y1));
+  // What the id AOVs' values name: id − 1 indexes these JSON arrays of names.
+  if (scene.film.instanceIdAov) {
+    nlohmann::json names = nlohmann::json::array();
+    for (const Instance& i : scene.instances) names.push_back(i.name);
+    meta.strings.emplace_back("glint:instances", names.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+  }
+  if (scene.film.materialIdAov) {
+    nlohmann::json names = nlohmann::json::array();
+    for (const Material& m : scene.materials) names.push_back(m.name);
+    meta.strings.emplace_back("glint:materials", names.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
+  }
   allocating("writing " + c.output, [&] { writeRenderImage(result.film, scene.film, c.output, meta, crop); });
   if (!c.preview.empty()) allocating("writing " + c.preview, [&] { writePreviewPng(result.film, c.preview, crop); });
 }

@@ -1,10 +1,13 @@
 #include "film/exr_writer.h"
 
+#include <Imath/half.h>
 #include <OpenImageIO/imageio.h>
 #include <tbb/parallel_for.h>
 #include <unistd.h>
 
 #include <algorithm>
+#include <bit>
+#include <cstring>
 #include <filesystem>
 #include <functional>
 
@@ -21,6 +24,25 @@ constexpr int kStripRows = 256;
 // OpenImageIO writes through the output file's I/O proxy, so the bytes go to the exclusively
 // created temporary and every write is checked. A writer without proxy support (a few rare
 // formats) writes by name to /proc/self/fd/N, which reopens that same temporary.
+// A row of mixed channel types (half or float colours beside uint32 ids): `row` holds one float
+// per channel, the uint32 channels' bits stored as they are (std::bit_cast), packed into `out`
+// in each channel's own type. Half conversion is Imath's, as OpenImageIO's own.
+static void packMixedRow(const OIIO::ImageSpec& spec, const float* row, unsigned char* out) {
+  const int nch = spec.nchannels;
+  for (int x = 0; x < spec.width; ++x)
+    for (int c = 0; c < nch; ++c) {
+      const float v = row[size_t(x) * nch + c];
+      const OIIO::TypeDesc t = spec.channelformats[size_t(c)];
+      if (t == OIIO::TypeDesc::HALF) {
+        const uint16_t bits = Imath::half(v).bits();
+        std::memcpy(out, &bits, 2);
+      } else {  // FLOAT, or UINT32 whose bits the float carries
+        std::memcpy(out, &v, 4);
+      }
+      out += t.size();
+    }
+}
+
 static void writeImage(OutputFile& file, const OIIO::ImageSpec& spec, const std::function<void(int y, float* row)>& convert) {
   const std::string& path = file.target();
   auto out = OIIO::ImageOutput::create(path);
@@ -34,18 +56,21 @@ static void writeImage(OutputFile& file, const OIIO::ImageSpec& spec, const std:
   std::vector<float> strip(rowFloats * stripRows);
   // Files of another pixel type (half EXR, 8-bit PNG) get their rows converted here, in parallel,
   // by the routine OpenImageIO would call on one thread inside write_scanlines: the same bits.
-  const bool native = spec.format != OIIO::TypeDesc::FLOAT;
-  const size_t rowBytes = rowFloats * spec.format.size();
+  const bool mixed = !spec.channelformats.empty();
+  const bool native = mixed || spec.format != OIIO::TypeDesc::FLOAT;
+  const size_t rowBytes = mixed ? spec.scanline_bytes(true) : rowFloats * spec.format.size();
   std::vector<unsigned char> nativeStrip(native ? rowBytes * stripRows : 0);
+  const OIIO::TypeDesc nativeType = mixed ? OIIO::TypeDesc::UNKNOWN : spec.format;  // UNKNOWN: each channel in its own format
   for (int y0 = 0; y0 < spec.height; y0 += kStripRows) {
     const int y1 = std::min(spec.height, y0 + kStripRows);
     tbb::parallel_for(y0, y1, [&](int y) {
       float* row = &strip[(y - y0) * rowFloats];
       convert(y, row);
-      if (native) OIIO::convert_pixel_values(OIIO::TypeDesc::FLOAT, row, spec.format, &nativeStrip[(y - y0) * rowBytes], int(rowFloats));
+      if (mixed) packMixedRow(spec, row, &nativeStrip[(y - y0) * rowBytes]);
+      else if (native) OIIO::convert_pixel_values(OIIO::TypeDesc::FLOAT, row, spec.format, &nativeStrip[(y - y0) * rowBytes], int(rowFloats));
     });
     // Scanline numbers are in the data window's coordinates (an EXR crop starts at spec.y).
-    const bool ok = native ? out->write_scanlines(spec.y + y0, spec.y + y1, 0, spec.format, nativeStrip.data())
+    const bool ok = native ? out->write_scanlines(spec.y + y0, spec.y + y1, 0, nativeType, nativeStrip.data())
                            : out->write_scanlines(spec.y + y0, spec.y + y1, 0, OIIO::TypeDesc::FLOAT, strip.data());
     if (!ok) throw RenderError("cannot write " + path + ": " + why());
   }
@@ -90,12 +115,22 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
   const int zChannel = static_cast<int>(names.size());
   if (!film.depth.empty()) names.push_back("Z");
   if (!film.normal.empty()) names.insert(names.end(), {"N.X", "N.Y", "N.Z"});
+  if (!film.position.empty()) names.insert(names.end(), {"P.X", "P.Y", "P.Z"});
+  if (!film.uv.empty()) names.insert(names.end(), {"UV.U", "UV.V"});
+  if (!film.albedo.empty()) names.insert(names.end(), {"albedo.R", "albedo.G", "albedo.B"});
+  const int floatChannels = static_cast<int>(names.size());  // the ids follow, as uint32
+  if (!film.instanceId.empty()) names.push_back("id.instance");
+  if (!film.materialId.empty()) names.push_back("id.material");
   const int nch = static_cast<int>(names.size());
   const bool half = type == PixelType::Half;
   const float limit = half ? 65504.0f : std::numeric_limits<float>::max();
   const PixelWindow w = crop.within(film.width, film.height);
   OIIO::ImageSpec spec = windowSpec(film, crop, nch, half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT, true);
   spec.channelnames = names;
+  if (nch > floatChannels) {
+    spec.channelformats.assign(size_t(floatChannels), spec.format);
+    spec.channelformats.resize(size_t(nch), OIIO::TypeDesc::UINT32);
+  }
   spec.alpha_channel = film.alpha.empty() ? -1 : 3;
   spec.z_channel = film.depth.empty() ? -1 : zChannel;
   spec.attribute("compression", compressionName(compression));
@@ -112,7 +147,15 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
       if (!film.depth.empty()) o[k++] = film.depth[i];
       if (!film.normal.empty())
         for (int c = 0; c < 3; ++c) o[k++] = film.normal[i][c];
-      for (int c = 0; c < nch; ++c) o[c] = std::isfinite(o[c]) ? std::clamp(o[c], -limit, limit) : 0.0f;
+      if (!film.position.empty())
+        for (int c = 0; c < 3; ++c) o[k++] = film.position[i][c];
+      if (!film.uv.empty())
+        for (int c = 0; c < 2; ++c) o[k++] = film.uv[i][c];
+      if (!film.albedo.empty())
+        for (int c = 0; c < 3; ++c) o[k++] = film.albedo[i][c];
+      for (int c = 0; c < floatChannels; ++c) o[c] = std::isfinite(o[c]) ? std::clamp(o[c], -limit, limit) : 0.0f;
+      if (!film.instanceId.empty()) o[k++] = std::bit_cast<float>(film.instanceId[i]);  // bits, not values (packMixedRow)
+      if (!film.materialId.empty()) o[k++] = std::bit_cast<float>(film.materialId[i]);
     }
   };
   writeImageFile(path, spec, convert);

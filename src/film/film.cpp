@@ -1,5 +1,7 @@
 #include "film/film.h"
 
+#include <algorithm>
+
 namespace glint {
 Film::Film(const FilmSettings& s) : width(s.width), height(s.height) {
   size_t n = static_cast<size_t>(width) * height;
@@ -7,5 +9,27 @@ Film::Film(const FilmSettings& s) : width(s.width), height(s.height) {
   if (s.depthAov) depth.resize(n);
   if (s.normalAov) normal.resize(n);
   if (s.alpha) alpha.resize(n);
+  if (s.positionAov) position.resize(n);
+  if (s.uvAov) uv.resize(n);
+  if (s.albedoAov) albedo.resize(n);
+  if (s.instanceIdAov) instanceId.resize(n);
+  if (s.materialIdAov) materialId.resize(n);
+}
+
+bool Film::matches(const FilmSettings& s) const {
+  const size_t n = static_cast<size_t>(s.width) * s.height;
+  auto sized = [n](size_t have, bool on) { return have == (on ? n : 0); };
+  return width == s.width && height == s.height && sized(depth.size(), s.depthAov) && sized(normal.size(), s.normalAov) &&
+         sized(alpha.size(), s.alpha) && sized(position.size(), s.positionAov) && sized(uv.size(), s.uvAov) && sized(albedo.size(), s.albedoAov) &&
+         sized(instanceId.size(), s.instanceIdAov) && sized(materialId.size(), s.materialIdAov);
+}
+
+void Film::clearSurfaceAovs(size_t first, size_t count) {
+  const auto at = [first](auto& v) { return v.begin() + ptrdiff_t(first); };
+  if (!position.empty()) std::fill_n(at(position), count, Vec3(0.0f));
+  if (!uv.empty()) std::fill_n(at(uv), count, Vec2(0.0f));
+  if (!albedo.empty()) std::fill_n(at(albedo), count, Rgb(0.0f));
+  if (!instanceId.empty()) std::fill_n(at(instanceId), count, 0u);
+  if (!materialId.empty()) std::fill_n(at(materialId), count, 0u);
 }
 }  // namespace glint

@@ -8,6 +8,14 @@
 
 namespace glint {
 
+// What the surface AOVs record of a visible point (shading/surface_aovs computes them).
+struct SurfaceAovs {
+  Vec3 position{0.0f};  // world space
+  Vec2 uv{0.0f};
+  Rgb albedo{0.0f};
+  uint32_t instanceId = 0, materialId = 0;  // 1 + index; 0: no surface
+};
+
 struct Film {
   int width = 0, height = 0;
   // Every pixel is written by the shade pass (background included); storage starts uninitialised.
@@ -15,11 +23,28 @@ struct Film {
   FrameVector<float> depth;    // empty unless the depth AOV is on
   FrameVector<Vec3> normal;    // empty unless the normal AOV is on
   FrameVector<float> alpha;    // coverage; empty when film.alpha is off
+  // The surface AOVs, each empty unless asked for.
+  FrameVector<Vec3> position;
+  FrameVector<Vec2> uv;
+  FrameVector<Rgb> albedo;
+  FrameVector<uint32_t> instanceId, materialId;
   uint64_t nonFiniteRepaired = 0;  // pixels whose shading produced NaN/Inf, written as 0
 
   Film() = default;
   Film(const FilmSettings& s);
   size_t index(int x, int y) const { return static_cast<size_t>(y) * width + x; }
+  // Whether this film has the size and channels `s` asks for (a reused film is reallocated if not).
+  bool matches(const FilmSettings& s) const;
+  bool hasSurfaceAovs() const { return !position.empty() || !uv.empty() || !albedo.empty() || !instanceId.empty() || !materialId.empty(); }
+  void writeSurfaceAovs(size_t i, const SurfaceAovs& a) {
+    if (!position.empty()) position[i] = a.position;
+    if (!uv.empty()) uv[i] = a.uv;
+    if (!albedo.empty()) albedo[i] = a.albedo;
+    if (!instanceId.empty()) instanceId[i] = a.instanceId;
+    if (!materialId.empty()) materialId[i] = a.materialId;
+  }
+  // Pixels [first, first + count) see no surface.
+  void clearSurfaceAovs(size_t first, size_t count);
 };
 
 }  // namespace glint

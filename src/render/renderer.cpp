@@ -16,6 +16,7 @@
 #include "raster/triangle_setup.h"
 #include "shading/shade_batch.h"
 #include "shading/shade_pass.h"
+#include "shading/surface_aovs.h"
 #include "render/tracer_cache.h"
 #include "technique/frame.h"
 #include "technique/primary_pass.h"
@@ -49,8 +50,38 @@ RenderResult renderScene(const Scene& scene, const RenderOptions& options) {
 }
 
 namespace {
+// The surface AOVs of one output pixel from its factor×factor block: position, UV and albedo
+// averaged over the covered samples (a mean with the background's zeros would be no point of
+// any surface), the ids of the block's centre sample (ids do not average).
+SurfaceAovs downsampledSurfaceAovs(const Film& big, int factor, int x, int y) {
+  SurfaceAovs a;
+  int covered = 0;
+  for (int j = 0; j < factor; ++j)
+    for (int i = 0; i < factor; ++i) {
+      const size_t k = big.index(x * factor + i, y * factor + j);
+      const uint32_t id = !big.instanceId.empty() ? big.instanceId[k] : !big.materialId.empty() ? big.materialId[k] : 1;
+      const bool surface = big.alpha.empty() ? id != 0 : big.alpha[k] > 0.0f;
+      if (!surface) continue;
+      ++covered;
+      if (!big.position.empty()) a.position += big.position[k];
+      if (!big.uv.empty()) a.uv += big.uv[k];
+      if (!big.albedo.empty()) a.albedo += big.albedo[k];
+    }
+  if (covered > 0) {
+    const float inv = 1.0f / float(covered);
+    a.position *= inv;
+    a.uv *= inv;
+    a.albedo *= inv;
+  }
+  const size_t centre = big.index(x * factor + factor / 2, y * factor + factor / 2);
+  if (!big.instanceId.empty()) a.instanceId = big.instanceId[centre];
+  if (!big.materialId.empty()) a.materialId = big.materialId[centre];
+  return a;
+}
+
 // Box filter of factor×factor blocks: the supersampled reference's pixel is the mean of its
-// samples (every channel: depth, normal and alpha, the pixel's covered fraction, included).
+// samples (every channel: depth, normal and alpha, the pixel's covered fraction, included; the
+// surface AOVs as downsampledSurfaceAovs says).
 void downsampleInto(const Film& big, int factor, const FilmSettings& settings, const PixelWindow& crop, Film& film) {
   film = Film(settings);
   const float inv = 1.0f / float(factor * factor);
@@ -74,6 +105,7 @@ void downsampleInto(const Film& big, int factor, const FilmSettings& settings, c
       if (!film.depth.empty()) film.depth[o] = z * inv;
       if (!film.normal.empty()) film.normal[o] = n * inv;
       if (!film.alpha.empty()) film.alpha[o] = a * inv;
+      if (film.hasSurfaceAovs()) film.writeSurfaceAovs(o, downsampledSurfaceAovs(big, factor, x, y));
     }
   });
 }
@@ -168,6 +200,7 @@ void renderTiles(const RenderPlan& plan, const RenderOptions& options, const Sha
         for (const PreparedTechnique* t : tileSteps) n.tileStepFragments += t->tileStep(step);
         const uint8_t* litMasks = frame.screenSlots ? lit.data() : nullptr;
         c = options.doubleShading ? shadeTileInDouble(shading, bins, *vis, film) : shadeTile(shading, bins, *vis, film, litMasks);
+        if (film.hasSurfaceAovs()) writeSurfaceAovTile(shading, bins, *vis, film);
       }
       n.shaded += c.shaded;
       n.batched += c.batched;
@@ -225,10 +258,7 @@ void renderFrame(const Scene& scene, const RenderOptions& options, Film& film, R
   setupVisibility(scene, plan, options, bins, stats);
   if (!plan.rayTracedPrimary) stats.addPhase("setup+bin", sw.lap());
 
-  const size_t pixels = size_t(scene.film.width) * scene.film.height;
-  if (film.width != scene.film.width || film.height != scene.film.height || film.depth.size() != (scene.film.depthAov ? pixels : 0) ||
-      film.normal.size() != (scene.film.normalAov ? pixels : 0) || film.alpha.size() != (scene.film.alpha ? pixels : 0))
-    film = Film(scene.film);
+  if (!film.matches(scene.film)) film = Film(scene.film);
   ShadeContext shading = prepareShading(scene, plan, tracer.get());
   shading.batchedShading = options.batchedShading;
   stats.addPhase("allocate", sw.lap());

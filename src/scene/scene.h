@@ -41,6 +41,13 @@ struct FilmSettings {
   Rgb background{0.0f};
   bool depthAov = false;   // channel Z: eye-space depth along the view axis
   bool normalAov = false;  // channels N.X N.Y N.Z: world-space shading normal
+  // The surface AOVs (film.h, SurfaceAovs): what the visible point is, from its triangle and
+  // barycentrics, whichever technique shaded it.
+  bool positionAov = false;    // P.X P.Y P.Z: world-space position
+  bool uvAov = false;          // UV.U UV.V: the mesh's TEXCOORD_0 (0 without one)
+  bool albedoAov = false;      // albedo.R .G .B: the diffuse colour after textures and vertex colours
+  bool instanceIdAov = false;  // id.instance (uint32): 1 + Scene::instances index, 0 on the background
+  bool materialIdAov = false;  // id.material (uint32): 1 + the material's index, 0 on the background
   bool alpha = true;       // channel A: coverage (1 where a surface is seen, 0 on the background)
   ExrCompression compression = ExrCompression::Zip;
 };

@@ -191,8 +191,10 @@ class SceneParser {
     f.compression = compression == "piz" ? ExrCompression::Piz : compression == "dwaa" ? ExrCompression::Dwaa : compression == "none" ? ExrCompression::None : ExrCompression::Zip;
     if (auto a = r.get("aovs")) {
       for (size_t i = 0; i < a->size(); ++i) {
-        std::string s = (*a)[i].choice({"depth", "normal"});
-        (s == "depth" ? f.depthAov : f.normalAov) = true;
+        const std::string s = (*a)[i].choice({"depth", "normal", "position", "uv", "albedo", "instance_id", "material_id"});
+        bool& on = s == "depth" ? f.depthAov : s == "normal" ? f.normalAov : s == "position" ? f.positionAov : s == "uv" ? f.uvAov
+                 : s == "albedo" ? f.albedoAov : s == "instance_id" ? f.instanceIdAov : f.materialIdAov;
+        on = true;
       }
     }
     r.finish("film");

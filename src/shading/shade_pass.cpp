@@ -224,6 +224,7 @@ void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film) {
     if (!film.depth.empty()) std::fill_n(film.depth.begin() + ptrdiff_t(row), n, ctx.view->far);  // background: the far plane
     if (!film.normal.empty()) std::fill_n(film.normal.begin() + ptrdiff_t(row), n, Vec3(0.0f));
     if (!film.alpha.empty()) std::fill_n(film.alpha.begin() + ptrdiff_t(row), n, 0.0f);  // nothing covers it
+    film.clearSurfaceAovs(row, n);
   }
 }
 

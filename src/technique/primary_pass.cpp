@@ -1,5 +1,7 @@
 #include "technique/primary_pass.h"
 
+#include "shading/surface_aovs.h"
+
 namespace glint {
 
 namespace {
@@ -62,6 +64,7 @@ ShadeCounts tracePrimaryTile(const ShadeContext& ctx, const TileRect& rect, Film
         }
         if (s.material->textured()) s.texture.duv = primaryUvDerivatives(ctx, s, px, py, film.width, film.height);
         writeShadedPixel(ctx, s, i, film, counts);
+        if (film.hasSurfaceAovs()) film.writeSurfaceAovs(i, surfaceAovs(ctx, s.instance, s.primitive, DVec3(s.bary), s.texture.duv));
         shaded = true;
         break;
       }
@@ -70,6 +73,7 @@ ShadeCounts tracePrimaryTile(const ShadeContext& ctx, const TileRect& rect, Film
       if (!film.depth.empty()) film.depth[i] = view.far;
       if (!film.normal.empty()) film.normal[i] = Vec3(0.0f);
       if (!film.alpha.empty()) film.alpha[i] = 0.0f;
+      film.clearSurfaceAovs(i, 1);
     }
   return counts;
 }

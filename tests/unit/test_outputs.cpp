@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 
 #include <cstring>
+#include <fstream>
 #include <mutex>
 #include <filesystem>
 
@@ -157,7 +158,9 @@ TEST(Outputs, CropIsTheFullFramesPixels) {
   const std::string scene = sourcePath("scenes/compare-shadows.json");
   for (const std::vector<std::string>& defines :
        {std::vector<std::string>{"lights.key.shadow=\"stencil\""}, {"lights.key.shadow={\"technique\":\"shadowmap\",\"resolution\":512,\"pcf\":3}"},
-        {"render.primary=\"raytraced\""}, {"render.supersample=2"}, {"film.aovs=[\"depth\",\"normal\"]"}}) {
+        {"render.primary=\"raytraced\""}, {"render.supersample=2"}, {"film.aovs=[\"depth\",\"normal\"]"},
+        {"film.aovs=[\"position\",\"uv\",\"albedo\",\"instance_id\",\"material_id\"]"},
+        {"film.aovs=[\"position\",\"albedo\",\"instance_id\"]", "render.supersample=2"}}) {
     std::vector<std::string> all = {"film.width=128", "film.height=96", "film.pixel_type=\"float\""};
     all.insert(all.end(), defines.begin(), defines.end());
     ParseOptions po;
@@ -178,8 +181,13 @@ TEST(Outputs, CropIsTheFullFramesPixels) {
         const size_t i = full.index(x, y);
         ASSERT_EQ(std::memcmp(&full.color[i], &cropped.film.color[i], sizeof(Rgb)), 0) << defines[0] << " at " << x << "," << y;
         ASSERT_EQ(full.alpha[i], cropped.film.alpha[i]) << defines[0];
-        if (!full.depth.empty()) ASSERT_EQ(std::memcmp(&full.depth[i], &cropped.film.depth[i], sizeof(float)), 0) << defines[0];
-        if (!full.normal.empty()) ASSERT_EQ(std::memcmp(&full.normal[i], &cropped.film.normal[i], sizeof(Vec3)), 0) << defines[0];
+        if (!full.depth.empty()) { ASSERT_EQ(std::memcmp(&full.depth[i], &cropped.film.depth[i], sizeof(float)), 0) << defines[0]; }
+        if (!full.normal.empty()) { ASSERT_EQ(std::memcmp(&full.normal[i], &cropped.film.normal[i], sizeof(Vec3)), 0) << defines[0]; }
+        if (!full.position.empty()) { ASSERT_EQ(std::memcmp(&full.position[i], &cropped.film.position[i], sizeof(Vec3)), 0) << defines[0]; }
+        if (!full.uv.empty()) { ASSERT_EQ(std::memcmp(&full.uv[i], &cropped.film.uv[i], sizeof(Vec2)), 0) << defines[0]; }
+        if (!full.albedo.empty()) { ASSERT_EQ(std::memcmp(&full.albedo[i], &cropped.film.albedo[i], sizeof(Rgb)), 0) << defines[0]; }
+        if (!full.instanceId.empty()) { ASSERT_EQ(full.instanceId[i], cropped.film.instanceId[i]) << defines[0]; }
+        if (!full.materialId.empty()) { ASSERT_EQ(full.materialId[i], cropped.film.materialId[i]) << defines[0]; }
       }
     EXPECT_LT(shaded, renderScene(s).stats.fragmentsShaded) << defines[0] << ": the crop shaded as much as the frame";
   }
@@ -251,5 +259,119 @@ TEST(Outputs, ProgressReportsEveryPhase) {
       }
     EXPECT_EQ(top, 1.0) << phase;
     EXPECT_GT(reports, 2u) << phase << " reported no progress within it (" << reports << " reports)";
+  }
+}
+
+namespace {
+const char* kAovScene = R"({"glint": 1, "film": {"width": 160, "height": 120, "background": [0, 0, 0], "pixel_type": "float",
+    "aovs": ["depth", "position", "uv", "albedo", "instance_id", "material_id"]},
+  "textures": {"checker": {"type": "checker", "resolution": 64, "squares": 8, "colors": [[0.9, 0.9, 0.9], [0.05, 0.05, 0.05]]}},
+  "materials": {"red": {"diffuse": [0.8, 0.1, 0.1]}, "floor": {"diffuse": {"texture": "checker", "filter": "nearest"}}},
+  "objects": [{"name": "ball", "shape": {"type": "sphere", "tessellation": 256}, "material": "red"},
+              {"name": "floor", "shape": {"type": "plane", "size": 6}, "material": "floor", "transform": {"translate": [0, -1, 0]}}],
+  "lights": [{"type": "point", "position": [2, 3, 4]}]})";
+
+size_t materialIndex(const Scene& s, const std::string& name) {
+  for (size_t i = 0; i < s.materials.size(); ++i)
+    if (s.materials[i].name == name) return i;
+  return s.materials.size();
+}
+}  // namespace
+
+// The surface AOVs say what each pixel sees: ids 1 + the instance's and material's index (0 on
+// the background, where everything is 0), the world position on the unit sphere or on the floor
+// y = −1, the floor's UV in [0, 1], the albedo the material's diffuse colour — the checker's
+// texel at that UV on the floor. Ray-traced primaries record the same.
+TEST(Outputs, SurfaceAovsSayWhatThePixelSees) {
+  const Scene scene = sceneFromText(kAovScene);
+  const Film f = renderScene(scene).film;
+  const uint32_t red = uint32_t(materialIndex(scene, "red")) + 1, floor = uint32_t(materialIndex(scene, "floor")) + 1;
+  ASSERT_NE(red, floor);
+  size_t ball = 0, ground = 0, background = 0, checkerMatches = 0;
+  for (size_t i = 0; i < f.color.size(); ++i) {
+    if (f.alpha[i] == 0.0f) {
+      ++background;
+      EXPECT_EQ(f.instanceId[i], 0u);
+      EXPECT_EQ(f.materialId[i], 0u);
+      EXPECT_EQ(f.position[i], Vec3(0.0f));
+      EXPECT_EQ(f.albedo[i], Rgb(0.0f));
+      continue;
+    }
+    if (f.instanceId[i] == 1) {
+      ++ball;
+      EXPECT_EQ(f.materialId[i], red);
+      EXPECT_NEAR(glm::length(f.position[i]), 1.0f, 1e-3f) << i;  // the tessellation's chords: ≤ 1 − cos(π/256)
+      EXPECT_EQ(f.albedo[i], Rgb(0.8f, 0.1f, 0.1f));
+    } else {
+      ASSERT_EQ(f.instanceId[i], 2u) << i;
+      ++ground;
+      EXPECT_EQ(f.materialId[i], floor);
+      EXPECT_NEAR(f.position[i].y, -1.0f, 1e-6f);
+      EXPECT_TRUE(f.uv[i].x >= 0.0f && f.uv[i].x <= 1.0f && f.uv[i].y >= 0.0f && f.uv[i].y <= 1.0f) << f.uv[i].x << "," << f.uv[i].y;
+      // The checker's square at this UV (away from the squares' edges, where the mip level may mix).
+      const Vec2 cell = f.uv[i] * 8.0f;
+      const Vec2 frac = cell - glm::floor(cell);
+      if (std::min({frac.x, frac.y, 1.0f - frac.x, 1.0f - frac.y}) < 0.1f) continue;
+      const bool odd = (int(cell.x) + int(cell.y)) % 2 == 1;
+      const float expected = odd ? 0.05f : 0.9f;
+      checkerMatches += std::abs(f.albedo[i].x - expected) < 1e-3f;
+    }
+  }
+  EXPECT_GT(ball, 2000u);
+  EXPECT_GT(ground, 2000u);
+  EXPECT_GT(background, 500u);
+  EXPECT_GT(checkerMatches, ground / 2) << "the floor's albedo is the checker at its UV";
+
+  Scene traced = scene;
+  traced.render.rayTracedPrimary = true;
+  const Film t = renderScene(traced).film;
+  size_t same = 0, covered = 0;
+  for (size_t i = 0; i < f.color.size(); ++i) {
+    if (f.alpha[i] == 0.0f || t.alpha[i] == 0.0f) continue;
+    ++covered;
+    same += f.instanceId[i] == t.instanceId[i] && glm::length(f.position[i] - t.position[i]) < 1e-3f;
+  }
+  EXPECT_GT(double(same), 0.995 * double(covered));
+}
+
+// Supersampled: the ids are the centre sample's, positions average only covered samples (a
+// silhouette pixel's point stays on the sphere rather than being pulled towards 0).
+TEST(Outputs, SupersampledSurfaceAovsAverageCoveredSamples) {
+  const Scene scene = sceneFromText(kAovScene, {"render.supersample=3"});
+  const Film f = renderScene(scene).film;
+  size_t partial = 0;
+  for (size_t i = 0; i < f.color.size(); ++i) {
+    if (f.alpha[i] == 0.0f || f.alpha[i] == 1.0f) continue;
+    if (f.instanceId[i] != 1 || std::abs(f.position[i].y) > 0.5f) continue;  // the ball's sides, against the background
+    ++partial;
+    EXPECT_GT(glm::length(f.position[i]), 0.9f) << i;
+  }
+  EXPECT_GT(partial, 20u);
+}
+
+// In the EXR: the ids are uint32 channels holding the film's values, the names of what they
+// index are in glint:instances and glint:materials.
+TEST(Outputs, IdChannelsAreUnsignedIntegers) {
+  const std::string scenePath = outputPath("aov-ids.json"), exr = outputPath("aov-ids.exr");
+  { std::ofstream(scenePath) << kAovScene; }
+  ASSERT_EQ(runGlint("render " + scenePath + " -q -o " + exr), 0);
+  auto in = OIIO::ImageInput::open(exr);
+  ASSERT_TRUE(in);
+  const OIIO::ImageSpec& spec = in->spec();
+  ASSERT_EQ(spec.nchannels, 15);  // R G B A Z, P.X–Z, UV.U UV.V, albedo.R–B, the two ids
+  EXPECT_EQ(spec.channelnames[13], "id.instance");
+  EXPECT_EQ(spec.channelnames[14], "id.material");
+  EXPECT_EQ(spec.channelformat(13), OIIO::TypeDesc::UINT32);
+  EXPECT_EQ(spec.channelformat(0), OIIO::TypeDesc::FLOAT);
+  EXPECT_EQ(spec.get_string_attribute("glint:instances"), "[\"ball\",\"floor\"]");
+  std::vector<uint32_t> ids(size_t(spec.width) * spec.height * 2);
+  ASSERT_TRUE(in->read_image(0, 0, 13, 15, OIIO::TypeDesc::UINT32, ids.data()));
+  std::vector<float> pos(size_t(spec.width) * spec.height * 3);
+  ASSERT_TRUE(in->read_image(0, 0, 5, 8, OIIO::TypeDesc::FLOAT, pos.data()));
+  const Film f = renderScene(sceneFromText(kAovScene)).film;
+  for (size_t i = 0; i < f.instanceId.size(); ++i) {
+    ASSERT_EQ(ids[2 * i], f.instanceId[i]) << i;
+    ASSERT_EQ(ids[2 * i + 1], f.materialId[i]) << i;
+    ASSERT_EQ(pos[3 * i + 1], f.position[i].y) << i;
   }
 }
