@@ -235,8 +235,8 @@ int runDiff(const DiffCommand& c) {
   refuseOutputsOverInputs({{c.heatmap, "the heatmap (--heatmap)"}}, inputs);
   MemoryBudget budget(limitOf(c.maxMemory));
   bool srgb[2] = {false, false};
-  RgbImage ia = allocating("reading " + c.test, [&] { return readRgbImage(c.test, &budget, encoding, &srgb[0]); });
-  RgbImage ib = allocating("reading " + c.reference, [&] { return readRgbImage(c.reference, &budget, encoding, &srgb[1]); });
+  RgbImage ia = allocating("reading " + c.test, [&] { return readRgbImage(c.test, &budget, encoding, &srgb[0], c.channel); });
+  RgbImage ib = allocating("reading " + c.reference, [&] { return readRgbImage(c.reference, &budget, encoding, &srgb[1], c.channel); });
   if (ia.width != ib.width || ia.height != ib.height)
     throw InputError(fmt::format("image sizes differ: {} is {}×{}, {} is {}×{}", c.test, ia.width, ia.height, c.reference, ib.width, ib.height));
   ImageErrors e = allocating("comparing the images", [&] { return compareImages(ia, ib, c.threshold); });

@@ -52,6 +52,7 @@ struct DiffCommand {
   std::vector<std::string> fail, warn;  // METRIC=THRESHOLD: exit 1 / print a warning when worse
   bool json = false;                    // the metrics as one JSON object on standard output
   std::string colorspace = "auto";      // auto | linear | srgb: how the inputs' values are encoded
+  std::string channel;                  // one channel of both images (e.g. V.key), as grey; empty: RGB
 };
 int runDiff(const DiffCommand& c);
 

@@ -66,6 +66,8 @@ void addCompare(CLI::App& app, Commands& c) {
   s->add_option("-o,--output", sw.outDir, "output folder (default compare-out)");
   s->add_option("--threshold", sw.threshold, "per-pixel error threshold on tone-mapped values")->check(CLI::Range(0.0, 1.0));
   s->add_option("--threads", sw.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024));
+  s->add_option("--channel", sw.channel,
+                "measure one channel instead of RGB, turned on in every render: V.<light> (visibility: shadow techniques on visibility alone), A or Z");
   s->add_option("--max-memory", c.compare.maxMemory, "for every variant's load and render (e.g. 8G; default 90 % of RAM)");
   s->add_flag("-q,--quiet", sw.quiet, "no progress lines");
 }
@@ -81,6 +83,7 @@ void addDiff(CLI::App& app, Commands& c) {
                                        "percent, nonfinite: above; ssim, psnr: below)");
   s->add_option("--warn", c.diff.warn, "METRIC=THRESHOLD (repeatable): print a warning when the metric is worse; the exit code stays 0");
   s->add_flag("--json", c.diff.json, "print the metrics as one JSON object");
+  s->add_option("--channel", c.diff.channel, "compare one channel of both images (e.g. V.key, A, Z) instead of R, G, B");
   s->add_option("--colorspace", c.diff.colorspace, "how the inputs are encoded: auto (8- and 16-bit images are sRGB, float ones linear), linear or srgb")
       ->check(CLI::IsMember({"auto", "linear", "srgb"}));
 }

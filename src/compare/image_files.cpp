@@ -16,7 +16,7 @@
 
 namespace glint {
 
-RgbImage readRgbImage(const std::string& path, MemoryBudget* budget, ImageEncoding encoding, bool* decodedFromSrgb) {
+RgbImage readRgbImage(const std::string& path, MemoryBudget* budget, ImageEncoding encoding, bool* decodedFromSrgb, const std::string& channel) {
   const SourceLocation where{path, 0, 0, ""};
   const InputFile file = InputFile::open(path, nullptr, where);
   const std::vector<unsigned char> bytes = file.readAll(budget ? budget->remaining() : UINT64_MAX, where);
@@ -27,7 +27,17 @@ RgbImage readRgbImage(const std::string& path, MemoryBudget* budget, ImageEncodi
   if (!in) in = OIIO::ImageInput::open(file.procPath());
   if (!in) throw InputError(where, "cannot read image: " + OIIO::geterror());
   const auto& spec = in->spec();
-  if (spec.nchannels < 3) throw InputError(where, "expected at least 3 channels (R, G, B), found " + std::to_string(spec.nchannels));
+  int channelIndex = -1;
+  if (!channel.empty()) {
+    for (int c = 0; c < spec.nchannels; ++c)
+      if (spec.channelnames[size_t(c)] == channel) channelIndex = c;
+    if (channelIndex < 0) {
+      std::string names;
+      for (const std::string& n : spec.channelnames) names += (names.empty() ? "" : ", ") + printable(n);
+      throw InputError(where, fmt::format("no channel \"{}\"; the image has {}", printable(channel), names));
+    }
+  }
+  if (channelIndex < 0 && spec.nchannels < 3) throw InputError(where, "expected at least 3 channels (R, G, B), found " + std::to_string(spec.nchannels));
   if (spec.width <= 0 || spec.height <= 0 || spec.depth > 1) throw InputError(where, fmt::format("unsupported image size {}×{}×{}", spec.width, spec.height, spec.depth));
   const uint64_t pixels = uint64_t(spec.width) * uint64_t(spec.height);
   if (budget) budget->charge(saturatingMul(pixels, kCompareBytesPerPixel / 2), fmt::format("{} ({}×{}) read and compared", path, spec.width, spec.height), where);
@@ -35,7 +45,14 @@ RgbImage readRgbImage(const std::string& path, MemoryBudget* budget, ImageEncodi
   img.width = spec.width;
   img.height = spec.height;
   img.rgb.resize(size_t(pixels) * 3);
-  const bool ok = in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, img.rgb.data());
+  bool ok;
+  if (channelIndex >= 0) {
+    std::vector<float> one(static_cast<size_t>(pixels));
+    ok = in->read_image(0, 0, channelIndex, channelIndex + 1, OIIO::TypeDesc::FLOAT, one.data());
+    for (size_t i = 0; i < one.size(); ++i) img.rgb[3 * i] = img.rgb[3 * i + 1] = img.rgb[3 * i + 2] = one[i];
+  } else {
+    ok = in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, img.rgb.data());
+  }
   const std::string err = in->geterror();
   if (!ok || !err.empty()) throw InputError(where, "cannot read image: " + (err.empty() ? std::string("unknown error") : err));
   const bool srgb = encoding == ImageEncoding::Srgb || (encoding == ImageEncoding::Auto && !spec.format.is_floating_point());

@@ -20,8 +20,10 @@ enum class ImageEncoding { Auto, Linear, Srgb };
 // regular file, one descriptor), as linear values (sRGB-encoded ones decoded, by `encoding`).
 // `budget`, if given, is charged the image and its share of the metrics' memory before the pixels
 // are read. Throws InputError naming the file. `decodedFromSrgb`, if given, says which it did.
+// With `channel` (an EXR channel name such as V.key, A or Z): that channel alone, as grey in R, G
+// and B (InputError listing the file's channels when it has none of that name).
 RgbImage readRgbImage(const std::string& path, MemoryBudget* budget = nullptr, ImageEncoding encoding = ImageEncoding::Auto,
-                      bool* decodedFromSrgb = nullptr);
+                      bool* decodedFromSrgb = nullptr, const std::string& channel = "");
 // The heatmaps' colour map: a piecewise-linear approximation of matplotlib's magma, five stops
 // evenly spaced over [0, 1] (black → purple → orange → yellow). report.html draws its colour bar
 // from the same stops.

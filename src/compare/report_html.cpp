@@ -23,14 +23,14 @@ nlohmann::ordered_json errorsJson(const ImageErrors& e) {
           {"percent_above", e.percentAbove}, {"flip", e.flip}, {"flip_p99", e.flipP99}, {"ssim", e.ssim}};
 }
 
-nlohmann::ordered_json variantJson(const VariantResult& v, const std::string& dir) {
+nlohmann::ordered_json variantJson(const VariantResult& v, const std::string& dir, const std::string& channel) {
   nlohmann::ordered_json phases = nlohmann::ordered_json::object();
   for (const auto& [n, s] : v.phases) phases[n] = s;
   const std::string exr = (std::filesystem::path(dir) / v.exr).string();
   return {{"label", v.label}, {"seconds", v.seconds}, {"timing", timingJson(v.timing)}, {"phases", phases},
           {"errors", errorsJson(v.errors)}, {"pareto", v.pareto}, {"within_noise", v.withinNoise},
           {"worst", {{"x", v.worst.x}, {"y", v.worst.y}, {"size", v.worst.size}, {"flip", v.worst.meanError}}},
-          {"hdr", rgbePayload(readRgbImage(exr))}, {"heatmap", base64File((std::filesystem::path(dir) / v.heatmap).string())}};
+          {"hdr", rgbePayload(readRgbImage(exr, nullptr, ImageEncoding::Auto, nullptr, channel))}, {"heatmap", base64File((std::filesystem::path(dir) / v.heatmap).string())}};
 }
 
 // JSON inside <script>: "</script" would end the element early and "<!--" changes how the HTML
@@ -96,13 +96,14 @@ std::string rgbePayload(const RgbImage& image) {
 }
 
 std::string reportHtml(const std::string& scenePath, const SweepResult& r, const std::string& dir) {
-  const RgbImage reference = readRgbImage((std::filesystem::path(dir) / r.referenceExr).string());
+  const RgbImage reference = readRgbImage((std::filesystem::path(dir) / r.referenceExr).string(), nullptr, ImageEncoding::Auto, nullptr, r.channel);
   nlohmann::ordered_json d;
   d["scene"] = scenePath;
   d["width"] = reference.width;
   d["height"] = reference.height;
   d["repeat"] = r.repeat;
   d["threshold"] = r.threshold;
+  d["channel"] = r.channel.empty() ? "RGB" : r.channel;
   d["threads"] = r.threads;
   d["machine"] = {{"cpu", r.machine.cpu}, {"hardware_threads", r.machine.hardwareThreads}};
   d["relmse_epsilon"] = kRelMseEpsilon;
@@ -113,7 +114,7 @@ std::string reportHtml(const std::string& scenePath, const SweepResult& r, const
   d["bvh_builds"] = nlohmann::ordered_json::array();
   for (const SharedBuild& b : r.bvhBuilds) d["bvh_builds"].push_back({{"built_by", b.builtBy}, {"seconds", b.seconds}});
   d["variants"] = nlohmann::ordered_json::array();
-  for (const auto& v : r.variants) d["variants"].push_back(variantJson(v, dir));
+  for (const auto& v : r.variants) d["variants"].push_back(variantJson(v, dir, r.channel));
   std::string page = kReportPage;
   replaceOnce(page, "@@TITLE@@", htmlEscape(scenePath));
   replaceOnce(page, "@@DATA@@", scriptSafe(d.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace)));

@@ -129,14 +129,37 @@ std::vector<std::pair<std::string, double>> medianPhases(const std::vector<Timed
   return out;
 }
 
-RgbImage imageOf(const Film& f) {
+// What is measured of a film: its RGB, or one channel (SweepOptions::channel) as grey.
+RgbImage imageOf(const Film& f, const std::string& channel) {
   RgbImage img;
   img.width = f.width;
   img.height = f.height;
   img.rgb.resize(f.color.size() * 3);
-  for (size_t i = 0; i < f.color.size(); ++i)
-    for (int c = 0; c < 3; ++c) img.rgb[3 * i + c] = f.color[i][c];
+  if (channel.empty()) {
+    for (size_t i = 0; i < f.color.size(); ++i)
+      for (int c = 0; c < 3; ++c) img.rgb[3 * i + c] = f.color[i][c];
+    return img;
+  }
+  const FrameVector<float>* plane = channel == "A" ? &f.alpha : channel == "Z" ? &f.depth : nullptr;
+  for (size_t l = 0; l < f.visibility.size(); ++l)
+    if ("V." + f.visibilityNames[l] == channel) plane = &f.visibility[l];
+  if (!plane || plane->size() != f.color.size()) throw RenderError("the render has no channel " + channel);  // requestChannel turned it on
+  for (size_t i = 0; i < f.color.size(); ++i) img.rgb[3 * i] = img.rgb[3 * i + 1] = img.rgb[3 * i + 2] = (*plane)[i];
   return img;
+}
+
+// Turns on what --channel measures in a scene to be rendered, or says which channels there are.
+void requestChannel(Scene& s, const std::string& channel, const std::string& scenePath) {
+  if (channel.empty()) return;
+  if (channel == "A") { s.film.alpha = true; return; }
+  if (channel == "Z") { s.film.depthAov = true; return; }
+  std::string choices = "A, Z";
+  for (const Light& l : s.lights) {
+    if (l.type == LightType::Ambient) continue;
+    if (channel == "V." + l.name) { s.film.visibilityAov = true; return; }
+    choices += ", V." + l.name;
+  }
+  throw InputError(fmt::format("{}: --channel {}: expected one of {}", scenePath, printable(channel), choices));
 }
 
 }  // namespace
@@ -264,6 +287,7 @@ void writeSweepResults(const SweepOptions& opt, const SweepResult& res) {
   }
   j["repeat"] = res.repeat;
   j["threshold"] = res.threshold;
+  j["channel"] = res.channel.empty() ? "RGB" : res.channel;
   j["relmse_epsilon"] = kRelMseEpsilon;
   j["shared"] = {{"images_decoded", res.imagesDecoded}, {"image_loads_shared", res.imageLoadsShared}, {"gltf_files_read", res.modelsRead},
                {"gltf_loads_shared", res.modelLoadsShared}, {"lightmap_bakes_shared", res.lightmapBakesShared},
@@ -309,7 +333,7 @@ void measureReferenceNoise(const SweepOptions& opt, const Scene& referenceScene,
     }
   Film film;
   (void)renderOnce(second, opt.threads, opt.maxMemoryBytes, tracers, film);
-  res.referenceNoise = compareImages(imageOf(film), ref, res.threshold);
+  res.referenceNoise = compareImages(imageOf(film, opt.channel), ref, res.threshold);
   if (!opt.quiet)
     std::fprintf(stderr, "compare: two independent references at %d² rays per point differ by FLIP %.5f, RMSE %.3g\n", res.referenceAreaSamples,
                  res.referenceNoise.flip, res.referenceNoise.rmse);
@@ -326,7 +350,7 @@ RgbImage renderReference(const SweepOptions& opt, const Scene& referenceScene, T
   meta.strings.emplace_back("glint:techniques", "reference");
   writeExr(refFilm, PixelType::Float, (fs::path(opt.outDir) / res.referenceExr).string(), meta);
   writePreviewPng(refFilm, (fs::path(opt.outDir) / res.referencePreview).string());
-  return imageOf(refFilm);
+  return imageOf(refFilm, opt.channel);
 }
 
 // Each variant's first render, in sweep order: its image, errors and files, and which bakes it
@@ -350,7 +374,7 @@ std::vector<LightmapMemory> renderVariants(const SweepOptions& opt, const std::v
     if (first.bvhBuildSeconds > 0) res.bvhBuilds.push_back({v.label, first.bvhBuildSeconds});
     bakes.merge(std::move(ownBakes));
     res.lightmapBakesShared += size_t(v.lightmapsShared);
-    RgbImage img = imageOf(film);
+    RgbImage img = imageOf(film, opt.channel);
     v.errors = compareImages(img, ref, res.threshold);
     v.exr = fmt::format("variant-{:02}.exr", i);
     v.preview = fmt::format("variant-{:02}.png", i);
@@ -429,6 +453,9 @@ SweepResult runSweep(const SweepOptions& opt) {
   Combination referenceOverrides = opt.baseOverrides;
   referenceOverrides.insert(referenceOverrides.end(), base.compare.referenceOverrides.begin(), base.compare.referenceOverrides.end());
   Scene referenceScene = loadVariant(opt.scenePath, referenceOverrides, true, images, models, opt.maxMemoryBytes);
+  requestChannel(referenceScene, opt.channel, opt.scenePath);
+  for (Scene& s : scenes) requestChannel(s, opt.channel, opt.scenePath);
+  res.channel = opt.channel;
   // Their mip pyramids are shared too, and would be built lazily by the first render that filters
   // with them. They are built here, before anything is timed, so that no variant's time holds a
   // build another variant then reuses (the shared BVH is likewise built by the reference).

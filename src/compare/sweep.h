@@ -27,6 +27,9 @@ struct SweepOptions {
   int threads = 0;
   bool quiet = false;
   uint64_t maxMemoryBytes = 0;  // --max-memory for every variant's load and render; 0: 90 % of RAM
+  // --channel: measure this film channel instead of RGB — V.<light> (the visibility AOV: shadow
+  // techniques on visibility alone), A or Z — turned on in every render. Empty: RGB.
+  std::string channel;
 };
 
 
@@ -54,6 +57,7 @@ struct SharedBuild {
 };
 
 struct SweepResult {
+  std::string channel;          // SweepOptions::channel (empty: RGB)
   double referenceSeconds = 0;  // the reference's median
   TimingSummary referenceTiming;
   MachineInfo machine;

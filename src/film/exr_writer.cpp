@@ -118,6 +118,8 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
   if (!film.position.empty()) names.insert(names.end(), {"P.X", "P.Y", "P.Z"});
   if (!film.uv.empty()) names.insert(names.end(), {"UV.U", "UV.V"});
   if (!film.albedo.empty()) names.insert(names.end(), {"albedo.R", "albedo.G", "albedo.B"});
+  for (size_t l = 0; l < film.visibility.size(); ++l)
+    if (!film.visibility[l].empty()) names.push_back("V." + film.visibilityNames[l]);
   const int floatChannels = static_cast<int>(names.size());  // the ids follow, as uint32
   if (!film.instanceId.empty()) names.push_back("id.instance");
   if (!film.materialId.empty()) names.push_back("id.material");
@@ -153,6 +155,8 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
         for (int c = 0; c < 2; ++c) o[k++] = film.uv[i][c];
       if (!film.albedo.empty())
         for (int c = 0; c < 3; ++c) o[k++] = film.albedo[i][c];
+      for (const auto& v : film.visibility)
+        if (!v.empty()) o[k++] = v[i];
       for (int c = 0; c < floatChannels; ++c) o[c] = std::isfinite(o[c]) ? std::clamp(o[c], -limit, limit) : 0.0f;
       if (!film.instanceId.empty()) o[k++] = std::bit_cast<float>(film.instanceId[i]);  // bits, not values (packMixedRow)
       if (!film.materialId.empty()) o[k++] = std::bit_cast<float>(film.materialId[i]);

@@ -1,9 +1,10 @@
 #include "film/film.h"
 
 #include <algorithm>
+#include <string>
 
 namespace glint {
-Film::Film(const FilmSettings& s) : width(s.width), height(s.height) {
+Film::Film(const FilmSettings& s, const std::vector<Light>& lights) : width(s.width), height(s.height) {
   size_t n = static_cast<size_t>(width) * height;
   color.resize(n);
   if (s.depthAov) depth.resize(n);
@@ -14,14 +15,28 @@ Film::Film(const FilmSettings& s) : width(s.width), height(s.height) {
   if (s.albedoAov) albedo.resize(n);
   if (s.instanceIdAov) instanceId.resize(n);
   if (s.materialIdAov) materialId.resize(n);
+  if (s.visibilityAov && !lights.empty()) {
+    visibility.resize(lights.size());
+    for (size_t l = 0; l < lights.size(); ++l) {
+      // Channel names must differ (glTF lights may share a name): a repeated one gets its index.
+      // (Appended piece by piece: GCC 12's false -Wrestrict, bug 105329, on "literal" + std::string.)
+      std::string name = lights[l].name;
+      if (name.empty()) name.append("light").append(std::to_string(l));
+      if (std::find(visibilityNames.begin(), visibilityNames.end(), name) != visibilityNames.end()) name.append("#").append(std::to_string(l));
+      visibilityNames.push_back(name);
+      if (lights[l].type != LightType::Ambient) visibility[l].resize(n);
+    }
+  }
 }
 
-bool Film::matches(const FilmSettings& s) const {
+bool Film::matches(const FilmSettings& s, const std::vector<Light>& lights) const {
   const size_t n = static_cast<size_t>(s.width) * s.height;
   auto sized = [n](size_t have, bool on) { return have == (on ? n : 0); };
   return width == s.width && height == s.height && sized(depth.size(), s.depthAov) && sized(normal.size(), s.normalAov) &&
          sized(alpha.size(), s.alpha) && sized(position.size(), s.positionAov) && sized(uv.size(), s.uvAov) && sized(albedo.size(), s.albedoAov) &&
-         sized(instanceId.size(), s.instanceIdAov) && sized(materialId.size(), s.materialIdAov);
+         sized(instanceId.size(), s.instanceIdAov) && sized(materialId.size(), s.materialIdAov) &&
+         visibility.size() == (s.visibilityAov ? lights.size() : 0) &&
+         std::all_of(visibility.begin(), visibility.end(), [&](const auto& v) { return v.empty() || v.size() == n; });
 }
 
 void Film::clearSurfaceAovs(size_t first, size_t count) {
@@ -31,5 +46,7 @@ void Film::clearSurfaceAovs(size_t first, size_t count) {
   if (!albedo.empty()) std::fill_n(at(albedo), count, Rgb(0.0f));
   if (!instanceId.empty()) std::fill_n(at(instanceId), count, 0u);
   if (!materialId.empty()) std::fill_n(at(materialId), count, 0u);
+  for (auto& v : visibility)
+    if (!v.empty()) std::fill_n(at(v), count, 0.0f);
 }
 }  // namespace glint

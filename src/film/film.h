@@ -28,13 +28,19 @@ struct Film {
   FrameVector<Vec2> uv;
   FrameVector<Rgb> albedo;
   FrameVector<uint32_t> instanceId, materialId;
+  // The visibility AOV, per light (Scene::lights index): empty planes for ambient lights, and no
+  // planes at all when the AOV is off. Channel V.<visibilityNames[i]>.
+  std::vector<FrameVector<float>> visibility;
+  std::vector<std::string> visibilityNames;
   uint64_t nonFiniteRepaired = 0;  // pixels whose shading produced NaN/Inf, written as 0
 
   Film() = default;
-  Film(const FilmSettings& s);
+  // `lights` sizes the visibility AOV (when s.visibilityAov).
+  explicit Film(const FilmSettings& s, const std::vector<Light>& lights = {});
   size_t index(int x, int y) const { return static_cast<size_t>(y) * width + x; }
   // Whether this film has the size and channels `s` asks for (a reused film is reallocated if not).
-  bool matches(const FilmSettings& s) const;
+  bool matches(const FilmSettings& s, const std::vector<Light>& lights = {}) const;
+  bool hasVisibility() const { return !visibility.empty(); }
   bool hasSurfaceAovs() const { return !position.empty() || !uv.empty() || !albedo.empty() || !instanceId.empty() || !materialId.empty(); }
   void writeSurfaceAovs(size_t i, const SurfaceAovs& a) {
     if (!position.empty()) position[i] = a.position;
@@ -43,7 +49,7 @@ struct Film {
     if (!instanceId.empty()) instanceId[i] = a.instanceId;
     if (!materialId.empty()) materialId[i] = a.materialId;
   }
-  // Pixels [first, first + count) see no surface.
+  // Pixels [first, first + count) see no surface (the visibility AOV included).
   void clearSurfaceAovs(size_t first, size_t count);
 };
 

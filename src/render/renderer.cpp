@@ -82,8 +82,8 @@ SurfaceAovs downsampledSurfaceAovs(const Film& big, int factor, int x, int y) {
 // Box filter of factor×factor blocks: the supersampled reference's pixel is the mean of its
 // samples (every channel: depth, normal and alpha, the pixel's covered fraction, included; the
 // surface AOVs as downsampledSurfaceAovs says).
-void downsampleInto(const Film& big, int factor, const FilmSettings& settings, const PixelWindow& crop, Film& film) {
-  film = Film(settings);
+void downsampleInto(const Film& big, int factor, const Scene& scene, const PixelWindow& crop, Film& film) {
+  film = Film(scene.film, scene.lights);
   const float inv = 1.0f / float(factor * factor);
   const PixelWindow w = crop.within(film.width, film.height);  // only the pixels rendered
   tbb::parallel_for(w.y0, w.y1, [&](int y) {
@@ -106,6 +106,18 @@ void downsampleInto(const Film& big, int factor, const FilmSettings& settings, c
       if (!film.normal.empty()) film.normal[o] = n * inv;
       if (!film.alpha.empty()) film.alpha[o] = a * inv;
       if (film.hasSurfaceAovs()) film.writeSurfaceAovs(o, downsampledSurfaceAovs(big, factor, x, y));
+      for (size_t l = 0; l < film.visibility.size(); ++l) {
+        if (film.visibility[l].empty()) continue;
+        float v = 0.0f, covered = 0.0f;  // the covered samples' mean (the background's 0 is no visibility)
+        for (int j = 0; j < factor; ++j)
+          for (int i = 0; i < factor; ++i) {
+            const size_t k = big.index(x * factor + i, y * factor + j);
+            const float w = big.alpha.empty() ? 1.0f : big.alpha[k];
+            v += w * big.visibility[l][k];
+            covered += w;
+          }
+        film.visibility[l][o] = covered > 0.0f ? v / covered : 0.0f;
+      }
     }
   });
 }
@@ -126,7 +138,7 @@ RenderStats renderSupersampled(const Scene& scene, const RenderOptions& options,
   RenderStats stats = renderInto(big, bigOptions, bigFilm);
   Stopwatch sw;
   int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
-  tbb::task_arena(threads).execute([&] { downsampleInto(bigFilm, n, scene.film, options.crop, film); });
+  tbb::task_arena(threads).execute([&] { downsampleInto(bigFilm, n, scene, options.crop, film); });
   film.nonFiniteRepaired = bigFilm.nonFiniteRepaired;
   stats.addPhase("downsample", sw.lap());
   return stats;
@@ -201,6 +213,7 @@ void renderTiles(const RenderPlan& plan, const RenderOptions& options, const Sha
         const uint8_t* litMasks = frame.screenSlots ? lit.data() : nullptr;
         c = options.doubleShading ? shadeTileInDouble(shading, bins, *vis, film) : shadeTile(shading, bins, *vis, film, litMasks);
         if (film.hasSurfaceAovs()) writeSurfaceAovTile(shading, bins, *vis, film);
+        if (film.hasVisibility()) c.rays.add(writeVisibilityTile(shading, bins, *vis, film, litMasks));
       }
       n.shaded += c.shaded;
       n.batched += c.batched;
@@ -258,7 +271,7 @@ void renderFrame(const Scene& scene, const RenderOptions& options, Film& film, R
   setupVisibility(scene, plan, options, bins, stats);
   if (!plan.rayTracedPrimary) stats.addPhase("setup+bin", sw.lap());
 
-  if (!film.matches(scene.film)) film = Film(scene.film);
+  if (!film.matches(scene.film, scene.lights)) film = Film(scene.film, scene.lights);
   ShadeContext shading = prepareShading(scene, plan, tracer.get());
   shading.batchedShading = options.batchedShading;
   stats.addPhase("allocate", sw.lap());

@@ -48,6 +48,10 @@ struct FilmSettings {
   bool albedoAov = false;      // albedo.R .G .B: the diffuse colour after textures and vertex colours
   bool instanceIdAov = false;  // id.instance (uint32): 1 + Scene::instances index, 0 on the background
   bool materialIdAov = false;  // id.material (uint32): 1 + the material's index, 0 on the background
+  // V.<light>: per non-ambient light, the visibility its shadow technique computed at the visible
+  // point (1 lit, 0 shadowed, fractions from filtering and area lights; 1 where the light does not
+  // reach; 0 on the background) — what `compare --channel V.<light>` measures.
+  bool visibilityAov = false;
   bool alpha = true;       // channel A: coverage (1 where a surface is seen, 0 on the background)
   ExrCompression compression = ExrCompression::Zip;
 };

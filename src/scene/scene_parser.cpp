@@ -191,9 +191,9 @@ class SceneParser {
     f.compression = compression == "piz" ? ExrCompression::Piz : compression == "dwaa" ? ExrCompression::Dwaa : compression == "none" ? ExrCompression::None : ExrCompression::Zip;
     if (auto a = r.get("aovs")) {
       for (size_t i = 0; i < a->size(); ++i) {
-        const std::string s = (*a)[i].choice({"depth", "normal", "position", "uv", "albedo", "instance_id", "material_id"});
+        const std::string s = (*a)[i].choice({"depth", "normal", "position", "uv", "albedo", "instance_id", "material_id", "visibility"});
         bool& on = s == "depth" ? f.depthAov : s == "normal" ? f.normalAov : s == "position" ? f.positionAov : s == "uv" ? f.uvAov
-                 : s == "albedo" ? f.albedoAov : s == "instance_id" ? f.instanceIdAov : f.materialIdAov;
+                 : s == "albedo" ? f.albedoAov : s == "instance_id" ? f.instanceIdAov : s == "material_id" ? f.materialIdAov : f.visibilityAov;
         on = true;
       }
     }

@@ -5,6 +5,7 @@
 
 #include "shading/fog.h"
 #include "shading/shade_batch.h"
+#include "shading/surface_aovs.h"
 
 namespace glint {
 
@@ -339,6 +340,27 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
   }
   flushShadeBatch(ctx, batch, film, counts);
   return counts;
+}
+
+TraceCounts writeVisibilityTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film, const uint8_t* screenLit) {
+  const TileRect& rect = vis.rect;
+  TraceCounts rays;
+  TriangleShading ts;  // runs of one triangle share its set-up
+  ts.id = kNoTriangle;
+  for (int py = rect.y0; py < rect.y1; ++py)
+    for (int px = rect.x0; px < rect.x1; ++px) {
+      const size_t i = film.index(px, py);
+      const uint32_t id = vis.id[vis.index(px, py)];
+      if (id == kNoTriangle) {
+        for (auto& v : film.visibility)
+          if (!v.empty()) v[i] = 0.0f;
+        continue;
+      }
+      if (ts.id != id) buildTriangle(ctx, bins, id, rect, ts);
+      const SurfaceSample s = pixelSample(ctx, bins, id, ts, float(px - rect.x0), float(py - rect.y0), screenLit, vis.index(px, py));
+      writeVisibilityAovs(ctx, s, film, i, rays);
+    }
+  return rays;
 }
 
 void writeShadedPixel(const ShadeContext& ctx, const SurfaceSample& s, size_t i, Film& film, ShadeCounts& counts) {

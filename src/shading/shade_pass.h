@@ -31,6 +31,11 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
 // not arithmetic, so a comparison renders the float side without shadows too.
 ShadeCounts shadeTileInDouble(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film);
 
+// The visibility AOV of the tile `vis` holds (film.hasVisibility()): each pixel's point as the
+// shade pass reconstructs it, each light's visibility as its shading reads it
+// (surfaceLightVisibility; `screenLit` as for shadeTile). Returns the shadow rays it traced.
+TraceCounts writeVisibilityTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film, const uint8_t* screenLit);
+
 // Writes the background into a tile no triangle touches.
 void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film);
 

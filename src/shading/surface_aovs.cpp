@@ -41,6 +41,11 @@ SurfaceAovs surfaceAovs(const ShadeContext& ctx, uint32_t instance, uint32_t pri
   return a;
 }
 
+void writeVisibilityAovs(const ShadeContext& ctx, const SurfaceSample& s, Film& film, size_t i, TraceCounts& counts) {
+  for (size_t l = 0; l < film.visibility.size(); ++l)
+    if (!film.visibility[l].empty()) film.visibility[l][i] = surfaceLightVisibility(ctx, s, l, counts);
+}
+
 namespace {
 // UV and its screen derivatives at pixel offset (fx, fy) from the unnormalised planes:
 // uv = Σ q_k uv_k / S, ∂uv/∂x = (Σ a_k uv_k − uv·Σ a_k) / S (the shade pass's formula).

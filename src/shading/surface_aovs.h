@@ -14,6 +14,9 @@ namespace glint {
 // Position in double through the instance's double transform.
 SurfaceAovs surfaceAovs(const ShadeContext& ctx, uint32_t instance, uint32_t primitive, const DVec3& bary, const UvDerivatives& duv);
 
+// The visibility AOV of the shaded point `s` at pixel `i` (every light with a plane).
+void writeVisibilityAovs(const ShadeContext& ctx, const SurfaceSample& s, Film& film, size_t i, TraceCounts& counts);
+
 // The raster path's AOVs for every pixel of the tile `vis` holds, background included, from the
 // same interpolation planes the shade pass uses (interpolationPlanes).
 void writeSurfaceAovTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film);

@@ -112,6 +112,10 @@ struct ShadowRay {
 };
 ShadowRay shadowRay(const Vec3& position, const Vec3& geometricNormal, float scale, const Vec3& l, float distance);
 
+// The visibility the shading of `s` uses for light `light` (the visibility AOV): a light map's
+// baked value, 1 where the light does not reach or nothing shadows, else lightVisibility.
+float surfaceLightVisibility(const ShadeContext& ctx, const SurfaceSample& s, size_t light, TraceCounts& counts);
+
 // Visibility of light `light` from a surface point (1 lit, 0 shadowed, fractions from PCF) by
 // the frame's technique for it: its shadow map, the tile's screen-space mask (stencil volumes,
 // projected shadows), 1 for a light-mapped light off its baked objects, else a shadow ray when

@@ -65,6 +65,7 @@ ShadeCounts tracePrimaryTile(const ShadeContext& ctx, const TileRect& rect, Film
         if (s.material->textured()) s.texture.duv = primaryUvDerivatives(ctx, s, px, py, film.width, film.height);
         writeShadedPixel(ctx, s, i, film, counts);
         if (film.hasSurfaceAovs()) film.writeSurfaceAovs(i, surfaceAovs(ctx, s.instance, s.primitive, DVec3(s.bary), s.texture.duv));
+        if (film.hasVisibility()) writeVisibilityAovs(ctx, s, film, i, counts.rays);
         shaded = true;
         break;
       }

@@ -9,6 +9,9 @@
 #include <mutex>
 #include <filesystem>
 
+#include <nlohmann/json.hpp>
+
+#include "compare/image_files.h"
 #include "film/exr_writer.h"
 #include "scene/overrides.h"
 #include "scene/scene_parser.h"
@@ -374,4 +377,75 @@ TEST(Outputs, IdChannelsAreUnsignedIntegers) {
     ASSERT_EQ(ids[2 * i + 1], f.materialId[i]) << i;
     ASSERT_EQ(pos[3 * i + 1], f.position[i].y) << i;
   }
+}
+
+// The visibility AOV is each light's shadow factor as its technique computed it: ray-traced
+// shadows give 0 or 1, stencil volumes the same pixels (both are exact), a filtered shadow map
+// fractions that agree almost everywhere, no shadows 1; 0 on the background.
+TEST(Outputs, VisibilityAovIsTheTechniquesShadowFactor) {
+  auto render = [](const std::string& shadow) {
+    ParseOptions po;
+    for (const std::string& d : {std::string("film.width=128"), std::string("film.height=96"), std::string("film.aovs=[\"visibility\"]"),
+                                 "lights.key.shadow=" + shadow})
+      po.overrides.push_back(parseOverride(d));
+    return renderScene(loadScene(sourcePath("scenes/compare-shadows.json"), po)).film;
+  };
+  const Film traced = render("\"raytraced\""), stencil = render("\"stencil\""), none = render("\"none\"");
+  const Film pcf = render("{\"technique\":\"shadowmap\",\"resolution\":1024,\"pcf\":3}");
+  size_t key = traced.visibility.size();
+  for (size_t l = 0; l < traced.visibilityNames.size(); ++l)
+    if (traced.visibilityNames[l] == "key") key = l;
+  ASSERT_LT(key, traced.visibility.size());
+  ASSERT_EQ(traced.visibility[key].size(), traced.color.size());
+  size_t shadowed = 0, lit = 0, stencilSame = 0, pcfClose = 0, pcfFraction = 0, covered = 0;
+  for (size_t i = 0; i < traced.color.size(); ++i) {
+    const float v = traced.visibility[key][i];
+    if (traced.alpha[i] == 0.0f) {
+      EXPECT_EQ(v, 0.0f);
+      continue;
+    }
+    ++covered;
+    ASSERT_TRUE(v == 0.0f || v == 1.0f) << v;
+    (v == 0.0f ? shadowed : lit)++;
+    EXPECT_EQ(none.visibility[key][i], 1.0f);
+    stencilSame += stencil.visibility[key][i] == v;
+    const float p = pcf.visibility[key][i];
+    pcfClose += std::abs(p - v) < 0.5f;
+    pcfFraction += p > 0.0f && p < 1.0f;
+  }
+  EXPECT_GT(shadowed, 500u);
+  EXPECT_GT(lit, 2000u);
+  EXPECT_GE(double(stencilSame), 0.999 * double(covered));
+  EXPECT_GE(double(pcfClose), 0.98 * double(covered));
+  EXPECT_GT(pcfFraction, 20u) << "PCF's penumbra holds fractions";
+}
+
+// compare --channel V.key measures visibility alone: the exact techniques score 0, a shadow map
+// does not; an unknown channel is refused with the choices; diff --channel reads one channel.
+TEST(Outputs, CompareMeasuresOneChannel) {
+  const std::string out = outputPath("compare-visibility");
+  std::string text;
+  ASSERT_EQ(runGlint("compare " + sourcePath("scenes/compare-shadows.json") +
+                         " --vary 'lights.key.shadow=\"raytraced\",\"shadowmap\"' -D film.width=96 -D film.height=72 --channel V.key --repeat 1 -q -o " + out,
+                     &text),
+            0)
+      << text;
+  std::ifstream in(out + "/results.json");
+  const nlohmann::json r = nlohmann::json::parse(in);
+  EXPECT_EQ(r["channel"], "V.key");
+  EXPECT_EQ(r["variants"][0]["rmse"].get<double>(), 0.0);
+  EXPECT_GT(r["variants"][1]["rmse"].get<double>(), 0.0);
+  // The shadow map's RMSE is that of the two files' V.key channels (not of their colour).
+  const RgbImage a = readRgbImage(out + "/variant-01.exr", nullptr, ImageEncoding::Auto, nullptr, "V.key");
+  const RgbImage b = readRgbImage(out + "/reference.exr", nullptr, ImageEncoding::Auto, nullptr, "V.key");
+  ASSERT_EQ(a.rgb.size(), b.rgb.size());
+  double sum = 0.0;
+  for (size_t i = 0; i < a.rgb.size(); ++i) sum += (double(a.rgb[i]) - b.rgb[i]) * (double(a.rgb[i]) - b.rgb[i]);
+  EXPECT_NEAR(r["variants"][1]["rmse"].get<double>(), std::sqrt(sum / double(a.rgb.size())), 1e-6);
+  EXPECT_EQ(runGlint("compare " + sourcePath("scenes/compare-shadows.json") + " --vary 'lights.key.shadow=\"raytraced\"' --channel V.moon -q -o " + out, &text), 2);
+  EXPECT_NE(text.find("expected one of A, Z, V.key"), std::string::npos) << text;
+  ASSERT_EQ(runGlint("diff " + out + "/variant-01.exr " + out + "/reference.exr --channel V.key --json", &text), 0) << text;
+  EXPECT_NE(text.find("\"rmse\""), std::string::npos);
+  EXPECT_NE(runGlint("diff " + out + "/variant-01.exr " + out + "/reference.exr --channel V.moon", &text), 0);
+  EXPECT_NE(text.find("no channel \"V.moon\""), std::string::npos) << text;
 }
