@@ -42,6 +42,10 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(fmt CONFIG REQUIRED)
 find_package(embree 3 CONFIG REQUIRED)
 find_package(ZLIB REQUIRED)
+# Debian's OpenColorIO CMake config sits directly in /usr/share/cmake, where find_package does not
+# look; its pkg-config file is found normally.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OpenColorIO REQUIRED IMPORTED_TARGET OpenColorIO)
 
 add_subdirectory(src)
 if(GLINT_BUILD_TESTS)

@@ -10,7 +10,7 @@ GLINT_PACKAGES=(
   libembree-dev libopenimageio-dev libopencv-core-dev openimageio-tools
   nlohmann-json3-dev libtinygltf-dev libtbb-dev libglm-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libchealpix-dev zlib1g-dev
+  libchealpix-dev zlib1g-dev libopencolorio-dev
   python3 python3-jsonschema assimp-testmodels chromium
 )
 

@@ -63,6 +63,7 @@ add_library(glint_core STATIC
   render/tracer_cache.cpp
   film/film.cpp
   film/exr_writer.cpp
+  film/view_transform.cpp
   compare/image_metrics.cpp
   compare/diff_gate.cpp
   compare/timing.cpp
@@ -85,12 +86,16 @@ target_include_directories(glint_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/compare/report_page.html GLINT_REPORT_PAGE)
 configure_file(compare/report_page.inc.in ${CMAKE_CURRENT_BINARY_DIR}/generated/report_page.inc @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS compare/report_page.html)
+# The previews' OpenColorIO config (film/view_transform.cpp), embedded the same way.
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/film/glint.ocio GLINT_OCIO_CONFIG)
+configure_file(film/glint_ocio.inc.in ${CMAKE_CURRENT_BINARY_DIR}/generated/glint_ocio.inc @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS film/glint.ocio)
 target_include_directories(glint_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(glint_core PUBLIC GLINT_VERSION="${PROJECT_VERSION}"
   GLINT_BUILD_TYPE="${CMAKE_BUILD_TYPE}" GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
 target_link_libraries(glint_core PUBLIC
   OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
-  TBB::tbb glm::glm fmt::fmt embree ZLIB::ZLIB)
+  TBB::tbb glm::glm fmt::fmt embree ZLIB::ZLIB PkgConfig::OpenColorIO)
 
 add_executable(glint app/main.cpp app/commands.cpp)
 target_link_libraries(glint PRIVATE glint_core CLI11::CLI11)

@@ -92,7 +92,7 @@ void writeRenderOutputs(const RenderCommand& c, const Scene& scene, const Render
     meta.strings.emplace_back("glint:materials", names.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   }
   allocating("writing " + c.output, [&] { writeRenderImage(result.film, scene.film, c.output, meta, crop); });
-  if (!c.preview.empty()) allocating("writing " + c.preview, [&] { writePreviewPng(result.film, c.preview, crop); });
+  if (!c.preview.empty()) allocating("writing " + c.preview, [&] { writePreviewPng(result.film, c.preview, crop, scene.film.view, scene.film.exposure); });
 }
 
 }  // namespace

@@ -349,7 +349,7 @@ RgbImage renderReference(const SweepOptions& opt, const Scene& referenceScene, T
   ExrMetadata meta;
   meta.strings.emplace_back("glint:techniques", "reference");
   writeExr(refFilm, PixelType::Float, (fs::path(opt.outDir) / res.referenceExr).string(), meta);
-  writePreviewPng(refFilm, (fs::path(opt.outDir) / res.referencePreview).string());
+  writePreviewPng(refFilm, (fs::path(opt.outDir) / res.referencePreview).string(), {}, referenceScene.film.view, referenceScene.film.exposure);
   return imageOf(refFilm, opt.channel);
 }
 
@@ -382,7 +382,7 @@ std::vector<LightmapMemory> renderVariants(const SweepOptions& opt, const std::v
     ExrMetadata m;
     m.strings.emplace_back("glint:overrides", v.label);
     writeExr(film, PixelType::Float, (fs::path(opt.outDir) / v.exr).string(), m);
-    writePreviewPng(film, (fs::path(opt.outDir) / v.preview).string());
+    writePreviewPng(film, (fs::path(opt.outDir) / v.preview).string(), {}, scenes[i].film.view, scenes[i].film.exposure);
     const std::vector<float> flip = flipMap(toneMap(img), toneMap(ref));
     v.worst = worstRegion(flip, img.width, img.height, worstRegionSize(img.width, img.height));
     writeHeatmapPng(flip, img.width, img.height, (fs::path(opt.outDir) / v.heatmap).string());

@@ -13,6 +13,7 @@
 
 #include "core/diagnostics.h"
 #include "core/output_file.h"
+#include "film/view_transform.h"
 
 namespace glint {
 
@@ -174,7 +175,7 @@ void writeRenderImage(const Film& film, const FilmSettings& settings, const std:
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   if (ext == ".exr") return writeExr(film, settings.pixelType, path, meta, settings.compression, crop);
-  if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") return writePreviewPng(film, path, crop);
+  if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") return writePreviewPng(film, path, crop, settings.view, settings.exposure);
   // Linear float formats: TIFF keeps alpha, Radiance HDR has only RGB.
   const bool alpha = ext != ".hdr" && !film.alpha.empty();
   const int nch = alpha ? 4 : 3;
@@ -193,18 +194,17 @@ void writeRenderImage(const Film& film, const FilmSettings& settings, const std:
   writeImageFile(path, spec, convert);
 }
 
-void writePreviewPng(const Film& film, const std::string& path, const PixelWindow& crop) {
+void writePreviewPng(const Film& film, const std::string& path, const PixelWindow& crop, DisplayView view, float exposureStops) {
   const PixelWindow w = crop.within(film.width, film.height);
   OIIO::ImageSpec spec = windowSpec(film, crop, 3, OIIO::TypeDesc::UINT8, false);
   spec.attribute("oiio:ColorSpace", "sRGB");
+  spec.attribute("glint:view", view == DisplayView::Filmic ? "filmic (ACES 1.0 SDR-video)" : "standard (sRGB)");
+  spec.attribute("glint:exposure", exposureStops);
+  const ViewTransform transform(view, exposureStops);
   auto convert = [&](int y, float* row) {
     for (int x = 0; x < w.width(); ++x)
-      for (int c = 0; c < 3; ++c) {
-        float v = film.color[film.index(w.x0 + x, w.y0 + y)][c];
-        v = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
-        // sRGB transfer function (IEC 61966-2-1).
-        row[x * 3 + c] = v <= 0.0031308f ? 12.92f * v : 1.055f * std::pow(v, 1.0f / 2.4f) - 0.055f;
-      }
+      for (int c = 0; c < 3; ++c) row[x * 3 + c] = film.color[film.index(w.x0 + x, w.y0 + y)][c];
+    transform.apply(row, size_t(w.width()));
   };
   writeImageFile(path, spec, convert);
 }

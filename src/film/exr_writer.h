@@ -28,9 +28,11 @@ struct ExrMetadata {
 void writeExr(const Film& film, PixelType type, const std::string& path, const ExrMetadata& meta, ExrCompression compression = ExrCompression::Zip,
               const PixelWindow& crop = {});
 
-// Tone-mapped preview: clamp to [0, 1] then the sRGB transfer curve, 8 bits (PNG, or JPEG by
-// the extension).
-void writePreviewPng(const Film& film, const std::string& path, const PixelWindow& crop = {});
+// The 8-bit preview (PNG, or JPEG by the extension): 2^exposure × the radiance through the
+// OpenColorIO view (film/view_transform.h): standard — the sRGB curve, clipped; filmic — ACES 1.0
+// SDR-video.
+void writePreviewPng(const Film& film, const std::string& path, const PixelWindow& crop = {}, DisplayView view = DisplayView::Standard,
+                     float exposureStops = 0.0f);
 
 // The image formats `glint render -o` writes, by extension: .exr (every channel, the scene's
 // pixel type and compression); .tif/.tiff (float, linear RGB and A); .hdr (Radiance RGBE, linear

@@ -34,6 +34,10 @@ enum class PixelType { Half, Float };
 // (lossless wavelet), dwaa (lossy DCT, 32-row blocks) or none.
 enum class ExrCompression { Zip, Piz, Dwaa, None };
 
+// How 8-bit outputs (PNG, JPEG: previews) show scene-linear radiance, through OpenColorIO
+// (film/view_transform): the sRGB curve, clipped, or ACES 1.0 SDR-video (highlights roll off).
+enum class DisplayView { Standard, Filmic };
+
 struct FilmSettings {
   int width = 640;
   int height = 480;
@@ -54,6 +58,8 @@ struct FilmSettings {
   bool visibilityAov = false;
   bool alpha = true;       // channel A: coverage (1 where a surface is seen, 0 on the background)
   ExrCompression compression = ExrCompression::Zip;
+  float exposure = 0.0f;  // stops, applied before the view of 8-bit outputs (EXR, TIFF, HDR keep the radiance)
+  DisplayView view = DisplayView::Standard;
 };
 
 // How an effect is computed: an approximation, or the ray-traced reference. R3 and R4 add

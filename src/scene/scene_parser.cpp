@@ -189,6 +189,8 @@ class SceneParser {
     f.alpha = r.boolean("alpha", f.alpha);
     const std::string compression = r.choice("compression", {"zip", "piz", "dwaa", "none"}, "zip");
     f.compression = compression == "piz" ? ExrCompression::Piz : compression == "dwaa" ? ExrCompression::Dwaa : compression == "none" ? ExrCompression::None : ExrCompression::Zip;
+    f.exposure = static_cast<float>(r.number("exposure", f.exposure, -30.0, 30.0));
+    f.view = r.choice("view", {"standard", "filmic"}, "standard") == "filmic" ? DisplayView::Filmic : DisplayView::Standard;
     if (auto a = r.get("aovs")) {
       for (size_t i = 0; i < a->size(); ++i) {
         const std::string s = (*a)[i].choice({"depth", "normal", "position", "uv", "albedo", "instance_id", "material_id", "visibility"});

@@ -9,6 +9,8 @@
 #include <mutex>
 #include <filesystem>
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <nlohmann/json.hpp>
 
 #include "compare/image_files.h"
@@ -448,4 +450,52 @@ TEST(Outputs, CompareMeasuresOneChannel) {
   EXPECT_NE(text.find("\"rmse\""), std::string::npos);
   EXPECT_NE(runGlint("diff " + out + "/variant-01.exr " + out + "/reference.exr --channel V.moon", &text), 0);
   EXPECT_NE(text.find("no channel \"V.moon\""), std::string::npos) << text;
+}
+
+namespace {
+// A one-row film holding `values` as grey, written as an 8-bit preview and read back (one code
+// value per input).
+std::vector<int> previewCodes(const std::vector<float>& values, DisplayView view, float exposure, const std::string& name) {
+  FilmSettings fs;
+  fs.width = int(values.size());
+  fs.height = 1;
+  Film film(fs);
+  for (size_t i = 0; i < values.size(); ++i) film.color[i] = Rgb(values[i]);
+  const std::string path = outputPath(name + ".png");
+  writePreviewPng(film, path, {}, view, exposure);
+  const ReadBack r = readBack(path);
+  std::vector<int> codes;
+  for (size_t i = 0; i < values.size(); ++i) codes.push_back(int(std::lround(r.pixels[3 * i] * 255.0f)));
+  return codes;
+}
+}  // namespace
+
+// Previews go through OpenColorIO: the standard view is the sRGB curve (IEC 61966-2-1) to the
+// 8-bit code value, exposure multiplies by 2^stops first, and the filmic view (ACES 1.0
+// SDR-video) keeps highlights apart that the standard view clips to white.
+TEST(Outputs, PreviewViewsThroughOpenColorIO) {
+  std::vector<float> ramp;
+  for (int i = 0; i <= 400; ++i) ramp.push_back(float(i) / 400.0f * 1.2f);
+  const std::vector<int> standard = previewCodes(ramp, DisplayView::Standard, 0.0f, "view-standard");
+  size_t exact = 0;
+  for (size_t i = 0; i < ramp.size(); ++i) {
+    const float v = std::min(ramp[i], 1.0f);
+    const double srgb = v <= 0.0031308f ? 12.92 * v : 1.055 * std::pow(double(v), 1.0 / 2.4) - 0.055;
+    const int expected = int(std::lround(srgb * 255.0));
+    EXPECT_LE(std::abs(standard[i] - expected), 1) << ramp[i];
+    exact += standard[i] == expected;
+  }
+  EXPECT_GE(exact, ramp.size() * 99 / 100);
+  // +2 stops of v is the standard view of 4v.
+  std::vector<float> quarter;
+  for (float v : ramp) quarter.push_back(v / 4.0f);
+  EXPECT_EQ(previewCodes(quarter, DisplayView::Standard, 2.0f, "view-exposure"), standard);
+  // Filmic: monotonic, and 1, 2, 4 and 8 stay distinct where the standard view gives all four 255.
+  const std::vector<float> highlights = {0.18f, 1.0f, 2.0f, 4.0f, 8.0f};
+  const std::vector<int> filmic = previewCodes(highlights, DisplayView::Filmic, 0.0f, "view-filmic");
+  const std::vector<int> clipped = previewCodes(highlights, DisplayView::Standard, 0.0f, "view-clipped");
+  for (size_t i = 1; i < highlights.size(); ++i) EXPECT_GT(filmic[i], filmic[i - 1]) << highlights[i];
+  for (size_t i = 1; i < highlights.size(); ++i) EXPECT_EQ(clipped[i], 255);
+  RecordProperty("filmic_codes", fmt::format("{}", fmt::join(filmic, ",")));
+  std::cout << "filmic codes for 0.18, 1, 2, 4, 8: " << fmt::format("{}", fmt::join(filmic, ", ")) << "\n";
 }

@@ -1,0 +1,28 @@
+// The view of 8-bit outputs: scene-linear radiance → an exposure in stops → an OpenColorIO
+// display view of Glint's own config (film/glint.ocio, embedded at build time): Standard (the sRGB
+// curve, clipped) or Filmic (ACES 1.0 SDR-video, OpenColorIO's built-in output transform). No
+// curve is written here; OpenColorIO applies them.
+#pragma once
+#include <cstddef>
+#include <memory>
+
+#include "scene/scene.h"
+
+namespace glint {
+
+class ViewTransform {
+ public:
+  ViewTransform(DisplayView view, float exposureStops);
+  ~ViewTransform();
+  ViewTransform(const ViewTransform&) = delete;
+  ViewTransform& operator=(const ViewTransform&) = delete;
+  // Interleaved RGB in place: linear radiance in, display-encoded [0, 1] out (non-finite values
+  // become 0 first). Safe to call from several threads at once.
+  void apply(float* rgb, size_t pixels) const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace glint
