@@ -6,10 +6,6 @@
 // analytic ray–plane depth in double at pixels whose 3×3 neighbourhood both cover.
 //
 //   interpolation_vs_llvmpipe [--width 320 --height 240]
-#include <GL/osmesa.h>
-#include <GL/gl.h>
-#include <GL/glext.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "osmesa_gl.h"
 #include "render/renderer.h"
 #include "scene/json_source.h"
 #include "scene/scene_parser.h"
@@ -36,37 +33,11 @@ uniform vec3 forward;
 out vec4 color;
 void main() { color = vec4(dot(renderPos, forward), 0.0, 0.0, 1.0); })";
 
-GLuint compile(GLenum type, const char* src) {
-  GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &src, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) { char log[2048]; glGetShaderInfoLog(s, sizeof log, nullptr, log); std::fprintf(stderr, "shader: %s\n", log); std::exit(1); }
-  return s;
-}
-
 // llvmpipe's depth along the view axis per pixel (rows top-down, as Glint's film), −1 where uncovered.
 std::vector<float> llvmpipeDepth(const Scene& scene) {
   const int w = scene.film.width, h = scene.film.height;
-  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                         OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
-  OSMesaContext ctx = OSMesaCreateContextAttribs(attribs, nullptr);
-  if (!ctx) { std::fprintf(stderr, "OSMesaCreateContextAttribs failed\n"); std::exit(1); }
-  std::vector<unsigned char> dummy(size_t(w) * h * 4);
-  OSMesaMakeCurrent(ctx, dummy.data(), GL_UNSIGNED_BYTE, w, h);
-  GLuint fbo, colorTex;
-  glGenFramebuffers(1, &fbo);
-  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-  glGenTextures(1, &colorTex);
-  glBindTexture(GL_TEXTURE_2D, colorTex);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, nullptr);
-  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, colorTex, 0);
-  GLuint prog = glCreateProgram();
-  glAttachShader(prog, compile(GL_VERTEX_SHADER, kVertexShader));
-  glAttachShader(prog, compile(GL_FRAGMENT_SHADER, kFragmentShader));
-  glLinkProgram(prog);
-  glUseProgram(prog);
+  const bench::OsmesaTarget target = bench::makeFloatTarget(w, h, false);
+  const GLuint prog = bench::useProgram(kVertexShader, kFragmentShader);
   // The vertices as Glint's shade pass has them: float render space from the float transform.
   const View view = makeView(scene.camera, w, h);
   const Instance& inst = scene.instances[0];
@@ -101,7 +72,7 @@ std::vector<float> llvmpipeDepth(const Scene& scene) {
   glFinish();
   for (int y = 0; y < h; ++y)  // GL's rows run bottom-up
     for (int x = 0; x < w; ++x) depth[size_t(y) * w + x] = rgba[(size_t(h - 1 - y) * w + x) * 4];
-  OSMesaDestroyContext(ctx);
+  OSMesaDestroyContext(target.context);
   return depth;
 }
 

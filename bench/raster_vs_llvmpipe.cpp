@@ -28,6 +28,7 @@
 
 #include "render/renderer.h"
 #include "bench_scene.h"
+#include "osmesa_gl.h"
 #include "raster/shadow_map.h"
 #include "texture/texture_loader.h"
 #include "raster/triangle_setup.h"
@@ -78,16 +79,6 @@ void main() {
   color = vec4(c * f, 1.0);
 })";
 
-GLuint compile(GLenum type, const char* src) {
-  GLuint s = glCreateShader(type);
-  glShaderSource(s, 1, &src, nullptr);
-  glCompileShader(s);
-  GLint ok = 0;
-  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
-  if (!ok) { char log[2048]; glGetShaderInfoLog(s, sizeof log, nullptr, log); std::fprintf(stderr, "shader: %s\n", log); std::exit(1); }
-  return s;
-}
-
 // The textured variant's diffuse map: a 512² float RGB checkerboard of 16 × 16 cells (both sides
 // get these exact texels; each builds its own mip pyramid).
 constexpr int kCheckerSide = 512, kCheckerCells = 16;
@@ -117,31 +108,9 @@ struct LlvmpipeRun { double seconds; std::vector<float> rgba; };
 // two renderers' frames alternate and the machine's drifting speed falls on both alike.
 LlvmpipeRun runLlvmpipe(const Scene& scene, int repeats, const std::function<void(int)>& between) {
   const int w = scene.film.width, h = scene.film.height;
-  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                         OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
-  OSMesaContext ctx = OSMesaCreateContextAttribs(attribs, nullptr);
-  if (!ctx) { std::fprintf(stderr, "OSMesaCreateContextAttribs failed\n"); std::exit(1); }
-  std::vector<unsigned char> dummy(size_t(w) * h * 4);
-  OSMesaMakeCurrent(ctx, dummy.data(), GL_UNSIGNED_BYTE, w, h);
-
-  GLuint fbo, colorTex, depthRb;
-  glGenFramebuffers(1, &fbo);
-  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
-  glGenTextures(1, &colorTex);
-  glBindTexture(GL_TEXTURE_2D, colorTex);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, nullptr);
-  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, colorTex, 0);
-  glGenRenderbuffers(1, &depthRb);
-  glBindRenderbuffer(GL_RENDERBUFFER, depthRb);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
-  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depthRb);
-  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) { std::fprintf(stderr, "FBO incomplete\n"); std::exit(1); }
-
-  GLuint prog = glCreateProgram();
-  glAttachShader(prog, compile(GL_VERTEX_SHADER, kVertexShader));
-  glAttachShader(prog, compile(GL_FRAGMENT_SHADER, kFragmentShader));
-  glLinkProgram(prog);
-  glUseProgram(prog);
+  const bench::OsmesaTarget target = bench::makeFloatTarget(w, h, true);
+  OSMesaContext ctx = target.context;
+  const GLuint prog = bench::useProgram(kVertexShader, kFragmentShader);
 
   const Mesh& mesh = *scene.meshes[0];
   std::vector<float> interleaved;
@@ -240,14 +209,10 @@ DepthRun runLlvmpipeDepth(const Scene& scene, int res, float tanHalf, float near
   glDrawBuffer(GL_NONE);
   glReadBuffer(GL_NONE);
   if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) { std::fprintf(stderr, "depth FBO incomplete\n"); std::exit(1); }
-  GLuint prog = glCreateProgram();
-  glAttachShader(prog, compile(GL_VERTEX_SHADER, R"(#version 330 core
+  const GLuint prog = bench::useProgram(R"(#version 330 core
 layout(location = 0) in vec3 position;
 uniform mat4 clipFromWorld;
-void main() { gl_Position = clipFromWorld * vec4(position, 1.0); })"));
-  glAttachShader(prog, compile(GL_FRAGMENT_SHADER, "#version 330 core\nvoid main() {}"));
-  glLinkProgram(prog);
-  glUseProgram(prog);
+void main() { gl_Position = clipFromWorld * vec4(position, 1.0); })", "#version 330 core\nvoid main() {}");
   const Mesh& mesh = *scene.meshes[0];
   GLuint vao, vbo, ibo;
   glGenVertexArrays(1, &vao);

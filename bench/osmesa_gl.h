@@ -1,0 +1,66 @@
+// What the llvmpipe benchmarks share: an OSMesa core-profile 3.3 context, a float RGBA colour
+// target (with an optional 32-bit float depth buffer) bound as the framebuffer, and a shader
+// program from GLSL sources. Every failure exits: these are benchmarks, not library code.
+#pragma once
+#include <GL/osmesa.h>
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <vector>
+
+namespace glint::bench {
+
+struct OsmesaTarget {
+  OSMesaContext context = nullptr;
+  std::vector<unsigned char> dummy;  // OSMesa's own buffer, unused: drawing goes to the FBO
+};
+
+inline OsmesaTarget makeFloatTarget(int w, int h, bool depth) {
+  OsmesaTarget t;
+  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
+                         OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
+  t.context = OSMesaCreateContextAttribs(attribs, nullptr);
+  if (!t.context) { std::fprintf(stderr, "OSMesaCreateContextAttribs failed\n"); std::exit(1); }
+  t.dummy.resize(size_t(w) * h * 4);
+  OSMesaMakeCurrent(t.context, t.dummy.data(), GL_UNSIGNED_BYTE, w, h);
+  GLuint fbo, colorTex;
+  glGenFramebuffers(1, &fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  glGenTextures(1, &colorTex);
+  glBindTexture(GL_TEXTURE_2D, colorTex);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA32F, w, h, 0, GL_RGBA, GL_FLOAT, nullptr);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, colorTex, 0);
+  if (depth) {
+    GLuint depthRb;
+    glGenRenderbuffers(1, &depthRb);
+    glBindRenderbuffer(GL_RENDERBUFFER, depthRb);
+    glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT32F, w, h);
+    glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, depthRb);
+  }
+  if (glCheckFramebufferStatus(GL_FRAMEBUFFER) != GL_FRAMEBUFFER_COMPLETE) { std::fprintf(stderr, "FBO incomplete\n"); std::exit(1); }
+  return t;
+}
+
+inline GLuint compileShader(GLenum type, const char* src) {
+  GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &src, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) { char log[2048]; glGetShaderInfoLog(s, sizeof log, nullptr, log); std::fprintf(stderr, "shader: %s\n", log); std::exit(1); }
+  return s;
+}
+
+// A linked program of the two shaders, in use.
+inline GLuint useProgram(const char* vertex, const char* fragment) {
+  GLuint prog = glCreateProgram();
+  glAttachShader(prog, compileShader(GL_VERTEX_SHADER, vertex));
+  glAttachShader(prog, compileShader(GL_FRAGMENT_SHADER, fragment));
+  glLinkProgram(prog);
+  glUseProgram(prog);
+  return prog;
+}
+
+}  // namespace glint::bench
