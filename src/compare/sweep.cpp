@@ -154,10 +154,11 @@ void requestChannel(Scene& s, const std::string& channel, const std::string& sce
   if (channel == "A") { s.film.alpha = true; return; }
   if (channel == "Z") { s.film.depthAov = true; return; }
   std::string choices = "A, Z";
-  for (const Light& l : s.lights) {
-    if (l.type == LightType::Ambient) continue;
-    if (channel == "V." + l.name) { s.film.visibilityAov = true; return; }
-    choices += ", V." + l.name;
+  const std::vector<std::string> names = visibilityChannelNames(s.lights);  // what the film will call them
+  for (size_t l = 0; l < s.lights.size(); ++l) {
+    if (s.lights[l].type == LightType::Ambient) continue;
+    if (channel == "V." + names[l]) { s.film.visibilityAov = true; return; }
+    choices += ", V." + names[l];
   }
   throw InputError(fmt::format("{}: --channel {}: expected one of {}", scenePath, printable(channel), choices));
 }

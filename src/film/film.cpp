@@ -16,17 +16,24 @@ Film::Film(const FilmSettings& s, const std::vector<Light>& lights) : width(s.wi
   if (s.instanceIdAov) instanceId.resize(n);
   if (s.materialIdAov) materialId.resize(n);
   if (s.visibilityAov && !lights.empty()) {
+    visibilityNames = visibilityChannelNames(lights);
     visibility.resize(lights.size());
-    for (size_t l = 0; l < lights.size(); ++l) {
-      // Channel names must differ (glTF lights may share a name): a repeated one gets its index.
-      // (Appended piece by piece: GCC 12's false -Wrestrict, bug 105329, on "literal" + std::string.)
-      std::string name = lights[l].name;
-      if (name.empty()) name.append("light").append(std::to_string(l));
-      if (std::find(visibilityNames.begin(), visibilityNames.end(), name) != visibilityNames.end()) name.append("#").append(std::to_string(l));
-      visibilityNames.push_back(name);
+    for (size_t l = 0; l < lights.size(); ++l)
       if (lights[l].type != LightType::Ambient) visibility[l].resize(n);
-    }
   }
+}
+
+std::vector<std::string> visibilityChannelNames(const std::vector<Light>& lights) {
+  std::vector<std::string> names;
+  for (size_t l = 0; l < lights.size(); ++l) {
+    // Channel names must differ (glTF lights may share a name): a repeated one gets its index.
+    // (Appended piece by piece: GCC 12's false -Wrestrict, bug 105329, on "literal" + std::string.)
+    std::string name = lights[l].name;
+    if (name.empty()) name.append("light").append(std::to_string(l));
+    if (std::find(names.begin(), names.end(), name) != names.end()) name.append("#").append(std::to_string(l));
+    names.push_back(name);
+  }
+  return names;
 }
 
 bool Film::matches(const FilmSettings& s, const std::vector<Light>& lights) const {
@@ -35,7 +42,7 @@ bool Film::matches(const FilmSettings& s, const std::vector<Light>& lights) cons
   return width == s.width && height == s.height && sized(depth.size(), s.depthAov) && sized(normal.size(), s.normalAov) &&
          sized(alpha.size(), s.alpha) && sized(position.size(), s.positionAov) && sized(uv.size(), s.uvAov) && sized(albedo.size(), s.albedoAov) &&
          sized(instanceId.size(), s.instanceIdAov) && sized(materialId.size(), s.materialIdAov) &&
-         visibility.size() == (s.visibilityAov ? lights.size() : 0) &&
+         visibility.size() == (s.visibilityAov ? lights.size() : 0) && (visibility.empty() || visibilityNames == visibilityChannelNames(lights)) &&
          std::all_of(visibility.begin(), visibility.end(), [&](const auto& v) { return v.empty() || v.size() == n; });
 }
 
@@ -46,7 +53,11 @@ void Film::clearSurfaceAovs(size_t first, size_t count) {
   if (!albedo.empty()) std::fill_n(at(albedo), count, Rgb(0.0f));
   if (!instanceId.empty()) std::fill_n(at(instanceId), count, 0u);
   if (!materialId.empty()) std::fill_n(at(materialId), count, 0u);
+  clearVisibility(first, count);
+}
+
+void Film::clearVisibility(size_t first, size_t count) {
   for (auto& v : visibility)
-    if (!v.empty()) std::fill_n(at(v), count, 0.0f);
+    if (!v.empty()) std::fill_n(v.begin() + ptrdiff_t(first), count, 0.0f);
 }
 }  // namespace glint

@@ -1,5 +1,6 @@
 // The film: linear RGB radiance per pixel plus the AOVs a scene asked for.
 #pragma once
+#include <string>
 #include <vector>
 
 #include "core/large_buffer.h"
@@ -51,6 +52,11 @@ struct Film {
   }
   // Pixels [first, first + count) see no surface (the visibility AOV included).
   void clearSurfaceAovs(size_t first, size_t count);
+  void clearVisibility(size_t first, size_t count);
 };
+
+// The visibility AOV's channel names, V.<name> per light (an ambient light's is unused): the
+// light's name, "light<i>" without one, with "#<i>" appended to a repeated one.
+std::vector<std::string> visibilityChannelNames(const std::vector<Light>& lights);
 
 }  // namespace glint

@@ -53,15 +53,20 @@ namespace {
 // The surface AOVs of one output pixel from its factor×factor block: position, UV and albedo
 // averaged over the covered samples (a mean with the background's zeros would be no point of
 // any surface), the ids of the block's centre sample (ids do not average).
+// Whether sample k of the big film sees a surface: its coverage, or its ids without one (every
+// sample when the film has neither).
+bool sampleSeesSurface(const Film& big, size_t k) {
+  if (!big.alpha.empty()) return big.alpha[k] > 0.0f;
+  return !big.instanceId.empty() ? big.instanceId[k] != 0 : big.materialId.empty() || big.materialId[k] != 0;
+}
+
 SurfaceAovs downsampledSurfaceAovs(const Film& big, int factor, int x, int y) {
   SurfaceAovs a;
   int covered = 0;
   for (int j = 0; j < factor; ++j)
     for (int i = 0; i < factor; ++i) {
       const size_t k = big.index(x * factor + i, y * factor + j);
-      const uint32_t id = !big.instanceId.empty() ? big.instanceId[k] : !big.materialId.empty() ? big.materialId[k] : 1;
-      const bool surface = big.alpha.empty() ? id != 0 : big.alpha[k] > 0.0f;
-      if (!surface) continue;
+      if (!sampleSeesSurface(big, k)) continue;
       ++covered;
       if (!big.position.empty()) a.position += big.position[k];
       if (!big.uv.empty()) a.uv += big.uv[k];
@@ -77,6 +82,21 @@ SurfaceAovs downsampledSurfaceAovs(const Film& big, int factor, int x, int y) {
   if (!big.instanceId.empty()) a.instanceId = big.instanceId[centre];
   if (!big.materialId.empty()) a.materialId = big.materialId[centre];
   return a;
+}
+
+// Light l's visibility AOV of one output pixel: the mean over the covered samples (the
+// background's 0 is no visibility), 0 where none is covered.
+float downsampledVisibility(const Film& big, int factor, int x, int y, size_t l) {
+  float v = 0.0f;
+  int covered = 0;
+  for (int j = 0; j < factor; ++j)
+    for (int i = 0; i < factor; ++i) {
+      const size_t k = big.index(x * factor + i, y * factor + j);
+      if (!sampleSeesSurface(big, k)) continue;
+      v += big.visibility[l][k];
+      ++covered;
+    }
+  return covered > 0 ? v / float(covered) : 0.0f;
 }
 
 // Box filter of factor×factor blocks: the supersampled reference's pixel is the mean of its
@@ -106,18 +126,8 @@ void downsampleInto(const Film& big, int factor, const Scene& scene, const Pixel
       if (!film.normal.empty()) film.normal[o] = n * inv;
       if (!film.alpha.empty()) film.alpha[o] = a * inv;
       if (film.hasSurfaceAovs()) film.writeSurfaceAovs(o, downsampledSurfaceAovs(big, factor, x, y));
-      for (size_t l = 0; l < film.visibility.size(); ++l) {
-        if (film.visibility[l].empty()) continue;
-        float v = 0.0f, covered = 0.0f;  // the covered samples' mean (the background's 0 is no visibility)
-        for (int j = 0; j < factor; ++j)
-          for (int i = 0; i < factor; ++i) {
-            const size_t k = big.index(x * factor + i, y * factor + j);
-            const float w = big.alpha.empty() ? 1.0f : big.alpha[k];
-            v += w * big.visibility[l][k];
-            covered += w;
-          }
-        film.visibility[l][o] = covered > 0.0f ? v / covered : 0.0f;
-      }
+      for (size_t l = 0; l < film.visibility.size(); ++l)
+        if (!film.visibility[l].empty()) film.visibility[l][o] = downsampledVisibility(big, factor, x, y, l);
     }
   });
 }

@@ -59,10 +59,6 @@ DVec3 originalBarycentricsDouble(const ShadeContext& ctx, const TriangleBins& bi
   return interpolationPlanes(ctx, bins, id, px, py).at(px, py, px, py);
 }
 
-Vec3 originalBarycentrics(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, int px, int py) {
-  return Vec3(originalBarycentricsDouble(ctx, bins, id, px, py));
-}
-
 ShadeCounts shadeTileInDouble(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film) {
   const TileRect& rect = vis.rect;
   const View& view = *ctx.view;
@@ -352,8 +348,7 @@ TraceCounts writeVisibilityTile(const ShadeContext& ctx, const TriangleBins& bin
       const size_t i = film.index(px, py);
       const uint32_t id = vis.id[vis.index(px, py)];
       if (id == kNoTriangle) {
-        for (auto& v : film.visibility)
-          if (!v.empty()) v[i] = 0.0f;
+        film.clearVisibility(i, 1);
         continue;
       }
       if (ts.id != id) buildTriangle(ctx, bins, id, rect, ts);

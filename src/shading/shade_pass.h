@@ -45,7 +45,6 @@ void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film);
 BarycentricPlanes interpolationPlanes(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, int originX, int originY);
 // Those barycentrics at pixel (px, py), evaluated in double (the shading loop's float planes are
 // tested against them; the precision reference shades with them).
-Vec3 originalBarycentrics(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, int px, int py);
 DVec3 originalBarycentricsDouble(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, int px, int py);
 
 }  // namespace glint

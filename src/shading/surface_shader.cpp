@@ -215,6 +215,7 @@ struct TracedVisibility {
 float surfaceLightVisibility(const ShadeContext& ctx, const SurfaceSample& s, size_t light, TraceCounts& counts) {
   const ShadingLight& sl = ctx.lights[light];
   if (sl.light.type == LightType::Ambient) return 1.0f;
+  if (!ctx.tracer && !ctx.anyShadowMap && !ctx.anyScreenShadow && !ctx.anyLightmap) return 1.0f;  // shadeSurface's every-light-visible case
   // shadeBlinnPhong's order: a light map's baked visibility first, then the weight test, then the lookup.
   const TracedVisibility v{ctx, s, counts};
   Vec3 irradiance;
@@ -224,7 +225,6 @@ float surfaceLightVisibility(const ShadeContext& ctx, const SurfaceSample& s, si
   float distance;
   const SurfacePoint<float> p{s.position, s.normal, Vec3(0.0f)};
   if (!(lightDirection(sl, p, l, distance) > 0.0f)) return 1.0f;  // the light does not reach: nothing to occlude
-  if (!ctx.tracer && !ctx.anyShadowMap && !ctx.anyScreenShadow && !ctx.anyLightmap) return 1.0f;  // shadeSurface's every-light-visible case
   return v(light, l, distance);
 }
 

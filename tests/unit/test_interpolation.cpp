@@ -64,8 +64,9 @@ std::string planeScene(const std::string& shape) {
                 "attenuation": {"constant": 0, "linear": 0, "quadratic": 1}}]})";
 }
 
-const std::string kOneTriangle = R"({"type": "mesh", "positions": [-30, 0, 8, 30, 0, 8, 0, 0, -60]})";
-const std::string kGrid = R"({"type": "plane", "size": 24, "subdivisions": 64})";
+// The two meshes of the plane: one large triangle, and a 64×64 grid.
+const std::pair<const char*, const char*> kPlanes[] = {{"one triangle", R"({"type": "mesh", "positions": [-30, 0, 8, 30, 0, 8, 0, 0, -60]})"},
+                                                       {"64x64 grid", R"({"type": "plane", "size": 24, "subdivisions": 64})"}};
 
 }  // namespace
 
@@ -76,7 +77,7 @@ const std::string kGrid = R"({"type": "plane", "size": 24, "subdivisions": 64})"
 // cancellation of interpolating large coordinates in float.
 TEST(Interpolation, DepthOnAnAnalyticPlaneIsFloatExact) {
   std::string table;
-  for (const auto& [name, shape] : {std::pair{"one triangle", kOneTriangle}, std::pair{"64x64 grid", kGrid}}) {
+  for (const auto& [name, shape] : kPlanes) {
     SCOPED_TRACE(name);
     const Scene scene = sceneFromText(planeScene(shape));
     const Film film = renderScene(scene).film;
@@ -97,7 +98,7 @@ TEST(Interpolation, DepthOnAnAnalyticPlaneIsFloatExact) {
 // 3.2e-6 and 8.0e-7, p99 3.1e-5 and 6.6e-6; what remains is the float position (above).
 TEST(Interpolation, ShadingAgreesWithDoubleEvaluation) {
   std::string table;
-  for (const auto& [name, shape] : {std::pair{"one triangle", kOneTriangle}, std::pair{"64x64 grid", kGrid}}) {
+  for (const auto& [name, shape] : kPlanes) {
     SCOPED_TRACE(name);
     const Scene scene = sceneFromText(planeScene(shape));
     RenderOptions doubleOptions;
