@@ -111,29 +111,40 @@ OIIO::ImageSpec windowSpec(const Film& film, const PixelWindow& crop, int nch, O
 }  // namespace
 
 void writeExr(const Film& film, PixelType type, const std::string& path, const ExrMetadata& meta, ExrCompression compression, const PixelWindow& crop) {
-  std::vector<std::string> names = {"R", "G", "B"};
-  if (!film.alpha.empty()) names.push_back("A");
+  // Each channel in the film's pixel type, except positions and UVs, always float (half's 11 bits
+  // would place a point 1 unit from the origin to 1/2048 of a unit, one at 1000 to 0.5), and the
+  // ids, uint32 after every float channel.
+  const OIIO::TypeDesc pixel = type == PixelType::Half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT;
+  std::vector<std::string> names;
+  std::vector<OIIO::TypeDesc> formats;
+  auto add = [&](std::initializer_list<std::string> channels, OIIO::TypeDesc t) {
+    for (const std::string& c : channels) {
+      names.push_back(c);
+      formats.push_back(t);
+    }
+  };
+  add({"R", "G", "B"}, pixel);
+  if (!film.alpha.empty()) add({"A"}, pixel);
   const int zChannel = static_cast<int>(names.size());
-  if (!film.depth.empty()) names.push_back("Z");
-  if (!film.normal.empty()) names.insert(names.end(), {"N.X", "N.Y", "N.Z"});
-  if (!film.position.empty()) names.insert(names.end(), {"P.X", "P.Y", "P.Z"});
-  if (!film.uv.empty()) names.insert(names.end(), {"UV.U", "UV.V"});
-  if (!film.albedo.empty()) names.insert(names.end(), {"albedo.R", "albedo.G", "albedo.B"});
+  if (!film.depth.empty()) add({"Z"}, pixel);
+  if (!film.normal.empty()) add({"N.X", "N.Y", "N.Z"}, pixel);
+  if (!film.position.empty()) add({"P.X", "P.Y", "P.Z"}, OIIO::TypeDesc::FLOAT);
+  if (!film.uv.empty()) add({"UV.U", "UV.V"}, OIIO::TypeDesc::FLOAT);
+  if (!film.albedo.empty()) add({"albedo.R", "albedo.G", "albedo.B"}, pixel);
   for (size_t l = 0; l < film.visibility.size(); ++l)
-    if (!film.visibility[l].empty()) names.push_back("V." + film.visibilityNames[l]);
+    if (!film.visibility[l].empty()) add({"V." + film.visibilityNames[l]}, pixel);
   const int floatChannels = static_cast<int>(names.size());  // the ids follow, as uint32
-  if (!film.instanceId.empty()) names.push_back("id.instance");
-  if (!film.materialId.empty()) names.push_back("id.material");
+  if (!film.instanceId.empty()) add({"id.instance"}, OIIO::TypeDesc::UINT32);
+  if (!film.materialId.empty()) add({"id.material"}, OIIO::TypeDesc::UINT32);
   const int nch = static_cast<int>(names.size());
-  const bool half = type == PixelType::Half;
-  const float limit = half ? 65504.0f : std::numeric_limits<float>::max();
+  // Finite values within each channel's range: half's largest is 65504.
+  std::vector<float> limit(size_t(nch), std::numeric_limits<float>::max());
+  for (int c = 0; c < nch; ++c)
+    if (formats[size_t(c)] == OIIO::TypeDesc::HALF) limit[size_t(c)] = 65504.0f;
   const PixelWindow w = crop.within(film.width, film.height);
-  OIIO::ImageSpec spec = windowSpec(film, crop, nch, half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT, true);
+  OIIO::ImageSpec spec = windowSpec(film, crop, nch, pixel, true);
   spec.channelnames = names;
-  if (nch > floatChannels) {
-    spec.channelformats.assign(size_t(floatChannels), spec.format);
-    spec.channelformats.resize(size_t(nch), OIIO::TypeDesc::UINT32);
-  }
+  if (std::any_of(formats.begin(), formats.end(), [&](OIIO::TypeDesc t) { return t != pixel; })) spec.channelformats = formats;
   spec.alpha_channel = film.alpha.empty() ? -1 : 3;
   spec.z_channel = film.depth.empty() ? -1 : zChannel;
   spec.attribute("compression", compressionName(compression));
@@ -158,7 +169,7 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
         for (int c = 0; c < 3; ++c) o[k++] = film.albedo[i][c];
       for (const auto& v : film.visibility)
         if (!v.empty()) o[k++] = v[i];
-      for (int c = 0; c < floatChannels; ++c) o[c] = std::isfinite(o[c]) ? std::clamp(o[c], -limit, limit) : 0.0f;
+      for (int c = 0; c < floatChannels; ++c) o[c] = std::isfinite(o[c]) ? std::clamp(o[c], -limit[size_t(c)], limit[size_t(c)]) : 0.0f;
       if (!film.instanceId.empty()) o[k++] = std::bit_cast<float>(film.instanceId[i]);  // bits, not values (packMixedRow)
       if (!film.materialId.empty()) o[k++] = std::bit_cast<float>(film.materialId[i]);
     }

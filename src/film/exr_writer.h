@@ -21,7 +21,7 @@ struct ExrMetadata {
 
 // Channels R G B, then A (coverage, unless film.alpha is off), Z (depth AOV), N.X N.Y N.Z
 // (normal AOV), P.X P.Y P.Z, UV.U UV.V, albedo.R albedo.G albedo.B (surface AOVs), V.<light> (visibility) in the pixel
-// type, and id.instance, id.material as uint32 (per-channel formats). RGB is the film as rendered: with a black background (and no environment) it is
+// type except P and UV (always float), and id.instance, id.material as uint32 (per-channel formats). RGB is the film as rendered: with a black background (and no environment) it is
 // premultiplied by A, ready to composite "over". Half pixels are clamped to ±65504 (half's
 // largest finite value) so that no Inf is written. Throws RenderError.
 // With a crop window: only its pixels, as a data window inside the full frame's display window.

@@ -379,6 +379,19 @@ TEST(Outputs, IdChannelsAreUnsignedIntegers) {
     ASSERT_EQ(ids[2 * i + 1], f.materialId[i]) << i;
     ASSERT_EQ(pos[3 * i + 1], f.position[i].y) << i;
   }
+  // A half film keeps positions and UVs in float (half would round a point 1 unit away to 1/2048).
+  const std::string halfExr = outputPath("aov-ids-half.exr");
+  ASSERT_EQ(runGlint("render " + scenePath + " -q -D film.pixel_type=\"half\" -o " + halfExr), 0);
+  auto h = OIIO::ImageInput::open(halfExr);
+  ASSERT_TRUE(h);
+  EXPECT_EQ(h->spec().channelformat(0), OIIO::TypeDesc::HALF);    // R
+  EXPECT_EQ(h->spec().channelformat(5), OIIO::TypeDesc::FLOAT);   // P.X
+  EXPECT_EQ(h->spec().channelformat(8), OIIO::TypeDesc::FLOAT);   // UV.U
+  EXPECT_EQ(h->spec().channelformat(10), OIIO::TypeDesc::HALF);   // albedo.R
+  EXPECT_EQ(h->spec().channelformat(13), OIIO::TypeDesc::UINT32); // id.instance
+  std::vector<float> halfPos(size_t(spec.width) * spec.height * 3);
+  ASSERT_TRUE(h->read_image(0, 0, 5, 8, OIIO::TypeDesc::FLOAT, halfPos.data()));
+  EXPECT_EQ(halfPos, pos) << "the same float positions as the float film's";
 }
 
 // The visibility AOV is each light's shadow factor as its technique computed it: ray-traced
