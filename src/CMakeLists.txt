@@ -31,6 +31,8 @@ add_library(glint_core STATIC
   raster/clipper.cpp
   raster/triangle_setup.cpp
   raster/rasterizer.cpp
+  raster/sample_pattern.cpp
+  raster/multisample.cpp
   raster/barycentric_planes.cpp
   raster/shadow_map.cpp
   raster/soft_shadow.cpp

@@ -72,6 +72,9 @@ std::string techniqueSummary(const Scene& scene, const RenderPlan& plan) {
 RenderPlan makeRenderPlan(const Scene& scene, const TechniqueRegistry& registry) {
   RenderPlan plan;
   plan.viewport = {scene.film.width, scene.film.height};
+  plan.samplePattern = standardSamplePattern(scene.render.msaa);
+  plan.viewport.sampleMin = plan.samplePattern.minOffset();  // bins hold what any sample may see
+  plan.viewport.sampleMax = plan.samplePattern.maxOffset();
   plan.view = makeView(scene.camera, scene.film.width, scene.film.height);
 
   plan.instanceAlphaMask.assign(scene.instances.size(), nullptr);

@@ -14,6 +14,7 @@
 #include "plan/planned_pass.h"
 #include "plan/technique.h"
 #include "raster/pass_state.h"
+#include "raster/sample_pattern.h"
 #include "scene/scene.h"
 #include "scene/view.h"
 
@@ -29,6 +30,7 @@ struct PlanStep {
 struct RenderPlan {
   View view;
   Viewport viewport;
+  SamplePattern samplePattern;  // render.msaa's positions; the visibility pass runs once per sample
   std::vector<DrawItem> draws;       // instances that survived instance-level frustum culling
   // Per scene instance: its alpha mask (scene/alpha_mask.h), null for opaque materials; the
   // masks live in `alphaMasks` (a deque: pointers stay valid as it grows and when the plan moves).

@@ -26,4 +26,12 @@ inline int64_t roundHalfAway(double x) {
 
 inline int64_t sampleCoord(int p) { return int64_t(p) * kSubpixelOne + kSubpixelHalf; }
 
+// Where a pixel's sample lies inside it, in 1/256 pixel from its top-left corner: the centre
+// for single-sample passes, a standard multisample position otherwise (raster/sample_pattern.h).
+struct SampleOffset {
+  int32_t x = int32_t(kSubpixelHalf), y = int32_t(kSubpixelHalf);
+  bool operator==(const SampleOffset&) const = default;
+};
+inline int64_t sampleCoord(int p, int32_t offset) { return int64_t(p) * kSubpixelOne + offset; }
+
 }  // namespace glint

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "core/math.h"
+#include "raster/fixed_point.h"
 #include "scene/alpha_mask.h"
 #include "scene/scene.h"
 
@@ -61,6 +62,10 @@ struct DrawItem {
 
 struct Viewport {
   int width = 0, height = 0;
+  // The range of the pass's sample offsets inside a pixel (1/256 pixel from its corner, both axes):
+  // binning files a triangle in the tiles of every pixel one of whose samples its box may hold.
+  // The centre for single-sample passes.
+  int32_t sampleMin = 128, sampleMax = 128;
 };
 
 // Screen tiles: the unit of parallel work and of binning.

@@ -2,10 +2,10 @@
 
 namespace glint {
 
-Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, const SetupTriangle& t, int px, int py) {
+Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, const SetupTriangle& t, int px, int py, SampleOffset sample) {
   // λ_i ∝ the edge function of the edge opposite vertex i at the pixel centre (exact integers),
   // times 1/w_i for perspective; then through the setup vertices' own barycentrics when clipped.
-  const int64_t sx = sampleCoord(px), sy = sampleCoord(py);
+  const int64_t sx = sampleCoord(px, sample.x), sy = sampleCoord(py, sample.y);
   auto edge = [&](int a, int b) { return double(int64_t(t.x[b]) - t.x[a]) * double(sy - t.y[a]) - double(int64_t(t.y[b]) - t.y[a]) * double(sx - t.x[a]); };
   double q0 = std::max(0.0, edge(1, 2)) * t.invW[0], q1 = std::max(0.0, edge(2, 0)) * t.invW[1], q2 = std::max(0.0, edge(0, 1)) * t.invW[2];
   const double sum = q0 + q1 + q2;
@@ -21,7 +21,7 @@ Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, const SetupTria
   return q.x * r.bary[0] + q.y * r.bary[1] + q.z * r.bary[2];
 }
 
-uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& state, TileTarget& target, const std::vector<DrawItem>* draws) {
+uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& state, TileTarget& target, const std::vector<DrawItem>* draws, SampleOffset sample) {
   const TileRect rect = tileRect(bins.grid, tile);
   target.clear(rect);
   uint64_t passed = 0;
@@ -41,11 +41,13 @@ uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& stat
         ids[i] = id;
         ++passed;
       };
-      if (!mask) rasterizeTriangle(t, rect, write);
+      if (!mask) rasterizeTriangle(t, rect, write, sample);
       else  // the alpha test before the depth test: a cut-out fragment leaves what is behind it
-        rasterizeTriangle(t, rect, [&](int px, int py, float d) {
-          if (mask->keeps(t.primitive, originalBarycentrics(bins, id, t, px, py))) write(px, py, d);
-        });
+        rasterizeTriangle(
+            t, rect, [&](int px, int py, float d) {
+              if (mask->keeps(t.primitive, originalBarycentrics(bins, id, t, px, py, sample))) write(px, py, d);
+            },
+            sample);
     }
   }
   return passed;
@@ -64,7 +66,7 @@ uint32_t applyStencilOp(StencilOp op, uint32_t value, uint32_t ref, uint32_t mas
 }
 }  // namespace
 
-uint64_t stencilTile(const TriangleBins& bins, int tile, const PassState& state, const float* depth, uint32_t* stencil) {
+uint64_t stencilTile(const TriangleBins& bins, int tile, const PassState& state, const float* depth, uint32_t* stencil, SampleOffset sample) {
   const TileRect rect = tileRect(bins.grid, tile);
   const StencilState& st = state.stencil;
   const uint32_t mask = st.bits >= 32 ? 0xffffffffu : (1u << st.bits) - 1u;
@@ -85,7 +87,7 @@ uint64_t stencilTile(const TriangleBins& bins, int tile, const PassState& state,
         // coincides with the visible surface (the same triangle) counts as behind it.
         const bool depthPass = state.depthTest == DepthTest::Always || d > depth[i];
         s = applyStencilOp(depthPass ? ops.zpass : ops.zfail, s, ref, mask);
-      });
+      }, sample);
     }
   }
   return fragments;

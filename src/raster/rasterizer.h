@@ -1,5 +1,7 @@
 // The "rast" stage: for one screen tile, walk its bin in submission order and visit every
-// pixel centre each triangle covers, row by row (span traversal), with a depth test.
+// pixel centre each triangle covers, row by row (span traversal), with a depth test. A
+// multisampled pass runs the same traversal once per sample position (SampleOffset: the sample
+// instead of the centre), each into its own target.
 //
 // Coverage rule: a pixel is covered when its centre is strictly inside all three edges, or on
 // an edge that is a top or a left edge (D3D/OpenGL top-left rule). With the vertex order of
@@ -26,12 +28,13 @@ struct EdgeFunction {
     return {dx, dy, ax, ay, topLeft ? 0 : 1};
   }
   int64_t at(int64_t sx, int64_t sy) const { return dx * (sy - ay) - dy * (sx - ax) - bias; }
-  // Clamps [lo, hi] (pixel columns) to the columns covered on the row with sample y `sy`.
-  void clampSpan(int64_t sy, int64_t& lo, int64_t& hi) const {
-    // covered ⇔ dy·sx ≤ K with K = dx·(sy − ay) + dy·ax − bias, sx = 256·px + 128.
+  // Clamps [lo, hi] (pixel columns) to the columns covered on the row with sample y `sy`, for
+  // samples `ox` into their pixel (kSubpixelHalf: the centres).
+  void clampSpan(int64_t sy, int64_t& lo, int64_t& hi, int64_t ox = kSubpixelHalf) const {
+    // covered ⇔ dy·sx ≤ K with K = dx·(sy − ay) + dy·ax − bias, sx = 256·px + ox.
     int64_t k = dx * (sy - ay) + dy * ax - bias;
-    if (dy > 0) hi = std::min(hi, floorDiv(k - kSubpixelHalf * dy, kSubpixelOne * dy));
-    else if (dy < 0) lo = std::max(lo, ceilDiv(kSubpixelHalf * dy - k, -kSubpixelOne * dy));  // divisor made positive
+    if (dy > 0) hi = std::min(hi, floorDiv(k - ox * dy, kSubpixelOne * dy));
+    else if (dy < 0) lo = std::max(lo, ceilDiv(ox * dy - k, -kSubpixelOne * dy));  // divisor made positive
     else if (k < 0) hi = lo - 1;  // horizontal edge with the row outside it
   }
 };
@@ -65,30 +68,35 @@ inline TileRect tileRect(const TileGrid& g, int tile) {
   return {x0, y0, std::min(x0 + TileGrid::kTileSize, g.width), std::min(y0 + TileGrid::kTileSize, g.height)};
 }
 
-// What both traversals of a triangle start from: its edges, depth plane and pixel bounds
-// inside the tile (inclusive; empty when px0 > px1 or py0 > py1).
+// What both traversals of a triangle start from: its edges, depth plane, the sample position
+// in the pixel and the pixel bounds inside the tile (inclusive; empty when px0 > px1 or py0 > py1).
 struct TriangleCoverage {
   EdgeFunction e0, e1, e2;
   DepthPlane depth;
+  SampleOffset sample;
+  float sampleX, sampleY;  // the sample's position in its pixel, in pixels (0.5: the centre)
   int64_t px0, px1, py0, py1;
-  static TriangleCoverage make(const SetupTriangle& t, const TileRect& rect) {
+  static TriangleCoverage make(const SetupTriangle& t, const TileRect& rect, SampleOffset sample = {}) {
     TriangleCoverage c;
+    c.sample = sample;
+    c.sampleX = static_cast<float>(sample.x) / float(kSubpixelOne);  // exact: a multiple of 1/256
+    c.sampleY = static_cast<float>(sample.y) / float(kSubpixelOne);
     c.e0 = EdgeFunction::make(t.x[0], t.y[0], t.x[1], t.y[1]);
     c.e1 = EdgeFunction::make(t.x[1], t.y[1], t.x[2], t.y[2]);
     c.e2 = EdgeFunction::make(t.x[2], t.y[2], t.x[0], t.y[0]);
     int64_t minX = std::min({t.x[0], t.x[1], t.x[2]}), maxX = std::max({t.x[0], t.x[1], t.x[2]});
     int64_t minY = std::min({t.y[0], t.y[1], t.y[2]}), maxY = std::max({t.y[0], t.y[1], t.y[2]});
-    c.px0 = std::max<int64_t>(rect.x0, ceilDiv(minX - kSubpixelHalf, kSubpixelOne));
-    c.px1 = std::min<int64_t>(rect.x1 - 1, floorDiv(maxX - kSubpixelHalf, kSubpixelOne));
-    c.py0 = std::max<int64_t>(rect.y0, ceilDiv(minY - kSubpixelHalf, kSubpixelOne));
-    c.py1 = std::min<int64_t>(rect.y1 - 1, floorDiv(maxY - kSubpixelHalf, kSubpixelOne));
+    c.px0 = std::max<int64_t>(rect.x0, ceilDiv(minX - sample.x, kSubpixelOne));
+    c.px1 = std::min<int64_t>(rect.x1 - 1, floorDiv(maxX - sample.x, kSubpixelOne));
+    c.py0 = std::max<int64_t>(rect.y0, ceilDiv(minY - sample.y, kSubpixelOne));
+    c.py1 = std::min<int64_t>(rect.y1 - 1, floorDiv(maxY - sample.y, kSubpixelOne));
     if (!c.empty()) c.depth = DepthPlane::make(t);
     return c;
   }
   bool empty() const { return px0 > px1 || py0 > py1; }
   // The depth at the first covered pixel `lo` of row `py`; a row's others step from it by ddx.
   float rowDepth(int64_t py, int64_t lo) const {
-    return depth.d0 + depth.ddy * (static_cast<float>(py) + 0.5f - depth.y0) + depth.ddx * (static_cast<float>(lo) + 0.5f - depth.x0);
+    return depth.d0 + depth.ddy * (static_cast<float>(py) + sampleY - depth.y0) + depth.ddx * (static_cast<float>(lo) + sampleX - depth.x0);
   }
 };
 
@@ -97,11 +105,11 @@ struct TriangleCoverage {
 template <class Visit>
 inline void rasterizeSpans(const TriangleCoverage& c, Visit&& visit) {
   for (int64_t py = c.py0; py <= c.py1; ++py) {
-    int64_t sy = sampleCoord(static_cast<int>(py));
+    int64_t sy = sampleCoord(static_cast<int>(py), c.sample.y);
     int64_t lo = c.px0, hi = c.px1;
-    c.e0.clampSpan(sy, lo, hi);
-    c.e1.clampSpan(sy, lo, hi);
-    c.e2.clampSpan(sy, lo, hi);
+    c.e0.clampSpan(sy, lo, hi, c.sample.x);
+    c.e1.clampSpan(sy, lo, hi, c.sample.x);
+    c.e2.clampSpan(sy, lo, hi, c.sample.x);
     if (lo > hi) continue;
     const float rowDepth = c.rowDepth(py, lo);
     for (int64_t px = lo; px <= hi; ++px) visit(static_cast<int>(px), static_cast<int>(py), rowDepth + c.depth.ddx * static_cast<float>(px - lo));
@@ -114,9 +122,9 @@ inline void rasterizeSpans(const TriangleCoverage& c, Visit&& visit) {
 template <class Visit>
 inline void rasterizeColumns(const TriangleCoverage& c, Visit&& visit) {
   const int64_t step0 = c.e0.dy * kSubpixelOne, step1 = c.e1.dy * kSubpixelOne, step2 = c.e2.dy * kSubpixelOne;
-  const int64_t sx0 = sampleCoord(static_cast<int>(c.px0));
+  const int64_t sx0 = sampleCoord(static_cast<int>(c.px0), c.sample.x);
   for (int64_t py = c.py0; py <= c.py1; ++py) {
-    const int64_t sy = sampleCoord(static_cast<int>(py));
+    const int64_t sy = sampleCoord(static_cast<int>(py), c.sample.y);
     int64_t f0 = c.e0.at(sx0, sy), f1 = c.e1.at(sx0, sy), f2 = c.e2.at(sx0, sy);
     int64_t lo = -1;
     float rowDepth = 0.0f;
@@ -135,10 +143,11 @@ inline void rasterizeColumns(const TriangleCoverage& c, Visit&& visit) {
 // (interleaved A/B at 1 M triangles: 4 and 8 columns both 7 % faster than spans only).
 constexpr int64_t kNarrowSpan = 8;
 
-// Visits the covered pixels of triangle `t` inside `rect`: visit(px, py, depth) per pixel.
+// Visits the pixels of `rect` whose sample `sample` (the centre by default) triangle `t` covers:
+// visit(px, py, depth) per pixel, the depth at that sample.
 template <class Visit>
-inline void rasterizeTriangle(const SetupTriangle& t, const TileRect& rect, Visit&& visit) {
-  const TriangleCoverage c = TriangleCoverage::make(t, rect);
+inline void rasterizeTriangle(const SetupTriangle& t, const TileRect& rect, Visit&& visit, SampleOffset sample = {}) {
+  const TriangleCoverage c = TriangleCoverage::make(t, rect, sample);
   if (c.empty()) return;
   if (c.px1 - c.px0 < kNarrowSpan) rasterizeColumns(c, visit);
   else rasterizeSpans(c, visit);
@@ -161,20 +170,21 @@ struct TileTarget {
   size_t index(int x, int y) const { return size_t(y - rect.y0) * TileGrid::kTileSize + size_t(x - rect.x0); }
 };
 
-// Rasterizes one tile of `bins` into `target` with `state`; returns fragments that passed. With
-// `draws` (the list `bins` was set up from), the fragments of alpha-masked draws are tested first.
+// Rasterizes one tile of `bins` into `target` with `state` at each pixel's sample `sample`;
+// returns fragments that passed. With `draws` (the list `bins` was set up from), the fragments of
+// alpha-masked draws are tested first.
 uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& state, TileTarget& target,
-                       const std::vector<DrawItem>* draws = nullptr);
+                       const std::vector<DrawItem>* draws = nullptr, SampleOffset sample = {});
 
-// Perspective-correct barycentrics, in the original mesh triangle, of pixel (px, py)'s centre in
-// set-up triangle `t` (id `id` of `bins`): from the exact edge functions and 1/w, then through
-// the clipped vertices' own barycentrics.
-Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, const SetupTriangle& t, int px, int py);
+// Perspective-correct barycentrics, in the original mesh triangle, of pixel (px, py)'s sample
+// `sample` in set-up triangle `t` (id `id` of `bins`): from the exact edge functions and 1/w,
+// then through the clipped vertices' own barycentrics.
+Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, const SetupTriangle& t, int px, int py, SampleOffset sample = {});
 
 // A stencil-only pass over one tile: each fragment of `bins` runs the stencil test, then the
 // depth test against `depth` (the tile's visibility depth, not written), and applies the front or
 // back face's operation to `stencil` (kPixels counters, same layout as TileTarget). Returns the
-// fragments rasterized.
-uint64_t stencilTile(const TriangleBins& bins, int tile, const PassState& state, const float* depth, uint32_t* stencil);
+// fragments rasterized. `sample`: the pixels' sample position, the one `depth` was rasterized at.
+uint64_t stencilTile(const TriangleBins& bins, int tile, const PassState& state, const float* depth, uint32_t* stencil, SampleOffset sample = {});
 
 }  // namespace glint

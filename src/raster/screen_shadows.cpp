@@ -44,7 +44,7 @@ ScreenShadows prepareScreenShadows(const Scene& scene, const View& view, const V
 }
 
 uint64_t resolveScreenShadows(const ScreenShadows& shadows, const TriangleBins& visibility, const std::vector<uint32_t>& drawInstance, int tile,
-                              const TileTarget& vis, uint32_t* stencil, uint8_t* litSlots) {
+                              const TileTarget& vis, uint32_t* stencil, uint8_t* litSlots, SampleOffset sample) {
   constexpr int kPixels = TileTarget::kPixels;
   uint64_t fragments = 0;
   for (size_t s = 0; s < shadows.lights.size(); ++s) {
@@ -59,7 +59,7 @@ uint64_t resolveScreenShadows(const ScreenShadows& shadows, const TriangleBins& 
     } else {
       std::fill(stencil, stencil + kPixels, 0u);
     }
-    if (!slot.bins.chunks.empty()) fragments += stencilTile(slot.bins, tile, slot.state, vis.depth, stencil);
+    if (!slot.bins.chunks.empty()) fragments += stencilTile(slot.bins, tile, slot.state, vis.depth, stencil, sample);
     for (int i = 0; i < kPixels; ++i)
       lit[i] = slot.technique == ShadowTechnique::Projective ? (stencil[i] != 2u) : (stencil[i] == 0u);
   }

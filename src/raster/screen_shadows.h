@@ -37,8 +37,9 @@ ScreenShadows prepareScreenShadows(const Scene& scene, const View& view, const V
 // Runs every slot's stencil pass over `tile` against `vis` (its depth and triangle ids from
 // `visibility`, whose draws map to instances through `drawInstance`), writing
 // lit[slot · kPixels + pixel] = 1 where the slot's light reaches the visible surface; `stencil` is
-// kPixels of scratch. Returns fragments drawn.
+// kPixels of scratch; `sample`: the pixels' sample position `vis` was rasterized at (a
+// multisampled frame resolves each sample's target). Returns fragments drawn.
 uint64_t resolveScreenShadows(const ScreenShadows& shadows, const TriangleBins& visibility, const std::vector<uint32_t>& drawInstance, int tile,
-                              const TileTarget& vis, uint32_t* stencil, uint8_t* lit);
+                              const TileTarget& vis, uint32_t* stencil, uint8_t* lit, SampleOffset sample = {});
 
 }  // namespace glint

@@ -158,13 +158,14 @@ struct ChunkWriter {
     chunk.spans.push_back(span);
   }
 
-  // The tiles of the pixels whose centre lies in the bounding box (x0..x1, y0..y1 in fixed point);
+  // The tiles of the pixels with a sample (the centre, or any of a multisample pattern's:
+  // Viewport::sampleMin..sampleMax) in the bounding box (x0..x1, y0..y1 in fixed point);
   // tx0 > tx1 when it holds none.
   TileSpan pixelSpan(int64_t minX, int64_t maxX, int64_t minY, int64_t maxY) const {
-    const int64_t px0 = std::max<int64_t>(0, ceilDiv(minX - kSubpixelHalf, kSubpixelOne));
-    const int64_t px1 = std::min<int64_t>(vp.width - 1, floorDiv(maxX - kSubpixelHalf, kSubpixelOne));
-    const int64_t py0 = std::max<int64_t>(0, ceilDiv(minY - kSubpixelHalf, kSubpixelOne));
-    const int64_t py1 = std::min<int64_t>(vp.height - 1, floorDiv(maxY - kSubpixelHalf, kSubpixelOne));
+    const int64_t px0 = std::max<int64_t>(0, ceilDiv(minX - vp.sampleMax, kSubpixelOne));
+    const int64_t px1 = std::min<int64_t>(vp.width - 1, floorDiv(maxX - vp.sampleMin, kSubpixelOne));
+    const int64_t py0 = std::max<int64_t>(0, ceilDiv(minY - vp.sampleMax, kSubpixelOne));
+    const int64_t py1 = std::min<int64_t>(vp.height - 1, floorDiv(maxY - vp.sampleMin, kSubpixelOne));
     if (px0 > px1 || py0 > py1) return {1, 0, 0, 0};
     return {static_cast<uint16_t>(px0 / TileGrid::kTileSize), static_cast<uint16_t>(py0 / TileGrid::kTileSize),
             static_cast<uint16_t>(px1 / TileGrid::kTileSize), static_cast<uint16_t>(py1 / TileGrid::kTileSize)};

@@ -188,6 +188,30 @@ struct TileCounters {
   std::atomic<int> tilesDone{0};
 };
 
+// A tile's visibility pass and its techniques' tile steps (screen-space shadows): once at the
+// pixel centres into `vis` and `lit`, or, multisampled, once per sample position into `ms`, then
+// resolved into `vis` and the masks the shade pass reads. Returns those masks (null without).
+const uint8_t* rasterizeTileAndSteps(const RenderPlan& plan, const ShadeContext& shading, const TriangleBins& bins, const Frame& frame,
+                                     const std::vector<const PreparedTechnique*>& tileSteps, int tile, TileTarget& vis, std::vector<uint32_t>& stencil,
+                                     std::vector<uint8_t>& lit, MultisampleTile* ms, TileCounters& n) {
+  const std::vector<DrawItem>* masked = plan.alphaMasks.empty() ? nullptr : &plan.draws;
+  if (!ms) {
+    n.rasterized += rasterizeTile(bins, tile, plan.visibilityState, vis, masked);
+    const TileStep step{bins, shading.drawInstance, tile, vis, stencil.data(), lit.data()};
+    for (const PreparedTechnique* t : tileSteps) n.tileStepFragments += t->tileStep(step);
+    return frame.screenSlots ? lit.data() : nullptr;
+  }
+  for (int s = 0; s < ms->pattern.count; ++s) {
+    const SampleOffset at = ms->pattern.at[size_t(s)];
+    TileTarget& target = *ms->samples[size_t(s)];
+    n.rasterized += rasterizeTile(bins, tile, plan.visibilityState, target, masked, at);
+    const TileStep step{bins, shading.drawInstance, tile, target, stencil.data(), ms->litOf(s), at};
+    for (const PreparedTechnique* t : tileSteps) n.tileStepFragments += t->tileStep(step);
+  }
+  resolveSamples(*ms, vis);
+  return frame.screenSlots ? ms->resolved.lit.data() : nullptr;
+}
+
 // Rasterize and shade tile by tile: a tile's depth and ids are still in cache when its techniques'
 // tile steps (screen-space shadows) run and when it is shaded.
 void renderTiles(const RenderPlan& plan, const RenderOptions& options, const ShadeContext& shading, const TriangleBins& bins, const Frame& frame,
@@ -202,6 +226,7 @@ void renderTiles(const RenderPlan& plan, const RenderOptions& options, const Sha
   const int tiles = int(work.size());
   tbb::parallel_for(tbb::blocked_range<int>(0, tiles, 1), [&](const tbb::blocked_range<int>& range) {
     std::unique_ptr<TileTarget> vis;  // 32 KiB, reused for the tiles of this range
+    std::unique_ptr<MultisampleTile> ms;  // render.msaa > 1: a target per sample
     std::vector<uint32_t> stencil;
     std::vector<uint8_t> lit;
     for (int k = range.begin(); k != range.end(); ++k) {
@@ -216,12 +241,10 @@ void renderTiles(const RenderPlan& plan, const RenderOptions& options, const Sha
           vis = std::make_unique<TileTarget>();
           stencil.resize(TileTarget::kPixels);
           lit.resize(size_t(frame.screenSlots) * TileTarget::kPixels);
+          if (plan.samplePattern.count > 1) ms = std::make_unique<MultisampleTile>(plan.samplePattern, frame.screenSlots);
         }
-        n.rasterized += rasterizeTile(bins, tile, plan.visibilityState, *vis, plan.alphaMasks.empty() ? nullptr : &plan.draws);
-        const TileStep step{bins, shading.drawInstance, tile, *vis, stencil.data(), lit.data()};
-        for (const PreparedTechnique* t : tileSteps) n.tileStepFragments += t->tileStep(step);
-        const uint8_t* litMasks = frame.screenSlots ? lit.data() : nullptr;
-        c = options.doubleShading ? shadeTileInDouble(shading, bins, *vis, film) : shadeTile(shading, bins, *vis, film, litMasks);
+        const uint8_t* litMasks = rasterizeTileAndSteps(plan, shading, bins, frame, tileSteps, tile, *vis, stencil, lit, ms.get(), n);
+        c = options.doubleShading ? shadeTileInDouble(shading, bins, *vis, film) : shadeTile(shading, bins, *vis, film, litMasks, ms.get());
         if (film.hasSurfaceAovs()) writeSurfaceAovTile(shading, bins, *vis, film);
         if (film.hasVisibility()) c.rays.add(writeVisibilityTile(shading, bins, *vis, film, litMasks));
       }

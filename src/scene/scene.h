@@ -302,6 +302,7 @@ struct RenderSettings {
   bool rayTracedPrimary = false;  // primary visibility by rays instead of the rasterizer (cross-check)
   bool reference = false;       // every technique replaced by its ray-traced counterpart (--reference)
   int supersample = 1;          // N×N samples per pixel on a regular grid, box-filtered (references)
+  int msaa = 1;                 // multisampling: 1, 2, 4 or 8 samples per pixel at the standard positions
 };
 
 // A scene's default sweep for `glint compare`: each key path with the values (JSON text, as

@@ -912,6 +912,12 @@ class SceneParser {
       if (side > 4 * int64_t(kMaxFilmSide))
         ss->fail(fmt::format("supersample {} makes the internal film {} pixels wide, more than {}", scene_.render.supersample, side, 4 * kMaxFilmSide));
     }
+    if (auto m = r.get("msaa")) {
+      scene_.render.msaa = static_cast<int>(m->integer(1, 8));
+      const int n = scene_.render.msaa;
+      if (n != 1 && n != 2 && n != 4 && n != 8)  // raster/sample_pattern.h has these
+        m->fail(fmt::format("expected 1, 2, 4 or 8 samples per pixel (the standard multisample patterns), got {}", scene_.render.msaa));
+    }
     r.finish("render");
   }
 

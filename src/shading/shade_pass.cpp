@@ -285,23 +285,84 @@ void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film) {
   return sample;
 }
 
-ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film, const uint8_t* screenLit) {
+namespace {
+// A tile's rows meet the same triangles again (a triangle of 25 pixels spans about 5 rows), so
+// each one's shading set-up is kept in a small direct-mapped cache for the tile instead of being
+// rebuilt for each run. Consecutive ids map to consecutive slots.
+struct TriangleCache {
+  static constexpr uint32_t kSlots = 32;
+  std::array<TriangleShading, kSlots> recent;
+  TriangleCache() {
+    for (TriangleShading& slot : recent) slot.id = kNoTriangle;
+  }
+  const TriangleShading& get(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, const TileRect& rect) {
+    TriangleShading& slot = recent[id % kSlots];
+    if (slot.id != id) buildTriangle(ctx, bins, id, rect, slot);
+    return slot;
+  }
+};
+
+// The edge pixels of a multisampled tile: each fragment shaded once at the centroid of its samples
+// with its first sample's screen-space shadow masks, the pixel the box-weighted sum of its
+// fragments. A background fragment shows what a single-sample pixel shows there (the
+// environment along the centre ray); depth and normal are the surface's that `vis` names.
+void shadeEdgePixels(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, const MultisampleTile& ms, TriangleCache& cache, Film& film,
+                     ShadeCounts& counts) {
+  const TileRect& rect = vis.rect;
+  const std::vector<PixelFragment>& fragments = ms.resolved.fragments;
+  const float perSample = 1.0f / float(ms.pattern.count);
+  for (size_t f = 0; f < fragments.size();) {
+    const uint16_t pixel = fragments[f].pixel;
+    const int px = rect.x0 + pixel % TileGrid::kTileSize, py = rect.y0 + pixel / TileGrid::kTileSize;
+    const size_t i = film.index(px, py);
+    Rgb sum(0.0f);
+    int covered = 0;
+    float depth = ctx.view->far;
+    Vec3 normal(0.0f);
+    bool named = false;
+    for (; f < fragments.size() && fragments[f].pixel == pixel; ++f) {
+      const PixelFragment& fr = fragments[f];
+      const float w = float(fr.samples) * perSample;
+      if (fr.id == kNoTriangle) {
+        sum += w * backgroundPixel(ctx, film, px, py);
+        continue;
+      }
+      const SurfaceSample s = pixelSample(ctx, bins, fr.id, cache.get(ctx, bins, fr.id, rect), float(px - rect.x0) + fr.dx, float(py - rect.y0) + fr.dy,
+                                          ms.slots ? ms.litOf(fr.firstSample) : nullptr, pixel);
+      float z = 0.0f;
+      sum += w * shadedColor(ctx, s, counts, z);
+      ++counts.shaded;
+      covered += fr.samples;
+      if (!named && fr.id == vis.id[pixel]) {
+        named = true;
+        depth = z;
+        normal = s.normal;
+      }
+    }
+    film.color[i] = sum;
+    if (!film.depth.empty()) film.depth[i] = depth;
+    if (!film.normal.empty()) film.normal[i] = normal;
+    if (!film.alpha.empty()) film.alpha[i] = float(covered) * perSample;
+  }
+}
+}  // namespace
+
+ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film, const uint8_t* screenLit, const MultisampleTile* msaa) {
   const TileRect& rect = vis.rect;
   const View& view = *ctx.view;
   ShadeCounts counts;
-  // A tile's rows meet the same triangles again (a triangle of 25 pixels spans about 5 rows), so
-  // each one's shading set-up is kept in a small direct-mapped cache for the tile instead of being
-  // rebuilt for each run. Consecutive ids map to consecutive slots.
-  constexpr uint32_t kSlots = 32;
-  std::array<TriangleShading, kSlots> recent;
-  for (TriangleShading& slot : recent) slot.id = kNoTriangle;
+  TriangleCache cache;
   const TriangleShading* current = nullptr;
   ShadeBatch batch;
   batch.screenLit = screenLit;
+  // Multisampled: the pixels whose samples differ are shaded after the others, by fragment.
+  const uint8_t* edge = msaa ? msaa->resolved.edge.data() : nullptr;
+  auto centreShaded = [&](int px, int py) { return !edge || !edge[vis.index(px, py)]; };
   for (int py = rect.y0; py < rect.y1; ++py) {
     for (int px = rect.x0; px < rect.x1; ++px) {
       const size_t i = film.index(px, py);
       const uint32_t id = vis.id[vis.index(px, py)];
+      if (!centreShaded(px, py)) continue;
       if (id == kNoTriangle) {
         film.color[i] = backgroundPixel(ctx, film, px, py);
         if (!film.depth.empty()) film.depth[i] = view.far;
@@ -309,16 +370,12 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
         if (!film.alpha.empty()) film.alpha[i] = 0.0f;
         continue;
       }
-      if (!current || current->id != id) {
-        TriangleShading& slot = recent[id % kSlots];
-        if (slot.id != id) buildTriangle(ctx, bins, id, rect, slot);
-        current = &slot;
-      }
+      if (!current || current->id != id) current = &cache.get(ctx, bins, id, rect);
       const TriangleShading& ts = *current;
       if (ts.batched) {
         // The run of pixels of this triangle on this row, interpolated and shaded in batches.
         int end = px + 1;
-        while (end < rect.x1 && vis.id[vis.index(end, py)] == id) ++end;
+        while (end < rect.x1 && vis.id[vis.index(end, py)] == id && centreShaded(end, py)) ++end;
         for (int x = px; x < end;) {
           if (batch.material != ts.material || batch.full()) flushShadeBatch(ctx, batch, film, counts);
           batch.material = ts.material;
@@ -335,6 +392,7 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
     }
   }
   flushShadeBatch(ctx, batch, film, counts);
+  if (msaa) shadeEdgePixels(ctx, bins, vis, *msaa, cache, film, counts);
   return counts;
 }
 
@@ -358,20 +416,25 @@ TraceCounts writeVisibilityTile(const ShadeContext& ctx, const TriangleBins& bin
   return rays;
 }
 
-void writeShadedPixel(const ShadeContext& ctx, const SurfaceSample& s, size_t i, Film& film, ShadeCounts& counts) {
+Rgb shadedColor(const ShadeContext& ctx, const SurfaceSample& s, ShadeCounts& counts, float& z) {
   const View& view = *ctx.view;
   // Render space has the eye at the origin.
   Vec3 toViewer = view.projection == Projection::Orthographic ? -view.forward : -s.position;
   float vlen = glm::length(toViewer);
   toViewer = vlen > 0.0f ? toViewer / vlen : -view.forward;
   Rgb c = shadeSurface(ctx, s, toViewer, 0, counts.rays);
-  float z = glm::dot(s.position, view.forward);
+  z = glm::dot(s.position, view.forward);
   c = applyFog(ctx.scene->fog, z, c);
   if (!isFinite(c)) {
     c = Rgb(0.0f);
     ++counts.nonFinite;
   }
-  film.color[i] = c;
+  return c;
+}
+
+void writeShadedPixel(const ShadeContext& ctx, const SurfaceSample& s, size_t i, Film& film, ShadeCounts& counts) {
+  float z = 0.0f;
+  film.color[i] = shadedColor(ctx, s, counts, z);
   if (!film.depth.empty()) film.depth[i] = z;
   if (!film.normal.empty()) film.normal[i] = s.normal;
   if (!film.alpha.empty()) film.alpha[i] = 1.0f;

@@ -6,6 +6,7 @@
 #include "film/film.h"
 #include "plan/render_plan.h"
 #include "raster/barycentric_planes.h"
+#include "raster/multisample.h"
 #include "raster/rasterizer.h"
 #include "shading/surface_shader.h"
 
@@ -20,10 +21,17 @@ struct ShadeCounts {
 
 // Writes one shaded pixel (colour after fog, AOVs) and counts it.
 void writeShadedPixel(const ShadeContext& ctx, const SurfaceSample& s, size_t pixel, Film& film, ShadeCounts& counts);
+// The colour writeShadedPixel writes (shaded, fogged, non-finite results as 0, counted), and the
+// point's view depth in `z`.
+Rgb shadedColor(const ShadeContext& ctx, const SurfaceSample& s, ShadeCounts& counts, float& z);
 
 // Shades the pixels of the tile `vis` holds (background included); `screenLit` is the tile's
 // screen-space shadow results (slot-major, TileTarget::kPixels per slot), null without any.
-ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film, const uint8_t* screenLit = nullptr);
+// Multisampled (`msaa`, whose resolve made `vis` and `screenLit`): the pixels whose samples agree
+// are shaded from `vis` as above, the others fragment by fragment and box-resolved
+// (raster/multisample.h).
+ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film, const uint8_t* screenLit = nullptr,
+                      const MultisampleTile* msaa = nullptr);
 // The precision reference (R5): the same pixels — the same visibility buffer — reconstructed and
 // shaded in double: barycentrics from the unsnapped vertices in double, vertices and normals transformed
 // by the scene's double transforms, Blinn-Phong and fog evaluated with T = double, rounded to

@@ -8,6 +8,7 @@ ShadeContext prepareShading(const Scene& scene, const RenderPlan& plan, const Ra
   ShadeContext ctx;
   ctx.scene = &scene;
   ctx.view = &plan.view;
+  ctx.samplePattern = plan.samplePattern;
   ctx.tracer = tracer;
   ctx.maxDepth = scene.render.maxDepth;
   ctx.instances.reserve(scene.instances.size());
@@ -40,13 +41,17 @@ Rgb environmentRadiance(const ShadeContext& ctx, const Vec3& dir) {
 }
 
 CameraRay cameraRay(const ShadeContext& ctx, int px, int py, int width, int height) {
+  return cameraRayAt(ctx, float(px) + 0.5f, float(py) + 0.5f, width, height);
+}
+
+CameraRay cameraRayAt(const ShadeContext& ctx, float x, float y, int width, int height) {
   const View& view = *ctx.view;
   const Camera& cam = ctx.scene->camera;
   const float w = float(width), h = float(height);
   // The camera's axes in render space (rotation only: render space has the eye at the origin).
   const Mat3 renderFromCamera = Mat3(glm::mat3(cam.worldFromCamera));
   const float aspect = w / h;
-  const float ndcX = (float(px) + 0.5f) / w * 2.0f - 1.0f, ndcY = 1.0f - (float(py) + 0.5f) / h * 2.0f;
+  const float ndcX = x / w * 2.0f - 1.0f, ndcY = 1.0f - y / h * 2.0f;
   CameraRay ray;
   if (view.projection == Projection::Perspective) {
     const float tanHalf = std::tan(glm::radians(cam.fovYDegrees) * 0.5f);

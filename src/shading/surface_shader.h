@@ -6,6 +6,7 @@
 #pragma once
 #include "plan/render_plan.h"
 #include "shading/blinn_phong.h"
+#include "raster/sample_pattern.h"
 #include "raster/shadow_map.h"
 #include "shading/material_eval.h"
 #include "shading/lightmap.h"
@@ -56,6 +57,9 @@ struct ShadeContext {
   // needs it.
   struct MaterialShading { bool batched, textured; };
   std::vector<MaterialShading> materialShading;
+  // render.msaa: the samples per pixel and their positions (raster/multisample.h). The ray-traced
+  // primaries trace the same positions.
+  SamplePattern samplePattern;
 };
 
 // Radiance arriving from infinity along `dir`: the environment map, or the background colour.
@@ -67,6 +71,9 @@ struct CameraRay {
   float tMin = 0.0f;
 };
 CameraRay cameraRay(const ShadeContext& ctx, int px, int py, int width, int height);
+// The camera ray through film position (x, y) in pixels from the film's corner (a pixel's centre is
+// at px + 0.5): a multisample position.
+CameraRay cameraRayAt(const ShadeContext& ctx, float x, float y, int width, int height);
 
 ShadeContext prepareShading(const Scene& scene, const RenderPlan& plan, const RayTracer* tracer);
 

@@ -48,6 +48,7 @@ struct TileStep {
   const TileTarget& vis;                      // the tile's depth and triangle ids
   uint32_t* stencil = nullptr;                // TileTarget::kPixels of scratch
   uint8_t* lit = nullptr;                     // the tile's lit masks, slot-major, kPixels per slot
+  SampleOffset sample;                        // where in each pixel `vis` was rasterized (render.msaa: one step per sample)
 };
 
 }  // namespace glint

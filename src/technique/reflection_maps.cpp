@@ -30,6 +30,7 @@ EnvironmentMap renderProbe(const Scene& scene, const DVec3& position, const std:
   probe.film.width = probe.film.height = size;
   probe.film.depthAov = probe.film.normalAov = false;
   probe.render.supersample = 1;
+  probe.render.msaa = 1;  // a probe is a filtered lookup, its edges need no multisampling
   probe.render.rayTracedPrimary = false;
   probe.camera.projection = Projection::Perspective;
   probe.camera.fovYDegrees = 90.0f;

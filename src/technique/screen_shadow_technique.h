@@ -17,7 +17,7 @@ class PreparedScreenShadows : public PreparedTechnique {
   int firstSlot = 0;
   bool hasTileStep() const override { return !shadows.empty(); }
   uint64_t tileStep(const TileStep& t) const override {
-    return resolveScreenShadows(shadows, t.visibility, t.drawInstance, t.tile, t.vis, t.stencil, t.lit + size_t(firstSlot) * TileTarget::kPixels);
+    return resolveScreenShadows(shadows, t.visibility, t.drawInstance, t.tile, t.vis, t.stencil, t.lit + size_t(firstSlot) * TileTarget::kPixels, t.sample);
   }
   // Each light's pass reason gets what its set-up chose and counted.
   void report(RenderStats&, std::vector<PlannedPass>& ownPasses) const override {

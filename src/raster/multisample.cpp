@@ -1,0 +1,96 @@
+#include "raster/multisample.h"
+
+#include <algorithm>
+#include <cstring>
+
+namespace glint {
+
+MultisampleTile::MultisampleTile(const SamplePattern& p, int screenSlots) : pattern(p), slots(screenSlots) {
+  for (int s = 0; s < p.count; ++s) samples.push_back(std::make_unique<TileTarget>());
+  lit.resize(size_t(p.count) * size_t(screenSlots) * TileTarget::kPixels);
+  resolved.sampleCount = p.count;
+  resolved.lit.resize(size_t(screenSlots) * TileTarget::kPixels);
+}
+
+namespace {
+// Two samples of pixel `i` belong to one fragment when they see the same triangle and, on a
+// surface, every screen-space shadow slot gives them the same answer.
+bool sameFragment(const MultisampleTile& t, int slots, size_t i, int a, int b) {
+  const uint32_t id = t.samples[size_t(a)]->id[i];
+  if (id != t.samples[size_t(b)]->id[i]) return false;
+  if (id == kNoTriangle) return true;
+  const size_t stride = size_t(slots) * TileTarget::kPixels;
+  for (int slot = 0; slot < slots; ++slot) {
+    const size_t at = size_t(slot) * TileTarget::kPixels + i;
+    if (t.lit[size_t(a) * stride + at] != t.lit[size_t(b) * stride + at]) return false;
+  }
+  return true;
+}
+
+void copyLit(const MultisampleTile& t, int slots, size_t i, int sample, ResolvedSamples& out) {
+  const size_t stride = size_t(slots) * TileTarget::kPixels;
+  for (int slot = 0; slot < slots; ++slot) {
+    const size_t at = size_t(slot) * TileTarget::kPixels + i;
+    out.lit[at] = t.lit[size_t(sample) * stride + at];
+  }
+}
+
+// Splits edge pixel `i`'s samples into fragments; returns the one with the most samples.
+PixelFragment splitPixel(const MultisampleTile& t, int slots, size_t i, std::vector<PixelFragment>& out) {
+  const size_t first = out.size();
+  const int n = t.pattern.count;
+  std::array<float, SamplePattern::kMaxSamples> sumX{}, sumY{};
+  for (int s = 0; s < n; ++s) {
+    size_t g = first;
+    while (g < out.size() && !sameFragment(t, slots, i, out[g].firstSample, s)) ++g;
+    if (g == out.size()) {
+      PixelFragment f;
+      f.pixel = static_cast<uint16_t>(i);
+      f.firstSample = static_cast<uint8_t>(s);
+      f.id = t.samples[size_t(s)]->id[i];
+      out.push_back(f);
+    }
+    ++out[g].samples;
+    // Offsets from the centre on the 1/16-pixel grid: sums and means are exact in float.
+    sumX[g - first] += float(t.pattern.at[size_t(s)].x - int32_t(kSubpixelHalf)) / float(kSubpixelOne);
+    sumY[g - first] += float(t.pattern.at[size_t(s)].y - int32_t(kSubpixelHalf)) / float(kSubpixelOne);
+  }
+  // The pixel's surface for the single-sample view: the fragment of a triangle with the most
+  // samples (ties: the lower first sample), the background only where no triangle is seen, as a
+  // supersampled silhouette's AOVs stay on the surface.
+  PixelFragment dominant = out[first];
+  for (size_t g = first; g < out.size(); ++g) {
+    out[g].dx = sumX[g - first] / float(out[g].samples);
+    out[g].dy = sumY[g - first] / float(out[g].samples);
+    const bool surface = out[g].id != kNoTriangle;
+    if (surface && (dominant.id == kNoTriangle || out[g].samples > dominant.samples)) dominant = out[g];
+  }
+  return dominant;
+}
+}  // namespace
+
+void resolveSamples(MultisampleTile& t, TileTarget& vis) {
+  const int slots = t.slots;
+  ResolvedSamples& out = t.resolved;
+  out.fragments.clear();
+  const TileTarget& s0 = *t.samples[0];
+  vis.rect = s0.rect;
+  const int n = t.pattern.count;
+  for (size_t i = 0; i < size_t(TileTarget::kPixels); ++i) {
+    bool uniform = true;
+    for (int s = 1; s < n && uniform; ++s) uniform = sameFragment(t, slots, i, 0, s);
+    out.edge[i] = uniform ? 0 : 1;
+    if (uniform) {
+      vis.id[i] = s0.id[i];
+      vis.depth[i] = s0.depth[i];
+      copyLit(t, slots, i, 0, out);
+      continue;
+    }
+    const PixelFragment d = splitPixel(t, slots, i, out.fragments);
+    vis.id[i] = d.id;
+    vis.depth[i] = t.samples[d.firstSample]->depth[i];
+    copyLit(t, slots, i, d.firstSample, out);
+  }
+}
+
+}  // namespace glint
