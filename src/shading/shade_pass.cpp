@@ -396,6 +396,28 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
   return counts;
 }
 
+TraceCounts traceSampleShadows(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& target, SampleOffset sample,
+                               const std::vector<uint32_t>& lights, uint8_t* lit) {
+  const TileRect& rect = target.rect;
+  TraceCounts rays;
+  TriangleCache cache;
+  // The sample's offset from the pixel centre, in pixels (exact: a multiple of 1/256).
+  const float dx = float(sample.x - int32_t(kSubpixelHalf)) / float(kSubpixelOne), dy = float(sample.y - int32_t(kSubpixelHalf)) / float(kSubpixelOne);
+  for (int py = rect.y0; py < rect.y1; ++py)
+    for (int px = rect.x0; px < rect.x1; ++px) {
+      const size_t i = target.index(px, py);
+      const uint32_t id = target.id[i];
+      if (id == kNoTriangle) {
+        for (size_t k = 0; k < lights.size(); ++k) lit[k * TileTarget::kPixels + i] = 1;
+        continue;
+      }
+      // No masks: the visibility of these lights is their ray here.
+      const SurfaceSample s = pixelSample(ctx, bins, id, cache.get(ctx, bins, id, rect), float(px - rect.x0) + dx, float(py - rect.y0) + dy, nullptr, 0);
+      for (size_t k = 0; k < lights.size(); ++k) lit[k * TileTarget::kPixels + i] = surfaceLightVisibility(ctx, s, lights[k], rays) > 0.5f ? 1 : 0;
+    }
+  return rays;
+}
+
 TraceCounts writeVisibilityTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film, const uint8_t* screenLit) {
   const TileRect& rect = vis.rect;
   TraceCounts rays;

@@ -44,6 +44,14 @@ ShadeCounts shadeTileInDouble(const ShadeContext& ctx, const TriangleBins& bins,
 // (surfaceLightVisibility; `screenLit` as for shadeTile). Returns the shadow rays it traced.
 TraceCounts writeVisibilityTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film, const uint8_t* screenLit);
 
+// Per-sample ray-traced shadows of a multisampled frame (render.msaa): for each pixel of `target`
+// (one sample's visibility, rasterized at `sample`) that sees a surface, the point at that sample
+// on it, and for each light of `lights` the visibility its shading would read there as a ray:
+// lit[k · TileTarget::kPixels + pixel] = 1 where lights[k] is not occluded (or does not reach).
+// The resolve then splits a pixel's samples by it, as by a stencil mask. Returns the rays traced.
+TraceCounts traceSampleShadows(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& target, SampleOffset sample,
+                               const std::vector<uint32_t>& lights, uint8_t* lit);
+
 // Writes the background into a tile no triangle touches.
 void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film);
 
