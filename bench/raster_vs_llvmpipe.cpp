@@ -7,7 +7,11 @@
 // machine state (these VMs' speed drifts by 20–40 % within minutes); the 1→2 thread scaling is
 // measured before, from consecutive frames.
 //
-//   raster_vs_llvmpipe [--repeats N] [--sizes 40000,1000000] [--width 1920 --height 1080] [--glint-only] [--frames] [--depth-only RES] [--textured]
+// With --msaa N the multisampled frame instead: Glint's render.msaa N beside its own 1× frame and
+// llvmpipe's N× multisampled framebuffer (renderbuffers, resolved by glBlitFramebuffer), the
+// three interleaved frame by frame.
+//
+//   raster_vs_llvmpipe [--repeats N] [--sizes 40000,1000000] [--width 1920 --height 1080] [--glint-only] [--frames] [--depth-only RES] [--textured] [--msaa N]
 #include <GL/osmesa.h>
 #include <GL/gl.h>
 #include <GL/glext.h>
@@ -106,9 +110,9 @@ struct LlvmpipeRun { double seconds; std::vector<float> rgba; };
 
 // `between(r)` runs before llvmpipe's frame r (untimed here): the caller's Glint frame, so that the
 // two renderers' frames alternate and the machine's drifting speed falls on both alike.
-LlvmpipeRun runLlvmpipe(const Scene& scene, int repeats, const std::function<void(int)>& between) {
+LlvmpipeRun runLlvmpipe(const Scene& scene, int repeats, const std::function<void(int)>& between, int samples = 1) {
   const int w = scene.film.width, h = scene.film.height;
-  const bench::OsmesaTarget target = bench::makeFloatTarget(w, h, true);
+  const bench::OsmesaTarget target = samples > 1 ? bench::makeMultisampleTarget(w, h, samples) : bench::makeFloatTarget(w, h, true);
   OSMesaContext ctx = target.context;
   const GLuint prog = bench::useProgram(kVertexShader, kFragmentShader);
 
@@ -174,8 +178,10 @@ LlvmpipeRun runLlvmpipe(const Scene& scene, int repeats, const std::function<voi
   for (int r = 0; r < repeats + 1; ++r) {  // the first frame warms up (shader JIT)
     between(r);
     double t0 = now();
+    if (samples > 1) glBindFramebuffer(GL_FRAMEBUFFER, target.drawFbo);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
     glDrawElements(GL_TRIANGLES, static_cast<GLsizei>(mesh.indices.size()), GL_UNSIGNED_INT, nullptr);
+    if (samples > 1) bench::resolveMultisample(target, w, h);
     glReadPixels(0, 0, w, h, GL_RGBA, GL_FLOAT, run.rgba.data());
     glFinish();
     if (r > 0) times.push_back(now() - t0);
@@ -247,6 +253,55 @@ void main() { gl_Position = clipFromWorld * vec4(position, 1.0); })", "#version 
   OSMesaDestroyContext(ctx);
   return {median(times), covered};
 }
+// Mean |Δ| per channel between a Glint film and llvmpipe's bottom-up RGBA rows.
+double meanDifference(const Film& film, const std::vector<float>& rgba) {
+  const int w = film.width, h = film.height;
+  double diff = 0.0;
+  for (int y = 0; y < h; ++y)
+    for (int x = 0; x < w; ++x)
+      for (int c = 0; c < 3; ++c) diff += std::abs(film.color[size_t(y) * w + x][c] - rgba[(size_t(h - 1 - y) * w + x) * 4 + c]);
+  return diff / (3.0 * w * h);
+}
+
+// --msaa N: Glint's 1× and N× frames and llvmpipe's N× multisampled frame, interleaved.
+int runMsaa(const std::vector<long>& sizes, int width, int height, bool textured, int samples, int repeats, bool glintOnly) {
+  std::printf("%dx MSAA, 2 threads\n%-10s %-11s %12s %12s %9s %14s %10s %12s %12s\n", samples, "triangles", "resolution", "glint 1x ms", "glint Nx ms",
+              "Nx/1x", "llvmpipe Nx ms", "ratio", "mean|Δ| Nx", "shaded");
+  for (long target : sizes) {
+    const int tess = std::max(3, static_cast<int>(std::lround(std::sqrt(double(target)))));
+    Scene single = litSphereScene(tess, width, height);
+    if (textured) makeTextured(single);
+    Scene multi = single;
+    multi.render.msaa = samples;
+    Film film1, filmN;
+    TriangleBins bins1, binsN;
+    RenderStats statsN;
+    std::vector<double> t1, tN;
+    auto frame = [&](const Scene& s, TriangleBins& bins, Film& film, RenderStats* stats) {
+      RenderOptions o;
+      o.threads = 2;
+      o.reuseBins = &bins;
+      const double t0 = now();
+      const RenderStats st = renderInto(s, o, film);
+      if (stats) *stats = st;
+      return now() - t0;
+    };
+    auto between = [&](int r) {
+      const double a = frame(single, bins1, film1, nullptr), b = frame(multi, binsN, filmN, &statsN);
+      if (r > 0) { t1.push_back(a); tN.push_back(b); }
+    };
+    LlvmpipeRun lp{1.0, std::vector<float>(size_t(width) * height * 4)};
+    if (glintOnly) for (int r = 0; r < repeats + 1; ++r) between(r);  // profiling Glint alone: llvmpipe's columns are not measured
+    else lp = runLlvmpipe(multi, repeats, between, samples);
+    const double g1 = median(t1), gN = median(tN);
+    std::printf("%-10zu %4dx%-6d %12.2f %12.2f %9.3f %14.2f %10.3f %12.2e %12llu\n", single.meshes[0]->triangleCount(), width, height, g1 * 1e3, gN * 1e3,
+                gN / g1, lp.seconds * 1e3, gN / lp.seconds, meanDifference(filmN, lp.rgba),
+                static_cast<unsigned long long>(statsN.fragmentsShaded));
+    std::fflush(stdout);
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -255,6 +310,7 @@ int main(int argc, char** argv) {
   bool perFrame = false;   // each Glint frame's time and page faults (the first one pays for fresh memory)
   int depthRes = 2048;     // the depth-only variant's buffer side (0: skip it)
   bool textured = false;   // the sphere's diffuse term from a trilinear-filtered checkerboard
+  int msaa = 1;            // > 1: the multisampled comparison (runMsaa) instead
   std::vector<long> sizes = {40000, 1000000};
   for (int i = 1; i < argc; ++i)
     if (std::string(argv[i]) == "--glint-only") glintOnly = true;
@@ -265,6 +321,7 @@ int main(int argc, char** argv) {
     if (a == "--glint-only" || a == "--frames" || a == "--textured") { --i; continue; }
     if (a == "--depth-only") depthRes = std::atoi(argv[i + 1]);
     else if (a == "--repeats") repeats = std::atoi(argv[i + 1]);
+    else if (a == "--msaa") msaa = std::atoi(argv[i + 1]);
     else if (a == "--width") width = std::atoi(argv[i + 1]);
     else if (a == "--height") height = std::atoi(argv[i + 1]);
     else if (a == "--sizes") {
@@ -282,6 +339,7 @@ int main(int argc, char** argv) {
   // (Glint reuses its own buffers and measures the same either way).
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  if (msaa > 1) return runMsaa(sizes, width, height, textured, msaa, repeats, glintOnly);
   std::printf("%-10s %-11s %12s %12s %12s %10s %12s %12s %10s %10s\n", "triangles", "resolution", "glint2 ms", "glint1 ms", "llvmpipe ms",
               "ratio", "Mtri/s", "Mfrag/s", "1→2 thr", "mean|Δ|");
   for (long target : sizes) {

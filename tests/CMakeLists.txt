@@ -6,6 +6,7 @@ add_executable(glint_tests
   unit/test_shading.cpp
   unit/test_raster.cpp
   unit/test_interpolation.cpp
+  unit/test_msaa.cpp
   unit/test_parser.cpp
   unit/test_gltf.cpp
   unit/test_render.cpp

@@ -70,22 +70,32 @@ PixelFragment splitPixel(const MultisampleTile& t, int slots, size_t i, std::vec
 }  // namespace
 
 void resolveSamples(MultisampleTile& t, TileTarget& vis) {
+  constexpr size_t kPixels = TileTarget::kPixels;
   const int slots = t.slots;
   ResolvedSamples& out = t.resolved;
   out.fragments.clear();
   const TileTarget& s0 = *t.samples[0];
   vis.rect = s0.rect;
   const int n = t.pattern.count;
-  for (size_t i = 0; i < size_t(TileTarget::kPixels); ++i) {
-    bool uniform = true;
-    for (int s = 1; s < n && uniform; ++s) uniform = sameFragment(t, slots, i, 0, s);
-    out.edge[i] = uniform ? 0 : 1;
-    if (uniform) {
-      vis.id[i] = s0.id[i];
-      vis.depth[i] = s0.depth[i];
-      copyLit(t, slots, i, 0, out);
-      continue;
+  // Which pixels' samples differ, sample-major so that the loops vectorise (most pixels agree):
+  // another triangle, or on a surface another screen-space shadow answer.
+  uint8_t* edge = out.edge.data();
+  std::fill_n(edge, kPixels, uint8_t(0));
+  for (int s = 1; s < n; ++s) {
+    const uint32_t* ids = t.samples[size_t(s)]->id;
+    for (size_t i = 0; i < kPixels; ++i) edge[i] |= uint8_t(ids[i] != s0.id[i]);
+    for (int slot = 0; slot < slots; ++slot) {
+      const uint8_t* a = t.lit.data() + size_t(slot) * kPixels;
+      const uint8_t* b = t.litOf(s) + size_t(slot) * kPixels;
+      for (size_t i = 0; i < kPixels; ++i) edge[i] |= uint8_t((a[i] != b[i]) & (s0.id[i] != kNoTriangle));
     }
+  }
+  // The single-sample view: sample 0's, then the edge pixels' named surfaces.
+  std::copy_n(s0.id, kPixels, vis.id);
+  std::copy_n(s0.depth, kPixels, vis.depth);
+  std::copy_n(t.lit.data(), size_t(slots) * kPixels, out.lit.data());
+  for (size_t i = 0; i < kPixels; ++i) {
+    if (!edge[i]) continue;
     const PixelFragment d = splitPixel(t, slots, i, out.fragments);
     vis.id[i] = d.id;
     vis.depth[i] = t.samples[d.firstSample]->depth[i];

@@ -1,5 +1,7 @@
 #include "raster/rasterizer.h"
 
+#include "raster/sample_pattern.h"
+
 namespace glint {
 
 Vec3 originalBarycentrics(const TriangleBins& bins, uint32_t id, const SetupTriangle& t, int px, int py, SampleOffset sample) {
@@ -48,6 +50,49 @@ uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& stat
               if (mask->keeps(t.primitive, originalBarycentrics(bins, id, t, px, py, sample))) write(px, py, d);
             },
             sample);
+    }
+  }
+  return passed;
+}
+
+uint64_t rasterizeTileSamples(const TriangleBins& bins, int tile, const PassState& state, TileTarget* const* targets, const SamplePattern& pattern,
+                              const std::vector<DrawItem>* draws) {
+  const TileRect rect = tileRect(bins.grid, tile);
+  for (int s = 0; s < pattern.count; ++s) targets[s]->clear(rect);
+  const int32_t lo = pattern.minOffset(), hi = pattern.maxOffset();
+  uint64_t passed = 0;
+  for (uint32_t c = 0; c < bins.chunks.size(); ++c) {
+    const TriangleChunk& chunk = bins.chunks[c];
+    for (uint32_t local : chunk.bin(tile)) {
+      const uint32_t id = (c << kChunkShift) | local;
+      const SetupTriangle& t = chunk.triangles[local];
+      TriangleCoverage cov;
+      cov.minX = std::min({t.x[0], t.x[1], t.x[2]}), cov.maxX = std::max({t.x[0], t.x[1], t.x[2]});
+      cov.minY = std::min({t.y[0], t.y[1], t.y[2]}), cov.maxY = std::max({t.y[0], t.y[1], t.y[2]});
+      // No sample of the tile's pixels inside the box: nothing to set up.
+      if (ceilDiv(cov.minX - hi, kSubpixelOne) > rect.x1 - 1 || floorDiv(cov.maxX - lo, kSubpixelOne) < rect.x0 ||
+          ceilDiv(cov.minY - hi, kSubpixelOne) > rect.y1 - 1 || floorDiv(cov.maxY - lo, kSubpixelOne) < rect.y0)
+        continue;
+      cov.setUp(t);
+      const AlphaMask* mask = draws ? (*draws)[t.draw].alphaMask : nullptr;
+      for (int s = 0; s < pattern.count; ++s) {
+        cov.setSample(pattern.at[size_t(s)], rect);
+        if (cov.empty()) continue;
+        float* depth = targets[s]->depth;
+        uint32_t* ids = targets[s]->id;
+        auto write = [&](int px, int py, float d) {
+          const size_t i = size_t(py - rect.y0) * TileGrid::kTileSize + size_t(px - rect.x0);
+          if (state.depthTest == DepthTest::Greater && !(d > depth[i])) return;  // rasterizeTile's rule
+          if (state.depthWrite) depth[i] = d;
+          ids[i] = id;
+          ++passed;
+        };
+        if (!mask) rasterizeCoverage(cov, write);
+        else
+          rasterizeCoverage(cov, [&](int px, int py, float d) {
+            if (mask->keeps(t.primitive, originalBarycentrics(bins, id, t, px, py, pattern.at[size_t(s)]))) write(px, py, d);
+          });
+      }
     }
   }
   return passed;

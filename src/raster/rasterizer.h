@@ -75,23 +75,32 @@ struct TriangleCoverage {
   DepthPlane depth;
   SampleOffset sample;
   float sampleX, sampleY;  // the sample's position in its pixel, in pixels (0.5: the centre)
+  int64_t minX, maxX, minY, maxY;  // the triangle's bounds in fixed point
   int64_t px0, px1, py0, py1;
   static TriangleCoverage make(const SetupTriangle& t, const TileRect& rect, SampleOffset sample = {}) {
     TriangleCoverage c;
-    c.sample = sample;
-    c.sampleX = static_cast<float>(sample.x) / float(kSubpixelOne);  // exact: a multiple of 1/256
-    c.sampleY = static_cast<float>(sample.y) / float(kSubpixelOne);
-    c.e0 = EdgeFunction::make(t.x[0], t.y[0], t.x[1], t.y[1]);
-    c.e1 = EdgeFunction::make(t.x[1], t.y[1], t.x[2], t.y[2]);
-    c.e2 = EdgeFunction::make(t.x[2], t.y[2], t.x[0], t.y[0]);
-    int64_t minX = std::min({t.x[0], t.x[1], t.x[2]}), maxX = std::max({t.x[0], t.x[1], t.x[2]});
-    int64_t minY = std::min({t.y[0], t.y[1], t.y[2]}), maxY = std::max({t.y[0], t.y[1], t.y[2]});
-    c.px0 = std::max<int64_t>(rect.x0, ceilDiv(minX - sample.x, kSubpixelOne));
-    c.px1 = std::min<int64_t>(rect.x1 - 1, floorDiv(maxX - sample.x, kSubpixelOne));
-    c.py0 = std::max<int64_t>(rect.y0, ceilDiv(minY - sample.y, kSubpixelOne));
-    c.py1 = std::min<int64_t>(rect.y1 - 1, floorDiv(maxY - sample.y, kSubpixelOne));
-    if (!c.empty()) c.depth = DepthPlane::make(t);
+    c.minX = std::min({t.x[0], t.x[1], t.x[2]}), c.maxX = std::max({t.x[0], t.x[1], t.x[2]});
+    c.minY = std::min({t.y[0], t.y[1], t.y[2]}), c.maxY = std::max({t.y[0], t.y[1], t.y[2]});
+    c.setSample(sample, rect);
+    if (!c.empty()) c.setUp(t);
     return c;
+  }
+  // Edges and depth plane (bounds first: make, or minX … maxY and setSample).
+  void setUp(const SetupTriangle& t) {
+    e0 = EdgeFunction::make(t.x[0], t.y[0], t.x[1], t.y[1]);
+    e1 = EdgeFunction::make(t.x[1], t.y[1], t.x[2], t.y[2]);
+    e2 = EdgeFunction::make(t.x[2], t.y[2], t.x[0], t.y[0]);
+    depth = DepthPlane::make(t);
+  }
+  // The pixel bounds for another sample position: a multisampled pass sets a triangle up once.
+  void setSample(SampleOffset s, const TileRect& rect) {
+    sample = s;
+    sampleX = static_cast<float>(s.x) / float(kSubpixelOne);  // exact: a multiple of 1/256
+    sampleY = static_cast<float>(s.y) / float(kSubpixelOne);
+    px0 = std::max<int64_t>(rect.x0, ceilDiv(minX - s.x, kSubpixelOne));
+    px1 = std::min<int64_t>(rect.x1 - 1, floorDiv(maxX - s.x, kSubpixelOne));
+    py0 = std::max<int64_t>(rect.y0, ceilDiv(minY - s.y, kSubpixelOne));
+    py1 = std::min<int64_t>(rect.y1 - 1, floorDiv(maxY - s.y, kSubpixelOne));
   }
   bool empty() const { return px0 > px1 || py0 > py1; }
   // The depth at the first covered pixel `lo` of row `py`; a row's others step from it by ddx.
@@ -146,11 +155,14 @@ constexpr int64_t kNarrowSpan = 8;
 // Visits the pixels of `rect` whose sample `sample` (the centre by default) triangle `t` covers:
 // visit(px, py, depth) per pixel, the depth at that sample.
 template <class Visit>
-inline void rasterizeTriangle(const SetupTriangle& t, const TileRect& rect, Visit&& visit, SampleOffset sample = {}) {
-  const TriangleCoverage c = TriangleCoverage::make(t, rect, sample);
+inline void rasterizeCoverage(const TriangleCoverage& c, Visit&& visit) {
   if (c.empty()) return;
   if (c.px1 - c.px0 < kNarrowSpan) rasterizeColumns(c, visit);
   else rasterizeSpans(c, visit);
+}
+template <class Visit>
+inline void rasterizeTriangle(const SetupTriangle& t, const TileRect& rect, Visit&& visit, SampleOffset sample = {}) {
+  rasterizeCoverage(TriangleCoverage::make(t, rect, sample), visit);
 }
 
 // Depth and visibility (triangle id) of one tile, kept per tile so that it stays in cache and
@@ -175,6 +187,12 @@ struct TileTarget {
 // alpha-masked draws are tested first.
 uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& state, TileTarget& target,
                        const std::vector<DrawItem>* draws = nullptr, SampleOffset sample = {});
+
+// The same for each sample position of `pattern` (render.msaa), sample s into *targets[s]: each
+// triangle is read and set up once for all of them. Returns fragments that passed, all samples.
+struct SamplePattern;
+uint64_t rasterizeTileSamples(const TriangleBins& bins, int tile, const PassState& state, TileTarget* const* targets, const SamplePattern& pattern,
+                              const std::vector<DrawItem>* draws = nullptr);
 
 // Perspective-correct barycentrics, in the original mesh triangle, of pixel (px, py)'s sample
 // `sample` in set-up triangle `t` (id `id` of `bins`): from the exact edge functions and 1/w,

@@ -201,11 +201,11 @@ const uint8_t* rasterizeTileAndSteps(const RenderPlan& plan, const ShadeContext&
     for (const PreparedTechnique* t : tileSteps) n.tileStepFragments += t->tileStep(step);
     return frame.screenSlots ? lit.data() : nullptr;
   }
+  TileTarget* targets[SamplePattern::kMaxSamples];
+  for (int s = 0; s < ms->pattern.count; ++s) targets[s] = ms->samples[size_t(s)].get();
+  n.rasterized += rasterizeTileSamples(bins, tile, plan.visibilityState, targets, ms->pattern, masked);
   for (int s = 0; s < ms->pattern.count; ++s) {
-    const SampleOffset at = ms->pattern.at[size_t(s)];
-    TileTarget& target = *ms->samples[size_t(s)];
-    n.rasterized += rasterizeTile(bins, tile, plan.visibilityState, target, masked, at);
-    const TileStep step{bins, shading.drawInstance, tile, target, stencil.data(), ms->litOf(s), at};
+    const TileStep step{bins, shading.drawInstance, tile, *targets[s], stencil.data(), ms->litOf(s), ms->pattern.at[size_t(s)]};
     for (const PreparedTechnique* t : tileSteps) n.tileStepFragments += t->tileStep(step);
   }
   resolveSamples(*ms, vis);

@@ -275,7 +275,7 @@ void evaluateMaterialLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& 
   } else {
     for (int k = 0; k < n; ++k) {
       if (!(L.weight[k] > 0.0f)) continue;
-      const uint8_t* lit = b.screenLit ? b.screenLit + b.tilePixel[k] : nullptr;
+      const uint8_t* lit = b.screenLit ? b.screenLit + b.litOffset[k] : nullptr;
       L.weight[k] *= lightVisibility(ctx, li, Vec3(b.px[k], b.py[k], b.pz[k]), geometric(k), b.scale[k], lit, TileTarget::kPixels,
                                      Vec3(L.lx[k], L.ly[k], L.lz[k]), L.dist[k], rays);
     }
@@ -352,7 +352,7 @@ namespace {
 // The same operations as shadeTile's per-pixel interpolation, in the same order; the triangle's
 // data is shared by every lane. (A file-local function: Clang 14 emits no callable symbol for a
 // target_clones function called from another file.)
-GLINT_LANE_CLONES void interpolateRun(ShadeBatch& batch, const BatchTriangle& t, int fx, int fy, int n,
+GLINT_LANE_CLONES void interpolateRun(ShadeBatch& batch, const BatchTriangle& t, float fx, float fy, int n,
                                       size_t firstPixel) {
   float* __restrict px = batch.px; float* __restrict py = batch.py; float* __restrict pz = batch.pz;
   float* __restrict nx = batch.nx; float* __restrict ny = batch.ny; float* __restrict nz = batch.nz;
@@ -360,8 +360,8 @@ GLINT_LANE_CLONES void interpolateRun(ShadeBatch& batch, const BatchTriangle& t,
   uint32_t* __restrict back = batch.back;
   float* __restrict scale = batch.scale;
   size_t* __restrict pixel = batch.pixel;
-  uint16_t* __restrict tilePixel = batch.tilePixel;
-  const float y = float(fy);
+  uint32_t* __restrict litOffset = batch.litOffset;
+  const float y = fy;
   const int o = batch.count;
   // The triangle's data as local constants: read through `t`, which GCC must assume the lane
   // stores may overwrite, they would be reloaded every lane and the loop left scalar.
@@ -372,7 +372,7 @@ GLINT_LANE_CLONES void interpolateRun(ShadeBatch& batch, const BatchTriangle& t,
   const int m = (n + 7) & ~7;
   float w0[ShadeBatch::kLanes], w1[ShadeBatch::kLanes], w2[ShadeBatch::kLanes], winv[ShadeBatch::kLanes];  // for the UVs below
   for (int k = 0; k < m; ++k) {
-    const float x = float(fx + k);
+    const float x = fx + float(k);  // = float(x0 + k) for an integer start: both exact
     float q0 = maxLane(0.0f, a0 * x + b0 * y + c0);
     float q1 = maxLane(0.0f, a1 * x + b1 * y + c1);
     float q2 = maxLane(0.0f, a2 * x + b2 * y + c2);
@@ -403,10 +403,11 @@ GLINT_LANE_CLONES void interpolateRun(ShadeBatch& batch, const BatchTriangle& t,
   std::fill_n(gz + o, n, t.geometricNormal.z);
   std::fill_n(back + o, n, t.backFacing ? 1u : 0u);
   std::fill_n(scale + o, n, t.scale);
-  const uint16_t firstTilePixel = static_cast<uint16_t>(fy * TileGrid::kTileSize + fx);
+  // A run's lanes are consecutive pixels of the tile (a fragment's offset is set by pushFragment).
+  const uint32_t firstTilePixel = uint32_t(fy) * TileGrid::kTileSize + uint32_t(fx);
   for (int k = 0; k < n; ++k) {
     pixel[o + k] = firstPixel + size_t(k);
-    tilePixel[o + k] = static_cast<uint16_t>(firstTilePixel + k);
+    litOffset[o + k] = firstTilePixel + uint32_t(k);
   }
   if (batch.textured) {
     float* __restrict u = batch.u; float* __restrict v = batch.v;
@@ -436,7 +437,51 @@ GLINT_LANE_CLONES void interpolateRun(ShadeBatch& batch, const BatchTriangle& t,
 }
 }  // namespace
 
-void ShadeBatch::pushRun(const BatchTriangle& t, int fx, int fy, int n, size_t firstPixel) { interpolateRun(*this, t, fx, fy, n, firstPixel); }
+void ShadeBatch::pushRun(const BatchTriangle& t, int fx, int fy, int n, size_t firstPixel) { interpolateRun(*this, t, float(fx), float(fy), n, firstPixel); }
+
+// One lane of interpolateRun, the same operations in the same order (a run of one would pay for
+// a whole vector of lanes and its set-up).
+void ShadeBatch::pushFragment(const BatchTriangle& t, float fx, float fy, size_t film, uint32_t lit, float w, bool named) {
+  const int k = count;
+  float q0 = std::max(0.0f, t.a[0] * fx + t.b[0] * fy + t.c[0]);
+  float q1 = std::max(0.0f, t.a[1] * fx + t.b[1] * fy + t.c[1]);
+  float q2 = std::max(0.0f, t.a[2] * fx + t.b[2] * fy + t.c[2]);
+  float sum = q0 + q1 + q2;
+  if (!(sum > 0.0f)) { q0 = q1 = q2 = 1.0f; sum = 3.0f; }
+  const float inv = 1.0f / sum;
+  q0 *= inv;
+  q1 *= inv;
+  q2 *= inv;
+  px[k] = q0 * t.position[0].x + q1 * t.position[1].x + q2 * t.position[2].x;
+  py[k] = q0 * t.position[0].y + q1 * t.position[1].y + q2 * t.position[2].y;
+  pz[k] = q0 * t.position[0].z + q1 * t.position[1].z + q2 * t.position[2].z;
+  nx[k] = q0 * t.normal[0].x + q1 * t.normal[1].x + q2 * t.normal[2].x;
+  ny[k] = q0 * t.normal[0].y + q1 * t.normal[1].y + q2 * t.normal[2].y;
+  nz[k] = q0 * t.normal[0].z + q1 * t.normal[1].z + q2 * t.normal[2].z;
+  gx[k] = t.geometricNormal.x;
+  gy[k] = t.geometricNormal.y;
+  gz[k] = t.geometricNormal.z;
+  back[k] = t.backFacing ? 1u : 0u;
+  scale[k] = t.scale;
+  if (textured) {
+    const float uu = q0 * t.uv[0].x + q1 * t.uv[1].x + q2 * t.uv[2].x;
+    const float vv = q0 * t.uv[0].y + q1 * t.uv[1].y + q2 * t.uv[2].y;
+    u[k] = uu;
+    v[k] = vv;
+    dudx[k] = (t.uvA.x - uu * t.sumA) * inv;
+    dvdx[k] = (t.uvA.y - vv * t.sumA) * inv;
+    dudy[k] = (t.uvB.x - uu * t.sumB) * inv;
+    dvdy[k] = (t.uvB.y - vv * t.sumB) * inv;
+    ox[k] = q0 * t.objectPosition[0].x + q1 * t.objectPosition[1].x + q2 * t.objectPosition[2].x;
+    oy[k] = q0 * t.objectPosition[0].y + q1 * t.objectPosition[1].y + q2 * t.objectPosition[2].y;
+    oz[k] = q0 * t.objectPosition[0].z + q1 * t.objectPosition[1].z + q2 * t.objectPosition[2].z;
+  }
+  pixel[k] = film;
+  litOffset[k] = lit;
+  weight[k] = w;
+  names[k] = named ? 1 : 0;
+  ++count;
+}
 
 namespace {
 // writeShadedPixel's fog and non-finite guard, lane by lane: the view depth z = p · forward, the
@@ -477,6 +522,18 @@ void flushShadeBatch(const ShadeContext& ctx, ShadeBatch& batch, Film& film, Sha
   shadeLanes(ctx, batch, lanes, counts.rays);
   float z[N];
   counts.nonFinite += fogLanes(ctx, batch, lanes, z);
+  if (batch.fragments) {  // multisample fragments: weighted into their pixels; the named one's depth and normal
+    for (int k = 0; k < batch.count; ++k) {
+      film.color[batch.pixel[k]] += batch.weight[k] * Rgb(lanes.cr[k], lanes.cg[k], lanes.cb[k]);
+      if (!batch.names[k]) continue;
+      if (!film.depth.empty()) film.depth[batch.pixel[k]] = z[k];
+      if (!film.normal.empty()) film.normal[batch.pixel[k]] = Vec3(lanes.nx[k], lanes.ny[k], lanes.nz[k]);
+    }
+    counts.shaded += batch.count;
+    counts.batched += batch.count;
+    batch.count = 0;
+    return;
+  }
   for (int k = 0; k < batch.count; ++k) film.color[batch.pixel[k]] = Rgb(lanes.cr[k], lanes.cg[k], lanes.cb[k]);
   if (!film.depth.empty())
     for (int k = 0; k < batch.count; ++k) film.depth[batch.pixel[k]] = z[k];

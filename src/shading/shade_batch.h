@@ -60,8 +60,16 @@ struct ShadeBatch {
   float u[kLanes], v[kLanes], dudx[kLanes], dvdx[kLanes], dudy[kLanes], dvdy[kLanes];
   float ox[kLanes], oy[kLanes], oz[kLanes];
   size_t pixel[kLanes];       // film index
-  uint16_t tilePixel[kLanes];  // index in the tile (TileTarget layout): the screen-space shadow masks
+  // Where each lane's screen-space shadow masks are: screenLit + litOffset[k], one slot every
+  // TileTarget::kPixels. A pixel's index in the tile (TileTarget layout), or for a multisample
+  // fragment its sample's masks (MultisampleTile::lit).
+  uint32_t litOffset[kLanes];
   const uint8_t* screenLit = nullptr;  // the tile's masks (shadeTile's screenLit), null without
+  // Multisample fragments (pushFragment): each lane's colour is added to its pixel times
+  // weight[k]; depth and normal are written only where names[k] (the pixel's named surface).
+  bool fragments = false;
+  float weight[kLanes];
+  uint8_t names[kLanes];
 
   bool full() const { return count == kMax; }
   int room() const { return kMax - count; }
@@ -69,6 +77,9 @@ struct ShadeBatch {
   // exactly as shadeTile does one, and appends them; pixel film indices firstPixel, firstPixel + 1, …
   // The batch's `textured` says whether the texture coordinates are interpolated too.
   void pushRun(const BatchTriangle& t, int fx, int fy, int n, size_t firstPixel);
+  // Appends one multisample fragment at tile-relative (fx, fy) — the centroid of its samples —
+  // interpolated exactly as shadeTile's per-pixel path does it; a `fragments` batch only.
+  void pushFragment(const BatchTriangle& t, float fx, float fy, size_t pixel, uint32_t litOffset, float weight, bool names);
 };
 
 // Fills ctx.materialShading for every material of the scene: whether its pixels can go through a

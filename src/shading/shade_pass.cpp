@@ -302,48 +302,58 @@ struct TriangleCache {
   }
 };
 
-// The edge pixels of a multisampled tile: each fragment shaded once at the centroid of its samples
-// with its first sample's screen-space shadow masks, the pixel the box-weighted sum of its
-// fragments. A background fragment shows what a single-sample pixel shows there (the
-// environment along the centre ray); depth and normal are the surface's that `vis` names.
-void shadeEdgePixels(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, const MultisampleTile& ms, TriangleCache& cache, Film& film,
-                     ShadeCounts& counts) {
+// An edge pixel of a multisampled tile, its fragments from fragments[f] on: each shaded once at
+// the centroid of its samples with its first sample's screen-space shadow masks (through the
+// fragment batch `batch` where its material allows, bit for bit the per-pixel path), the pixel the
+// box-weighted sum of its fragments. A background fragment shows what a single-sample pixel shows
+// there (the environment along the centre ray); depth and normal are the surface's that `vis`
+// names. Shaded in scan order with the other pixels, so their triangles' set-up is still cached.
+// Returns the next pixel's first fragment.
+size_t shadeEdgePixel(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, const MultisampleTile& ms, size_t f, TriangleCache& cache,
+                      ShadeBatch& batch, Film& film, ShadeCounts& counts) {
   const TileRect& rect = vis.rect;
   const std::vector<PixelFragment>& fragments = ms.resolved.fragments;
   const float perSample = 1.0f / float(ms.pattern.count);
-  for (size_t f = 0; f < fragments.size();) {
+  const uint32_t sampleStride = uint32_t(ms.slots) * TileTarget::kPixels;
+  {
     const uint16_t pixel = fragments[f].pixel;
     const int px = rect.x0 + pixel % TileGrid::kTileSize, py = rect.y0 + pixel / TileGrid::kTileSize;
     const size_t i = film.index(px, py);
-    Rgb sum(0.0f);
+    film.color[i] = Rgb(0.0f);
     int covered = 0;
-    float depth = ctx.view->far;
-    Vec3 normal(0.0f);
     bool named = false;
     for (; f < fragments.size() && fragments[f].pixel == pixel; ++f) {
       const PixelFragment& fr = fragments[f];
       const float w = float(fr.samples) * perSample;
       if (fr.id == kNoTriangle) {
-        sum += w * backgroundPixel(ctx, film, px, py);
+        film.color[i] += w * backgroundPixel(ctx, film, px, py);
         continue;
       }
-      const SurfaceSample s = pixelSample(ctx, bins, fr.id, cache.get(ctx, bins, fr.id, rect), float(px - rect.x0) + fr.dx, float(py - rect.y0) + fr.dy,
-                                          ms.slots ? ms.litOf(fr.firstSample) : nullptr, pixel);
-      float z = 0.0f;
-      sum += w * shadedColor(ctx, s, counts, z);
-      ++counts.shaded;
+      const bool names = !named && fr.id == vis.id[pixel];
+      named |= names;
       covered += fr.samples;
-      if (!named && fr.id == vis.id[pixel]) {
-        named = true;
-        depth = z;
-        normal = s.normal;
+      const TriangleShading& ts = cache.get(ctx, bins, fr.id, rect);
+      const float fx = float(px - rect.x0) + fr.dx, fy = float(py - rect.y0) + fr.dy;
+      if (ts.batched) {
+        if (batch.material != ts.material || batch.full()) flushShadeBatch(ctx, batch, film, counts);
+        batch.material = ts.material;
+        batch.textured = ts.textured;
+        batch.pushFragment(ts.geo, fx, fy, i, fr.firstSample * sampleStride + pixel, w, names);
+        continue;
       }
+      const SurfaceSample s = pixelSample(ctx, bins, fr.id, ts, fx, fy, ms.slots ? ms.litOf(fr.firstSample) : nullptr, pixel);
+      float z = 0.0f;
+      film.color[i] += w * shadedColor(ctx, s, counts, z);
+      ++counts.shaded;
+      if (!names) continue;
+      if (!film.depth.empty()) film.depth[i] = z;
+      if (!film.normal.empty()) film.normal[i] = s.normal;
     }
-    film.color[i] = sum;
-    if (!film.depth.empty()) film.depth[i] = depth;
-    if (!film.normal.empty()) film.normal[i] = normal;
+    if (!named && !film.depth.empty()) film.depth[i] = ctx.view->far;
+    if (!named && !film.normal.empty()) film.normal[i] = Vec3(0.0f);
     if (!film.alpha.empty()) film.alpha[i] = float(covered) * perSample;
   }
+  return f;
 }
 }  // namespace
 
@@ -355,14 +365,21 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
   const TriangleShading* current = nullptr;
   ShadeBatch batch;
   batch.screenLit = screenLit;
-  // Multisampled: the pixels whose samples differ are shaded after the others, by fragment.
+  // Multisampled: the pixels whose samples differ are shaded by fragment, through their own batch.
   const uint8_t* edge = msaa ? msaa->resolved.edge.data() : nullptr;
   auto centreShaded = [&](int px, int py) { return !edge || !edge[vis.index(px, py)]; };
+  ShadeBatch fragments;
+  fragments.fragments = true;
+  fragments.screenLit = msaa && msaa->slots ? msaa->lit.data() : nullptr;
+  size_t nextFragment = 0;
   for (int py = rect.y0; py < rect.y1; ++py) {
     for (int px = rect.x0; px < rect.x1; ++px) {
       const size_t i = film.index(px, py);
       const uint32_t id = vis.id[vis.index(px, py)];
-      if (!centreShaded(px, py)) continue;
+      if (!centreShaded(px, py)) {
+        nextFragment = shadeEdgePixel(ctx, bins, vis, *msaa, nextFragment, cache, fragments, film, counts);
+        continue;
+      }
       if (id == kNoTriangle) {
         film.color[i] = backgroundPixel(ctx, film, px, py);
         if (!film.depth.empty()) film.depth[i] = view.far;
@@ -392,7 +409,7 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
     }
   }
   flushShadeBatch(ctx, batch, film, counts);
-  if (msaa) shadeEdgePixels(ctx, bins, vis, *msaa, cache, film, counts);
+  flushShadeBatch(ctx, fragments, film, counts);
   return counts;
 }
 
