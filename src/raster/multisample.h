@@ -32,6 +32,7 @@ struct ResolvedSamples {
   int sampleCount = 1;
   std::array<uint8_t, TileTarget::kPixels> edge{};  // 1: the pixel's samples differ, it is shaded by fragments
   std::vector<PixelFragment> fragments;             // the edge pixels', in pixel order
+  std::vector<Rgb> color;                           // the shade pass's colour per fragment (scratch)
   std::vector<uint8_t> lit;  // per pixel, slot-major: the masks of its centre-shaded view (below)
 };
 

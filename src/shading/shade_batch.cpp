@@ -441,7 +441,7 @@ void ShadeBatch::pushRun(const BatchTriangle& t, int fx, int fy, int n, size_t f
 
 // One lane of interpolateRun, the same operations in the same order (a run of one would pay for
 // a whole vector of lanes and its set-up).
-void ShadeBatch::pushFragment(const BatchTriangle& t, float fx, float fy, size_t film, uint32_t lit, float w, bool named) {
+void ShadeBatch::pushFragment(const BatchTriangle& t, float fx, float fy, size_t film, uint32_t lit, uint32_t f, bool named) {
   const int k = count;
   float q0 = std::max(0.0f, t.a[0] * fx + t.b[0] * fy + t.c[0]);
   float q1 = std::max(0.0f, t.a[1] * fx + t.b[1] * fy + t.c[1]);
@@ -478,7 +478,7 @@ void ShadeBatch::pushFragment(const BatchTriangle& t, float fx, float fy, size_t
   }
   pixel[k] = film;
   litOffset[k] = lit;
-  weight[k] = w;
+  fragment[k] = f;
   names[k] = named ? 1 : 0;
   ++count;
 }
@@ -522,9 +522,9 @@ void flushShadeBatch(const ShadeContext& ctx, ShadeBatch& batch, Film& film, Sha
   shadeLanes(ctx, batch, lanes, counts.rays);
   float z[N];
   counts.nonFinite += fogLanes(ctx, batch, lanes, z);
-  if (batch.fragments) {  // multisample fragments: weighted into their pixels; the named one's depth and normal
+  if (batch.fragments) {  // multisample fragments: their colours for the resolve; the named one's depth and normal
     for (int k = 0; k < batch.count; ++k) {
-      film.color[batch.pixel[k]] += batch.weight[k] * Rgb(lanes.cr[k], lanes.cg[k], lanes.cb[k]);
+      batch.fragmentColor[batch.fragment[k]] = Rgb(lanes.cr[k], lanes.cg[k], lanes.cb[k]);
       if (!batch.names[k]) continue;
       if (!film.depth.empty()) film.depth[batch.pixel[k]] = z[k];
       if (!film.normal.empty()) film.normal[batch.pixel[k]] = Vec3(lanes.nx[k], lanes.ny[k], lanes.nz[k]);

@@ -65,10 +65,12 @@ struct ShadeBatch {
   // fragment its sample's masks (MultisampleTile::lit).
   uint32_t litOffset[kLanes];
   const uint8_t* screenLit = nullptr;  // the tile's masks (shadeTile's screenLit), null without
-  // Multisample fragments (pushFragment): each lane's colour is added to its pixel times
-  // weight[k]; depth and normal are written only where names[k] (the pixel's named surface).
+  // Multisample fragments (pushFragment): each lane's colour goes to fragmentColor[fragment[k]]
+  // (the resolve sums a pixel's fragments in their order, whichever path shaded them); depth and
+  // normal are written to the film only where names[k] (the pixel's named surface).
   bool fragments = false;
-  float weight[kLanes];
+  Rgb* fragmentColor = nullptr;
+  uint32_t fragment[kLanes];
   uint8_t names[kLanes];
 
   bool full() const { return count == kMax; }
@@ -79,7 +81,7 @@ struct ShadeBatch {
   void pushRun(const BatchTriangle& t, int fx, int fy, int n, size_t firstPixel);
   // Appends one multisample fragment at tile-relative (fx, fy) — the centroid of its samples —
   // interpolated exactly as shadeTile's per-pixel path does it; a `fragments` batch only.
-  void pushFragment(const BatchTriangle& t, float fx, float fy, size_t pixel, uint32_t litOffset, float weight, bool names);
+  void pushFragment(const BatchTriangle& t, float fx, float fy, size_t pixel, uint32_t litOffset, uint32_t fragment, bool names);
 };
 
 // Fills ctx.materialShading for every material of the scene: whether its pixels can go through a

@@ -304,60 +304,72 @@ struct TriangleCache {
 
 // An edge pixel of a multisampled tile, its fragments from fragments[f] on: each shaded once at
 // the centroid of its samples with its first sample's screen-space shadow masks (through the
-// fragment batch `batch` where its material allows, bit for bit the per-pixel path), the pixel the
-// box-weighted sum of its fragments. A background fragment shows what a single-sample pixel shows
-// there (the environment along the centre ray); depth and normal are the surface's that `vis`
-// names. Shaded in scan order with the other pixels, so their triangles' set-up is still cached.
-// Returns the next pixel's first fragment.
-size_t shadeEdgePixel(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, const MultisampleTile& ms, size_t f, TriangleCache& cache,
+// fragment batch `batch` where its material allows, bit for bit the per-pixel path) into
+// resolved.color; resolveEdgePixels sums them. A background fragment shows what a single-sample
+// pixel shows there (the environment along the centre ray); depth and normal are the surface's
+// that `vis` names. Shaded in scan order with the other pixels, so their triangles' set-up is
+// still cached. Returns the next pixel's first fragment.
+size_t shadeEdgePixel(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, MultisampleTile& ms, size_t f, TriangleCache& cache,
                       ShadeBatch& batch, Film& film, ShadeCounts& counts) {
   const TileRect& rect = vis.rect;
   const std::vector<PixelFragment>& fragments = ms.resolved.fragments;
-  const float perSample = 1.0f / float(ms.pattern.count);
+  std::vector<Rgb>& color = ms.resolved.color;
   const uint32_t sampleStride = uint32_t(ms.slots) * TileTarget::kPixels;
-  {
-    const uint16_t pixel = fragments[f].pixel;
-    const int px = rect.x0 + pixel % TileGrid::kTileSize, py = rect.y0 + pixel / TileGrid::kTileSize;
-    const size_t i = film.index(px, py);
-    film.color[i] = Rgb(0.0f);
-    int covered = 0;
-    bool named = false;
-    for (; f < fragments.size() && fragments[f].pixel == pixel; ++f) {
-      const PixelFragment& fr = fragments[f];
-      const float w = float(fr.samples) * perSample;
-      if (fr.id == kNoTriangle) {
-        film.color[i] += w * backgroundPixel(ctx, film, px, py);
-        continue;
-      }
-      const bool names = !named && fr.id == vis.id[pixel];
-      named |= names;
-      covered += fr.samples;
-      const TriangleShading& ts = cache.get(ctx, bins, fr.id, rect);
-      const float fx = float(px - rect.x0) + fr.dx, fy = float(py - rect.y0) + fr.dy;
-      if (ts.batched) {
-        if (batch.material != ts.material || batch.full()) flushShadeBatch(ctx, batch, film, counts);
-        batch.material = ts.material;
-        batch.textured = ts.textured;
-        batch.pushFragment(ts.geo, fx, fy, i, fr.firstSample * sampleStride + pixel, w, names);
-        continue;
-      }
-      const SurfaceSample s = pixelSample(ctx, bins, fr.id, ts, fx, fy, ms.slots ? ms.litOf(fr.firstSample) : nullptr, pixel);
-      float z = 0.0f;
-      film.color[i] += w * shadedColor(ctx, s, counts, z);
-      ++counts.shaded;
-      if (!names) continue;
-      if (!film.depth.empty()) film.depth[i] = z;
-      if (!film.normal.empty()) film.normal[i] = s.normal;
+  const uint16_t pixel = fragments[f].pixel;
+  const int px = rect.x0 + pixel % TileGrid::kTileSize, py = rect.y0 + pixel / TileGrid::kTileSize;
+  const size_t i = film.index(px, py);
+  bool named = false;
+  for (; f < fragments.size() && fragments[f].pixel == pixel; ++f) {
+    const PixelFragment& fr = fragments[f];
+    if (fr.id == kNoTriangle) {
+      color[f] = backgroundPixel(ctx, film, px, py);
+      continue;
     }
-    if (!named && !film.depth.empty()) film.depth[i] = ctx.view->far;
-    if (!named && !film.normal.empty()) film.normal[i] = Vec3(0.0f);
+    const bool names = !named && fr.id == vis.id[pixel];
+    named |= names;
+    const TriangleShading& ts = cache.get(ctx, bins, fr.id, rect);
+    const float fx = float(px - rect.x0) + fr.dx, fy = float(py - rect.y0) + fr.dy;
+    if (ts.batched) {
+      if (batch.material != ts.material || batch.full()) flushShadeBatch(ctx, batch, film, counts);
+      batch.material = ts.material;
+      batch.textured = ts.textured;
+      batch.pushFragment(ts.geo, fx, fy, i, fr.firstSample * sampleStride + pixel, uint32_t(f), names);
+      continue;
+    }
+    const SurfaceSample s = pixelSample(ctx, bins, fr.id, ts, fx, fy, ms.slots ? ms.litOf(fr.firstSample) : nullptr, pixel);
+    float z = 0.0f;
+    color[f] = shadedColor(ctx, s, counts, z);
+    ++counts.shaded;
+    if (!names) continue;
+    if (!film.depth.empty()) film.depth[i] = z;
+    if (!film.normal.empty()) film.normal[i] = s.normal;
+  }
+  if (!named && !film.depth.empty()) film.depth[i] = ctx.view->far;
+  if (!named && !film.normal.empty()) film.normal[i] = Vec3(0.0f);
+  return f;
+}
+
+// The box resolve of the edge pixels once all their fragments are shaded: colour Σ (samples / n)
+// × colour in fragment order, coverage the share of samples on a surface.
+void resolveEdgePixels(const MultisampleTile& ms, const TileRect& rect, Film& film) {
+  const std::vector<PixelFragment>& fragments = ms.resolved.fragments;
+  const float perSample = 1.0f / float(ms.pattern.count);
+  for (size_t f = 0; f < fragments.size();) {
+    const uint16_t pixel = fragments[f].pixel;
+    const size_t i = film.index(rect.x0 + pixel % TileGrid::kTileSize, rect.y0 + pixel / TileGrid::kTileSize);
+    Rgb sum(0.0f);
+    int covered = 0;
+    for (; f < fragments.size() && fragments[f].pixel == pixel; ++f) {
+      sum += float(fragments[f].samples) * perSample * ms.resolved.color[f];
+      covered += fragments[f].id != kNoTriangle ? fragments[f].samples : 0;
+    }
+    film.color[i] = sum;
     if (!film.alpha.empty()) film.alpha[i] = float(covered) * perSample;
   }
-  return f;
 }
 }  // namespace
 
-ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film, const uint8_t* screenLit, const MultisampleTile* msaa) {
+ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film, const uint8_t* screenLit, MultisampleTile* msaa) {
   const TileRect& rect = vis.rect;
   const View& view = *ctx.view;
   ShadeCounts counts;
@@ -371,6 +383,10 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
   ShadeBatch fragments;
   fragments.fragments = true;
   fragments.screenLit = msaa && msaa->slots ? msaa->lit.data() : nullptr;
+  if (msaa) {
+    msaa->resolved.color.resize(msaa->resolved.fragments.size());
+    fragments.fragmentColor = msaa->resolved.color.data();
+  }
   size_t nextFragment = 0;
   for (int py = rect.y0; py < rect.y1; ++py) {
     for (int px = rect.x0; px < rect.x1; ++px) {
@@ -410,6 +426,7 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
   }
   flushShadeBatch(ctx, batch, film, counts);
   flushShadeBatch(ctx, fragments, film, counts);
+  if (msaa) resolveEdgePixels(*msaa, rect, film);
   return counts;
 }
 

@@ -31,7 +31,7 @@ Rgb shadedColor(const ShadeContext& ctx, const SurfaceSample& s, ShadeCounts& co
 // are shaded from `vis` as above, the others fragment by fragment and box-resolved
 // (raster/multisample.h).
 ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film, const uint8_t* screenLit = nullptr,
-                      const MultisampleTile* msaa = nullptr);
+                      MultisampleTile* msaa = nullptr);
 // The precision reference (R5): the same pixels — the same visibility buffer — reconstructed and
 // shaded in double: barycentrics from the unsnapped vertices in double, vertices and normals transformed
 // by the scene's double transforms, Blinn-Phong and fog evaluated with T = double, rounded to

@@ -165,7 +165,9 @@ TEST(Outputs, CropIsTheFullFramesPixels) {
        {std::vector<std::string>{"lights.key.shadow=\"stencil\""}, {"lights.key.shadow={\"technique\":\"shadowmap\",\"resolution\":512,\"pcf\":3}"},
         {"render.primary=\"raytraced\""}, {"render.supersample=2"}, {"film.aovs=[\"depth\",\"normal\"]"},
         {"film.aovs=[\"position\",\"uv\",\"albedo\",\"instance_id\",\"material_id\"]"},
-        {"film.aovs=[\"position\",\"albedo\",\"instance_id\"]", "render.supersample=2"}}) {
+        {"film.aovs=[\"position\",\"albedo\",\"instance_id\"]", "render.supersample=2"},
+        {"render.msaa=4", "film.aovs=[\"depth\",\"normal\",\"position\",\"instance_id\"]"}, {"render.msaa=4", "lights.key.shadow=\"stencil\""},
+        {"render.msaa=8", "render.primary=\"raytraced\""}, {"render.msaa=2", "render.supersample=2"}}) {
     std::vector<std::string> all = {"film.width=128", "film.height=96", "film.pixel_type=\"float\""};
     all.insert(all.end(), defines.begin(), defines.end());
     ParseOptions po;
