@@ -18,10 +18,8 @@ struct OsmesaTarget {
   GLuint drawFbo = 0, resolveFbo = 0;  // multisampled: drawn into drawFbo, blitted to resolveFbo
 };
 
-// Multisampled (samples > 1): RGBA32F and DEPTH32F multisample renderbuffers, drawn into, and
-// a single-sample float texture the frame is resolved into by glBlitFramebuffer (a box resolve).
-// `resolve` blits and leaves the resolved frame bound for reading.
-inline OsmesaTarget makeMultisampleTarget(int w, int h, int samples) {
+// A core-profile 3.3 context current on OSMesa's own w × h buffer (drawing goes to an FBO).
+inline OsmesaTarget makeContext(int w, int h) {
   OsmesaTarget t;
   const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
                          OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
@@ -29,6 +27,14 @@ inline OsmesaTarget makeMultisampleTarget(int w, int h, int samples) {
   if (!t.context) { std::fprintf(stderr, "OSMesaCreateContextAttribs failed\n"); std::exit(1); }
   t.dummy.resize(size_t(w) * h * 4);
   OSMesaMakeCurrent(t.context, t.dummy.data(), GL_UNSIGNED_BYTE, w, h);
+  return t;
+}
+
+// Multisampled (samples > 1): RGBA32F and DEPTH32F multisample renderbuffers, drawn into, and
+// a single-sample float texture the frame is resolved into by glBlitFramebuffer (a box resolve).
+// `resolve` blits and leaves the resolved frame bound for reading.
+inline OsmesaTarget makeMultisampleTarget(int w, int h, int samples) {
+  OsmesaTarget t = makeContext(w, h);
   GLuint colorRb, depthRb, colorTex;
   glGenFramebuffers(1, &t.drawFbo);
   glBindFramebuffer(GL_FRAMEBUFFER, t.drawFbo);
@@ -63,13 +69,7 @@ inline void resolveMultisample(const OsmesaTarget& t, int w, int h) {
 }
 
 inline OsmesaTarget makeFloatTarget(int w, int h, bool depth) {
-  OsmesaTarget t;
-  const int attribs[] = {OSMESA_FORMAT, OSMESA_RGBA, OSMESA_DEPTH_BITS, 0, OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                         OSMESA_CONTEXT_MAJOR_VERSION, 3, OSMESA_CONTEXT_MINOR_VERSION, 3, 0};
-  t.context = OSMesaCreateContextAttribs(attribs, nullptr);
-  if (!t.context) { std::fprintf(stderr, "OSMesaCreateContextAttribs failed\n"); std::exit(1); }
-  t.dummy.resize(size_t(w) * h * 4);
-  OSMesaMakeCurrent(t.context, t.dummy.data(), GL_UNSIGNED_BYTE, w, h);
+  OsmesaTarget t = makeContext(w, h);
   GLuint fbo, colorTex;
   glGenFramebuffers(1, &fbo);
   glBindFramebuffer(GL_FRAMEBUFFER, fbo);

@@ -294,6 +294,11 @@ int runMsaa(const std::vector<long>& sizes, int width, int height, bool textured
     if (glintOnly) for (int r = 0; r < repeats + 1; ++r) between(r);  // profiling Glint alone: llvmpipe's columns are not measured
     else lp = runLlvmpipe(multi, repeats, between, samples);
     const double g1 = median(t1), gN = median(tN);
+    if (glintOnly) {
+      std::printf("%-10zu %4dx%-6d %12.2f %12.2f %9.3f %14s %10s %12s %12llu\n", single.meshes[0]->triangleCount(), width, height, g1 * 1e3, gN * 1e3, gN / g1, "-",
+                  "-", "-", static_cast<unsigned long long>(statsN.fragmentsShaded));
+      continue;
+    }
     std::printf("%-10zu %4dx%-6d %12.2f %12.2f %9.3f %14.2f %10.3f %12.2e %12llu\n", single.meshes[0]->triangleCount(), width, height, g1 * 1e3, gN * 1e3,
                 gN / g1, lp.seconds * 1e3, gN / lp.seconds, meanDifference(filmN, lp.rgba),
                 static_cast<unsigned long long>(statsN.fragmentsShaded));

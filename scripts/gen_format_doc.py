@@ -82,7 +82,7 @@ class Doc:
         if "const" in node:
             return json.dumps(node["const"])
         if "enum" in node:
-            return " \\| ".join(f'"{v}"' for v in node["enum"])
+            return " \\| ".join(json.dumps(v, ensure_ascii=False) for v in node["enum"])
         if "oneOf" in node:
             parts = []
             for i, branch in enumerate(node["oneOf"]):
