@@ -51,7 +51,7 @@ PixelFragment splitPixel(const MultisampleTile& t, int slots, size_t i, std::vec
       out.push_back(f);
     }
     ++out[g].samples;
-    // Offsets from the centre on the 1/16-pixel grid: sums and means are exact in float.
+    // Offsets from the centre on the 1/16-pixel grid: the sums are exact in float, the mean rounds once.
     sumX[g - first] += float(t.pattern.at[size_t(s)].x - int32_t(kSubpixelHalf)) / float(kSubpixelOne);
     sumY[g - first] += float(t.pattern.at[size_t(s)].y - int32_t(kSubpixelHalf)) / float(kSubpixelOne);
   }
