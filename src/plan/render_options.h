@@ -42,6 +42,8 @@ struct RenderStats {
   uint64_t trianglesIn = 0, instancesCulled = 0, frustumCulled = 0, backfaceCulled = 0, degenerate = 0, clipped = 0,
            trianglesSetup = 0, fragmentsRasterized = 0, fragmentsShaded = 0, nonFinitePixels = 0;
   uint64_t fragmentsBatched = 0;  // of fragmentsShaded: through SIMD batches (shade_batch.h)
+  int msaaSamples = 1;            // render.msaa
+  uint64_t edgePixels = 0;        // multisampled: pixels whose samples differ, shaded by fragment
   uint64_t shadowRays = 0, reflectionRays = 0, primaryRays = 0, shadowMapFragments = 0, stencilFragments = 0;
   uint64_t lightmapTexels = 0, lightmapRays = 0;  // texels baked or loaded; rays spent baking (0 on a cache hit)
   int lightmapsLoaded = 0, lightmapsBaked = 0;     // per light: from the disk cache (or an earlier render's bake), or baked now

@@ -394,6 +394,7 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
       const uint32_t id = vis.id[vis.index(px, py)];
       if (!centreShaded(px, py)) {
         nextFragment = shadeEdgePixel(ctx, bins, vis, *msaa, nextFragment, cache, fragments, film, counts);
+        ++counts.edgePixels;
         continue;
       }
       if (id == kNoTriangle) {

@@ -16,6 +16,7 @@ struct ShadeCounts {
   uint64_t shaded = 0;
   uint64_t batched = 0;    // of shaded: through a ShadeBatch
   uint64_t nonFinite = 0;  // pixels whose shading gave NaN/Inf, written as 0 (tests keep it 0)
+  uint64_t edgePixels = 0;  // multisampled: pixels shaded by fragment (their samples differ)
   TraceCounts rays;
 };
 

@@ -135,6 +135,7 @@ void tracePrimaryPixelSamples(const ShadeContext& ctx, int px, int py, int slots
   }
   const size_t i = film.index(px, py);
   const float perSample = 1.0f / float(pattern.count);
+  counts.edgePixels += count > 1 ? 1 : 0;
   const Group* named = nullptr;  // the AOVs' surface: most samples, ties the first
   for (int g = 0; g < count; ++g)
     if (groups[size_t(g)].surface && (!named || groups[size_t(g)].samples > named->samples)) named = &groups[size_t(g)];

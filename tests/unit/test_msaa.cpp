@@ -146,6 +146,10 @@ TEST(Msaa, ShadesOncePerPixelAndTriangle) {
     differ += std::memcmp(&one.film.color[i], &four.film.color[i], sizeof(Rgb)) != 0;
   }
   EXPECT_LE(differ, four.stats.fragmentsShaded - pixels);
+  EXPECT_EQ(one.stats.edgePixels, 0u);
+  EXPECT_EQ(four.stats.msaaSamples, 4);
+  EXPECT_GE(four.stats.edgePixels, differ);                                   // every pixel that changed was shaded by fragment
+  EXPECT_LE(four.stats.fragmentsShaded - pixels, four.stats.edgePixels * 3);  // at most 4 fragments each
 }
 
 // The ray-traced paths take the same positions: ray-traced primaries agree with the rasterizer at
