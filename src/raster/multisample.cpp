@@ -1,14 +1,12 @@
 #include "raster/multisample.h"
 
 #include <algorithm>
-#include <cstring>
 
 namespace glint {
 
 MultisampleTile::MultisampleTile(const SamplePattern& p, int screenSlots) : pattern(p), slots(screenSlots) {
   for (int s = 0; s < p.count; ++s) samples.push_back(std::make_unique<TileTarget>());
   lit.resize(size_t(p.count) * size_t(screenSlots) * TileTarget::kPixels);
-  resolved.sampleCount = p.count;
   resolved.lit.resize(size_t(screenSlots) * TileTarget::kPixels);
 }
 

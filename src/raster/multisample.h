@@ -29,7 +29,6 @@ struct PixelFragment {
 
 // What the resolve hands the shade pass besides the single-sample view of the tile.
 struct ResolvedSamples {
-  int sampleCount = 1;
   std::array<uint8_t, TileTarget::kPixels> edge{};  // 1: the pixel's samples differ, it is shaded by fragments
   std::vector<PixelFragment> fragments;             // the edge pixels', in pixel order
   std::vector<Rgb> color;                           // the shade pass's colour per fragment (scratch)
