@@ -65,6 +65,7 @@ add_library(glint_core STATIC
   render/tracer_cache.cpp
   film/film.cpp
   film/exr_writer.cpp
+  film/exr_merge.cpp
   film/view_transform.cpp
   compare/image_metrics.cpp
   compare/diff_gate.cpp
@@ -72,6 +73,9 @@ add_library(glint_core STATIC
   compare/image_files.cpp
   compare/worst_region.cpp
   compare/sweep.cpp
+  compare/sweep_tasks.cpp
+  cluster/slurm_job.cpp
+  cluster/slurm_render.cpp
   compare/report_html.cpp
   app/progress.cpp
   app/stats.cpp
@@ -99,7 +103,7 @@ target_link_libraries(glint_core PUBLIC
   OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
   TBB::tbb glm::glm fmt::fmt embree ZLIB::ZLIB PkgConfig::OpenColorIO)
 
-add_executable(glint app/main.cpp app/commands.cpp)
+add_executable(glint app/main.cpp app/commands.cpp app/cluster_commands.cpp)
 target_link_libraries(glint PRIVATE glint_core CLI11::CLI11)
 # scene-from writes "$schema" as a path to this schema, relative to the scene it writes.
 target_compile_definitions(glint PRIVATE GLINT_SCHEMA_FILE="${PROJECT_SOURCE_DIR}/schema/scene.schema.json")

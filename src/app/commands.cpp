@@ -15,6 +15,7 @@
 #include "app/stats.h"
 #include "compare/diff_gate.h"
 #include "compare/image_files.h"
+#include "compare/sweep_tasks.h"
 #include "core/checked_math.h"
 #include "core/memory.h"
 #include "core/output_file.h"
@@ -128,6 +129,7 @@ uint64_t parseMemorySize(const std::string& text) {
 }
 
 int runRender(const RenderCommand& c) {
+  if (c.slurm || c.tiles > 0) return runRenderOnSlurm(c);
   checkOutputPath(c.output, renderOutputExtensions(), "the output (-o)");
   if (!c.preview.empty()) checkOutputPath(c.preview, ".png", "the preview (--preview)");
   if (!c.stats.empty()) checkOutputPath(c.stats, ".json", "the statistics file (--stats)");
@@ -271,13 +273,24 @@ int runCompare(CompareCommand c) {
   }
   if (!c.variantsFile.empty()) c.sweep.groups = loadSweepFile(c.variantsFile);
   c.sweep.maxMemoryBytes = limitOf(c.maxMemory);
-  SweepResult r = allocating("running the sweep of " + c.sweep.scenePath, [&] { return runSweep(c.sweep); });
+  const int modes = int(c.slurm) + int(c.task >= 0) + int(!c.collect.empty()) + int(!c.resume.empty());
+  if (modes > 1) throw InputError("compare: give one of --slurm, --task, --collect and --resume");
+  if (c.sweep.scenePath.empty() == (modes == 0 || c.slurm))
+    throw InputError(c.sweep.scenePath.empty() ? "compare: give the scene file (or --task, --collect or --resume with the sweep's folder)"
+                                               : "compare: --task, --collect and --resume read the scene from the sweep's plan: give no scene file");
+  if (modes > 0 && c.collect.empty()) return runCompareOnSlurm(c);
+  SweepResult r = allocating("running the sweep of " + c.sweep.scenePath, [&] {
+    return c.collect.empty() ? runSweep(c.sweep) : collectSweep(c.collect, c.sweep.quiet);
+  });
+  if (!c.collect.empty()) c.sweep.outDir = c.collect;
   std::cout << fmt::format("reference: {:.2f} ms\n", r.referenceSeconds * 1e3);
   for (size_t i = 0; i < r.variants.size(); ++i) {
     const auto& v = r.variants[i];
-    std::cout << printable(fmt::format("[{}]{} {}: {:.2f} ms (95 % {:.2f}–{:.2f}){}  {}\n", i, v.pareto ? " *" : v.withinNoise ? " ~" : "", v.label,
-                                       v.seconds * 1e3, v.timing.ciLow * 1e3, v.timing.ciHigh * 1e3, v.lightmapsShared ? " (light-map bake shared)" : "",
-                                       formatErrors(v.errors)));
+    // A distributed sweep's times were taken on each task's node: the comparable one is normalised.
+    const std::string where = v.calibrationSeconds > 0 ? fmt::format(" on {}, {:.2f} ms normalised", v.node, v.normalizedSeconds * 1e3) : "";
+    std::cout << printable(fmt::format("[{}]{} {}: {:.2f} ms (95 % {:.2f}–{:.2f}){}{}  {}\n", i, v.pareto ? " *" : v.withinNoise ? " ~" : "", v.label,
+                                       v.seconds * 1e3, v.timing.ciLow * 1e3, v.timing.ciHigh * 1e3, where,
+                                       v.lightmapsShared ? " (light-map bake shared)" : "", formatErrors(v.errors)));
   }
   if (r.imagesDecoded > 0)
     std::cout << fmt::format("shared: {} image file(s) decoded once, reused by {} load(s)\n", r.imagesDecoded, r.imageLoadsShared);

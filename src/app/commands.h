@@ -24,8 +24,20 @@ struct RenderCommand {
   std::string crop;  // --crop x0,x1,y0,y1 (empty: the whole frame)
   int threads = 0;
   bool quiet = false, reference = false, sandbox = false, noLightmapCache = false;
+  // --slurm --tiles N: the frame as N strips on a Slurm cluster, merged into the output (cluster/slurm_render.h).
+  bool slurm = false, dryRun = false;
+  int tiles = 0;
+  std::string partition;
 };
 int runRender(const RenderCommand& c);
+
+// `glint merge TILE… -o OUT.exr`: crop windows of one render joined into its full frame (film/exr_merge.h).
+struct MergeCommand {
+  std::vector<std::string> tiles;
+  std::string output;
+  bool quiet = false;
+};
+int runMerge(const MergeCommand& c);
 
 // --crop's "x0,x1,y0,y1": integer pixels, half-open, inside a width×height film. Throws InputError
 // saying what was expected.
@@ -61,8 +73,18 @@ struct CompareCommand {
   std::vector<std::string> varies, defines;
   std::string variantsFile;
   std::string maxMemory;
+  // The distributed sweep (compare/sweep_tasks.h, cluster/slurm_job.h): --slurm plans and submits
+  // it, --task K runs one of its tasks, --collect DIR measures and reports, --resume DIR
+  // resubmits the tasks without results.
+  bool slurm = false, dryRun = false;
+  std::string partition, collect, resume;
+  int maxTasks = 0, task = -1;
 };
 int runCompare(CompareCommand c);
+
+// cluster_commands.cpp: render --slurm, and compare's --slurm, --task and --resume.
+int runRenderOnSlurm(const RenderCommand& c);
+int runCompareOnSlurm(const CompareCommand& c);
 
 struct EnvmapConvertCommand {
   std::string input, output, from, to = "cube", maxMemory;

@@ -1,4 +1,4 @@
-// glint: command-line entry point. Subcommands: render, validate, compare, diff, scene-from,
+// glint: command-line entry point. Subcommands: render, validate, compare, diff, merge, scene-from,
 // envmap convert (app/commands). Exit codes: 0 success, 1 render failure, 2 bad input or usage.
 #include <CLI/CLI.hpp>
 
@@ -21,6 +21,8 @@ struct Commands {
   DiffCommand diff;
   SceneFromCommand sceneFrom;
   EnvmapConvertCommand convert;
+  MergeCommand merge;
+  CLI::App *mergeApp = nullptr;
   CLI::App *renderApp = nullptr, *validateApp = nullptr, *compareApp = nullptr, *diffApp = nullptr, *sceneFromApp = nullptr, *convertApp = nullptr;
 };
 
@@ -41,6 +43,17 @@ void addRender(CLI::App& app, Commands& c) {
   s->add_option("--max-memory", r.maxMemory, "refuse inputs and renders estimated to need more (e.g. 8G; default 90 % of RAM)");
   s->add_option("--lightmap-cache", r.lightmapCache, "folder for baked light maps, keyed by what they depend on")->capture_default_str();
   s->add_flag("--no-lightmap-cache", r.noLightmapCache, "bake light maps every time, read and write no cache");
+  s->add_flag("--slurm", r.slurm, "render on a Slurm cluster: --tiles N strips as array tasks, then a job that merges them into the output (docs/SCALE_OUT.md)");
+  s->add_option("--tiles", r.tiles, "with --slurm: the number of strips (array tasks)")->check(CLI::Range(1, 4096));
+  s->add_option("--partition", r.partition, "with --slurm: the Slurm partition");
+  s->add_flag("--dry-run", r.dryRun, "with --slurm: write the job scripts and print the sbatch lines; submit nothing");
+}
+
+void addMerge(CLI::App& app, Commands& c) {
+  auto* s = c.mergeApp = app.add_subcommand("merge", "join the crop windows of one render (glint render --crop, EXR) into its full frame");
+  s->add_option("tiles", c.merge.tiles, "the windows' EXR files")->required();
+  s->add_option("-o,--output", c.merge.output, "the full frame (.exr)")->required();
+  s->add_flag("-q,--quiet", c.merge.quiet, "print nothing but errors");
 }
 
 void addValidate(CLI::App& app, Commands& c) {
@@ -55,7 +68,7 @@ void addValidate(CLI::App& app, Commands& c) {
 void addCompare(CLI::App& app, Commands& c) {
   SweepOptions& sw = c.compare.sweep;
   auto* s = c.compareApp = app.add_subcommand("compare", "render the reference and a sweep of variants; report error against time");
-  s->add_option("scene", sw.scenePath, "scene file (.json)")->required();
+  s->add_option("scene", sw.scenePath, "scene file (.json); not with --task, --collect or --resume");
   s->add_option("--vary", c.compare.varies,
                 "KEY=V1,V2,… (repeatable; the sweep is the cartesian product; values may be JSON: {\"technique\": …}; replaces the scene's compare block)");
   s->add_option("--variants", c.compare.variantsFile,
@@ -70,6 +83,14 @@ void addCompare(CLI::App& app, Commands& c) {
                 "measure one channel instead of RGB, turned on in every render: V.<light> (visibility: shadow techniques on visibility alone), A or Z");
   s->add_option("--max-memory", c.compare.maxMemory, "for every variant's load and render (e.g. 8G; default 90 % of RAM)");
   s->add_flag("-q,--quiet", sw.quiet, "no progress lines");
+  CompareCommand& cc = c.compare;
+  s->add_flag("--slurm", cc.slurm, "run the sweep on a Slurm cluster: a job array (the reference, then the variants) and a collect job after it (docs/SCALE_OUT.md)");
+  s->add_option("--partition", cc.partition, "with --slurm or --resume: the Slurm partition");
+  s->add_option("--max-tasks", cc.maxTasks, "with --slurm: at most N variant tasks (variants grouped in order; default one per variant)")->check(CLI::Range(1, 10000));
+  s->add_flag("--dry-run", cc.dryRun, "with --slurm or --resume: write the plan and job scripts and print the sbatch lines; submit nothing");
+  s->add_option("--task", cc.task, "run task K of the sweep planned in -o DIR (what each array task runs)")->check(CLI::Range(0, 10000));
+  s->add_option("--collect", cc.collect, "measure a distributed sweep's task results in DIR and write its results and report");
+  s->add_option("--resume", cc.resume, "submit again only the tasks of the sweep in DIR that have no results, and a collect job after them");
 }
 
 void addDiff(CLI::App& app, Commands& c) {
@@ -119,6 +140,7 @@ int dispatch(const Commands& c) {
   if (*c.compareApp) return runCompare(c.compare);
   if (*c.diffApp) return runDiff(c.diff);
   if (*c.convertApp) return runEnvmapConvert(c.convert);
+  if (*c.mergeApp) return runMerge(c.merge);
   return kExitBadInput;
 }
 
@@ -133,6 +155,7 @@ int main(int argc, char** argv) {
   addValidate(app, commands);
   addCompare(app, commands);
   addDiff(app, commands);
+  addMerge(app, commands);
   addSceneFromAndEnvmap(app, commands);
 
   installInterruptHandlers();

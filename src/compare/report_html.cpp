@@ -29,6 +29,7 @@ nlohmann::ordered_json variantJson(const VariantResult& v, const std::string& di
   const std::string exr = (std::filesystem::path(dir) / v.exr).string();
   return {{"label", v.label}, {"seconds", v.seconds}, {"timing", timingJson(v.timing)}, {"phases", phases},
           {"errors", errorsJson(v.errors)}, {"pareto", v.pareto}, {"within_noise", v.withinNoise},
+          {"node", v.node}, {"calibration_seconds", v.calibrationSeconds}, {"seconds_normalized", v.comparableSeconds()},
           {"worst", {{"x", v.worst.x}, {"y", v.worst.y}, {"size", v.worst.size}, {"flip", v.worst.meanError}}},
           {"hdr", rgbePayload(readRgbImage(exr, nullptr, ImageEncoding::Auto, nullptr, channel))}, {"heatmap", base64File((std::filesystem::path(dir) / v.heatmap).string())}};
 }
@@ -107,6 +108,11 @@ std::string reportHtml(const std::string& scenePath, const SweepResult& r, const
   d["threads"] = r.threads;
   d["machine"] = {{"cpu", r.machine.cpu}, {"hardware_threads", r.machine.hardwareThreads}};
   d["relmse_epsilon"] = kRelMseEpsilon;
+  if (!r.nodes.empty()) {
+    d["nodes"] = nlohmann::ordered_json::array();
+    for (const TaskNode& n : r.nodes)
+      d["nodes"].push_back({{"task", n.task}, {"node", n.node}, {"cpu", n.cpu}, {"threads", n.threads}, {"calibration_seconds", n.calibrationSeconds}});
+  }
   d["heatmap_stops"] = nlohmann::ordered_json::array();
   for (const auto& s : kHeatmapStops) d["heatmap_stops"].push_back({s[0], s[1], s[2]});
   d["reference"] = {{"seconds", r.referenceSeconds}, {"timing", timingJson(r.referenceTiming)}, {"hdr", rgbePayload(reference)}};

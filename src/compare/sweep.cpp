@@ -1,4 +1,5 @@
 #include "compare/sweep.h"
+#include "compare/sweep_steps.h"
 
 #include <fmt/format.h>
 
@@ -44,29 +45,34 @@ std::pair<std::string, std::vector<std::string>> parseVary(const std::string& ar
 }
 
 void markPareto(std::vector<VariantResult>& variants) {
+  // A normalised time's interval is the raw one scaled alike (the calibration's own spread is not
+  // in it: docs/SCALE_OUT.md).
+  auto scale = [](const VariantResult& v) { return v.seconds > 0 ? v.comparableSeconds() / v.seconds : 1.0; };
   for (auto& v : variants) {
     v.pareto = true;
     bool everyDominatorOverlaps = true;
-    for (const auto& o : variants)
-      if (&o != &v && o.seconds <= v.seconds && o.errors.flip <= v.errors.flip && (o.seconds < v.seconds || o.errors.flip < v.errors.flip)) {
+    const double vs = v.comparableSeconds();
+    for (const auto& o : variants) {
+      const double os = o.comparableSeconds();
+      if (&o != &v && os <= vs && o.errors.flip <= v.errors.flip && (os < vs || o.errors.flip < v.errors.flip)) {
         v.pareto = false;
         // v could be faster than o (their medians' intervals overlap), and then o would not
         // dominate it. v is within noise of the front when that holds for every o.
-        everyDominatorOverlaps = everyDominatorOverlaps && o.timing.ciHigh >= v.timing.ciLow;
+        everyDominatorOverlaps = everyDominatorOverlaps && o.timing.ciHigh * scale(o) >= v.timing.ciLow * scale(v);
       }
+    }
     v.withinNoise = !v.pareto && everyDominatorOverlaps;
   }
 }
 
 namespace {
-
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
   return v.empty() ? 0.0 : v[v.size() / 2];
 }
+}  // namespace
 
-Scene loadVariant(const std::string& path, const std::vector<std::pair<std::string, std::string>>& overrides, bool reference,
-                  ImageCache& images, GltfCache& models, uint64_t maxMemory) {
+Scene loadVariant(const std::string& path, const Combination& overrides, bool reference, ImageCache& images, GltfCache& models, uint64_t maxMemory) {
   ParseOptions opts;
   opts.maxMemoryBytes = maxMemory;
   opts.images = &images;
@@ -77,7 +83,6 @@ Scene loadVariant(const std::string& path, const std::vector<std::pair<std::stri
   return s;
 }
 
-// Builds the mip pyramid of every image `s` reads through a mip filter.
 void buildMipsFilteredBy(const Scene& s) {
   for (const Material& m : s.materials) {
     std::vector<const TextureBinding*> bindings{&m.normalMap, &m.heightMap};
@@ -89,16 +94,8 @@ void buildMipsFilteredBy(const Scene& s) {
   }
 }
 
-// One render with the sweep's options: its film, total seconds and per-phase seconds. Light-map
-// bakes are read from `earlierBakes` (the variants' before this one) and kept into `ownBakes`.
-struct TimedRender {
-  double seconds = 0;
-  std::vector<std::pair<std::string, double>> phases;
-  int lightmapsShared = 0;
-  double bvhBuildSeconds = 0;  // > 0: this render built a BVH that later renders share
-};
-TimedRender renderOnce(const Scene& scene, int threads, uint64_t maxMemory, TracerCache& tracers, Film& film,
-                       const LightmapMemory* earlierBakes = nullptr, LightmapMemory* ownBakes = nullptr) {
+TimedRender renderOnce(const Scene& scene, int threads, uint64_t maxMemory, TracerCache& tracers, Film& film, const LightmapMemory* earlierBakes,
+                       LightmapMemory* ownBakes) {
   RenderOptions o;
   o.threads = threads;
   o.maxMemoryBytes = maxMemory;
@@ -115,7 +112,6 @@ TimedRender renderOnce(const Scene& scene, int threads, uint64_t maxMemory, Trac
   return t;
 }
 
-// The median of each phase over a variant's timed renders, in the order phases first appear.
 std::vector<std::pair<std::string, double>> medianPhases(const std::vector<TimedRender>& runs) {
   std::map<std::string, std::vector<double>> perPhase;
   std::vector<std::string> order;
@@ -129,7 +125,6 @@ std::vector<std::pair<std::string, double>> medianPhases(const std::vector<Timed
   return out;
 }
 
-// What is measured of a film: its RGB, or one channel (SweepOptions::channel) as grey.
 RgbImage imageOf(const Film& f, const std::string& channel) {
   RgbImage img;
   img.width = f.width;
@@ -148,7 +143,6 @@ RgbImage imageOf(const Film& f, const std::string& channel) {
   return img;
 }
 
-// Turns on what --channel measures in a scene to be rendered, or says which channels there are.
 void requestChannel(Scene& s, const std::string& channel, const std::string& scenePath) {
   if (channel.empty()) return;
   if (channel == "A") { s.film.alpha = true; return; }
@@ -163,16 +157,7 @@ void requestChannel(Scene& s, const std::string& channel, const std::string& sce
   throw InputError(fmt::format("{}: --channel {}: expected one of {}", scenePath, printable(channel), choices));
 }
 
-}  // namespace
-
 namespace {
-
-using Combination = std::vector<std::pair<std::string, std::string>>;
-
-struct Variant {
-  Combination overrides;
-  std::string label;
-};
 
 // The cartesian product of the varied keys' values; its size is counted first (checked: 10⁴ × 10⁴
 // values would be 10⁸ variants, gigabytes of labels).
@@ -225,8 +210,8 @@ std::string readableLabel(const Combination& varied) {
   return label;
 }
 
-// Every group's variants in order, each with its overrides (the base overrides, the group's
-// "set", then its varied keys) and its label (the group's name, and the varied keys' values).
+}  // namespace
+
 std::vector<Variant> sweepVariants(const std::string& scenePath, const std::vector<SweepGroup>& groups, const Combination& base) {
   std::vector<Variant> out;
   for (const SweepGroup& g : groups) {
@@ -247,8 +232,7 @@ std::vector<Variant> sweepVariants(const std::string& scenePath, const std::vect
   return out;
 }
 
-// Nothing the sweep writes may be one of the files the scene was read from (`-o .` beside a
-// scene called results.json).
+// `-o .` beside a scene called results.json.
 void refuseSweepOutputsOverInputs(const std::string& outDir, size_t variants, const std::vector<FileIdentity>& inputs) {
   std::vector<PlannedOutput> outputs;
   for (const char* name : {"results.csv", "results.json", "report.html", "reference.exr", "reference.png"})
@@ -259,6 +243,7 @@ void refuseSweepOutputsOverInputs(const std::string& outDir, size_t variants, co
   refuseOutputsOverInputs(outputs, inputs);
 }
 
+namespace {
 // RFC 4180: a quoted field doubles its quotes (labels hold JSON values such as {"technique": …}).
 std::string csvField(const std::string& f) {
   std::string q = "\"";
@@ -266,11 +251,12 @@ std::string csvField(const std::string& f) {
   return q + "\"";
 }
 
-// results.csv, results.json and report.html in the output folder.
+}  // namespace
+
 void writeSweepResults(const SweepOptions& opt, const SweepResult& res) {
   std::string csv =
       "variant,seconds,rmse,psnr_db,relmse,max_abs,percent_above,flip,ssim,pareto,seconds_min,seconds_q1,seconds_q3,seconds_ci_low,seconds_ci_high,"
-      "within_noise,seconds_each\n";
+      "within_noise,seconds_each,node,calibration_seconds,seconds_normalized\n";
   nlohmann::ordered_json j;
   j["scene"] = opt.scenePath;
   j["machine"] = {{"cpu", res.machine.cpu}, {"hardware_threads", res.machine.hardwareThreads}, {"threads_used", res.threads},
@@ -294,15 +280,21 @@ void writeSweepResults(const SweepOptions& opt, const SweepResult& res) {
                {"gltf_loads_shared", res.modelLoadsShared}, {"lightmap_bakes_shared", res.lightmapBakesShared},
                {"bvh_builds", nlohmann::ordered_json::array()}};
   for (const SharedBuild& b : res.bvhBuilds) j["shared"]["bvh_builds"].push_back({{"built_by", b.builtBy}, {"seconds", b.seconds}});
+  if (!res.nodes.empty()) {
+    j["nodes"] = nlohmann::ordered_json::array();
+    for (const TaskNode& n : res.nodes)
+      j["nodes"].push_back({{"task", n.task}, {"node", n.node}, {"cpu", n.cpu}, {"threads", n.threads}, {"calibration_seconds", n.calibrationSeconds}});
+  }
   j["variants"] = nlohmann::ordered_json::array();
   for (const auto& v : res.variants) {
     const auto& e = v.errors;
     std::string each;
     for (double t : v.timing.samples) each += fmt::format("{}{:.6f}", each.empty() ? "" : ";", t);
     const TimingSummary& t = v.timing;
-    csv += fmt::format("{},{:.6f},{:.6g},{:.3f},{:.6g},{:.6g},{:.4f},{:.6f},{:.6f},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{}\n", csvField(v.label), v.seconds,
-                       e.rmse, e.psnr, e.relMse, e.maxAbs, e.percentAbove, e.flip, e.ssim, v.pareto ? 1 : 0, t.min, t.q1, t.q3, t.ciLow, t.ciHigh,
-                       v.withinNoise ? 1 : 0, each);
+    csv += fmt::format("{},{:.6f},{:.6g},{:.3f},{:.6g},{:.6g},{:.4f},{:.6f},{:.6f},{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{},{},{},{},{:.6f}\n", csvField(v.label),
+                       v.seconds, e.rmse, e.psnr, e.relMse, e.maxAbs, e.percentAbove, e.flip, e.ssim, v.pareto ? 1 : 0, t.min, t.q1, t.q3, t.ciLow, t.ciHigh,
+                       v.withinNoise ? 1 : 0, each, csvField(v.node), v.calibrationSeconds > 0 ? fmt::format("{:.6f}", v.calibrationSeconds) : "",
+                       v.comparableSeconds());
     nlohmann::ordered_json phases = nlohmann::ordered_json::object();
     for (const auto& [n, s] : v.phases) phases[n] = s;
     nlohmann::ordered_json ov = nlohmann::ordered_json::object();
@@ -312,6 +304,8 @@ void writeSweepResults(const SweepOptions& opt, const SweepResult& res) {
                              {"rmse", e.rmse}, {"psnr_db", e.psnr}, {"relmse", e.relMse}, {"max_abs", e.maxAbs},
                              {"percent_above", e.percentAbove}, {"flip", e.flip}, {"ssim", e.ssim}, {"pareto", v.pareto},
                              {"exr", v.exr}, {"heatmap", v.heatmap}, {"lightmaps_shared", v.lightmapsShared},
+                             {"node", v.node}, {"calibration_seconds", v.calibrationSeconds > 0 ? nlohmann::ordered_json(v.calibrationSeconds) : nullptr},
+                             {"seconds_normalized", v.comparableSeconds()},
                              {"worst_region", {{"x", v.worst.x}, {"y", v.worst.y}, {"size", v.worst.size}, {"mean_flip", v.worst.meanError}}}});
   }
   auto writeText = [&](const std::string& name, const std::string& text) { writeTextFile((fs::path(opt.outDir) / name).string(), text); };
@@ -320,8 +314,8 @@ void writeSweepResults(const SweepOptions& opt, const SweepResult& res) {
   writeText("report.html", reportHtml(opt.scenePath, res, opt.outDir));
 }
 
-// A scene with area lights: a second reference with independent jitter, and its error against the
-// first (the reference's own convergence, docs/SOFT_SHADOWS.md). Not timed.
+// A second reference with independent jitter, and its error against the first (the reference's
+// own convergence, docs/SOFT_SHADOWS.md). Not timed.
 void measureReferenceNoise(const SweepOptions& opt, const Scene& referenceScene, const RgbImage& ref, TracerCache& tracers, SweepResult& res) {
   auto soft = [](const Light& l) { return l.area.present() && l.shadow != ShadowTechnique::None; };
   if (std::none_of(referenceScene.lights.begin(), referenceScene.lights.end(), soft)) return;  // no copy of the scene for nothing
@@ -340,6 +334,61 @@ void measureReferenceNoise(const SweepOptions& opt, const Scene& referenceScene,
                  res.referenceNoise.flip, res.referenceNoise.rmse);
 }
 
+void nameVariantFiles(VariantResult& v, size_t index) {
+  v.exr = fmt::format("variant-{:02}.exr", index);
+  v.preview = fmt::format("variant-{:02}.png", index);
+  v.heatmap = fmt::format("variant-{:02}-flip.png", index);
+}
+
+void writeSweepImages(const Film& film, const Scene& scene, const std::string& exrPath, const std::string& pngPath, const std::string& label) {
+  ExrMetadata meta;
+  meta.strings.emplace_back(label == "reference" ? "glint:techniques" : "glint:overrides", label);
+  writeExr(film, PixelType::Float, exrPath, meta);
+  writePreviewPng(film, pngPath, {}, scene.film.view, scene.film.exposure);
+}
+
+void measureVariant(VariantResult& v, const RgbImage& image, const RgbImage& reference, double threshold, const std::string& outDir) {
+  v.errors = compareImages(image, reference, threshold);
+  const std::vector<float> flip = flipMap(toneMap(image), toneMap(reference));
+  v.worst = worstRegion(flip, image.width, image.height, worstRegionSize(image.width, image.height));
+  writeHeatmapPng(flip, image.width, image.height, (fs::path(outDir) / v.heatmap).string());
+}
+
+std::vector<std::vector<TimedRender>> timeRounds(const std::vector<TimedItem>& items, int repeat, uint64_t seed, int threads, uint64_t maxMemory,
+                                                 TracerCache& tracers, bool quiet) {
+  std::vector<std::vector<TimedRender>> runs(items.size());
+  Film film;
+  for (int r = 0; r < repeat; ++r) {
+    if (!quiet) std::fprintf(stderr, "compare: timing, round %d of %d\n", r + 1, repeat);
+    for (size_t k : roundOrder(items.size(), r, seed))
+      runs[k].push_back(renderOnce(*items[k].scene, threads, maxMemory, tracers, film, items[k].bakes, nullptr));
+  }
+  return runs;
+}
+
+std::vector<double> secondsOf(const std::vector<TimedRender>& runs) {
+  std::vector<double> t;
+  for (const TimedRender& x : runs) t.push_back(x.seconds);
+  return t;
+}
+
+std::vector<SweepGroup> sweepGroups(const SweepOptions& opt, const Scene& base) {
+  std::vector<SweepGroup> groups = opt.groups;
+  if (!opt.vary.empty()) groups.insert(groups.begin(), SweepGroup{"", {}, opt.vary});
+  if (groups.empty()) groups = base.compare.groups;
+  if (groups.empty())
+    throw InputError(opt.scenePath + ": nothing to compare: give --vary KEY=V1,V2,…, --variants FILE or a \"compare\" block in the scene");
+  return groups;
+}
+
+Combination referenceOverrides(const SweepOptions& opt, const Scene& base) {
+  Combination o = opt.baseOverrides;
+  o.insert(o.end(), base.compare.referenceOverrides.begin(), base.compare.referenceOverrides.end());
+  return o;
+}
+
+namespace {
+
 // The reference's image: its first render (which builds the shared BVH), written out.
 RgbImage renderReference(const SweepOptions& opt, const Scene& referenceScene, TracerCache& tracers, SweepResult& res) {
   Film refFilm;
@@ -347,10 +396,8 @@ RgbImage renderReference(const SweepOptions& opt, const Scene& referenceScene, T
   if (first.bvhBuildSeconds > 0) res.bvhBuilds.push_back({"reference", first.bvhBuildSeconds});
   res.referenceExr = "reference.exr";
   res.referencePreview = "reference.png";
-  ExrMetadata meta;
-  meta.strings.emplace_back("glint:techniques", "reference");
-  writeExr(refFilm, PixelType::Float, (fs::path(opt.outDir) / res.referenceExr).string(), meta);
-  writePreviewPng(refFilm, (fs::path(opt.outDir) / res.referencePreview).string(), {}, referenceScene.film.view, referenceScene.film.exposure);
+  writeSweepImages(refFilm, referenceScene, (fs::path(opt.outDir) / res.referenceExr).string(), (fs::path(opt.outDir) / res.referencePreview).string(),
+                   "reference");
   return imageOf(refFilm, opt.channel);
 }
 
@@ -375,51 +422,30 @@ std::vector<LightmapMemory> renderVariants(const SweepOptions& opt, const std::v
     if (first.bvhBuildSeconds > 0) res.bvhBuilds.push_back({v.label, first.bvhBuildSeconds});
     bakes.merge(std::move(ownBakes));
     res.lightmapBakesShared += size_t(v.lightmapsShared);
-    RgbImage img = imageOf(film, opt.channel);
-    v.errors = compareImages(img, ref, res.threshold);
-    v.exr = fmt::format("variant-{:02}.exr", i);
-    v.preview = fmt::format("variant-{:02}.png", i);
-    v.heatmap = fmt::format("variant-{:02}-flip.png", i);
-    ExrMetadata m;
-    m.strings.emplace_back("glint:overrides", v.label);
-    writeExr(film, PixelType::Float, (fs::path(opt.outDir) / v.exr).string(), m);
-    writePreviewPng(film, (fs::path(opt.outDir) / v.preview).string(), {}, scenes[i].film.view, scenes[i].film.exposure);
-    const std::vector<float> flip = flipMap(toneMap(img), toneMap(ref));
-    v.worst = worstRegion(flip, img.width, img.height, worstRegionSize(img.width, img.height));
-    writeHeatmapPng(flip, img.width, img.height, (fs::path(opt.outDir) / v.heatmap).string());
+    nameVariantFiles(v, i);
+    writeSweepImages(film, scenes[i], (fs::path(opt.outDir) / v.exr).string(), (fs::path(opt.outDir) / v.preview).string(), v.label);
+    measureVariant(v, imageOf(film, opt.channel), ref, res.threshold, opt.outDir);
     res.variants.push_back(v);
   }
   return readable;
 }
 
 // The timed renders, after every variant and the reference have rendered once (their warm-ups,
-// not timed): `repeat` rounds, each rendering the reference and every variant once, in an order
-// shuffled per round from a fixed seed, so that the machine's drift and cache state spread over
-// all of them (docs/COMPARE.md).
-void timeRounds(const SweepOptions& opt, const std::vector<Scene>& scenes, const Scene& referenceScene, const std::vector<LightmapMemory>& readable,
-                TracerCache& tracers, SweepResult& res) {
+// not timed): the reference is the last item of the rounds (docs/COMPARE.md).
+void timeSweep(const SweepOptions& opt, const std::vector<Scene>& scenes, const Scene& referenceScene, const std::vector<LightmapMemory>& readable,
+               TracerCache& tracers, SweepResult& res) {
   const size_t n = scenes.size();
-  std::vector<std::vector<TimedRender>> runs(n + 1);  // [n]: the reference
-  Film film;
-  for (int r = 0; r < res.repeat; ++r) {
-    if (!opt.quiet) std::fprintf(stderr, "compare: timing, round %d of %d\n", r + 1, res.repeat);
-    for (size_t k : roundOrder(n + 1, r, res.orderSeed)) {
-      if (k == n) runs[k].push_back(renderOnce(referenceScene, opt.threads, opt.maxMemoryBytes, tracers, film));
-      else runs[k].push_back(renderOnce(scenes[k], opt.threads, opt.maxMemoryBytes, tracers, film, &readable[k], nullptr));
-    }
-  }
-  auto summary = [&](size_t k) {
-    std::vector<double> t;
-    for (const TimedRender& x : runs[k]) t.push_back(x.seconds);
-    return summarizeTimes(t, res.orderSeed + k);
-  };
+  std::vector<TimedItem> items;
+  for (size_t k = 0; k < n; ++k) items.push_back({&scenes[k], &readable[k]});
+  items.push_back({&referenceScene, nullptr});
+  const auto runs = timeRounds(items, res.repeat, res.orderSeed, opt.threads, opt.maxMemoryBytes, tracers, opt.quiet);
   for (size_t i = 0; i < n; ++i) {
     VariantResult& v = res.variants[i];
-    v.timing = summary(i);
+    v.timing = summarizeTimes(secondsOf(runs[i]), res.orderSeed + i);
     v.seconds = v.timing.median;
     v.phases = medianPhases(runs[i]);
   }
-  res.referenceTiming = summary(n);
+  res.referenceTiming = summarizeTimes(secondsOf(runs[n]), res.orderSeed + n);
   res.referenceSeconds = res.referenceTiming.median;
 }
 
@@ -429,15 +455,11 @@ SweepResult runSweep(const SweepOptions& opt) {
   ParseOptions baseOptions;
   baseOptions.maxMemoryBytes = opt.maxMemoryBytes;
   Scene base = loadScene(opt.scenePath, baseOptions);
-  std::vector<SweepGroup> groups = opt.groups;
-  if (!opt.vary.empty()) groups.insert(groups.begin(), SweepGroup{"", {}, opt.vary});
-  if (groups.empty()) groups = base.compare.groups;
-  if (groups.empty())
-    throw InputError(opt.scenePath + ": nothing to compare: give --vary KEY=V1,V2,…, --variants FILE or a \"compare\" block in the scene");
+  const std::vector<SweepGroup> groups = sweepGroups(opt, base);
   SweepResult res;
   res.machine = machineInfo();
   res.threads = opt.threads > 0 ? opt.threads : int(res.machine.hardwareThreads);
-  res.orderSeed = 0x676c696e74ull;  // "glint": fixed, so that a sweep's order is reproducible
+  res.orderSeed = kSweepOrderSeed;
   res.repeat = opt.repeat > 0 ? opt.repeat : base.compare.repeat;
   res.threshold = opt.threshold >= 0 ? opt.threshold : base.compare.threshold;
   fs::create_directories(opt.outDir);
@@ -451,9 +473,7 @@ SweepResult runSweep(const SweepOptions& opt) {
   GltfCache models;
   std::vector<Scene> scenes;
   for (const auto& c : combos) scenes.push_back(loadVariant(opt.scenePath, c.overrides, false, images, models, opt.maxMemoryBytes));
-  Combination referenceOverrides = opt.baseOverrides;
-  referenceOverrides.insert(referenceOverrides.end(), base.compare.referenceOverrides.begin(), base.compare.referenceOverrides.end());
-  Scene referenceScene = loadVariant(opt.scenePath, referenceOverrides, true, images, models, opt.maxMemoryBytes);
+  Scene referenceScene = loadVariant(opt.scenePath, referenceOverrides(opt, base), true, images, models, opt.maxMemoryBytes);
   requestChannel(referenceScene, opt.channel, opt.scenePath);
   for (Scene& s : scenes) requestChannel(s, opt.channel, opt.scenePath);
   res.channel = opt.channel;
@@ -473,7 +493,7 @@ SweepResult runSweep(const SweepOptions& opt) {
   const RgbImage ref = renderReference(opt, referenceScene, tracers, res);
   measureReferenceNoise(opt, referenceScene, ref, tracers, res);
   const std::vector<LightmapMemory> readable = renderVariants(opt, combos, scenes, ref, tracers, res);
-  timeRounds(opt, scenes, referenceScene, readable, tracers, res);
+  timeSweep(opt, scenes, referenceScene, readable, tracers, res);
   markPareto(res.variants);
 
   writeSweepResults(opt, res);

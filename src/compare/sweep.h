@@ -33,6 +33,9 @@ struct SweepOptions {
 };
 
 
+// The rounds' shuffles: a fixed seed ("glint"), so that a sweep's order is reproducible.
+constexpr uint64_t kSweepOrderSeed = 0x676c696e74ull;
+
 struct VariantResult {
   std::string label;                                    // "lights.key.shadow=none, render.max_depth=2"
   std::vector<std::pair<std::string, std::string>> overrides;
@@ -47,6 +50,23 @@ struct VariantResult {
   // it may not really be slower.
   bool withinNoise = false;
   int lightmapsShared = 0;                              // lights whose bake came from an earlier variant (its time holds no bake)
+  // A distributed sweep (compare/sweep_tasks.h) times each task on its own node, beside a
+  // calibration frame. `normalizedSeconds` is `seconds` × (the reference task's calibration ÷ this
+  // task's): the time on the reference's node, comparable across nodes. A local run has one machine
+  // and nothing to correct: no node, no calibration (0), normalizedSeconds = seconds.
+  std::string node;
+  double calibrationSeconds = 0;
+  double normalizedSeconds = 0;
+  // The times the Pareto front compares: normalizedSeconds where measured, else seconds.
+  double comparableSeconds() const { return normalizedSeconds > 0 ? normalizedSeconds : seconds; }
+};
+
+// Where a distributed sweep's task ran: its node, CPU, threads and the calibration frame's median.
+struct TaskNode {
+  int task = 0;
+  std::string node, cpu;
+  int threads = 0;
+  double calibrationSeconds = 0;
 };
 
 // A BVH built by one untimed first render (the reference's, or a variant's whose geometry or eye
@@ -81,6 +101,7 @@ struct SweepResult {
   bool referenceNoiseMeasured = false;
   ImageErrors referenceNoise;
   int referenceAreaSamples = 0;  // the largest area light's samples per side
+  std::vector<TaskNode> nodes;   // a distributed sweep's tasks (empty: a local run)
 };
 
 SweepResult runSweep(const SweepOptions& options);
