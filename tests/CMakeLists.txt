@@ -30,6 +30,7 @@ add_executable(glint_tests
   unit/test_diff_gate.cpp
   unit/test_report.cpp
   unit/test_outputs.cpp
+  unit/test_scale_out.cpp
 )
 # Debian's libchealpix: the reference for HEALPix pixel indices (tests only).
 find_library(CHEALPIX_LIBRARY chealpix REQUIRED)

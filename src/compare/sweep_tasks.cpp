@@ -10,6 +10,7 @@
 
 #include "compare/image_files.h"
 #include "core/input_file.h"
+#include "core/json_nesting.h"
 #include "core/output_file.h"
 #include "scene/scene_parser.h"
 
@@ -41,7 +42,9 @@ Combination pairsFrom(const nlohmann::json& a) {
 nlohmann::json readJsonFile(const std::string& path) {
   const SourceLocation where{path, 0, 0, ""};
   const std::vector<unsigned char> bytes = InputFile::open(path, nullptr, where).readAll(kMaxTaskFileBytes, where);
-  return nlohmann::json::parse(bytes.begin(), bytes.end());
+  const std::string_view text(reinterpret_cast<const char*>(bytes.data()), bytes.size());
+  if (findExcessiveNesting(text) != std::string_view::npos) throw std::runtime_error(fmt::format("nested deeper than {} levels", kMaxJsonDepth));
+  return nlohmann::json::parse(text);
 }
 
 std::string hostName() {
@@ -305,7 +308,9 @@ void collectReference(const SweepPlan& plan, const nlohmann::json& t0, SweepResu
 
 }  // namespace
 
-SweepResult collectSweep(const std::string& dir, bool quiet) {
+namespace {
+
+SweepResult collectTasks(const std::string& dir, bool quiet) {
   const SweepPlan plan = readSweepPlan(dir);
   const std::vector<int> missing = missingTasks(plan, dir);
   if (!missing.empty()) {
@@ -316,7 +321,13 @@ SweepResult collectSweep(const std::string& dir, bool quiet) {
                                  dir, missing.size(), plan.tasks.size(), list, dir, dir));
   }
   std::vector<nlohmann::json> tasks;
-  for (int t = 0; t < int(plan.tasks.size()); ++t) tasks.push_back(readJsonFile(taskPath(dir, t)));
+  for (int t = 0; t < int(plan.tasks.size()); ++t) {
+    tasks.push_back(readJsonFile(taskPath(dir, t)));
+    std::vector<int> ran;
+    for (const nlohmann::json& v : tasks.back().at("variants")) ran.push_back(v.at("index").get<int>());
+    if (ran != plan.tasks[size_t(t)])
+      throw InputError(fmt::format("{}: ran other variants than the plan gives {}", taskPath(dir, t), describeTask(plan, t)));
+  }
   SweepResult res;
   res.orderSeed = kSweepOrderSeed;
   res.repeat = plan.repeat;
@@ -359,6 +370,16 @@ SweepResult collectSweep(const std::string& dir, bool quiet) {
   opt.outDir = dir;
   writeSweepResults(opt, res);
   return res;
+}
+
+}  // namespace
+
+SweepResult collectSweep(const std::string& dir, bool quiet) {
+  try {
+    return collectTasks(dir, quiet);
+  } catch (const nlohmann::json::exception& e) {  // a task file edited by hand, or forged in a shared folder
+    throw InputError(fmt::format("{}: a task's results (tasks/task-K.json) are not what glint compare --task writes: {}", dir, printable(e.what())));
+  }
 }
 
 }  // namespace glint

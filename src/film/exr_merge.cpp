@@ -10,13 +10,18 @@
 #include "core/diagnostics.h"
 #include "core/input_file.h"
 #include "core/output_file.h"
+#include "scene/scene_parser.h"
 
 namespace glint {
 
 namespace {
 
-// Rows per strip written, as exr_writer's (a multiple of OpenEXR's 16-row zip blocks).
+// Rows per strip written: a multiple of OpenEXR's 16-row zip blocks, fewer where rows are wide,
+// so that a strip stays under kMaxStripBytes.
 constexpr int kMergeStripRows = 64;
+constexpr size_t kMaxStripBytes = size_t(256) << 20;
+// Bytes per pixel: far beyond a film's channels (3 colours, 13 AOV channels, 2 ids, one visibility per light).
+constexpr size_t kMaxPixelBytes = 4096;
 
 // Attributes that say which render a tile belongs to: tiles that differ in one are not one frame.
 constexpr const char* kSameRenderAttributes[] = {"glint:scene", "glint:overrides", "glint:version", "glint:techniques", "compression"};
@@ -31,10 +36,18 @@ OpenTile openTile(const std::string& path) {
   const SourceLocation where{path, 0, 0, ""};
   OpenTile t{InputFile::open(path, nullptr, where), nullptr, {}};
   t.in = OIIO::ImageInput::open(t.file.procPath());
-  if (!t.in) throw InputError(where, "cannot read image: " + OIIO::geterror());
+  if (!t.in) {
+    (void)OIIO::geterror();  // its message names the /proc path it was opened by, not the file
+    throw InputError(where, "expected an OpenEXR tile, found a file OpenImageIO cannot read as an image");
+  }
   if (std::string(t.in->format_name()) != "openexr") throw InputError(where, fmt::format("expected an OpenEXR tile, found {}", t.in->format_name()));
   t.spec = t.in->spec();
-  if (t.spec.depth > 1 || t.spec.width <= 0 || t.spec.height <= 0) throw InputError(where, "expected a 2-D image with pixels");
+  const OIIO::ImageSpec& s = t.spec;
+  if (s.depth > 1 || s.width <= 0 || s.height <= 0) throw InputError(where, "expected a 2-D image with pixels");
+  // A frame Glint renders: a forged header cannot make the merge allocate without bound.
+  if (s.full_width <= 0 || s.full_height <= 0 || s.full_width > kMaxFilmSide || s.full_height > kMaxFilmSide || s.pixel_bytes(true) > kMaxPixelBytes)
+    throw InputError(where, fmt::format("expected a frame of at most {0}×{0} pixels of at most {1} bytes each, found {2}×{3} of {4}", kMaxFilmSide,
+                                        kMaxPixelBytes, s.full_width, s.full_height, s.pixel_bytes(true)));
   return t;
 }
 
@@ -133,9 +146,11 @@ void writeMerged(OutputFile& file, std::vector<OpenTile>& tiles, const OIIO::Ima
   const bool proxied = out->supports("ioproxy") && out->set_ioproxy(&file.proxy());
   auto why = [&] { return file.error().empty() ? out->geterror() : file.error(); };
   if (!out->open(proxied ? path : file.procPath(), spec)) throw RenderError("cannot open " + path + " for writing: " + why());
-  std::vector<unsigned char> strip(spec.pixel_bytes(true) * size_t(spec.width) * size_t(std::min(kMergeStripRows, spec.height))), rows;
-  for (int y0 = spec.y; y0 < spec.y + spec.height; y0 += kMergeStripRows) {
-    const int y1 = std::min(spec.y + spec.height, y0 + kMergeStripRows);
+  const size_t rowBytes = spec.pixel_bytes(true) * size_t(spec.width);
+  const int stripRows = int(std::clamp<size_t>(kMaxStripBytes / rowBytes, 1, size_t(std::min(kMergeStripRows, spec.height))));
+  std::vector<unsigned char> strip(rowBytes * size_t(stripRows)), rows;
+  for (int y0 = spec.y; y0 < spec.y + spec.height; y0 += stripRows) {
+    const int y1 = std::min(spec.y + spec.height, y0 + stripRows);
     gatherStrip(tiles, spec, y0, y1, strip, rows);
     if (!out->write_scanlines(y0, y1, 0, OIIO::TypeDesc::UNKNOWN, strip.data())) throw RenderError("cannot write " + path + ": " + why());
   }

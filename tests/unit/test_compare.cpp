@@ -195,7 +195,7 @@ TEST(Compare, CsvQuotesJsonLabelsAndThinOccludersLeakOnlyInShadowMaps) {
   std::string line;
   std::getline(in, line);
   const size_t headerFields = size_t(std::count(line.begin(), line.end(), ',')) + 1;
-  EXPECT_EQ(headerFields, 17u) << line;
+  EXPECT_EQ(headerFields, 20u) << line;  // … seconds_each, then node, calibration_seconds, seconds_normalized (a distributed sweep's)
   size_t rows = 0;
   while (std::getline(in, line)) {
     ++rows;
