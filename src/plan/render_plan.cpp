@@ -4,11 +4,19 @@
 
 #include "core/checked_math.h"
 #include "raster/clipper.h"
+#include "raster/pass_state.h"
 
 namespace glint {
 
-uint64_t estimateFrameBytes(const Scene& scene, const RenderPlan& plan) {
-  const uint64_t pixels = uint64_t(scene.film.width) * uint64_t(scene.film.height);
+uint64_t estimateFrameBytes(const Scene& scene, const RenderPlan& plan, const PixelWindow& crop) {
+  // A crop touches only the film's pages under the 64-pixel tiles it overlaps (rendered whole):
+  // the film's pages elsewhere are reserved, never written, and never become memory
+  // (core/large_buffer: no zeroing pass). What a strip of a huge frame needs is its strip's.
+  const PixelWindow w = crop.within(scene.film.width, scene.film.height);
+  const int t = TileGrid::kTileSize;
+  const uint64_t touchedWidth = uint64_t(std::min(scene.film.width, (w.x1 + t - 1) / t * t) - w.x0 / t * t);
+  const uint64_t touchedHeight = uint64_t(std::min(scene.film.height, (w.y1 + t - 1) / t * t) - w.y0 / t * t);
+  const uint64_t pixels = touchedWidth * touchedHeight;
   const uint64_t channels = 3 + (scene.film.alpha ? 1 : 0) + (scene.film.depthAov ? 1 : 0) + (scene.film.normalAov ? 3 : 0);
   uint64_t bytes = pixels * channels * 4;  // the film
   bytes += pixels * channels * (4 + 2);    // EXR staging (float) and the half copy the writer makes

@@ -6,6 +6,7 @@
 // built that no pass uses: no Embree device or BVH without ray-traced effects, no shadow map for a
 // light that casts none.
 #pragma once
+#include "core/pixel_window.h"
 #include <deque>
 #include <memory>
 #include <string>
@@ -71,7 +72,8 @@ inline std::vector<uint32_t> lightsUsing(const RenderPlan& plan, ShadowTechnique
 // Bytes the passes of `plan` will allocate (film, output staging, per-frame triangle setup and
 // bins, the BVH, and each step's Technique::frameBytes: shadow maps, volumes, flattened occluders,
 // light-map atlases, reflection maps), an estimate made before anything is allocated; the meshes
-// and textures themselves are already in memory. Refused above --max-memory.
-uint64_t estimateFrameBytes(const Scene& scene, const RenderPlan& plan);
+// and textures themselves are already in memory. Refused above --max-memory. With a crop window,
+// the film and its staging count only the tiles the window touches.
+uint64_t estimateFrameBytes(const Scene& scene, const RenderPlan& plan, const PixelWindow& crop = {});
 
 }  // namespace glint

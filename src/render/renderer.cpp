@@ -157,11 +157,13 @@ RenderStats renderSupersampled(const Scene& scene, const RenderOptions& options,
 // What loading holds (decoded images, meshes) and what the frame will allocate, against the limit.
 void checkFrameMemory(const Scene& scene, const RenderPlan& plan, const RenderOptions& options) {
   const uint64_t limit = options.maxMemoryBytes ? options.maxMemoryBytes : defaultMemoryLimit();
-  const uint64_t need = saturatingAdd(estimateFrameBytes(scene, plan), scene.loadedBytes);
+  const uint64_t need = saturatingAdd(estimateFrameBytes(scene, plan, options.crop), scene.loadedBytes);
+  const PixelWindow w = options.crop.within(scene.film.width, scene.film.height);
   if (limit && need > limit)
-    throw InputError(fmt::format("the render would need about {} ({}×{} film, {} triangles in view{}, {} loaded), more than the {} allowed (--max-memory)",
-                                 formatBytes(need), scene.film.width, scene.film.height, scene.triangleCount(), plan.needsRayTracing ? ", a BVH" : "",
-                                 formatBytes(scene.loadedBytes), formatBytes(limit)));
+    throw InputError(fmt::format("the render would need about {} ({}×{} film{}, {} triangles in view{}, {} loaded), more than the {} allowed (--max-memory)",
+                                 formatBytes(need), scene.film.width, scene.film.height,
+                                 options.crop.whole() ? std::string() : fmt::format(", its {}×{} crop", w.width(), w.height()), scene.triangleCount(),
+                                 plan.needsRayTracing ? ", a BVH" : "", formatBytes(scene.loadedBytes), formatBytes(limit)));
 }
 
 // The visibility pass's set-up: every drawn triangle through the vertex stage, clipped, snapped

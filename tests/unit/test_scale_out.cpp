@@ -12,6 +12,8 @@
 #include "cluster/slurm_render.h"
 #include "compare/sweep.h"
 #include "compare/sweep_tasks.h"
+#include "scene/overrides.h"
+#include "technique/registry.h"
 #include "test_helpers.h"
 
 using namespace glint;
@@ -310,4 +312,21 @@ TEST(ScaleOut, LightmapCacheIsSafeUnderConcurrentWriters) {
     ++files;
   }
   EXPECT_GE(files, 1u);
+}
+
+// A strip of a frame too big for the memory limit renders under it: the estimate counts the
+// film's pages the strip touches (the rest are never written), and the whole frame is refused.
+TEST(ScaleOut, AStripOfAHugeFrameFitsWhereTheFrameDoesNot) {
+  const std::string dir = folder("huge-strip");
+  const std::vector<std::string> huge = {"render", sourcePath("scenes/showcase.json"), "-D", "film.width=16384", "-D", "film.height=16384",
+                                         "--max-memory", "1G", "-q"};
+  const GlintRun strip = runGlint(with(huge, {"--crop", "0,16384,0,128", "-o", dir + "/strip.exr"}));
+  EXPECT_EQ(strip.code, 0) << strip.output;
+  const GlintRun whole = runGlint(with(huge, {"-o", dir + "/whole.exr"}));
+  EXPECT_EQ(whole.code, 2) << whole.output;
+  EXPECT_NE(whole.output.find("more than the 1.00 GiB allowed"), std::string::npos) << whole.output;
+  const Scene s = loadScene(sourcePath("scenes/showcase.json"), ParseOptions{{parseOverride("film.width=16384"), parseOverride("film.height=16384")}});
+  const RenderPlan plan = makeRenderPlan(s);
+  EXPECT_LT(estimateFrameBytes(s, plan, {0, 16384, 0, 128}) * 20, estimateFrameBytes(s, plan));
+  EXPECT_EQ(estimateFrameBytes(s, plan, {0, 16384, 0, 128}), estimateFrameBytes(s, plan, {0, 16384, 1, 127}));  // whole tiles
 }
