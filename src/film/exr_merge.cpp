@@ -10,6 +10,7 @@
 #include "core/diagnostics.h"
 #include "core/input_file.h"
 #include "core/output_file.h"
+#include "film/exr_writer.h"
 #include "scene/scene_parser.h"
 
 namespace glint {
@@ -141,11 +142,8 @@ void gatherStrip(std::vector<OpenTile>& tiles, const OIIO::ImageSpec& out, int y
 
 void writeMerged(OutputFile& file, std::vector<OpenTile>& tiles, const OIIO::ImageSpec& spec) {
   const std::string& path = file.target();
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw RenderError("cannot create an image writer for " + path + ": " + OIIO::geterror());
-  const bool proxied = out->supports("ioproxy") && out->set_ioproxy(&file.proxy());
-  auto why = [&] { return file.error().empty() ? out->geterror() : file.error(); };
-  if (!out->open(proxied ? path : file.procPath(), spec)) throw RenderError("cannot open " + path + " for writing: " + why());
+  auto out = openImageWriter(file, spec);
+  auto why = [&] { return writeFailure(file, *out); };
   const size_t rowBytes = spec.pixel_bytes(true) * size_t(spec.width);
   const int stripRows = int(std::clamp<size_t>(kMaxStripBytes / rowBytes, 1, size_t(std::min(kMergeStripRows, spec.height))));
   std::vector<unsigned char> strip(rowBytes * size_t(stripRows)), rows;

@@ -44,14 +44,24 @@ static void packMixedRow(const OIIO::ImageSpec& spec, const float* row, unsigned
     }
 }
 
-static void writeImage(OutputFile& file, const OIIO::ImageSpec& spec, const std::function<void(int y, float* row)>& convert) {
+std::string writeFailure(OutputFile& file, OIIO::ImageOutput& out) {
+  // OpenImageIO's message for a failed write is its own ("Write failed"); the proxy's errno says why.
+  return file.error().empty() ? out.geterror() : file.error();
+}
+
+std::unique_ptr<OIIO::ImageOutput> openImageWriter(OutputFile& file, const OIIO::ImageSpec& spec) {
   const std::string& path = file.target();
   auto out = OIIO::ImageOutput::create(path);
   if (!out) throw RenderError("cannot create an image writer for " + path + ": " + OIIO::geterror());
   const bool proxied = out->supports("ioproxy") && out->set_ioproxy(&file.proxy());
-  // OpenImageIO's message for a failed write is its own ("Write failed"); the proxy's errno says why.
-  auto why = [&] { return file.error().empty() ? out->geterror() : file.error(); };
-  if (!out->open(proxied ? path : file.procPath(), spec)) throw RenderError("cannot open " + path + " for writing: " + why());
+  if (!out->open(proxied ? path : file.procPath(), spec)) throw RenderError("cannot open " + path + " for writing: " + writeFailure(file, *out));
+  return out;
+}
+
+static void writeImage(OutputFile& file, const OIIO::ImageSpec& spec, const std::function<void(int y, float* row)>& convert) {
+  const std::string& path = file.target();
+  auto out = openImageWriter(file, spec);
+  auto why = [&] { return writeFailure(file, *out); };
   const size_t rowFloats = static_cast<size_t>(spec.width) * spec.nchannels;
   const int stripRows = std::min(kStripRows, spec.height);
   std::vector<float> strip(rowFloats * stripRows);

@@ -3,12 +3,14 @@
 // when complete, so a failed or interrupted write never leaves a partial file over a good one.
 #pragma once
 #include <functional>
+#include <memory>
 #include <string>
 #include <utility>
 #include <vector>
 
 #include <OpenImageIO/imageio.h>
 
+#include "core/output_file.h"
 #include "core/pixel_window.h"
 #include "film/film.h"
 
@@ -46,5 +48,10 @@ void writeRenderImage(const Film& film, const FilmSettings& settings, const std:
 // fills row y with spec.nchannels interleaved floats, converted strip by strip (a frame-sized copy
 // is never made). Throws RenderError naming `path`.
 void writeImageFile(const std::string& path, const OIIO::ImageSpec& spec, const std::function<void(int y, float* row)>& convert);
+
+// An OpenImageIO writer opened on `file` (through its I/O proxy where the format supports one), and
+// what a failed write on it means (the proxy's errno where it has one). Throws RenderError.
+std::unique_ptr<OIIO::ImageOutput> openImageWriter(OutputFile& file, const OIIO::ImageSpec& spec);
+std::string writeFailure(OutputFile& file, OIIO::ImageOutput& out);
 
 }  // namespace glint
