@@ -91,6 +91,22 @@ for hook in ["zoom", "flip", "exposure"]:
     if os.path.exists(plain_shot) and os.path.exists(shot):
         differ, summary = screenshots_differ(plain_shot, shot, plain.get("viewer-box", "0,0,1300,1700"))
         check(differ, f"#{hook}: the screenshot is the same as without it ({summary})")
+# A distributed sweep's report (glint compare --slurm, its tasks run here by hand, then --collect):
+# the same page, its times normalised by each task's calibration, which the summary says.
+dist = os.path.join(work, "browser-report-distributed")
+shutil.rmtree(dist, ignore_errors=True)
+sweep = [os.path.join(root, "scenes", "shadows-stencil.json"), "--vary", "lights.bulb.shadow.mode=zpass,zfail", "--repeat", "1"]
+subprocess.run([glint, "compare", *sweep, "--slurm", "--dry-run", "-o", dist], check=True, stdout=subprocess.DEVNULL)
+for task in range(3):
+    subprocess.run([glint, "compare", "--task", str(task), "-o", dist, "-q"], check=True)
+subprocess.run([glint, "compare", "--collect", dist, "-q"], check=True, stdout=subprocess.DEVNULL)
+page = "file://" + os.path.abspath(os.path.join(dist, "report.html"))
+with tempfile.TemporaryDirectory() as profile:
+    dom = subprocess.run([chromium, *flags, f"--user-data-dir={profile}", "--dump-dom", page], capture_output=True, text=True, timeout=120)
+check('data-ready="1"' in dom.stdout and 'data-plot-ok="1"' in dom.stdout, "the distributed sweep's report did not finish or plot")
+check("Distributed over 3 Slurm tasks" in dom.stdout and "normalised to the reference task" in dom.stdout,
+      "the distributed report's summary does not say its times are normalised")
+console += [l for l in dom.stderr.splitlines() if "CONSOLE" in l]
 bad = [l for l in console if re.search(r"Uncaught|Error|error|failed|warn", l)]
 check(not bad, "console errors or warnings:\n  " + "\n  ".join(bad))
 print(f"{checks - failures} passed, {failures} failed")
