@@ -130,6 +130,7 @@ uint64_t parseMemorySize(const std::string& text) {
 
 int runRender(const RenderCommand& c) {
   if (c.slurm || c.tiles > 0) return runRenderOnSlurm(c);
+  if (c.dryRun || !c.partition.empty()) throw InputError("--dry-run and --partition are for --slurm renders (with --tiles N)");
   checkOutputPath(c.output, renderOutputExtensions(), "the output (-o)");
   if (!c.preview.empty()) checkOutputPath(c.preview, ".png", "the preview (--preview)");
   if (!c.stats.empty()) checkOutputPath(c.stats, ".json", "the statistics file (--stats)");
@@ -278,6 +279,11 @@ int runCompare(CompareCommand c) {
   if (c.sweep.scenePath.empty() == (modes == 0 || c.slurm))
     throw InputError(c.sweep.scenePath.empty() ? "compare: give the scene file (or --task, --collect or --resume with the sweep's folder)"
                                                : "compare: --task, --collect and --resume read the scene from the sweep's plan: give no scene file");
+  if (!c.slurm && c.resume.empty() && (c.dryRun || !c.partition.empty()))
+    throw InputError("compare: --dry-run and --partition are for --slurm and --resume");
+  if (!c.slurm && c.maxTasks > 0) throw InputError("compare: --max-tasks is for --slurm");
+  if (modes > 0 && !c.slurm && (!c.varies.empty() || !c.defines.empty() || !c.variantsFile.empty()))
+    throw InputError("compare: --task, --collect and --resume run the sweep its plan holds: give no --vary, --variants or -D");
   if (modes > 0 && c.collect.empty()) return runCompareOnSlurm(c);
   SweepResult r = allocating("running the sweep of " + c.sweep.scenePath, [&] {
     return c.collect.empty() ? runSweep(c.sweep) : collectSweep(c.collect, c.sweep.quiet);

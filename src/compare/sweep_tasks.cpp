@@ -120,6 +120,9 @@ SweepPlan planSweep(const SweepOptions& opt, int maxTasks) {
 
 SweepPlan readSweepPlan(const std::string& dir) {
   const std::string path = planPath(dir);
+  std::error_code ec;
+  if (!fs::exists(path, ec))
+    throw InputError(fmt::format("{} holds no sweep plan (sweep-plan.json): give the -o folder of a glint compare --slurm", dir));
   try {
     const nlohmann::json j = readJsonFile(path);
     if (j.value("glint_sweep_plan", 0) != 1) throw std::runtime_error("no \"glint_sweep_plan\": 1");

@@ -272,6 +272,12 @@ TEST(ScaleOut, RenderOnSlurmRefusesWhatItCannotDo) {
     EXPECT_NE(r.output.find(text), std::string::npos) << r.output;
   };
   says({"render", scene, "--tiles", "2", "-o", out}, "add --slurm");
+  says({"render", scene, "--dry-run", "-o", out}, "are for --slurm renders");
+  says({"compare", scene, "--vary", "render.msaa=1,4", "--dry-run"}, "are for --slurm and --resume");
+  says({"compare", scene, "--vary", "render.msaa=1,4", "--max-tasks", "2"}, "--max-tasks is for --slurm");
+  says({"compare", "--collect", outputPath("tiles-refused"), "--vary", "render.msaa=1,4"}, "give no --vary");
+  says({"compare", scene, "--collect", outputPath("tiles-refused")}, "give no scene file");
+  says({"compare", "--collect", outputPath("tiles-refused")}, "holds no sweep plan");
   says({"render", scene, "--slurm", "-o", out}, "give --tiles N");
   says({"render", scene, "--slurm", "--tiles", "9", "--dry-run", "-o", out}, "expected 1 to 3");
   says({"render", scene, "--slurm", "--tiles", "2", "--dry-run", "-o", outputPath("tiles-refused") + "/f.png"}, "must end in .exr");
