@@ -34,6 +34,7 @@ add_compile_options(-ffp-contract=off)
 # Debian's OpenImageIO config names /usr/include/opencv4 as an include dir; scripts/ install
 # libopencv-core-dev so that it exists.
 find_package(OpenImageIO CONFIG REQUIRED)
+find_package(OpenEXR CONFIG REQUIRED)
 find_package(nlohmann_json CONFIG REQUIRED)
 find_package(TinyGLTF CONFIG REQUIRED)
 find_package(TBB CONFIG REQUIRED)

@@ -1,6 +1,7 @@
 # The stages, in the order data flows through them (docs/ARCHITECTURE.md).
-add_library(glint_core STATIC
+add_library(glint_core_objects STATIC
   core/diagnostics.cpp
+  core/image_module.cpp
   core/input_file.cpp
   core/json_nesting.cpp
   core/output_file.cpp
@@ -86,7 +87,7 @@ set_source_files_properties(shading/shade_batch.cpp PROPERTIES COMPILE_OPTIONS -
 # The lane-wise texture lookups' floor vectorizes (AVX2 vroundps) only if floating-point
 # exceptions need not be preserved: Glint never reads the exception flags, and no value changes.
 set_source_files_properties(texture/sampler.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
-target_include_directories(glint_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_include_directories(glint_core_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # report.html's template, embedded as a C++ raw string literal (compare/report_html.cpp); editing
 # it re-runs the configure step.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/compare/report_page.html GLINT_REPORT_PAGE)
@@ -96,12 +97,35 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS compare/report_pa
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/film/glint.ocio GLINT_OCIO_CONFIG)
 configure_file(film/glint_ocio.inc.in ${CMAKE_CURRENT_BINARY_DIR}/generated/glint_ocio.inc @ONLY)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS film/glint.ocio)
-target_include_directories(glint_core PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_compile_definitions(glint_core PUBLIC GLINT_VERSION="${PROJECT_VERSION}"
+target_include_directories(glint_core_objects PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_compile_definitions(glint_core_objects PUBLIC GLINT_VERSION="${PROJECT_VERSION}"
   GLINT_BUILD_TYPE="${CMAKE_BUILD_TYPE}" GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
-target_link_libraries(glint_core PUBLIC
-  OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
-  TBB::tbb glm::glm fmt::fmt embree ZLIB::ZLIB PkgConfig::OpenColorIO)
+target_compile_definitions(glint_core_objects PRIVATE GLINT_IMAGEIO_BUILD_PATH="$<TARGET_FILE:glint_imageio>")
+# No OpenImageIO here: it is the image module's (core/image_module.h says why).
+target_link_libraries(glint_core_objects PUBLIC
+  OpenEXR::OpenEXR nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
+  TBB::tbb glm::glm fmt::fmt embree ZLIB::ZLIB PkgConfig::OpenColorIO ${CMAKE_DL_LIBS})
+
+# The image module, libglint_imageio.so, next to the executable: everything that needs
+# OpenImageIO, loaded on first use (core/image_module.h). It is built from these headers and calls
+# back into the program that loads it, which exports Glint's symbols for it (glint_exports.list)
+# and holds all of glint_core (whole archive), whatever it calls itself.
+add_library(glint_imageio MODULE
+  imageio/texture_decoder.cpp
+  imageio/image_writer.cpp
+  imageio/image_files.cpp
+  imageio/exr_merge.cpp
+)
+target_include_directories(glint_imageio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_compile_definitions(glint_imageio PRIVATE $<TARGET_PROPERTY:glint_core_objects,INTERFACE_COMPILE_DEFINITIONS>)
+target_link_libraries(glint_imageio PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
+  TBB::tbb glm::glm fmt::fmt)
+
+# What every program built on Glint links: the whole core, its symbols exported for the module.
+add_library(glint_core INTERFACE)
+target_link_libraries(glint_core INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,glint_core_objects>")
+target_link_options(glint_core INTERFACE "-Wl,--dynamic-list=${CMAKE_CURRENT_SOURCE_DIR}/glint_exports.list")
+add_dependencies(glint_core glint_imageio)
 
 add_executable(glint app/main.cpp app/commands.cpp app/cluster_commands.cpp)
 target_link_libraries(glint PRIVATE glint_core CLI11::CLI11)

@@ -35,7 +35,7 @@ add_executable(glint_tests
 # Debian's libchealpix: the reference for HEALPix pixel indices (tests only).
 find_library(CHEALPIX_LIBRARY chealpix REQUIRED)
 find_path(CHEALPIX_INCLUDE_DIR chealpix.h REQUIRED)
-target_link_libraries(glint_tests PRIVATE glint_core GTest::gtest GTest::gtest_main ${CHEALPIX_LIBRARY})
+target_link_libraries(glint_tests PRIVATE glint_core OpenImageIO::OpenImageIO GTest::gtest GTest::gtest_main ${CHEALPIX_LIBRARY})
 target_include_directories(glint_tests PRIVATE ${CHEALPIX_INCLUDE_DIR})
 target_compile_definitions(glint_tests PRIVATE
   GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

@@ -1,7 +1,6 @@
 #include "app/commands.h"
 
 #include <fmt/format.h>
-#include <OpenImageIO/imageio.h>
 #include <nlohmann/json.hpp>
 
 #include <chrono>
@@ -332,14 +331,18 @@ int runEnvmapConvert(const EnvmapConvertCommand& c) {
   if (layout.sideBySideCube) src.image = verticalCubeFrom(*src.image);
   EnvironmentMap result = allocating("converting " + c.input, [&] { return convertEnvironment(src, dst, c.size); });
   const MipLevel& l = result.image->level(0);
-  OIIO::ImageSpec spec(l.width, l.height, 3, OIIO::TypeDesc::HALF);
-  spec.attribute("compression", "zip");
-  // OpenEXR's envmap attribute for the layouts it knows (OpenImageIO writes it from "textureformat"),
-  // and Glint's own for every layout: a later load reads the layout from the file.
-  if (*openExrTextureFormat(dst)) spec.attribute("textureformat", openExrTextureFormat(dst));
-  spec.attribute("glint:envmap", layoutName(dst));
+  ImageFileSpec spec;
+  spec.width = l.width;
+  spec.height = l.height;
+  spec.channels = {"R", "G", "B"};
+  spec.types.assign(3, SampleType::Half);
+  // OpenEXR's envmap attribute for the layouts it knows, and Glint's own for every layout: a later
+  // load reads the layout from the file.
+  if (dst == EnvLayout::LatLong) spec.envmap = "latlong";
+  if (dst == EnvLayout::Cube) spec.envmap = "cube";
+  spec.meta.strings = {{"glint:envmap", layoutName(dst)}};
   const float* px = reinterpret_cast<const float*>(l.bytes.data());
-  writeImageFile(c.output, spec, [&](int y, float* row) {
+  writeExrFile(c.output, spec, [&](int y, float* row) {
     for (int i = 0; i < l.width * 3; ++i) {
       const float v = px[size_t(y) * size_t(l.width) * 3 + size_t(i)];
       row[i] = std::isfinite(v) ? std::clamp(v, -65504.0f, 65504.0f) : 0.0f;  // half's finite range

@@ -21,71 +21,47 @@
 namespace glint {
 namespace fs = std::filesystem;
 
-// Writes go straight to the descriptor with pwrite, each one checked; the first failure is kept
-// (OpenImageIO's writers do not all check what their I/O proxy returns).
-struct OutputFile::Proxy final : OIIO::Filesystem::IOProxy {
-  int fd;
-  mutable std::mutex mutex;  // OpenImageIO may write from several threads through pwrite
-  std::string failure;
-  int64_t end = 0;
-
-  Proxy(int descriptor, const std::string& name) : IOProxy(name, Write), fd(descriptor) {}
-  const char* proxytype() const override { return "glint-output"; }
-  void close() override {}  // writeFileAtomically closes the descriptor and checks that close
-
-  void fail(int e) {
-    std::lock_guard lock(mutex);
-    if (failure.empty()) failure = std::strerror(e);
-  }
-  size_t write(const void* buf, size_t size) override {
-    const size_t n = pwrite(buf, size, m_pos);
-    m_pos += int64_t(n);
-    return n;
-  }
-  size_t pwrite(const void* buf, size_t size, int64_t offset) override {
-    size_t done = 0;
-    while (done < size) {
-      const ssize_t n = ::pwrite(fd, static_cast<const char*>(buf) + done, size - done, off_t(offset) + off_t(done));
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0) {
-        fail(n < 0 ? errno : ENOSPC);
-        break;
-      }
-      done += size_t(n);
-    }
-    std::lock_guard lock(mutex);
-    end = std::max(end, offset + int64_t(done));
-    return done;
-  }
-  size_t read(void* buf, size_t size) override {
-    const size_t n = pread(buf, size, m_pos);
-    m_pos += int64_t(n);
-    return n;
-  }
-  size_t pread(void* buf, size_t size, int64_t offset) override {
-    const ssize_t n = ::pread(fd, buf, size, off_t(offset));
-    return n > 0 ? size_t(n) : 0;
-  }
-  size_t size() const override {
-    std::lock_guard lock(mutex);
-    return size_t(end);
-  }
-};
-
-OutputFile::OutputFile(int fd, std::string target) : target_(std::move(target)), proxy_(std::make_unique<Proxy>(fd, target_)) {}
-OutputFile::~OutputFile() = default;
-
-void OutputFile::write(const void* data, size_t size) {
-  if (proxy_->write(data, size) != size) throw RenderError(fmt::format("cannot write {}: {}", target_, error()));
+// Writes go straight to the descriptor with pwrite, each one checked; the first failure is kept.
+void OutputFile::fail(int e) {
+  std::lock_guard lock(mutex_);
+  if (failure_.empty()) failure_ = std::strerror(e);
 }
 
-OIIO::Filesystem::IOProxy& OutputFile::proxy() { return *proxy_; }
+size_t OutputFile::writeAt(const void* data, size_t size, int64_t offset) {
+  size_t done = 0;
+  while (done < size) {
+    const ssize_t n = ::pwrite(fd_, static_cast<const char*>(data) + done, size - done, off_t(offset) + off_t(done));
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      fail(n < 0 ? errno : ENOSPC);
+      break;
+    }
+    done += size_t(n);
+  }
+  std::lock_guard lock(mutex_);
+  end_ = std::max(end_, offset + int64_t(done));
+  return done;
+}
 
-std::string OutputFile::procPath() const { return "/proc/self/fd/" + std::to_string(proxy_->fd); }
+size_t OutputFile::readAt(void* data, size_t size, int64_t offset) const {
+  const ssize_t n = ::pread(fd_, data, size, off_t(offset));
+  return n > 0 ? size_t(n) : 0;
+}
 
-const std::string& OutputFile::error() const {
-  std::lock_guard lock(proxy_->mutex);
-  return proxy_->failure;
+int64_t OutputFile::size() const {
+  std::lock_guard lock(mutex_);
+  return end_;
+}
+
+void OutputFile::write(const void* data, size_t size) {
+  if (writeAt(data, size, this->size()) != size) throw RenderError(fmt::format("cannot write {}: {}", target_, error()));
+}
+
+std::string OutputFile::procPath() const { return "/proc/self/fd/" + std::to_string(fd_); }
+
+std::string OutputFile::error() const {
+  std::lock_guard lock(mutex_);
+  return failure_;
 }
 
 namespace {

@@ -10,13 +10,12 @@
 //    RenderError thrown, and the old file is left as it was;
 //  - while it exists, the temporary is registered for removal on SIGINT, SIGTERM and SIGHUP.
 #pragma once
+#include <cstdint>
 #include <functional>
-#include <memory>
+#include <mutex>
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <OpenImageIO/filesystem.h>
 
 #include "core/input_file.h"
 
@@ -27,24 +26,29 @@ class OutputFile {
   // Appends bytes; throws RenderError naming the target on a failed write.
   void write(const void* data, size_t size);
   void write(std::string_view text) { write(text.data(), text.size()); }
-  // The file as an OpenImageIO I/O proxy (for ImageOutput::set_ioproxy). OpenImageIO may not report
-  // a failed write itself; writeFileAtomically checks the proxy's record when the writer is done.
-  OIIO::Filesystem::IOProxy& proxy();
+  // Positioned writes and reads, for image writers that seek back (OpenEXR's offset table): a failed
+  // write is recorded, not thrown (the image libraries do not all check what their streams return);
+  // writeFileAtomically checks the record when the writer is done. Safe from several threads.
+  size_t writeAt(const void* data, size_t size, int64_t offset);
+  size_t readAt(void* data, size_t size, int64_t offset) const;
+  int64_t size() const;  // the end of what has been written
   const std::string& target() const { return target_; }
   // A name that opens the temporary itself again (/proc/self/fd/N), for writers that take only names.
   std::string procPath() const;
 
-  OutputFile(int fd, std::string target);
-  ~OutputFile();
+  OutputFile(int fd, std::string target) : fd_(fd), target_(std::move(target)) {}
   OutputFile(const OutputFile&) = delete;
   OutputFile& operator=(const OutputFile&) = delete;
   // The first write error (errno text), empty if none.
-  const std::string& error() const;
+  std::string error() const;
 
  private:
-  struct Proxy;
+  void fail(int e);
+  int fd_;
   std::string target_;
-  std::unique_ptr<Proxy> proxy_;
+  mutable std::mutex mutex_;
+  std::string failure_;
+  int64_t end_ = 0;
 };
 
 // Writes `path` through `write` as described above. Throws RenderError on failure.

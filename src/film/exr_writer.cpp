@@ -1,120 +1,232 @@
 #include "film/exr_writer.h"
 
 #include <Imath/half.h>
-#include <OpenImageIO/imageio.h>
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfFloatAttribute.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfIO.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfOutputFile.h>
+#include <OpenEXR/ImfPartType.h>
+#include <OpenEXR/ImfStandardAttributes.h>
+#include <OpenEXR/ImfStringAttribute.h>
+#include <OpenEXR/ImfThreading.h>
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <bit>
 #include <cstring>
+#include <ctime>
 #include <filesystem>
 #include <functional>
 
 #include "core/diagnostics.h"
+#include "core/image_module.h"
 #include "core/output_file.h"
 #include "film/view_transform.h"
 
 namespace glint {
 
-// Rows converted and handed to OpenImageIO per call. A film is never copied whole (a 16384² float
-// film is 3 GiB): each strip is converted in parallel and written, and OpenEXR compresses a
-// strip's 16-row zip blocks on its own worker threads. A multiple of 16 so no block straddles.
+namespace {
+
+// Rows converted and handed to OpenEXR per call: OpenEXR compresses a call's 16-row zip blocks
+// (32 for piz and dwaa) on its worker threads, so a strip is many blocks; a multiple of 32 so no
+// block straddles two strips. A film is never copied whole (a 16384² float film is 3 GiB).
 constexpr int kStripRows = 256;
 
-// OpenImageIO writes through the output file's I/O proxy, so the bytes go to the exclusively
-// created temporary and every write is checked. A writer without proxy support (a few rare
-// formats) writes by name to /proc/self/fd/N, which reopens that same temporary.
-// A row of mixed channel types (half or float colours beside uint32 ids): `row` holds one float
-// per channel, the uint32 channels' bits stored as they are (std::bit_cast), packed into `out`
-// in each channel's own type. Half conversion is Imath's, as OpenImageIO's own.
-static void packMixedRow(const OIIO::ImageSpec& spec, const float* row, unsigned char* out) {
-  const int nch = spec.nchannels;
-  for (int x = 0; x < spec.width; ++x)
-    for (int c = 0; c < nch; ++c) {
+size_t sampleBytes(SampleType t) { return t == SampleType::Uint8 ? 1 : t == SampleType::Half ? 2 : 4; }
+
+Imf::PixelType exrType(SampleType t) {
+  return t == SampleType::Half ? Imf::HALF : t == SampleType::Uint32 ? Imf::UINT : Imf::FLOAT;
+}
+
+Imf::Compression exrCompression(ExrCompression c) {
+  switch (c) {
+    case ExrCompression::Piz: return Imf::PIZ_COMPRESSION;
+    case ExrCompression::Dwaa: return Imf::DWAA_COMPRESSION;
+    case ExrCompression::None: return Imf::NO_COMPRESSION;
+    case ExrCompression::Zip: break;
+  }
+  return Imf::ZIP_COMPRESSION;
+}
+
+// OpenEXR writes through this stream into the exclusively created temporary; a failed write is
+// recorded by the OutputFile and thrown here, so OpenEXR stops at once.
+class TemporaryStream final : public Imf::OStream {
+ public:
+  explicit TemporaryStream(OutputFile& file) : Imf::OStream(file.target().c_str()), file_(file) {}
+  void write(const char c[], int n) override {
+    if (file_.writeAt(c, size_t(n), int64_t(pos_)) != size_t(n)) throw RenderError("cannot write " + file_.target() + ": " + file_.error());
+    pos_ += uint64_t(n);
+  }
+  uint64_t tellp() override { return pos_; }
+  void seekp(uint64_t pos) override { pos_ = pos; }
+
+ private:
+  OutputFile& file_;
+  uint64_t pos_ = 0;
+};
+
+// OpenImageIO's DateTime ("YYYY:MM:DD HH:MM:SS", local time), which it stores as capDate.
+std::string captureDate() {
+  const std::time_t now = std::time(nullptr);
+  std::tm local{};
+  localtime_r(&now, &local);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y:%m:%d %H:%M:%S", &local);
+  return text;
+}
+
+Imf::Header exrHeader(const ImageFileSpec& spec) {
+  const int fullW = spec.fullWidth > 0 ? spec.fullWidth : spec.width, fullH = spec.fullWidth > 0 ? spec.fullHeight : spec.height;
+  const Imath::Box2i display({0, 0}, {fullW - 1, fullH - 1});
+  const Imath::Box2i data({spec.x, spec.y}, {spec.x + spec.width - 1, spec.y + spec.height - 1});
+  Imf::Header h(display, data, 1.0f, Imath::V2f(0, 0), 1.0f, Imf::INCREASING_Y, exrCompression(spec.compression));
+  for (size_t c = 0; c < spec.channels.size(); ++c) h.channels().insert(spec.channels[c], Imf::Channel(exrType(spec.types[c])));
+  h.setType(Imf::SCANLINEIMAGE);
+  h.insert("Software", Imf::StringAttribute(std::string("Glint ") + GLINT_VERSION));
+  Imf::addCapDate(h, captureDate());
+  if (spec.envmap == "latlong") Imf::addEnvmap(h, Imf::ENVMAP_LATLONG);
+  if (spec.envmap == "cube") Imf::addEnvmap(h, Imf::ENVMAP_CUBE);
+  for (const auto& [k, v] : spec.meta.strings) h.insert(k, Imf::StringAttribute(v));
+  for (const auto& [k, v] : spec.meta.floats) h.insert(k, Imf::FloatAttribute(v));
+  return h;
+}
+
+// One strip's rows, packed as interleaved pixels of each channel's own type.
+struct PackedStrip {
+  std::vector<size_t> offset;  // of each channel in a pixel
+  size_t pixelBytes = 0;
+  std::vector<unsigned char> bytes;
+};
+
+void packRow(const ImageFileSpec& spec, const PackedStrip& layout, const float* row, unsigned char* out) {
+  const size_t nch = spec.channels.size();
+  for (int x = 0; x < spec.width; ++x, out += layout.pixelBytes)
+    for (size_t c = 0; c < nch; ++c) {
       const float v = row[size_t(x) * nch + c];
-      const OIIO::TypeDesc t = spec.channelformats[size_t(c)];
-      if (t == OIIO::TypeDesc::HALF) {
-        const uint16_t bits = Imath::half(v).bits();
-        std::memcpy(out, &bits, 2);
-      } else {  // FLOAT, or UINT32 whose bits the float carries
-        std::memcpy(out, &v, 4);
+      if (spec.types[c] == SampleType::Half) {
+        const uint16_t bits = Imath::half(v).bits();  // round to nearest even, as OpenEXR and OpenImageIO
+        std::memcpy(out + layout.offset[c], &bits, 2);
+      } else {  // float, or uint32 whose bits the float carries
+        std::memcpy(out + layout.offset[c], &v, 4);
       }
-      out += t.size();
     }
 }
 
-std::string writeFailure(OutputFile& file, OIIO::ImageOutput& out) {
-  // OpenImageIO's message for a failed write is its own ("Write failed"); the proxy's errno says why.
-  return file.error().empty() ? out.geterror() : file.error();
-}
-
-std::unique_ptr<OIIO::ImageOutput> openImageWriter(OutputFile& file, const OIIO::ImageSpec& spec) {
-  const std::string& path = file.target();
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw RenderError("cannot create an image writer for " + path + ": " + OIIO::geterror());
-  const bool proxied = out->supports("ioproxy") && out->set_ioproxy(&file.proxy());
-  if (!out->open(proxied ? path : file.procPath(), spec)) throw RenderError("cannot open " + path + " for writing: " + writeFailure(file, *out));
-  return out;
-}
-
-static void writeImage(OutputFile& file, const OIIO::ImageSpec& spec, const std::function<void(int y, float* row)>& convert) {
-  const std::string& path = file.target();
-  auto out = openImageWriter(file, spec);
-  auto why = [&] { return writeFailure(file, *out); };
-  const size_t rowFloats = static_cast<size_t>(spec.width) * spec.nchannels;
+void writeExrPixels(Imf::OutputFile& out, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert) {
+  const size_t nch = spec.channels.size();
+  PackedStrip strip;
+  for (SampleType t : spec.types) {
+    strip.offset.push_back(strip.pixelBytes);
+    strip.pixelBytes += sampleBytes(t);
+  }
   const int stripRows = std::min(kStripRows, spec.height);
-  std::vector<float> strip(rowFloats * stripRows);
-  // Files of another pixel type (half EXR, 8-bit PNG) get their rows converted here, in parallel,
-  // by the routine OpenImageIO would call on one thread inside write_scanlines: the same bits.
-  const bool mixed = !spec.channelformats.empty();
-  const bool native = mixed || spec.format != OIIO::TypeDesc::FLOAT;
-  const size_t rowBytes = mixed ? spec.scanline_bytes(true) : rowFloats * spec.format.size();
-  std::vector<unsigned char> nativeStrip(native ? rowBytes * stripRows : 0);
-  const OIIO::TypeDesc nativeType = mixed ? OIIO::TypeDesc::UNKNOWN : spec.format;  // UNKNOWN: each channel in its own format
+  const size_t rowBytes = strip.pixelBytes * size_t(spec.width);
+  strip.bytes.resize(rowBytes * size_t(stripRows));
+  std::vector<float> rows(size_t(spec.width) * nch * size_t(stripRows));
   for (int y0 = 0; y0 < spec.height; y0 += kStripRows) {
     const int y1 = std::min(spec.height, y0 + kStripRows);
     tbb::parallel_for(y0, y1, [&](int y) {
-      float* row = &strip[(y - y0) * rowFloats];
+      float* row = &rows[size_t(y - y0) * size_t(spec.width) * nch];
       convert(y, row);
-      if (mixed) packMixedRow(spec, row, &nativeStrip[(y - y0) * rowBytes]);
-      else if (native) OIIO::convert_pixel_values(OIIO::TypeDesc::FLOAT, row, spec.format, &nativeStrip[(y - y0) * rowBytes], int(rowFloats));
+      packRow(spec, strip, row, &strip.bytes[size_t(y - y0) * rowBytes]);
     });
-    // Scanline numbers are in the data window's coordinates (an EXR crop starts at spec.y).
-    const bool ok = native ? out->write_scanlines(spec.y + y0, spec.y + y1, 0, nativeType, nativeStrip.data())
-                           : out->write_scanlines(spec.y + y0, spec.y + y1, 0, OIIO::TypeDesc::FLOAT, strip.data());
-    if (!ok) throw RenderError("cannot write " + path + ": " + why());
+    Imf::FrameBuffer fb;
+    for (size_t c = 0; c < nch; ++c)
+      fb.insert(spec.channels[c], Imf::Slice::Make(exrType(spec.types[c]), strip.bytes.data() + strip.offset[c], Imath::V2i(spec.x, spec.y + y0),
+                                                    spec.width, y1 - y0, strip.pixelBytes, rowBytes));
+    out.setFrameBuffer(fb);
+    out.writePixels(y1 - y0);
   }
-  if (!out->close()) throw RenderError("cannot finish writing " + path + ": " + why());
 }
 
-void writeImageFile(const std::string& path, const OIIO::ImageSpec& spec, const std::function<void(int y, float* row)>& convert) {
-  writeFileAtomically(path, [&](OutputFile& file) { writeImage(file, spec, convert); });
+}  // namespace
+
+void writeExrFile(const std::string& path, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert) {
+  writeFileAtomically(path, [&](OutputFile& file) {
+    try {
+      // OpenEXR's compression threads: as many as the render may use (its pool is process-wide).
+      const int threads = int(tbb::global_control::active_value(tbb::global_control::max_allowed_parallelism));
+      if (Imf::globalThreadCount() != threads) Imf::setGlobalThreadCount(threads);
+      TemporaryStream stream(file);
+      Imf::OutputFile out(stream, exrHeader(spec), threads);
+      writeExrPixels(out, spec, convert);
+    } catch (const RenderError&) {
+      throw;
+    } catch (const std::exception& e) {
+      const std::string why = file.error().empty() ? e.what() : file.error();
+      throw RenderError("cannot write " + path + ": " + why);
+    }
+  });
+}
+
+void writeImageFile(const std::string& path, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert) {
+  callImageModule<WriteImageFileFn>("glint_imageio_write_image", path, spec, convert);
 }
 
 namespace {
-const char* compressionName(ExrCompression c) {
-  switch (c) {
-    case ExrCompression::Piz: return "piz";
-    case ExrCompression::Dwaa: return "dwaa";
-    case ExrCompression::None: return "none";
-    case ExrCompression::Zip: break;
+
+// OpenEXR reads the light-map cache from the bytes already read (core/input_file).
+class MemoryStream final : public Imf::IStream {
+ public:
+  explicit MemoryStream(const std::vector<unsigned char>& bytes) : Imf::IStream("cache.exr"), bytes_(bytes) {}
+  bool read(char c[], int n) override {
+    if (n < 0 || pos_ + uint64_t(n) > bytes_.size()) throw std::runtime_error("truncated");
+    std::memcpy(c, bytes_.data() + pos_, size_t(n));
+    pos_ += uint64_t(n);
+    return pos_ < bytes_.size();
   }
-  return "zip";
-}
+  uint64_t tellg() override { return pos_; }
+  void seekg(uint64_t pos) override { pos_ = pos; }
+  void clear() override {}
+
+ private:
+  const std::vector<unsigned char>& bytes_;
+  uint64_t pos_ = 0;
+};
+
 }  // namespace
+
+bool readFloatExr(const std::vector<unsigned char>& bytes, int width, int height, const std::vector<std::string>& channels,
+                  const std::string& key, const std::string& value, std::vector<float>& pixels) {
+  try {
+    MemoryStream stream(bytes);
+    Imf::InputFile in(stream, 1);
+    const Imf::Header& h = in.header();
+    const Imath::Box2i dw = h.dataWindow();
+    if (dw.min.x != 0 || dw.min.y != 0 || dw.max.x != width - 1 || dw.max.y != height - 1) return false;
+    const auto* tag = h.findTypedAttribute<Imf::StringAttribute>(key);
+    if (!tag || tag->value() != value) return false;
+    const size_t nch = channels.size();
+    pixels.assign(size_t(width) * size_t(height) * nch, 0.0f);
+    Imf::FrameBuffer fb;
+    for (size_t c = 0; c < nch; ++c) {
+      const Imf::Channel* ch = h.channels().findChannel(channels[c]);
+      if (!ch || ch->type != Imf::FLOAT) return false;
+      fb.insert(channels[c], Imf::Slice(Imf::FLOAT, reinterpret_cast<char*>(pixels.data() + c), sizeof(float) * nch, sizeof(float) * nch * size_t(width)));
+    }
+    in.setFrameBuffer(fb);
+    in.readPixels(0, height - 1);
+    return true;
+  } catch (const std::exception&) {
+    return false;  // a damaged or foreign file
+  }
+}
 
 namespace {
 // A spec for the window's pixels: for EXR a data window inside the full frame's display window.
-OIIO::ImageSpec windowSpec(const Film& film, const PixelWindow& crop, int nch, OIIO::TypeDesc type, bool dataWindow) {
-  const PixelWindow w = crop.within(film.width, film.height);
-  OIIO::ImageSpec spec(w.width(), w.height(), nch, type);
+ImageFileSpec windowSpec(const Film& film, const PixelWindow& w, bool dataWindow) {
+  ImageFileSpec spec;
+  spec.width = w.width();
+  spec.height = w.height();
   if (dataWindow) {
     spec.x = w.x0;
     spec.y = w.y0;
-    spec.full_x = spec.full_y = 0;
-    spec.full_width = film.width;
-    spec.full_height = film.height;
+    spec.fullWidth = film.width;
+    spec.fullHeight = film.height;
   }
   return spec;
 }
@@ -124,13 +236,14 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
   // Each channel in the film's pixel type, except positions and UVs, always float (half's 11 bits
   // would place a point 1 unit from the origin to 1/2048 of a unit, one at 1000 to 0.5), and the
   // ids, uint32 after every float channel.
-  const OIIO::TypeDesc pixel = type == PixelType::Half ? OIIO::TypeDesc::HALF : OIIO::TypeDesc::FLOAT;
-  std::vector<std::string> names;
-  std::vector<OIIO::TypeDesc> formats;
-  auto add = [&](std::initializer_list<std::string> channels, OIIO::TypeDesc t) {
+  const SampleType pixel = type == PixelType::Half ? SampleType::Half : SampleType::Float;
+  const PixelWindow w = crop.within(film.width, film.height);
+  ImageFileSpec spec = windowSpec(film, w, true);
+  std::vector<std::string>& names = spec.channels;
+  auto add = [&](std::initializer_list<std::string> channels, SampleType t) {
     for (const std::string& c : channels) {
       names.push_back(c);
-      formats.push_back(t);
+      spec.types.push_back(t);
     }
   };
   add({"R", "G", "B"}, pixel);
@@ -138,29 +251,23 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
   const int zChannel = static_cast<int>(names.size());
   if (!film.depth.empty()) add({"Z"}, pixel);
   if (!film.normal.empty()) add({"N.X", "N.Y", "N.Z"}, pixel);
-  if (!film.position.empty()) add({"P.X", "P.Y", "P.Z"}, OIIO::TypeDesc::FLOAT);
-  if (!film.uv.empty()) add({"UV.U", "UV.V"}, OIIO::TypeDesc::FLOAT);
+  if (!film.position.empty()) add({"P.X", "P.Y", "P.Z"}, SampleType::Float);
+  if (!film.uv.empty()) add({"UV.U", "UV.V"}, SampleType::Float);
   if (!film.albedo.empty()) add({"albedo.R", "albedo.G", "albedo.B"}, pixel);
   for (size_t l = 0; l < film.visibility.size(); ++l)
     if (!film.visibility[l].empty()) add({"V." + film.visibilityNames[l]}, pixel);
   const int floatChannels = static_cast<int>(names.size());  // the ids follow, as uint32
-  if (!film.instanceId.empty()) add({"id.instance"}, OIIO::TypeDesc::UINT32);
-  if (!film.materialId.empty()) add({"id.material"}, OIIO::TypeDesc::UINT32);
+  if (!film.instanceId.empty()) add({"id.instance"}, SampleType::Uint32);
+  if (!film.materialId.empty()) add({"id.material"}, SampleType::Uint32);
   const int nch = static_cast<int>(names.size());
   // Finite values within each channel's range: half's largest is 65504.
   std::vector<float> limit(size_t(nch), std::numeric_limits<float>::max());
   for (int c = 0; c < nch; ++c)
-    if (formats[size_t(c)] == OIIO::TypeDesc::HALF) limit[size_t(c)] = 65504.0f;
-  const PixelWindow w = crop.within(film.width, film.height);
-  OIIO::ImageSpec spec = windowSpec(film, crop, nch, pixel, true);
-  spec.channelnames = names;
-  if (std::any_of(formats.begin(), formats.end(), [&](OIIO::TypeDesc t) { return t != pixel; })) spec.channelformats = formats;
-  spec.alpha_channel = film.alpha.empty() ? -1 : 3;
-  spec.z_channel = film.depth.empty() ? -1 : zChannel;
-  spec.attribute("compression", compressionName(compression));
-  spec.attribute("Software", std::string("Glint ") + GLINT_VERSION);
-  for (const auto& [k, v] : meta.strings) spec.attribute(k, v);
-  for (const auto& [k, v] : meta.floats) spec.attribute(k, v);
+    if (spec.types[size_t(c)] == SampleType::Half) limit[size_t(c)] = 65504.0f;
+  spec.alphaChannel = film.alpha.empty() ? -1 : 3;
+  spec.zChannel = film.depth.empty() ? -1 : zChannel;
+  spec.compression = compression;
+  spec.meta = meta;
   auto convert = [&](int y, float* row) {
     for (int x = 0; x < w.width(); ++x) {
       const size_t i = film.index(w.x0 + x, w.y0 + y);
@@ -180,11 +287,11 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
       for (const auto& v : film.visibility)
         if (!v.empty()) o[k++] = v[i];
       for (int c = 0; c < floatChannels; ++c) o[c] = std::isfinite(o[c]) ? std::clamp(o[c], -limit[size_t(c)], limit[size_t(c)]) : 0.0f;
-      if (!film.instanceId.empty()) o[k++] = std::bit_cast<float>(film.instanceId[i]);  // bits, not values (packMixedRow)
+      if (!film.instanceId.empty()) o[k++] = std::bit_cast<float>(film.instanceId[i]);  // bits, not values (packRow)
       if (!film.materialId.empty()) o[k++] = std::bit_cast<float>(film.materialId[i]);
     }
   };
-  writeImageFile(path, spec, convert);
+  writeExrFile(path, spec, convert);
 }
 
 const std::vector<std::string>& renderOutputExtensions() {
@@ -201,10 +308,12 @@ void writeRenderImage(const Film& film, const FilmSettings& settings, const std:
   const bool alpha = ext != ".hdr" && !film.alpha.empty();
   const int nch = alpha ? 4 : 3;
   const PixelWindow w = crop.within(film.width, film.height);
-  OIIO::ImageSpec spec = windowSpec(film, crop, nch, OIIO::TypeDesc::FLOAT, false);
-  spec.alpha_channel = alpha ? 3 : -1;
-  spec.attribute("Software", std::string("Glint ") + GLINT_VERSION);
-  for (const auto& [k, v] : meta.strings) spec.attribute(k, v);
+  ImageFileSpec spec = windowSpec(film, w, false);
+  spec.channels = alpha ? std::vector<std::string>{"R", "G", "B", "A"} : std::vector<std::string>{"R", "G", "B"};
+  spec.types.assign(size_t(nch), SampleType::Float);
+  spec.alphaChannel = alpha ? 3 : -1;
+  spec.meta.strings = meta.strings;
+  spec.meta.strings.insert(spec.meta.strings.begin(), {"Software", std::string("Glint ") + GLINT_VERSION});
   auto convert = [&](int y, float* row) {
     for (int x = 0; x < w.width(); ++x) {
       const size_t i = film.index(w.x0 + x, w.y0 + y);
@@ -217,10 +326,11 @@ void writeRenderImage(const Film& film, const FilmSettings& settings, const std:
 
 void writePreviewPng(const Film& film, const std::string& path, const PixelWindow& crop, DisplayView view, float exposureStops) {
   const PixelWindow w = crop.within(film.width, film.height);
-  OIIO::ImageSpec spec = windowSpec(film, crop, 3, OIIO::TypeDesc::UINT8, false);
-  spec.attribute("oiio:ColorSpace", "sRGB");
-  spec.attribute("glint:view", view == DisplayView::Filmic ? "filmic (ACES 1.0 SDR-video)" : "standard (sRGB)");
-  spec.attribute("glint:exposure", exposureStops);
+  ImageFileSpec spec = windowSpec(film, w, false);
+  spec.channels = {"R", "G", "B"};
+  spec.types.assign(3, SampleType::Uint8);
+  spec.meta.strings = {{"oiio:ColorSpace", "sRGB"}, {"glint:view", view == DisplayView::Filmic ? "filmic (ACES 1.0 SDR-video)" : "standard (sRGB)"}};
+  spec.meta.floats = {{"glint:exposure", exposureStops}};
   const ViewTransform transform(view, exposureStops);
   auto convert = [&](int y, float* row) {
     for (int x = 0; x < w.width(); ++x)

@@ -1,4 +1,5 @@
-// Film → files, through OpenImageIO. Every file goes through writeFileAtomically (core/output_file):
+// Film → files: EXR through OpenEXR itself, the other formats through OpenImageIO in the image module
+// (core/image_module.h: loaded only when one is written). Every file goes through writeFileAtomically (core/output_file):
 // an exclusive temporary in the same folder, every write checked, renamed over the target only
 // when complete, so a failed or interrupted write never leaves a partial file over a good one.
 #pragma once
@@ -7,8 +8,6 @@
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <OpenImageIO/imageio.h>
 
 #include "core/output_file.h"
 #include "core/pixel_window.h"
@@ -20,6 +19,39 @@ struct ExrMetadata {
   std::vector<std::pair<std::string, std::string>> strings;  // e.g. glint:scene
   std::vector<std::pair<std::string, float>> floats;         // e.g. glint:renderSeconds
 };
+
+// A sample type in a file: 8-bit (PNG, JPEG), half or float, or uint32 (EXR ids).
+enum class SampleType : uint8_t { Uint8, Half, Float, Uint32 };
+
+// An image file's layout, but its pixels. `x`, `y`: the data window's place in a full frame of
+// fullWidth × fullHeight (EXR only; the other formats write the window as the image).
+struct ImageFileSpec {
+  int width = 0, height = 0;
+  int x = 0, y = 0, fullWidth = 0, fullHeight = 0;  // fullWidth 0: the window is the frame
+  std::vector<std::string> channels;
+  std::vector<SampleType> types;  // one per channel
+  int alphaChannel = -1, zChannel = -1;
+  ExrCompression compression = ExrCompression::Zip;  // EXR only
+  std::string envmap;  // EXR only: OpenEXR's envmap attribute, "latlong" or "cube" (empty: none)
+  ExrMetadata meta;
+};
+
+// Writes an EXR through OpenEXR: `convert(y, row)` fills row y of the window (0 ≤ y < height) with
+// one float per channel, interleaved; a uint32 channel's float carries its bits (std::bit_cast).
+// Rows are converted and packed in parallel strip by strip (a frame-sized copy is never made) and
+// OpenEXR compresses each strip's blocks on all threads. Throws RenderError naming `path`.
+void writeExrFile(const std::string& path, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert);
+
+// Any other image file (PNG, JPEG, TIFF, HDR) through OpenImageIO, the format chosen by `path`'s
+// extension, in the same way (every channel of spec.types[0]). Throws RenderError naming `path`.
+void writeImageFile(const std::string& path, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert);
+using WriteImageFileFn = void(const std::string& path, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert);
+
+// A float EXR's first `channels` channels (in OpenEXR's alphabetical order), read from memory with
+// OpenEXR; false if it is not such an image of exactly width × height, or lacks the string
+// attribute `key` = `value`. The light-map cache's reader: anything unexpected means "bake again".
+bool readFloatExr(const std::vector<unsigned char>& bytes, int width, int height, const std::vector<std::string>& channels,
+                  const std::string& key, const std::string& value, std::vector<float>& pixels);
 
 // Channels R G B, then A (coverage, unless film.alpha is off), Z (depth AOV), N.X N.Y N.Z
 // (normal AOV), P.X P.Y P.Z, UV.U UV.V, albedo.R albedo.G albedo.B (surface AOVs), V.<light> (visibility) in the pixel
@@ -43,15 +75,5 @@ const std::vector<std::string>& renderOutputExtensions();
 // Writes the film to `path` in the format its extension names (one of renderOutputExtensions()).
 // A crop window's pixels only (the non-EXR formats have no data window: the crop is the image).
 void writeRenderImage(const Film& film, const FilmSettings& settings, const std::string& path, const ExrMetadata& meta, const PixelWindow& crop = {});
-
-// Any image file OpenImageIO writes, the format chosen by `path`'s extension: `convert(y, row)`
-// fills row y with spec.nchannels interleaved floats, converted strip by strip (a frame-sized copy
-// is never made). Throws RenderError naming `path`.
-void writeImageFile(const std::string& path, const OIIO::ImageSpec& spec, const std::function<void(int y, float* row)>& convert);
-
-// An OpenImageIO writer opened on `file` (through its I/O proxy where the format supports one), and
-// what a failed write on it means (the proxy's errno where it has one). Throws RenderError.
-std::unique_ptr<OIIO::ImageOutput> openImageWriter(OutputFile& file, const OIIO::ImageSpec& spec);
-std::string writeFailure(OutputFile& file, OIIO::ImageOutput& out);
 
 }  // namespace glint

@@ -2,8 +2,6 @@
 
 #include "shading/area_light.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
 #include <fmt/format.h>
 #include <tbb/parallel_for.h>
 
@@ -63,14 +61,9 @@ bool loadCached(LightmapJob& job, const RenderOptions& options) {
   } catch (const InputError&) {
     return false;
   }
-  OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
-  auto in = OIIO::ImageInput::open("cache.exr", nullptr, &proxy);
-  if (!in) return false;
-  const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width != width || spec.height != height || spec.nchannels != 4 || spec.get_string_attribute("glint:lightmapKey") != fmt::format("{:016x}", job.key))
-    return false;  // another bake under a colliding name, or a damaged file: bake again
-  std::vector<float> pixels(size_t(width) * height * 4);
-  if (!in->read_image(0, 0, 0, 4, OIIO::TypeDesc::FLOAT, pixels.data())) return false;
+  // Another bake under a colliding name, or a damaged file: bake again.
+  std::vector<float> pixels;
+  if (!readFloatExr(bytes, width, height, {"R", "G", "B", "A"}, "glint:lightmapKey", fmt::format("{:016x}", job.key), pixels)) return false;
   int y0 = 0;
   for (auto& m : job.maps->perInstance) {
     if (!m) continue;
@@ -106,10 +99,13 @@ void storeCached(const LightmapJob& job, const RenderOptions& options) {
   try {
     // Exclusive temporary + rename (core/output_file): concurrent renders sharing a cache folder
     // each write their own temporary, and the last rename wins with a complete file.
-    OIIO::ImageSpec spec(width, height, 4, OIIO::TypeDesc::FLOAT);
-    spec.attribute("compression", "zip");
-    spec.attribute("glint:lightmapKey", fmt::format("{:016x}", job.key));
-    writeImageFile(cachePath(options, job.key), spec, [&](int y, float* row) { std::memcpy(row, &pixels[size_t(y) * width * 4], size_t(width) * 16); });
+    ImageFileSpec spec;
+    spec.width = width;
+    spec.height = height;
+    spec.channels = {"R", "G", "B", "A"};
+    spec.types.assign(4, SampleType::Float);
+    spec.meta.strings = {{"glint:lightmapKey", fmt::format("{:016x}", job.key)}};
+    writeExrFile(cachePath(options, job.key), spec, [&](int y, float* row) { std::memcpy(row, &pixels[size_t(y) * width * 4], size_t(width) * 16); });
   } catch (const std::exception&) {
     // The cache is an optimisation: a failed write leaves no file (writeFileAtomically) and no error.
   }

@@ -63,12 +63,4 @@ std::shared_ptr<const TextureImage> verticalCubeFrom(const TextureImage& side) {
   return out;
 }
 
-const char* openExrTextureFormat(EnvLayout layout) {
-  switch (layout) {
-    case EnvLayout::LatLong: return "LatLong Environment";
-    case EnvLayout::Cube: return "CubeFace Environment";
-    default: return "";
-  }
-}
-
 }  // namespace glint

@@ -28,8 +28,5 @@ bool layoutFromShape(int width, int height, EnvLayout& layout, bool& sideBySideC
 // A 6:1 strip of cube faces (+X −X +Y −Y +Z −Z from left to right) as the 1:6 stack the lookups read.
 std::shared_ptr<const TextureImage> verticalCubeFrom(const TextureImage& sideBySide);
 
-// The attribute value OpenImageIO writes for a layout's OpenEXR envmap ("textureformat"), or "" for
-// sphere and HEALPix maps, which OpenEXR has no value for (glint:envmap names every layout).
-const char* openExrTextureFormat(EnvLayout layout);
 
 }  // namespace glint
