@@ -66,6 +66,7 @@ add_library(glint_core_objects STATIC
   render/tracer_cache.cpp
   film/film.cpp
   film/exr_writer.cpp
+  film/exr_chunk_writer.cpp
   film/exr_merge.cpp
   film/view_transform.cpp
   compare/image_metrics.cpp
@@ -88,6 +89,10 @@ set_source_files_properties(shading/shade_batch.cpp PROPERTIES COMPILE_OPTIONS -
 # exceptions need not be preserved: Glint never reads the exception flags, and no value changes.
 set_source_files_properties(texture/sampler.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 target_include_directories(glint_core_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+# Debian's libdeflate (zip chunks of the EXR outputs, film/exr_chunk_writer.h).
+find_library(LIBDEFLATE_LIBRARY deflate REQUIRED)
+find_path(LIBDEFLATE_INCLUDE_DIR libdeflate.h REQUIRED)
+target_include_directories(glint_core_objects PRIVATE ${LIBDEFLATE_INCLUDE_DIR})
 # report.html's template, embedded as a C++ raw string literal (compare/report_html.cpp); editing
 # it re-runs the configure step.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/compare/report_page.html GLINT_REPORT_PAGE)
@@ -103,8 +108,8 @@ target_compile_definitions(glint_core_objects PUBLIC GLINT_VERSION="${PROJECT_VE
 target_compile_definitions(glint_core_objects PRIVATE GLINT_IMAGEIO_BUILD_PATH="$<TARGET_FILE:glint_imageio>")
 # No OpenImageIO here: it is the image module's (core/image_module.h says why).
 target_link_libraries(glint_core_objects PUBLIC
-  OpenEXR::OpenEXR nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
-  TBB::tbb glm::glm fmt::fmt embree ZLIB::ZLIB PkgConfig::OpenColorIO ${CMAKE_DL_LIBS})
+  OpenEXR::OpenEXR OpenEXR::OpenEXRCore nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
+  TBB::tbb glm::glm fmt::fmt embree ZLIB::ZLIB PkgConfig::OpenColorIO ${LIBDEFLATE_LIBRARY} ${CMAKE_DL_LIBS})
 
 # The image module, libglint_imageio.so, next to the executable: everything that needs
 # OpenImageIO, loaded on first use (core/image_module.h). It is built from these headers and calls

@@ -1,5 +1,6 @@
 #include "app/stats.h"
 
+#include "core/image_module.h"
 #include "core/memory.h"
 
 namespace glint {
@@ -27,6 +28,7 @@ nlohmann::json statsToJson(const RenderStats& s, const std::vector<std::pair<std
   j["rays"] = {{"shadow", s.shadowRays}, {"reflection", s.reflectionRays}, {"primary", s.primaryRays}, {"lightmap_bake", s.lightmapRays}};
   j["lightmaps"] = {{"texels", s.lightmapTexels}, {"loaded_from_cache", s.lightmapsLoaded}, {"shared_from_earlier_render", s.lightmapsShared}, {"baked", s.lightmapsBaked}};
   j["peak_memory_bytes"] = peakResidentBytes();
+  j["image_module_loaded"] = imageModuleLoaded();  // OpenImageIO's libraries (core/image_module.h)
   nlohmann::json passes = nlohmann::json::array();
   for (const auto& p : s.passes) passes.push_back({{"name", p.name}, {"reason", p.reason}});
   j["plan"] = {{"passes", passes}, {"embree_device_created", s.embreeDeviceCreated}, {"bvh_reused", s.bvhReused}, {"ray_tracing", s.rayTracing}, {"techniques", s.techniques}};

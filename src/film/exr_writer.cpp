@@ -25,6 +25,7 @@
 #include "core/diagnostics.h"
 #include "core/image_module.h"
 #include "core/output_file.h"
+#include "film/exr_chunk_writer.h"
 #include "film/view_transform.h"
 
 namespace glint {
@@ -146,6 +147,9 @@ void writeExrPixels(Imf::OutputFile& out, const ImageFileSpec& spec, const std::
 }  // namespace
 
 void writeExrFile(const std::string& path, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert) {
+  if (spec.compression == ExrCompression::Zip || spec.compression == ExrCompression::None)
+    return writeFileAtomically(path, [&](OutputFile& file) { writeExrChunks(file, spec, convert); });
+  // PIZ and DWAA: OpenEXR's own compressors, on its threads.
   writeFileAtomically(path, [&](OutputFile& file) {
     try {
       // OpenEXR's compression threads: as many as the render may use (its pool is process-wide).

@@ -4,6 +4,10 @@
 #include <OpenImageIO/imageio.h>
 #include <sys/wait.h>
 
+#include <Imath/half.h>
+
+#include <bit>
+#include <cmath>
 #include <cstring>
 #include <fstream>
 #include <mutex>
@@ -14,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "compare/image_files.h"
+#include "film/exr_chunk_writer.h"
 #include "film/exr_writer.h"
 #include "scene/overrides.h"
 #include "scene/scene_parser.h"
@@ -513,4 +518,74 @@ TEST(Outputs, PreviewViewsThroughOpenColorIO) {
   for (size_t i = 1; i < highlights.size(); ++i) EXPECT_EQ(clipped[i], 255);
   RecordProperty("filmic_codes", fmt::format("{}", fmt::join(filmic, ",")));
   std::cout << "filmic codes for 0.18, 1, 2, 4, 8: " << fmt::format("{}", fmt::join(filmic, ", ")) << "\n";
+}
+
+// A render that reads no image file and writes EXR never loads the image module (OpenImageIO's
+// 260 libraries: 0.5 s at every start, core/image_module.h); a PNG output or a texture loads it.
+TEST(Outputs, ImageModuleLoadsOnlyWhenNeeded) {
+  const std::string scenePath = outputPath("module-sphere.json"), stats = outputPath("module-stats.json");
+  { std::ofstream(scenePath) << kSphere; }
+  auto loaded = [&](const std::string& scene, const std::string& output) {
+    EXPECT_EQ(runGlint("render " + scene + " -q -o " + outputPath(output) + " --stats " + stats), 0) << scene;
+    std::ifstream in(stats);
+    return nlohmann::json::parse(in).at("image_module_loaded").get<bool>();
+  };
+  EXPECT_FALSE(loaded(scenePath, "module-sphere.exr"));
+  EXPECT_TRUE(loaded(scenePath, "module-sphere.png"));
+  EXPECT_TRUE(loaded(std::string(GLINT_SOURCE_DIR) + "/scenes/textures-maps.json", "module-textures.exr"));
+}
+
+// F16C's conversion and Imath's give the same half bits for every float: sampled across all bit
+// patterns (a stride prime to 2^32), and around every half value and every midpoint between two.
+TEST(Outputs, HalfConversionMatchesImath) {
+  std::vector<float> in;
+  for (uint64_t b = 0; b < (uint64_t(1) << 32); b += 65521) in.push_back(std::bit_cast<float>(uint32_t(b)));
+  for (uint32_t h = 0; h < 0x7C00; ++h) {  // finite positive halves; their negatives by symmetry below
+    const float v = Imath::half(std::bit_cast<Imath::half>(uint16_t(h)));
+    const float next = Imath::half(std::bit_cast<Imath::half>(uint16_t(h + 1)));
+    const float mid = 0.5f * (v + next);  // exact in float: a half has 11 significant bits
+    for (float x : {v, mid, std::nextafter(mid, 0.0f), std::nextafter(mid, 1e30f)}) {
+      in.push_back(x);
+      in.push_back(-x);
+    }
+  }
+  std::vector<uint16_t> fast(in.size()), exact(in.size());
+  floatsToHalf(in.data(), fast.data(), in.size(), true);
+  floatsToHalf(in.data(), exact.data(), in.size(), false);
+  for (size_t i = 0; i < in.size(); ++i)
+    if (!std::isnan(in[i])) {
+      ASSERT_EQ(fast[i], exact[i]) << std::hexfloat << in[i];
+    }
+}
+
+// Zip chunks packed and compressed by Glint (film/exr_chunk_writer) hold the same channels, types,
+// windows and bytes as OpenEXR's own writer (PIZ, lossless) writes for the same film: half, float
+// and uint32 channels, in a crop window whose rows are not a multiple of a chunk's 16.
+TEST(Outputs, ZipChunksHoldWhatOpenExrsOwnWriterHolds) {
+  const Film f = renderScene(sceneFromText(kAovScene)).film;
+  const PixelWindow crop{3, f.width - 2, 5, f.height - 4};
+  auto native = [](const std::string& path, OIIO::ImageSpec& spec) {
+    auto in = OIIO::ImageInput::open(path);
+    EXPECT_TRUE(in) << path;
+    if (!in) return std::vector<unsigned char>();
+    spec = in->spec();
+    std::vector<unsigned char> bytes(spec.image_bytes(true));
+    EXPECT_TRUE(in->read_image(0, 0, 0, -1, OIIO::TypeDesc::UNKNOWN, bytes.data()));
+    return bytes;
+  };
+  for (PixelType type : {PixelType::Half, PixelType::Float}) {
+    const std::string zip = outputPath("chunks-zip.exr"), piz = outputPath("chunks-piz.exr");
+    writeExr(f, type, zip, {}, ExrCompression::Zip, crop);
+    writeExr(f, type, piz, {}, ExrCompression::Piz, crop);
+    OIIO::ImageSpec a, b;
+    const std::vector<unsigned char> za = native(zip, a), pb = native(piz, b);
+    EXPECT_EQ(a.channelnames, b.channelnames);
+    EXPECT_EQ(a.channelformats, b.channelformats);
+    EXPECT_EQ(a.nchannels, 15);
+    EXPECT_EQ(std::vector<int>({a.x, a.y, a.width, a.height, a.full_width, a.full_height}), std::vector<int>({b.x, b.y, b.width, b.height, b.full_width, b.full_height}));
+    EXPECT_EQ(std::vector<int>({a.x, a.y, a.width, a.height}), std::vector<int>({3, 5, f.width - 5, f.height - 9}));
+    EXPECT_EQ(a.get_string_attribute("compression"), "zip");
+    ASSERT_FALSE(za.empty());
+    EXPECT_TRUE(za == pb) << "the zip file's samples differ from OpenEXR's own writer's";
+  }
 }

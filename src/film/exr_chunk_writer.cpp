@@ -1,0 +1,231 @@
+#include "film/exr_chunk_writer.h"
+
+#include <Imath/half.h>
+#include <OpenEXR/openexr.h>
+#include <immintrin.h>
+#include <libdeflate.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cstring>
+#include <ctime>
+#include <memory>
+#include <numeric>
+
+#include "core/diagnostics.h"
+
+namespace glint {
+
+namespace {
+
+// libdeflate's level 2: on the 4K sphere's half RGBA (66 MB packed), 108 ms on one thread against
+// zlib's 251 ms at OpenEXR's default level 4, for a smaller file (1.388 MB against 1.405 MB);
+// libdeflate's level 4 took 125 ms (1.386 MB), its level 1 195 ms.
+constexpr int kDeflateLevel = 2;
+// Chunks encoded in parallel before they are written in order: 16 zip chunks = 256 rows.
+constexpr int kChunksPerBatch = 16;
+
+size_t sampleBytes(SampleType t) { return t == SampleType::Half ? 2 : 4; }
+
+exr_pixel_type_t coreType(SampleType t) { return t == SampleType::Half ? EXR_PIXEL_HALF : t == SampleType::Uint32 ? EXR_PIXEL_UINT : EXR_PIXEL_FLOAT; }
+
+// OpenImageIO's DateTime ("YYYY:MM:DD HH:MM:SS", local time), which it reads from capDate.
+std::string captureDate() {
+  const std::time_t now = std::time(nullptr);
+  std::tm local{};
+  localtime_r(&now, &local);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y:%m:%d %H:%M:%S", &local);
+  return text;
+}
+
+// The OpenEXRCore context, and what its callbacks reach through its user data: the file its writes
+// go to, and the last error it reported.
+struct Context {
+  OutputFile& file;
+  exr_context_t ctx = nullptr;
+  std::string lastError;
+  explicit Context(OutputFile& f) : file(f) {}
+  Context(const Context&) = delete;
+  ~Context() {
+    if (ctx) exr_finish(&ctx);
+  }
+};
+
+void check(exr_result_t rv, const Context& c, const std::string& what) {
+  if (rv == EXR_ERR_SUCCESS) return;
+  throw RenderError(what + ": " + (c.lastError.empty() ? std::string(exr_get_default_error_message(rv)) : c.lastError));
+}
+
+int64_t writeToFile(exr_const_context_t, void* user, const void* buffer, uint64_t size, uint64_t offset, exr_stream_error_func_ptr_t) {
+  OutputFile& file = static_cast<Context*>(user)->file;
+  return int64_t(file.writeAt(buffer, size_t(size), int64_t(offset)));  // short on failure: the file records why
+}
+
+void recordError(exr_const_context_t ctx, exr_result_t, const char* message) {
+  void* user = nullptr;
+  if (exr_get_user_data(ctx, &user) == EXR_ERR_SUCCESS && user) static_cast<Context*>(user)->lastError = message;
+}
+
+// The header: windows, channels in name order (OpenEXR's), and the attributes Glint writes.
+void writeHeader(Context& c, const ImageFileSpec& spec, const std::vector<size_t>& order) {
+  exr_context_t ctx = c.ctx;
+  int part = 0;
+  check(exr_add_part(ctx, nullptr, EXR_STORAGE_SCANLINE, &part), c, "cannot start the EXR part");
+  const int fullW = spec.fullWidth > 0 ? spec.fullWidth : spec.width, fullH = spec.fullWidth > 0 ? spec.fullHeight : spec.height;
+  const exr_attr_box2i_t display{{0, 0}, {fullW - 1, fullH - 1}};
+  const exr_attr_box2i_t data{{spec.x, spec.y}, {spec.x + spec.width - 1, spec.y + spec.height - 1}};
+  const exr_attr_v2f_t center{0.0f, 0.0f};
+  const exr_compression_t comp = spec.compression == ExrCompression::None ? EXR_COMPRESSION_NONE : EXR_COMPRESSION_ZIP;
+  check(exr_initialize_required_attr(ctx, part, &display, &data, 1.0f, &center, 1.0f, EXR_LINEORDER_INCREASING_Y, comp), c, "cannot set the EXR header");
+  for (size_t k : order)
+    if (exr_add_channel(ctx, part, spec.channels[k].c_str(), coreType(spec.types[k]), EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1) != EXR_ERR_SUCCESS)
+      throw RenderError("cannot add the EXR channel " + spec.channels[k] + ": " + c.lastError);
+  check(exr_attr_set_string(ctx, part, "Software", (std::string("Glint ") + GLINT_VERSION).c_str()), c, "cannot set Software");
+  check(exr_attr_set_string(ctx, part, "capDate", captureDate().c_str()), c, "cannot set capDate");
+  if (spec.envmap == "latlong") check(exr_attr_set_envmap(ctx, part, "envmap", EXR_ENVMAP_LATLONG), c, "cannot set envmap");
+  if (spec.envmap == "cube") check(exr_attr_set_envmap(ctx, part, "envmap", EXR_ENVMAP_CUBE), c, "cannot set envmap");
+  for (const auto& [k, v] : spec.meta.strings) check(exr_attr_set_string(ctx, part, k.c_str(), v.c_str()), c, "cannot set " + k);
+  for (const auto& [k, v] : spec.meta.floats) check(exr_attr_set_float(ctx, part, k.c_str(), v), c, "cannot set " + k);
+  check(exr_write_header(ctx), c, "cannot write the EXR header");
+}
+
+// What one thread needs to encode chunks: a row of floats, the packed chunk, the predictor's
+// scratch, and a compressor.
+struct Encoder {
+  std::vector<float> row, channel;
+  std::vector<uint16_t> halfBits;
+  std::vector<unsigned char> packed, scratch, delta;
+  std::unique_ptr<libdeflate_compressor, void (*)(libdeflate_compressor*)> deflate{libdeflate_alloc_compressor(kDeflateLevel), libdeflate_free_compressor};
+};
+
+// Floats to half bits, rounding to nearest even: F16C's vcvtps2ph where the CPU has it (8 at a
+// time), Imath's conversion otherwise. Both are IEEE 754's conversion, and the tests check that
+// they give the same bits (Outputs.HalfConversionMatchesImath).
+__attribute__((target("avx,f16c"))) void toHalfF16c(const float* in, uint16_t* out, size_t n) {
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8)
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), _mm256_cvtps_ph(_mm256_loadu_ps(in + i), _MM_FROUND_TO_NEAREST_INT));
+  for (; i < n; ++i) out[i] = Imath::half(in[i]).bits();
+}
+
+}  // namespace
+
+void floatsToHalf(const float* in, uint16_t* out, size_t n, bool allowF16c) {
+  static const bool f16c = __builtin_cpu_supports("f16c") && __builtin_cpu_supports("avx");
+  if (f16c && allowF16c) return toHalfF16c(in, out, n);
+  for (size_t i = 0; i < n; ++i) out[i] = Imath::half(in[i]).bits();
+}
+
+namespace {
+
+// Rows y0..y1 of the window packed as OpenEXR stores a chunk: line by line, each channel's samples
+// in name order, little-endian, in the channel's type.
+void packChunk(const ImageFileSpec& spec, const std::vector<size_t>& order, const std::function<void(int y, float* row)>& convert, int y0, int y1,
+               Encoder& e) {
+  const size_t nch = spec.channels.size(), w = size_t(spec.width);
+  unsigned char* out = e.packed.data();
+  for (int y = y0; y < y1; ++y) {
+    convert(y, e.row.data());
+    for (size_t c : order)
+      if (spec.types[c] == SampleType::Half) {
+        for (size_t x = 0; x < w; ++x) e.channel[x] = e.row[x * nch + c];
+        floatsToHalf(e.channel.data(), e.halfBits.data(), w);
+        std::memcpy(out, e.halfBits.data(), 2 * w);  // little-endian, as the file stores it
+        out += 2 * w;
+      } else {  // float, or uint32 whose bits the float carries
+        for (size_t x = 0; x < w; ++x, out += 4) std::memcpy(out, &e.row[x * nch + c], 4);
+      }
+  }
+}
+
+// A chunk as it is written: its bytes (allocated once, at the compressor's bound) and its length.
+struct EncodedChunk {
+  std::vector<unsigned char> bytes;
+  size_t size = 0;
+};
+
+// OpenEXR's zip: the bytes split into even and odd halves, then each byte stored as the
+// difference from the one before (+128), then a zlib stream. A chunk that does not shrink is
+// stored as it is (the reader tells them apart by size). Both loops vectorize.
+void zipChunk(size_t bytes, Encoder& e, EncodedChunk& out) {
+  const unsigned char* raw = e.packed.data();
+  unsigned char* split = e.scratch.data();
+  unsigned char* delta = e.delta.data();
+  const size_t half = (bytes + 1) / 2;
+  for (size_t i = 0; i < bytes / 2; ++i) {
+    split[i] = raw[2 * i];
+    split[half + i] = raw[2 * i + 1];
+  }
+  if (bytes & 1) split[half - 1] = raw[bytes - 1];
+  delta[0] = split[0];
+  for (size_t i = 1; i < bytes; ++i) delta[i] = static_cast<unsigned char>(int(split[i]) - int(split[i - 1]) + 128);
+  const size_t n = libdeflate_zlib_compress(e.deflate.get(), delta, bytes, out.bytes.data(), out.bytes.size());
+  if (n == 0 || n >= bytes) {
+    std::memcpy(out.bytes.data(), raw, bytes);
+    out.size = bytes;
+  } else {
+    out.size = n;
+  }
+}
+
+}  // namespace
+
+void writeExrChunks(OutputFile& file, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert) {
+  std::vector<size_t> order(spec.channels.size());
+  std::iota(order.begin(), order.end(), size_t(0));
+  std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return spec.channels[a] < spec.channels[b]; });  // strcmp order
+  Context c(file);
+  exr_context_initializer_t init = EXR_DEFAULT_CONTEXT_INITIALIZER;
+  init.user_data = &c;
+  init.write_fn = writeToFile;
+  init.error_handler_fn = recordError;
+  check(exr_start_write(&c.ctx, file.target().c_str(), EXR_WRITE_FILE_DIRECTLY, &init), c, "cannot start writing " + file.target());
+  writeHeader(c, spec, order);
+  const bool zip = spec.compression != ExrCompression::None;
+  const int lines = zip ? 16 : 1;
+  size_t lineBytes = 0;
+  for (SampleType t : spec.types) lineBytes += sampleBytes(t) * size_t(spec.width);
+  tbb::enumerable_thread_specific<Encoder> encoders([&] {
+    Encoder e;
+    e.row.resize(size_t(spec.width) * spec.channels.size());
+    e.channel.resize(size_t(spec.width));
+    e.halfBits.resize(size_t(spec.width));
+    e.packed.resize(lineBytes * size_t(lines));
+    e.scratch.resize(lineBytes * size_t(lines));
+    e.delta.resize(lineBytes * size_t(lines));
+    return e;
+  });
+  const int chunks = (spec.height + lines - 1) / lines;
+  // The bound at which libdeflate never fails, for the largest chunk (and at least the raw bytes).
+  const size_t chunkBytes = lineBytes * size_t(lines);
+  libdeflate_compressor* sizing = encoders.local().deflate.get();
+  std::vector<EncodedChunk> encoded(size_t(std::min(chunks, kChunksPerBatch)));
+  for (EncodedChunk& e : encoded) e.bytes.resize(std::max(chunkBytes, libdeflate_zlib_compress_bound(sizing, chunkBytes)));
+  for (int k0 = 0; k0 < chunks; k0 += kChunksPerBatch) {
+    const int k1 = std::min(chunks, k0 + kChunksPerBatch);
+    tbb::parallel_for(k0, k1, [&](int k) {
+      Encoder& e = encoders.local();
+      const int y0 = k * lines, y1 = std::min(spec.height, y0 + lines);
+      packChunk(spec, order, convert, y0, y1, e);
+      const size_t bytes = lineBytes * size_t(y1 - y0);
+      EncodedChunk& out = encoded[size_t(k - k0)];
+      if (zip) {
+        zipChunk(bytes, e, out);
+      } else {
+        std::memcpy(out.bytes.data(), e.packed.data(), bytes);
+        out.size = bytes;
+      }
+    });
+    for (int k = k0; k < k1; ++k) {
+      const EncodedChunk& out = encoded[size_t(k - k0)];
+      check(exr_write_scanline_chunk(c.ctx, 0, spec.y + k * lines, out.bytes.data(), out.size), c, "cannot write " + file.target());
+    }
+  }
+  const exr_result_t rv = exr_finish(&c.ctx);
+  c.ctx = nullptr;
+  check(rv, c, "cannot finish writing " + file.target());
+}
+
+}  // namespace glint

@@ -1,0 +1,23 @@
+// ZIP-compressed and uncompressed EXR files written chunk by chunk: OpenEXRCore writes the header
+// and the chunk table, Glint packs and compresses the chunks itself, all of a strip's chunks in
+// parallel, with libdeflate (OpenEXR's zip is zlib's deflate: 2.0× slower at its level 4 on a 4K
+// frame, for a file 1 % larger; docs/PERFORMANCE.md, "Writing"). The bytes each chunk holds are
+// OpenEXR's own format (channels in name order, line by line; zip's byte split and delta
+// predictor), so every EXR reader decodes the same pixels.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "core/output_file.h"
+#include "film/exr_writer.h"
+
+namespace glint {
+
+// Writes spec's image into `file` (compression Zip or None). Throws RenderError.
+void writeExrChunks(OutputFile& file, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert);
+
+// Floats to half bits (round to nearest even), with F16C where the CPU has it and allowF16c.
+void floatsToHalf(const float* in, uint16_t* out, size_t n, bool allowF16c = true);
+
+}  // namespace glint
