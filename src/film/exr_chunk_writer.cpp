@@ -55,7 +55,9 @@ struct Context {
 
 void check(exr_result_t rv, const Context& c, const std::string& what) {
   if (rv == EXR_ERR_SUCCESS) return;
-  throw RenderError(what + ": " + (c.lastError.empty() ? std::string(exr_get_default_error_message(rv)) : c.lastError));
+  // A failed write's errno (a full disk, a file-size limit) says more than OpenEXR's "Error writing to stream".
+  const std::string io = c.file.error();
+  throw RenderError(what + ": " + (!io.empty() ? io : !c.lastError.empty() ? c.lastError : std::string(exr_get_default_error_message(rv))));
 }
 
 int64_t writeToFile(exr_const_context_t, void* user, const void* buffer, uint64_t size, uint64_t offset, exr_stream_error_func_ptr_t) {

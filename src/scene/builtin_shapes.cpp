@@ -1,5 +1,7 @@
 #include "scene/builtin_shapes.h"
 
+#include <tbb/parallel_for.h>
+
 #include <numbers>
 
 namespace glint {
@@ -65,11 +67,13 @@ Mesh makeSphere(float radius, int tessellation) {
   int rings = std::max(2, tessellation / 2);
   const float pi = std::numbers::pi_v<float>;
   const size_t vertices = size_t(rings + 1) * size_t(segments + 1);
-  m.positions.reserve(vertices);
-  m.normals.reserve(vertices);
-  m.uvs.reserve(vertices);
-  m.indices.reserve(size_t(6) * rings * segments);
-  for (int j = 0; j <= rings; ++j) {
+  // Rows in parallel (a 1 M-triangle sphere is 0.5 M vertices and 3 M indices): each row's
+  // vertices and indices are written at their own offsets, so the mesh is the same bits as a
+  // serial loop's whatever the thread count.
+  m.positions.resize(vertices);
+  m.normals.resize(vertices);
+  m.uvs.resize(vertices);
+  tbb::parallel_for(0, rings + 1, [&](int j) {
     float theta = pi * j / rings;  // from +Y down to −Y
     for (int i = 0; i <= segments; ++i) {
       // The seam column repeats column 0's position exactly (only its uv differs), so that the
@@ -77,18 +81,24 @@ Mesh makeSphere(float radius, int tessellation) {
       float phi = i == segments ? 0.0f : 2.0f * pi * i / segments;
       Vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta), -std::sin(theta) * std::sin(phi));
       if (j == 0 || j == rings) n = Vec3(0, j == 0 ? 1.0f : -1.0f, 0);  // exact poles
-      m.positions.push_back(radius * n);
-      m.normals.push_back(n);
-      m.uvs.push_back(Vec2(static_cast<float>(i) / segments, 1.0f - static_cast<float>(j) / rings));
+      const size_t v = size_t(j) * size_t(segments + 1) + size_t(i);
+      m.positions[v] = radius * n;
+      m.normals[v] = n;
+      m.uvs[v] = Vec2(static_cast<float>(i) / segments, 1.0f - static_cast<float>(j) / rings);
     }
-  }
-  for (int j = 0; j < rings; ++j)
+  });
+  // Row 0 and the last row have one triangle per quad (the zero-area ones at the poles are
+  // skipped), the rows between two.
+  auto firstIndex = [&](int j) { return j == 0 ? size_t(0) : size_t(3) * segments + size_t(j - 1) * 6 * segments; };
+  m.indices.resize(firstIndex(rings - 1) + size_t(3) * segments);
+  tbb::parallel_for(0, rings, [&](int j) {
+    uint32_t* out = m.indices.data() + firstIndex(j);
     for (int i = 0; i < segments; ++i) {
       uint32_t a = j * (segments + 1) + i, b = a + 1, c = a + (segments + 1), d = c + 1;
-      // Skip the zero-area triangles at the poles.
-      if (j != 0) m.indices.insert(m.indices.end(), {a, c, b});
-      if (j != rings - 1) m.indices.insert(m.indices.end(), {b, c, d});
+      if (j != 0) out = std::copy_n(std::initializer_list<uint32_t>{a, c, b}.begin(), 3, out);
+      if (j != rings - 1) out = std::copy_n(std::initializer_list<uint32_t>{b, c, d}.begin(), 3, out);
     }
+  });
   // Check the winding faces outward; flip everything if not (keeps the code independent of
   // the sign conventions of phi above).
   {

@@ -1,8 +1,10 @@
 #include "scene/mesh_repair.h"
 
 #include <fmt/format.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <atomic>
 
 namespace glint {
 
@@ -21,44 +23,46 @@ std::string RepairReport::describe() const {
   return s;
 }
 
-RepairReport repairMesh(Mesh& mesh) {
-  RepairReport rep;
+// Missing normals are computed, and bad ones (zero, NaN, Inf) replaced, from the area-weighted
+// normals of the kept faces around each vertex; good ones are normalized.
+static void repairNormals(Mesh& mesh, RepairReport& rep) {
   const size_t nv = mesh.positions.size();
-  std::vector<uint32_t> kept;
-  kept.reserve(mesh.indices.size());
-  std::vector<char> finite(nv);
-  for (size_t i = 0; i < nv; ++i) finite[i] = isFinite(mesh.positions[i]);
-  // Face normals (area-weighted) accumulate into vertex normals for repair.
-  std::vector<Vec3> faceSum(nv, Vec3(0.0f));
-  for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
-    uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
-    if (a >= nv || b >= nv || c >= nv) { ++rep.badIndex; continue; }
-    if (a == b || b == c || a == c) { ++rep.repeatedIndex; continue; }
-    if (!finite[a] || !finite[b] || !finite[c]) { ++rep.nonFiniteVertex; continue; }
-    // Area in double: float cross products of large coordinates can overflow to inf.
+  auto faceNormal = [&](uint32_t a, uint32_t b, uint32_t c, double& area2) {
     DVec3 pa(mesh.positions[a]), pb(mesh.positions[b]), pc(mesh.positions[c]);
     DVec3 n = glm::cross(pb - pa, pc - pa);
-    double area2 = glm::length(n);
-    if (!(area2 > 0.0) || !std::isfinite(area2)) { ++rep.zeroArea; continue; }
-    kept.insert(kept.end(), {a, b, c});
-    // Area-weighted face normal; the weight is capped so that it stays finite in float.
-    Vec3 nf = Vec3(n / area2) * static_cast<float>(std::min(area2, 1e30));
-    faceSum[a] += nf; faceSum[b] += nf; faceSum[c] += nf;
-  }
-  if (mesh.indices.size() % 3 != 0) rep.badIndex += 1;  // trailing partial triangle
-  mesh.indices.swap(kept);
-
+    area2 = glm::length(n);
+    return n;
+  };
   bool hadNormals = mesh.normals.size() == nv;
   if (!hadNormals) {
     mesh.normals.assign(nv, Vec3(0.0f));
     rep.normalsComputed = nv;
   }
-  for (size_t i = 0; i < nv; ++i) {
+  auto badNormal = [](const Vec3& n) {
+    const float len = glm::length(n);
+    return !(len > 1e-20f) || !std::isfinite(len);
+  };
+  // Area-weighted face normals accumulate into the vertices whose normal is missing or bad; they
+  // are summed only if some vertex needs them (a mesh with good normals skips this pass).
+  std::vector<Vec3> faceSum;
+  if (!hadNormals || std::any_of(mesh.normals.begin(), mesh.normals.end(), badNormal)) {
+    faceSum.assign(nv, Vec3(0.0f));
+    for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+      const uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
+      double area2 = 0.0;
+      const DVec3 n = faceNormal(a, b, c, area2);
+      // The weight is capped so that it stays finite in float.
+      Vec3 nf = Vec3(n / area2) * static_cast<float>(std::min(area2, 1e30));
+      faceSum[a] += nf; faceSum[b] += nf; faceSum[c] += nf;
+    }
+  }
+  std::atomic<size_t> repaired{0};
+  tbb::parallel_for(size_t(0), nv, [&](size_t i) {
     Vec3& n = mesh.normals[i];
     float len = glm::length(n);
     bool bad = !(len > 1e-20f) || !std::isfinite(len);
     if (bad || !hadNormals) {
-      if (hadNormals) ++rep.normalsRepaired;
+      if (hadNormals) repaired.fetch_add(1, std::memory_order_relaxed);
       Vec3 s = faceSum[i];
       float sl = glm::length(s);
       // A vertex used by no (kept) face, or by faces that cancel, gets +Z: it is never drawn
@@ -67,7 +71,52 @@ RepairReport repairMesh(Mesh& mesh) {
     } else {
       n /= len;
     }
+  });
+  rep.normalsRepaired += repaired.load();
+}
+
+RepairReport repairMesh(Mesh& mesh) {
+  RepairReport rep;
+  const size_t nv = mesh.positions.size();
+  std::vector<char> finite(nv);
+  tbb::parallel_for(size_t(0), nv, [&](size_t i) { finite[i] = isFinite(mesh.positions[i]); });
+  // Each triangle's verdict in parallel; the counts, the kept list and the face normals' sums
+  // follow serially in triangle order, so the result is the same bits whatever the thread count.
+  enum Verdict : char { Kept, BadIndex, RepeatedIndex, NonFinite, ZeroArea };
+  const size_t nt = mesh.indices.size() / 3;
+  std::vector<char> verdict(nt);
+  // Area in double: float cross products of large coordinates can overflow to inf.
+  auto faceNormal = [&](uint32_t a, uint32_t b, uint32_t c, double& area2) {
+    DVec3 pa(mesh.positions[a]), pb(mesh.positions[b]), pc(mesh.positions[c]);
+    DVec3 n = glm::cross(pb - pa, pc - pa);
+    area2 = glm::length(n);
+    return n;
+  };
+  tbb::parallel_for(size_t(0), nt, [&](size_t t) {
+    const uint32_t a = mesh.indices[3 * t], b = mesh.indices[3 * t + 1], c = mesh.indices[3 * t + 2];
+    double area2 = 0.0;
+    if (a >= nv || b >= nv || c >= nv) verdict[t] = BadIndex;
+    else if (a == b || b == c || a == c) verdict[t] = RepeatedIndex;
+    else if (!finite[a] || !finite[b] || !finite[c]) verdict[t] = NonFinite;
+    else if ((void)faceNormal(a, b, c, area2), !(area2 > 0.0) || !std::isfinite(area2)) verdict[t] = ZeroArea;
+    else verdict[t] = Kept;
+  });
+  const bool allKept = mesh.indices.size() % 3 == 0 && std::all_of(verdict.begin(), verdict.end(), [](char v) { return v == Kept; });
+  std::vector<uint32_t> kept;
+  kept.reserve(allKept ? 0 : mesh.indices.size());  // nothing to drop: the indices stay as they are
+  for (size_t t = 0; t < nt && !allKept; ++t) {
+    switch (verdict[t]) {
+      case BadIndex: ++rep.badIndex; break;
+      case RepeatedIndex: ++rep.repeatedIndex; break;
+      case NonFinite: ++rep.nonFiniteVertex; break;
+      case ZeroArea: ++rep.zeroArea; break;
+      default: kept.insert(kept.end(), {mesh.indices[3 * t], mesh.indices[3 * t + 1], mesh.indices[3 * t + 2]});
+    }
   }
+  if (mesh.indices.size() % 3 != 0) rep.badIndex += 1;  // trailing partial triangle
+  if (!allKept) mesh.indices.swap(kept);
+
+  repairNormals(mesh, rep);
   if (!mesh.uvs.empty() && mesh.uvs.size() != nv) mesh.uvs.clear();
   if (!mesh.tangents.empty() && mesh.tangents.size() != nv) mesh.tangents.clear();
   // A non-finite tangent would poison the normal-mapping frame: zero it (the frame then falls back
