@@ -30,16 +30,6 @@ size_t sampleBytes(SampleType t) { return t == SampleType::Half ? 2 : 4; }
 
 exr_pixel_type_t coreType(SampleType t) { return t == SampleType::Half ? EXR_PIXEL_HALF : t == SampleType::Uint32 ? EXR_PIXEL_UINT : EXR_PIXEL_FLOAT; }
 
-// OpenImageIO's DateTime ("YYYY:MM:DD HH:MM:SS", local time), which it reads from capDate.
-std::string captureDate() {
-  const std::time_t now = std::time(nullptr);
-  std::tm local{};
-  localtime_r(&now, &local);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y:%m:%d %H:%M:%S", &local);
-  return text;
-}
-
 // The OpenEXRCore context, and what its callbacks reach through its user data: the file its writes
 // go to, and the last error it reported.
 struct Context {
@@ -85,7 +75,7 @@ void writeHeader(Context& c, const ImageFileSpec& spec, const std::vector<size_t
     if (exr_add_channel(ctx, part, spec.channels[k].c_str(), coreType(spec.types[k]), EXR_PERCEPTUALLY_LOGARITHMIC, 1, 1) != EXR_ERR_SUCCESS)
       throw RenderError("cannot add the EXR channel " + spec.channels[k] + ": " + c.lastError);
   check(exr_attr_set_string(ctx, part, "Software", (std::string("Glint ") + GLINT_VERSION).c_str()), c, "cannot set Software");
-  check(exr_attr_set_string(ctx, part, "capDate", captureDate().c_str()), c, "cannot set capDate");
+  check(exr_attr_set_string(ctx, part, "capDate", exrCaptureDate().c_str()), c, "cannot set capDate");
   if (spec.envmap == "latlong") check(exr_attr_set_envmap(ctx, part, "envmap", EXR_ENVMAP_LATLONG), c, "cannot set envmap");
   if (spec.envmap == "cube") check(exr_attr_set_envmap(ctx, part, "envmap", EXR_ENVMAP_CUBE), c, "cannot set envmap");
   for (const auto& [k, v] : spec.meta.strings) check(exr_attr_set_string(ctx, part, k.c_str(), v.c_str()), c, "cannot set " + k);
@@ -113,6 +103,15 @@ __attribute__((target("avx,f16c"))) void toHalfF16c(const float* in, uint16_t* o
 }
 
 }  // namespace
+
+std::string exrCaptureDate() {
+  const std::time_t now = std::time(nullptr);
+  std::tm local{};
+  localtime_r(&now, &local);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y:%m:%d %H:%M:%S", &local);
+  return text;
+}
 
 void floatsToHalf(const float* in, uint16_t* out, size_t n, bool allowF16c) {
   static const bool f16c = __builtin_cpu_supports("f16c") && __builtin_cpu_supports("avx");

@@ -17,6 +17,9 @@ namespace glint {
 // Writes spec's image into `file` (compression Zip or None). Throws RenderError.
 void writeExrChunks(OutputFile& file, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert);
 
+// Now as OpenImageIO's DateTime ("YYYY:MM:DD HH:MM:SS", local time), which it reads from capDate.
+std::string exrCaptureDate();
+
 // Floats to half bits (round to nearest even), with F16C where the CPU has it and allowF16c.
 void floatsToHalf(const float* in, uint16_t* out, size_t n, bool allowF16c = true);
 

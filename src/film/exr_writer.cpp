@@ -70,16 +70,6 @@ class TemporaryStream final : public Imf::OStream {
   uint64_t pos_ = 0;
 };
 
-// OpenImageIO's DateTime ("YYYY:MM:DD HH:MM:SS", local time), which it stores as capDate.
-std::string captureDate() {
-  const std::time_t now = std::time(nullptr);
-  std::tm local{};
-  localtime_r(&now, &local);
-  char text[32];
-  std::strftime(text, sizeof text, "%Y:%m:%d %H:%M:%S", &local);
-  return text;
-}
-
 Imf::Header exrHeader(const ImageFileSpec& spec) {
   const int fullW = spec.fullWidth > 0 ? spec.fullWidth : spec.width, fullH = spec.fullWidth > 0 ? spec.fullHeight : spec.height;
   const Imath::Box2i display({0, 0}, {fullW - 1, fullH - 1});
@@ -88,7 +78,7 @@ Imf::Header exrHeader(const ImageFileSpec& spec) {
   for (size_t c = 0; c < spec.channels.size(); ++c) h.channels().insert(spec.channels[c], Imf::Channel(exrType(spec.types[c])));
   h.setType(Imf::SCANLINEIMAGE);
   h.insert("Software", Imf::StringAttribute(std::string("Glint ") + GLINT_VERSION));
-  Imf::addCapDate(h, captureDate());
+  Imf::addCapDate(h, exrCaptureDate());
   if (spec.envmap == "latlong") Imf::addEnvmap(h, Imf::ENVMAP_LATLONG);
   if (spec.envmap == "cube") Imf::addEnvmap(h, Imf::ENVMAP_CUBE);
   for (const auto& [k, v] : spec.meta.strings) h.insert(k, Imf::StringAttribute(v));
