@@ -132,7 +132,7 @@ target_link_libraries(glint_core INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,glint_c
 target_link_options(glint_core INTERFACE "-Wl,--dynamic-list=${CMAKE_CURRENT_SOURCE_DIR}/glint_exports.list")
 add_dependencies(glint_core glint_imageio)
 
-add_executable(glint app/main.cpp app/commands.cpp app/cluster_commands.cpp)
+add_executable(glint app/main.cpp app/commands.cpp app/cluster_commands.cpp app/huge_pages.cpp)
 target_link_libraries(glint PRIVATE glint_core CLI11::CLI11)
 # scene-from writes "$schema" as a path to this schema, relative to the scene it writes.
 target_compile_definitions(glint PRIVATE GLINT_SCHEMA_FILE="${PROJECT_SOURCE_DIR}/schema/scene.schema.json")

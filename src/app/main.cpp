@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "app/commands.h"
+#include "app/huge_pages.h"
 #include "technique/lightmap_bake.h"
 #include "core/diagnostics.h"
 #include "core/interrupt.h"
@@ -147,6 +148,7 @@ int dispatch(const Commands& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  glint::reexecWithHugePages(argv);
   CLI::App app{"Glint: an offline rasterizer that measures its approximations against Embree ray tracing"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("glint ") + GLINT_VERSION);
