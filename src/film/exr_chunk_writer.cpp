@@ -2,6 +2,7 @@
 
 #include <Imath/half.h>
 #include <OpenEXR/openexr.h>
+#include <cpuid.h>
 #include <immintrin.h>
 #include <libdeflate.h>
 #include <tbb/enumerable_thread_specific.h>
@@ -66,9 +67,17 @@ void writeHeader(Context& c, const ImageFileSpec& spec, const std::vector<size_t
   int part = 0;
   check(exr_add_part(ctx, nullptr, EXR_STORAGE_SCANLINE, &part), c, "cannot start the EXR part");
   const int fullW = spec.fullWidth > 0 ? spec.fullWidth : spec.width, fullH = spec.fullWidth > 0 ? spec.fullHeight : spec.height;
-  const exr_attr_box2i_t display{{0, 0}, {fullW - 1, fullH - 1}};
-  const exr_attr_box2i_t data{{spec.x, spec.y}, {spec.x + spec.width - 1, spec.y + spec.height - 1}};
-  const exr_attr_v2f_t center{0.0f, 0.0f};
+  exr_attr_box2i_t display{}, data{};
+  display.min.x = 0;
+  display.min.y = 0;
+  display.max.x = fullW - 1;
+  display.max.y = fullH - 1;
+  data.min.x = spec.x;
+  data.min.y = spec.y;
+  data.max.x = spec.x + spec.width - 1;
+  data.max.y = spec.y + spec.height - 1;
+  exr_attr_v2f_t center{};
+  center.x = center.y = 0.0f;
   const exr_compression_t comp = spec.compression == ExrCompression::None ? EXR_COMPRESSION_NONE : EXR_COMPRESSION_ZIP;
   check(exr_initialize_required_attr(ctx, part, &display, &data, 1.0f, &center, 1.0f, EXR_LINEORDER_INCREASING_Y, comp), c, "cannot set the EXR header");
   for (size_t k : order)
@@ -102,6 +111,12 @@ __attribute__((target("avx,f16c"))) void toHalfF16c(const float* in, uint16_t* o
   for (; i < n; ++i) out[i] = Imath::half(in[i]).bits();
 }
 
+// CPUID leaf 1, ECX bit 29 (F16C); AVX's check includes the OS's saving of the YMM registers.
+bool cpuHasF16c() {
+  unsigned a = 0, b = 0, c = 0, d = 0;
+  return __builtin_cpu_supports("avx") && __get_cpuid(1, &a, &b, &c, &d) && (c & bit_F16C);
+}
+
 }  // namespace
 
 std::string exrCaptureDate() {
@@ -114,7 +129,7 @@ std::string exrCaptureDate() {
 }
 
 void floatsToHalf(const float* in, uint16_t* out, size_t n, bool allowF16c) {
-  static const bool f16c = __builtin_cpu_supports("f16c") && __builtin_cpu_supports("avx");
+  static const bool f16c = cpuHasF16c();
   if (f16c && allowF16c) return toHalfF16c(in, out, n);
   for (size_t i = 0; i < n; ++i) out[i] = Imath::half(in[i]).bits();
 }
