@@ -26,6 +26,7 @@
 #include "core/image_module.h"
 #include "core/output_file.h"
 #include "film/exr_chunk_writer.h"
+#include "film/png_writer.h"
 #include "film/view_transform.h"
 
 namespace glint {
@@ -331,7 +332,23 @@ void writePreviewPng(const Film& film, const std::string& path, const PixelWindo
       for (int c = 0; c < 3; ++c) row[x * 3 + c] = film.color[film.index(w.x0 + x, w.y0 + y)][c];
     transform.apply(row, size_t(w.width()));
   };
-  writeImageFile(path, spec, convert);
+  std::string ext = std::filesystem::path(path).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  if (ext != ".png") return writeImageFile(path, spec, convert);  // JPEG: OpenImageIO's, in the image module
+  // OpenImageIO's float → 8-bit rounding (fmath.h scaled_conversion: ×255, ±0.5, clamped, truncated;
+  // NaN → 0), so the PNG holds the bytes OpenImageIO's writer wrote.
+  auto toByte = [](float v) {
+    float s = v * 255.0f;
+    s += s < 0.0f ? -0.5f : 0.5f;
+    return static_cast<unsigned char>(s >= 0.0f ? (s <= 255.0f ? s : 255.0f) : 0.0f);
+  };
+  const std::string viewName = spec.meta.strings[1].second;
+  const std::vector<std::pair<std::string, std::string>> text = {{"oiio:ColorSpace", "sRGB"}, {"glint:view", viewName}};
+  writePngRgb8(path, w.width(), w.height(), text, [&](int y, unsigned char* rgb) {
+    std::vector<float> row(size_t(w.width()) * 3);
+    convert(y, row.data());
+    for (size_t i = 0; i < row.size(); ++i) rgb[i] = toByte(row[i]);
+  });
 }
 
 }  // namespace glint

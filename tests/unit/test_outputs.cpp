@@ -5,6 +5,7 @@
 #include <sys/wait.h>
 
 #include <Imath/half.h>
+#include <zlib.h>
 
 #include <bit>
 #include <cmath>
@@ -20,6 +21,7 @@
 #include "compare/image_files.h"
 #include "film/exr_chunk_writer.h"
 #include "film/exr_writer.h"
+#include "film/view_transform.h"
 #include "scene/overrides.h"
 #include "scene/scene_parser.h"
 #include "render/renderer.h"
@@ -587,5 +589,56 @@ TEST(Outputs, ZipChunksHoldWhatOpenExrsOwnWriterHolds) {
     EXPECT_EQ(a.get_string_attribute("compression"), "zip");
     ASSERT_FALSE(za.empty());
     EXPECT_TRUE(za == pb) << "the zip file's samples differ from OpenEXR's own writer's";
+  }
+}
+
+// The preview PNG, written by Glint (film/png_writer: filtered, deflated in parallel strips),
+// decodes to the bytes OpenImageIO's own PNG writer writes for the same rows: a 700-row frame (11
+// strips, two IDAT batches) and an odd-width crop, both views. Every chunk's CRC is checked.
+TEST(Outputs, PreviewPngHoldsOpenImageIosBytes) {
+  Scene scene = sceneFromText(kSphere, {"film.width=333", "film.height=700"});
+  const Film f = renderScene(scene).film;
+  auto decoded = [](const std::string& path) {
+    auto in = OIIO::ImageInput::open(path);
+    EXPECT_TRUE(in) << path;
+    std::vector<unsigned char> px(in ? in->spec().image_bytes() : 0);
+    if (in) {
+      EXPECT_TRUE(in->read_image(0, 0, 0, 3, OIIO::TypeDesc::UINT8, px.data()));
+    }
+    return px;
+  };
+  auto crcsHold = [](const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    const std::string d((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    size_t i = 8, chunks = 0;
+    auto be32 = [&](size_t at) { return uint32_t(uint8_t(d[at])) << 24 | uint32_t(uint8_t(d[at + 1])) << 16 | uint32_t(uint8_t(d[at + 2])) << 8 | uint8_t(d[at + 3]); };
+    for (; i + 12 <= d.size(); ++chunks) {
+      const uint32_t n = be32(i);
+      if (be32(i + 8 + n) != uint32_t(crc32(0, reinterpret_cast<const Bytef*>(d.data() + i + 4), n + 4))) return false;
+      i += 12 + n;
+    }
+    return i == d.size() && chunks > 5;
+  };
+  for (DisplayView view : {DisplayView::Standard, DisplayView::Filmic}) {
+    for (const PixelWindow crop : {PixelWindow{}, PixelWindow{7, 7 + 201, 33, 33 + 650}}) {
+      const std::string ours = outputPath("preview-ours.png"), theirs = outputPath("preview-oiio.png");
+      writePreviewPng(f, ours, crop, view, 0.5f);
+      const PixelWindow w = crop.within(f.width, f.height);
+      ImageFileSpec spec;
+      spec.width = w.width();
+      spec.height = w.height();
+      spec.channels = {"R", "G", "B"};
+      spec.types.assign(3, SampleType::Uint8);
+      const ViewTransform t(view, 0.5f);
+      writeImageFile(theirs, spec, [&](int y, float* row) {
+        for (int x = 0; x < w.width(); ++x)
+          for (int c = 0; c < 3; ++c) row[x * 3 + c] = f.color[f.index(w.x0 + x, w.y0 + y)][c];
+        t.apply(row, size_t(w.width()));
+      });
+      const std::vector<unsigned char> a = decoded(ours), b = decoded(theirs);
+      ASSERT_EQ(a.size(), size_t(w.width()) * size_t(w.height()) * 3);
+      EXPECT_TRUE(a == b) << "view " << int(view) << ", crop " << crop.x0;
+      EXPECT_TRUE(crcsHold(ours));
+    }
   }
 }
