@@ -522,8 +522,9 @@ TEST(Outputs, PreviewViewsThroughOpenColorIO) {
   std::cout << "filmic codes for 0.18, 1, 2, 4, 8: " << fmt::format("{}", fmt::join(filmic, ", ")) << "\n";
 }
 
-// A render that reads no image file and writes EXR never loads the image module (OpenImageIO's
-// 260 libraries: 0.5 s at every start, core/image_module.h); a PNG output or a texture loads it.
+// A render that reads no image file and writes EXR or PNG never loads the image module
+// (OpenImageIO's 260 libraries: 0.5 s at every start, core/image_module.h); a JPEG output or a
+// texture loads it.
 TEST(Outputs, ImageModuleLoadsOnlyWhenNeeded) {
   const std::string scenePath = outputPath("module-sphere.json"), stats = outputPath("module-stats.json");
   { std::ofstream(scenePath) << kSphere; }
@@ -533,7 +534,8 @@ TEST(Outputs, ImageModuleLoadsOnlyWhenNeeded) {
     return nlohmann::json::parse(in).at("image_module_loaded").get<bool>();
   };
   EXPECT_FALSE(loaded(scenePath, "module-sphere.exr"));
-  EXPECT_TRUE(loaded(scenePath, "module-sphere.png"));
+  EXPECT_FALSE(loaded(scenePath, "module-sphere.png"));
+  EXPECT_TRUE(loaded(scenePath, "module-sphere.jpg"));
   EXPECT_TRUE(loaded(std::string(GLINT_SOURCE_DIR) + "/scenes/textures-maps.json", "module-textures.exr"));
 }
 
