@@ -3,7 +3,7 @@
 // 30 GB/s once touched), and a 1 M-triangle mesh, its repair and the bins are tens of MB of such
 // pages. glibc's malloc asks for huge pages (MADV_HUGEPAGE on what it maps) only when the tunable
 // glibc.malloc.hugetlb=1 is set before the process starts, so `glint` sets it and executes itself
-// again, once, before doing anything else (docs/PERFORMANCE.md, "Page faults").
+// again, once, before doing anything else (docs/PERFORMANCE.md, "The render a user runs").
 #pragma once
 
 namespace glint {

@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <mutex>
 #include <vector>
 
 #include "core/diagnostics.h"

@@ -3,7 +3,7 @@
 // called. Debian's OpenImageIO links about 260 libraries (GDAL, DCMTK, OpenCV, FFmpeg, …): loading
 // them cost 0.52 s at every process start on the project's machine, more than a 4K frame, so a
 // render that reads no image file and writes EXR (OpenEXR itself, film/exr_writer) never loads it
-// (docs/PERFORMANCE.md, "Process start").
+// (docs/PERFORMANCE.md, "The render a user runs").
 //
 // The module is found next to the executable, then at its place in the build tree. Its functions
 // are looked up by their extern "C" names (src/imageio/, one file per stage it serves) and called

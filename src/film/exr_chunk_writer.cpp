@@ -27,8 +27,6 @@ constexpr int kDeflateLevel = 2;
 // Chunks encoded in parallel before they are written in order: 16 zip chunks = 256 rows.
 constexpr int kChunksPerBatch = 16;
 
-size_t sampleBytes(SampleType t) { return t == SampleType::Half ? 2 : 4; }
-
 exr_pixel_type_t coreType(SampleType t) { return t == SampleType::Half ? EXR_PIXEL_HALF : t == SampleType::Uint32 ? EXR_PIXEL_UINT : EXR_PIXEL_FLOAT; }
 
 // The OpenEXRCore context, and what its callbacks reach through its user data: the file its writes

@@ -1,7 +1,7 @@
 // ZIP-compressed and uncompressed EXR files written chunk by chunk: OpenEXRCore writes the header
 // and the chunk table, Glint packs and compresses the chunks itself, all of a strip's chunks in
 // parallel, with libdeflate (OpenEXR's zip is zlib's deflate: 2.0× slower at its level 4 on a 4K
-// frame, for a file 1 % larger; docs/PERFORMANCE.md, "Writing"). The bytes each chunk holds are
+// frame, for a file 1 % larger; docs/PERFORMANCE.md, "The render a user runs"). The bytes each chunk holds are
 // OpenEXR's own format (channels in name order, line by line; zip's byte split and delta
 // predictor), so every EXR reader decodes the same pixels.
 #pragma once

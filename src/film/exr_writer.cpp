@@ -18,7 +18,6 @@
 #include <algorithm>
 #include <bit>
 #include <cstring>
-#include <ctime>
 #include <filesystem>
 #include <functional>
 
@@ -37,8 +36,6 @@ namespace {
 // (32 for piz and dwaa) on its worker threads, so a strip is many blocks; a multiple of 32 so no
 // block straddles two strips. A film is never copied whole (a 16384² float film is 3 GiB).
 constexpr int kStripRows = 256;
-
-size_t sampleBytes(SampleType t) { return t == SampleType::Uint8 ? 1 : t == SampleType::Half ? 2 : 4; }
 
 Imf::PixelType exrType(SampleType t) {
   return t == SampleType::Half ? Imf::HALF : t == SampleType::Uint32 ? Imf::UINT : Imf::FLOAT;
@@ -324,7 +321,9 @@ void writePreviewPng(const Film& film, const std::string& path, const PixelWindo
   ImageFileSpec spec = windowSpec(film, w, false);
   spec.channels = {"R", "G", "B"};
   spec.types.assign(3, SampleType::Uint8);
-  spec.meta.strings = {{"oiio:ColorSpace", "sRGB"}, {"glint:view", view == DisplayView::Filmic ? "filmic (ACES 1.0 SDR-video)" : "standard (sRGB)"}};
+  const std::vector<std::pair<std::string, std::string>> text = {
+      {"oiio:ColorSpace", "sRGB"}, {"glint:view", view == DisplayView::Filmic ? "filmic (ACES 1.0 SDR-video)" : "standard (sRGB)"}};
+  spec.meta.strings = text;
   spec.meta.floats = {{"glint:exposure", exposureStops}};
   const ViewTransform transform(view, exposureStops);
   auto convert = [&](int y, float* row) {
@@ -342,8 +341,6 @@ void writePreviewPng(const Film& film, const std::string& path, const PixelWindo
     s += s < 0.0f ? -0.5f : 0.5f;
     return static_cast<unsigned char>(s >= 0.0f ? (s <= 255.0f ? s : 255.0f) : 0.0f);
   };
-  const std::string viewName = spec.meta.strings[1].second;
-  const std::vector<std::pair<std::string, std::string>> text = {{"oiio:ColorSpace", "sRGB"}, {"glint:view", viewName}};
   writePngRgb8(path, w.width(), w.height(), text, [&](int y, unsigned char* rgb) {
     std::vector<float> row(size_t(w.width()) * 3);
     convert(y, row.data());

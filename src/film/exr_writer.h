@@ -22,6 +22,7 @@ struct ExrMetadata {
 
 // A sample type in a file: 8-bit (PNG, JPEG), half or float, or uint32 (EXR ids).
 enum class SampleType : uint8_t { Uint8, Half, Float, Uint32 };
+inline size_t sampleBytes(SampleType t) { return t == SampleType::Uint8 ? 1 : t == SampleType::Half ? 2 : 4; }
 
 // An image file's layout, but its pixels. `x`, `y`: the data window's place in a full frame of
 // fullWidth × fullHeight (EXR only; the other formats write the window as the image).

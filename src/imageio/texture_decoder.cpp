@@ -16,8 +16,6 @@ namespace glint {
 
 namespace {
 
-size_t texelSize(TexelFormat f) { return f == TexelFormat::U8 ? 1 : f == TexelFormat::Half ? 2 : 4; }
-
 // What the decoder will produce from a header: the texel format, the channels kept, and whether
 // encoded half/float data is decoded from sRGB into a float copy.
 struct DecodePlan {
@@ -35,7 +33,7 @@ DecodePlan planDecode(const OIIO::ImageSpec& spec, ColorSpaceRequest request, bo
   p.channels = std::clamp(spec.nchannels, 1, 4);
   if (spec.format == OIIO::TypeDesc::UINT8) { p.format = TexelFormat::U8; p.type = OIIO::TypeDesc::UINT8; }
   else if (spec.format == OIIO::TypeDesc::HALF) { p.format = TexelFormat::Half; p.type = OIIO::TypeDesc::HALF; }
-  p.rawBytes = uint64_t(p.width) * uint64_t(p.height) * uint64_t(p.channels) * texelSize(p.format);
+  p.rawBytes = uint64_t(p.width) * uint64_t(p.height) * uint64_t(p.channels) * texelBytes(p.format);
   if (request == ColorSpaceRequest::Srgb) p.space = ColorSpace::Srgb;
   else if (request == ColorSpaceRequest::Auto && asColor && p.format == TexelFormat::U8) {
     std::string fileSpace = spec.get_string_attribute("oiio:ColorSpace");

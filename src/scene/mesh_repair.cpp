@@ -23,16 +23,19 @@ std::string RepairReport::describe() const {
   return s;
 }
 
+// A triangle's unnormalized normal and its length (twice its area), in double: float cross
+// products of large coordinates can overflow to inf.
+static DVec3 faceNormal(const Mesh& mesh, uint32_t a, uint32_t b, uint32_t c, double& area2) {
+  DVec3 pa(mesh.positions[a]), pb(mesh.positions[b]), pc(mesh.positions[c]);
+  DVec3 n = glm::cross(pb - pa, pc - pa);
+  area2 = glm::length(n);
+  return n;
+}
+
 // Missing normals are computed, and bad ones (zero, NaN, Inf) replaced, from the area-weighted
 // normals of the kept faces around each vertex; good ones are normalized.
 static void repairNormals(Mesh& mesh, RepairReport& rep) {
   const size_t nv = mesh.positions.size();
-  auto faceNormal = [&](uint32_t a, uint32_t b, uint32_t c, double& area2) {
-    DVec3 pa(mesh.positions[a]), pb(mesh.positions[b]), pc(mesh.positions[c]);
-    DVec3 n = glm::cross(pb - pa, pc - pa);
-    area2 = glm::length(n);
-    return n;
-  };
   bool hadNormals = mesh.normals.size() == nv;
   if (!hadNormals) {
     mesh.normals.assign(nv, Vec3(0.0f));
@@ -50,7 +53,7 @@ static void repairNormals(Mesh& mesh, RepairReport& rep) {
     for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
       const uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
       double area2 = 0.0;
-      const DVec3 n = faceNormal(a, b, c, area2);
+      const DVec3 n = faceNormal(mesh, a, b, c, area2);
       // The weight is capped so that it stays finite in float.
       Vec3 nf = Vec3(n / area2) * static_cast<float>(std::min(area2, 1e30));
       faceSum[a] += nf; faceSum[b] += nf; faceSum[c] += nf;
@@ -85,21 +88,16 @@ RepairReport repairMesh(Mesh& mesh) {
   enum Verdict : char { Kept, BadIndex, RepeatedIndex, NonFinite, ZeroArea };
   const size_t nt = mesh.indices.size() / 3;
   std::vector<char> verdict(nt);
-  // Area in double: float cross products of large coordinates can overflow to inf.
-  auto faceNormal = [&](uint32_t a, uint32_t b, uint32_t c, double& area2) {
-    DVec3 pa(mesh.positions[a]), pb(mesh.positions[b]), pc(mesh.positions[c]);
-    DVec3 n = glm::cross(pb - pa, pc - pa);
-    area2 = glm::length(n);
-    return n;
-  };
   tbb::parallel_for(size_t(0), nt, [&](size_t t) {
     const uint32_t a = mesh.indices[3 * t], b = mesh.indices[3 * t + 1], c = mesh.indices[3 * t + 2];
     double area2 = 0.0;
     if (a >= nv || b >= nv || c >= nv) verdict[t] = BadIndex;
     else if (a == b || b == c || a == c) verdict[t] = RepeatedIndex;
     else if (!finite[a] || !finite[b] || !finite[c]) verdict[t] = NonFinite;
-    else if ((void)faceNormal(a, b, c, area2), !(area2 > 0.0) || !std::isfinite(area2)) verdict[t] = ZeroArea;
-    else verdict[t] = Kept;
+    else {
+      (void)faceNormal(mesh, a, b, c, area2);
+      verdict[t] = area2 > 0.0 && std::isfinite(area2) ? Kept : ZeroArea;
+    }
   });
   const bool allKept = mesh.indices.size() % 3 == 0 && std::all_of(verdict.begin(), verdict.end(), [](char v) { return v == Kept; });
   std::vector<uint32_t> kept;

@@ -52,7 +52,7 @@ ResolvedLayout resolveEnvironmentLayout(const TextureImage& image, const std::st
 std::shared_ptr<const TextureImage> verticalCubeFrom(const TextureImage& side) {
   const MipLevel& l = side.level(0);
   const int face = l.height, channels = side.channels();
-  const size_t texel = side.format() == TexelFormat::U8 ? 1 : side.format() == TexelFormat::Half ? 2 : 4;
+  const size_t texel = texelBytes(side.format());
   const size_t faceRow = size_t(face) * size_t(channels) * texel;
   std::vector<uint8_t> bytes(l.bytes.size());
   for (int f = 0; f < 6; ++f)

@@ -10,6 +10,8 @@
 
 namespace glint {
 
+size_t texelBytes(TexelFormat f) { return f == TexelFormat::U8 ? 1 : f == TexelFormat::Half ? 2 : 4; }
+
 float srgbToLinear(float v) {
   return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
 }
@@ -35,8 +37,6 @@ const U8Tables& u8Tables() {
   static const U8Tables tables;
   return tables;
 }
-
-size_t texelBytes(TexelFormat f) { return f == TexelFormat::U8 ? 1 : f == TexelFormat::Half ? 2 : 4; }
 
 int fullChainLevels(int w, int h) {
   int levels = 1;

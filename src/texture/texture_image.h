@@ -16,6 +16,9 @@
 namespace glint {
 
 enum class TexelFormat : uint8_t { U8, Half, Float };
+
+// Bytes per texel channel: 1, 2 or 4.
+size_t texelBytes(TexelFormat f);
 enum class ColorSpace : uint8_t { Linear, Srgb };
 
 // The most lookups TextureImage::quads and sampleTextureLanes take at once (a shade batch).

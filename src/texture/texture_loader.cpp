@@ -16,8 +16,6 @@ namespace glint {
 
 namespace {
 
-size_t texelSize(TexelFormat f) { return f == TexelFormat::U8 ? 1 : f == TexelFormat::Half ? 2 : 4; }
-
 std::string lowerExtension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
@@ -31,7 +29,7 @@ uint64_t textureBytesWithMips(int width, int height, int channels, TexelFormat f
   uint64_t texels = 0;
   const int w = std::max(width, 1), h = std::max(height, 1);
   for (int k = 0; (w >> k) > 0 || (h >> k) > 0; ++k) texels += uint64_t(std::max(1, w >> k)) * uint64_t(std::max(1, h >> k));
-  return saturatingMul(texels, uint64_t(channels) * texelSize(format));
+  return saturatingMul(texels, uint64_t(channels) * texelBytes(format));
 }
 
 std::shared_ptr<const TextureImage> loadTextureImage(const std::string& path, ColorSpaceRequest space, bool asColor,
