@@ -40,7 +40,8 @@ target_include_directories(glint_tests PRIVATE ${CHEALPIX_INCLUDE_DIR})
 target_compile_definitions(glint_tests PRIVATE
   GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GLINT_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/test-output"
-  GLINT_EXE="$<TARGET_FILE:glint>")
+  GLINT_EXE="$<TARGET_FILE:glint>"
+  GLINT_IMAGEIO_MODULE="$<TARGET_FILE:glint_imageio>")
 add_dependencies(glint_tests glint)
 gtest_discover_tests(glint_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
 

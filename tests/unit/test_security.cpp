@@ -629,3 +629,33 @@ TEST(Security, JpegMetadataIsDroppedBeforeDecoding) {
   const std::vector<unsigned char> cut{0xFF, 0xD8, 0xFF, 0xE1, 0x40, 0x00, 1, 2};
   EXPECT_EQ(jpegWithoutMetadata(cut), cut);
 }
+
+// The image module is the code OpenImageIO's reads and writes run; a module planted by another
+// user would run as whoever starts glint (docs/SECURITY.md, "The image module"). A copy of glint
+// and its module in a folder every user can write refuses to load it, names the folder, writes
+// nothing and does not fall back to the build tree's module; the same folder closed again works.
+TEST(Security, ImageModuleInAFolderOthersCanWriteIsRefused) {
+  const fs::path d = freshDir("module-folder");
+  fs::copy_file(GLINT_EXE, d / "glint");
+  fs::copy_file(GLINT_IMAGEIO_MODULE, d / "libglint_imageio.so");
+  writeFile(d / "s.json", R"({"glint": 1, "film": {"width": 32, "height": 24}, "objects": [{"shape": {"type": "sphere"}}]})");
+  auto render = [&](std::string* output) {
+    const std::string cmd = (d / "glint").string() + " render " + (d / "s.json").string() + " -q -o " + (d / "s.jpg").string() + " 2>&1";
+    FILE* p = popen(cmd.c_str(), "r");
+    char buf[4096];
+    size_t n;
+    while (p && (n = fread(buf, 1, sizeof buf, p)) > 0) output->append(buf, n);
+    const int status = p ? pclose(p) : -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  };
+  fs::permissions(d, fs::perms::others_write, fs::perm_options::add);
+  std::string refused;
+  EXPECT_EQ(render(&refused), 1) << refused;  // a broken installation, not a bad input (exit 2)
+  EXPECT_NE(refused.find("refused " + (d / "libglint_imageio.so").string()), std::string::npos) << refused;
+  EXPECT_NE(refused.find(d.string() + " is writable by every user"), std::string::npos) << refused;
+  EXPECT_FALSE(fs::exists(d / "s.jpg"));
+  fs::permissions(d, fs::perms::others_write, fs::perm_options::remove);
+  std::string fine;
+  EXPECT_EQ(render(&fine), 0) << fine;
+  EXPECT_TRUE(fs::exists(d / "s.jpg"));
+}
