@@ -135,22 +135,27 @@ void floatsToHalf(const float* in, uint16_t* out, size_t n, bool allowF16c) {
 namespace {
 
 // Rows y0..y1 of the window packed as OpenEXR stores a chunk: line by line, each channel's samples
-// in name order, little-endian, in the channel's type.
-void packChunk(const ImageFileSpec& spec, const std::vector<size_t>& order, const std::function<void(int y, float* row)>& convert, int y0, int y1,
-               Encoder& e) {
+// in name order, little-endian, in the channel's type. Each channel's samples come from
+// `channelRow` if given, else out of `convert`'s interleaved row.
+void packChunk(const ImageFileSpec& spec, const std::vector<size_t>& order, const std::function<void(int y, float* row)>& convert,
+               const ChannelRowFn& channelRow, int y0, int y1, Encoder& e) {
   const size_t nch = spec.channels.size(), w = size_t(spec.width);
   unsigned char* out = e.packed.data();
   for (int y = y0; y < y1; ++y) {
-    convert(y, e.row.data());
-    for (size_t c : order)
-      if (spec.types[c] == SampleType::Half) {
+    if (!channelRow) convert(y, e.row.data());
+    for (size_t c : order) {
+      if (channelRow) channelRow(y, c, e.channel.data());
+      else
         for (size_t x = 0; x < w; ++x) e.channel[x] = e.row[x * nch + c];
+      if (spec.types[c] == SampleType::Half) {
         floatsToHalf(e.channel.data(), e.halfBits.data(), w);
         std::memcpy(out, e.halfBits.data(), 2 * w);  // little-endian, as the file stores it
         out += 2 * w;
       } else {  // float, or uint32 whose bits the float carries
-        for (size_t x = 0; x < w; ++x, out += 4) std::memcpy(out, &e.row[x * nch + c], 4);
+        std::memcpy(out, e.channel.data(), 4 * w);
+        out += 4 * w;
       }
+    }
   }
 }
 
@@ -186,7 +191,7 @@ void zipChunk(size_t bytes, Encoder& e, EncodedChunk& out) {
 
 }  // namespace
 
-void writeExrChunks(OutputFile& file, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert) {
+void writeExrChunks(OutputFile& file, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert, const ChannelRowFn& channelRow) {
   std::vector<size_t> order(spec.channels.size());
   std::iota(order.begin(), order.end(), size_t(0));
   std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return spec.channels[a] < spec.channels[b]; });  // strcmp order
@@ -203,7 +208,7 @@ void writeExrChunks(OutputFile& file, const ImageFileSpec& spec, const std::func
   for (SampleType t : spec.types) lineBytes += sampleBytes(t) * size_t(spec.width);
   tbb::enumerable_thread_specific<Encoder> encoders([&] {
     Encoder e;
-    e.row.resize(size_t(spec.width) * spec.channels.size());
+    if (!channelRow) e.row.resize(size_t(spec.width) * spec.channels.size());
     e.channel.resize(size_t(spec.width));
     e.halfBits.resize(size_t(spec.width));
     e.packed.resize(lineBytes * size_t(lines));
@@ -222,7 +227,7 @@ void writeExrChunks(OutputFile& file, const ImageFileSpec& spec, const std::func
     tbb::parallel_for(k0, k1, [&](int k) {
       Encoder& e = encoders.local();
       const int y0 = k * lines, y1 = std::min(spec.height, y0 + lines);
-      packChunk(spec, order, convert, y0, y1, e);
+      packChunk(spec, order, convert, channelRow, y0, y1, e);
       const size_t bytes = lineBytes * size_t(y1 - y0);
       EncodedChunk& out = encoded[size_t(k - k0)];
       if (zip) {

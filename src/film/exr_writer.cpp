@@ -12,14 +12,17 @@
 #include <OpenEXR/ImfStandardAttributes.h>
 #include <OpenEXR/ImfStringAttribute.h>
 #include <OpenEXR/ImfThreading.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <bit>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <functional>
+#include <limits>
 
 #include "core/diagnostics.h"
 #include "core/image_module.h"
@@ -134,9 +137,10 @@ void writeExrPixels(Imf::OutputFile& out, const ImageFileSpec& spec, const std::
 
 }  // namespace
 
-void writeExrFile(const std::string& path, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert) {
+void writeExrFile(const std::string& path, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert,
+                  const ChannelRowFn& channelRow) {
   if (spec.compression == ExrCompression::Zip || spec.compression == ExrCompression::None)
-    return writeFileAtomically(path, [&](OutputFile& file) { writeExrChunks(file, spec, convert); });
+    return writeFileAtomically(path, [&](OutputFile& file) { writeExrChunks(file, spec, convert, channelRow); });
   // PIZ and DWAA: OpenEXR's own compressors, on its threads.
   writeFileAtomically(path, [&](OutputFile& file) {
     try {
@@ -224,6 +228,59 @@ ImageFileSpec windowSpec(const Film& film, const PixelWindow& w, bool dataWindow
 }
 }  // namespace
 
+namespace {
+
+// The film's vectors are read as plain floats: glm's vectors are their components, unpadded.
+static_assert(sizeof(Rgb) == 3 * sizeof(float) && sizeof(Vec3) == 3 * sizeof(float) && sizeof(Vec2) == 2 * sizeof(float));
+
+// One of the film's planes as the EXR rows read it: `components` samples per pixel from `floats`
+// (or the uint32 `ids`), placed from channel `first` of each pixel's samples in the row.
+struct PlaneSource {
+  const float* floats = nullptr;
+  const uint32_t* ids = nullptr;
+  int components = 1, first = 0;
+  float limit = 0;  // the largest magnitude the channel's type holds
+};
+
+// A sample as the file stores it: finite values clamped to the type's range (half's largest is
+// 65504), NaN and ±Inf as 0 (no input asks for them in an image). std::clamp's comparisons, so
+// -0 stays -0; no branches, so the row loops vectorise.
+inline float storable(float v, float limit) {
+  const float clamped = v < -limit ? -limit : (limit < v ? limit : v);
+  return std::fabs(v) <= std::numeric_limits<float>::max() ? clamped : 0.0f;
+}
+
+// Row y of the window, pixel by pixel, every plane's samples in channel order (OpenEXR's own
+// writer, PIZ and DWAA, reads these). Plane by plane, pointers hoisted: per pixel through the
+// film's vectors it was the largest cost of a 4K write.
+void fillRow(const std::vector<PlaneSource>& planes, size_t nch, size_t first, size_t width, float* row) {
+  for (const PlaneSource& p : planes) {
+    const size_t k = size_t(p.components);
+    float* out = row + p.first;
+    if (p.ids) {
+      for (size_t x = 0; x < width; ++x) std::memcpy(out + x * nch, p.ids + first + x, 4);  // bits, not values
+      continue;
+    }
+    const float* in = p.floats + first * k;
+    for (size_t x = 0; x < width; ++x)
+      for (size_t c = 0; c < k; ++c) out[x * nch + c] = storable(in[x * k + c], p.limit);
+  }
+}
+
+// Component `k` of plane `p` for `width` pixels from pixel `first`, as fillRow stores it (the zip
+// and uncompressed chunks read a line channel by channel).
+void fillChannel(const PlaneSource& p, int k, size_t first, size_t width, float* out) {
+  if (p.ids) {
+    std::memcpy(out, p.ids + first, 4 * width);
+    return;
+  }
+  const size_t n = size_t(p.components);
+  const float* in = p.floats + first * n + size_t(k);
+  for (size_t x = 0; x < width; ++x) out[x] = storable(in[x * n], p.limit);
+}
+
+}  // namespace
+
 void writeExr(const Film& film, PixelType type, const std::string& path, const ExrMetadata& meta, ExrCompression compression, const PixelWindow& crop) {
   // Each channel in the film's pixel type, except positions and UVs, always float (half's 11 bits
   // would place a point 1 unit from the origin to 1/2048 of a unit, one at 1000 to 0.5), and the
@@ -231,59 +288,45 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
   const SampleType pixel = type == PixelType::Half ? SampleType::Half : SampleType::Float;
   const PixelWindow w = crop.within(film.width, film.height);
   ImageFileSpec spec = windowSpec(film, w, true);
-  std::vector<std::string>& names = spec.channels;
-  auto add = [&](std::initializer_list<std::string> channels, SampleType t) {
+  std::vector<PlaneSource> planes;
+  auto add = [&](std::initializer_list<std::string> channels, SampleType t, const void* data) {
+    PlaneSource p;
+    if (t == SampleType::Uint32) p.ids = static_cast<const uint32_t*>(data);
+    else p.floats = static_cast<const float*>(data);
+    p.components = int(channels.size());
+    p.first = int(spec.channels.size());
+    p.limit = t == SampleType::Half ? 65504.0f : std::numeric_limits<float>::max();
+    planes.push_back(p);
     for (const std::string& c : channels) {
-      names.push_back(c);
+      spec.channels.push_back(c);
       spec.types.push_back(t);
     }
   };
-  add({"R", "G", "B"}, pixel);
-  if (!film.alpha.empty()) add({"A"}, pixel);
-  const int zChannel = static_cast<int>(names.size());
-  if (!film.depth.empty()) add({"Z"}, pixel);
-  if (!film.normal.empty()) add({"N.X", "N.Y", "N.Z"}, pixel);
-  if (!film.position.empty()) add({"P.X", "P.Y", "P.Z"}, SampleType::Float);
-  if (!film.uv.empty()) add({"UV.U", "UV.V"}, SampleType::Float);
-  if (!film.albedo.empty()) add({"albedo.R", "albedo.G", "albedo.B"}, pixel);
+  add({"R", "G", "B"}, pixel, film.color.data());
+  if (!film.alpha.empty()) add({"A"}, pixel, film.alpha.data());
+  const int zChannel = static_cast<int>(spec.channels.size());
+  if (!film.depth.empty()) add({"Z"}, pixel, film.depth.data());
+  if (!film.normal.empty()) add({"N.X", "N.Y", "N.Z"}, pixel, film.normal.data());
+  if (!film.position.empty()) add({"P.X", "P.Y", "P.Z"}, SampleType::Float, film.position.data());
+  if (!film.uv.empty()) add({"UV.U", "UV.V"}, SampleType::Float, film.uv.data());
+  if (!film.albedo.empty()) add({"albedo.R", "albedo.G", "albedo.B"}, pixel, film.albedo.data());
   for (size_t l = 0; l < film.visibility.size(); ++l)
-    if (!film.visibility[l].empty()) add({"V." + film.visibilityNames[l]}, pixel);
-  const int floatChannels = static_cast<int>(names.size());  // the ids follow, as uint32
-  if (!film.instanceId.empty()) add({"id.instance"}, SampleType::Uint32);
-  if (!film.materialId.empty()) add({"id.material"}, SampleType::Uint32);
-  const int nch = static_cast<int>(names.size());
-  // Finite values within each channel's range: half's largest is 65504.
-  std::vector<float> limit(size_t(nch), std::numeric_limits<float>::max());
-  for (int c = 0; c < nch; ++c)
-    if (spec.types[size_t(c)] == SampleType::Half) limit[size_t(c)] = 65504.0f;
+    if (!film.visibility[l].empty()) add({"V." + film.visibilityNames[l]}, pixel, film.visibility[l].data());
+  if (!film.instanceId.empty()) add({"id.instance"}, SampleType::Uint32, film.instanceId.data());
+  if (!film.materialId.empty()) add({"id.material"}, SampleType::Uint32, film.materialId.data());
   spec.alphaChannel = film.alpha.empty() ? -1 : 3;
   spec.zChannel = film.depth.empty() ? -1 : zChannel;
   spec.compression = compression;
   spec.meta = meta;
-  auto convert = [&](int y, float* row) {
-    for (int x = 0; x < w.width(); ++x) {
-      const size_t i = film.index(w.x0 + x, w.y0 + y);
-      float* o = row + static_cast<size_t>(x) * nch;
-      int k = 0;
-      for (int c = 0; c < 3; ++c) o[k++] = film.color[i][c];
-      if (!film.alpha.empty()) o[k++] = film.alpha[i];
-      if (!film.depth.empty()) o[k++] = film.depth[i];
-      if (!film.normal.empty())
-        for (int c = 0; c < 3; ++c) o[k++] = film.normal[i][c];
-      if (!film.position.empty())
-        for (int c = 0; c < 3; ++c) o[k++] = film.position[i][c];
-      if (!film.uv.empty())
-        for (int c = 0; c < 2; ++c) o[k++] = film.uv[i][c];
-      if (!film.albedo.empty())
-        for (int c = 0; c < 3; ++c) o[k++] = film.albedo[i][c];
-      for (const auto& v : film.visibility)
-        if (!v.empty()) o[k++] = v[i];
-      for (int c = 0; c < floatChannels; ++c) o[c] = std::isfinite(o[c]) ? std::clamp(o[c], -limit[size_t(c)], limit[size_t(c)]) : 0.0f;
-      if (!film.instanceId.empty()) o[k++] = std::bit_cast<float>(film.instanceId[i]);  // bits, not values (packRow)
-      if (!film.materialId.empty()) o[k++] = std::bit_cast<float>(film.materialId[i]);
-    }
+  const size_t nch = spec.channels.size();
+  auto convert = [&](int y, float* row) { fillRow(planes, nch, film.index(w.x0, w.y0 + y), size_t(w.width()), row); };
+  std::vector<std::pair<const PlaneSource*, int>> channelPlane;  // each channel's plane and component
+  for (const PlaneSource& p : planes)
+    for (int k = 0; k < p.components; ++k) channelPlane.emplace_back(&p, k);
+  auto channelRow = [&](int y, size_t c, float* out) {
+    fillChannel(*channelPlane[c].first, channelPlane[c].second, film.index(w.x0, w.y0 + y), size_t(w.width()), out);
   };
-  writeExrFile(path, spec, convert);
+  writeExrFile(path, spec, convert, channelRow);
 }
 
 const std::vector<std::string>& renderOutputExtensions() {
@@ -327,8 +370,7 @@ void writePreviewPng(const Film& film, const std::string& path, const PixelWindo
   spec.meta.floats = {{"glint:exposure", exposureStops}};
   const ViewTransform transform(view, exposureStops);
   auto convert = [&](int y, float* row) {
-    for (int x = 0; x < w.width(); ++x)
-      for (int c = 0; c < 3; ++c) row[x * 3 + c] = film.color[film.index(w.x0 + x, w.y0 + y)][c];
+    std::memcpy(row, &film.color[film.index(w.x0, w.y0 + y)], sizeof(Rgb) * size_t(w.width()));  // a row's pixels are contiguous
     transform.apply(row, size_t(w.width()));
   };
   std::string ext = std::filesystem::path(path).extension().string();
@@ -341,8 +383,9 @@ void writePreviewPng(const Film& film, const std::string& path, const PixelWindo
     s += s < 0.0f ? -0.5f : 0.5f;
     return static_cast<unsigned char>(s >= 0.0f ? (s <= 255.0f ? s : 255.0f) : 0.0f);
   };
+  tbb::enumerable_thread_specific<std::vector<float>> rows([&] { return std::vector<float>(size_t(w.width()) * 3); });
   writePngRgb8(path, w.width(), w.height(), text, [&](int y, unsigned char* rgb) {
-    std::vector<float> row(size_t(w.width()) * 3);
+    std::vector<float>& row = rows.local();  // one per thread, not one per row
     convert(y, row.data());
     for (size_t i = 0; i < row.size(); ++i) rgb[i] = toByte(row[i]);
   });

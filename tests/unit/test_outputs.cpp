@@ -594,6 +594,48 @@ TEST(Outputs, ZipChunksHoldWhatOpenExrsOwnWriterHolds) {
   }
 }
 
+// What a sample becomes in the file, in every writer (zip and uncompressed chunks, OpenEXR's PIZ):
+// NaN and ±Inf are written as 0, finite values beyond a half's range as ±65504 (never Inf), -0
+// keeps its sign, a float channel keeps 1e6, and an id keeps its bits even when they spell a NaN.
+TEST(Outputs, SamplesAreStoredFiniteAndIdsAsTheirBits) {
+  Film f = renderScene(sceneFromText(kAovScene)).film;
+  const float inf = std::numeric_limits<float>::infinity(), nan = std::numeric_limits<float>::quiet_NaN();
+  const std::vector<float> given = {nan, inf, -inf, 1e6f, -1e6f, 65519.0f, -0.0f, 1e-6f, 0.25f};
+  const std::vector<float> asHalf = {0, 0, 0, 65504, -65504, 65504, -0.0f, float(Imath::half(1e-6f)), 0.25f};
+  const std::vector<float> asFloat = {0, 0, 0, 1e6f, -1e6f, 65519.0f, -0.0f, 1e-6f, 0.25f};
+  for (size_t k = 0; k < given.size(); ++k) {
+    f.color[k] = Rgb(given[k]);
+    f.position[k] = Vec3(given[k]);
+    f.instanceId[k] = 0x7FC00001u + uint32_t(k);  // a NaN's bits, with a payload
+  }
+  for (PixelType type : {PixelType::Half, PixelType::Float})
+    for (ExrCompression c : {ExrCompression::Zip, ExrCompression::None, ExrCompression::Piz}) {
+      const std::string path = outputPath("stored-samples.exr");
+      writeExr(f, type, path, {}, c);
+      auto in = OIIO::ImageInput::open(path);
+      ASSERT_TRUE(in) << path;
+      const OIIO::ImageSpec& spec = in->spec();
+      const int r = spec.channelindex("R"), px = spec.channelindex("P.X"), id = spec.channelindex("id.instance");
+      ASSERT_TRUE(r >= 0 && px >= 0 && id >= 0);
+      std::vector<float> red(given.size()), pos(given.size());
+      std::vector<uint32_t> ids(given.size());
+      std::vector<float> row(size_t(spec.width));
+      std::vector<uint32_t> idRow(size_t(spec.width));
+      ASSERT_TRUE(in->read_scanlines(0, 0, 0, 1, 0, r, r + 1, OIIO::TypeDesc::FLOAT, row.data()));
+      for (size_t k = 0; k < given.size(); ++k) red[k] = row[k];
+      ASSERT_TRUE(in->read_scanlines(0, 0, 0, 1, 0, px, px + 1, OIIO::TypeDesc::FLOAT, row.data()));
+      for (size_t k = 0; k < given.size(); ++k) pos[k] = row[k];
+      ASSERT_TRUE(in->read_scanlines(0, 0, 0, 1, 0, id, id + 1, OIIO::TypeDesc::UINT32, idRow.data()));
+      const std::vector<float>& want = type == PixelType::Half ? asHalf : asFloat;
+      for (size_t k = 0; k < given.size(); ++k) {
+        const std::string what = std::string(type == PixelType::Half ? "half" : "float") + " compression " + std::to_string(int(c)) + " sample " + std::to_string(k);
+        EXPECT_EQ(std::bit_cast<uint32_t>(red[k]), std::bit_cast<uint32_t>(want[k])) << what << ": R " << red[k] << " for " << given[k];
+        EXPECT_EQ(std::bit_cast<uint32_t>(pos[k]), std::bit_cast<uint32_t>(asFloat[k])) << what << ": P.X " << pos[k];  // always float
+        EXPECT_EQ(idRow[k], 0x7FC00001u + uint32_t(k)) << what;
+      }
+    }
+}
+
 // The preview PNG, written by Glint (film/png_writer: filtered, deflated in parallel strips),
 // decodes to the bytes OpenImageIO's own PNG writer writes for the same rows: a 700-row frame (11
 // strips, two IDAT batches) and an odd-width crop, both views. Every chunk's CRC is checked.
