@@ -46,9 +46,7 @@ int runRenderOnSlurm(const RenderCommand& c) {
   if (c.tiles < 1) throw InputError("--slurm renders the frame in strips: give --tiles N (e.g. --tiles 8)");
   if (!c.crop.empty() || !c.preview.empty() || !c.stats.empty())
     throw InputError("--slurm renders whole frames: --crop, --preview and --stats are for single-process renders (a strip's own render takes them)");
-  std::string ext = fs::path(c.output).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-  if (ext != ".exr") throw InputError("--slurm writes the merged frame as OpenEXR: the output (-o) must end in .exr: " + c.output);
+  checkOutputPath(c.output, ".exr", "the merged frame of a --slurm render (-o)");
   // The scene is loaded here once, so that a bad scene is refused before anything is submitted.
   ParseOptions opts;
   for (const std::string& d : c.defines) opts.overrides.push_back(parseOverride(d));
@@ -68,9 +66,7 @@ int runRenderOnSlurm(const RenderCommand& c) {
 }
 
 int runMerge(const MergeCommand& c) {
-  std::string ext = fs::path(c.output).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-  if (ext != ".exr") throw InputError("the merged frame (-o) must end in .exr: " + c.output);
+  checkOutputPath(c.output, ".exr", "the merged frame (-o)");
   const MergeSummary m = allocating("merging into " + c.output, [&] { return mergeExrTiles(c.tiles, c.output); });
   if (!c.quiet) std::cout << printable(fmt::format("wrote {} ({}×{}, {} channels, from {} tiles)\n", c.output, m.width, m.height, m.channels, m.tiles));
   return kExitOk;

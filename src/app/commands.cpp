@@ -2,11 +2,13 @@
 
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <tbb/global_control.h>
 
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 
 #include "technique/lightmap_bake.h"
 #include "app/progress.h"
@@ -39,21 +41,6 @@ std::vector<Override> parseDefines(const std::vector<std::string>& defines) {
   std::vector<Override> out;
   for (const auto& d : defines) out.push_back(parseOverride(d));
   return out;
-}
-
-void checkOutputPath(const std::string& path, const std::vector<std::string>& extensions, const std::string& what) {
-  fs::path p(path);
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), ::tolower);
-  if (std::find(extensions.begin(), extensions.end(), e) == extensions.end())
-    throw InputError(fmt::format("{} must end in {}: {}", what, fmt::join(extensions, ", "), path));
-  fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
-  std::error_code ec;
-  if (!fs::is_directory(dir, ec)) throw InputError(fmt::format("the folder for {} does not exist: {}", what, dir.string()));
-}
-
-void checkOutputPath(const std::string& path, const std::string& extension, const std::string& what) {
-  checkOutputPath(path, std::vector<std::string>{extension}, what);
 }
 
 void printWarnings(const Scene& scene, bool quiet) {
@@ -97,6 +84,21 @@ void writeRenderOutputs(const RenderCommand& c, const Scene& scene, const Render
 
 }  // namespace
 
+void checkOutputPath(const std::string& path, const std::vector<std::string>& extensions, const std::string& what) {
+  fs::path p(path);
+  std::string e = p.extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), ::tolower);
+  if (std::find(extensions.begin(), extensions.end(), e) == extensions.end())
+    throw InputError(fmt::format("{} must end in {}: {}", what, fmt::join(extensions, ", "), path));
+  fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) throw InputError(fmt::format("the folder for {} does not exist: {}", what, dir.string()));
+}
+
+void checkOutputPath(const std::string& path, const std::string& extension, const std::string& what) {
+  checkOutputPath(path, std::vector<std::string>{extension}, what);
+}
+
 PixelWindow parseCrop(const std::string& text, int width, int height) {
   const std::string expected = fmt::format("--crop expects x0,x1,y0,y1: integer pixels with 0 ≤ x0 < x1 ≤ {} and 0 ≤ y0 < y1 ≤ {} (half-open, "
                                            "the film is {}×{}), found \"{}\"", width, height, width, height, text);
@@ -133,6 +135,10 @@ int runRender(const RenderCommand& c) {
   checkOutputPath(c.output, renderOutputExtensions(), "the output (-o)");
   if (!c.preview.empty()) checkOutputPath(c.preview, ".png", "the preview (--preview)");
   if (!c.stats.empty()) checkOutputPath(c.stats, ".json", "the statistics file (--stats)");
+  // --threads N holds for the whole command (loading, the render and the writers), not only for
+  // the render's arena: someone running N renders side by side expects each to keep to its share.
+  std::optional<tbb::global_control> threadLimit;
+  if (c.threads > 0) threadLimit.emplace(tbb::global_control::max_allowed_parallelism, size_t(c.threads));
   std::vector<std::pair<std::string, double>> phases;
   auto t0 = std::chrono::steady_clock::now();
   ParseOptions opts{parseDefines(c.defines), c.sandbox};

@@ -82,6 +82,11 @@ struct CompareCommand {
 };
 int runCompare(CompareCommand c);
 
+// Refuses an output whose extension is not one of `extensions` (any case) or whose folder does
+// not exist, before any work: `what` names it in the message ("the output (-o)").
+void checkOutputPath(const std::string& path, const std::vector<std::string>& extensions, const std::string& what);
+void checkOutputPath(const std::string& path, const std::string& extension, const std::string& what);
+
 // cluster_commands.cpp: render --slurm, and compare's --slurm, --task and --resume.
 int runRenderOnSlurm(const RenderCommand& c);
 int runCompareOnSlurm(const CompareCommand& c);

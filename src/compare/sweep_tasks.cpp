@@ -228,7 +228,8 @@ void runSweepTask(const std::string& dir, int task, bool quiet) {
   if (task == 0) renderReferenceTask(plan, dir, scenes[0], threads, tracers, quiet, out);
   LightmapMemory bakes;
   out["variants"] = ordered_json::array();
-  for (size_t k = task == 0 ? 1 : 0, j = 0; k < scenes.size(); ++k, ++j) {
+  const size_t first = task == 0 ? 1 : 0;  // task 0's scenes[0] is the reference, the rest are variants
+  for (size_t k = first, j = 0; k < scenes.size(); ++k, ++j) {
     const int index = plan.tasks[size_t(task)][j];
     readable[k] = bakes;
     LightmapMemory own;
@@ -245,7 +246,6 @@ void runSweepTask(const std::string& dir, int task, bool quiet) {
   // kCalibrationsPerRound times in each round, at shuffled places among the variants.
   for (int c = 0; c < kCalibrationsPerRound; ++c) items.push_back({&calibration, nullptr});
   const auto runs = timeRounds(items, plan.repeat, kSweepOrderSeed + uint64_t(task), threads, plan.maxMemoryBytes, tracers, quiet);
-  const size_t first = task == 0 ? 1 : 0;
   if (task == 0) out["reference"] = runsJson(runs[0]);
   for (size_t k = first; k < scenes.size(); ++k) out["variants"][k - first]["timing"] = runsJson(runs[k]);
   std::vector<TimedRender> calibrations;
