@@ -1,9 +1,23 @@
 #include "app/stats.h"
 
+#include <fstream>
+#include <string>
+
 #include "core/image_module.h"
 #include "core/memory.h"
 
 namespace glint {
+
+namespace {
+// The threads this process has now (the kernel's "Threads:" line; 0 if it cannot be read). TBB's
+// workers, once started, stay until exit, so at the end of a command this is how many ran.
+int processThreads() {
+  std::ifstream status("/proc/self/status");
+  for (std::string line; std::getline(status, line);)
+    if (line.rfind("Threads:", 0) == 0) return std::atoi(line.c_str() + 8);
+  return 0;
+}
+}  // namespace
 
 nlohmann::json statsToJson(const RenderStats& s, const std::vector<std::pair<std::string, double>>& outerPhases) {
   nlohmann::json j;
@@ -28,6 +42,7 @@ nlohmann::json statsToJson(const RenderStats& s, const std::vector<std::pair<std
   j["rays"] = {{"shadow", s.shadowRays}, {"reflection", s.reflectionRays}, {"primary", s.primaryRays}, {"lightmap_bake", s.lightmapRays}};
   j["lightmaps"] = {{"texels", s.lightmapTexels}, {"loaded_from_cache", s.lightmapsLoaded}, {"shared_from_earlier_render", s.lightmapsShared}, {"baked", s.lightmapsBaked}};
   j["peak_memory_bytes"] = peakResidentBytes();
+  j["process_threads"] = processThreads();  // --threads N: at most N (the main thread is one of them)
   j["image_module_loaded"] = imageModuleLoaded();  // OpenImageIO's libraries (core/image_module.h)
   nlohmann::json passes = nlohmann::json::array();
   for (const auto& p : s.passes) passes.push_back({{"name", p.name}, {"reason", p.reason}});

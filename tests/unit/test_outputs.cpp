@@ -539,6 +539,22 @@ TEST(Outputs, ImageModuleLoadsOnlyWhenNeeded) {
   EXPECT_TRUE(loaded(std::string(GLINT_SOURCE_DIR) + "/scenes/textures-maps.json", "module-textures.exr"));
 }
 
+// --threads N is the whole command's: loading, the render and the writers (EXR zip chunks and the
+// preview's strips are compressed in parallel) together never run more than N threads.
+TEST(Outputs, ThreadsHoldForTheWholeCommand) {
+  const std::string scenePath = outputPath("threads-sphere.json"), stats = outputPath("threads-stats.json");
+  { std::ofstream(scenePath) << kSphere; }
+  auto threads = [&](int n) {
+    EXPECT_EQ(runGlint("render " + scenePath + " -q -o " + outputPath("threads.exr") + " --preview " + outputPath("threads.png") + " --threads " +
+                       std::to_string(n) + " -D film.width=1024 -D film.height=1024 --stats " + stats), 0);
+    std::ifstream in(stats);
+    return nlohmann::json::parse(in).at("process_threads").get<int>();
+  };
+  EXPECT_EQ(threads(1), 1);
+  EXPECT_LE(threads(2), 2);
+  EXPECT_GE(threads(2), 1);
+}
+
 // F16C's conversion and Imath's give the same half bits for every float: sampled across all bit
 // patterns (a stride prime to 2^32), and around every half value and every midpoint between two.
 TEST(Outputs, HalfConversionMatchesImath) {
