@@ -226,9 +226,6 @@ ImageFileSpec windowSpec(const Film& film, const PixelWindow& w, bool dataWindow
   }
   return spec;
 }
-}  // namespace
-
-namespace {
 
 // The film's vectors are read as plain floats: glm's vectors are their components, unpadded.
 static_assert(sizeof(Rgb) == 3 * sizeof(float) && sizeof(Vec3) == 3 * sizeof(float) && sizeof(Vec2) == 2 * sizeof(float));
@@ -250,33 +247,25 @@ inline float storable(float v, float limit) {
   return std::fabs(v) <= std::numeric_limits<float>::max() ? clamped : 0.0f;
 }
 
-// Row y of the window, pixel by pixel, every plane's samples in channel order (OpenEXR's own
-// writer, PIZ and DWAA, reads these). Plane by plane, pointers hoisted: per pixel through the
-// film's vectors it was the largest cost of a 4K write.
-void fillRow(const std::vector<PlaneSource>& planes, size_t nch, size_t first, size_t width, float* row) {
-  for (const PlaneSource& p : planes) {
-    const size_t k = size_t(p.components);
-    float* out = row + p.first;
-    if (p.ids) {
-      for (size_t x = 0; x < width; ++x) std::memcpy(out + x * nch, p.ids + first + x, 4);  // bits, not values
-      continue;
-    }
-    const float* in = p.floats + first * k;
-    for (size_t x = 0; x < width; ++x)
-      for (size_t c = 0; c < k; ++c) out[x * nch + c] = storable(in[x * k + c], p.limit);
-  }
-}
-
-// Component `k` of plane `p` for `width` pixels from pixel `first`, as fillRow stores it (the zip
-// and uncompressed chunks read a line channel by channel).
-void fillChannel(const PlaneSource& p, int k, size_t first, size_t width, float* out) {
+// Component `k` of plane `p` for `width` pixels from pixel `first`, stored at out[0], out[stride],
+// …: stride 1 for the zip and uncompressed chunks, which read a line channel by channel; the
+// channel count for the interleaved rows OpenEXR's own writer (PIZ, DWAA) reads. Pointers
+// hoisted, no branch per sample: per pixel through the film's vectors, this was the largest cost
+// of a 4K write.
+void fillChannel(const PlaneSource& p, int k, size_t first, size_t width, float* out, size_t stride = 1) {
   if (p.ids) {
-    std::memcpy(out, p.ids + first, 4 * width);
+    for (size_t x = 0; x < width; ++x) std::memcpy(out + x * stride, p.ids + first + x, 4);  // bits, not values
     return;
   }
   const size_t n = size_t(p.components);
   const float* in = p.floats + first * n + size_t(k);
-  for (size_t x = 0; x < width; ++x) out[x] = storable(in[x * n], p.limit);
+  for (size_t x = 0; x < width; ++x) out[x * stride] = storable(in[x * n], p.limit);
+}
+
+// Row y of the window, pixel by pixel, every plane's samples in channel order.
+void fillRow(const std::vector<PlaneSource>& planes, size_t nch, size_t first, size_t width, float* row) {
+  for (const PlaneSource& p : planes)
+    for (int k = 0; k < p.components; ++k) fillChannel(p, k, first, width, row + p.first + k, nch);
 }
 
 }  // namespace
