@@ -8,6 +8,8 @@
 #include <cstring>
 #include <memory>
 
+#include <unistd.h>
+
 #include "core/diagnostics.h"
 #include "core/input_file.h"
 #include "core/output_file.h"
@@ -38,6 +40,11 @@ struct OpenTile {
 OpenTile openTile(const std::string& path) {
   const SourceLocation where{path, 0, 0, ""};
   OpenTile t{InputFile::open(path, nullptr, where), nullptr, {}};
+  // OpenEXR's magic number first: OpenImageIO tries every reader on a file the OpenEXR reader
+  // refuses, and some (JPEG's Exif and IPTC parsers) trust what a hostile file says.
+  unsigned char magic[4] = {};
+  if (::pread(t.file.fd(), magic, sizeof magic, 0) != ssize_t(sizeof magic) || magic[0] != 0x76 || magic[1] != 0x2F || magic[2] != 0x31 || magic[3] != 0x01)
+    throw InputError(where, "expected an OpenEXR tile, found a file that does not begin with OpenEXR's magic number (76 2f 31 01)");
   t.in = OIIO::ImageInput::open(t.file.procPath());
   if (!t.in) {
     (void)OIIO::geterror();  // its message names the /proc path it was opened by, not the file

@@ -14,6 +14,7 @@
 #include "core/diagnostics.h"
 #include "core/input_file.h"
 #include "film/exr_writer.h"
+#include "texture/image_checks.h"
 
 namespace glint {
 
@@ -22,12 +23,19 @@ extern "C" decltype(readRgbImage) glint_imageio_read_rgb_image;
 RgbImage glint_imageio_read_rgb_image(const std::string& path, MemoryBudget* budget, ImageEncoding encoding, bool* decodedFromSrgb, const std::string& channel) {
   const SourceLocation where{path, 0, 0, ""};
   const InputFile file = InputFile::open(path, nullptr, where);
-  const std::vector<unsigned char> bytes = file.readAll(budget ? budget->remaining() : UINT64_MAX, where);
+  std::vector<unsigned char> bytes = file.readAll(budget ? budget->remaining() : UINT64_MAX, where);
   std::string ext = std::filesystem::path(path).extension().string();
+  // A JPEG, whatever its name, is read from memory without its metadata (texture/image_checks.h:
+  // OpenImageIO's Exif and IPTC parsers trust their lengths), never reopened by name.
+  const bool jpeg = bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8;
+  if (jpeg) {
+    bytes = jpegWithoutMetadata(bytes);
+    ext = ".jpg";
+  }
   OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
   // From memory where the reader can; by the opened descriptor's /proc name where it cannot.
   auto in = OIIO::ImageInput::open("image" + ext, nullptr, &proxy);
-  if (!in) in = OIIO::ImageInput::open(file.procPath());
+  if (!in && !jpeg) in = OIIO::ImageInput::open(file.procPath());
   if (!in) throw InputError(where, "cannot read image: " + OIIO::geterror());
   const auto& spec = in->spec();
   int channelIndex = -1;

@@ -23,7 +23,7 @@ std::string jpegStructureProblem(const std::vector<unsigned char>& b) {
     if (i >= n) return "the data ends before the end-of-image marker (a truncated file)";
     const uint8_t marker = b[i++];
     if (marker == 0xD9) break;                                           // end of image
-    if (marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) continue;  // markers without a length
+    if (marker == 0x00 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) continue;  // a stuffed FF00, markers without a length
     if (i + 2 > n) return "the data ends inside a segment header (a truncated file)";
     const size_t length = (size_t(b[i]) << 8) | b[i + 1];
     if (length < 2) return {};  // corrupt: the decoder reports it
@@ -56,16 +56,23 @@ std::vector<unsigned char> jpegWithoutMetadata(const std::vector<unsigned char>&
   if (n < 4 || b[0] != 0xFF || b[1] != 0xD8) return b;
   std::vector<unsigned char> out(b.begin(), b.begin() + 2);
   out.reserve(n);
+  // The segments as libjpeg's next_marker finds them up to the first scan, so that no segment it
+  // would hand OpenImageIO is passed over: bytes other than 0xFF skipped, any run of 0xFF fill
+  // bytes before a marker code, a stuffed 0xFF00 skipped, TEM and RSTn read as markers without a
+  // length. (Stopping at fill bytes once let a fuzzed APP13 behind them through.)
   size_t i = 2;
-  while (i + 4 <= n) {
-    if (b[i] != 0xFF) {  // stray bytes between segments, which libjpeg skips: kept, as it will skip them
+  while (i + 1 < n) {
+    const uint8_t marker = b[i + 1];
+    const bool noLength = marker == 0x00 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7);
+    if (b[i] != 0xFF || marker == 0xFF || noLength) {  // a stray or fill byte, FF00, TEM, RSTn: kept, libjpeg reads past them
       out.push_back(b[i++]);
+      if (b[i - 1] == 0xFF && noLength) out.push_back(b[i++]);
       continue;
     }
-    const uint8_t marker = b[i + 1];
-    if (marker == 0xDA || marker == 0xD9 || marker == 0xFF || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) break;  // the scan and the rest: verbatim
+    if (marker == 0xDA || marker == 0xD9 || marker == 0xD8 || i + 4 > n) break;  // the scan or an end: it and the rest verbatim
     const size_t length = (size_t(b[i + 2]) << 8) | b[i + 3];
-    if (length < 2 || i + 2 + length > n) return b;
+    // A length libjpeg rejects ends its parse with an error here: nothing after it is read.
+    if (length < 2 || i + 2 + length > n) break;
     const bool metadata = marker == 0xE1 || marker == 0xEC || marker == 0xED;
     if (!metadata) out.insert(out.end(), b.begin() + std::ptrdiff_t(i), b.begin() + std::ptrdiff_t(i + 2 + length));
     i += 2 + length;

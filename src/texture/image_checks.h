@@ -17,8 +17,10 @@ std::string jpegStructureProblem(const std::vector<unsigned char>& bytes);
 // The JPEG without its metadata segments — APP1 (Exif, XMP), APP12 and APP13 (Photoshop, IPTC) —
 // which Glint reads nothing from and whose parsers in OpenImageIO trust their lengths (a fuzzed
 // APP13 overflowed the heap in OIIO 2.4's decode_iptc_iim). The image data, JFIF (APP0), the ICC
-// profile (APP2) and Adobe's colour transform (APP14) stay. Bytes that are not a JPEG, or whose
-// segments do not parse, are returned unchanged (the structure check or the decoder reports them).
+// profile (APP2) and Adobe's colour transform (APP14) stay. The segments are found as libjpeg
+// finds them (fill bytes, stray bytes, markers without a length). Bytes that are not a JPEG are
+// returned unchanged; from a segment that does not parse on (libjpeg stops there with an error),
+// the bytes are copied unchanged.
 std::vector<unsigned char> jpegWithoutMetadata(const std::vector<unsigned char>& bytes);
 
 // For PNG bytes: "" when every chunk is whole, its CRC right and IEND present; otherwise what is

@@ -43,6 +43,11 @@ std::shared_ptr<const TextureImage> loadTextureImage(const InputFile& file, Colo
   context.checkTransient(file.size(), fmt::format("texture \"{}\" (the file itself, {} bytes)", file.path(), file.size()), where);
   const std::vector<unsigned char> bytes = file.readAll(context.readLimit(), where);
   const std::string ext = lowerExtension(file.path());
+  // A JPEG is decoded from memory whatever its name says, without its metadata (image_checks.h):
+  // OpenImageIO tries every reader on a file its extension's reader refuses, so a JPEG named .tga
+  // would otherwise reach the JPEG reader's metadata parsers whole.
+  const bool jpeg = bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8;
+  if (jpeg) return decodeTextureImage(bytes, ".jpg", file.path(), space, asColor, where, context);
   // Most OpenImageIO readers read from memory; the few that cannot read the opened file itself
   // through /proc/self/fd (the same descriptor, so still no second lookup by name).
   if (!callImageModule<TextureReadsFromMemoryFn>("glint_imageio_texture_reads_from_memory", ext))

@@ -119,6 +119,11 @@ TEST(Merge, RefusesWhatIsNotOneFrame) {
   refused({top, top}, "are the same file");
   refused({top, other}, "glint:overrides differ");
   refused({top, bottom, fs::path(sourcePath("scenes/film-aovs.json")).string()}, "expected an OpenEXR tile");
+  // A JPEG named .exr never reaches OpenImageIO (which would try its JPEG reader on it, and that
+  // reader's IPTC parser overflows on this fuzzed file: ASan stops the run if it gets there).
+  const std::string jpeg = dir + "/hostile.exr";
+  fs::copy_file(sourcePath("tests/data/fuzz/image-jpeg-app13-behind-fill-bytes.jpg"), jpeg, fs::copy_options::overwrite_existing);
+  refused({top, jpeg}, "does not begin with OpenEXR's magic number");
   const GlintRun over = runGlint({"merge", top, bottom, "-o", top});
   EXPECT_EQ(over.code, 2);
   EXPECT_NE(over.output.find("never writes over an input"), std::string::npos) << over.output;

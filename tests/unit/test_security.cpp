@@ -608,7 +608,7 @@ TEST(Security, HostileCorpusIsRefusedCleanly) {
 TEST(Security, JpegMetadataIsDroppedBeforeDecoding) {
   auto segment = [](uint8_t marker, std::vector<unsigned char> payload) {
     std::vector<unsigned char> s{0xFF, marker, uint8_t((payload.size() + 2) >> 8), uint8_t(payload.size() + 2)};
-    s.insert(s.end(), payload.begin(), payload.end());
+    for (unsigned char c : payload) s.push_back(c);  // (insert draws a false -Warray-bounds from GCC 12)
     return s;
   };
   std::vector<unsigned char> in{0xFF, 0xD8}, want{0xFF, 0xD8};
@@ -623,11 +623,47 @@ TEST(Security, JpegMetadataIsDroppedBeforeDecoding) {
   in.insert(in.end(), scan.begin(), scan.end());
   want.insert(want.end(), scan.begin(), scan.end());
   EXPECT_EQ(jpegWithoutMetadata(in), want);
+  // The APP13 libjpeg finds behind 0xFF fill bytes, a stuffed FF00, TEM and RSTn markers, or stray
+  // bytes (tests/data/fuzz/image-jpeg-app13-behind-fill-bytes.jpg: fill bytes let it through once).
+  for (const std::vector<unsigned char>& before : std::vector<std::vector<unsigned char>>{
+           {0xFF, 0xFF, 0xFF}, {0xFF, 0x00}, {0xFF, 0x01}, {0xFF, 0xD0}, {0xFF, 0xD7}, {0x17, 0x42}}) {
+    std::vector<unsigned char> hidden{0xFF, 0xD8}, kept{0xFF, 0xD8};
+    const auto app0 = segment(0xE0, {7, 0, 0, 7}), app13 = segment(0xED, {'8', 'B', 'I', 'M'}), dqt = segment(0xDB, {9, 0, 0, 9});
+    for (auto* v : {&hidden, &kept}) v->insert(v->end(), app0.begin(), app0.end());
+    for (auto* v : {&hidden, &kept}) v->insert(v->end(), before.begin(), before.end());
+    hidden.insert(hidden.end(), app13.begin(), app13.end());
+    for (auto* v : {&hidden, &kept}) v->insert(v->end(), dqt.begin(), dqt.end());
+    for (auto* v : {&hidden, &kept}) v->insert(v->end(), scan.begin(), scan.end());
+    EXPECT_EQ(jpegWithoutMetadata(hidden), kept) << "APP13 behind the bytes " << testing::PrintToString(before);
+  }
   // Not a JPEG, or segments that do not parse: unchanged.
   const std::vector<unsigned char> png{0x89, 'P', 'N', 'G'};
   EXPECT_EQ(jpegWithoutMetadata(png), png);
   const std::vector<unsigned char> cut{0xFF, 0xD8, 0xFF, 0xE1, 0x40, 0x00, 1, 2};
   EXPECT_EQ(jpegWithoutMetadata(cut), cut);
+}
+
+// The same hostile JPEG under other names, through every command that reads images: as a texture
+// named .tga (OpenImageIO tries its JPEG reader on what the TGA reader refuses), as an image to
+// `glint diff` named .png, as a tile to `glint merge`. Each ends in a located error or a render,
+// never in OpenImageIO's IPTC parser: under ASan (CI) a run that gets there aborts.
+TEST(Security, HostileJpegUnderAnyNameNeverReachesTheMetadataParsers) {
+  const fs::path d = freshDir("hostile-jpeg-names");
+  const fs::path hostile = sourcePath("tests/data/fuzz/image-jpeg-app13-behind-fill-bytes.jpg");
+  for (const char* name : {"tex.tga", "tex.png", "tex.jpg", "tex.exr"}) fs::copy_file(hostile, d / name);
+  for (const char* name : {"tex.tga", "tex.png", "tex.jpg"}) {
+    const fs::path scene = d / (std::string(name) + ".json");
+    std::ofstream(scene) << R"({"glint": 1, "film": {"width": 16, "height": 16}, "textures": {"t": {"type": "image", "file": ")" << name
+                         << R"("}}, "materials": {"m": {"diffuse": {"texture": "t"}}}, "objects": [{"shape": {"type": "plane"}, "material": "m"}],
+      "camera": {"look_at": {"eye": [0, 2, 2], "target": [0, 0, 0]}}, "lights": [{"type": "ambient"}]})";
+    const GlintRun r = runGlint({"render", scene.string(), "-o", (d / (std::string(name) + ".exr")).string(), "-q"});
+    EXPECT_TRUE(r.code == 0 || r.code == 2) << name << ": " << r.output;
+  }
+  const GlintRun diff = runGlint({"diff", (d / "tex.png").string(), (d / "tex.jpg").string()});
+  EXPECT_TRUE(diff.code == 0 || diff.code == 2) << diff.output;
+  const GlintRun merge = runGlint({"merge", (d / "tex.exr").string(), "-o", (d / "merged.exr").string()});
+  EXPECT_EQ(merge.code, 2) << merge.output;
+  EXPECT_NE(merge.output.find("magic number"), std::string::npos) << merge.output;
 }
 
 // The image module is the code OpenImageIO's reads and writes run; a module planted by another
