@@ -127,7 +127,9 @@ Vec4 anisotropic(const TextureImage& img, const SamplerSettings& s, Vec2 uv, con
   if (!(pmax > 0.0f)) return bilinear(img, img.level(0), s, uv);
   const int maxN = std::max(1, s.maxAnisotropy);
   const float ratio = pmin > 0.0f ? pmax / pmin : float(maxN);
-  const int n = std::clamp(int(std::ceil(std::min(ratio, float(maxN)))), 1, maxN);
+  // Both lengths infinite (hostile derivatives) make the ratio ∞/∞ = NaN, which no int holds: one
+  // probe, as the conversion's x86 result (INT_MIN, clamped to 1) gave before clang's UBSan saw it.
+  const int n = ratio >= 1.0f ? (ratio < float(maxN) ? int(std::ceil(ratio)) : maxN) : 1;
   const float lambda = std::log2(pmax / float(n)) + s.lodBias;
   const Vec2 axis = px >= py ? d.dx : d.dy;
   Vec4 sum(0.0f);
