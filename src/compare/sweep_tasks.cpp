@@ -219,6 +219,7 @@ void runSweepTask(const std::string& dir, int task, bool quiet) {
   out["task"] = task;
   out["node"] = hostName();
   out["cpu"] = machineInfo().cpu;
+  out["hardware_threads"] = machineInfo().hardwareThreads;
   out["threads"] = threads;
   out["slurm_job"] = [] { const char* j = std::getenv("SLURM_JOB_ID"); return std::string(j ? j : ""); }();
   if (!quiet) std::fprintf(stderr, "compare: %s on %s, %d threads\n", describeTask(plan, task).c_str(), out["node"].get<std::string>().c_str(), threads);
@@ -294,7 +295,7 @@ ImageErrors noiseFrom(const nlohmann::json& n) {
 // The reference task's fields of the result: machine, reference timing and noise.
 void collectReference(const SweepPlan& plan, const nlohmann::json& t0, SweepResult& res) {
   res.machine.cpu = t0.at("cpu").get<std::string>();
-  res.machine.hardwareThreads = unsigned(t0.at("threads").get<int>());
+  res.machine.hardwareThreads = t0.at("hardware_threads").get<unsigned>();  // the node's, not the threads the task used
   res.threads = t0.at("threads").get<int>();
   // The seeds of a local run's intervals: variant i's orderSeed + i, the reference's orderSeed + n.
   res.referenceTiming = summarizeTimes(t0.at("reference").at("each").get<std::vector<double>>(), res.orderSeed + plan.variants.size());

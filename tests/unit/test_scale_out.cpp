@@ -206,6 +206,9 @@ TEST(ScaleOut, CollectedSweepEqualsTheLocalRun) {
     EXPECT_GT(b.normalizedSeconds, 0.0);
   }
   EXPECT_EQ(collected.nodes.size(), 4u);
+  // The machine as the local run reports it: the node's hardware threads, and the threads used.
+  EXPECT_EQ(collected.machine.hardwareThreads, local.machine.hardwareThreads);
+  EXPECT_EQ(collected.threads, 1);
   const auto j = nlohmann::json::parse(read(o.outDir + "/results.json"));
   EXPECT_TRUE(j["variants"][0]["calibration_seconds"].is_number());
   EXPECT_NE(read(o.outDir + "/results.csv").find(",node,calibration_seconds,seconds_normalized"), std::string::npos);
