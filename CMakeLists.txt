@@ -43,6 +43,9 @@ find_package(CLI11 CONFIG REQUIRED)
 find_package(fmt CONFIG REQUIRED)
 find_package(embree 3 CONFIG REQUIRED)
 find_package(ZLIB REQUIRED)
+# PNG and JPEG textures are decoded with libpng and libjpeg directly (texture/direct_decode.h).
+find_package(PNG REQUIRED)
+find_package(JPEG REQUIRED)
 # Debian's OpenColorIO CMake config sits directly in /usr/share/cmake, where find_package does not
 # look; its pkg-config file is found normally.
 find_package(PkgConfig REQUIRED)

@@ -22,6 +22,8 @@ add_library(glint_core_objects STATIC
   scene/scene_from_model.cpp
   texture/texture_image.cpp
   texture/image_checks.cpp
+  texture/jpeg_decode.cpp
+  texture/png_decode.cpp
   texture/texture_loader.cpp
   texture/image_cache.cpp
   texture/sampler.cpp
@@ -110,7 +112,7 @@ target_compile_definitions(glint_core_objects PRIVATE GLINT_IMAGEIO_BUILD_PATH="
 # No OpenImageIO here: it is the image module's (core/image_module.h says why).
 target_link_libraries(glint_core_objects PUBLIC
   OpenEXR::OpenEXR OpenEXR::OpenEXRCore nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
-  TBB::tbb glm::glm fmt::fmt embree ZLIB::ZLIB PkgConfig::OpenColorIO ${LIBDEFLATE_LIBRARY} ${CMAKE_DL_LIBS})
+  TBB::tbb glm::glm fmt::fmt embree ZLIB::ZLIB PNG::PNG JPEG::JPEG PkgConfig::OpenColorIO ${LIBDEFLATE_LIBRARY} ${CMAKE_DL_LIBS})
 
 # The image module, libglint_imageio.so, next to the executable: everything that needs
 # OpenImageIO, loaded on first use (core/image_module.h). It is built from these headers and calls

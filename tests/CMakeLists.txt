@@ -15,6 +15,7 @@ add_executable(glint_tests
   unit/test_compare.cpp
   unit/test_extreme.cpp
   unit/test_texture.cpp
+  unit/test_direct_decode.cpp
   unit/test_environment.cpp
   unit/test_shadows.cpp
   unit/test_shadow_volumes.cpp

@@ -34,12 +34,10 @@ DecodePlan planDecode(const OIIO::ImageSpec& spec, ColorSpaceRequest request, bo
   if (spec.format == OIIO::TypeDesc::UINT8) { p.format = TexelFormat::U8; p.type = OIIO::TypeDesc::UINT8; }
   else if (spec.format == OIIO::TypeDesc::HALF) { p.format = TexelFormat::Half; p.type = OIIO::TypeDesc::HALF; }
   p.rawBytes = uint64_t(p.width) * uint64_t(p.height) * uint64_t(p.channels) * texelBytes(p.format);
-  if (request == ColorSpaceRequest::Srgb) p.space = ColorSpace::Srgb;
-  else if (request == ColorSpaceRequest::Auto && asColor && p.format == TexelFormat::U8) {
-    std::string fileSpace = spec.get_string_attribute("oiio:ColorSpace");
-    std::transform(fileSpace.begin(), fileSpace.end(), fileSpace.begin(), ::tolower);
-    p.space = fileSpace == "linear" || fileSpace == "lin_srgb" ? ColorSpace::Linear : ColorSpace::Srgb;
-  }
+  std::string fileSpace = spec.get_string_attribute("oiio:ColorSpace");
+  std::transform(fileSpace.begin(), fileSpace.end(), fileSpace.begin(), ::tolower);
+  // Half and float data stay linear under `Auto` whatever the file says (only 8-bit is encoded).
+  p.space = eightBitColorSpace(request, asColor && p.format == TexelFormat::U8, fileSpace == "linear" || fileSpace == "lin_srgb");
   return p;
 }
 
@@ -94,9 +92,9 @@ std::shared_ptr<const TextureImage> decode(const std::function<std::unique_ptr<O
   const TexelFormat kept = toFloat ? TexelFormat::Float : p.format;
   // While a float copy is made both are held; afterwards the image and the mips it may build.
   const uint64_t held = textureBytesWithMips(p.width, p.height, p.channels, kept);
-  ctx.checkTransient(saturatingAdd(held, toFloat ? p.rawBytes : 0),
-                     fmt::format("texture \"{}\" ({}×{}, {} channels, decoded with its mip levels)", label, p.width, p.height, p.channels), where);
-  ctx.charge(held, fmt::format("texture \"{}\" ({}×{}, {} channels, decoded with its mip levels)", label, p.width, p.height, p.channels), where);
+  const std::string what = textureChargeLabel(label, p.width, p.height, p.channels);
+  ctx.checkTransient(saturatingAdd(held, toFloat ? p.rawBytes : 0), what, where);
+  ctx.charge(held, what, where);
   std::vector<uint8_t> data(p.rawBytes);
   // A truncated or corrupt file fails here, with OIIO's reason; so does a reader that completed
   // but recorded an error on the way.

@@ -9,6 +9,7 @@
 
 #include "core/checked_math.h"
 #include "core/image_module.h"
+#include "texture/direct_decode.h"
 #include "texture/image_checks.h"
 #include "texture/texture_decoder.h"
 
@@ -23,6 +24,16 @@ std::string lowerExtension(const std::string& path) {
 }
 
 }  // namespace
+
+ColorSpace eightBitColorSpace(ColorSpaceRequest request, bool asColor, bool fileSaysLinear) {
+  if (request == ColorSpaceRequest::Srgb) return ColorSpace::Srgb;
+  if (request == ColorSpaceRequest::Auto && asColor) return fileSaysLinear ? ColorSpace::Linear : ColorSpace::Srgb;
+  return ColorSpace::Linear;
+}
+
+std::string textureChargeLabel(const std::string& label, int width, int height, int channels) {
+  return fmt::format("texture \"{}\" ({}×{}, {} channels, decoded with its mip levels)", label, width, height, channels);
+}
 
 uint64_t textureBytesWithMips(int width, int height, int channels, TexelFormat format) {
   // The OpenGL chain TextureImage builds: level k is max(1, w >> k) × max(1, h >> k).
@@ -45,9 +56,12 @@ std::shared_ptr<const TextureImage> loadTextureImage(const InputFile& file, Colo
   const std::string ext = lowerExtension(file.path());
   // A JPEG is decoded from memory whatever its name says, without its metadata (image_checks.h):
   // OpenImageIO tries every reader on a file its extension's reader refuses, so a JPEG named .tga
-  // would otherwise reach the JPEG reader's metadata parsers whole.
+  // would otherwise reach the JPEG reader's metadata parsers whole. PNGs and JPEGs go straight to
+  // the direct decoders, without asking the module anything (which would load it).
   const bool jpeg = bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8;
   if (jpeg) return decodeTextureImage(bytes, ".jpg", file.path(), space, asColor, where, context);
+  if (bytes.size() >= 8 && std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8) == 0)
+    return decodeTextureImage(bytes, ".png", file.path(), space, asColor, where, context);
   // Most OpenImageIO readers read from memory; the few that cannot read the opened file itself
   // through /proc/self/fd (the same descriptor, so still no second lookup by name).
   if (!callImageModule<TextureReadsFromMemoryFn>("glint_imageio_texture_reads_from_memory", ext))
@@ -66,6 +80,8 @@ std::shared_ptr<const TextureImage> decodeTextureImage(const std::vector<unsigne
   const bool jpeg = bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8;
   const std::vector<unsigned char> stripped = jpeg ? jpegWithoutMetadata(bytes) : std::vector<unsigned char>();
   const std::vector<unsigned char>& data = jpeg ? stripped : bytes;
+  if (auto direct = jpeg ? decodeJpegDirectly(data, label, space, asColor, where, context) : decodePngDirectly(data, label, space, asColor, where, context))
+    return direct;
   return callImageModule<TextureDecodeMemoryFn>("glint_imageio_texture_decode_memory", data, extension, label, space, asColor, where, context);
 }
 

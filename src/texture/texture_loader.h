@@ -1,5 +1,6 @@
-// Reading texture images with OpenImageIO (PNG, JPEG, EXR, HDR, TIFF, … — whatever OIIO reads),
-// and generating the built-in ones (checkerboards) that tests and scenes use.
+// Reading texture images: PNG and JPEG with libpng and libjpeg (texture/direct_decode.h), the rest
+// (EXR, HDR, TIFF, … — whatever OpenImageIO reads) through the image module; and generating the
+// built-in ones (checkerboards) that tests and scenes use.
 //
 // A file is opened once (core/input_file: a regular file, beneath the sandbox) and decoded from
 // what was read through that descriptor. Its header is read first: the decoded size it declares
@@ -39,6 +40,13 @@ std::shared_ptr<const TextureImage> loadTextureImage(const InputFile& file, Colo
 std::shared_ptr<const TextureImage> decodeTextureImage(const std::vector<unsigned char>& bytes, const std::string& extension,
                                                        const std::string& label, ColorSpaceRequest space, bool asColor,
                                                        const SourceLocation& where, const LoadContext& context = {});
+
+// The colour space an 8-bit texture gets, given whether its file says it is linear (the image
+// module's and the direct decoders' rule): sRGB when asked, by the file for `Auto` colour maps,
+// linear otherwise.
+ColorSpace eightBitColorSpace(ColorSpaceRequest request, bool asColor, bool fileSaysLinear);
+// What a texture's charge to the memory budget is called in messages (module and direct decoders).
+std::string textureChargeLabel(const std::string& label, int width, int height, int channels);
 
 // The memory an image of this size holds decoded, with every mip level a filter may build.
 uint64_t textureBytesWithMips(int width, int height, int channels, TexelFormat format);

@@ -522,9 +522,9 @@ TEST(Outputs, PreviewViewsThroughOpenColorIO) {
   std::cout << "filmic codes for 0.18, 1, 2, 4, 8: " << fmt::format("{}", fmt::join(filmic, ", ")) << "\n";
 }
 
-// A render that reads no image file and writes EXR or PNG never loads the image module
-// (OpenImageIO's 260 libraries: 0.5 s at every start, core/image_module.h); a JPEG output or a
-// texture loads it.
+// A render that reads no image file other than PNG and JPEG textures and writes EXR or PNG never
+// loads the image module (OpenImageIO's 261 libraries: 0.5 s at every start, core/image_module.h;
+// texture/direct_decode.h); a JPEG output or an EXR environment loads it.
 TEST(Outputs, ImageModuleLoadsOnlyWhenNeeded) {
   const std::string scenePath = outputPath("module-sphere.json"), stats = outputPath("module-stats.json");
   { std::ofstream(scenePath) << kSphere; }
@@ -536,7 +536,9 @@ TEST(Outputs, ImageModuleLoadsOnlyWhenNeeded) {
   EXPECT_FALSE(loaded(scenePath, "module-sphere.exr"));
   EXPECT_FALSE(loaded(scenePath, "module-sphere.png"));
   EXPECT_TRUE(loaded(scenePath, "module-sphere.jpg"));
-  EXPECT_TRUE(loaded(std::string(GLINT_SOURCE_DIR) + "/scenes/textures-maps.json", "module-textures.exr"));
+  EXPECT_FALSE(loaded(std::string(GLINT_SOURCE_DIR) + "/scenes/textures-maps.json -D film.width=64 -D film.height=48", "module-textures.exr"));
+  EXPECT_FALSE(loaded(std::string(GLINT_SOURCE_DIR) + "/scenes/showcase.json -D film.width=64 -D film.height=48", "module-gltf.exr"));  // Suzanne's PNGs
+  EXPECT_TRUE(loaded(std::string(GLINT_SOURCE_DIR) + "/scenes/envmap-layouts.json -D film.width=64 -D film.height=32", "module-envmap.exr"));
 }
 
 // --threads N is the whole command's: loading, the render and the writers (EXR zip chunks and the

@@ -1,0 +1,154 @@
+// PNG textures with libpng, as OpenImageIO 2.4's reader decodes them (texture/direct_decode.h).
+#include <png.h>
+
+#include <cmath>
+#include <csetjmp>
+#include <cstring>
+#include <math.h>  // ::powf, as OpenImageIO calls it
+#include <strings.h>
+
+#include "core/checked_math.h"
+#include "texture/direct_decode.h"
+
+namespace glint {
+
+namespace {
+
+struct PngSource {
+  const unsigned char* data;
+  size_t size, offset;
+};
+
+void readFromMemory(png_structp png, png_bytep out, png_size_t n) {
+  auto* src = static_cast<PngSource*>(png_get_io_ptr(png));
+  if (n > src->size - src->offset) png_error(png, "read past the end of the data");
+  std::memcpy(out, src->data + src->offset, n);
+  src->offset += n;
+}
+
+void fail(png_structp png, png_const_charp) { png_longjmp(png, 1); }
+void ignoreWarning(png_structp, png_const_charp) {}  // OpenImageIO ignores libpng's warnings too
+
+// Frees libpng's state on every way out of the decoder, the longjmp of an error included.
+struct PngReader {
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, nullptr, fail, ignoreWarning);
+  png_infop info = png ? png_create_info_struct(png) : nullptr;
+  ~PngReader() { png_destroy_read_struct(png ? &png : nullptr, info ? &info : nullptr, nullptr); }
+};
+
+// What the header and its ancillary chunks say, and whether the decode stays on the paths
+// reproduced from OpenImageIO (png_pvt.h read_info).
+struct PngPlan {
+  bool covered = false, linear = false;
+  int width = 0, height = 0, channels = 0;
+  float gamma = 1.0f;  // what alpha is associated under (OpenImageIO's oiio:Gamma, 1 without gAMA)
+};
+
+// Text chunks OpenImageIO turns into attributes that would change what the module decodes: its
+// own (oiio:ColorSpace, oiio:Gamma) and the environment layouts it declares.
+bool textChangesTheDecode(png_structp png, png_infop info) {
+  png_textp text = nullptr;
+  const int texts = png_get_text(png, info, &text, nullptr);
+  for (int i = 0; i < texts; ++i)
+    if (strncasecmp(text[i].key, "oiio:", 5) == 0 || strcasecmp(text[i].key, "glint:envmap") == 0 || strcasecmp(text[i].key, "textureformat") == 0)
+      return true;
+  return false;
+}
+
+// Exif (an eXIf chunk, or ImageMagick's "Raw profile type exif" text) whose ColorSpace tag makes
+// OpenImageIO say sRGB: only a file that is otherwise linear can change, so only then is it asked.
+bool hasExif(png_structp png, png_infop info) {
+  png_uint_32 exifBytes = 0;
+  png_bytep exif = nullptr;
+  if (png_get_eXIf_1(png, info, &exifBytes, &exif) != 0) return true;
+  png_textp text = nullptr;
+  const int texts = png_get_text(png, info, &text, nullptr);
+  for (int i = 0; i < texts; ++i)
+    if (strcasecmp(text[i].key, "Raw profile type exif") == 0) return true;
+  return false;
+}
+
+PngPlan planPng(png_structp png, png_infop info) {
+  PngPlan p;
+  if (png_get_bit_depth(png, info) > 8) return p;  // 16-bit: OpenImageIO's float conversion, not reproduced
+  if (textChangesTheDecode(png, info)) return p;
+  png_set_expand(png);  // palette → RGB, 1/2/4-bit grey → 8-bit, tRNS → alpha: OpenImageIO's one transform
+  (void)png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  p.width = int(png_get_image_width(png, info));
+  p.height = int(png_get_image_height(png, info));
+  p.channels = png_get_channels(png, info);
+  if (p.width < 1 || p.height < 1 || p.width > kMaxTextureSide || p.height > kMaxTextureSide || p.channels < 1 || p.channels > 4 ||
+      png_get_rowbytes(png, info) != size_t(p.width) * size_t(p.channels) ||
+      uint64_t(p.width) * uint64_t(p.height) * uint64_t(p.channels) > kMaxTextureBytes)
+    return p;
+  // The colour space: an sRGB chunk says sRGB; else a gAMA chunk its gamma, rounded to hundredths
+  // (1.0 is linear); else sRGB.
+  int intent = 0;
+  double gamma = 0.0;
+  if (png_get_sRGB(png, info, &intent) == 0 && png_get_gAMA(png, info, &gamma) != 0 && gamma > 0.0) {
+    p.gamma = std::round(100.0f * float(1.0 / gamma)) / 100.0f;  // gamma > 0: the division is finite
+    p.linear = p.gamma == 1.0f;
+  }
+  p.covered = !(p.linear && hasExif(png, info));
+  return p;
+}
+
+// OpenImageIO's png_associateAlpha for 8 bits: at gamma 1 each colour times alpha / 255 in
+// integers; otherwise times powf(alpha / 255, gamma) in float, truncated (the library calls
+// powf: objdump of libOpenImageIO.so.2.4's PNGInput::read_native_scanline).
+void associateAlpha(std::vector<uint8_t>& texels, int channels, float gamma) {
+  const size_t a = size_t(channels) - 1, n = size_t(channels);
+  if (gamma == 1.0f) {
+    for (size_t i = 0; i < texels.size(); i += n)
+      for (size_t c = 0; c < a; ++c) texels[i + c] = uint8_t((unsigned(texels[i + c]) * texels[i + a]) / 255u);
+    return;
+  }
+  const float invMax = float(1.0 / 255.0);
+  for (size_t i = 0; i < texels.size(); i += n) {
+    // alpha/255 in [0, 1] and gamma > 0 (a rounded 1/gAMA, at least 0.01 unless 0): k in [0, 1].
+    const float k = ::powf(float(texels[i + a]) * invMax, gamma);
+    for (size_t c = 0; c < a; ++c) texels[i + c] = uint8_t(float(texels[i + c]) * k);
+  }
+}
+
+// The libpng calls that may fail, each in a frame of its own that libpng's longjmp returns to:
+// nothing in these frames has a destructor, or changes after setjmp and is read after it.
+bool readHeader(png_structp png, png_infop info, PngSource* src, PngPlan* plan) {
+  if (setjmp(png_jmpbuf(png))) return false;
+  png_set_read_fn(png, src, readFromMemory);
+  png_read_info(png, info);
+  *plan = planPng(png, info);
+  return true;
+}
+
+bool readImage(png_structp png, png_bytepp rows) {
+  if (setjmp(png_jmpbuf(png))) return false;
+  png_read_image(png, rows);
+  return true;
+}
+
+}  // namespace
+
+std::shared_ptr<const TextureImage> decodePngDirectly(const std::vector<unsigned char>& bytes, const std::string& label, ColorSpaceRequest space,
+                                                      bool asColor, const SourceLocation& where, const LoadContext& context) {
+  if (bytes.size() < 8 || png_sig_cmp(bytes.data(), 0, 8) != 0) return nullptr;
+  PngReader r;
+  PngSource src{bytes.data(), bytes.size(), 0};
+  PngPlan p;
+  // A libpng failure gives nullptr: the module decodes the file again and says what is wrong.
+  if (!r.png || !r.info || !readHeader(r.png, r.info, &src, &p) || !p.covered) return nullptr;
+  const std::string what = textureChargeLabel(label, p.width, p.height, p.channels);
+  const uint64_t held = textureBytesWithMips(p.width, p.height, p.channels, TexelFormat::U8);
+  context.checkTransient(held, what, where);  // before the pixels are allocated
+  std::vector<uint8_t> texels(size_t(p.width) * size_t(p.height) * size_t(p.channels));
+  std::vector<png_bytep> rows(size_t(p.height));
+  for (size_t y = 0; y < rows.size(); ++y) rows[y] = texels.data() + y * size_t(p.width) * size_t(p.channels);
+  if (!readImage(r.png, rows.data())) return nullptr;
+  if (p.channels == 2 || p.channels == 4) associateAlpha(texels, p.channels, p.gamma);
+  context.charge(held, what, where);
+  return std::make_shared<TextureImage>(label, p.width, p.height, p.channels, TexelFormat::U8,
+                                        eightBitColorSpace(space, asColor, p.linear), std::move(texels));
+}
+
+}  // namespace glint
