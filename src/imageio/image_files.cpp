@@ -27,7 +27,7 @@ RgbImage glint_imageio_read_rgb_image(const std::string& path, MemoryBudget* bud
   std::string ext = std::filesystem::path(path).extension().string();
   // A JPEG, whatever its name, is read from memory without its metadata (texture/image_checks.h:
   // OpenImageIO's Exif and IPTC parsers trust their lengths), never reopened by name.
-  const bool jpeg = bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8;
+  const bool jpeg = isJpeg(bytes);
   if (jpeg) {
     bytes = jpegWithoutMetadata(bytes);
     ext = ".jpg";

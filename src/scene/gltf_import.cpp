@@ -11,6 +11,7 @@
 
 #include "core/checked_math.h"
 #include "scene/gltf_accessors.h"
+#include "texture/image_checks.h"
 #include "scene/gltf_files.h"
 #include "scene/mesh_repair.h"
 #include "scene/pbr_mapping.h"
@@ -71,7 +72,7 @@ struct GltfTextures {
     }
     const auto& b = bytes->second;
     // The decoder is chosen by the bytes' signature; glTF allows PNG and JPEG.
-    std::string ext = b.size() >= 4 && b[0] == 0x89 && b[1] == 'P' ? ".png" : b.size() >= 2 && b[0] == 0xFF && b[1] == 0xD8 ? ".jpg" : ".png";
+    std::string ext = isJpeg(b) ? ".jpg" : ".png";
     try {
       Texture t;
       t.name = fmt::format("{}/image{}", prefix, index);

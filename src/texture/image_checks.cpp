@@ -11,6 +11,13 @@
 
 namespace glint {
 
+bool isJpeg(const std::vector<unsigned char>& b) { return b.size() >= 2 && b[0] == 0xFF && b[1] == 0xD8; }
+
+bool isPng(const std::vector<unsigned char>& b) {
+  static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  return b.size() >= 8 && std::equal(signature, signature + 8, b.begin());
+}
+
 std::string jpegStructureProblem(const std::vector<unsigned char>& b) {
   const size_t n = b.size();
   if (n < 4 || b[0] != 0xFF || b[1] != 0xD8) return {};  // not a JPEG: the decoder decides
@@ -82,8 +89,7 @@ std::vector<unsigned char> jpegWithoutMetadata(const std::vector<unsigned char>&
 }
 
 std::string pngStructureProblem(const std::vector<unsigned char>& b) {
-  static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
-  if (b.size() < 8 || !std::equal(signature, signature + 8, b.begin())) return {};
+  if (!isPng(b)) return {};
   size_t i = 8;
   uint64_t width = 0, height = 0, bitsPerPixel = 0, idatBytes = 0;
   for (int chunk = 0;; ++chunk) {

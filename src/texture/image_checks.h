@@ -9,6 +9,11 @@
 
 namespace glint {
 
+// The signatures the decoders are chosen by, whatever a file's name says: JPEG's SOI marker
+// (FF D8) and PNG's eight bytes.
+bool isJpeg(const std::vector<unsigned char>& bytes);
+bool isPng(const std::vector<unsigned char>& bytes);
+
 // For JPEG bytes: "" when the markers and segments run whole to the end-of-image marker after the
 // last scan, and the scans hold enough data for the size the frame header declares; otherwise
 // what is wrong. Bytes that are not a JPEG give "".

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "texture/direct_decode.h"
+#include "texture/image_checks.h"
 
 namespace glint {
 
@@ -78,7 +79,7 @@ bool readRows(JpegReader* r, unsigned char* texels, size_t rowBytes) {
 
 std::shared_ptr<const TextureImage> decodeJpegDirectly(const std::vector<unsigned char>& bytes, const std::string& label, ColorSpaceRequest space,
                                                        bool asColor, const SourceLocation& where, const LoadContext& context) {
-  if (bytes.size() < 4 || bytes[0] != 0xFF || bytes[1] != 0xD8) return nullptr;
+  if (!isJpeg(bytes)) return nullptr;
   JpegReader r;
   JpegPlan p;
   // A libjpeg failure or warning gives nullptr: the module decodes the file again and says why.

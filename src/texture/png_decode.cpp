@@ -9,6 +9,7 @@
 
 #include "core/checked_math.h"
 #include "texture/direct_decode.h"
+#include "texture/image_checks.h"
 
 namespace glint {
 
@@ -132,7 +133,7 @@ bool readImage(png_structp png, png_bytepp rows) {
 
 std::shared_ptr<const TextureImage> decodePngDirectly(const std::vector<unsigned char>& bytes, const std::string& label, ColorSpaceRequest space,
                                                       bool asColor, const SourceLocation& where, const LoadContext& context) {
-  if (bytes.size() < 8 || png_sig_cmp(bytes.data(), 0, 8) != 0) return nullptr;
+  if (!isPng(bytes)) return nullptr;
   PngReader r;
   PngSource src{bytes.data(), bytes.size(), 0};
   PngPlan p;

@@ -58,10 +58,8 @@ std::shared_ptr<const TextureImage> loadTextureImage(const InputFile& file, Colo
   // OpenImageIO tries every reader on a file its extension's reader refuses, so a JPEG named .tga
   // would otherwise reach the JPEG reader's metadata parsers whole. PNGs and JPEGs go straight to
   // the direct decoders, without asking the module anything (which would load it).
-  const bool jpeg = bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8;
-  if (jpeg) return decodeTextureImage(bytes, ".jpg", file.path(), space, asColor, where, context);
-  if (bytes.size() >= 8 && std::memcmp(bytes.data(), "\x89PNG\r\n\x1a\n", 8) == 0)
-    return decodeTextureImage(bytes, ".png", file.path(), space, asColor, where, context);
+  if (isJpeg(bytes)) return decodeTextureImage(bytes, ".jpg", file.path(), space, asColor, where, context);
+  if (isPng(bytes)) return decodeTextureImage(bytes, ".png", file.path(), space, asColor, where, context);
   // Most OpenImageIO readers read from memory; the few that cannot read the opened file itself
   // through /proc/self/fd (the same descriptor, so still no second lookup by name).
   if (!callImageModule<TextureReadsFromMemoryFn>("glint_imageio_texture_reads_from_memory", ext))
@@ -77,10 +75,11 @@ std::shared_ptr<const TextureImage> decodeTextureImage(const std::vector<unsigne
   if (const std::string problem = pngStructureProblem(bytes); !problem.empty())
     throw InputError(where, fmt::format("texture \"{}\": not a valid PNG: {}", label, problem));
   // JPEG metadata is dropped before OpenImageIO parses it (image_checks.h says why).
-  const bool jpeg = bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8;
+  const bool jpeg = isJpeg(bytes);
   const std::vector<unsigned char> stripped = jpeg ? jpegWithoutMetadata(bytes) : std::vector<unsigned char>();
   const std::vector<unsigned char>& data = jpeg ? stripped : bytes;
-  if (auto direct = jpeg ? decodeJpegDirectly(data, label, space, asColor, where, context) : decodePngDirectly(data, label, space, asColor, where, context))
+  if (auto direct = jpeg ? decodeJpegDirectly(data, label, space, asColor, where, context)
+                    : isPng(data) ? decodePngDirectly(data, label, space, asColor, where, context) : nullptr)
     return direct;
   return callImageModule<TextureDecodeMemoryFn>("glint_imageio_texture_decode_memory", data, extension, label, space, asColor, where, context);
 }
