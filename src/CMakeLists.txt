@@ -22,6 +22,8 @@ add_library(glint_core_objects STATIC
   scene/scene_from_model.cpp
   texture/texture_image.cpp
   texture/image_checks.cpp
+  texture/exr_decode.cpp
+  texture/hdr_decode.cpp
   texture/jpeg_decode.cpp
   texture/png_decode.cpp
   texture/texture_loader.cpp

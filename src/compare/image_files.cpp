@@ -10,10 +10,29 @@
 #include "core/image_module.h"
 #include "core/input_file.h"
 #include "film/exr_writer.h"
+#include "texture/direct_decode.h"
 
 namespace glint {
 
 RgbImage readRgbImage(const std::string& path, MemoryBudget* budget, ImageEncoding encoding, bool* decodedFromSrgb, const std::string& channel) {
+  // An EXR (what Glint writes, what diff and compare mostly read) is read with OpenEXR itself, as
+  // the module would read it (texture/direct_decode.h), without loading OpenImageIO (0.5 s); what
+  // that reader leaves, and every other format, goes to the module, which opens the file again.
+  const SourceLocation where{path, 0, 0, ""};
+  const std::vector<unsigned char> bytes = InputFile::open(path, nullptr, where).readAll(budget ? budget->remaining() : UINT64_MAX, where);
+  const auto charge = [&](int width, int height) {
+    if (budget)
+      budget->charge(saturatingMul(uint64_t(width) * uint64_t(height), kCompareBytesPerPixel / 2),
+                     fmt::format("{} ({}×{}) read and compared", path, width, height), where);
+  };
+  if (std::optional<FloatPixels> px = readExrRgbDirectly(bytes, channel, charge)) {
+    RgbImage img{px->width, px->height, std::move(px->values)};
+    // Float data: linear under `Auto` (ImageEncoding), decoded only when asked.
+    if (encoding == ImageEncoding::Srgb)
+      for (float& v : img.rgb) v = fromSrgb(v);
+    if (decodedFromSrgb) *decodedFromSrgb = encoding == ImageEncoding::Srgb;
+    return img;
+  }
   return callImageModule<decltype(readRgbImage)>("glint_imageio_read_rgb_image", path, budget, encoding, decodedFromSrgb, channel);
 }
 

@@ -41,23 +41,6 @@ DecodePlan planDecode(const OIIO::ImageSpec& spec, ColorSpaceRequest request, bo
   return p;
 }
 
-// Encoded half/float data: decoded from sRGB once here, so that only 8-bit texels decode per fetch.
-std::shared_ptr<const TextureImage> linearFloatCopy(const std::string& label, const DecodePlan& p, std::vector<uint8_t>&& data) {
-  std::vector<uint8_t> linear(size_t(p.width) * size_t(p.height) * size_t(p.channels) * 4);
-  TextureImage tmp(label, p.width, p.height, p.channels, p.format, ColorSpace::Linear, std::move(data));
-  float* out = reinterpret_cast<float*>(linear.data());
-  for (int y = 0; y < p.height; ++y)
-    for (int x = 0; x < p.width; ++x) {
-      Vec4 t = tmp.texel(tmp.level(0), x, y);
-      float v[4] = {srgbToLinear(t.x), srgbToLinear(t.y), srgbToLinear(t.z), t.w};
-      float* o = out + (size_t(y) * size_t(p.width) + size_t(x)) * size_t(p.channels);
-      if (p.channels == 1) o[0] = v[0];
-      else if (p.channels == 2) { o[0] = v[0]; o[1] = v[3]; }
-      else std::memcpy(o, v, sizeof(float) * size_t(p.channels));
-    }
-  return std::make_shared<TextureImage>(label, p.width, p.height, p.channels, TexelFormat::Float, ColorSpace::Linear, std::move(linear));
-}
-
 // The layout an environment file declares: OpenEXR's envmap attribute, which OpenImageIO reads as
 // "textureformat" ("LatLong Environment", "CubeFace Environment"), or the "glint:envmap" that
 // `glint envmap convert` writes for every layout (OpenEXR has no value for sphere or HEALPix maps).
@@ -101,7 +84,7 @@ std::shared_ptr<const TextureImage> decode(const std::function<std::unique_ptr<O
   const bool ok = in->read_image(0, 0, 0, p.channels, p.type, data.data());
   std::string err = condenseImageError(in->geterror());
   if (!ok || !err.empty()) return fail("cannot be read: " + (err.empty() ? std::string("unknown error") : err));
-  auto image = toFloat ? std::const_pointer_cast<TextureImage>(linearFloatCopy(label, p, std::move(data)))
+  auto image = toFloat ? linearFloatCopy(label, p.width, p.height, p.channels, p.format, std::move(data))
                        : std::make_shared<TextureImage>(label, p.width, p.height, p.channels, p.format, p.space, std::move(data));
   image->setDeclaredLayout(declaredEnvironmentLayout(spec));
   return image;

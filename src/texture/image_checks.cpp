@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cstring>
 #include <sstream>
 
 namespace glint {
@@ -16,6 +17,13 @@ bool isJpeg(const std::vector<unsigned char>& b) { return b.size() >= 2 && b[0] 
 bool isPng(const std::vector<unsigned char>& b) {
   static const unsigned char signature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
   return b.size() >= 8 && std::equal(signature, signature + 8, b.begin());
+}
+
+bool isExr(const std::vector<unsigned char>& b) { return b.size() >= 4 && b[0] == 0x76 && b[1] == 0x2F && b[2] == 0x31 && b[3] == 0x01; }
+
+bool isRadiance(const std::vector<unsigned char>& b) {
+  const auto starts = [&](const char* s) { return b.size() >= std::strlen(s) && std::equal(s, s + std::strlen(s), b.begin()); };
+  return starts("#?RADIANCE") || starts("#?RGBE");
 }
 
 std::string jpegStructureProblem(const std::vector<unsigned char>& b) {

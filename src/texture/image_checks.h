@@ -13,6 +13,10 @@ namespace glint {
 // (FF D8) and PNG's eight bytes.
 bool isJpeg(const std::vector<unsigned char>& bytes);
 bool isPng(const std::vector<unsigned char>& bytes);
+// OpenEXR's magic number (76 2F 31 01), and a Radiance file's program type ("#?RADIANCE" or
+// "#?RGBE", the two that Radiance and the RGBE code write).
+bool isExr(const std::vector<unsigned char>& bytes);
+bool isRadiance(const std::vector<unsigned char>& bytes);
 
 // For JPEG bytes: "" when the markers and segments run whole to the end-of-image marker after the
 // last scan, and the scans hold enough data for the size the frame header declares; otherwise

@@ -43,6 +43,23 @@ uint64_t textureBytesWithMips(int width, int height, int channels, TexelFormat f
   return saturatingMul(texels, uint64_t(channels) * texelBytes(format));
 }
 
+std::shared_ptr<TextureImage> linearFloatCopy(const std::string& label, int width, int height, int channels, TexelFormat format,
+                                              std::vector<uint8_t>&& texels) {
+  std::vector<uint8_t> linear(size_t(width) * size_t(height) * size_t(channels) * 4);
+  TextureImage tmp(label, width, height, channels, format, ColorSpace::Linear, std::move(texels));
+  float* out = reinterpret_cast<float*>(linear.data());
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) {
+      Vec4 t = tmp.texel(tmp.level(0), x, y);
+      float v[4] = {srgbToLinear(t.x), srgbToLinear(t.y), srgbToLinear(t.z), t.w};
+      float* o = out + (size_t(y) * size_t(width) + size_t(x)) * size_t(channels);
+      if (channels == 1) o[0] = v[0];
+      else if (channels == 2) { o[0] = v[0]; o[1] = v[3]; }
+      else std::memcpy(o, v, sizeof(float) * size_t(channels));
+    }
+  return std::make_shared<TextureImage>(label, width, height, channels, TexelFormat::Float, ColorSpace::Linear, std::move(linear));
+}
+
 std::shared_ptr<const TextureImage> loadTextureImage(const std::string& path, ColorSpaceRequest space, bool asColor,
                                                      const SourceLocation& where, const LoadContext& context) {
   const InputFile file = context.open(path, where);
@@ -60,6 +77,11 @@ std::shared_ptr<const TextureImage> loadTextureImage(const InputFile& file, Colo
   // the direct decoders, without asking the module anything (which would load it).
   if (isJpeg(bytes)) return decodeTextureImage(bytes, ".jpg", file.path(), space, asColor, where, context);
   if (isPng(bytes)) return decodeTextureImage(bytes, ".png", file.path(), space, asColor, where, context);
+  // OpenEXR and Radiance files too, by their signatures (OpenImageIO too ends at their readers
+  // whatever the name); what the direct decoders leave goes to the module under the file's name.
+  if (auto direct = isExr(bytes) ? decodeExrDirectly(bytes, file.path(), space, asColor, where, context)
+                    : isRadiance(bytes) ? decodeRadianceDirectly(bytes, file.path(), space, asColor, where, context) : nullptr)
+    return direct;
   // Most OpenImageIO readers read from memory; the few that cannot read the opened file itself
   // through /proc/self/fd (the same descriptor, so still no second lookup by name).
   if (!callImageModule<TextureReadsFromMemoryFn>("glint_imageio_texture_reads_from_memory", ext))
@@ -79,7 +101,9 @@ std::shared_ptr<const TextureImage> decodeTextureImage(const std::vector<unsigne
   const std::vector<unsigned char> stripped = jpeg ? jpegWithoutMetadata(bytes) : std::vector<unsigned char>();
   const std::vector<unsigned char>& data = jpeg ? stripped : bytes;
   if (auto direct = jpeg ? decodeJpegDirectly(data, label, space, asColor, where, context)
-                    : isPng(data) ? decodePngDirectly(data, label, space, asColor, where, context) : nullptr)
+                    : isPng(data) ? decodePngDirectly(data, label, space, asColor, where, context)
+                    : isExr(data) ? decodeExrDirectly(data, label, space, asColor, where, context)
+                    : isRadiance(data) ? decodeRadianceDirectly(data, label, space, asColor, where, context) : nullptr)
     return direct;
   return callImageModule<TextureDecodeMemoryFn>("glint_imageio_texture_decode_memory", data, extension, label, space, asColor, where, context);
 }

@@ -51,6 +51,11 @@ std::string textureChargeLabel(const std::string& label, int width, int height, 
 // The memory an image of this size holds decoded, with every mip level a filter may build.
 uint64_t textureBytesWithMips(int width, int height, int channels, TexelFormat format);
 
+// Half or float texels that a request says are sRGB-encoded, decoded from sRGB once into a float
+// copy (only 8-bit texels decode per fetch); `texels` interleaved, `channels` 1…4.
+std::shared_ptr<TextureImage> linearFloatCopy(const std::string& label, int width, int height, int channels, TexelFormat format,
+                                              std::vector<uint8_t>&& texels);
+
 // A width × height checkerboard of squares × squares cells, cell (0, 0) in colour a; stored as
 // float RGB (no encoding) so that tests can reason about exact texel values.
 std::shared_ptr<const TextureImage> makeCheckerboard(const std::string& name, int width, int height, int squaresX, int squaresY,

@@ -1,16 +1,33 @@
 // The direct PNG and JPEG decoders (texture/direct_decode.h) against the image module's
 // OpenImageIO decode of the same bytes: the same size, channels, format, colour space and texel
 // bits whenever the direct decoder takes a file, for every PNG and JPEG at hand and for PNGs and
-// JPEGs made here in each colour type, bit depth, transparency, gamma chunk and subsampling.
+// JPEGs made here in each colour type, bit depth, transparency, gamma chunk and subsampling; the
+// same for the OpenEXR and Radiance decoders on every such file at hand and on ones made here.
 #include <gtest/gtest.h>
+#include <OpenEXR/ImfChannelList.h>
+#include <OpenEXR/ImfEnvmapAttribute.h>
+#include <OpenEXR/ImfFrameBuffer.h>
+#include <OpenEXR/ImfHeader.h>
+#include <OpenEXR/ImfInputFile.h>
+#include <OpenEXR/ImfIntAttribute.h>
+#include <OpenEXR/ImfMultiPartOutputFile.h>
+#include <OpenEXR/ImfOutputPart.h>
+#include <OpenEXR/ImfPartType.h>
+#include <OpenEXR/ImfStringAttribute.h>
+#include <OpenEXR/ImfTiledOutputFile.h>
 #include <OpenImageIO/imageio.h>
+#include <tbb/global_control.h>
 #include <zlib.h>
 
 #include <algorithm>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <limits>
+#include <tuple>
 
+#include "compare/image_files.h"
 #include "core/image_module.h"
 #include "test_helpers.h"
 #include "texture/direct_decode.h"
@@ -164,4 +181,296 @@ TEST(Texture, DirectDecodesEqualTheImageModules) {
   RecordProperty("direct", fmt::format("files {} ({} to the module), made {} ({} to the module)", files.direct, files.toModule, made.direct, made.toModule));
   EXPECT_GE(files.direct, 5);  // the repository's own textures alone
   EXPECT_GE(made.direct, 40);  // all but the 16-bit PNGs (at most 24 of the 76 made PNGs) and none of the 12 JPEGs left over
+}
+
+namespace {
+
+// What the compare reader took directly and left to the module, over a whole test.
+Tally& compareTally() {
+  static Tally tally;
+  return tally;
+}
+
+std::vector<unsigned char> fileBytes(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::vector<unsigned char>(std::istreambuf_iterator<char>(in), {});
+}
+
+// The compare tools' EXR reader against the module's, for the first three channels and for each
+// channel by name: the same size and float bits, or both refusing.
+void checkCompareRead(const std::vector<unsigned char>& bytes, const std::string& what, Tally& tally) {
+  if (!isExr(bytes)) return;
+  const fs::path path = outputPath("direct-decode/compared.exr");
+  { std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size())); }
+  std::vector<std::string> names{""};
+  try {
+    Imf::InputFile in(path.c_str());
+    for (auto it = in.header().channels().begin(); it != in.header().channels().end(); ++it) names.emplace_back(it.name());
+  } catch (const std::exception&) {
+  }
+  for (const std::string& channel : names) {
+    const auto mine = readExrRgbDirectly(bytes, channel, [](int, int) {});
+    ++(mine ? tally.direct : tally.toModule);
+    if (!mine) continue;
+    try {
+      const RgbImage theirs = callImageModule<decltype(readRgbImage)>("glint_imageio_read_rgb_image", path.string(), nullptr, ImageEncoding::Auto,
+                                                                      nullptr, channel);
+      EXPECT_EQ(mine->width, theirs.width) << what << " " << channel;
+      EXPECT_EQ(mine->height, theirs.height) << what << " " << channel;
+      EXPECT_TRUE(mine->values.size() == theirs.rgb.size() &&
+                  std::memcmp(mine->values.data(), theirs.rgb.data(), theirs.rgb.size() * sizeof(float)) == 0)
+          << what << ": channel \"" << channel << "\" read differently";
+    } catch (const InputError& e) {
+      ADD_FAILURE() << what << ": read directly, refused by the module: " << e.what();
+    }
+  }
+}
+
+// The OpenEXR and Radiance decoders against the module, under both requests whose results differ
+// (`Auto` keeps half/float linear, `Srgb` decodes it once into float), the declared layout too.
+void checkHdr(const std::vector<unsigned char>& bytes, const std::string& extension, const std::string& what, Tally& tally) {
+  const SourceLocation where{what, 0, 0, ""};
+  for (ColorSpaceRequest space : {ColorSpaceRequest::Auto, ColorSpaceRequest::Srgb}) {
+    const bool exr = isExr(bytes);
+    std::shared_ptr<const TextureImage> mine = exr ? decodeExrDirectly(bytes, what, space, true, where, {})
+                                                   : decodeRadianceDirectly(bytes, what, space, true, where, {});
+    if (space == ColorSpaceRequest::Auto) ++(mine ? tally.direct : tally.toModule);
+    if (space == ColorSpaceRequest::Auto) checkCompareRead(bytes, what, compareTally());
+    if (!mine) continue;
+    try {
+      auto theirs = callImageModule<TextureDecodeMemoryFn>("glint_imageio_texture_decode_memory", bytes, extension, what, space, true, where,
+                                                           LoadContext{});
+      EXPECT_EQ(difference(*mine, *theirs), "") << what << (space == ColorSpaceRequest::Srgb ? " (as sRGB)" : "");
+      EXPECT_EQ(mine->declaredLayout(), theirs->declaredLayout()) << what;
+    } catch (const InputError& e) {
+      ADD_FAILURE() << what << ": decoded directly, refused by the module: " << e.what();
+    }
+  }
+}
+
+// An EXR written by OpenImageIO: `names` its channels (each `formats[i]`, or half), 13 × 6 pixels
+// with a data window at (3, -2), NaN, infinities and subnormals among varied values; `tiled`
+// in 8 × 4 tiles; `attribute` one more header attribute ("name=value", or "envmap=cube").
+std::vector<unsigned char> makeExr(const std::vector<std::string>& names, const std::vector<OIIO::TypeDesc>& formats, const std::string& compression,
+                                   bool tiled, const std::string& attribute, const fs::path& path) {
+  const int w = 13, h = 6, n = int(names.size());
+  OIIO::ImageSpec spec(w, h, n, OIIO::TypeDesc::HALF);
+  spec.x = 3;
+  spec.y = -2;
+  spec.full_x = 0;
+  spec.full_y = 0;
+  spec.full_width = 20;
+  spec.full_height = 8;
+  spec.channelnames = names;
+  if (!formats.empty()) spec.channelformats = formats;
+  spec.alpha_channel = -1;
+  spec.attribute("compression", compression);
+  if (tiled) { spec.tile_width = 8; spec.tile_height = 4; }
+  if (const size_t eq = attribute.find('='); eq != std::string::npos) spec.attribute(attribute.substr(0, eq), attribute.substr(eq + 1));
+  std::vector<float> px(size_t(w) * h * n);
+  const float specials[] = {std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                            1e-7f, -0.0f, 65504.0f, 1e6f};
+  for (size_t i = 0; i < px.size(); ++i) px[i] = i % 17 == 5 ? specials[(i / 17) % 7] : float((i * 7919u) % 1000u) / 97.0f - 2.0f;
+  auto out = OIIO::ImageOutput::create(path.string());
+  EXPECT_TRUE(out && out->open(path.string(), spec) && out->write_image(OIIO::TypeDesc::FLOAT, px.data()) && out->close()) << OIIO::geterror();
+  return fileBytes(path);
+}
+
+std::string formatNames(const std::vector<OIIO::TypeDesc>& formats) {
+  std::vector<std::string> names;
+  for (const auto& f : formats) names.emplace_back(f.c_str());
+  return names.empty() ? "half" : fmt::format("{}", fmt::join(names, ","));
+}
+
+// An RGB half EXR written with OpenEXR itself, 11 × 5 pixels: `edit` adds attributes to the
+// header (of every part), `parts` parts (the second's pixels different), or one tiled part with
+// every mip level (`mips`).
+std::vector<unsigned char> writeExr(const std::function<void(Imf::Header&)>& edit, int parts, bool mips, const fs::path& path) {
+  const int w = 11, h = 5;
+  std::vector<half> px(size_t(w) * h * 3 * 2);
+  for (size_t i = 0; i < px.size(); ++i) px[i] = half(float(i % 23) * 0.37f);
+  const auto frame = [&](int part, int levelW) {
+    Imf::FrameBuffer fb;
+    const size_t xs = 3 * sizeof(half), ys = xs * size_t(levelW);
+    for (int c = 0; c < 3; ++c)
+      fb.insert(std::string(1, "RGB"[c]), Imf::Slice(Imf::HALF, reinterpret_cast<char*>(px.data() + size_t(part) * w * h * 3 + size_t(c)), xs, ys));
+    return fb;
+  };
+  Imf::Header header(w, h);
+  for (const char* c : {"R", "G", "B"}) header.channels().insert(c, Imf::Channel(Imf::HALF));
+  edit(header);
+  if (mips) {
+    header.setTileDescription(Imf::TileDescription(4, 4, Imf::MIPMAP_LEVELS));
+    Imf::TiledOutputFile out(path.c_str(), header);
+    for (int l = 0; l < out.numLevels(); ++l) {
+      out.setFrameBuffer(frame(0, w));  // every level from the same texels: only level 0 is read
+      out.writeTiles(0, out.numXTiles(l) - 1, 0, out.numYTiles(l) - 1, l);
+    }
+  } else {
+    std::vector<Imf::Header> headers(size_t(parts), header);
+    for (int p = 0; p < parts; ++p) {
+      headers[size_t(p)].setName(fmt::format("part{}", p));
+      headers[size_t(p)].setType(Imf::SCANLINEIMAGE);
+    }
+    Imf::MultiPartOutputFile out(path.c_str(), headers.data(), parts);
+    for (int p = 0; p < parts; ++p) {
+      Imf::OutputPart part(out, p);
+      part.setFrameBuffer(frame(p, w));
+      part.writePixels(h);
+    }
+  }
+  return fileBytes(path);
+}
+
+// A Radiance file by hand: `header` the lines between the program type and the blank line, `size`
+// the size line; `width` × `height` texels run-length encoded per channel (`rle`) or flat, their
+// bytes covering every exponent and mantissa.
+std::vector<unsigned char> makeRadiance(const std::string& header, const std::string& size, int width, int height, bool rle) {
+  const std::string head = "#?RADIANCE\n" + header + "\n" + size;
+  std::vector<unsigned char> f(head.begin(), head.end());
+  uint32_t s = 777u;
+  for (int y = 0; y < height; ++y) {
+    std::vector<unsigned char> px(size_t(width) * 4);
+    for (size_t i = 0; i < px.size(); ++i) {
+      s = s * 1664525u + 1013904223u;
+      px[i] = i % 4 == 3 ? uint8_t((y * width + i / 4) * 3 % 256) : (i % 9 == 0 ? uint8_t(y) : uint8_t(s >> 24));
+    }
+    if (!rle) {
+      if (px[0] == 2 && px[1] == 2) px[0] = 3;  // a flat row must not look encoded
+      f.insert(f.end(), px.begin(), px.end());
+      continue;
+    }
+    f.insert(f.end(), {2, 2, uint8_t(width >> 8), uint8_t(width & 0xFF)});
+    for (int c = 0; c < 4; ++c)
+      for (int x = 0; x < width;) {  // alternately a run of up to 5 and a literal of up to 7
+        const int run = std::min(5, width - x);
+        f.insert(f.end(), {uint8_t(128 + run), px[size_t(x) * 4 + size_t(c)]});
+        x += run;
+        const int lit = std::min(7, width - x);
+        if (lit == 0) break;
+        f.push_back(uint8_t(lit));
+        for (int k = 0; k < lit; ++k) f.push_back(px[size_t(x + k) * 4 + size_t(c)]);
+        x += lit;
+      }
+  }
+  return f;
+}
+
+}  // namespace
+
+TEST(Texture, DirectHdrDecodesEqualTheImageModule) {
+  Tally files, made;
+  for (const fs::path& root : {fs::path(sourcePath("scenes")), fs::path(sourcePath("tests/data")), fs::path(sourcePath("reference_renders")),
+                              fs::path(sourcePath("../shared/data"))}) {
+    if (!fs::exists(root)) continue;
+    for (const auto& e : fs::recursive_directory_iterator(root)) {
+      std::string ext = e.path().extension().string();
+      std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
+      if (!e.is_regular_file() || (ext != ".exr" && ext != ".hdr") || e.file_size() > (8u << 20)) continue;
+      checkHdr(fileBytes(e.path()), ext, e.path().string(), files);
+    }
+  }
+  const fs::path dir = outputPath("direct-decode");
+  fs::create_directories(dir);
+  const auto H = OIIO::TypeDesc::HALF, F = OIIO::TypeDesc::FLOAT;
+  using Names = std::vector<std::string>;
+  // Channel sets in OpenImageIO's order and out of it, more than four, X/Y/Z, unnamed and mixed.
+  const std::vector<std::pair<Names, std::vector<OIIO::TypeDesc>>> sets = {
+      {{"R", "G", "B"}, {}}, {{"R", "G", "B", "A"}, {}}, {{"Y"}, {}}, {{"Y", "A"}, {}}, {{"A", "B", "G", "R", "Z"}, {}},
+      {{"Z", "X", "Y"}, {}}, {{"R", "G"}, {}}, {{"foo", "bar", "Alpha", "red"}, {}}, {{"r", "R", "g"}, {}},
+      {{"R", "G", "B"}, {F, F, F}}, {{"R", "G", "B", "A"}, {H, F, H, H}}, {{"R", "G", "B", "A", "Z"}, {H, H, H, H, F}},
+      {{"diffuse.R", "diffuse.G", "diffuse.B"}, {}}, {{"R", "G", "B"}, {H, OIIO::TypeDesc::UINT, H}}};
+  for (const auto& [names, formats] : sets)
+    for (const std::string& compression : {std::string("none"), std::string("zip"), std::string("piz")})
+      checkHdr(makeExr(names, formats, compression, false, "", dir / "made.exr"), ".exr",
+               fmt::format("made EXR {} ({}) {}", fmt::join(names, ","), formatNames(formats), compression), made);
+  for (const char* compression : {"rle", "zips", "pxr24", "b44", "b44a", "dwaa", "dwab"})
+    for (bool tiled : {false, true})
+      checkHdr(makeExr({"R", "G", "B", "A"}, {F, H, F, H}, compression, tiled, "", dir / "made.exr"), ".exr",
+               fmt::format("made EXR RGBA {} tiled {}", compression, tiled), made);
+  checkHdr(makeExr({"R", "G", "B"}, {}, "zip", true, "oiio:ColorSpace=sRGB", dir / "made.exr"), ".exr", "made EXR saying sRGB", made);
+  // The layout attributes as OpenEXR writes them (OpenImageIO's writer turns "textureformat" into
+  // level modes): the envmap attribute (a value out of its range too), a "textureformat" string
+  // over it, "glint:envmap" as each layout, as nonsense and as a number; several parts; mip levels.
+  const std::vector<std::pair<std::string, std::function<void(Imf::Header&)>>> headers = {
+      {"envmap latlong", [](Imf::Header& h) { h.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_LATLONG)); }},
+      {"envmap cube", [](Imf::Header& h) { h.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_CUBE)); }},
+      {"envmap 7", [](Imf::Header& h) { h.insert("envmap", Imf::EnvmapAttribute(Imf::Envmap(7))); }},
+      {"textureformat over envmap", [](Imf::Header& h) {
+         h.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_LATLONG));
+         h.insert("textureformat", Imf::StringAttribute("CubeFace Environment"));
+       }},
+      {"empty textureformat", [](Imf::Header& h) {
+         h.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_CUBE));
+         h.insert("textureformat", Imf::StringAttribute(""));
+       }},
+      {"glint:envmap sphere", [](Imf::Header& h) { h.insert("glint:envmap", Imf::StringAttribute("sphere")); }},
+      {"glint:envmap healpix over envmap", [](Imf::Header& h) {
+         h.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_CUBE));
+         h.insert("glint:envmap", Imf::StringAttribute("healpix"));
+       }},
+      {"glint:envmap bogus", [](Imf::Header& h) {
+         h.insert("envmap", Imf::EnvmapAttribute(Imf::ENVMAP_CUBE));
+         h.insert("glint:envmap", Imf::StringAttribute("bogus"));
+       }},
+      {"glint:envmap a number", [](Imf::Header& h) { h.insert("glint:envmap", Imf::IntAttribute(3)); }},
+  };
+  for (const auto& [name, edit] : headers)
+    for (int parts : {1, 2}) checkHdr(writeExr(edit, parts, false, dir / "made.exr"), ".exr", fmt::format("made EXR: {} in {} part(s)", name, parts), made);
+  checkHdr(writeExr([](Imf::Header&) {}, 1, true, dir / "made.exr"), ".exr", "made EXR with mip levels", made);
+  // Radiance: run-length encoded and flat rows, widths that must be flat (< 8), every axis order,
+  // header lines the reader skips, a 128-byte line (read as two) before the blank one.
+  const std::string format = "FORMAT=32-bit_rle_rgbe\n";
+  for (const auto& [size, w, h] : std::vector<std::tuple<std::string, int, int>>{
+           {"-Y 6 +X 37\n", 37, 6}, {"+Y 6 -X 37\n", 37, 6}, {"+X 6 -Y 37\n", 37, 6}, {"-X 6 +Y 37\n", 37, 6}, {"-Y 9 +X 5\n", 5, 9}, {"-Y 64 +X 64\n", 64, 64}})
+    for (bool rle : {true, false})
+      checkHdr(makeRadiance(format + "GAMMA=2.2\nEXPOSURE=0.5\n# made here\n", size, w, h, rle), ".hdr", fmt::format("made HDR {} rle {}", size, rle), made);
+  checkHdr(makeRadiance(std::string(127, 'x') + "\n" + format, "-Y 3 +X 40\n", 40, 3, true), ".hdr", "made HDR after a 128-byte line", made);
+  checkHdr(makeRadiance(format + std::string(128, 'x') + "\n", "-Y 3 +X 40\n", 40, 3, true), ".hdr", "made HDR whose long line ends the header", made);
+  std::cout << "decoded directly: " << files.direct << " files (" << files.toModule << " left to the module), " << made.direct << " made ("
+            << made.toModule << " left to the module)\n";
+  RecordProperty("direct", fmt::format("files {} ({} to the module), made {} ({} to the module)", files.direct, files.toModule, made.direct, made.toModule));
+  EXPECT_GE(files.direct, 10);  // the repository's references and environments alone
+  std::cout << "compare reads taken directly: " << compareTally().direct << " (" << compareTally().toModule << " left to the module)\n";
+  EXPECT_GE(compareTally().direct, 200);  // every channel of every file, most of them directly
+  EXPECT_GE(made.direct, 85);  // all but the UINT set (3 of 90), a 5-wide RLE file (read flat) and the header that ends early
+}
+
+// A large EXR is read in bands of rows on Glint's threads (texture/exr_decode.cpp): the texels are
+// the module's and the same under one thread and two, scanline and tiled, each compression's chunk
+// height; a file cut short in its last band goes to the module (which refuses it) rather than
+// coming back with rows missing.
+TEST(Texture, LargeExrReadsInBandsEqualTheModule) {
+  const fs::path dir = outputPath("direct-decode");
+  fs::create_directories(dir);
+  const int w = 1500, h = 801;  // 1.2 M pixels in 4 bands, the last one row
+  std::vector<float> px(size_t(w) * h * 4);
+  for (size_t i = 0; i < px.size(); ++i) px[i] = float((i * 2654435761u) % 4096u) / 256.0f;
+  for (const auto& [compression, tiled] : std::vector<std::pair<std::string, bool>>{{"zip", false}, {"piz", false}, {"dwab", false}, {"zip", true}}) {
+    SCOPED_TRACE(compression + (tiled ? " tiled" : ""));
+    const fs::path path = dir / "large.exr";
+    OIIO::ImageSpec spec(w, h, 4, OIIO::TypeDesc::HALF);
+    spec.attribute("compression", compression);
+    if (tiled) { spec.tile_width = 64; spec.tile_height = 100; }  // 100: bands cut through tiles
+    auto out = OIIO::ImageOutput::create(path.string());
+    ASSERT_TRUE(out && out->open(path.string(), spec) && out->write_image(OIIO::TypeDesc::FLOAT, px.data()) && out->close());
+    const std::vector<unsigned char> bytes = fileBytes(path);
+    const SourceLocation where{path.string(), 0, 0, ""};
+    std::shared_ptr<const TextureImage> one, two;
+    {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 1);
+      one = decodeExrDirectly(bytes, "large", ColorSpaceRequest::Auto, true, where, {});
+    }
+    {
+      tbb::global_control limit(tbb::global_control::max_allowed_parallelism, 2);
+      two = decodeExrDirectly(bytes, "large", ColorSpaceRequest::Auto, true, where, {});
+    }
+    ASSERT_TRUE(one && two);
+    EXPECT_EQ(difference(*one, *two), "");
+    auto theirs = callImageModule<TextureDecodeMemoryFn>("glint_imageio_texture_decode_memory", bytes, ".exr", "large", ColorSpaceRequest::Auto, true,
+                                                         where, LoadContext{});
+    EXPECT_EQ(difference(*two, *theirs), "");
+    const std::vector<unsigned char> cut(bytes.begin(), bytes.end() - std::ptrdiff_t(bytes.size() / 50));
+    EXPECT_EQ(decodeExrDirectly(cut, "cut", ColorSpaceRequest::Auto, true, where, {}), nullptr);
+  }
 }

@@ -538,7 +538,20 @@ TEST(Outputs, ImageModuleLoadsOnlyWhenNeeded) {
   EXPECT_TRUE(loaded(scenePath, "module-sphere.jpg"));
   EXPECT_FALSE(loaded(std::string(GLINT_SOURCE_DIR) + "/scenes/textures-maps.json -D film.width=64 -D film.height=48", "module-textures.exr"));
   EXPECT_FALSE(loaded(std::string(GLINT_SOURCE_DIR) + "/scenes/showcase.json -D film.width=64 -D film.height=48", "module-gltf.exr"));  // Suzanne's PNGs
-  EXPECT_TRUE(loaded(std::string(GLINT_SOURCE_DIR) + "/scenes/envmap-layouts.json -D film.width=64 -D film.height=32", "module-envmap.exr"));
+  // EXR environments are read with OpenEXR itself (texture/exr_decode), so the lat-long, cube,
+  // sphere and HEALPix files of envmap-layouts load nothing more; a TIFF sky still needs the module.
+  EXPECT_FALSE(loaded(std::string(GLINT_SOURCE_DIR) + "/scenes/envmap-layouts.json -D film.width=64 -D film.height=32", "module-envmap.exr"));
+  const std::string tiff = outputPath("module-sky.tif"), skyScene = outputPath("module-sky.json");
+  {
+    std::vector<float> sky(32 * 16 * 3, 0.5f);
+    auto out = OIIO::ImageOutput::create(tiff);
+    ASSERT_TRUE(out && out->open(tiff, OIIO::ImageSpec(32, 16, 3, OIIO::TypeDesc::FLOAT)) && out->write_image(OIIO::TypeDesc::FLOAT, sky.data()) &&
+                out->close());
+    nlohmann::json scene = nlohmann::json::parse(kSphere);
+    scene["environment"] = {{"file", tiff}, {"layout", "latlong"}};
+    std::ofstream(skyScene) << scene.dump();
+  }
+  EXPECT_TRUE(loaded(skyScene, "module-sky.exr"));
 }
 
 // --threads N is the whole command's: loading, the render and the writers (EXR zip chunks and the
