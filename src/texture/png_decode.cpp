@@ -45,34 +45,38 @@ struct PngPlan {
   float gamma = 1.0f;  // what alpha is associated under (OpenImageIO's oiio:Gamma, 1 without gAMA)
 };
 
-// Text chunks OpenImageIO turns into attributes that would change what the module decodes: its
-// own (oiio:ColorSpace, oiio:Gamma) and the environment layouts it declares.
-bool textChangesTheDecode(png_structp png, png_infop info) {
+// What the text chunks say, in one walk: whether one is an attribute OpenImageIO turns into
+// something that would change what the module decodes (its own oiio:ColorSpace and oiio:Gamma, the
+// environment layouts it declares), and whether one is ImageMagick's "Raw profile type exif".
+struct PngText {
+  bool changesTheDecode = false, exif = false;
+};
+
+PngText readText(png_structp png, png_infop info) {
+  PngText t;
   png_textp text = nullptr;
   const int texts = png_get_text(png, info, &text, nullptr);
-  for (int i = 0; i < texts; ++i)
-    if (strncasecmp(text[i].key, "oiio:", 5) == 0 || strcasecmp(text[i].key, "glint:envmap") == 0 || strcasecmp(text[i].key, "textureformat") == 0)
-      return true;
-  return false;
+  for (int i = 0; i < texts; ++i) {
+    const char* key = text[i].key;
+    t.changesTheDecode |= strncasecmp(key, "oiio:", 5) == 0 || strcasecmp(key, "glint:envmap") == 0 || strcasecmp(key, "textureformat") == 0;
+    t.exif |= strcasecmp(key, "Raw profile type exif") == 0;
+  }
+  return t;
 }
 
-// Exif (an eXIf chunk, or ImageMagick's "Raw profile type exif" text) whose ColorSpace tag makes
-// OpenImageIO say sRGB: only a file that is otherwise linear can change, so only then is it asked.
-bool hasExif(png_structp png, png_infop info) {
+// Exif (an eXIf chunk, or the Exif text) whose ColorSpace tag makes OpenImageIO say sRGB: only a
+// file that is otherwise linear can change, so only then does it matter.
+bool hasExif(png_structp png, png_infop info, const PngText& text) {
   png_uint_32 exifBytes = 0;
   png_bytep exif = nullptr;
-  if (png_get_eXIf_1(png, info, &exifBytes, &exif) != 0) return true;
-  png_textp text = nullptr;
-  const int texts = png_get_text(png, info, &text, nullptr);
-  for (int i = 0; i < texts; ++i)
-    if (strcasecmp(text[i].key, "Raw profile type exif") == 0) return true;
-  return false;
+  return png_get_eXIf_1(png, info, &exifBytes, &exif) != 0 || text.exif;
 }
 
 PngPlan planPng(png_structp png, png_infop info) {
   PngPlan p;
   if (png_get_bit_depth(png, info) > 8) return p;  // 16-bit: OpenImageIO's float conversion, not reproduced
-  if (textChangesTheDecode(png, info)) return p;
+  const PngText text = readText(png, info);
+  if (text.changesTheDecode) return p;
   png_set_expand(png);  // palette → RGB, 1/2/4-bit grey → 8-bit, tRNS → alpha: OpenImageIO's one transform
   (void)png_set_interlace_handling(png);
   png_read_update_info(png, info);
@@ -91,7 +95,7 @@ PngPlan planPng(png_structp png, png_infop info) {
     p.gamma = std::round(100.0f * float(1.0 / gamma)) / 100.0f;  // gamma > 0: the division is finite
     p.linear = p.gamma == 1.0f;
   }
-  p.covered = !(p.linear && hasExif(png, info));
+  p.covered = !(p.linear && hasExif(png, info, text));
   return p;
 }
 
