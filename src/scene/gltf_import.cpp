@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <tiny_gltf.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <cstdint>
 #include <map>
@@ -46,6 +47,7 @@ struct GltfTextures {
   const std::map<int, std::vector<unsigned char>>& encoded;
   const LoadContext& context;
   std::map<std::pair<int, bool>, int> loaded;  // (image, as colour) → Scene::textures, −1 failed
+  std::map<std::pair<int, bool>, TextureDecodeResult> decoded;  // decoded ahead by predecode()
 
   static WrapMode wrap(int gl) {
     return gl == TINYGLTF_TEXTURE_WRAP_CLAMP_TO_EDGE ? WrapMode::Clamp : gl == TINYGLTF_TEXTURE_WRAP_MIRRORED_REPEAT ? WrapMode::Mirror : WrapMode::Repeat;
@@ -60,28 +62,65 @@ struct GltfTextures {
     }
   }
 
+  std::string label(int index) const { return fmt::format("{} image {}", path, index); }
+  // The decoder is chosen by the bytes' signature; glTF allows PNG and JPEG.
+  static std::string extension(const std::vector<unsigned char>& b) { return isJpeg(b) ? ".jpg" : ".png"; }
+
+  // Every image the materials will bind (importMaterial's bind calls, in their order), decoded at
+  // once before they bind (decodeTextureImages: sizes charged in this order, then the decodes in
+  // parallel); image() then takes the results, and its warnings stay where they were.
+  void predecode() {
+    std::vector<std::pair<int, bool>> keys;
+    const auto want = [&](int textureIndex, bool asColor) {
+      if (textureIndex < 0 || textureIndex >= static_cast<int>(model.textures.size())) return;
+      const int source = model.textures[size_t(textureIndex)].source;
+      if (source < 0 || source >= static_cast<int>(model.images.size()) || !encoded.count(source)) return;
+      if (std::find(keys.begin(), keys.end(), std::make_pair(source, asColor)) == keys.end()) keys.emplace_back(source, asColor);
+    };
+    for (const auto& gm : model.materials) {
+      want(gm.pbrMetallicRoughness.baseColorTexture.index, true);
+      want(gm.pbrMetallicRoughness.metallicRoughnessTexture.index, false);
+      want(gm.occlusionTexture.index, false);
+      want(gm.normalTexture.index, false);
+      want(gm.emissiveTexture.index, true);
+    }
+    std::vector<TextureDecodeRequest> requests;
+    for (const auto& [index, asColor] : keys) {
+      const auto& b = encoded.at(index);
+      requests.push_back({&b, extension(b), label(index), asColor});
+    }
+    std::vector<TextureDecodeResult> results = decodeTextureImages(requests, ColorSpaceRequest::Auto, where, context);
+    for (size_t i = 0; i < keys.size(); ++i) decoded[keys[i]] = std::move(results[i]);
+  }
+
   int image(int index, bool asColor) {
     auto key = std::make_pair(index, asColor);
     if (auto it = loaded.find(key); it != loaded.end()) return it->second;
     int& slot = loaded[key] = -1;
-    const std::string label = fmt::format("{} image {}", path, index);
     auto bytes = encoded.find(index);
     if (bytes == encoded.end()) {
-      scene.warnings.add(label + ": no image data (missing file?); the term is not textured");
+      scene.warnings.add(label(index) + ": no image data (missing file?); the term is not textured");
       return slot;
     }
-    const auto& b = bytes->second;
-    // The decoder is chosen by the bytes' signature; glTF allows PNG and JPEG.
-    std::string ext = isJpeg(b) ? ".jpg" : ".png";
-    try {
-      Texture t;
-      t.name = fmt::format("{}/image{}", prefix, index);
-      t.image = decodeTextureImage(b, ext, label, ColorSpaceRequest::Auto, asColor, where, context);
-      scene.textures.push_back(std::move(t));
-      slot = static_cast<int>(scene.textures.size() - 1);
-    } catch (const InputError& e) {
-      scene.warnings.add(std::string(e.what()) + "; the term is not textured");
+    TextureDecodeResult r;
+    if (auto d = decoded.find(key); d != decoded.end()) {
+      r = std::move(d->second);
+    } else {
+      try {
+        r.image = decodeTextureImage(bytes->second, extension(bytes->second), label(index), ColorSpaceRequest::Auto, asColor, where, context);
+      } catch (const InputError& e) {
+        r.error = e.what();
+      }
     }
+    if (!r.image) {
+      scene.warnings.add(r.error + "; the term is not textured");
+      return slot;
+    }
+    Texture t;
+    t.name = fmt::format("{}/image{}", prefix, index);
+    t.image = std::move(r.image);
+    scene.textures.push_back(std::move(t));
+    slot = static_cast<int>(scene.textures.size() - 1);
     return slot;
   }
 
@@ -535,6 +574,7 @@ LoadedModel loadGltf(const std::string& path, const std::string& prefix, Scene& 
   const GltfAccessors rd(model, path, where, context);
   GltfTextures textures{model, path, prefix, where, scene, images.images, context, {}};
   const uint32_t materialBase = static_cast<uint32_t>(scene.materials.size());
+  textures.predecode();
   importMaterials(model, prefix, scene, textures);
   const auto meshPrims = importMeshes(model, rd, path, prefix, materialBase, scene, context, where);
 

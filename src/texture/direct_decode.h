@@ -24,10 +24,25 @@
 
 namespace glint {
 
-// `bytes` a PNG (signature checked; anything else gives nullptr).
+// A PNG or JPEG decode in two steps, so that several images can be decoded at once (a glTF's):
+// `begin…` reads the header and charges the decoded size with its mips to the budget — in the
+// caller's order, so that the budget's messages and its peak are what decoding one at a time
+// gives — and `finish` decodes, on any thread (it touches no budget), once. `finish` gives
+// nullptr where the decoder fails on the data: the caller then releases `charged` and goes to the
+// module. The bytes must outlive `finish`.
+struct PendingDecode {
+  uint64_t charged = 0;
+  std::function<std::shared_ptr<const TextureImage>()> finish;
+};
+// `bytes` a PNG (signature checked; anything else gives nothing).
+std::optional<PendingDecode> beginPngDecode(const std::vector<unsigned char>& bytes, const std::string& label, ColorSpaceRequest space,
+                                           bool asColor, const SourceLocation& where, const LoadContext& context);
+// `bytes` a JPEG already stripped of its metadata (jpegWithoutMetadata), as the module is given it.
+std::optional<PendingDecode> beginJpegDecode(const std::vector<unsigned char>& bytes, const std::string& label, ColorSpaceRequest space,
+                                            bool asColor, const SourceLocation& where, const LoadContext& context);
+// Both steps at once: the image, or nullptr (nothing left charged) where the module must decode.
 std::shared_ptr<const TextureImage> decodePngDirectly(const std::vector<unsigned char>& bytes, const std::string& label, ColorSpaceRequest space,
                                                       bool asColor, const SourceLocation& where, const LoadContext& context);
-// `bytes` a JPEG already stripped of its metadata (jpegWithoutMetadata), as the module is given it.
 std::shared_ptr<const TextureImage> decodeJpegDirectly(const std::vector<unsigned char>& bytes, const std::string& label, ColorSpaceRequest space,
                                                        bool asColor, const SourceLocation& where, const LoadContext& context);
 

@@ -55,7 +55,9 @@ bool readHeader(JpegReader* r, const std::vector<unsigned char>* bytes, JpegPlan
   if (jpeg_read_header(&r->cinfo, FALSE) != JPEG_HEADER_OK) return false;
   // CMYK and YCCK: OpenImageIO converts them to RGB itself (not reproduced).
   if (r->cinfo.jpeg_color_space == JCS_CMYK || r->cinfo.jpeg_color_space == JCS_YCCK) return true;
-  (void)jpeg_start_decompress(&r->cinfo);
+  // The output size without starting the decompression: a progressive file's start reads every
+  // scan into whole-image coefficient buffers, which are allocated only when the decode runs.
+  jpeg_calc_output_dimensions(&r->cinfo);
   plan->width = int(r->cinfo.output_width);
   plan->height = int(r->cinfo.output_height);
   plan->channels = r->cinfo.output_components;
@@ -66,8 +68,12 @@ bool readHeader(JpegReader* r, const std::vector<unsigned char>* bytes, JpegPlan
   return true;
 }
 
-bool readRows(JpegReader* r, unsigned char* texels, size_t rowBytes) {
+bool readRows(JpegReader* r, unsigned char* texels, const JpegPlan* p) {
   if (setjmp(r->errors.jump)) return false;
+  (void)jpeg_start_decompress(&r->cinfo);
+  if (int(r->cinfo.output_width) != p->width || int(r->cinfo.output_height) != p->height || r->cinfo.output_components != p->channels)
+    return false;  // not what the header promised: the texels are sized for that
+  const size_t rowBytes = size_t(p->width) * size_t(p->channels);
   while (r->cinfo.output_scanline < r->cinfo.output_height) {
     JSAMPROW row = texels + size_t(r->cinfo.output_scanline) * rowBytes;
     if (jpeg_read_scanlines(&r->cinfo, &row, 1) != 1) return false;
@@ -77,21 +83,27 @@ bool readRows(JpegReader* r, unsigned char* texels, size_t rowBytes) {
 
 }  // namespace
 
-std::shared_ptr<const TextureImage> decodeJpegDirectly(const std::vector<unsigned char>& bytes, const std::string& label, ColorSpaceRequest space,
-                                                       bool asColor, const SourceLocation& where, const LoadContext& context) {
-  if (!isJpeg(bytes)) return nullptr;
-  JpegReader r;
-  JpegPlan p;
-  // A libjpeg failure or warning gives nullptr: the module decodes the file again and says why.
-  if (!readHeader(&r, &bytes, &p) || !p.covered) return nullptr;
-  const std::string what = textureChargeLabel(label, p.width, p.height, p.channels);
+std::optional<PendingDecode> beginJpegDecode(const std::vector<unsigned char>& bytes, const std::string& label, ColorSpaceRequest space,
+                                            bool asColor, const SourceLocation& where, const LoadContext& context) {
+  if (!isJpeg(bytes)) return std::nullopt;
+  // libjpeg's state lives as long as the decode that finishes it (and so do the bytes: the caller's).
+  struct State {
+    JpegReader r;
+    JpegPlan p;
+  };
+  auto st = std::make_shared<State>();
+  // A libjpeg failure or warning gives nothing: the module decodes the file again and says why.
+  if (!readHeader(&st->r, &bytes, &st->p) || !st->p.covered) return std::nullopt;
+  const JpegPlan& p = st->p;
   const uint64_t held = textureBytesWithMips(p.width, p.height, p.channels, TexelFormat::U8);
-  context.checkTransient(held, what, where);  // before the pixels are allocated
-  std::vector<uint8_t> texels(size_t(p.width) * size_t(p.height) * size_t(p.channels));
-  if (!readRows(&r, texels.data(), size_t(p.width) * size_t(p.channels))) return nullptr;
-  context.charge(held, what, where);
-  return std::make_shared<TextureImage>(label, p.width, p.height, p.channels, TexelFormat::U8,
-                                        eightBitColorSpace(space, asColor, false), std::move(texels));
+  context.charge(held, textureChargeLabel(label, p.width, p.height, p.channels), where);  // before the pixels are allocated
+  const ColorSpace colorSpace = eightBitColorSpace(space, asColor, false);
+  return PendingDecode{held, [st, label, colorSpace]() -> std::shared_ptr<const TextureImage> {
+                         const JpegPlan& p = st->p;
+                         std::vector<uint8_t> texels(size_t(p.width) * size_t(p.height) * size_t(p.channels));
+                         if (!readRows(&st->r, texels.data(), &p)) return nullptr;
+                         return std::make_shared<TextureImage>(label, p.width, p.height, p.channels, TexelFormat::U8, colorSpace, std::move(texels));
+                       }};
 }
 
 }  // namespace glint

@@ -135,25 +135,32 @@ bool readImage(png_structp png, png_bytepp rows) {
 
 }  // namespace
 
-std::shared_ptr<const TextureImage> decodePngDirectly(const std::vector<unsigned char>& bytes, const std::string& label, ColorSpaceRequest space,
-                                                      bool asColor, const SourceLocation& where, const LoadContext& context) {
-  if (!isPng(bytes)) return nullptr;
-  PngReader r;
-  PngSource src{bytes.data(), bytes.size(), 0};
-  PngPlan p;
-  // A libpng failure gives nullptr: the module decodes the file again and says what is wrong.
-  if (!r.png || !r.info || !readHeader(r.png, r.info, &src, &p) || !p.covered) return nullptr;
-  const std::string what = textureChargeLabel(label, p.width, p.height, p.channels);
+std::optional<PendingDecode> beginPngDecode(const std::vector<unsigned char>& bytes, const std::string& label, ColorSpaceRequest space,
+                                           bool asColor, const SourceLocation& where, const LoadContext& context) {
+  if (!isPng(bytes)) return std::nullopt;
+  // libpng's state lives as long as the decode that finishes it (and so do the bytes: the caller's).
+  struct State {
+    PngReader r;
+    PngSource src;
+    PngPlan p;
+  };
+  auto st = std::make_shared<State>();
+  st->src = PngSource{bytes.data(), bytes.size(), 0};
+  // A libpng failure gives nothing: the module decodes the file again and says what is wrong.
+  if (!st->r.png || !st->r.info || !readHeader(st->r.png, st->r.info, &st->src, &st->p) || !st->p.covered) return std::nullopt;
+  const PngPlan& p = st->p;
   const uint64_t held = textureBytesWithMips(p.width, p.height, p.channels, TexelFormat::U8);
-  context.checkTransient(held, what, where);  // before the pixels are allocated
-  std::vector<uint8_t> texels(size_t(p.width) * size_t(p.height) * size_t(p.channels));
-  std::vector<png_bytep> rows(size_t(p.height));
-  for (size_t y = 0; y < rows.size(); ++y) rows[y] = texels.data() + y * size_t(p.width) * size_t(p.channels);
-  if (!readImage(r.png, rows.data())) return nullptr;
-  if (p.channels == 2 || p.channels == 4) associateAlpha(texels, p.channels, p.gamma);
-  context.charge(held, what, where);
-  return std::make_shared<TextureImage>(label, p.width, p.height, p.channels, TexelFormat::U8,
-                                        eightBitColorSpace(space, asColor, p.linear), std::move(texels));
+  context.charge(held, textureChargeLabel(label, p.width, p.height, p.channels), where);  // before the pixels are allocated
+  const ColorSpace colorSpace = eightBitColorSpace(space, asColor, p.linear);
+  return PendingDecode{held, [st, label, colorSpace]() -> std::shared_ptr<const TextureImage> {
+                         const PngPlan& p = st->p;
+                         std::vector<uint8_t> texels(size_t(p.width) * size_t(p.height) * size_t(p.channels));
+                         std::vector<png_bytep> rows(size_t(p.height));
+                         for (size_t y = 0; y < rows.size(); ++y) rows[y] = texels.data() + y * size_t(p.width) * size_t(p.channels);
+                         if (!readImage(st->r.png, rows.data())) return nullptr;
+                         if (p.channels == 2 || p.channels == 4) associateAlpha(texels, p.channels, p.gamma);
+                         return std::make_shared<TextureImage>(label, p.width, p.height, p.channels, TexelFormat::U8, colorSpace, std::move(texels));
+                       }};
 }
 
 }  // namespace glint

@@ -1,6 +1,7 @@
 #include "texture/texture_loader.h"
 
 #include <fmt/format.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cstring>
@@ -89,23 +90,107 @@ std::shared_ptr<const TextureImage> loadTextureImage(const InputFile& file, Colo
   return decodeTextureImage(bytes, ext, file.path(), space, asColor, where, context);
 }
 
-std::shared_ptr<const TextureImage> decodeTextureImage(const std::vector<unsigned char>& bytes, const std::string& extension,
-                                                       const std::string& label, ColorSpaceRequest space, bool asColor,
-                                                       const SourceLocation& where, const LoadContext& context) {
+namespace {
+
+// The checks every encoded image passes before a decoder sees it (image_checks.h), and the bytes
+// the decoders are then given: a JPEG without its metadata (dropped before OpenImageIO parses it),
+// kept in `stripped`; anything else itself.
+const std::vector<unsigned char>& checkedBytes(const std::vector<unsigned char>& bytes, const std::string& label, const SourceLocation& where,
+                                               std::vector<unsigned char>& stripped) {
   if (const std::string problem = jpegStructureProblem(bytes); !problem.empty())
     throw InputError(where, fmt::format("texture \"{}\": not a valid JPEG: {}", label, problem));
   if (const std::string problem = pngStructureProblem(bytes); !problem.empty())
     throw InputError(where, fmt::format("texture \"{}\": not a valid PNG: {}", label, problem));
-  // JPEG metadata is dropped before OpenImageIO parses it (image_checks.h says why).
-  const bool jpeg = isJpeg(bytes);
-  const std::vector<unsigned char> stripped = jpeg ? jpegWithoutMetadata(bytes) : std::vector<unsigned char>();
-  const std::vector<unsigned char>& data = jpeg ? stripped : bytes;
-  if (auto direct = jpeg ? decodeJpegDirectly(data, label, space, asColor, where, context)
+  if (!isJpeg(bytes)) return bytes;
+  stripped = jpegWithoutMetadata(bytes);
+  return stripped;
+}
+
+std::shared_ptr<const TextureImage> moduleDecode(const std::vector<unsigned char>& data, const std::string& extension, const std::string& label,
+                                                 ColorSpaceRequest space, bool asColor, const SourceLocation& where, const LoadContext& context) {
+  return callImageModule<TextureDecodeMemoryFn>("glint_imageio_texture_decode_memory", data, extension, label, space, asColor, where, context);
+}
+
+// Checked bytes decoded: by the direct decoder their signature names, else by the module.
+std::shared_ptr<const TextureImage> decodeChecked(const std::vector<unsigned char>& data, const std::string& extension, const std::string& label,
+                                                  ColorSpaceRequest space, bool asColor, const SourceLocation& where, const LoadContext& context) {
+  if (auto direct = isJpeg(data) ? decodeJpegDirectly(data, label, space, asColor, where, context)
                     : isPng(data) ? decodePngDirectly(data, label, space, asColor, where, context)
                     : isExr(data) ? decodeExrDirectly(data, label, space, asColor, where, context)
                     : isRadiance(data) ? decodeRadianceDirectly(data, label, space, asColor, where, context) : nullptr)
     return direct;
-  return callImageModule<TextureDecodeMemoryFn>("glint_imageio_texture_decode_memory", data, extension, label, space, asColor, where, context);
+  return moduleDecode(data, extension, label, space, asColor, where, context);
+}
+
+}  // namespace
+
+std::shared_ptr<const TextureImage> decodeTextureImage(const std::vector<unsigned char>& bytes, const std::string& extension,
+                                                       const std::string& label, ColorSpaceRequest space, bool asColor,
+                                                       const SourceLocation& where, const LoadContext& context) {
+  std::vector<unsigned char> stripped;
+  return decodeChecked(checkedBytes(bytes, label, where, stripped), extension, label, space, asColor, where, context);
+}
+
+std::vector<TextureDecodeResult> decodeTextureImages(const std::vector<TextureDecodeRequest>& requests, ColorSpaceRequest space,
+                                                     const SourceLocation& where, const LoadContext& context) {
+  struct Slot {
+    std::vector<unsigned char> stripped;
+    const std::vector<unsigned char>* data = nullptr;
+    std::optional<PendingDecode> pending;
+  };
+  std::vector<Slot> slots(requests.size());
+  std::vector<TextureDecodeResult> results(requests.size());
+  const auto attempt = [&](size_t i, const auto& step) {
+    try {
+      step();
+    } catch (const InputError& e) {
+      results[i].error = e.what();
+    }
+  };
+  // In order: the checks and headers, each direct decode's size charged; what the direct decoders
+  // do not take goes to the module there and then, as one-at-a-time decoding would send it.
+  for (size_t i = 0; i < requests.size(); ++i)
+    attempt(i, [&] {
+      const TextureDecodeRequest& r = requests[i];
+      slots[i].data = &checkedBytes(*r.bytes, r.label, where, slots[i].stripped);
+      const std::vector<unsigned char>& data = *slots[i].data;
+      slots[i].pending = isJpeg(data) ? beginJpegDecode(data, r.label, space, r.asColor, where, context)
+                                      : beginPngDecode(data, r.label, space, r.asColor, where, context);
+      if (!slots[i].pending) results[i].image = decodeChecked(data, r.extension, r.label, space, r.asColor, where, context);
+    });
+  // At once: the decodes themselves (each touches only its own state and texels).
+  tbb::parallel_for(size_t(0), slots.size(), [&](size_t i) {
+    if (slots[i].pending) results[i].image = slots[i].pending->finish();
+  });
+  // In order: a file a direct decoder failed on goes to the module, which says what is wrong.
+  for (size_t i = 0; i < requests.size(); ++i)
+    if (slots[i].pending && !results[i].image)
+      attempt(i, [&] {
+        if (context.budget) context.budget->release(slots[i].pending->charged);
+        results[i].image = moduleDecode(*slots[i].data, requests[i].extension, requests[i].label, space, requests[i].asColor, where, context);
+      });
+  return results;
+}
+
+namespace {
+
+std::shared_ptr<const TextureImage> finishOrRelease(std::optional<PendingDecode> pending, const LoadContext& context) {
+  if (!pending) return nullptr;
+  auto image = pending->finish();
+  if (!image && context.budget) context.budget->release(pending->charged);
+  return image;
+}
+
+}  // namespace
+
+std::shared_ptr<const TextureImage> decodePngDirectly(const std::vector<unsigned char>& bytes, const std::string& label, ColorSpaceRequest space,
+                                                      bool asColor, const SourceLocation& where, const LoadContext& context) {
+  return finishOrRelease(beginPngDecode(bytes, label, space, asColor, where, context), context);
+}
+
+std::shared_ptr<const TextureImage> decodeJpegDirectly(const std::vector<unsigned char>& bytes, const std::string& label, ColorSpaceRequest space,
+                                                       bool asColor, const SourceLocation& where, const LoadContext& context) {
+  return finishOrRelease(beginJpegDecode(bytes, label, space, asColor, where, context), context);
 }
 
 std::shared_ptr<const TextureImage> makeCheckerboard(const std::string& name, int width, int height, int squaresX, int squaresY,

@@ -41,6 +41,23 @@ std::shared_ptr<const TextureImage> decodeTextureImage(const std::vector<unsigne
                                                        const std::string& label, ColorSpaceRequest space, bool asColor,
                                                        const SourceLocation& where, const LoadContext& context = {});
 
+// Several encoded images (a glTF's) decoded as decodeTextureImage decodes each, the PNGs and JPEGs
+// at once: checks and headers in order, each size charged to the budget in that order (so the
+// budget's messages and peak are one-at-a-time decoding's), then the decodes in parallel, then
+// what the direct decoders fail on to the module, in order. Each result is the image or the
+// InputError's message; the images are the same whatever the thread count.
+struct TextureDecodeRequest {
+  const std::vector<unsigned char>* bytes = nullptr;  // outlives the call
+  std::string extension, label;
+  bool asColor = true;
+};
+struct TextureDecodeResult {
+  std::shared_ptr<const TextureImage> image;
+  std::string error;  // when there is no image
+};
+std::vector<TextureDecodeResult> decodeTextureImages(const std::vector<TextureDecodeRequest>& requests, ColorSpaceRequest space,
+                                                     const SourceLocation& where, const LoadContext& context = {});
+
 // The colour space an 8-bit texture gets, given whether its file says it is linear (the image
 // module's and the direct decoders' rule): sRGB when asked, by the file for `Auto` colour maps,
 // linear otherwise.

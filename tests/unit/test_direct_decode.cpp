@@ -78,7 +78,8 @@ void check(const std::vector<unsigned char>& bytes, const std::string& what, Tal
 
 uint32_t crc(const std::string& type, const std::vector<unsigned char>& body) {
   uLong c = crc32(0, reinterpret_cast<const Bytef*>(type.data()), 4);
-  return uint32_t(crc32(c, body.data(), uInt(body.size())));
+  // Not crc32(c, nullptr, 0) for an empty body (IEND's): zlib answers a null buffer with 0.
+  return body.empty() ? uint32_t(c) : uint32_t(crc32(c, body.data(), uInt(body.size())));
 }
 
 void chunk(std::vector<unsigned char>& png, const std::string& type, const std::vector<unsigned char>& body) {
@@ -472,5 +473,64 @@ TEST(Texture, LargeExrReadsInBandsEqualTheModule) {
     EXPECT_EQ(difference(*two, *theirs), "");
     const std::vector<unsigned char> cut(bytes.begin(), bytes.end() - std::ptrdiff_t(bytes.size() / 50));
     EXPECT_EQ(decodeExrDirectly(cut, "cut", ColorSpaceRequest::Auto, true, where, {}), nullptr);
+  }
+}
+
+// A glTF's images decoded at once (decodeTextureImages) give what decoding each alone gives: the
+// same texels, the same errors, the same budget left — under one thread and two, with room for all
+// of them and with a budget that runs out halfway (the same images refused with the same words).
+// The list mixes what the direct decoders take, what they leave to the module (a 16-bit PNG), what
+// the checks refuse (a PNG cut short) and what libpng fails on inside its data (an IDAT of noise
+// behind a right CRC: the direct decode fails, the module then says why).
+TEST(Texture, ImagesDecodedAtOnceEqualOneAtATime) {
+  const fs::path dir = outputPath("direct-decode");
+  fs::create_directories(dir);
+  std::vector<std::vector<unsigned char>> files = {makePng(6, 8, 0, false, false), makeJpeg(3, "4:2:0", false, (dir / "batch.jpg").string()),
+                                                   makePng(2, 16, 0, false, false), makePng(3, 4, 45455, false, true), makePng(4, 8, 45455, false, false)};
+  std::vector<unsigned char> cut = files[0];
+  cut.resize(cut.size() - 20);
+  files.push_back(cut);
+  std::vector<unsigned char> noise{0x89, 'P', 'N', 'G', '\r', '\n', 0x1A, '\n'};
+  std::vector<unsigned char> ihdr = be32(23);
+  for (unsigned char b : be32(7)) ihdr.push_back(b);
+  ihdr.insert(ihdr.end(), {8, 2, 0, 0, 0});
+  chunk(noise, "IHDR", ihdr);
+  chunk(noise, "IDAT", std::vector<unsigned char>(200, 0x5A));
+  chunk(noise, "IEND", {});
+  files.push_back(noise);
+  files.push_back(makePng(0, 8, 100000, false, false));
+  std::vector<TextureDecodeRequest> requests;
+  for (size_t i = 0; i < files.size(); ++i)
+    requests.push_back({&files[i], isJpeg(files[i]) ? ".jpg" : ".png", fmt::format("image {}", i), i % 2 == 0});
+  const SourceLocation where{"<batch>", 0, 0, ""};
+  for (uint64_t limit : {uint64_t(1) << 30, uint64_t(4000)}) {  // 4000 bytes: room for the first few only
+    MemoryBudget alone(limit);
+    std::vector<TextureDecodeResult> expected;
+    for (const TextureDecodeRequest& r : requests) {
+      TextureDecodeResult e;
+      try {
+        e.image = decodeTextureImage(*r.bytes, r.extension, r.label, ColorSpaceRequest::Auto, r.asColor, where, LoadContext{nullptr, &alone, nullptr});
+      } catch (const InputError& err) {
+        e.error = err.what();
+      }
+      expected.push_back(e);
+    }
+    for (int threads : {1, 2}) {
+      SCOPED_TRACE(fmt::format("budget {} bytes, {} threads", limit, threads));
+      tbb::global_control control(tbb::global_control::max_allowed_parallelism, size_t(threads));
+      MemoryBudget together(limit);
+      const auto got = decodeTextureImages(requests, ColorSpaceRequest::Auto, where, LoadContext{nullptr, &together, nullptr});
+      ASSERT_EQ(got.size(), expected.size());
+      int images = 0, errors = 0;
+      for (size_t i = 0; i < got.size(); ++i) {
+        EXPECT_EQ(got[i].error, expected[i].error) << requests[i].label;
+        ASSERT_EQ(bool(got[i].image), bool(expected[i].image)) << requests[i].label;
+        if (got[i].image) EXPECT_EQ(difference(*got[i].image, *expected[i].image), "") << requests[i].label;
+        ++(got[i].image ? images : errors);
+      }
+      EXPECT_EQ(together.used(), alone.used());
+      EXPECT_GE(images, limit > 4000 ? 6 : 1);
+      EXPECT_GE(errors, 2);
+    }
   }
 }
