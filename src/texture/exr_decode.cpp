@@ -21,6 +21,7 @@
 #include <array>
 #include <atomic>
 #include <functional>
+#include <map>
 #include <optional>
 #include <cstring>
 #include <vector>
@@ -69,34 +70,33 @@ int specialIndex(const std::string& name, bool xyz) {
 struct ExrChannel {
   std::string name;  // full: "diffuse.R"
   Imf::PixelType type = Imf::HALF;
+  std::string layer, suffix;  // "diffuse.", "R"
   int special = 0;
 };
 
 // The channels as OpenImageIO 2.4 presents them (OpenEXRInput::PartInfo::query_channels): by
 // layer (the name up to its last dot, dot included; "" first), and within a layer by the special
 // index of the rest, then by the rest itself. Names are unique within a part, so the order is
-// total. Empty where OpenImageIO fails: no channels, or one subsampled.
+// total. Empty where OpenImageIO fails: no channels, or one subsampled. O(n log n) in the channels
+// (a hostile header may list thousands).
 std::vector<ExrChannel> channelsInOrder(const Imf::Header& header) {
   std::vector<ExrChannel> all;
+  std::map<std::string, std::pair<bool, bool>> positional;  // layer → (has X, has Y or Z)
   for (auto it = header.channels().begin(); it != header.channels().end(); ++it) {
     if (it.channel().xSampling != 1 || it.channel().ySampling != 1) return {};
-    all.push_back({it.name(), it.channel().type, 0});
+    const std::string name = it.name();
+    const size_t dot = name.find_last_of('.');
+    ExrChannel c{name, it.channel().type, dot == std::string::npos ? std::string() : name.substr(0, dot + 1), "", 0};
+    c.suffix = name.substr(c.layer.size());
+    auto& [x, yz] = positional[c.layer];
+    x |= strcasecmp(c.suffix.c_str(), "X") == 0;
+    yz |= strcasecmp(c.suffix.c_str(), "Y") == 0 || strcasecmp(c.suffix.c_str(), "Z") == 0;
+    all.push_back(std::move(c));
   }
-  const auto layer = [](const std::string& name) { const size_t dot = name.find_last_of('.'); return dot == std::string::npos ? std::string() : name.substr(0, dot + 1); };
-  const auto suffix = [&](const std::string& name) { return name.substr(layer(name).size()); };
-  for (ExrChannel& c : all) {
-    bool hasX = false, hasYorZ = false;
-    for (const ExrChannel& o : all)
-      if (layer(o.name) == layer(c.name)) {
-        hasX |= strcasecmp(suffix(o.name).c_str(), "X") == 0;
-        hasYorZ |= strcasecmp(suffix(o.name).c_str(), "Y") == 0 || strcasecmp(suffix(o.name).c_str(), "Z") == 0;
-      }
-    c.special = specialIndex(suffix(c.name), hasX && hasYorZ);
-  }
-  std::sort(all.begin(), all.end(), [&](const ExrChannel& a, const ExrChannel& b) {
-    const std::string la = layer(a.name), lb = layer(b.name);
-    if (la != lb) return la < lb;
-    return a.special != b.special ? a.special < b.special : suffix(a.name) < suffix(b.name);
+  for (ExrChannel& c : all) c.special = specialIndex(c.suffix, positional[c.layer].first && positional[c.layer].second);
+  std::sort(all.begin(), all.end(), [](const ExrChannel& a, const ExrChannel& b) {
+    if (a.layer != b.layer) return a.layer < b.layer;
+    return a.special != b.special ? a.special < b.special : a.suffix < b.suffix;
   });
   return all;
 }
