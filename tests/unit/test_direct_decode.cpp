@@ -201,7 +201,8 @@ std::vector<unsigned char> fileBytes(const fs::path& path) {
 // channel by name: the same size and float bits, or both refusing.
 void checkCompareRead(const std::vector<unsigned char>& bytes, const std::string& what, Tally& tally) {
   if (!isExr(bytes)) return;
-  const fs::path path = outputPath("direct-decode/compared.exr");
+  const fs::path path = outputPath("direct-decode-hdr/compared.exr");
+  fs::create_directories(path.parent_path());
   { std::ofstream(path, std::ios::binary).write(reinterpret_cast<const char*>(bytes.data()), std::streamsize(bytes.size())); }
   std::vector<std::string> names{""};
   try {
@@ -371,7 +372,7 @@ TEST(Texture, DirectHdrDecodesEqualTheImageModule) {
       checkHdr(fileBytes(e.path()), ext, e.path().string(), files);
     }
   }
-  const fs::path dir = outputPath("direct-decode");
+  const fs::path dir = outputPath("direct-decode-hdr");
   fs::create_directories(dir);
   const auto H = OIIO::TypeDesc::HALF, F = OIIO::TypeDesc::FLOAT;
   using Names = std::vector<std::string>;
@@ -442,7 +443,7 @@ TEST(Texture, DirectHdrDecodesEqualTheImageModule) {
 // height; a file cut short in its last band goes to the module (which refuses it) rather than
 // coming back with rows missing.
 TEST(Texture, LargeExrReadsInBandsEqualTheModule) {
-  const fs::path dir = outputPath("direct-decode");
+  const fs::path dir = outputPath("direct-decode-large");
   fs::create_directories(dir);
   const int w = 1500, h = 801;  // 1.2 M pixels in 4 bands, the last one row
   std::vector<float> px(size_t(w) * h * 4);
@@ -483,7 +484,7 @@ TEST(Texture, LargeExrReadsInBandsEqualTheModule) {
 // the checks refuse (a PNG cut short) and what libpng fails on inside its data (an IDAT of noise
 // behind a right CRC: the direct decode fails, the module then says why).
 TEST(Texture, ImagesDecodedAtOnceEqualOneAtATime) {
-  const fs::path dir = outputPath("direct-decode");
+  const fs::path dir = outputPath("direct-decode-batch");
   fs::create_directories(dir);
   std::vector<std::vector<unsigned char>> files = {makePng(6, 8, 0, false, false), makeJpeg(3, "4:2:0", false, (dir / "batch.jpg").string()),
                                                    makePng(2, 16, 0, false, false), makePng(3, 4, 45455, false, true), makePng(4, 8, 45455, false, false)};
