@@ -84,10 +84,12 @@ std::shared_ptr<const TextureImage> loadTextureImage(const InputFile& file, Colo
                     : isRadiance(bytes) ? decodeRadianceDirectly(bytes, file.path(), space, asColor, where, context) : nullptr)
     return direct;
   // Most OpenImageIO readers read from memory; the few that cannot read the opened file itself
-  // through /proc/self/fd (the same descriptor, so still no second lookup by name).
+  // through /proc/self/fd (the same descriptor, so still no second lookup by name). Neither a JPEG
+  // nor a PNG is left here, so the structure checks have nothing to say, and the direct decoders
+  // have had their try: the module decodes the bytes as they are.
   if (!callImageModule<TextureReadsFromMemoryFn>("glint_imageio_texture_reads_from_memory", ext))
     return callImageModule<TextureDecodeNamedFn>("glint_imageio_texture_decode_named", file.procPath(), file.path(), space, asColor, where, context);
-  return decodeTextureImage(bytes, ext, file.path(), space, asColor, where, context);
+  return callImageModule<TextureDecodeMemoryFn>("glint_imageio_texture_decode_memory", bytes, ext, file.path(), space, asColor, where, context);
 }
 
 namespace {
@@ -156,7 +158,11 @@ std::vector<TextureDecodeResult> decodeTextureImages(const std::vector<TextureDe
       const std::vector<unsigned char>& data = *slots[i].data;
       slots[i].pending = isJpeg(data) ? beginJpegDecode(data, r.label, space, r.asColor, where, context)
                                       : beginPngDecode(data, r.label, space, r.asColor, where, context);
-      if (!slots[i].pending) results[i].image = decodeChecked(data, r.extension, r.label, space, r.asColor, where, context);
+      // Not taken: a PNG or JPEG whose header the direct decoders refused (the module's), or
+      // another format (the others' try first).
+      if (!slots[i].pending)
+        results[i].image = isJpeg(data) || isPng(data) ? moduleDecode(data, r.extension, r.label, space, r.asColor, where, context)
+                                                       : decodeChecked(data, r.extension, r.label, space, r.asColor, where, context);
     });
   // At once: the decodes themselves (each touches only its own state and texels).
   tbb::parallel_for(size_t(0), slots.size(), [&](size_t i) {
