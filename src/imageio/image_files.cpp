@@ -14,6 +14,7 @@
 #include "core/diagnostics.h"
 #include "core/input_file.h"
 #include "film/exr_writer.h"
+#include "imageio/memory_reader.h"
 #include "texture/image_checks.h"
 
 namespace glint {
@@ -32,7 +33,7 @@ RgbImage glint_imageio_read_rgb_image(const std::string& path, MemoryBudget* bud
     bytes = jpegWithoutMetadata(bytes);
     ext = ".jpg";
   }
-  OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
+  BoundedMemReader proxy(bytes.data(), bytes.size());
   // From memory where the reader can; by the opened descriptor's /proc name where it cannot.
   auto in = OIIO::ImageInput::open("image" + ext, nullptr, &proxy);
   if (!in && !jpeg) in = OIIO::ImageInput::open(file.procPath());

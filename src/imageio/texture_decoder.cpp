@@ -9,6 +9,7 @@
 #include <functional>
 
 #include "core/checked_math.h"
+#include "imageio/memory_reader.h"
 #include "texture/image_checks.h"
 #include "texture/texture_decoder.h"
 
@@ -111,7 +112,7 @@ std::shared_ptr<const TextureImage> glint_imageio_texture_decode_memory(const st
                                                                         const std::string& label, ColorSpaceRequest space, bool asColor,
                                                                         const SourceLocation& where, const LoadContext& context) {
   // The proxy must outlive the ImageInput, which reads through it until read_image returns.
-  OIIO::Filesystem::IOMemReader proxy(data.data(), data.size());
+  BoundedMemReader proxy(data.data(), data.size());
   return decode([&] { return OIIO::ImageInput::open("memory" + extension, nullptr, &proxy); }, label, space, asColor, where, context);
 }
 

@@ -19,6 +19,7 @@
 #include "core/diagnostics.h"
 #include "core/input_file.h"
 #include "core/output_file.h"
+#include "imageio/memory_reader.h"
 #include "scene/json_source.h"
 #include "scene/scene_parser.h"
 #include "test_helpers.h"
@@ -600,6 +601,34 @@ TEST(Security, HostileCorpusIsRefusedCleanly) {
     EXPECT_NE(error, "") << "a hostile input was accepted";
   }
   EXPECT_GE(replayed, 20u);
+}
+
+// The module's readers read encoded bytes through BoundedMemReader, never outside them: OpenImageIO
+// 2.4's IOMemReader wraps `size + offset` (a negative offset, or a size near 2^64 from a negative
+// count, passes its check), and its OpenEXR reader seeks wherever a hostile offset table says
+// (tests/data/fuzz/image-exr-oiio-reads-before-its-buffer.exr, replayed above under ASan).
+TEST(Security, ModuleMemoryReaderStaysInsideItsBytes) {
+  const std::vector<unsigned char> bytes{1, 2, 3, 4, 5, 6, 7, 8};
+  BoundedMemReader reader(bytes.data(), bytes.size());
+  std::vector<unsigned char> out(16, 0xEE);
+  EXPECT_EQ(reader.pread(out.data(), 4, -1), 0u);  // before the start
+  EXPECT_EQ(reader.pread(out.data(), 4, int64_t(-1) << 62), 0u);
+  EXPECT_EQ(reader.pread(out.data(), 4, 8), 0u);  // at and past the end
+  EXPECT_EQ(reader.pread(out.data(), 4, 1000), 0u);
+  EXPECT_EQ(out, std::vector<unsigned char>(16, 0xEE)) << "nothing copied by a read outside";
+  EXPECT_EQ(reader.pread(out.data(), size_t(-4), 6), 2u);  // size + offset wraps to 2: clamped to what is left
+  EXPECT_EQ(out[0], 7);
+  EXPECT_EQ(out[1], 8);
+  EXPECT_EQ(out[2], 0xEE);
+  // read() goes through pread from the position a seek left, wherever that is.
+  reader.seek(-3);
+  EXPECT_EQ(reader.read(out.data(), 4), 0u);
+  reader.seek(5);
+  EXPECT_EQ(reader.read(out.data(), size_t(-1)), 3u);
+  EXPECT_EQ(out[0], 6);
+  EXPECT_EQ(reader.tell(), 8);
+  EXPECT_EQ(reader.read(out.data(), 4), 0u);
+  EXPECT_STREQ(reader.proxytype(), "memreader");  // readers that read the buffer in place still do
 }
 
 // JPEG metadata never reaches OpenImageIO's parsers (a fuzzed APP13 overflowed the heap in
