@@ -26,6 +26,20 @@ bool isRadiance(const std::vector<unsigned char>& b) {
   return starts("#?RADIANCE") || starts("#?RGBE");
 }
 
+namespace {
+
+// A JPEG segment's length field as libjpeg reads it. Under 2 (less than the field itself): an
+// APPn, COM or DNL segment is taken as empty and the parse goes on right after the field
+// (save_marker, skip_variable and get_interesting_appn all tolerate it), so 2 is returned; for
+// any other segment it is an error that ends the parse, and the length is returned as it is.
+size_t segmentLength(uint8_t marker, uint8_t high, uint8_t low) {
+  const size_t length = (size_t(high) << 8) | low;
+  const bool tolerated = (marker >= 0xE0 && marker <= 0xEF) || marker == 0xFE || marker == 0xDC;
+  return length < 2 && tolerated ? 2 : length;
+}
+
+}  // namespace
+
 std::string jpegStructureProblem(const std::vector<unsigned char>& b) {
   const size_t n = b.size();
   if (n < 4 || b[0] != 0xFF || b[1] != 0xD8) return {};  // not a JPEG: the decoder decides
@@ -40,7 +54,7 @@ std::string jpegStructureProblem(const std::vector<unsigned char>& b) {
     if (marker == 0xD9) break;                                           // end of image
     if (marker == 0x00 || marker == 0x01 || (marker >= 0xD0 && marker <= 0xD7)) continue;  // a stuffed FF00, markers without a length
     if (i + 2 > n) return "the data ends inside a segment header (a truncated file)";
-    const size_t length = (size_t(b[i]) << 8) | b[i + 1];
+    const size_t length = segmentLength(marker, b[i], b[i + 1]);
     if (length < 2) return {};  // corrupt: the decoder reports it
     if (marker >= 0xC0 && marker <= 0xCF && marker != 0xC4 && marker != 0xC8 && marker != 0xCC && i + 7 <= n) {  // a frame header
       height = (uint64_t(b[i + 3]) << 8) | b[i + 4];
@@ -85,10 +99,12 @@ std::vector<unsigned char> jpegWithoutMetadata(const std::vector<unsigned char>&
       continue;
     }
     if (marker == 0xDA || marker == 0xD9 || marker == 0xD8 || i + 4 > n) break;  // the scan or an end: it and the rest verbatim
-    const size_t length = (size_t(b[i + 2]) << 8) | b[i + 3];
-    // A length libjpeg rejects ends its parse with an error here: nothing after it is read.
-    if (length < 2 || i + 2 + length > n) break;
+    const size_t length = segmentLength(marker, b[i + 2], b[i + 3]);
     const bool metadata = marker == 0xE1 || marker == 0xEC || marker == 0xED;
+    // Under 2 is an error to libjpeg that ends its parse: nothing after it is read. (Stopping at
+    // an APP0 of length 0, which libjpeg reads on from, once let a fuzzed APP13 behind it through
+    // to OpenImageIO's IPTC parser.)
+    if (length < 2 || i + 2 + length > n) break;
     if (!metadata) out.insert(out.end(), b.begin() + std::ptrdiff_t(i), b.begin() + std::ptrdiff_t(i + 2 + length));
     i += 2 + length;
   }

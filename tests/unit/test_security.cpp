@@ -427,6 +427,8 @@ TEST(Security, ImagesAreChargedFromTheirHeadersAndForgeriesRefused) {
   writeFile(dir / "bomb.png", pngWithHeader(30000, 30000, 2700000));  // enough data for 30000² at deflate's best ratio
   writeFile(dir / "forged.png", pngWithHeader(30000, 30000, 1000));
   writeFile(dir / "forged.jpg", forgedJpeg(dir, 65500, 65500));
+  // The same behind an APP0 of length 0, which libjpeg reads on from: so does the check.
+  writeFile(dir / "forged-behind-empty-app0.jpg", std::string("\xFF\xD8\xFF\xE0\x00\x00", 6) + forgedJpeg(dir, 65500, 65500).substr(2));
   std::string truncated = forgedJpeg(dir, 16, 16);
   truncated.resize(truncated.size() - 40);
   writeFile(dir / "truncated.jpg", truncated);
@@ -434,6 +436,7 @@ TEST(Security, ImagesAreChargedFromTheirHeadersAndForgeriesRefused) {
   for (const Case& c : std::vector<Case>{{"bomb.png", {"--max-memory", "1G"}, "30000×30000, 3 channels, decoded with its mip levels) needs 3.35 GiB"},
                                         {"forged.png", {}, "more than its 1000 bytes of compressed data can hold"},
                                         {"forged.jpg", {}, "declares 65500×65500 pixels, but it holds only"},
+                                        {"forged-behind-empty-app0.jpg", {}, "declares 65500×65500 pixels, but it holds only"},
                                         {"truncated.jpg", {}, "a truncated file"}}) {
     SCOPED_TRACE(c.file);
     writeFile(dir / (c.file + ".json"), textureScene(c.file));
@@ -652,10 +655,13 @@ TEST(Security, JpegMetadataIsDroppedBeforeDecoding) {
   in.insert(in.end(), scan.begin(), scan.end());
   want.insert(want.end(), scan.begin(), scan.end());
   EXPECT_EQ(jpegWithoutMetadata(in), want);
-  // The APP13 libjpeg finds behind 0xFF fill bytes, a stuffed FF00, TEM and RSTn markers, or stray
-  // bytes (tests/data/fuzz/image-jpeg-app13-behind-fill-bytes.jpg: fill bytes let it through once).
+  // The APP13 libjpeg finds behind 0xFF fill bytes, a stuffed FF00, TEM and RSTn markers, stray
+  // bytes (tests/data/fuzz/image-jpeg-app13-behind-fill-bytes.jpg: fill bytes let it through once),
+  // or an APPn, COM or DNL segment whose length is under 2, which libjpeg reads as empty
+  // (tests/data/fuzz/image-jpeg-app13-behind-app0-of-length-0.jpg).
   for (const std::vector<unsigned char>& before : std::vector<std::vector<unsigned char>>{
-           {0xFF, 0xFF, 0xFF}, {0xFF, 0x00}, {0xFF, 0x01}, {0xFF, 0xD0}, {0xFF, 0xD7}, {0x17, 0x42}}) {
+           {0xFF, 0xFF, 0xFF}, {0xFF, 0x00}, {0xFF, 0x01}, {0xFF, 0xD0}, {0xFF, 0xD7}, {0x17, 0x42},
+           {0xFF, 0xE0, 0x00, 0x00}, {0xFF, 0xEF, 0x00, 0x01}, {0xFF, 0xFE, 0x00, 0x00}, {0xFF, 0xDC, 0x00, 0x01}}) {
     std::vector<unsigned char> hidden{0xFF, 0xD8}, kept{0xFF, 0xD8};
     const auto app0 = segment(0xE0, {7, 0, 0, 7}), app13 = segment(0xED, {'8', 'B', 'I', 'M'}), dqt = segment(0xDB, {9, 0, 0, 9});
     for (auto* v : {&hidden, &kept}) v->insert(v->end(), app0.begin(), app0.end());
@@ -670,6 +676,10 @@ TEST(Security, JpegMetadataIsDroppedBeforeDecoding) {
   EXPECT_EQ(jpegWithoutMetadata(png), png);
   const std::vector<unsigned char> cut{0xFF, 0xD8, 0xFF, 0xE1, 0x40, 0x00, 1, 2};
   EXPECT_EQ(jpegWithoutMetadata(cut), cut);
+  // A table segment of length 0 is an error to libjpeg (get_dqt): its parse ends there, and so
+  // does the walk.
+  const std::vector<unsigned char> badTable{0xFF, 0xD8, 0xFF, 0xDB, 0x00, 0x00, 0xFF, 0xED, 0x00, 0x04, '8', 'B'};
+  EXPECT_EQ(jpegWithoutMetadata(badTable), badTable);
 }
 
 // The same hostile JPEG under other names, through every command that reads images: as a texture
