@@ -14,6 +14,7 @@
 #include "technique/registry.h"
 #include "scene/json_source.h"
 #include "scene/scene_parser.h"
+#include "one_thread.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   static const std::string dir = "/tmp/glint-fuzz-gltf-" + std::to_string(getpid());

@@ -13,6 +13,7 @@
 #include "texture/environment_layout.h"
 #include "texture/image_checks.h"
 #include "texture/texture_loader.h"
+#include "one_thread.h"
 
 namespace {
 

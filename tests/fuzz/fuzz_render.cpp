@@ -12,6 +12,7 @@
 #include "render/renderer.h"
 #include "core/diagnostics.h"
 #include "scene_input.h"
+#include "one_thread.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {

@@ -10,6 +10,7 @@
 #include "scene_input.h"
 #include "plan/render_plan.h"
 #include "technique/registry.h"
+#include "one_thread.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   try {
