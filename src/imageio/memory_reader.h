@@ -3,11 +3,11 @@
 //
 // Why: OpenImageIO 2.4's IOMemReader::pread tests `size + offset > buffer size` in unsigned
 // arithmetic, so a negative offset, or a size near 2^64, wraps the sum and passes, and memcpy
-// reads outside the buffer. Its readers hand it what a hostile file says: OpenEXR seeks to a
-// chunk offset of -1 straight from the offset table, and its stream adapter passes a negative
-// byte count on as a size_t (tests/data/fuzz/image-exr-oiio-reads-before-its-buffer.exr read the
-// byte before the buffer under ASan). Subclassing keeps proxytype() "memreader" and buffer(), which
-// some readers use to read the bytes in place.
+// reads outside the buffer. Its readers pass on positions and counts that come from a hostile
+// file: in tests/data/fuzz/image-exr-oiio-reads-before-its-buffer.exr OpenEXR read through its
+// stream adapter at position -1, the byte before the buffer (under ASan; CI's fuzzing found a
+// read off the end in the same function). Subclassing keeps proxytype() "memreader" and
+// buffer(), which some readers use to read the bytes in place.
 #pragma once
 #include <OpenImageIO/filesystem.h>
 
