@@ -72,21 +72,17 @@ std::shared_ptr<const TextureImage> loadTextureImage(const InputFile& file, Colo
   context.checkTransient(file.size(), fmt::format("texture \"{}\" (the file itself, {} bytes)", file.path(), file.size()), where);
   const std::vector<unsigned char> bytes = file.readAll(context.readLimit(), where);
   const std::string ext = lowerExtension(file.path());
-  // A JPEG is decoded from memory whatever its name says, without its metadata (image_checks.h):
-  // OpenImageIO tries every reader on a file its extension's reader refuses, so a JPEG named .tga
-  // would otherwise reach the JPEG reader's metadata parsers whole. PNGs and JPEGs go straight to
-  // the direct decoders, without asking the module anything (which would load it).
-  if (isJpeg(bytes)) return decodeTextureImage(bytes, ".jpg", file.path(), space, asColor, where, context);
-  if (isPng(bytes)) return decodeTextureImage(bytes, ".png", file.path(), space, asColor, where, context);
-  // OpenEXR and Radiance files too, by their signatures (OpenImageIO too ends at their readers
-  // whatever the name); what the direct decoders leave goes to the module under the file's name.
-  if (auto direct = isExr(bytes) ? decodeExrDirectly(bytes, file.path(), space, asColor, where, context)
-                    : isRadiance(bytes) ? decodeRadianceDirectly(bytes, file.path(), space, asColor, where, context) : nullptr)
-    return direct;
+  // JPEG, PNG, OpenEXR and Radiance files are decoded from memory by their signatures, whatever
+  // their names say: the structure checks, the direct decoders, and the module for what those
+  // leave (decodeTextureImage), without asking the module anything first (which would load it).
+  // A JPEG also loses its metadata there (image_checks.h): OpenImageIO tries every reader on a
+  // file its extension's reader refuses, so a JPEG named .tga would otherwise reach the JPEG
+  // reader's metadata parsers whole.
+  if (isJpeg(bytes) || isPng(bytes) || isExr(bytes) || isRadiance(bytes))
+    return decodeTextureImage(bytes, isJpeg(bytes) ? ".jpg" : isPng(bytes) ? ".png" : ext, file.path(), space, asColor, where, context);
   // Most OpenImageIO readers read from memory; the few that cannot read the opened file itself
-  // through /proc/self/fd (the same descriptor, so still no second lookup by name). Neither a JPEG
-  // nor a PNG is left here, so the structure checks have nothing to say, and the direct decoders
-  // have had their try: the module decodes the bytes as they are.
+  // through /proc/self/fd (the same descriptor, so still no second lookup by name). No format the
+  // structure checks or the direct decoders know is left here: the module decodes the bytes.
   if (!callImageModule<TextureReadsFromMemoryFn>("glint_imageio_texture_reads_from_memory", ext))
     return callImageModule<TextureDecodeNamedFn>("glint_imageio_texture_decode_named", file.procPath(), file.path(), space, asColor, where, context);
   return callImageModule<TextureDecodeMemoryFn>("glint_imageio_texture_decode_memory", bytes, ext, file.path(), space, asColor, where, context);
