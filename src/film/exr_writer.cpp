@@ -365,18 +365,11 @@ void writePreviewPng(const Film& film, const std::string& path, const PixelWindo
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
   if (ext != ".png") return writeImageFile(path, spec, convert);  // JPEG: OpenImageIO's, in the image module
-  // OpenImageIO's float → 8-bit rounding (fmath.h scaled_conversion: ×255, ±0.5, clamped, truncated;
-  // NaN → 0), so the PNG holds the bytes OpenImageIO's writer wrote.
-  auto toByte = [](float v) {
-    float s = v * 255.0f;
-    s += s < 0.0f ? -0.5f : 0.5f;
-    return static_cast<unsigned char>(s >= 0.0f ? (s <= 255.0f ? s : 255.0f) : 0.0f);
-  };
-  tbb::enumerable_thread_specific<std::vector<float>> rows([&] { return std::vector<float>(size_t(w.width()) * 3); });
+  // The 8-bit codes are OpenImageIO's rounding of the view's values, so the PNG holds the bytes
+  // OpenImageIO's writer wrote.
+  tbb::enumerable_thread_specific<std::vector<float>> scratch;  // one per thread, not one per row
   writePngRgb8(path, w.width(), w.height(), text, [&](int y, unsigned char* rgb) {
-    std::vector<float>& row = rows.local();  // one per thread, not one per row
-    convert(y, row.data());
-    for (size_t i = 0; i < row.size(); ++i) rgb[i] = toByte(row[i]);
+    transform.applyToBytes(&film.color[film.index(w.x0, w.y0 + y)][0], size_t(w.width()), scratch.local(), rgb);
   });
 }
 

@@ -3,7 +3,10 @@
 #include <OpenColorIO/OpenColorIO.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <sstream>
 
 #include "core/diagnostics.h"
@@ -16,12 +19,94 @@ namespace {
 constexpr const char* kConfig =
 #include "glint_ocio.inc"
     ;
+
+// OpenImageIO's float → 8-bit rounding (fmath.h scaled_conversion: ×255, ±0.5, clamped,
+// truncated; NaN → 0), so an 8-bit output holds the bytes OpenImageIO's writers wrote.
+unsigned char scaledToByte(float v) {
+  float s = v * 255.0f;
+  s += s < 0.0f ? -0.5f : 0.5f;
+  return static_cast<unsigned char>(s >= 0.0f ? (s <= 255.0f ? s : 255.0f) : 0.0f);
+}
+
+// The Standard view's 8-bit code as a step function of the exposed value v (≥ 0, finite or +Inf).
+// Why: OpenColorIO evaluates the sRGB curve with one powf per channel, 25 M of them for a 4K
+// preview, most of its cost. The optimised processor is one curve, the same for R, G and B (the
+// inverse ExponentWithLinear; the group's matrices cancel), and its code is non-decreasing in v.
+// A non-negative float's bits order like its value, so the code of v is the number of steps at
+// or below its bits: the 255 steps are found once by bisection over the bits, through OpenColorIO
+// itself, and a table over the bits' top 16 gives the code at each bucket's start (steps are at
+// least 2^17 bits apart here, and the loop takes any that share a bucket). Every v < 2^-126
+// (denormals included) is in bucket 0; +Inf, which apply() maps to 0, gets its own code.
+struct CodeSteps {
+  static constexpr uint32_t kNever = 0x7F800000u;  // no finite v reaches the code
+  std::array<uint32_t, 256> step{};                // step[c]: the least bits whose code is ≥ c
+  std::vector<uint8_t> bucketCode;                 // the code of bits (k << 16)
+  uint8_t infCode = 0;
+
+  uint8_t code(uint32_t bits) const {
+    if (bits >= kNever) return infCode;
+    const size_t k = bits >> 16;
+    if (k >= bucketCode.size()) return 255;
+    unsigned c = bucketCode[k];
+    while (c < 255 && bits >= step[c + 1]) ++c;
+    return uint8_t(c);
+  }
+};
+
+float fromBits(uint32_t b) {
+  float v;
+  std::memcpy(&v, &b, 4);
+  return v;
+}
 }  // namespace
 
 struct ViewTransform::Impl {
   float scale = 1.0f;
   OCIO::ConstCPUProcessorRcPtr cpu;
+  std::unique_ptr<CodeSteps> steps;  // the Standard view only
+
+  // apply()'s codes of grey pixels of exposed values v (no exposure applied).
+  void codesOf(std::vector<float>& grey, std::vector<uint8_t>& codes) const {
+    OCIO::PackedImageDesc desc(grey.data(), long(grey.size() / 3), 1, 3);
+    cpu->apply(desc);
+    codes.resize(grey.size() / 3);
+    for (size_t i = 0; i < codes.size(); ++i)
+      codes[i] = scaledToByte(std::isfinite(grey[3 * i]) ? std::clamp(grey[3 * i], 0.0f, 1.0f) : 0.0f);
+  }
+  void findSteps();
 };
+
+// Each code's step by bisection, all 255 at once (31 batches through OpenColorIO).
+void ViewTransform::Impl::findSteps() {
+  steps = std::make_unique<CodeSteps>();
+  std::array<uint32_t, 256> lo{}, hi{};
+  hi.fill(CodeSteps::kNever);
+  std::vector<float> grey(3 * 256);
+  std::vector<uint8_t> codes;
+  for (bool open = true; open;) {
+    open = false;
+    for (int c = 1; c < 256; ++c) grey[3 * c] = grey[3 * c + 1] = grey[3 * c + 2] = fromBits(lo[c] + (hi[c] - lo[c]) / 2);
+    codesOf(grey, codes);
+    for (int c = 1; c < 256; ++c) {
+      if (lo[c] >= hi[c]) continue;
+      const uint32_t mid = lo[c] + (hi[c] - lo[c]) / 2;
+      (codes[size_t(c)] >= c ? hi[c] : lo[c]) = codes[size_t(c)] >= c ? mid : mid + 1;
+      open = open || lo[c] < hi[c];
+    }
+  }
+  steps->step = lo;
+  steps->step[0] = 0;
+  const uint32_t last = std::min(lo[255], CodeSteps::kNever - 1);
+  steps->bucketCode.resize((last >> 16) + 1);
+  unsigned c = 0;
+  for (size_t k = 0; k < steps->bucketCode.size(); ++k) {
+    while (c < 255 && (uint32_t(k) << 16) >= steps->step[c + 1]) ++c;
+    steps->bucketCode[k] = uint8_t(c);
+  }
+  grey.assign(3, fromBits(CodeSteps::kNever));
+  codesOf(grey, codes);
+  steps->infCode = codes[0];
+}
 
 ViewTransform::ViewTransform(DisplayView view, float exposureStops) : impl_(std::make_unique<Impl>()) {
   // 2^stops; the parser bounds stops to ±30, so the scale is finite and non-zero.
@@ -34,6 +119,7 @@ ViewTransform::ViewTransform(DisplayView view, float exposureStops) : impl_(std:
     dv->setDisplay("sRGB");
     dv->setView(view == DisplayView::Filmic ? "Filmic" : "Standard");
     impl_->cpu = config->getProcessor(dv)->getDefaultCPUProcessor();
+    if (view == DisplayView::Standard) impl_->findSteps();
   } catch (const OCIO::Exception& e) {
     throw RenderError(std::string("OpenColorIO: the preview's view transform failed: ") + e.what());
   }
@@ -47,6 +133,22 @@ void ViewTransform::apply(float* rgb, size_t pixels) const {
   OCIO::PackedImageDesc desc(rgb, long(pixels), 1, 3);
   impl_->cpu->apply(desc);
   for (size_t i = 0; i < 3 * pixels; ++i) rgb[i] = std::isfinite(rgb[i]) ? std::clamp(rgb[i], 0.0f, 1.0f) : 0.0f;
+}
+
+void ViewTransform::applyToBytes(const float* rgb, size_t pixels, std::vector<float>& scratch, unsigned char* out) const {
+  const float scale = impl_->scale;
+  if (const CodeSteps* steps = impl_->steps.get()) {
+    for (size_t i = 0; i < 3 * pixels; ++i) {
+      const float v = std::isfinite(rgb[i]) ? std::max(0.0f, rgb[i] * scale) : 0.0f;  // as apply() (+0, never -0)
+      uint32_t bits;
+      std::memcpy(&bits, &v, 4);
+      out[i] = steps->code(bits);
+    }
+    return;
+  }
+  scratch.assign(rgb, rgb + 3 * pixels);
+  apply(scratch.data(), pixels);
+  for (size_t i = 0; i < 3 * pixels; ++i) out[i] = scaledToByte(scratch[i]);
 }
 
 }  // namespace glint

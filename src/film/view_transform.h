@@ -1,10 +1,12 @@
 // The view of 8-bit outputs: scene-linear radiance → an exposure in stops → an OpenColorIO
 // display view of Glint's own config (film/glint.ocio, embedded at build time): Standard (the sRGB
 // curve, clipped) or Filmic (ACES 1.0 SDR-video, OpenColorIO's built-in output transform). No
-// curve is written here; OpenColorIO applies them.
+// curve is written here; OpenColorIO applies them. The Standard view's 8-bit codes are read from
+// a table of that curve's steps, which OpenColorIO's own values define (applyToBytes).
 #pragma once
 #include <cstddef>
 #include <memory>
+#include <vector>
 
 #include "scene/scene.h"
 
@@ -19,6 +21,10 @@ class ViewTransform {
   // Interleaved RGB in place: linear radiance in, display-encoded [0, 1] out (non-finite values
   // become 0 first). Safe to call from several threads at once.
   void apply(float* rgb, size_t pixels) const;
+  // apply()'s values as 8-bit codes, rounded as OpenImageIO converts float to uint8 (×255, +0.5,
+  // truncated), into `out` (3 per pixel); `rgb` is left as it is. `scratch` is the caller's, one per
+  // thread. The bytes are those of apply() then the rounding, for every input (tests check it).
+  void applyToBytes(const float* rgb, size_t pixels, std::vector<float>& scratch, unsigned char* out) const;
 
  private:
   struct Impl;

@@ -1,6 +1,7 @@
 // What `glint render` writes: the coverage channel A (raster, ray-traced primaries and
 // supersampling alike), the formats chosen by the output's extension, and EXR compression.
 #include <gtest/gtest.h>
+#include <OpenImageIO/fmath.h>
 #include <OpenImageIO/imageio.h>
 #include <sys/wait.h>
 
@@ -8,10 +9,12 @@
 #include <zlib.h>
 
 #include <bit>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <fstream>
 #include <mutex>
+#include <random>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -670,6 +673,61 @@ TEST(Outputs, SamplesAreStoredFiniteAndIdsAsTheirBits) {
 // The preview PNG, written by Glint (film/png_writer: filtered, deflated in parallel strips),
 // decodes to the bytes OpenImageIO's own PNG writer writes for the same rows: a 700-row frame (11
 // strips, two IDAT batches) and an odd-width crop, both views. Every chunk's CRC is checked.
+// applyToBytes reads the Standard view's codes from a table of its steps. Its bytes must be
+// OpenColorIO's values (apply()) rounded by OpenImageIO's own float → uint8 conversion, for every
+// input: a sweep of every 613th float from 0 to 2, every float between two of the sweep's
+// neighbours whose codes differ (so every value around every step of the curve), bit patterns at
+// random (NaN, ±Inf, negatives, denormals, huge values), and colours at random, under exposures
+// that put the steps anywhere and make v × 2^30 overflow to +Inf.
+TEST(Outputs, ViewBytesAreOpenColorIosValuesRounded) {
+  std::vector<float> sweep;
+  for (uint32_t b = 0; b <= std::bit_cast<uint32_t>(2.0f); b += 613) sweep.push_back(std::bit_cast<float>(b));
+  std::vector<float> scratch;
+  std::vector<unsigned char> codes(sweep.size());
+  auto check = [&](const ViewTransform& t, const std::vector<float>& in, const std::string& what) {
+    std::vector<float> expected = in;
+    const size_t pixels = in.size() / 3;
+    t.apply(expected.data(), pixels);
+    std::vector<unsigned char> ours(in.size());
+    t.applyToBytes(in.data(), pixels, scratch, ours.data());
+    size_t wrong = 0;
+    for (size_t i = 0; i < in.size(); ++i) {
+      const unsigned char want = OIIO::convert_type<float, unsigned char>(expected[i]);
+      if (ours[i] != want && ++wrong <= 5)
+        ADD_FAILURE() << what << ": input " << fmt::format("{:a}", in[i]) << " gives " << int(ours[i]) << ", OpenColorIO + OpenImageIO " << int(want);
+    }
+    EXPECT_EQ(wrong, 0u) << what;
+  };
+  std::vector<float> sweepRgb;
+  for (float v : sweep) sweepRgb.insert(sweepRgb.end(), {v, v, v});
+  for (DisplayView view : {DisplayView::Standard, DisplayView::Filmic}) {
+    const ViewTransform t(view, 0.0f);
+    check(t, sweepRgb, "sweep");
+    std::vector<float> steps, grey = sweepRgb;
+    t.apply(grey.data(), sweep.size());
+    size_t changes = 0;
+    for (size_t i = 1; i < sweep.size(); ++i) {
+      if (OIIO::convert_type<float, unsigned char>(grey[3 * i]) == OIIO::convert_type<float, unsigned char>(grey[3 * i - 3])) continue;
+      ++changes;
+      for (uint32_t b = std::bit_cast<uint32_t>(sweep[i - 1]); b <= std::bit_cast<uint32_t>(sweep[i]); ++b)
+        steps.insert(steps.end(), 3, std::bit_cast<float>(b));
+    }
+    if (view == DisplayView::Standard) EXPECT_GE(changes, 255u);  // every code is reached (Filmic's reach 255 past 2)
+    check(t, steps, "around the steps");
+  }
+  std::mt19937 rng(7);
+  std::vector<float> bits(3 * 100000), colours(3 * 100000);
+  for (float& v : bits) v = std::bit_cast<float>(uint32_t(rng()));
+  for (float& v : colours) v = std::uniform_real_distribution<float>(-0.1f, 1.3f)(rng);
+  bits[0] = INFINITY, bits[1] = -INFINITY, bits[2] = NAN, bits[3] = 0.0f, bits[4] = -0.0f, bits[5] = FLT_MAX, bits[6] = 1e-45f;
+  for (DisplayView view : {DisplayView::Standard, DisplayView::Filmic})
+    for (float stops : {-30.0f, -3.7f, 0.0f, 0.5f, 13.0f, 30.0f}) {
+      const ViewTransform t(view, stops);
+      check(t, bits, fmt::format("random bits, view {}, {} stops", int(view), stops));
+      check(t, colours, fmt::format("random colours, view {}, {} stops", int(view), stops));
+    }
+}
+
 TEST(Outputs, PreviewPngHoldsOpenImageIosBytes) {
   Scene scene = sceneFromText(kSphere, {"film.width=333", "film.height=700"});
   const Film f = renderScene(scene).film;
