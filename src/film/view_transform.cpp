@@ -34,24 +34,51 @@ unsigned char scaledToByte(float v) {
 // inverse ExponentWithLinear; the group's matrices cancel), and its code is non-decreasing in v.
 // A non-negative float's bits order like its value, so the code of v is the number of steps at
 // or below its bits: the 255 steps are found once by bisection over the bits, through OpenColorIO
-// itself, and a table over the bits' top 16 gives the code at each bucket's start (steps are at
-// least 2^17 bits apart here, and the loop takes any that share a bucket). Every v < 2^-126
-// (denormals included) is in bucket 0; +Inf, which apply() maps to 0, gets its own code.
+// itself. Buckets of 2^shift bits, as wide as leaves at most one change of code in each (steps
+// are at least 2^17 bits apart on this curve), hold the code below and from that change, so a
+// lookup is one load and two selects. Every v below the first step (denormals included) is in
+// bucket 0; +Inf, which apply() maps to 0, gets its own code.
 struct CodeSteps {
-  static constexpr uint32_t kNever = 0x7F800000u;  // no finite v reaches the code
-  std::array<uint32_t, 256> step{};                // step[c]: the least bits whose code is ≥ c
-  std::vector<uint8_t> bucketCode;                 // the code of bits (k << 16)
+  static constexpr uint32_t kNever = 0x7F800000u;  // +Inf's bits: past every finite v
+  struct Bucket {
+    uint32_t change = kNever;  // the bits where the code changes in this bucket, if it does
+    uint8_t below = 0, from = 0;
+  };
+  int shift = 0;
+  std::vector<Bucket> buckets;  // bits ≥ the last bucket's start use the last bucket
   uint8_t infCode = 0;
 
   uint8_t code(uint32_t bits) const {
-    if (bits >= kNever) return infCode;
-    const size_t k = bits >> 16;
-    if (k >= bucketCode.size()) return 255;
-    unsigned c = bucketCode[k];
-    while (c < 255 && bits >= step[c + 1]) ++c;
-    return uint8_t(c);
+    const Bucket& b = buckets[std::min(size_t(bits >> shift), buckets.size() - 1)];
+    const uint8_t c = bits >= b.change ? b.from : b.below;
+    return bits >= kNever ? infCode : c;
   }
+  void build(const std::array<uint32_t, 256>& step);
 };
+
+// From step[c], the least bits whose code is ≥ c (c = 1…255; kNever if none).
+void CodeSteps::build(const std::array<uint32_t, 256>& step) {
+  std::array<uint32_t, 255> sorted;
+  std::copy(step.begin() + 1, step.end(), sorted.begin());
+  std::sort(sorted.begin(), sorted.end());
+  auto codeAt = [&](uint32_t bits) { return uint8_t(std::upper_bound(sorted.begin(), sorted.end(), bits) - sorted.begin()); };
+  std::vector<uint32_t> changes;  // distinct finite steps, ascending
+  for (int c = 1; c < 256; ++c)
+    if (step[size_t(c)] < kNever) changes.push_back(step[size_t(c)]);
+  std::sort(changes.begin(), changes.end());
+  changes.erase(std::unique(changes.begin(), changes.end()), changes.end());
+  shift = 24;
+  for (size_t i = 1; i < changes.size(); ++i)
+    while (shift > 0 && (changes[i - 1] >> shift) == (changes[i] >> shift)) --shift;  // 1 bit apart fits shift 0
+  buckets.assign(changes.empty() ? 1 : size_t(changes.back() >> shift) + 1, Bucket{});
+  for (size_t k = 0; k < buckets.size(); ++k) buckets[k].below = buckets[k].from = codeAt(uint32_t(k) << shift);
+  for (uint32_t at : changes) {
+    Bucket& b = buckets[at >> shift];
+    if (at == (at >> shift) << shift) continue;  // the change is the bucket's start: `below` has it
+    b.change = at;
+    b.from = codeAt(at);
+  }
+}
 
 float fromBits(uint32_t b) {
   float v;
@@ -94,15 +121,7 @@ void ViewTransform::Impl::findSteps() {
       open = open || lo[c] < hi[c];
     }
   }
-  steps->step = lo;
-  steps->step[0] = 0;
-  const uint32_t last = std::min(lo[255], CodeSteps::kNever - 1);
-  steps->bucketCode.resize((last >> 16) + 1);
-  unsigned c = 0;
-  for (size_t k = 0; k < steps->bucketCode.size(); ++k) {
-    while (c < 255 && (uint32_t(k) << 16) >= steps->step[c + 1]) ++c;
-    steps->bucketCode[k] = uint8_t(c);
-  }
+  steps->build(lo);
   grey.assign(3, fromBits(CodeSteps::kNever));
   codesOf(grey, codes);
   steps->infCode = codes[0];
