@@ -7,7 +7,7 @@ GLINT_ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 # Everything Glint needs to build and test, from Debian 12.
 GLINT_PACKAGES=(
   build-essential cmake ninja-build pkg-config
-  libembree-dev libopenimageio-dev libopencv-core-dev openimageio-tools libopenexr-dev libdeflate-dev libpng-dev libjpeg-dev
+  libembree-dev libopenimageio-dev libopencv-core-dev openimageio-tools libopenexr-dev libdeflate-dev libisal-dev libpng-dev libjpeg-dev
   nlohmann-json3-dev libtinygltf-dev libtbb-dev libglm-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libchealpix-dev zlib1g-dev libopencolorio-dev

@@ -98,6 +98,10 @@ target_include_directories(glint_core_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}
 find_library(LIBDEFLATE_LIBRARY deflate REQUIRED)
 find_path(LIBDEFLATE_INCLUDE_DIR libdeflate.h REQUIRED)
 target_include_directories(glint_core_objects PRIVATE ${LIBDEFLATE_INCLUDE_DIR})
+# Debian's Intel ISA-L (igzip: zip level 1, the default, film/exr_chunk_writer.h).
+find_library(ISAL_LIBRARY isal REQUIRED)
+find_path(ISAL_INCLUDE_DIR isa-l/igzip_lib.h REQUIRED)
+target_include_directories(glint_core_objects PRIVATE ${ISAL_INCLUDE_DIR})
 # report.html's template, embedded as a C++ raw string literal (compare/report_html.cpp); editing
 # it re-runs the configure step.
 file(READ ${CMAKE_CURRENT_SOURCE_DIR}/compare/report_page.html GLINT_REPORT_PAGE)
@@ -114,7 +118,7 @@ target_compile_definitions(glint_core_objects PRIVATE GLINT_IMAGEIO_BUILD_PATH="
 # No OpenImageIO here: it is the image module's (core/image_module.h says why).
 target_link_libraries(glint_core_objects PUBLIC
   OpenEXR::OpenEXR OpenEXR::OpenEXRCore nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
-  TBB::tbb glm::glm fmt::fmt embree ZLIB::ZLIB PNG::PNG JPEG::JPEG PkgConfig::OpenColorIO ${LIBDEFLATE_LIBRARY} ${CMAKE_DL_LIBS})
+  TBB::tbb glm::glm fmt::fmt embree ZLIB::ZLIB PNG::PNG JPEG::JPEG PkgConfig::OpenColorIO ${LIBDEFLATE_LIBRARY} ${ISAL_LIBRARY} ${CMAKE_DL_LIBS})
 
 # The image module, libglint_imageio.so, next to the executable: everything that needs
 # OpenImageIO, loaded on first use (core/image_module.h). It is built from these headers and calls

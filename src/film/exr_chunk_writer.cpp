@@ -4,6 +4,7 @@
 #include <OpenEXR/openexr.h>
 #include <cpuid.h>
 #include <immintrin.h>
+#include <isa-l/igzip_lib.h>
 #include <libdeflate.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -20,10 +21,10 @@ namespace glint {
 
 namespace {
 
-// libdeflate's level 2: on the 4K sphere's half RGBA (66 MB packed), 108 ms on one thread against
-// zlib's 251 ms at OpenEXR's default level 4, for a smaller file (1.388 MB against 1.405 MB);
-// libdeflate's level 4 took 125 ms (1.386 MB), its level 1 195 ms.
-constexpr int kDeflateLevel = 2;
+// zip levels (scene.h): 1 is ISA-L's igzip level 1, the others libdeflate's. On the 4K sphere's
+// half RGBA (66 MB of predicted chunks, one thread, Zen 3): igzip 1 22–26 ms for 1.871 MB,
+// libdeflate 2 190–213 ms for 1.425 MB, zlib 4 (OpenEXR's default) 521 ms for 1.444 MB; on the
+// 4K showcase, 35 ms for 3.47 MB against 210 ms for 2.83 MB (docs/PERFORMANCE.md).
 // Chunks encoded in parallel before they are written in order: 16 zip chunks = 256 rows.
 constexpr int kChunksPerBatch = 16;
 
@@ -90,13 +91,46 @@ void writeHeader(Context& c, const ImageFileSpec& spec, const std::vector<size_t
   check(exr_write_header(ctx), c, "cannot write the EXR header");
 }
 
+// A zlib stream encoder at a zip level: igzip's stateless level 1 (its hash tables in `levelBuffer`)
+// or a libdeflate compressor.
+class ZlibEncoder {
+ public:
+  explicit ZlibEncoder(int level)
+      : deflate_(level > 1 ? libdeflate_alloc_compressor(level) : nullptr, libdeflate_free_compressor),
+        levelBuffer_(level > 1 ? 0 : ISAL_DEF_LVL1_DEFAULT) {
+    if (level < 1 || level > 9) throw RenderError("zip level " + std::to_string(level) + " is not one of 1–9");
+    if (level > 1 && !deflate_) throw std::bad_alloc();
+  }
+  // The stream's size, or 0 if it does not fit in `capacity` bytes.
+  size_t compress(const unsigned char* in, size_t n, unsigned char* out, size_t capacity) {
+    if (deflate_) return libdeflate_zlib_compress(deflate_.get(), in, n, out, capacity);
+    isal_zstream s;
+    isal_deflate_stateless_init(&s);
+    s.level = 1;
+    s.level_buf = levelBuffer_.data();
+    s.level_buf_size = uint32_t(levelBuffer_.size());
+    s.gzip_flag = IGZIP_ZLIB;
+    s.end_of_stream = 1;
+    s.next_in = const_cast<unsigned char*>(in);  // igzip does not write its input
+    s.avail_in = uint32_t(n);                    // a chunk is at most 16 lines of a side ≤ kMaxFilmSide: far below 4 GB
+    s.next_out = out;
+    s.avail_out = uint32_t(std::min<size_t>(capacity, UINT32_MAX));
+    return isal_deflate_stateless(&s) == COMP_OK ? size_t(s.total_out) : 0;  // STATELESS_OVERFLOW: does not fit
+  }
+
+ private:
+  std::unique_ptr<libdeflate_compressor, void (*)(libdeflate_compressor*)> deflate_;
+  std::vector<uint8_t> levelBuffer_;
+};
+
 // What one thread needs to encode chunks: a row of floats, the packed chunk, the predictor's
 // scratch, and a compressor.
 struct Encoder {
   std::vector<float> row, channel;
   std::vector<uint16_t> halfBits;
   std::vector<unsigned char> packed, scratch, delta;
-  std::unique_ptr<libdeflate_compressor, void (*)(libdeflate_compressor*)> deflate{libdeflate_alloc_compressor(kDeflateLevel), libdeflate_free_compressor};
+  ZlibEncoder deflate;
+  explicit Encoder(int zipLevel) : deflate(zipLevel) {}
 };
 
 // Floats to half bits, rounding to nearest even: F16C's vcvtps2ph where the CPU has it (8 at a
@@ -180,7 +214,7 @@ void zipChunk(size_t bytes, Encoder& e, EncodedChunk& out) {
   if (bytes & 1) split[half - 1] = raw[bytes - 1];
   delta[0] = split[0];
   for (size_t i = 1; i < bytes; ++i) delta[i] = static_cast<unsigned char>(int(split[i]) - int(split[i - 1]) + 128);
-  const size_t n = libdeflate_zlib_compress(e.deflate.get(), delta, bytes, out.bytes.data(), out.bytes.size());
+  const size_t n = e.deflate.compress(delta, bytes, out.bytes.data(), out.bytes.size());
   if (n == 0 || n >= bytes) {
     std::memcpy(out.bytes.data(), raw, bytes);
     out.size = bytes;
@@ -207,7 +241,7 @@ void writeExrChunks(OutputFile& file, const ImageFileSpec& spec, const std::func
   size_t lineBytes = 0;
   for (SampleType t : spec.types) lineBytes += sampleBytes(t) * size_t(spec.width);
   tbb::enumerable_thread_specific<Encoder> encoders([&] {
-    Encoder e;
+    Encoder e(zip ? spec.zipLevel : kDefaultZipLevel);  // uncompressed files never call it
     if (!channelRow) e.row.resize(size_t(spec.width) * spec.channels.size());
     e.channel.resize(size_t(spec.width));
     e.halfBits.resize(size_t(spec.width));
@@ -217,11 +251,10 @@ void writeExrChunks(OutputFile& file, const ImageFileSpec& spec, const std::func
     return e;
   });
   const int chunks = (spec.height + lines - 1) / lines;
-  // The bound at which libdeflate never fails, for the largest chunk (and at least the raw bytes).
+  // Room for the largest chunk's raw bytes: a stream that does not fit in them is not kept anyway.
   const size_t chunkBytes = lineBytes * size_t(lines);
-  libdeflate_compressor* sizing = encoders.local().deflate.get();
   std::vector<EncodedChunk> encoded(size_t(std::min(chunks, kChunksPerBatch)));
-  for (EncodedChunk& e : encoded) e.bytes.resize(std::max(chunkBytes, libdeflate_zlib_compress_bound(sizing, chunkBytes)));
+  for (EncodedChunk& e : encoded) e.bytes.resize(chunkBytes);
   for (int k0 = 0; k0 < chunks; k0 += kChunksPerBatch) {
     const int k1 = std::min(chunks, k0 + kChunksPerBatch);
     tbb::parallel_for(k0, k1, [&](int k) {

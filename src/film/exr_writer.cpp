@@ -270,7 +270,8 @@ void fillRow(const std::vector<PlaneSource>& planes, size_t nch, size_t first, s
 
 }  // namespace
 
-void writeExr(const Film& film, PixelType type, const std::string& path, const ExrMetadata& meta, ExrCompression compression, const PixelWindow& crop) {
+void writeExr(const Film& film, PixelType type, const std::string& path, const ExrMetadata& meta, ExrCompression compression, const PixelWindow& crop,
+              int zipLevel) {
   // Each channel in the film's pixel type, except positions and UVs, always float (half's 11 bits
   // would place a point 1 unit from the origin to 1/2048 of a unit, one at 1000 to 0.5), and the
   // ids, uint32 after every float channel.
@@ -306,6 +307,7 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
   spec.alphaChannel = film.alpha.empty() ? -1 : 3;
   spec.zChannel = film.depth.empty() ? -1 : zChannel;
   spec.compression = compression;
+  spec.zipLevel = zipLevel;
   spec.meta = meta;
   const size_t nch = spec.channels.size();
   auto convert = [&](int y, float* row) { fillRow(planes, nch, film.index(w.x0, w.y0 + y), size_t(w.width()), row); };
@@ -326,7 +328,7 @@ const std::vector<std::string>& renderOutputExtensions() {
 void writeRenderImage(const Film& film, const FilmSettings& settings, const std::string& path, const ExrMetadata& meta, const PixelWindow& crop) {
   std::string ext = std::filesystem::path(path).extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  if (ext == ".exr") return writeExr(film, settings.pixelType, path, meta, settings.compression, crop);
+  if (ext == ".exr") return writeExr(film, settings.pixelType, path, meta, settings.compression, crop, settings.zipLevel);
   if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") return writePreviewPng(film, path, crop, settings.view, settings.exposure);
   // Linear float formats: TIFF keeps alpha, Radiance HDR has only RGB.
   const bool alpha = ext != ".hdr" && !film.alpha.empty();

@@ -33,6 +33,7 @@ struct ImageFileSpec {
   std::vector<SampleType> types;  // one per channel
   int alphaChannel = -1, zChannel = -1;
   ExrCompression compression = ExrCompression::Zip;  // EXR only
+  int zipLevel = kDefaultZipLevel;                    // EXR zip only (scene.h)
   std::string envmap;  // EXR only: OpenEXR's envmap attribute, "latlong" or "cube" (empty: none)
   ExrMetadata meta;
 };
@@ -66,7 +67,7 @@ bool readFloatExr(const std::vector<unsigned char>& bytes, int width, int height
 // largest finite value) so that no Inf is written. Throws RenderError.
 // With a crop window: only its pixels, as a data window inside the full frame's display window.
 void writeExr(const Film& film, PixelType type, const std::string& path, const ExrMetadata& meta, ExrCompression compression = ExrCompression::Zip,
-              const PixelWindow& crop = {});
+              const PixelWindow& crop = {}, int zipLevel = kDefaultZipLevel);
 
 // The 8-bit preview (PNG, or JPEG by the extension): 2^exposure × the radiance through the
 // OpenColorIO view (film/view_transform.h): standard — the sRGB curve, clipped; filmic — ACES 1.0

@@ -33,6 +33,11 @@ enum class PixelType { Half, Float };
 // OpenEXR's compression of the output: zip (lossless, 16-row blocks; the default), piz
 // (lossless wavelet), dwaa (lossy DCT, 32-row blocks) or none.
 enum class ExrCompression { Zip, Piz, Dwaa, None };
+// zip's encoder effort on zlib's scale of 1–9 (OpenEXR's zipCompressionLevel); any level writes
+// standard zip chunks. 1, the default, is Intel ISA-L's igzip level 1: on a 4K half RGBA film
+// 6–9× faster than libdeflate's level 2 on one thread, for files 23–31 % larger. 2–9 are
+// libdeflate's levels (2 was the encoder before; 6 and more for the smallest files).
+constexpr int kDefaultZipLevel = 1;
 
 // How 8-bit outputs (PNG, JPEG: previews) show scene-linear radiance, through OpenColorIO
 // (film/view_transform): the sRGB curve, clipped, or ACES 1.0 SDR-video (highlights roll off).
@@ -58,6 +63,7 @@ struct FilmSettings {
   bool visibilityAov = false;
   bool alpha = true;       // channel A: coverage (1 where a surface is seen, 0 on the background)
   ExrCompression compression = ExrCompression::Zip;
+  int zipLevel = kDefaultZipLevel;  // zip only
   float exposure = 0.0f;  // stops, applied before the view of 8-bit outputs (EXR, TIFF, HDR keep the radiance)
   DisplayView view = DisplayView::Standard;
 };

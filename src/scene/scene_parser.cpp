@@ -189,6 +189,9 @@ class SceneParser {
     f.alpha = r.boolean("alpha", f.alpha);
     const std::string compression = r.choice("compression", {"zip", "piz", "dwaa", "none"}, "zip");
     f.compression = compression == "piz" ? ExrCompression::Piz : compression == "dwaa" ? ExrCompression::Dwaa : compression == "none" ? ExrCompression::None : ExrCompression::Zip;
+    if (auto level = r.get("zip_level"); level && f.compression != ExrCompression::Zip)
+      level->fail("zip_level is zip's encoder effort, but compression is \"" + compression + "\": remove zip_level, or write \"compression\": \"zip\"");
+    f.zipLevel = static_cast<int>(r.integer("zip_level", f.zipLevel, 1, 9));
     f.exposure = static_cast<float>(r.number("exposure", f.exposure, -30.0, 30.0));
     f.view = r.choice("view", {"standard", "filmic"}, "standard") == "filmic" ? DisplayView::Filmic : DisplayView::Standard;
     if (auto a = r.get("aovs")) {

@@ -163,6 +163,29 @@ TEST(Outputs, ExrCompression) {
     }
   }
   EXPECT_EQ(sceneFromText(kSphere, {"film.compression=\"piz\""}).film.compression, ExrCompression::Piz);
+  // Every zip level writes the same samples; level 1 (igzip) and 2 (libdeflate) are different
+  // encoders, so their files differ, and level 9 is no larger than 2.
+  std::vector<uintmax_t> sizes(10);
+  for (int level = 1; level <= 9; ++level) {
+    const std::string path = dir + "/zip" + std::to_string(level) + ".exr";
+    writeExr(f, PixelType::Half, path, {}, ExrCompression::Zip, {}, level);
+    const ReadBack r = readBack(path);
+    EXPECT_EQ(r.spec.get_string_attribute("compression").substr(0, 3), "zip") << level;
+    EXPECT_EQ(r.pixels, zip) << "zip level " << level;
+    sizes[size_t(level)] = fs::file_size(path);
+  }
+  EXPECT_NE(sizes[1], sizes[2]);
+  EXPECT_LE(sizes[9], sizes[2]);
+  EXPECT_EQ(sceneFromText(kSphere).film.zipLevel, kDefaultZipLevel);
+  EXPECT_EQ(sceneFromText(kSphere, {"film.zip_level=6"}).film.zipLevel, 6);
+  for (const char* bad : {"film.zip_level=0", "film.zip_level=10", "film.zip_level=2.5"})
+    EXPECT_THROW(sceneFromText(kSphere, {bad}), InputError) << bad;
+  try {
+    sceneFromText(kSphere, {"film.compression=\"piz\"", "film.zip_level=4"});
+    ADD_FAILURE() << "zip_level with piz was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("zip_level is zip's encoder effort, but compression is \"piz\""), std::string::npos) << e.what();
+  }
 }
 
 // A crop window's pixels are bit for bit the full frame's, on every path: rasterized with
@@ -670,9 +693,6 @@ TEST(Outputs, SamplesAreStoredFiniteAndIdsAsTheirBits) {
     }
 }
 
-// The preview PNG, written by Glint (film/png_writer: filtered, deflated in parallel strips),
-// decodes to the bytes OpenImageIO's own PNG writer writes for the same rows: a 700-row frame (11
-// strips, two IDAT batches) and an odd-width crop, both views. Every chunk's CRC is checked.
 // applyToBytes reads the Standard view's codes from a table of its steps. Its bytes must be
 // OpenColorIO's values (apply()) rounded by OpenImageIO's own float → uint8 conversion, for every
 // input: a sweep of every 613th float from 0 to 2, every float between two of the sweep's
@@ -728,6 +748,9 @@ TEST(Outputs, ViewBytesAreOpenColorIosValuesRounded) {
     }
 }
 
+// The preview PNG, written by Glint (film/png_writer: filtered, deflated in parallel strips),
+// decodes to the bytes OpenImageIO's own PNG writer writes for the same rows: a 700-row frame (11
+// strips, two IDAT batches) and an odd-width crop, both views. Every chunk's CRC is checked.
 TEST(Outputs, PreviewPngHoldsOpenImageIosBytes) {
   Scene scene = sceneFromText(kSphere, {"film.width=333", "film.height=700"});
   const Film f = renderScene(scene).film;
