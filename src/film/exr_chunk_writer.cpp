@@ -104,6 +104,7 @@ class ZlibEncoder {
   // The stream's size, or 0 if it does not fit in `capacity` bytes.
   size_t compress(const unsigned char* in, size_t n, unsigned char* out, size_t capacity) {
     if (deflate_) return libdeflate_zlib_compress(deflate_.get(), in, n, out, capacity);
+    if (n > UINT32_MAX) return 0;  // igzip counts in 32 bits (a chunk that large, thousands of channels, stays raw)
     isal_zstream s;
     isal_deflate_stateless_init(&s);
     s.level = 1;
@@ -112,7 +113,7 @@ class ZlibEncoder {
     s.gzip_flag = IGZIP_ZLIB;
     s.end_of_stream = 1;
     s.next_in = const_cast<unsigned char*>(in);  // igzip does not write its input
-    s.avail_in = uint32_t(n);                    // a chunk is at most 16 lines of a side ≤ kMaxFilmSide: far below 4 GB
+    s.avail_in = uint32_t(n);
     s.next_out = out;
     s.avail_out = uint32_t(std::min<size_t>(capacity, UINT32_MAX));
     return isal_deflate_stateless(&s) == COMP_OK ? size_t(s.total_out) : 0;  // STATELESS_OVERFLOW: does not fit
