@@ -1,5 +1,6 @@
 #include "film/png_writer.h"
 
+#include <isa-l/igzip_lib.h>
 #include <tbb/parallel_for.h>
 #include <zlib.h>
 
@@ -7,8 +8,10 @@
 #include <cstdint>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 
 #include "core/diagnostics.h"
+#include "core/lanes.h"
 #include "core/output_file.h"
 
 namespace glint {
@@ -19,8 +22,6 @@ namespace {
 // written as one IDAT chunk (memory stays a few strips, whatever the image's size).
 constexpr int kStripRows = 64;
 constexpr int kStripsPerBatch = 8;
-// zlib's level 3: see docs/PERFORMANCE.md ("The preview PNG") for the sizes and times measured.
-constexpr int kLevel = 3;
 
 void put32(std::vector<unsigned char>& out, uint32_t v) {
   for (int s = 24; s >= 0; s -= 8) out.push_back(static_cast<unsigned char>(v >> s));
@@ -39,31 +40,51 @@ void writeChunk(OutputFile& file, const char type[5], const unsigned char* data,
   file.write(tail.data(), tail.size());
 }
 
-unsigned char paeth(int a, int b, int c) {
+// PNG's Paeth predictor of the byte with a to its left, b above and c above-left, with `&` and
+// selects instead of branches so that the loop over a row vectorises.
+inline int paeth(int a, int b, int c) {
   const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
-  return static_cast<unsigned char>(pa <= pb && pa <= pc ? a : pb <= pc ? b : c);
+  return (pa <= pb) & (pa <= pc) ? a : pb <= pc ? b : c;
 }
 
-// Row `cur` (its predecessor `prev`, zeros above the first row) filtered into out[0] = filter
-// type, out[1…]: the filter of the five whose bytes, read as signed, sum smallest in magnitude.
-// Each filter is its own loop (the first three vectorize); a, b, c are the bytes to the left,
-// above and above-left, 0 outside the row.
+// Row `cur` (its predecessor `prev`, zeros above the first row) under filter f into t: a, b, c
+// are the bytes to the left, above and above-left, 0 outside the row, so the first pixel's three
+// bytes are their own loop and the rest read cur[i − 3] without a test. Each loop vectorises.
+GLINT_LANE_CLONES void applyFilter(int f, const unsigned char* __restrict cur, const unsigned char* __restrict prev, size_t n,
+                                   unsigned char* __restrict t) {
+  const size_t head = std::min<size_t>(3, n);
+  switch (f) {
+    case 0: std::memcpy(t, cur, n); break;
+    case 1:
+      for (size_t i = 0; i < head; ++i) t[i] = cur[i];
+      for (size_t i = 3; i < n; ++i) t[i] = static_cast<unsigned char>(cur[i] - cur[i - 3]);
+      break;
+    case 2: for (size_t i = 0; i < n; ++i) t[i] = static_cast<unsigned char>(cur[i] - prev[i]); break;
+    case 3:
+      for (size_t i = 0; i < head; ++i) t[i] = static_cast<unsigned char>(cur[i] - (prev[i] >> 1));
+      for (size_t i = 3; i < n; ++i) t[i] = static_cast<unsigned char>(cur[i] - ((cur[i - 3] + prev[i]) >> 1));
+      break;
+    default:
+      for (size_t i = 0; i < head; ++i) t[i] = static_cast<unsigned char>(cur[i] - paeth(0, prev[i], 0));
+      for (size_t i = 3; i < n; ++i) t[i] = static_cast<unsigned char>(cur[i] - paeth(cur[i - 3], prev[i], prev[i - 3]));
+  }
+}
+
+// libpng's heuristic: the sum of a filtered row's bytes read as signed, in magnitude. In 32 bits,
+// which vectorise where 64-bit sums did not: a row is at most 3 · 2^20 bytes of at most 128.
+GLINT_LANE_CLONES uint32_t signedSum(const unsigned char* __restrict t, size_t n) {
+  uint32_t sum = 0;
+  for (size_t i = 0; i < n; ++i) sum += static_cast<uint32_t>(std::abs(static_cast<int>(static_cast<signed char>(t[i]))));
+  return sum;
+}
+
+// Row `cur` filtered into out[0] = filter type, out[1…]: the filter of the five whose bytes sum
+// smallest (signedSum), the first of equals.
 void filterRow(const unsigned char* cur, const unsigned char* prev, size_t n, unsigned char* out, unsigned char* trial) {
-  auto left = [&](const unsigned char* r, size_t i) { return i >= 3 ? r[i - 3] : 0; };
-  auto apply = [&](int f, unsigned char* t) {
-    switch (f) {
-      case 0: std::memcpy(t, cur, n); break;
-      case 1: for (size_t i = 0; i < n; ++i) t[i] = static_cast<unsigned char>(cur[i] - left(cur, i)); break;
-      case 2: for (size_t i = 0; i < n; ++i) t[i] = static_cast<unsigned char>(cur[i] - prev[i]); break;
-      case 3: for (size_t i = 0; i < n; ++i) t[i] = static_cast<unsigned char>(cur[i] - ((left(cur, i) + prev[i]) >> 1)); break;
-      default: for (size_t i = 0; i < n; ++i) t[i] = static_cast<unsigned char>(cur[i] - paeth(left(cur, i), prev[i], left(prev, i)));
-    }
-  };
-  uint64_t best = UINT64_MAX;
+  uint32_t best = UINT32_MAX;
   for (int f = 0; f < 5; ++f) {
-    apply(f, trial);
-    uint64_t sum = 0;
-    for (size_t i = 0; i < n; ++i) sum += static_cast<uint64_t>(std::abs(static_cast<int>(static_cast<signed char>(trial[i]))));
+    applyFilter(f, cur, prev, n, trial);
+    const uint32_t sum = signedSum(trial, n);
     if (sum < best) {
       best = sum;
       out[0] = static_cast<unsigned char>(f);
@@ -78,8 +99,35 @@ struct Strip {
   size_t rawBytes = 0;
 };
 
-// Rows y0..y1 filtered and deflated as a raw stream: sync-flushed (byte-aligned, ready to be
-// followed by the next strip's stream) unless it is the image's last strip.
+// `in` as a raw deflate stream by Intel ISA-L's igzip, level 1, into s.deflated: sync-flushed
+// (byte-aligned, ready to be followed by the next strip's stream) unless it is the image's last.
+// igzip level 1 rather than zlib: on the 4K previews zlib's level 3 was about 40 % of the PNG's
+// CPU (docs/PERFORMANCE.md, "The preview's codes from a table").
+void deflateStrip(const std::vector<unsigned char>& in, bool last, Strip& s) {
+  auto z = std::make_unique<isal_zstream>();  // the state holds its window: too large for a worker's stack
+  std::vector<uint8_t> levelBuffer(ISAL_DEF_LVL1_DEFAULT);
+  isal_deflate_init(z.get());
+  z->level = 1;
+  z->level_buf = levelBuffer.data();
+  z->level_buf_size = uint32_t(levelBuffer.size());
+  z->gzip_flag = IGZIP_DEFLATE;
+  z->flush = last ? NO_FLUSH : SYNC_FLUSH;
+  z->end_of_stream = last ? 1 : 0;
+  // Room for stored blocks and more (a strip is at most 64 rows of 3 · 2^20 + 1 bytes: igzip's 32-bit counts hold it).
+  s.deflated.resize(in.size() + in.size() / 8 + 4096);
+  z->next_in = const_cast<uint8_t*>(in.data());  // igzip does not write its input
+  z->avail_in = uint32_t(in.size());
+  z->next_out = s.deflated.data();
+  z->avail_out = uint32_t(s.deflated.size());
+  const int rv = isal_deflate(z.get());
+  // Done: every byte taken, with room left over (so the flush's empty stored block was written,
+  // igzip's own rule), and for the last strip the final block ended.
+  const bool done = rv == COMP_OK && z->avail_in == 0 && z->avail_out > 0 && (!last || z->internal_state.state == ZSTATE_END);
+  if (!done) throw RenderError("igzip's deflate of the PNG failed (" + std::to_string(rv) + ")");
+  s.deflated.resize(s.deflated.size() - z->avail_out);
+}
+
+// Rows y0..y1 filtered and deflated (deflateStrip).
 void encodeStrip(int width, int y0, int y1, bool last, const std::function<void(int, unsigned char*)>& row, Strip& s) {
   const size_t n = size_t(width) * 3;
   std::vector<unsigned char> prev(n, 0), cur(n), trial(n), filtered((n + 1) * size_t(y1 - y0));
@@ -91,17 +139,7 @@ void encodeStrip(int width, int y0, int y1, bool last, const std::function<void(
   }
   s.rawBytes = filtered.size();
   s.adler = adler32_z(1L, filtered.data(), filtered.size());
-  z_stream z{};
-  if (deflateInit2(&z, kLevel, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) throw RenderError("cannot start zlib's deflate");
-  s.deflated.resize(deflateBound(&z, uLong(filtered.size())) + 16);
-  z.next_in = filtered.data();
-  z.avail_in = uInt(filtered.size());
-  z.next_out = s.deflated.data();
-  z.avail_out = uInt(s.deflated.size());
-  const int rv = deflate(&z, last ? Z_FINISH : Z_SYNC_FLUSH);
-  s.deflated.resize(s.deflated.size() - z.avail_out);
-  deflateEnd(&z);
-  if (rv != (last ? Z_STREAM_END : Z_OK)) throw RenderError("zlib's deflate failed");
+  deflateStrip(filtered, last, s);
 }
 
 void writeHeader(OutputFile& file, int width, int height, const std::vector<std::pair<std::string, std::string>>& text) {
@@ -133,6 +171,8 @@ void writeHeader(OutputFile& file, int width, int height, const std::vector<std:
 
 void writePngRgb8(const std::string& path, int width, int height, const std::vector<std::pair<std::string, std::string>>& text,
                   const std::function<void(int y, unsigned char* rgb)>& row) {
+  // The 32-bit sums and igzip's 32-bit counts hold rows far wider than a film's 16384 pixels.
+  if (width < 1 || height < 1 || width > (1 << 20)) throw RenderError(path + ": a PNG of " + std::to_string(width) + " × " + std::to_string(height) + " pixels is not written");
   writeFileAtomically(path, [&](OutputFile& file) {
     writeHeader(file, width, height, text);
     const int strips = (height + kStripRows - 1) / kStripRows;
@@ -143,10 +183,10 @@ void writePngRgb8(const std::string& path, int width, int height, const std::vec
       tbb::parallel_for(k0, k1, [&](int k) {
         encodeStrip(width, k * kStripRows, std::min(height, (k + 1) * kStripRows), k == strips - 1, row, batch[size_t(k - k0)]);
       });
-      // One IDAT per batch: the zlib header (deflate, 32 KB window, level 2–5) before the first
-      // strip, the combined Adler-32 after the last.
+      // One IDAT per batch: the zlib header (deflate, 32 KB window, the fastest level) before the
+      // first strip, the combined Adler-32 after the last.
       std::vector<unsigned char> idat;
-      if (k0 == 0) idat.insert(idat.end(), {0x78, 0x5E});
+      if (k0 == 0) idat.insert(idat.end(), {0x78, 0x01});
       for (int k = k0; k < k1; ++k) {
         const Strip& s = batch[size_t(k - k0)];
         idat.insert(idat.end(), s.deflated.begin(), s.deflated.end());

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "core/diagnostics.h"
+#include "core/lanes.h"
 
 namespace OCIO = OCIO_NAMESPACE;
 
@@ -40,21 +41,35 @@ unsigned char scaledToByte(float v) {
 // bucket 0; +Inf, which apply() maps to 0, gets its own code.
 struct CodeSteps {
   static constexpr uint32_t kNever = 0x7F800000u;  // +Inf's bits: past every finite v
-  struct Bucket {
-    uint32_t change = kNever;  // the bits where the code changes in this bucket, if it does
-    uint8_t below = 0, from = 0;
-  };
   int shift = 0;
-  std::vector<Bucket> buckets;  // bits ≥ the last bucket's start use the last bucket
+  // Per bucket (bits ≥ the last bucket's start use the last): the bits where the code changes in
+  // it (kNever if it does not), and the codes below and from there as below | from << 8. Two
+  // arrays of 32-bit words, so that a vector of lanes reads them with two gathers.
+  std::vector<uint32_t> change, codes;
   uint8_t infCode = 0;
 
-  uint8_t code(uint32_t bits) const {
-    const Bucket& b = buckets[std::min(size_t(bits >> shift), buckets.size() - 1)];
-    const uint8_t c = bits >= b.change ? b.from : b.below;
-    return bits >= kNever ? infCode : c;
-  }
   void build(const std::array<uint32_t, 256>& step);
 };
+
+// The codes of n exposed channel values: apply()'s sanitising (non-finite → 0, then max(0, x·scale),
+// which is +0, never −0, and +Inf where the product overflows), then the bucket lookup. A lane
+// loop (AVX2 and AVX-512 gathers); the same integer and IEEE operations in every clone.
+GLINT_LANE_CLONES void codeLanes(const float* __restrict rgb, size_t n, float scale, const CodeSteps& steps, unsigned char* __restrict out) {
+  const uint32_t* __restrict change = steps.change.data();
+  const uint32_t* __restrict codes = steps.codes.data();
+  const uint32_t last = uint32_t(steps.change.size() - 1), shift = uint32_t(steps.shift);
+  const uint32_t infCode = steps.infCode;
+  for (size_t i = 0; i < n; ++i) {
+    const bool finite = finiteLane(rgb[i]);
+    const float p = rgb[i] * scale;
+    const float v = pick(finite & (0.0f < p), p, 0.0f);
+    uint32_t bits;
+    std::memcpy(&bits, &v, 4);
+    const uint32_t k = std::min(bits >> shift, last);
+    const uint32_t c = bits >= change[k] ? codes[k] >> 8 : codes[k] & 0xFFu;  // integer selects vectorise as they are
+    out[i] = static_cast<unsigned char>(bits >= CodeSteps::kNever ? infCode : c);
+  }
+}
 
 // From step[c], the least bits whose code is ≥ c (c = 1…255; kNever if none).
 void CodeSteps::build(const std::array<uint32_t, 256>& step) {
@@ -70,13 +85,15 @@ void CodeSteps::build(const std::array<uint32_t, 256>& step) {
   shift = 24;
   for (size_t i = 1; i < changes.size(); ++i)
     while (shift > 0 && (changes[i - 1] >> shift) == (changes[i] >> shift)) --shift;  // 1 bit apart fits shift 0
-  buckets.assign(changes.empty() ? 1 : size_t(changes.back() >> shift) + 1, Bucket{});
-  for (size_t k = 0; k < buckets.size(); ++k) buckets[k].below = buckets[k].from = codeAt(uint32_t(k) << shift);
+  const size_t buckets = changes.empty() ? 1 : size_t(changes.back() >> shift) + 1;
+  change.assign(buckets, kNever);
+  codes.resize(buckets);
+  for (size_t k = 0; k < buckets; ++k) codes[k] = codeAt(uint32_t(k) << shift) * 0x101u;  // below = from
   for (uint32_t at : changes) {
-    Bucket& b = buckets[at >> shift];
-    if (at == (at >> shift) << shift) continue;  // the change is the bucket's start: `below` has it
-    b.change = at;
-    b.from = codeAt(at);
+    const size_t k = at >> shift;
+    if (at == uint32_t(k) << shift) continue;  // the change is the bucket's start: `below` has it
+    change[k] = at;
+    codes[k] = (codes[k] & 0xFFu) | uint32_t(codeAt(at)) << 8;
   }
 }
 
@@ -156,15 +173,7 @@ void ViewTransform::apply(float* rgb, size_t pixels) const {
 
 void ViewTransform::applyToBytes(const float* rgb, size_t pixels, std::vector<float>& scratch, unsigned char* out) const {
   const float scale = impl_->scale;
-  if (const CodeSteps* steps = impl_->steps.get()) {
-    for (size_t i = 0; i < 3 * pixels; ++i) {
-      const float v = std::isfinite(rgb[i]) ? std::max(0.0f, rgb[i] * scale) : 0.0f;  // as apply() (+0, never -0)
-      uint32_t bits;
-      std::memcpy(&bits, &v, 4);
-      out[i] = steps->code(bits);
-    }
-    return;
-  }
+  if (const CodeSteps* steps = impl_->steps.get()) return codeLanes(rgb, 3 * pixels, scale, *steps, out);
   scratch.assign(rgb, rgb + 3 * pixels);
   apply(scratch.data(), pixels);
   for (size_t i = 0; i < 3 * pixels; ++i) out[i] = scaledToByte(scratch[i]);
