@@ -21,6 +21,14 @@ constexpr const char* kConfig =
 #include "glint_ocio.inc"
     ;
 
+// The brightest exposed value a view is given, 2^60: both views are saturated long before it
+// (Standard clips at 1; ACES 1.0 SDR-video reaches 255 from about 2^12). Why a bound: past it
+// the views broke, and the brightest pixels came out black. An exposed value over FLT_MAX is
+// +Inf, whose Standard value the final isfinite test turned into 0, and OpenColorIO's ACES
+// returned NaN (then 0) for saturated colours from about 2^68 and for grey near FLT_MAX. Probed:
+// 2.4 M random colours whose largest channel is 2^8…2^127 all keep a 255 channel in both views.
+constexpr float kBrightest = 0x1p60f;
+
 // OpenImageIO's float → 8-bit rounding (fmath.h scaled_conversion: ×255, ±0.5, clamped,
 // truncated; NaN → 0), so an 8-bit output holds the bytes OpenImageIO's writers wrote.
 unsigned char scaledToByte(float v) {
@@ -38,7 +46,7 @@ unsigned char scaledToByte(float v) {
 // itself. Buckets of 2^shift bits, as wide as leaves at most one change of code in each (steps
 // are at least 2^17 bits apart on this curve), hold the code below and from that change, so a
 // lookup is one load and two selects. Every v below the first step (denormals included) is in
-// bucket 0; +Inf, which apply() maps to 0, gets its own code.
+// bucket 0; values are at most kBrightest.
 struct CodeSteps {
   static constexpr uint32_t kNever = 0x7F800000u;  // +Inf's bits: past every finite v
   int shift = 0;
@@ -46,28 +54,26 @@ struct CodeSteps {
   // it (kNever if it does not), and the codes below and from there as below | from << 8. Two
   // arrays of 32-bit words, so that a vector of lanes reads them with two gathers.
   std::vector<uint32_t> change, codes;
-  uint8_t infCode = 0;
 
   void build(const std::array<uint32_t, 256>& step);
 };
 
-// The codes of n exposed channel values: apply()'s sanitising (non-finite → 0, then max(0, x·scale),
-// which is +0, never −0, and +Inf where the product overflows), then the bucket lookup. A lane
+// The codes of n exposed channel values: apply()'s sanitising (non-finite → 0, then x·scale
+// between +0 (never −0) and kBrightest), then the bucket lookup. A lane
 // loop (AVX2 and AVX-512 gathers); the same integer and IEEE operations in every clone.
 GLINT_LANE_CLONES void codeLanes(const float* __restrict rgb, size_t n, float scale, const CodeSteps& steps, unsigned char* __restrict out) {
   const uint32_t* __restrict change = steps.change.data();
   const uint32_t* __restrict codes = steps.codes.data();
   const uint32_t last = uint32_t(steps.change.size() - 1), shift = uint32_t(steps.shift);
-  const uint32_t infCode = steps.infCode;
   for (size_t i = 0; i < n; ++i) {
     const bool finite = finiteLane(rgb[i]);
     const float p = rgb[i] * scale;
-    const float v = pick(finite & (0.0f < p), p, 0.0f);
+    const float v = pick(finite & (0.0f < p), pick(kBrightest < p, kBrightest, p), 0.0f);
     uint32_t bits;
     std::memcpy(&bits, &v, 4);
     const uint32_t k = std::min(bits >> shift, last);
     const uint32_t c = bits >= change[k] ? codes[k] >> 8 : codes[k] & 0xFFu;  // integer selects vectorise as they are
-    out[i] = static_cast<unsigned char>(bits >= CodeSteps::kNever ? infCode : c);
+    out[i] = static_cast<unsigned char>(c);
   }
 }
 
@@ -139,9 +145,6 @@ void ViewTransform::Impl::findSteps() {
     }
   }
   steps->build(lo);
-  grey.assign(3, fromBits(CodeSteps::kNever));
-  codesOf(grey, codes);
-  steps->infCode = codes[0];
 }
 
 ViewTransform::ViewTransform(DisplayView view, float exposureStops) : impl_(std::make_unique<Impl>()) {
@@ -165,7 +168,8 @@ ViewTransform::~ViewTransform() = default;
 
 void ViewTransform::apply(float* rgb, size_t pixels) const {
   const float scale = impl_->scale;
-  for (size_t i = 0; i < 3 * pixels; ++i) rgb[i] = std::isfinite(rgb[i]) ? std::max(0.0f, rgb[i] * scale) : 0.0f;
+  // max then min, not std::clamp, which would keep −0.
+  for (size_t i = 0; i < 3 * pixels; ++i) rgb[i] = std::isfinite(rgb[i]) ? std::min(std::max(0.0f, rgb[i] * scale), kBrightest) : 0.0f;
   OCIO::PackedImageDesc desc(rgb, long(pixels), 1, 3);
   impl_->cpu->apply(desc);
   for (size_t i = 0; i < 3 * pixels; ++i) rgb[i] = std::isfinite(rgb[i]) ? std::clamp(rgb[i], 0.0f, 1.0f) : 0.0f;

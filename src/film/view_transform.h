@@ -19,7 +19,8 @@ class ViewTransform {
   ViewTransform(const ViewTransform&) = delete;
   ViewTransform& operator=(const ViewTransform&) = delete;
   // Interleaved RGB in place: linear radiance in, display-encoded [0, 1] out (non-finite values
-  // become 0 first). Safe to call from several threads at once.
+  // become 0 first; exposed values are capped at 2^60, far past where both views saturate). Safe to
+  // call from several threads at once.
   void apply(float* rgb, size_t pixels) const;
   // apply()'s values as 8-bit codes, rounded as OpenImageIO converts float to uint8 (×255, +0.5,
   // truncated), into `out` (3 per pixel); `rgb` is left as it is. `scratch` is the caller's, one per

@@ -732,7 +732,9 @@ TEST(Outputs, ViewBytesAreOpenColorIosValuesRounded) {
       for (uint32_t b = std::bit_cast<uint32_t>(sweep[i - 1]); b <= std::bit_cast<uint32_t>(sweep[i]); ++b)
         steps.insert(steps.end(), 3, std::bit_cast<float>(b));
     }
-    if (view == DisplayView::Standard) EXPECT_GE(changes, 255u);  // every code is reached (Filmic's reach 255 past 2)
+    if (view == DisplayView::Standard) {
+      EXPECT_GE(changes, 255u);  // every code is reached (Filmic's reach 255 past 2)
+    }
     check(t, steps, "around the steps");
   }
   std::mt19937 rng(7);
@@ -745,6 +747,25 @@ TEST(Outputs, ViewBytesAreOpenColorIosValuesRounded) {
       const ViewTransform t(view, stops);
       check(t, bits, fmt::format("random bits, view {}, {} stops", int(view), stops));
       check(t, colours, fmt::format("random colours, view {}, {} stops", int(view), stops));
+    }
+  // The brightest radiances stay bright in both views at any exposure that does not darken them:
+  // greys white, saturated colours with their largest channel at 255. (They were black: an
+  // exposed value over FLT_MAX was +Inf, whose Standard value became 0, and ACES gave NaN for
+  // saturated colours from about 2^68.)
+  const std::vector<float> bright = {FLT_MAX, FLT_MAX, FLT_MAX, 1e38f, 1e38f, 1e38f, 1e30f, 1e30f, 1e30f, 1e20f, 1e20f, 1e20f,
+                                     FLT_MAX, 0, 0, 0, 1e30f, 0, 0, 0, 1e21f, 1e25f, 3e24f, 0};
+  for (DisplayView view : {DisplayView::Standard, DisplayView::Filmic})
+    for (float stops : {0.0f, 13.0f, 30.0f}) {
+      const ViewTransform t(view, stops);
+      std::vector<unsigned char> out(bright.size());
+      t.applyToBytes(bright.data(), bright.size() / 3, scratch, out.data());
+      for (size_t i = 0; i < out.size(); i += 3) {
+        const std::string what = fmt::format("view {}, {} stops, ({:g}, {:g}, {:g})", int(view), stops, bright[i], bright[i + 1], bright[i + 2]);
+        EXPECT_EQ(int(std::max({out[i], out[i + 1], out[i + 2]})), 255) << what;
+        if (i < 12) {
+          EXPECT_TRUE(out[i] == 255 && out[i + 1] == 255 && out[i + 2] == 255) << what;  // the greys
+        }
+      }
     }
 }
 
