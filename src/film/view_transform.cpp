@@ -37,6 +37,9 @@ unsigned char scaledToByte(float v) {
   return static_cast<unsigned char>(s >= 0.0f ? (s <= 255.0f ? s : 255.0f) : 0.0f);
 }
 
+// A view's value as it is shown: OpenColorIO's output clipped to [0, 1], non-finite values as 0.
+float displayed(float v) { return std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f; }
+
 // The Standard view's 8-bit code as a step function of the exposed value v (≥ 0, finite or +Inf).
 // Why: OpenColorIO evaluates the sRGB curve with one powf per channel, 25 M of them for a 4K
 // preview, most of its cost. The optimised processor is one curve, the same for R, G and B (the
@@ -83,10 +86,8 @@ void CodeSteps::build(const std::array<uint32_t, 256>& step) {
   std::copy(step.begin() + 1, step.end(), sorted.begin());
   std::sort(sorted.begin(), sorted.end());
   auto codeAt = [&](uint32_t bits) { return uint8_t(std::upper_bound(sorted.begin(), sorted.end(), bits) - sorted.begin()); };
-  std::vector<uint32_t> changes;  // distinct finite steps, ascending
-  for (int c = 1; c < 256; ++c)
-    if (step[size_t(c)] < kNever) changes.push_back(step[size_t(c)]);
-  std::sort(changes.begin(), changes.end());
+  // The distinct finite steps, ascending: kNever sorts last.
+  std::vector<uint32_t> changes(sorted.begin(), std::lower_bound(sorted.begin(), sorted.end(), kNever));
   changes.erase(std::unique(changes.begin(), changes.end()), changes.end());
   shift = 24;
   for (size_t i = 1; i < changes.size(); ++i)
@@ -120,8 +121,7 @@ struct ViewTransform::Impl {
     OCIO::PackedImageDesc desc(grey.data(), long(grey.size() / 3), 1, 3);
     cpu->apply(desc);
     codes.resize(grey.size() / 3);
-    for (size_t i = 0; i < codes.size(); ++i)
-      codes[i] = scaledToByte(std::isfinite(grey[3 * i]) ? std::clamp(grey[3 * i], 0.0f, 1.0f) : 0.0f);
+    for (size_t i = 0; i < codes.size(); ++i) codes[i] = scaledToByte(displayed(grey[3 * i]));
   }
   void findSteps();
 };
@@ -140,7 +140,8 @@ void ViewTransform::Impl::findSteps() {
     for (int c = 1; c < 256; ++c) {
       if (lo[c] >= hi[c]) continue;
       const uint32_t mid = lo[c] + (hi[c] - lo[c]) / 2;
-      (codes[size_t(c)] >= c ? hi[c] : lo[c]) = codes[size_t(c)] >= c ? mid : mid + 1;
+      if (codes[size_t(c)] >= c) hi[c] = mid;
+      else lo[c] = mid + 1;
       open = open || lo[c] < hi[c];
     }
   }
@@ -172,7 +173,7 @@ void ViewTransform::apply(float* rgb, size_t pixels) const {
   for (size_t i = 0; i < 3 * pixels; ++i) rgb[i] = std::isfinite(rgb[i]) ? std::min(std::max(0.0f, rgb[i] * scale), kBrightest) : 0.0f;
   OCIO::PackedImageDesc desc(rgb, long(pixels), 1, 3);
   impl_->cpu->apply(desc);
-  for (size_t i = 0; i < 3 * pixels; ++i) rgb[i] = std::isfinite(rgb[i]) ? std::clamp(rgb[i], 0.0f, 1.0f) : 0.0f;
+  for (size_t i = 0; i < 3 * pixels; ++i) rgb[i] = displayed(rgb[i]);
 }
 
 void ViewTransform::applyToBytes(const float* rgb, size_t pixels, std::vector<float>& scratch, unsigned char* out) const {
