@@ -99,23 +99,35 @@ void textureLanes(const ShadeContext& ctx, const ShadeBatch& b, const Lanes& L, 
     in.u[k] = uv.x; in.v[k] = uv.y;
     in.dudx[k] = dx.x; in.dvdx[k] = dx.y; in.dudy[k] = dy.x; in.dvdy[k] = dy.y;
   };
-  for (int k = 0; k < n; ++k) {
-    switch (tb.coordinates) {
-      case TexCoordSource::Uv: {
-        const Vec2 uv(b.u[k], b.v[k]), dx(b.dudx[k], b.dvdx[k]), dy(b.dudy[k], b.dvdy[k]);
-        if (x.identity()) put(k, uv, dx, dy);
-        else put(k, x.apply(uv, r), x.linear(dx, r), x.linear(dy, r));
-        break;
+  // The choice of coordinates and the transform's identity test are the same for every lane, so
+  // they are made once, outside the lane loops.
+  switch (tb.coordinates) {
+    case TexCoordSource::Uv:
+      if (x.identity()) {
+        for (int k = 0; k < n; ++k) {
+          in.u[k] = b.u[k]; in.v[k] = b.v[k];
+          in.dudx[k] = b.dudx[k]; in.dvdx[k] = b.dvdx[k]; in.dudy[k] = b.dudy[k]; in.dvdy[k] = b.dvdy[k];
+        }
+      } else {
+        for (int k = 0; k < n; ++k) {
+          const Vec2 uv(b.u[k], b.v[k]), dx(b.dudx[k], b.dvdx[k]), dy(b.dudy[k], b.dvdy[k]);
+          put(k, x.apply(uv, r), x.linear(dx, r), x.linear(dy, r));
+        }
       }
-      case TexCoordSource::Object: put(k, x.apply(Vec2(b.ox[k], b.oy[k]), r), Vec2(0.0f), Vec2(0.0f)); break;
-      case TexCoordSource::Normal:
-      case TexCoordSource::Reflection: {
+      break;
+    case TexCoordSource::Object:
+      for (int k = 0; k < n; ++k) put(k, x.apply(Vec2(b.ox[k], b.oy[k]), r), Vec2(0.0f), Vec2(0.0f));
+      break;
+    case TexCoordSource::Normal:
+    case TexCoordSource::Reflection:
+      for (int k = 0; k < n; ++k) {
         const Vec3 c = 0.5f * ((tb.coordinates == TexCoordSource::Normal ? normal(k) : reflection(k)) + Vec3(1.0f));
         put(k, x.apply(Vec2(c), r), Vec2(0.0f), Vec2(0.0f));
-        break;
       }
-      case TexCoordSource::Uv1: put(k, Vec2(0.0f), Vec2(0.0f), Vec2(0.0f)); break;  // never batched (batchShadable)
-    }
+      break;
+    case TexCoordSource::Uv1:  // never batched (batchShadable)
+      for (int k = 0; k < n; ++k) put(k, Vec2(0.0f), Vec2(0.0f), Vec2(0.0f));
+      break;
   }
   sampleTextureLanes(*t.image, tb.sampler, n, in, out);
 }

@@ -235,23 +235,34 @@ namespace {
 
 constexpr int K = kMaxTextureLanes;
 
+// The lane arrays below are written and read for lanes k < n only, which GCC's flow analysis
+// cannot follow through the calls: its may-be-uninitialised warning is off for these functions.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 // bilinear() for lanes k < n, lane k reading level *levels[k] at the finite (u[k], v[k]): the
 // same operations, the texel decode dispatched once for all lanes and the weighting as vector
-// loops. res[c][k] is channel c (RGBA). (File-local: see shade_batch.cpp on target_clones.)
+// loops. res[c][k] is channel c (RGBA), written for lanes k < n only. (File-local: see shade_batch.cpp on target_clones.)
 GLINT_LANE_CLONES void bilinearLanes(const TextureImage& img, const SamplerSettings& s, int n,
                                      const MipLevel* const* levels, const float* __restrict u, const float* __restrict v,
-                                     float (&res)[4][K]) {
-  int x0[K] = {}, x1[K] = {}, y0[K] = {}, y1[K] = {};  // (zeroed: GCC cannot see that n lanes are written)
+                                     float* const (&res)[4]) {
+  // Only lanes k < n are written and read. (Not zeroed: a 256-byte clear is a `rep stos`, which
+  // costs more than the loops of a short batch.)
+  int x0[K], x1[K], y0[K], y1[K];
+  int ws[K], hs[K];
+  const uint8_t* base[K];
   float fx[K], fy[K];
+  for (int k = 0; k < n; ++k) {
+    ws[k] = levels[k]->width;
+    hs[k] = levels[k]->height;
+    base[k] = levels[k]->bytes.data();
+  }
   // Repeat on a power-of-two texture (every level a power of two): the same operations as below
   // (reduce: u − ⌊u⌋ of a finite u; wrapTexel: the mask), as a loop GCC vectorises.
   const bool pow2 = (img.width() & (img.width() - 1)) == 0 && (img.height() & (img.height() - 1)) == 0;
   if (pow2 && s.wrapU == WrapMode::Repeat && s.wrapV == WrapMode::Repeat) {
-    int ws[K], hs[K];
-    for (int k = 0; k < n; ++k) {
-      ws[k] = levels[k]->width;
-      hs[k] = levels[k]->height;
-    }
     for (int k = 0; k < n; ++k) {
       const float x = (u[k] - std::floor(u[k])) * float(ws[k]) - 0.5f, y = (v[k] - std::floor(v[k])) * float(hs[k]) - 0.5f;
       const float xf = std::floor(x), yf = std::floor(y);
@@ -265,7 +276,7 @@ GLINT_LANE_CLONES void bilinearLanes(const TextureImage& img, const SamplerSetti
     }
   }
   else for (int k = 0; k < n; ++k) {
-    const int w = levels[k]->width, h = levels[k]->height;
+    const int w = ws[k], h = hs[k];
     const float x = reduce(u[k], s.wrapU) * float(w) - 0.5f, y = reduce(v[k], s.wrapV) * float(h) - 0.5f;
     const float xf = std::floor(x), yf = std::floor(y);
     fx[k] = x - xf;
@@ -276,18 +287,29 @@ GLINT_LANE_CLONES void bilinearLanes(const TextureImage& img, const SamplerSetti
     y0[k] = wrapTexel(iy, h, s.wrapV);
     y1[k] = wrapTexel(iy + 1, h, s.wrapV);
   }
+  // The quad's texel numbers y·w + x, in 32 bits as a vector loop (a level has ≤ 2^32 texels).
+  uint32_t at[4][K];
+  for (int k = 0; k < n; ++k) {
+    const uint32_t row0 = uint32_t(y0[k]) * uint32_t(ws[k]), row1 = uint32_t(y1[k]) * uint32_t(ws[k]);
+    at[0][k] = row0 + uint32_t(x0[k]);
+    at[1][k] = row0 + uint32_t(x1[k]);
+    at[2][k] = row1 + uint32_t(x0[k]);
+    at[3][k] = row1 + uint32_t(x1[k]);
+  }
   float q[4][4][K];
-  img.quads(n, levels, x0, x1, y0, y1, q);
-  for (int c = 0; c < 4; ++c)
+  img.quads(n, base, at, q);
+  for (int c = 0; c < 4; ++c) {
+    float* __restrict out = res[c];
     for (int k = 0; k < n; ++k) {
       const float gx = 1.0f - fx[k], gy = 1.0f - fy[k];
-      res[c][k] = (q[0][c][k] * gx + q[1][c][k] * fx[k]) * gy + (q[2][c][k] * gx + q[3][c][k] * fx[k]) * fy[k];
+      out[k] = (q[0][c][k] * gx + q[1][c][k] * fx[k]) * gy + (q[2][c][k] * gx + q[3][c][k] * fx[k]) * fy[k];
     }
+  }
 }
 
 // trilinearAt's blend a·(1 − f) + b·f of the lanes listed in `which` (b holds them packed).
 GLINT_LANE_CLONES void blendLanes(int m, const int* which, const float* f, const float (&b)[4][K],
-                                  float (&a)[4][K]) {
+                                  float* const (&a)[4]) {
   for (int c = 0; c < 4; ++c)
     for (int j = 0; j < m; ++j) {
       const int k = which[j];
@@ -356,26 +378,27 @@ void sampleTextureLanes(const TextureImage& image, const SamplerSettings& s, int
   // Level pointers; asking for a level above 0 builds the pyramid, as sampleTexture would.
   const MipLevel* byLevel[32];
   for (int j = 0; j <= deepest; ++j) byLevel[j] = &image.level(j);
-  const MipLevel* levels[K] = {};
+  const MipLevel* levels[K];  // lanes k < n (not zeroed: see bilinearLanes)
   for (int k = 0; k < n; ++k) levels[k] = byLevel[lo[k]];
-  float a[4][K];
+  float* const a[4] = {out.r, out.g, out.b, out.a};
   bilinearLanes(image, s, n, levels, u, v, a);
   if (twoCount > 0) {
-    float u2[K] = {}, v2[K] = {}, b[4][K];  // (zeroed: GCC cannot see that twoCount lanes are written)
+    float u2[K], v2[K], b[4][K];  // lanes j < twoCount
+    float* const bs[4] = {b[0], b[1], b[2], b[3]};
     for (int j = 0; j < twoCount; ++j) {
       const int k = two[j];
       levels[j] = byLevel[lo[k] + 1];
       u2[j] = u[k];
       v2[j] = v[k];
     }
-    bilinearLanes(image, s, twoCount, levels, u2, v2, b);
+    bilinearLanes(image, s, twoCount, levels, u2, v2, bs);
     blendLanes(twoCount, two, f, b, a);
   }
-  std::copy(a[0], a[0] + n, out.r);
-  std::copy(a[1], a[1] + n, out.g);
-  std::copy(a[2], a[2] + n, out.b);
-  std::copy(a[3], a[3] + n, out.a);
 }
+
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
 
 Vec4 LookupTable::sample(const Vec3& c) const {
   // Entry centres at (i + ½)/n; clamped to the first and last entry beyond them.

@@ -67,6 +67,8 @@ TextureImage::TextureImage(std::string name, int width, int height, int channels
     : name_(std::move(name)), channels_(channels), format_(format), space_(space), levelCount_(fullChainLevels(width, height)) {
   // All levels exist from the start (empty above 0) so that building the pyramid never moves
   // level 0, which other threads may be reading meanwhile.
+  if (uint64_t(std::max(width, 1)) * uint64_t(std::max(height, 1)) > (uint64_t(1) << 32))
+    throw std::invalid_argument("TextureImage: a level holds at most 2^32 texels (quads() numbers them in 32 bits)");
   levels_.resize(size_t(levelCount_));
   levels_[0].width = width;
   levels_[0].height = height;
@@ -76,6 +78,8 @@ TextureImage::TextureImage(std::string name, int width, int height, int channels
 TextureImage::TextureImage(std::string name, int channels, TexelFormat format, ColorSpace space, std::vector<MipLevel> levels)
     : name_(std::move(name)), channels_(channels), format_(format), space_(space),
       levelCount_(fullChainLevels(levels.at(0).width, levels.at(0).height)), levels_(std::move(levels)) {
+  if (uint64_t(levels_[0].width) * uint64_t(levels_[0].height) > (uint64_t(1) << 32))
+    throw std::invalid_argument("TextureImage: a level holds at most 2^32 texels (quads() numbers them in 32 bits)");
   if (int(levels_.size()) != levelCount_) throw std::invalid_argument("TextureImage: a pyramid needs the full chain of levels");
   for (int k = 1; k < levelCount_; ++k)
     if (levels_[size_t(k)].width != std::max(1, levels_[size_t(k - 1)].width / 2) || levels_[size_t(k)].height != std::max(1, levels_[size_t(k - 1)].height / 2))
@@ -163,45 +167,72 @@ void TextureImage::quad(const MipLevel& level, int x0, int x1, int y0, int y1, V
 }
 
 namespace {
+// Channel c of the texel at p: linear (sRGB colour decoded by table; 8-bit alpha is linear).
 template <TexelFormat Format, int channels>
-void decodeQuads(int n, const MipLevel* const* levels, ColorSpace space, const int* x0, const int* x1, const int* y0, const int* y1,
+[[gnu::always_inline]] inline float texelChannel(const uint8_t* p, int c, const float* colour, const float* linear) {
+  if constexpr (Format == TexelFormat::U8) {
+    return (c == 3 || (channels == 2 && c == 1)) ? linear[p[c]] : colour[p[c]];
+  } else if constexpr (Format == TexelFormat::Half) {
+    uint16_t bits;
+    std::memcpy(&bits, p + 2 * c, 2);
+    Imath::half h;
+    h.setBits(bits);
+    return float(h);
+  } else {
+    float v;
+    std::memcpy(&v, p + 4 * c, 4);
+    return v;
+  }
+}
+
+// The lanes' texels straight into the output lanes (decodeTexel's expansion of 1–3 channels),
+// one texel of the quad at a time: no per-texel Vec4 on the stack to store and reload.
+template <TexelFormat Format, int channels>
+void decodeQuads(int n, const uint8_t* const* base, ColorSpace space, const uint32_t (&at)[4][kMaxTextureLanes],
                  float (&out)[4][4][kMaxTextureLanes]) {
-  const size_t stride = size_t(channels) * texelBytes(Format);
+  constexpr size_t stride = size_t(channels) * (Format == TexelFormat::U8 ? 1 : Format == TexelFormat::Half ? 2 : 4);
   const U8Tables& t = u8Tables();
-  for (int k = 0; k < n; ++k) {
-    const MipLevel& level = *levels[k];
-    const uint8_t* row0 = level.bytes.data() + size_t(y0[k]) * size_t(level.width) * stride;
-    const uint8_t* row1 = level.bytes.data() + size_t(y1[k]) * size_t(level.width) * stride;
-    const uint8_t* at[4] = {row0 + size_t(x0[k]) * stride, row0 + size_t(x1[k]) * stride, row1 + size_t(x0[k]) * stride,
-                            row1 + size_t(x1[k]) * stride};
-    for (int q = 0; q < 4; ++q) {
-      const Vec4 v = decodeTexel<Format>(at[q], channels, t, space);
-      out[q][0][k] = v.x;
-      out[q][1][k] = v.y;
-      out[q][2][k] = v.z;
-      out[q][3][k] = v.w;
+  const float* colour = space == ColorSpace::Srgb ? t.srgb.data() : t.linear.data();
+  for (int q = 0; q < 4; ++q) {
+    float* r = out[q][0];
+    float* g = out[q][1];
+    float* b = out[q][2];
+    float* a = out[q][3];
+    for (int k = 0; k < n; ++k) {
+      const uint8_t* p = base[k] + size_t(at[q][k]) * stride;
+      const float v0 = texelChannel<Format, channels>(p, 0, colour, t.linear.data());
+      if constexpr (channels == 1) {
+        r[k] = v0; g[k] = v0; b[k] = v0; a[k] = 1.0f;
+      } else if constexpr (channels == 2) {
+        r[k] = v0; g[k] = v0; b[k] = v0; a[k] = texelChannel<Format, channels>(p, 1, colour, t.linear.data());
+      } else {
+        r[k] = v0;
+        g[k] = texelChannel<Format, channels>(p, 1, colour, t.linear.data());
+        b[k] = texelChannel<Format, channels>(p, 2, colour, t.linear.data());
+        a[k] = channels == 4 ? texelChannel<Format, channels>(p, 3, colour, t.linear.data()) : 1.0f;
+      }
     }
   }
 }
 
 template <TexelFormat Format>
-void decodeQuadsOf(int n, const MipLevel* const* levels, int channels, ColorSpace space, const int* x0, const int* x1, const int* y0,
-                   const int* y1, float (&out)[4][4][kMaxTextureLanes]) {
+void decodeQuadsOf(int n, const uint8_t* const* base, int channels, ColorSpace space, const uint32_t (&at)[4][kMaxTextureLanes],
+                   float (&out)[4][4][kMaxTextureLanes]) {
   switch (channels) {
-    case 1: return decodeQuads<Format, 1>(n, levels, space, x0, x1, y0, y1, out);
-    case 2: return decodeQuads<Format, 2>(n, levels, space, x0, x1, y0, y1, out);
-    case 3: return decodeQuads<Format, 3>(n, levels, space, x0, x1, y0, y1, out);
-    default: return decodeQuads<Format, 4>(n, levels, space, x0, x1, y0, y1, out);
+    case 1: return decodeQuads<Format, 1>(n, base, space, at, out);
+    case 2: return decodeQuads<Format, 2>(n, base, space, at, out);
+    case 3: return decodeQuads<Format, 3>(n, base, space, at, out);
+    default: return decodeQuads<Format, 4>(n, base, space, at, out);
   }
 }
 }  // namespace
 
-void TextureImage::quads(int n, const MipLevel* const* levels, const int* x0, const int* x1, const int* y0, const int* y1,
+void TextureImage::quads(int n, const uint8_t* const* base, const uint32_t (&at)[4][kMaxTextureLanes],
                          float (&out)[4][4][kMaxTextureLanes]) const {
   switch (format_) {
-    case TexelFormat::U8: return decodeQuadsOf<TexelFormat::U8>(n, levels, channels_, space_, x0, x1, y0, y1, out);
-    case TexelFormat::Half: return decodeQuadsOf<TexelFormat::Half>(n, levels, channels_, space_, x0, x1, y0, y1, out);
-    case TexelFormat::Float: return decodeQuadsOf<TexelFormat::Float>(n, levels, channels_, space_, x0, x1, y0, y1, out);
+    case TexelFormat::U8: return decodeQuadsOf<TexelFormat::U8>(n, base, channels_, space_, at, out);
+    case TexelFormat::Half: return decodeQuadsOf<TexelFormat::Half>(n, base, channels_, space_, at, out);
+    case TexelFormat::Float: return decodeQuadsOf<TexelFormat::Float>(n, base, channels_, space_, at, out);
   }
 }
 

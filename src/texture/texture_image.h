@@ -61,9 +61,12 @@ class TextureImage {
   // texel() calls give them, with the format dispatched once.
   void quad(const MipLevel& level, int x0, int x1, int y0, int y1, Vec4 out[4]) const;
 
-  // quad() for n ≤ kMaxTextureLanes lookups at once, lane k in level *levels[k]; the format and
-  // channel count are dispatched once. out[t][c][k] is channel c (RGBA) of the lane's texel t.
-  void quads(int n, const MipLevel* const* levels, const int* x0, const int* x1, const int* y0, const int* y1,
+  // quad() for n ≤ kMaxTextureLanes lookups at once: lane k's texel t is texel number
+  // at[t][k] (y·width + x) of the level whose first byte is base[k]. The format and channel
+  // count are dispatched once; out[t][c][k] is channel c (RGBA) of that texel. The caller
+  // computes the numbers in 32 bits (vector loops): a level holds at most 2^32 texels (the
+  // constructors check it).
+  void quads(int n, const uint8_t* const* base, const uint32_t (&at)[4][kMaxTextureLanes],
              float (&out)[4][4][kMaxTextureLanes]) const;
 
   size_t bytes() const;  // memory held, all built levels

@@ -567,6 +567,23 @@ TEST(Texture, ConcurrentFirstUseBuildsThePyramidOnce) {
 // format, channel count, filter, wrap and bias, level sizes that are not powers of two, and lanes
 // with hostile coordinates and derivatives mixed among ordinary ones. Bits are compared (NaN,
 // from a texel that holds one, only as NaN).
+// The lane lookups number a level's texels in 32 bits, so a level of more than 2^32 texels is
+// refused when the image is made (nothing is read: the texel bytes may be empty here).
+TEST(Texture, ALevelHoldsAtMostTwoToThe32Texels) {
+  EXPECT_NO_THROW(TextureImage("edge", 65536, 65536, 1, TexelFormat::U8, ColorSpace::Linear, {}));
+  EXPECT_THROW(TextureImage("over", 65537, 65536, 1, TexelFormat::U8, ColorSpace::Linear, {}), std::invalid_argument);
+  EXPECT_THROW(TextureImage("over", 1 << 30, 5, 4, TexelFormat::Float, ColorSpace::Linear, {}), std::invalid_argument);
+  std::vector<MipLevel> chain(1);  // refused for its size before its missing levels
+  chain[0].width = 1 << 17;
+  chain[0].height = 1 << 16;
+  try {
+    TextureImage("over", 1, TexelFormat::U8, ColorSpace::Linear, std::move(chain));
+    ADD_FAILURE() << "a 2^33-texel level was accepted";
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("2^32"), std::string::npos) << e.what();
+  }
+}
+
 TEST(Texture, LaneLookupsAreBitIdenticalToSingleLookups) {
   std::mt19937 rng(7);
   std::uniform_real_distribution<float> unit(0.0f, 1.0f);
