@@ -71,6 +71,7 @@ add_library(glint_core_objects STATIC
   film/film.cpp
   film/exr_writer.cpp
   film/exr_chunk_writer.cpp
+  film/igzip_level1.cpp
   film/png_writer.cpp
   film/exr_merge.cpp
   film/view_transform.cpp

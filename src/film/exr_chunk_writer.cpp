@@ -4,7 +4,6 @@
 #include <OpenEXR/openexr.h>
 #include <cpuid.h>
 #include <immintrin.h>
-#include <isa-l/igzip_lib.h>
 #include <libdeflate.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -14,8 +13,10 @@
 #include <ctime>
 #include <memory>
 #include <numeric>
+#include <optional>
 
 #include "core/diagnostics.h"
+#include "film/igzip_level1.h"
 
 namespace glint {
 
@@ -95,43 +96,29 @@ void writeHeader(Context& c, const ImageFileSpec& spec, const std::vector<size_t
 // or a libdeflate compressor.
 class ZlibEncoder {
  public:
-  explicit ZlibEncoder(int level)
-      : deflate_(level > 1 ? libdeflate_alloc_compressor(level) : nullptr, libdeflate_free_compressor),
-        levelBuffer_(level > 1 ? 0 : ISAL_DEF_LVL1_DEFAULT) {
+  explicit ZlibEncoder(int level) : deflate_(level > 1 ? libdeflate_alloc_compressor(level) : nullptr, libdeflate_free_compressor) {
     if (level < 1 || level > 9) throw RenderError("zip level " + std::to_string(level) + " is not one of 1–9");
     if (level > 1 && !deflate_) throw std::bad_alloc();
+    if (level == 1) igzip_.emplace();
   }
   // The stream's size, or 0 if it does not fit in `capacity` bytes.
   size_t compress(const unsigned char* in, size_t n, unsigned char* out, size_t capacity) {
     if (deflate_) return libdeflate_zlib_compress(deflate_.get(), in, n, out, capacity);
-    if (n > UINT32_MAX) return 0;  // igzip counts in 32 bits (a chunk that large, thousands of channels, stays raw)
-    isal_zstream s;
-    isal_deflate_stateless_init(&s);
-    s.level = 1;
-    s.level_buf = levelBuffer_.data();
-    s.level_buf_size = uint32_t(levelBuffer_.size());
-    s.gzip_flag = IGZIP_ZLIB;
-    s.end_of_stream = 1;
-    s.next_in = const_cast<unsigned char*>(in);  // igzip does not write its input
-    s.avail_in = uint32_t(n);
-    s.next_out = out;
-    s.avail_out = uint32_t(std::min<size_t>(capacity, UINT32_MAX));
-    return isal_deflate_stateless(&s) == COMP_OK ? size_t(s.total_out) : 0;  // STATELESS_OVERFLOW: does not fit
+    return igzip_->zlibStream(in, n, out, capacity);
   }
 
  private:
   std::unique_ptr<libdeflate_compressor, void (*)(libdeflate_compressor*)> deflate_;
-  std::vector<uint8_t> levelBuffer_;
+  std::optional<IgzipLevel1> igzip_;
 };
 
 // What one thread needs to encode chunks: a row of floats, the packed chunk, the predictor's
-// scratch, and a compressor.
+// scratch, and a compressor (none for an uncompressed file).
 struct Encoder {
   std::vector<float> row, channel;
   std::vector<uint16_t> halfBits;
   std::vector<unsigned char> packed, scratch, delta;
-  ZlibEncoder deflate;
-  explicit Encoder(int zipLevel) : deflate(zipLevel) {}
+  std::optional<ZlibEncoder> deflate;
 };
 
 // Floats to half bits, rounding to nearest even: F16C's vcvtps2ph where the CPU has it (8 at a
@@ -215,7 +202,7 @@ void zipChunk(size_t bytes, Encoder& e, EncodedChunk& out) {
   if (bytes & 1) split[half - 1] = raw[bytes - 1];
   delta[0] = split[0];
   for (size_t i = 1; i < bytes; ++i) delta[i] = static_cast<unsigned char>(int(split[i]) - int(split[i - 1]) + 128);
-  const size_t n = e.deflate.compress(delta, bytes, out.bytes.data(), out.bytes.size());
+  const size_t n = e.deflate->compress(delta, bytes, out.bytes.data(), out.bytes.size());
   if (n == 0 || n >= bytes) {
     std::memcpy(out.bytes.data(), raw, bytes);
     out.size = bytes;
@@ -242,7 +229,8 @@ void writeExrChunks(OutputFile& file, const ImageFileSpec& spec, const std::func
   size_t lineBytes = 0;
   for (SampleType t : spec.types) lineBytes += sampleBytes(t) * size_t(spec.width);
   tbb::enumerable_thread_specific<Encoder> encoders([&] {
-    Encoder e(zip ? spec.zipLevel : kDefaultZipLevel);  // uncompressed files never call it
+    Encoder e;
+    if (zip) e.deflate.emplace(spec.zipLevel);
     if (!channelRow) e.row.resize(size_t(spec.width) * spec.channels.size());
     e.channel.resize(size_t(spec.width));
     e.halfBits.resize(size_t(spec.width));

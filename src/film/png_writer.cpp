@@ -1,6 +1,6 @@
 #include "film/png_writer.h"
 
-#include <isa-l/igzip_lib.h>
+#include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <zlib.h>
 
@@ -13,6 +13,7 @@
 #include "core/diagnostics.h"
 #include "core/lanes.h"
 #include "core/output_file.h"
+#include "film/igzip_level1.h"
 
 namespace glint {
 
@@ -99,47 +100,36 @@ struct Strip {
   size_t rawBytes = 0;
 };
 
-// `in` as a raw deflate stream by Intel ISA-L's igzip, level 1, into s.deflated: sync-flushed
-// (byte-aligned, ready to be followed by the next strip's stream) unless it is the image's last.
-// igzip level 1 rather than zlib: on the 4K previews zlib's level 3 was about 40 % of the PNG's
-// CPU (docs/PERFORMANCE.md, "The preview's codes from a table").
-void deflateStrip(const std::vector<unsigned char>& in, bool last, Strip& s) {
-  auto z = std::make_unique<isal_zstream>();  // the state holds its window: too large for a worker's stack
-  std::vector<uint8_t> levelBuffer(ISAL_DEF_LVL1_DEFAULT);
-  isal_deflate_init(z.get());
-  z->level = 1;
-  z->level_buf = levelBuffer.data();
-  z->level_buf_size = uint32_t(levelBuffer.size());
-  z->gzip_flag = IGZIP_DEFLATE;
-  z->flush = last ? NO_FLUSH : SYNC_FLUSH;
-  z->end_of_stream = last ? 1 : 0;
-  // Room for stored blocks and more (a strip is at most 64 rows of 3 · 2^20 + 1 bytes: igzip's 32-bit counts hold it).
-  s.deflated.resize(in.size() + in.size() / 8 + 4096);
-  z->next_in = const_cast<uint8_t*>(in.data());  // igzip does not write its input
-  z->avail_in = uint32_t(in.size());
-  z->next_out = s.deflated.data();
-  z->avail_out = uint32_t(s.deflated.size());
-  const int rv = isal_deflate(z.get());
-  // Done: every byte taken, with room left over (so the flush's empty stored block was written,
-  // igzip's own rule), and for the last strip the final block ended.
-  const bool done = rv == COMP_OK && z->avail_in == 0 && z->avail_out > 0 && (!last || z->internal_state.state == ZSTATE_END);
-  if (!done) throw RenderError("igzip's deflate of the PNG failed (" + std::to_string(rv) + ")");
-  s.deflated.resize(s.deflated.size() - z->avail_out);
-}
+// What one thread reuses from strip to strip: the rows being filtered, the filtered strip and
+// the deflate state.
+struct StripEncoder {
+  std::vector<unsigned char> prev, cur, trial, filtered;
+  IgzipLevel1 igzip;
+};
 
-// Rows y0..y1 filtered and deflated (deflateStrip).
-void encodeStrip(int width, int y0, int y1, bool last, const std::function<void(int, unsigned char*)>& row, Strip& s) {
+// Rows y0..y1 filtered, then deflated as a raw stream by Intel ISA-L's igzip, level 1, into
+// s.deflated: sync-flushed (byte-aligned, ready to be followed by the next strip's stream) unless
+// it is the image's last. igzip level 1 rather than zlib: on the 4K previews zlib's level 3 was
+// about 40 % of the PNG's CPU (docs/PERFORMANCE.md, "The preview's codes from a table").
+void encodeStrip(int width, int y0, int y1, bool last, const std::function<void(int, unsigned char*)>& row, StripEncoder& e, Strip& s) {
   const size_t n = size_t(width) * 3;
-  std::vector<unsigned char> prev(n, 0), cur(n), trial(n), filtered((n + 1) * size_t(y1 - y0));
-  if (y0 > 0) row(y0 - 1, prev.data());
+  e.prev.assign(n, 0);
+  e.cur.resize(n);
+  e.trial.resize(n);
+  e.filtered.resize((n + 1) * size_t(y1 - y0));
+  if (y0 > 0) row(y0 - 1, e.prev.data());
   for (int y = y0; y < y1; ++y) {
-    row(y, cur.data());
-    filterRow(cur.data(), prev.data(), n, &filtered[(n + 1) * size_t(y - y0)], trial.data());
-    std::swap(prev, cur);
+    row(y, e.cur.data());
+    filterRow(e.cur.data(), e.prev.data(), n, &e.filtered[(n + 1) * size_t(y - y0)], e.trial.data());
+    std::swap(e.prev, e.cur);
   }
-  s.rawBytes = filtered.size();
-  s.adler = adler32_z(1L, filtered.data(), filtered.size());
-  deflateStrip(filtered, last, s);
+  s.rawBytes = e.filtered.size();
+  s.adler = adler32_z(1L, e.filtered.data(), e.filtered.size());
+  // Room for stored blocks and more (a strip is at most 64 rows of 3 · 2^20 + 1 bytes: igzip's 32-bit counts hold it).
+  s.deflated.resize(s.rawBytes + s.rawBytes / 8 + 4096);
+  const size_t size = e.igzip.rawStream(e.filtered.data(), s.rawBytes, last, s.deflated.data(), s.deflated.size());
+  if (size == 0) throw RenderError("igzip's deflate of the PNG failed");
+  s.deflated.resize(size);
 }
 
 void writeHeader(OutputFile& file, int width, int height, const std::vector<std::pair<std::string, std::string>>& text) {
@@ -178,10 +168,12 @@ void writePngRgb8(const std::string& path, int width, int height, const std::vec
     const int strips = (height + kStripRows - 1) / kStripRows;
     uLong adler = 1;
     std::vector<Strip> batch(size_t(std::min(strips, kStripsPerBatch)));
+    tbb::enumerable_thread_specific<StripEncoder> encoders;
     for (int k0 = 0; k0 < strips; k0 += kStripsPerBatch) {
       const int k1 = std::min(strips, k0 + kStripsPerBatch);
       tbb::parallel_for(k0, k1, [&](int k) {
-        encodeStrip(width, k * kStripRows, std::min(height, (k + 1) * kStripRows), k == strips - 1, row, batch[size_t(k - k0)]);
+        encodeStrip(width, k * kStripRows, std::min(height, (k + 1) * kStripRows), k == strips - 1, row, encoders.local(),
+                    batch[size_t(k - k0)]);
       });
       // One IDAT per batch: the zlib header (deflate, 32 KB window, the fastest level) before the
       // first strip, the combined Adler-32 after the last.

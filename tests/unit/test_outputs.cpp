@@ -24,6 +24,7 @@
 #include "compare/image_files.h"
 #include "film/exr_chunk_writer.h"
 #include "film/exr_writer.h"
+#include "film/igzip_level1.h"
 #include "film/view_transform.h"
 #include "scene/overrides.h"
 #include "scene/scene_parser.h"
@@ -772,6 +773,55 @@ TEST(Outputs, ViewBytesAreOpenColorIosValuesRounded) {
 // The preview PNG, written by Glint (film/png_writer: filtered, deflated in parallel strips),
 // decodes to the bytes OpenImageIO's own PNG writer writes for the same rows: a 700-row frame (11
 // strips, two IDAT batches) and an odd-width crop, both views. Every chunk's CRC is checked.
+// One IgzipLevel1 per thread serves every chunk and strip: each call must be a stream of its
+// own, whatever came before it, and zlib must read it back.
+TEST(Outputs, IgzipStreamsDoNotDependOnTheCallsBefore) {
+  std::mt19937 rng(7);
+  auto data = [&](size_t n, int alphabet) {
+    std::vector<uint8_t> v(n);
+    for (uint8_t& b : v) b = uint8_t(rng() % unsigned(alphabet));
+    return v;
+  };
+  const std::vector<uint8_t> a = data(300000, 7), b = data(5000, 250), c = data(70000, 3);
+  std::vector<uint8_t> out(400000), again(400000);
+  IgzipLevel1 used;
+  for (const auto* in : {&a, &b, &c}) {
+    for (bool last : {false, true}) {
+      IgzipLevel1 fresh;
+      const size_t n = used.rawStream(in->data(), in->size(), last, out.data(), out.size());
+      ASSERT_GT(n, 0u);
+      ASSERT_EQ(fresh.rawStream(in->data(), in->size(), last, again.data(), again.size()), n);
+      EXPECT_EQ(0, std::memcmp(out.data(), again.data(), n)) << "a reused stream's bytes differ from a fresh one's";
+    }
+    const size_t z = used.zlibStream(in->data(), in->size(), out.data(), out.size());
+    ASSERT_GT(z, 0u);
+    IgzipLevel1 fresh;
+    ASSERT_EQ(fresh.zlibStream(in->data(), in->size(), again.data(), again.size()), z);
+    EXPECT_EQ(0, std::memcmp(out.data(), again.data(), z));
+    std::vector<uint8_t> back(in->size());
+    uLongf backSize = back.size();
+    ASSERT_EQ(uncompress(back.data(), &backSize, out.data(), z), Z_OK);
+    EXPECT_EQ(backSize, in->size());
+    EXPECT_TRUE(back == *in);
+  }
+  // Two raw streams, the first sync-flushed, joined behind a zlib header inflate to both inputs.
+  std::vector<uint8_t> joined = {0x78, 0x01};
+  for (const auto* in : {&a, &c}) {
+    const size_t n = used.rawStream(in->data(), in->size(), in == &c, out.data(), out.size());
+    ASSERT_GT(n, 0u);
+    joined.insert(joined.end(), out.begin(), out.begin() + long(n));
+  }
+  uLong adler = adler32_combine(adler32_z(1, a.data(), a.size()), adler32_z(1, c.data(), c.size()), z_off_t(c.size()));
+  for (int s = 24; s >= 0; s -= 8) joined.push_back(uint8_t(adler >> s));
+  std::vector<uint8_t> back(a.size() + c.size());
+  uLongf backSize = back.size();
+  ASSERT_EQ(uncompress(back.data(), &backSize, joined.data(), joined.size()), Z_OK);
+  EXPECT_TRUE(std::equal(a.begin(), a.end(), back.begin()) && std::equal(c.begin(), c.end(), back.begin() + long(a.size())));
+  // No room: 0, not a truncated stream.
+  EXPECT_EQ(used.zlibStream(b.data(), b.size(), out.data(), 100), 0u);
+  EXPECT_EQ(used.rawStream(b.data(), b.size(), true, out.data(), 100), 0u);
+}
+
 TEST(Outputs, PreviewPngHoldsOpenImageIosBytes) {
   Scene scene = sceneFromText(kSphere, {"film.width=333", "film.height=700"});
   const Film f = renderScene(scene).film;
