@@ -136,6 +136,25 @@ struct TriangleShading {
   Vec2 uv1[3], uv1A, uv1B;
 };
 
+// What pixelSample reads beyond ts.geo of a textured triangle: the corner tangents, TEXCOORD_1,
+// vertex colours and the UV frame (dP/du, dP/dv) that normal maps bend the normal in.
+void buildUnbatchedAttributes(const Mesh& mesh, const uint32_t* tri, bool mirrored, const Vec3 pw[3], TriangleShading& ts) {
+  if (ts.hasTangents)
+    for (int k = 0; k < 3; ++k) ts.tangent[k] = mesh.tangents[tri[k]];
+  if (ts.hasUv1) {
+    for (int k = 0; k < 3; ++k) ts.uv1[k] = mesh.lightmapUvs[tri[k]];
+    ts.uv1A = ts.geo.a[0] * ts.uv1[0] + ts.geo.a[1] * ts.uv1[1] + ts.geo.a[2] * ts.uv1[2];
+    ts.uv1B = ts.geo.b[0] * ts.uv1[0] + ts.geo.b[1] * ts.uv1[1] + ts.geo.b[2] * ts.uv1[2];
+  }
+  if (ts.hasColors)
+    for (int k = 0; k < 3; ++k) ts.color[k] = mesh.colors[tri[k]];
+  triangleUvFrame(pw, ts.geo.uv, ts.frame.dpdu, ts.frame.dpdv);
+  if (ts.hasTangents) {
+    const float w = mesh.tangents[tri[0]].w < 0.0f ? -1.0f : 1.0f;
+    ts.frame.tangent.w = mirrored ? -w : w;
+  }
+}
+
 void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, const TileRect& rect, TriangleShading& ts) {
   const SetupTriangle& t = bins.triangle(id);
   const InstanceShading& d = ctx.instances[ctx.drawInstance[t.draw]];
@@ -166,29 +185,20 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
   }
   if (ts.textured) {
     const bool hasUv = !mesh.uvs.empty();
-    ts.hasTangents = !mesh.tangents.empty();
     for (int k = 0; k < 3; ++k) {
       ts.geo.uv[k] = hasUv ? mesh.uvs[tri[k]] : Vec2(0.0f);
       ts.geo.objectPosition[k] = mesh.positions[tri[k]];
-      if (ts.hasTangents) ts.tangent[k] = mesh.tangents[tri[k]];
     }
-    ts.hasUv1 = !mesh.lightmapUvs.empty() && d.material->readsUv1();
-    if (ts.hasUv1) {
-      for (int k = 0; k < 3; ++k) ts.uv1[k] = mesh.lightmapUvs[tri[k]];
-      ts.uv1A = ts.geo.a[0] * ts.uv1[0] + ts.geo.a[1] * ts.uv1[1] + ts.geo.a[2] * ts.uv1[2];
-      ts.uv1B = ts.geo.b[0] * ts.uv1[0] + ts.geo.b[1] * ts.uv1[1] + ts.geo.b[2] * ts.uv1[2];
-    }
-    if (ts.hasColors)
-      for (int k = 0; k < 3; ++k) ts.color[k] = mesh.colors[tri[k]];
-    triangleUvFrame(pw, ts.geo.uv, ts.frame.dpdu, ts.frame.dpdv);
     ts.geo.sumA = ts.geo.a[0] + ts.geo.a[1] + ts.geo.a[2];
     ts.geo.sumB = ts.geo.b[0] + ts.geo.b[1] + ts.geo.b[2];
     ts.geo.uvA = ts.geo.a[0] * ts.geo.uv[0] + ts.geo.a[1] * ts.geo.uv[1] + ts.geo.a[2] * ts.geo.uv[2];
     ts.geo.uvB = ts.geo.b[0] * ts.geo.uv[0] + ts.geo.b[1] * ts.geo.uv[1] + ts.geo.b[2] * ts.geo.uv[2];
-    if (ts.hasTangents) {
-      const float w = mesh.tangents[tri[0]].w < 0.0f ? -1.0f : 1.0f;
-      ts.frame.tangent.w = d.mirrored ? -w : w;
-    }
+    // The rest serves pixelSample only: a batched triangle's pixels read ts.geo alone (its
+    // material has no normal or height map and reads no TEXCOORD_1: batchShadable), so its
+    // tangent frame and corner tangents are not built.
+    ts.hasTangents = !ts.batched && !mesh.tangents.empty();
+    ts.hasUv1 = !ts.batched && !mesh.lightmapUvs.empty() && d.material->readsUv1();
+    if (!ts.batched) buildUnbatchedAttributes(mesh, tri, d.mirrored, pw, ts);
   }
   ts.geo.scale = 0.0f;
   for (const Vec3& v : pw) ts.geo.scale = std::max({ts.geo.scale, std::abs(v.x), std::abs(v.y), std::abs(v.z)});
