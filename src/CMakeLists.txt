@@ -47,6 +47,7 @@ add_library(glint_core_objects STATIC
   shading/area_light.cpp
   shading/lightmap.cpp
   shading/material_eval.cpp
+  shading/mip_pyramids.cpp
   shading/surface_shader.cpp
   shading/shade_pass.cpp
   shading/surface_aovs.cpp

@@ -83,17 +83,6 @@ Scene loadVariant(const std::string& path, const Combination& overrides, bool re
   return s;
 }
 
-void buildMipsFilteredBy(const Scene& s) {
-  for (const Material& m : s.materials) {
-    std::vector<const TextureBinding*> bindings{&m.normalMap, &m.heightMap};
-    for (const TextureBinding& b : m.maps) bindings.push_back(&b);
-    for (const TextureBinding* b : bindings) {
-      const Texture* t = b->bound() ? &s.textures[size_t(b->texture)] : nullptr;
-      if (readsMipLevels(b->sampler.filter) && t && t->image) (void)t->image->level(1);
-    }
-  }
-}
-
 TimedRender renderOnce(const Scene& scene, int threads, uint64_t maxMemory, TracerCache& tracers, Film& film, const LightmapMemory* earlierBakes,
                        LightmapMemory* ownBakes) {
   RenderOptions o;
@@ -480,8 +469,8 @@ SweepResult runSweep(const SweepOptions& opt) {
   // Their mip pyramids are shared too, and would be built lazily by the first render that filters
   // with them. They are built here, before anything is timed, so that no variant's time holds a
   // build another variant then reuses (the shared BVH is likewise built by the reference).
-  buildMipsFilteredBy(referenceScene);
-  for (const Scene& s : scenes) buildMipsFilteredBy(s);
+  buildMipPyramids(referenceScene);
+  for (const Scene& s : scenes) buildMipPyramids(s);
   res.imagesDecoded = images.decoded();
   res.imageLoadsShared = images.reused();
   res.modelsRead = models.read();

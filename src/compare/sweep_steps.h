@@ -10,6 +10,7 @@
 #include "compare/sweep.h"
 #include "film/film.h"
 #include "render/tracer_cache.h"
+#include "shading/mip_pyramids.h"
 #include "scene/gltf_cache.h"
 #include "technique/lightmap_bake.h"
 #include "texture/image_cache.h"
@@ -33,8 +34,6 @@ std::vector<Variant> sweepVariants(const std::string& scenePath, const std::vect
 Combination referenceOverrides(const SweepOptions& opt, const Scene& base);
 
 Scene loadVariant(const std::string& path, const Combination& overrides, bool reference, ImageCache& images, GltfCache& models, uint64_t maxMemory);
-// Builds the mip pyramid of every image `s` reads through a mip filter (before anything is timed).
-void buildMipsFilteredBy(const Scene& s);
 // Turns on what --channel measures in a scene to be rendered, or says which channels there are.
 void requestChannel(Scene& s, const std::string& channel, const std::string& scenePath);
 // What is measured of a film: its RGB, or one channel (SweepOptions::channel) as grey.

@@ -210,8 +210,8 @@ void runSweepTask(const std::string& dir, int task, bool quiet) {
   if (task == 0) scenes.push_back(loadVariant(path, plan.referenceOverrides, true, images, models, plan.maxMemoryBytes));
   for (int i : plan.tasks[size_t(task)]) scenes.push_back(loadVariant(path, plan.variants[size_t(i)].overrides, false, images, models, plan.maxMemoryBytes));
   for (Scene& s : scenes) requestChannel(s, plan.channel, plan.scenePath);
-  buildMipsFilteredBy(calibration);
-  for (const Scene& s : scenes) buildMipsFilteredBy(s);
+  buildMipPyramids(calibration);
+  for (const Scene& s : scenes) buildMipPyramids(s);
   const int threads = plan.threads > 0 ? plan.threads : usableCores();
   TracerCache tracers;
   ordered_json out;

@@ -14,6 +14,7 @@
 #include "core/memory.h"
 #include "raster/rasterizer.h"
 #include "raster/triangle_setup.h"
+#include "shading/mip_pyramids.h"
 #include "shading/shade_batch.h"
 #include "shading/shade_pass.h"
 #include "shading/surface_aovs.h"
@@ -311,6 +312,7 @@ void renderFrame(const Scene& scene, const RenderOptions& options, Film& film, R
   ShadeContext shading = prepareShading(scene, plan, tracer.get());
   shading.batchedShading = options.batchedShading;
   stats.addPhase("allocate", sw.lap());
+  if (buildMipPyramids(scene) > 0) stats.addPhase("mips", sw.lap());  // not inside the tiles: shading/mip_pyramids.h
 
   // The plan's techniques, in order: each binds its lookups into the shading context.
   RenderOptions nested = options;

@@ -2,8 +2,13 @@
 
 #include <Imath/half.h>
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/task_arena.h>
+
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -236,56 +241,160 @@ void TextureImage::quads(int n, const uint8_t* const* base, const uint32_t (&at)
   }
 }
 
-void TextureImage::store(MipLevel& level, size_t texel, const Vec4& linear) const {
-  float v[4];
-  switch (channels_) {
-    case 1: v[0] = linear.x; break;
-    case 2: v[0] = linear.x; v[1] = linear.w; break;
-    default: v[0] = linear.x; v[1] = linear.y; v[2] = linear.z; v[3] = linear.w; break;
+namespace {
+
+// The 8-bit code of linear value v in sRGB, lround(linearToSrgb(v) · 255), without its pow. The
+// code never falls as v rises (checked offline over every float in [0, 1]; the curve clamps
+// outside), and a non-negative float's bits order like its value, so the code is the number of
+// the curve's 255 steps at or below v. The steps are found once, by bisection over the bits of
+// [0, 1] through the curve itself, so they are its own, whatever libm's pow rounds.
+class SrgbEncoder {
+ public:
+  SrgbEncoder() {
+    const uint32_t one = std::bit_cast<uint32_t>(1.0f);
+    for (int c = 1; c <= 255; ++c) {
+      uint32_t lo = 0, hi = one;  // code(1) = 255 ≥ c; the least bits whose code reaches c
+      while (lo < hi) {
+        const uint32_t mid = lo + (hi - lo) / 2;
+        if (direct(std::bit_cast<float>(mid)) >= c) hi = mid;
+        else lo = mid + 1;
+      }
+      step_[size_t(c - 1)] = std::bit_cast<float>(lo);
+    }
   }
-  const size_t base = texel * size_t(channels_);
-  for (int c = 0; c < channels_; ++c) {
-    const bool alpha = c == 3 || (channels_ == 2 && c == 1);
-    switch (format_) {
-      case TexelFormat::U8: {
-        float e = (space_ == ColorSpace::Srgb && !alpha) ? linearToSrgb(v[c]) : std::clamp(v[c], 0.0f, 1.0f);
-        level.bytes[base + size_t(c)] = static_cast<uint8_t>(std::lround(e * 255.0f));
-        break;
-      }
-      case TexelFormat::Half: {
-        uint16_t bits = Imath::half(v[c]).bits();
-        std::memcpy(level.bytes.data() + (base + size_t(c)) * 2, &bits, 2);
-        break;
-      }
-      case TexelFormat::Float:
-        std::memcpy(level.bytes.data() + (base + size_t(c)) * 4, &v[c], 4);
-        break;
+  // As direct(v) for every float: NaN and negatives give 0 (lround of NaN is out of range, and
+  // its cast to 8 bits 0 on this ABI: direct() is what the tests compare with).
+  uint8_t code(float v) const {
+    if (!(v > 0.0f)) return 0;
+    return static_cast<uint8_t>(std::upper_bound(step_.begin(), step_.end(), v) - step_.begin());
+  }
+  static int direct(float v) { return static_cast<uint8_t>(std::lround(linearToSrgb(v) * 255.0f)); }
+
+ private:
+  std::array<float, 255> step_;
+};
+
+const SrgbEncoder& srgbEncoder() {
+  static const SrgbEncoder encoder;  // immutable once built
+  return encoder;
+}
+
+// static_cast<uint8_t>(std::lround(x)) for x = clamp(v, 0, 1) · 255 without the libm call:
+// x − ⌊x⌋ is exact below 256, so the half-way test is lround's (halves away from zero); NaN,
+// which the clamp passes through, gives 0 as the cast of lround's out-of-range result does.
+inline uint8_t roundedByte(float x) {
+  if (!(x >= 0.0f)) return 0;
+  const float whole = std::floor(x);
+  return static_cast<uint8_t>(int(whole) + (x - whole >= 0.5f ? 1 : 0));
+}
+
+// A linear RGBA value stored as a texel of `Format` with `channels` (1: R; 2: R and A; 3: RGB;
+// 4: RGBA): 8-bit sRGB colour channels encoded, 8-bit alpha and linear channels clamped to
+// [0, 1] and rounded, half rounded to nearest even, float as it is.
+template <TexelFormat Format, int channels>
+[[gnu::always_inline]] inline void encodeTexel(uint8_t* p, const Vec4& linear, ColorSpace space, const SrgbEncoder& srgb) {
+  float v[4];
+  if constexpr (channels == 1) {
+    v[0] = linear.x;
+  } else if constexpr (channels == 2) {
+    v[0] = linear.x; v[1] = linear.w;
+  } else {
+    v[0] = linear.x; v[1] = linear.y; v[2] = linear.z; v[3] = linear.w;
+  }
+  for (int c = 0; c < channels; ++c) {
+    const bool alpha = c == 3 || (channels == 2 && c == 1);
+    if constexpr (Format == TexelFormat::U8) {
+      p[c] = (space == ColorSpace::Srgb && !alpha) ? srgb.code(v[c]) : roundedByte(std::clamp(v[c], 0.0f, 1.0f) * 255.0f);
+    } else if constexpr (Format == TexelFormat::Half) {
+      const uint16_t bits = Imath::half(v[c]).bits();
+      std::memcpy(p + 2 * c, &bits, 2);
+    } else {
+      std::memcpy(p + 4 * c, &v[c], 4);
     }
   }
 }
 
-void TextureImage::buildMips() const {
-  // Separable box filter in linear space, level by level from the one above (in place: the
-  // vector of levels was sized by the constructor).
-  for (int k = 1; k < levelCount_; ++k) {
-    const MipLevel& src = levels_[size_t(k - 1)];
-    MipLevel& dst = levels_[size_t(k)];
-    dst.width = std::max(1, src.width / 2);
-    dst.height = std::max(1, src.height / 2);
-    dst.bytes.assign(size_t(dst.width) * size_t(dst.height) * size_t(channels_) * texelBytes(format_), 0);
-    for (int y = 0; y < dst.height; ++y) {
-      const Taps ty = halveTaps(src.height, y);
+// Rows y0..y1 of `dst`, the level below `src`: the separable box filter of halveTaps in linear
+// space, each texel summed in the same order as ever (rows of taps, then columns).
+template <TexelFormat Format, int channels>
+void halveRows(const MipLevel& src, MipLevel& dst, ColorSpace space, const std::vector<Taps>& columns, int y0, int y1) {
+  constexpr size_t stride = size_t(channels) * (Format == TexelFormat::U8 ? 1 : Format == TexelFormat::Half ? 2 : 4);
+  const U8Tables& t = u8Tables();
+  const SrgbEncoder& srgb = srgbEncoder();
+  // Both sizes even (most textures): every texel averages a 2×2 block with weights 0.5 · 0.5, the
+  // general loop's operations written out for the compiler.
+  const bool even = src.width % 2 == 0 && src.height % 2 == 0;
+  for (int y = y0; y < y1; ++y) {
+    const Taps ty = halveTaps(src.height, y);
+    uint8_t* out = dst.bytes.data() + size_t(y) * size_t(dst.width) * stride;
+    if (even) {
+      const uint8_t* row0 = src.bytes.data() + size_t(2 * y) * size_t(src.width) * stride;
+      const uint8_t* row1 = row0 + size_t(src.width) * stride;
+      constexpr float w = 0.5f * 0.5f;
       for (int x = 0; x < dst.width; ++x) {
-        const Taps tx = halveTaps(src.width, x);
+        const size_t at = size_t(2 * x) * stride;
         Vec4 sum(0.0f);
-        for (int j = 0; j < ty.count; ++j)
-          for (int i = 0; i < tx.count; ++i) sum += (ty.w[j] * tx.w[i]) * texel(src, tx.first + i, ty.first + j);
-        store(dst, size_t(y) * size_t(dst.width) + size_t(x), sum);
+        sum += w * decodeTexel<Format>(row0 + at, channels, t, space);
+        sum += w * decodeTexel<Format>(row0 + at + stride, channels, t, space);
+        sum += w * decodeTexel<Format>(row1 + at, channels, t, space);
+        sum += w * decodeTexel<Format>(row1 + at + stride, channels, t, space);
+        encodeTexel<Format, channels>(out + size_t(x) * stride, sum, space, srgb);
       }
+      continue;
+    }
+    for (int x = 0; x < dst.width; ++x) {
+      const Taps& tx = columns[size_t(x)];
+      Vec4 sum(0.0f);
+      for (int j = 0; j < ty.count; ++j) {
+        const uint8_t* row = src.bytes.data() + size_t(ty.first + j) * size_t(src.width) * stride;
+        for (int i = 0; i < tx.count; ++i)
+          sum += (ty.w[j] * tx.w[i]) * decodeTexel<Format>(row + size_t(tx.first + i) * stride, channels, t, space);
+      }
+      encodeTexel<Format, channels>(out + size_t(x) * stride, sum, space, srgb);
     }
   }
+}
+
+template <TexelFormat Format>
+void halveRowsOf(int channels, const MipLevel& src, MipLevel& dst, ColorSpace space, const std::vector<Taps>& columns, int y0, int y1) {
+  switch (channels) {
+    case 1: return halveRows<Format, 1>(src, dst, space, columns, y0, y1);
+    case 2: return halveRows<Format, 2>(src, dst, space, columns, y0, y1);
+    case 3: return halveRows<Format, 3>(src, dst, space, columns, y0, y1);
+    default: return halveRows<Format, 4>(src, dst, space, columns, y0, y1);
+  }
+}
+
+}  // namespace
+
+void TextureImage::buildMips() const {
+  // Level by level from the one above (in place: the vector of levels was sized by the
+  // constructor), each level's rows in parallel. Isolated: while this thread waits for its rows
+  // it must not pick up a tile that asks for this pyramid (level() would wait on itself).
+  tbb::this_task_arena::isolate([&] {
+    for (int k = 1; k < levelCount_; ++k) {
+      const MipLevel& src = levels_[size_t(k - 1)];
+      MipLevel& dst = levels_[size_t(k)];
+      dst.width = std::max(1, src.width / 2);
+      dst.height = std::max(1, src.height / 2);
+      dst.bytes.assign(size_t(dst.width) * size_t(dst.height) * size_t(channels_) * texelBytes(format_), 0);
+      std::vector<Taps> columns(size_t(dst.width));
+      for (int x = 0; x < dst.width; ++x) columns[size_t(x)] = halveTaps(src.width, x);
+      const int grain = std::max(1, 16384 / dst.width);  // about 16 k texels per task
+      tbb::parallel_for(tbb::blocked_range<int>(0, dst.height, grain), [&](const tbb::blocked_range<int>& r) {
+        switch (format_) {
+          case TexelFormat::U8: return halveRowsOf<TexelFormat::U8>(channels_, src, dst, space_, columns, r.begin(), r.end());
+          case TexelFormat::Half: return halveRowsOf<TexelFormat::Half>(channels_, src, dst, space_, columns, r.begin(), r.end());
+          case TexelFormat::Float: return halveRowsOf<TexelFormat::Float>(channels_, src, dst, space_, columns, r.begin(), r.end());
+        }
+      });
+    }
+  });
   built_.store(true, std::memory_order_release);
 }
+
+int srgbCodeOfLinear(float v) { return srgbEncoder().code(v); }
+int srgbCodeOfLinearDirect(float v) { return SrgbEncoder::direct(v); }
 
 size_t TextureImage::bytes() const {
   size_t n = levels_[0].bytes.size();

@@ -79,7 +79,6 @@ class TextureImage {
 
  private:
   void buildMips() const;
-  void store(MipLevel& level, size_t texel, const Vec4& linear) const;
 
   std::string name_;
   int channels_;
@@ -95,5 +94,9 @@ class TextureImage {
 // sRGB transfer functions (IEC 61966-2-1), exact piecewise form.
 float srgbToLinear(float v);
 float linearToSrgb(float v);
+// The 8-bit sRGB code an 8-bit sRGB mip level stores for linear value v: from a table of the
+// curve's steps, equal to srgbCodeOfLinearDirect(v) = lround(linearToSrgb(v) · 255) (0 for NaN).
+int srgbCodeOfLinear(float v);
+int srgbCodeOfLinearDirect(float v);
 
 }  // namespace glint

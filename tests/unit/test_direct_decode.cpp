@@ -526,7 +526,9 @@ TEST(Texture, ImagesDecodedAtOnceEqualOneAtATime) {
       for (size_t i = 0; i < got.size(); ++i) {
         EXPECT_EQ(got[i].error, expected[i].error) << requests[i].label;
         ASSERT_EQ(bool(got[i].image), bool(expected[i].image)) << requests[i].label;
-        if (got[i].image) EXPECT_EQ(difference(*got[i].image, *expected[i].image), "") << requests[i].label;
+        if (got[i].image) {
+          EXPECT_EQ(difference(*got[i].image, *expected[i].image), "") << requests[i].label;
+        }
         ++(got[i].image ? images : errors);
       }
       EXPECT_EQ(together.used(), alone.used());

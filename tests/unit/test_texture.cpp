@@ -12,11 +12,13 @@
 #include <fstream>
 #include <random>
 
+#include <tbb/global_control.h>
 #include <tbb/parallel_for.h>
 
 #include <atomic>
 
 #include "compare/image_metrics.h"
+#include "shading/mip_pyramids.h"
 #include "shading/material_eval.h"
 #include "test_helpers.h"
 #include "texture/perlin.h"
@@ -111,6 +113,123 @@ TEST(Texture, MipChainNonPowerOfTwoPreservesMean) {
       // 5 → 2 and 13 → 6 cover everything; 6 → 3 and 2 → 1 are exact halvings.
       EXPECT_NEAR(mean(k)[c], m0[c], 2e-6f) << "level " << k;
     }
+}
+
+// 8-bit sRGB mip levels encode through a table of the curve's steps instead of a pow per
+// channel: it must give lround(linearToSrgb(v) · 255) for every value (checked offline over
+// every float in [0, 2]: 0 of 1.07 G differ). Here: a sweep, every float around every step,
+// and the values the curve clamps.
+TEST(Texture, SrgbCodesOfMipLevelsAreTheCurvesRounded) {
+  int stepsSeen = 0;
+  uint32_t previous = 0;
+  const uint32_t top = std::bit_cast<uint32_t>(1.5f);
+  for (uint32_t b = 0; b <= top; b += 4099) {
+    const float v = std::bit_cast<float>(b);
+    ASSERT_EQ(srgbCodeOfLinear(v), srgbCodeOfLinearDirect(v)) << v;
+    const float p = std::bit_cast<float>(previous);
+    if (srgbCodeOfLinearDirect(p) != srgbCodeOfLinearDirect(v)) {
+      ++stepsSeen;
+      for (uint32_t c = previous; c <= b; ++c) ASSERT_EQ(srgbCodeOfLinear(std::bit_cast<float>(c)), srgbCodeOfLinearDirect(std::bit_cast<float>(c))) << std::bit_cast<float>(c);
+    }
+    previous = b;
+  }
+  EXPECT_EQ(stepsSeen, 255);
+  for (float v : {0.0f, -0.0f, -1.0f, 1.0f, 2.0f, 1e30f, std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
+                  std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::denorm_min()})
+    EXPECT_EQ(srgbCodeOfLinear(v), srgbCodeOfLinearDirect(v)) << v;
+}
+
+// Every built level is the box filter of the level above it, texel by texel, summed in the
+// order the module documents (rows of taps, then columns; halveTaps' weights, restated here)
+// and stored as each format stores it; and the same bytes on one thread or two.
+TEST(Texture, MipLevelsAreTheBoxFilterOfTheLevelAbove) {
+  struct Taps { int first, count; float w[3]; };
+  auto taps = [](int n, int i) -> Taps {
+    if (n == 1) return {0, 1, {1.0f, 0.0f, 0.0f}};
+    if (n % 2 == 0) return {2 * i, 2, {0.5f, 0.5f, 0.0f}};
+    const float inv = 1.0f / float(n);
+    return {2 * i, 3, {float(n / 2 - i) * inv, float(n / 2) * inv, float(i + 1) * inv}};
+  };
+  auto encode = [](const TextureImage& img, const Vec4& v, uint8_t* p) {
+    const int n = img.channels();
+    const float c[4] = {v.x, n == 2 ? v.w : v.y, v.z, v.w};
+    for (int k = 0; k < n; ++k) {
+      const bool alpha = k == 3 || (n == 2 && k == 1);
+      if (img.format() == TexelFormat::U8)
+        p[k] = img.colorSpace() == ColorSpace::Srgb && !alpha ? uint8_t(srgbCodeOfLinearDirect(c[k])) : uint8_t(std::lround(std::clamp(c[k], 0.0f, 1.0f) * 255.0f));
+      else if (img.format() == TexelFormat::Half) {
+        const uint16_t bits = Imath::half(c[k]).bits();
+        std::memcpy(p + 2 * k, &bits, 2);
+      } else std::memcpy(p + 4 * k, &c[k], 4);
+    }
+  };
+  std::mt19937 rng(11);
+  int levelsChecked = 0;
+  for (TexelFormat f : {TexelFormat::U8, TexelFormat::Half, TexelFormat::Float})
+    for (ColorSpace space : {ColorSpace::Srgb, ColorSpace::Linear})
+      for (int channels = 1; channels <= 4; ++channels)
+        for (auto [w, h] : {std::pair{13, 5}, {64, 32}, {37, 23}, {1, 8}, {300, 7}}) {
+          if (f != TexelFormat::U8 && space == ColorSpace::Srgb) continue;
+          std::vector<uint8_t> bytes(size_t(w) * size_t(h) * size_t(channels) * texelBytes(f));
+          if (f == TexelFormat::U8) for (uint8_t& b : bytes) b = uint8_t(rng());
+          else if (f == TexelFormat::Half)
+            for (size_t i = 0; i < bytes.size() / 2; ++i) { const uint16_t b = Imath::half(float(rng() % 4096) / 1024.0f).bits(); std::memcpy(&bytes[2 * i], &b, 2); }
+          else for (size_t i = 0; i < bytes.size() / 4; ++i) { const float v = float(rng() % 100000) / 7919.0f; std::memcpy(&bytes[4 * i], &v, 4); }
+          std::vector<std::vector<uint8_t>> built[2];
+          for (int threads : {1, 2}) {
+            tbb::global_control control(tbb::global_control::max_allowed_parallelism, size_t(threads));
+            TextureImage img("mips", w, h, channels, f, space, bytes);
+            for (int k = 1; k < img.levelCount(); ++k) {
+              const MipLevel& src = img.level(k - 1);
+              const MipLevel& dst = img.level(k);
+              ASSERT_EQ(dst.width, std::max(1, src.width / 2));
+              ASSERT_EQ(dst.height, std::max(1, src.height / 2));
+              std::vector<uint8_t> expected(dst.bytes.size());
+              const size_t stride = size_t(channels) * texelBytes(f);
+              for (int y = 0; y < dst.height; ++y)
+                for (int x = 0; x < dst.width; ++x) {
+                  const Taps ty = taps(src.height, y), tx = taps(src.width, x);
+                  Vec4 sum(0.0f);
+                  for (int j = 0; j < ty.count; ++j)
+                    for (int i = 0; i < tx.count; ++i) sum += (ty.w[j] * tx.w[i]) * img.texel(src, tx.first + i, ty.first + j);
+                  encode(img, sum, &expected[(size_t(y) * size_t(dst.width) + size_t(x)) * stride]);
+                }
+              ASSERT_TRUE(expected == dst.bytes) << "level " << k << " of " << w << "×" << h << ", " << channels << " channels, format " << int(f) << ", space " << int(space);
+              built[threads - 1].push_back(dst.bytes);
+              ++levelsChecked;
+            }
+          }
+          EXPECT_TRUE(built[0] == built[1]) << w << "×" << h;
+        }
+  EXPECT_GT(levelsChecked, 200);
+}
+
+// A frame builds the pyramids its materials will read before its tiles run, in every kind of
+// binding, and only those: a bilinear or nearest lookup never needs one.
+TEST(Texture, FramesBuildThePyramidsTheirMaterialsRead) {
+  Scene scene;
+  for (int i = 0; i < 6; ++i) scene.textures.push_back(Texture{"t" + std::to_string(i), TextureKind::Image, randomTexture(16, 8, uint32_t(i))});
+  scene.textures.push_back(Texture{"noise", TextureKind::Noise, nullptr});
+  auto bind = [](int texture, FilterMode f) {
+    TextureBinding b;
+    b.texture = texture;
+    b.sampler.filter = f;
+    return b;
+  };
+  Material a, b;
+  a.maps[kMapDiffuse] = bind(0, FilterMode::Trilinear);
+  a.maps[kMapSpecular] = bind(1, FilterMode::Bilinear);
+  a.normalMap = bind(2, FilterMode::Anisotropic);
+  b.pbr.baseColor = bind(3, FilterMode::Ewa);
+  b.alphaMap = bind(4, FilterMode::NearestMip);
+  b.heightMap = bind(5, FilterMode::Nearest);
+  b.maps[kMapAmbient] = bind(6, FilterMode::Trilinear);  // noise: no image
+  b.maps[kMapEmission] = bind(0, FilterMode::Trilinear);  // shared with a
+  scene.materials = {a, b};
+  EXPECT_EQ(buildMipPyramids(scene), 4);
+  for (int i : {0, 2, 3, 4}) EXPECT_TRUE(scene.textures[size_t(i)].image->mipsBuilt()) << i;
+  for (int i : {1, 5}) EXPECT_FALSE(scene.textures[size_t(i)].image->mipsBuilt()) << i;
+  EXPECT_EQ(buildMipPyramids(scene), 0);  // built once
 }
 
 TEST(Texture, SrgbDecodeAndColorSpaces) {
