@@ -208,8 +208,13 @@ TEST(Texture, MipLevelsAreTheBoxFilterOfTheLevelAbove) {
 // binding, and only those: a bilinear or nearest lookup never needs one.
 TEST(Texture, FramesBuildThePyramidsTheirMaterialsRead) {
   Scene scene;
-  for (int i = 0; i < 6; ++i) scene.textures.push_back(Texture{"t" + std::to_string(i), TextureKind::Image, randomTexture(16, 8, uint32_t(i))});
-  scene.textures.push_back(Texture{"noise", TextureKind::Noise, nullptr});
+  for (int i = 0; i < 7; ++i) {
+    Texture t;
+    t.name = "t" + std::to_string(i);
+    if (i < 6) t.image = randomTexture(16, 8, uint32_t(i));
+    else t.kind = TextureKind::Noise;  // no image
+    scene.textures.push_back(std::move(t));
+  }
   auto bind = [](int texture, FilterMode f) {
     TextureBinding b;
     b.texture = texture;
