@@ -15,7 +15,6 @@
 
 namespace glint {
 
-size_t texelBytes(TexelFormat f) { return f == TexelFormat::U8 ? 1 : f == TexelFormat::Half ? 2 : 4; }
 
 float srgbToLinear(float v) {
   return v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f);
@@ -102,23 +101,30 @@ namespace {
 
 // One texel of `format` at `p` as linear RGBA (texel()'s expansion of 1, 2 and 3 channels).
 // Inlined into quad()'s specialisations, where the channel count is a constant too.
+// Channel c of the texel at p, linear: 8-bit colour through `colour` (the sRGB or the linear
+// table), 8-bit alpha through `linear`, half and float as stored.
+template <TexelFormat Format>
+[[gnu::always_inline]] inline float texelChannel(const uint8_t* p, int c, bool alpha, const float* colour, const float* linear) {
+  if constexpr (Format == TexelFormat::U8) {
+    return alpha ? linear[p[c]] : colour[p[c]];
+  } else if constexpr (Format == TexelFormat::Half) {
+    uint16_t bits;
+    std::memcpy(&bits, p + 2 * c, 2);
+    Imath::half h;
+    h.setBits(bits);
+    return float(h);
+  } else {
+    float v;
+    std::memcpy(&v, p + 4 * c, 4);
+    return v;
+  }
+}
+
 template <TexelFormat Format>
 [[gnu::always_inline]] inline Vec4 decodeTexel(const uint8_t* p, int channels, const U8Tables& t, ColorSpace space) {
   float v[4] = {0.0f, 0.0f, 0.0f, 1.0f};
-  if constexpr (Format == TexelFormat::U8) {
-    const auto& colour = space == ColorSpace::Srgb ? t.srgb : t.linear;
-    for (int c = 0; c < channels; ++c) v[c] = (c == 3 || (channels == 2 && c == 1)) ? t.linear[p[c]] : colour[p[c]];
-  } else if constexpr (Format == TexelFormat::Half) {
-    for (int c = 0; c < channels; ++c) {
-      Imath::half h;
-      uint16_t bits;
-      std::memcpy(&bits, p + 2 * c, 2);
-      h.setBits(bits);
-      v[c] = float(h);
-    }
-  } else {
-    std::memcpy(v, p, sizeof(float) * size_t(channels));
-  }
+  const float* colour = space == ColorSpace::Srgb ? t.srgb.data() : t.linear.data();
+  for (int c = 0; c < channels; ++c) v[c] = texelChannel<Format>(p, c, c == 3 || (channels == 2 && c == 1), colour, t.linear.data());
   switch (channels) {
     case 1: return Vec4(v[0], v[0], v[0], 1.0f);
     case 2: return Vec4(v[0], v[0], v[0], v[1]);
@@ -172,30 +178,12 @@ void TextureImage::quad(const MipLevel& level, int x0, int x1, int y0, int y1, V
 }
 
 namespace {
-// Channel c of the texel at p: linear (sRGB colour decoded by table; 8-bit alpha is linear).
-template <TexelFormat Format, int channels>
-[[gnu::always_inline]] inline float texelChannel(const uint8_t* p, int c, const float* colour, const float* linear) {
-  if constexpr (Format == TexelFormat::U8) {
-    return (c == 3 || (channels == 2 && c == 1)) ? linear[p[c]] : colour[p[c]];
-  } else if constexpr (Format == TexelFormat::Half) {
-    uint16_t bits;
-    std::memcpy(&bits, p + 2 * c, 2);
-    Imath::half h;
-    h.setBits(bits);
-    return float(h);
-  } else {
-    float v;
-    std::memcpy(&v, p + 4 * c, 4);
-    return v;
-  }
-}
-
 // The lanes' texels straight into the output lanes (decodeTexel's expansion of 1–3 channels),
 // one texel of the quad at a time: no per-texel Vec4 on the stack to store and reload.
 template <TexelFormat Format, int channels>
 void decodeQuads(int n, const uint8_t* const* base, ColorSpace space, const uint32_t (&at)[4][kMaxTextureLanes],
                  float (&out)[4][4][kMaxTextureLanes]) {
-  constexpr size_t stride = size_t(channels) * (Format == TexelFormat::U8 ? 1 : Format == TexelFormat::Half ? 2 : 4);
+  constexpr size_t stride = size_t(channels) * texelBytes(Format);
   const U8Tables& t = u8Tables();
   const float* colour = space == ColorSpace::Srgb ? t.srgb.data() : t.linear.data();
   for (int q = 0; q < 4; ++q) {
@@ -205,16 +193,16 @@ void decodeQuads(int n, const uint8_t* const* base, ColorSpace space, const uint
     float* a = out[q][3];
     for (int k = 0; k < n; ++k) {
       const uint8_t* p = base[k] + size_t(at[q][k]) * stride;
-      const float v0 = texelChannel<Format, channels>(p, 0, colour, t.linear.data());
+      const float v0 = texelChannel<Format>(p, 0, false, colour, t.linear.data());
       if constexpr (channels == 1) {
         r[k] = v0; g[k] = v0; b[k] = v0; a[k] = 1.0f;
       } else if constexpr (channels == 2) {
-        r[k] = v0; g[k] = v0; b[k] = v0; a[k] = texelChannel<Format, channels>(p, 1, colour, t.linear.data());
+        r[k] = v0; g[k] = v0; b[k] = v0; a[k] = texelChannel<Format>(p, 1, true, colour, t.linear.data());
       } else {
         r[k] = v0;
-        g[k] = texelChannel<Format, channels>(p, 1, colour, t.linear.data());
-        b[k] = texelChannel<Format, channels>(p, 2, colour, t.linear.data());
-        a[k] = channels == 4 ? texelChannel<Format, channels>(p, 3, colour, t.linear.data()) : 1.0f;
+        g[k] = texelChannel<Format>(p, 1, false, colour, t.linear.data());
+        b[k] = texelChannel<Format>(p, 2, false, colour, t.linear.data());
+        a[k] = channels == 4 ? texelChannel<Format>(p, 3, true, colour, t.linear.data()) : 1.0f;
       }
     }
   }
@@ -318,14 +306,13 @@ template <TexelFormat Format, int channels>
 // space, each texel summed in the same order as ever (rows of taps, then columns).
 template <TexelFormat Format, int channels>
 void halveRows(const MipLevel& src, MipLevel& dst, ColorSpace space, const std::vector<Taps>& columns, int y0, int y1) {
-  constexpr size_t stride = size_t(channels) * (Format == TexelFormat::U8 ? 1 : Format == TexelFormat::Half ? 2 : 4);
+  constexpr size_t stride = size_t(channels) * texelBytes(Format);
   const U8Tables& t = u8Tables();
   const SrgbEncoder& srgb = srgbEncoder();
   // Both sizes even (most textures): every texel averages a 2×2 block with weights 0.5 · 0.5, the
   // general loop's operations written out for the compiler.
   const bool even = src.width % 2 == 0 && src.height % 2 == 0;
   for (int y = y0; y < y1; ++y) {
-    const Taps ty = halveTaps(src.height, y);
     uint8_t* out = dst.bytes.data() + size_t(y) * size_t(dst.width) * stride;
     if (even) {
       const uint8_t* row0 = src.bytes.data() + size_t(2 * y) * size_t(src.width) * stride;
@@ -342,6 +329,7 @@ void halveRows(const MipLevel& src, MipLevel& dst, ColorSpace space, const std::
       }
       continue;
     }
+    const Taps ty = halveTaps(src.height, y);
     for (int x = 0; x < dst.width; ++x) {
       const Taps& tx = columns[size_t(x)];
       Vec4 sum(0.0f);

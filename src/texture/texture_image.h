@@ -6,6 +6,7 @@
 // decoded to linear when a texel is fetched; mip levels are filtered in linear space.
 #pragma once
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <mutex>
 #include <string>
@@ -18,7 +19,7 @@ namespace glint {
 enum class TexelFormat : uint8_t { U8, Half, Float };
 
 // Bytes per texel channel: 1, 2 or 4.
-size_t texelBytes(TexelFormat f);
+constexpr size_t texelBytes(TexelFormat f) { return f == TexelFormat::U8 ? 1 : f == TexelFormat::Half ? 2 : 4; }
 enum class ColorSpace : uint8_t { Linear, Srgb };
 
 // The most lookups TextureImage::quads and sampleTextureLanes take at once (a shade batch).
