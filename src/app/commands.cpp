@@ -53,7 +53,9 @@ uint64_t limitOf(const std::string& maxMemory) {
   return m ? m : defaultMemoryLimit();
 }
 
-void writeRenderOutputs(const RenderCommand& c, const Scene& scene, const RenderResult& result, double renderSeconds, const PixelWindow& crop) {
+// The output (-o), then the preview (--preview), each timed as its own phase.
+void writeRenderOutputs(const RenderCommand& c, const Scene& scene, const RenderResult& result, double renderSeconds, const PixelWindow& crop,
+                        std::vector<std::pair<std::string, double>>& phases) {
   ExrMetadata meta;
   meta.strings.emplace_back("glint:version", GLINT_VERSION);
   meta.strings.emplace_back("glint:scene", c.scene);
@@ -78,8 +80,13 @@ void writeRenderOutputs(const RenderCommand& c, const Scene& scene, const Render
     for (const Material& m : scene.materials) names.push_back(m.name);
     meta.strings.emplace_back("glint:materials", names.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   }
+  auto tw = std::chrono::steady_clock::now();
   allocating("writing " + c.output, [&] { writeRenderImage(result.film, scene.film, c.output, meta, crop); });
-  if (!c.preview.empty()) allocating("writing " + c.preview, [&] { writePreviewPng(result.film, c.preview, crop, scene.film.view, scene.film.exposure); });
+  phases.emplace_back("write", secondsSince(tw));
+  if (c.preview.empty()) return;
+  auto tp = std::chrono::steady_clock::now();
+  allocating("writing " + c.preview, [&] { writePreviewPng(result.film, c.preview, crop, scene.film.view, scene.film.exposure); });
+  phases.emplace_back("preview", secondsSince(tp));
 }
 
 }  // namespace
@@ -161,11 +168,9 @@ int runRender(const RenderCommand& c) {
   RenderResult result = allocating("rendering " + c.scene, [&] { return renderScene(scene, ro); });
   double renderSeconds = secondsSince(tr);
 
-  auto tw = std::chrono::steady_clock::now();
   progress.update("write", 0.0);
-  writeRenderOutputs(c, scene, result, renderSeconds, ro.crop);
+  writeRenderOutputs(c, scene, result, renderSeconds, ro.crop, phases);
   progress.update("write", 1.0);
-  phases.emplace_back("write", secondsSince(tw));
   progress.finish();
   if (!c.stats.empty()) writeTextFile(c.stats, statsToJson(result.stats, phases).dump(2) + "\n");
   if (!c.quiet)

@@ -26,11 +26,13 @@ nlohmann::json statsToJson(const RenderStats& s, const std::vector<std::pair<std
   nlohmann::json phases = nlohmann::json::array();
   double total = 0.0;
   auto add = [&](const std::string& n, double sec) { phases.push_back({{"name", n}, {"seconds", sec}}); total += sec; };
+  // The command's phases around the render's own: the writers' after them.
+  auto writes = [](const std::string& n) { return n == "write" || n == "preview"; };
   for (const auto& [n, sec] : outerPhases)
-    if (n != "write") add(n, sec);
+    if (!writes(n)) add(n, sec);
   for (const auto& [n, sec] : s.phaseSeconds) add(n, sec);
   for (const auto& [n, sec] : outerPhases)
-    if (n == "write") add(n, sec);
+    if (writes(n)) add(n, sec);
   j["phases"] = phases;
   j["total_seconds"] = total;
   j["triangles"] = {{"in", s.trianglesIn},          {"instances_culled", s.instancesCulled}, {"frustum_culled", s.frustumCulled},

@@ -1,5 +1,6 @@
 #include "film/png_writer.h"
 
+#include <isa-l/igzip_lib.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
 #include <zlib.h>
@@ -41,10 +42,13 @@ void writeChunk(OutputFile& file, const char type[5], const unsigned char* data,
   file.write(tail.data(), tail.size());
 }
 
-// PNG's Paeth predictor of the byte with a to its left, b above and c above-left, with `&` and
-// selects instead of branches so that the loop over a row vectorises.
-inline int paeth(int a, int b, int c) {
-  const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+// PNG's Paeth predictor of the byte with a to its left, b above and c above-left, with selects
+// instead of branches so that the loops over a row vectorise. In 16 bits: a, b, c ≤ 255, so p
+// lies in [−255, 510] and each distance in [0, 765], and 16-bit lanes are twice as many as int's.
+inline int16_t paeth(int16_t a, int16_t b, int16_t c) {
+  const int16_t p = int16_t(a + b - c);
+  const int16_t pa = p > a ? int16_t(p - a) : int16_t(a - p), pb = p > b ? int16_t(p - b) : int16_t(b - p),
+                pc = p > c ? int16_t(p - c) : int16_t(c - p);
   return (pa <= pb) & (pa <= pc) ? a : pb <= pc ? b : c;
 }
 
@@ -71,28 +75,57 @@ GLINT_LANE_CLONES void applyFilter(int f, const unsigned char* __restrict cur, c
   }
 }
 
-// libpng's heuristic: the sum of a filtered row's bytes read as signed, in magnitude. In 32 bits,
-// which vectorise where 64-bit sums did not: a row is at most 3 · 2^20 bytes of at most 128.
-GLINT_LANE_CLONES uint32_t signedSum(const unsigned char* __restrict t, size_t n) {
-  uint32_t sum = 0;
-  for (size_t i = 0; i < n; ++i) sum += static_cast<uint32_t>(std::abs(static_cast<int>(static_cast<signed char>(t[i]))));
-  return sum;
+// A filtered byte t read as signed, in magnitude: min(t, −t) as bytes (128 stays 128).
+inline uint16_t magnitude(unsigned char t) {
+  const unsigned char negated = static_cast<unsigned char>(0 - t);
+  return t < negated ? t : negated;
 }
 
-// Row `cur` filtered into out[0] = filter type, out[1…]: the filter of the five whose bytes sum
-// smallest (signedSum), the first of equals.
-void filterRow(const unsigned char* cur, const unsigned char* prev, size_t n, unsigned char* out, unsigned char* trial) {
-  uint32_t best = UINT32_MAX;
-  for (int f = 0; f < 5; ++f) {
-    applyFilter(f, cur, prev, n, trial);
-    const uint32_t sum = signedSum(trial, n);
-    if (sum < best) {
-      best = sum;
-      out[0] = static_cast<unsigned char>(f);
-      std::memcpy(out + 1, trial, n);
-    }
+}  // namespace
+
+// The five sums in one pass that writes no filtered byte. Why: trying the filters one by one
+// wrote and re-read the row five times and copied each better one, 2.6 × the time of this pass
+// (docs/PERFORMANCE.md). Blocks of 256 bytes sum in 16 bits (at most 256 · 128 = 32768), twice
+// as many lanes as 32-bit sums.
+GLINT_LANE_CLONES void pngFilterSums(const unsigned char* __restrict cur, const unsigned char* __restrict prev, size_t n,
+                                     uint32_t (&sums)[5]) {
+  const size_t head = std::min<size_t>(3, n);
+  uint32_t s0 = 0, s1 = 0, s2 = 0, s3 = 0, s4 = 0;
+  for (size_t i = 0; i < head; ++i) {  // a = c = 0: the bytes left of the row
+    const unsigned char x = cur[i], b = prev[i];
+    s0 += magnitude(x);
+    s1 += magnitude(x);
+    s2 += magnitude(static_cast<unsigned char>(x - b));
+    s3 += magnitude(static_cast<unsigned char>(x - (b >> 1)));
+    s4 += magnitude(static_cast<unsigned char>(x - paeth(0, b, 0)));
   }
+  for (size_t i0 = head; i0 < n; i0 += 256) {
+    const size_t i1 = std::min(n, i0 + 256);
+    uint16_t t0 = 0, t1 = 0, t2 = 0, t3 = 0, t4 = 0;
+    for (size_t i = i0; i < i1; ++i) {
+      const unsigned char x = cur[i], b = prev[i], a = cur[i - 3], c = prev[i - 3];
+      t0 = uint16_t(t0 + magnitude(x));
+      t1 = uint16_t(t1 + magnitude(static_cast<unsigned char>(x - a)));
+      t2 = uint16_t(t2 + magnitude(static_cast<unsigned char>(x - b)));
+      t3 = uint16_t(t3 + magnitude(static_cast<unsigned char>(x - ((a + b) >> 1))));
+      t4 = uint16_t(t4 + magnitude(static_cast<unsigned char>(x - paeth(a, b, c))));
+    }
+    s0 += t0, s1 += t1, s2 += t2, s3 += t3, s4 += t4;
+  }
+  sums[0] = s0, sums[1] = s1, sums[2] = s2, sums[3] = s3, sums[4] = s4;
 }
+
+void filterPngRow(const unsigned char* cur, const unsigned char* prev, size_t n, unsigned char* out) {
+  uint32_t sums[5];
+  pngFilterSums(cur, prev, n, sums);
+  int best = 0;
+  for (int f = 1; f < 5; ++f)
+    if (sums[f] < sums[best]) best = f;
+  out[0] = static_cast<unsigned char>(best);
+  applyFilter(best, cur, prev, n, out + 1);
+}
+
+namespace {
 
 struct Strip {
   std::vector<unsigned char> deflated;
@@ -103,7 +136,7 @@ struct Strip {
 // What one thread reuses from strip to strip: the rows being filtered, the filtered strip and
 // the deflate state.
 struct StripEncoder {
-  std::vector<unsigned char> prev, cur, trial, filtered;
+  std::vector<unsigned char> prev, cur, filtered;
   IgzipLevel1 igzip;
 };
 
@@ -115,16 +148,15 @@ void encodeStrip(int width, int y0, int y1, bool last, const std::function<void(
   const size_t n = size_t(width) * 3;
   e.prev.assign(n, 0);
   e.cur.resize(n);
-  e.trial.resize(n);
   e.filtered.resize((n + 1) * size_t(y1 - y0));
   if (y0 > 0) row(y0 - 1, e.prev.data());
   for (int y = y0; y < y1; ++y) {
     row(y, e.cur.data());
-    filterRow(e.cur.data(), e.prev.data(), n, &e.filtered[(n + 1) * size_t(y - y0)], e.trial.data());
+    filterPngRow(e.cur.data(), e.prev.data(), n, &e.filtered[(n + 1) * size_t(y - y0)]);
     std::swap(e.prev, e.cur);
   }
   s.rawBytes = e.filtered.size();
-  s.adler = adler32_z(1L, e.filtered.data(), e.filtered.size());
+  s.adler = isal_adler32(1, e.filtered.data(), e.filtered.size());  // ISA-L's, vectorised: zlib's was 3 × slower here
   // Room for stored blocks and more (a strip is at most 64 rows of 3 · 2^20 + 1 bytes: igzip's 32-bit counts hold it).
   s.deflated.resize(s.rawBytes + s.rawBytes / 8 + 4096);
   const size_t size = e.igzip.rawStream(e.filtered.data(), s.rawBytes, last, s.deflated.data(), s.deflated.size());

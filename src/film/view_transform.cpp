@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -40,68 +41,68 @@ unsigned char scaledToByte(float v) {
 // A view's value as it is shown: OpenColorIO's output clipped to [0, 1], non-finite values as 0.
 float displayed(float v) { return std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f; }
 
-// The Standard view's 8-bit code as a step function of the exposed value v (≥ 0, finite or +Inf).
-// Why: OpenColorIO evaluates the sRGB curve with one powf per channel, 25 M of them for a 4K
-// preview, most of its cost. The optimised processor is one curve, the same for R, G and B (the
-// inverse ExponentWithLinear; the group's matrices cancel), and its code is non-decreasing in v.
-// A non-negative float's bits order like its value, so the code of v is the number of steps at
-// or below its bits: the 255 steps are found once by bisection over the bits, through OpenColorIO
-// itself. Buckets of 2^shift bits, as wide as leaves at most one change of code in each (steps
-// are at least 2^17 bits apart on this curve), hold the code below and from that change, so a
-// lookup is one load and two selects. Every v below the first step (denormals included) is in
-// bucket 0; values are at most kBrightest.
+// The Standard view's 8-bit code as a step function of the exposed value v (≥ 0, finite, at
+// most kBrightest). Why: OpenColorIO evaluates the sRGB curve with one powf per channel, 25 M of
+// them for a 4K preview, most of its cost. The optimised processor is one curve, the same for R,
+// G and B (the inverse ExponentWithLinear; the group's matrices cancel), and its code is
+// non-decreasing in v. A non-negative float's bits order like its value, so the code of v is the
+// number of steps at or below its bits: the 255 steps are found once by bisection over the bits,
+// through OpenColorIO itself. Buckets of 2^shift bits, as wide as leaves at most one step in each
+// (steps are at least 2^16 bits apart on this curve), cover every bits up to kBrightest's. Each
+// bucket is one 32-bit word, the code at its start and the offset in it of the step where the
+// code goes one up (2^shift: none), so a vector of lanes reads its codes with one gather: two
+// arrays (the step's bits, the codes below and from it) took two, and a 4K preview's codes took
+// 2.6 × as long (docs/PERFORMANCE.md). Every v below the first step (denormals included) is in
+// bucket 0.
 struct CodeSteps {
   static constexpr uint32_t kNever = 0x7F800000u;  // +Inf's bits: past every finite v
   int shift = 0;
-  // Per bucket (bits ≥ the last bucket's start use the last): the bits where the code changes in
-  // it (kNever if it does not), and the codes below and from there as below | from << 8. Two
-  // arrays of 32-bit words, so that a vector of lanes reads them with two gathers.
-  std::vector<uint32_t> change, codes;
+  std::vector<uint32_t> bucket;  // code at the bucket's start | the step's offset in it << 8
 
-  void build(const std::array<uint32_t, 256>& step);
+  // From step[c], the least bits whose code is ≥ c (c = 1…255; kNever if none). False if the
+  // steps do not fit the layout: two codes sharing a step (a jump of two), or buckets so narrow
+  // that the table would pass 2^16 words. The view then takes OpenColorIO's own path.
+  bool build(const std::array<uint32_t, 256>& step);
 };
 
 // The codes of n exposed channel values: apply()'s sanitising (non-finite → 0, then x·scale
-// between +0 (never −0) and kBrightest), then the bucket lookup. A lane
-// loop (AVX2 and AVX-512 gathers); the same integer and IEEE operations in every clone.
+// between +0 (never −0) and kBrightest), then the bucket lookup. A lane loop (AVX2 and AVX-512
+// gathers); the same integer and IEEE operations in every clone.
 GLINT_LANE_CLONES void codeLanes(const float* __restrict rgb, size_t n, float scale, const CodeSteps& steps, unsigned char* __restrict out) {
-  const uint32_t* __restrict change = steps.change.data();
-  const uint32_t* __restrict codes = steps.codes.data();
-  const uint32_t last = uint32_t(steps.change.size() - 1), shift = uint32_t(steps.shift);
+  const uint32_t* __restrict bucket = steps.bucket.data();
+  const uint32_t shift = uint32_t(steps.shift), inBucket = (1u << shift) - 1;
   for (size_t i = 0; i < n; ++i) {
     const bool finite = finiteLane(rgb[i]);
     const float p = rgb[i] * scale;
     const float v = pick(finite & (0.0f < p), pick(kBrightest < p, kBrightest, p), 0.0f);
     uint32_t bits;
     std::memcpy(&bits, &v, 4);
-    const uint32_t k = std::min(bits >> shift, last);
-    const uint32_t c = bits >= change[k] ? codes[k] >> 8 : codes[k] & 0xFFu;  // integer selects vectorise as they are
-    out[i] = static_cast<unsigned char>(c);
+    const uint32_t b = bucket[bits >> shift];  // v ≤ kBrightest: within the table
+    out[i] = static_cast<unsigned char>((b & 0xFFu) + ((bits & inBucket) >= (b >> 8)));
   }
 }
 
-// From step[c], the least bits whose code is ≥ c (c = 1…255; kNever if none).
-void CodeSteps::build(const std::array<uint32_t, 256>& step) {
+bool CodeSteps::build(const std::array<uint32_t, 256>& step) {
   std::array<uint32_t, 255> sorted;
   std::copy(step.begin() + 1, step.end(), sorted.begin());
   std::sort(sorted.begin(), sorted.end());
-  auto codeAt = [&](uint32_t bits) { return uint8_t(std::upper_bound(sorted.begin(), sorted.end(), bits) - sorted.begin()); };
-  // The distinct finite steps, ascending: kNever sorts last.
-  std::vector<uint32_t> changes(sorted.begin(), std::lower_bound(sorted.begin(), sorted.end(), kNever));
-  changes.erase(std::unique(changes.begin(), changes.end()), changes.end());
-  shift = 24;
+  auto codeAt = [&](uint32_t bits) { return uint32_t(std::upper_bound(sorted.begin(), sorted.end(), bits) - sorted.begin()); };
+  const uint32_t top = std::bit_cast<uint32_t>(kBrightest);
+  // The steps an exposed value can reach, ascending and distinct (a repeated one is a jump of two).
+  const std::vector<uint32_t> changes(sorted.begin(), std::upper_bound(sorted.begin(), sorted.end(), top));
+  if (std::adjacent_find(changes.begin(), changes.end()) != changes.end()) return false;
+  shift = 23;  // the offset 2^shift fits the word's 24 bits above the code
   for (size_t i = 1; i < changes.size(); ++i)
-    while (shift > 0 && (changes[i - 1] >> shift) == (changes[i] >> shift)) --shift;  // 1 bit apart fits shift 0
-  const size_t buckets = changes.empty() ? 1 : size_t(changes.back() >> shift) + 1;
-  change.assign(buckets, kNever);
-  codes.resize(buckets);
-  for (size_t k = 0; k < buckets; ++k) codes[k] = codeAt(uint32_t(k) << shift) * 0x101u;  // below = from
+    while (shift > 0 && (changes[i - 1] >> shift) == (changes[i] >> shift)) --shift;
+  const size_t buckets = size_t(top >> shift) + 1;
+  if (buckets > (size_t(1) << 16)) return false;
+  bucket.resize(buckets);
+  for (size_t k = 0; k < buckets; ++k) bucket[k] = codeAt(uint32_t(k) << shift) | (1u << shift) << 8;
   for (uint32_t at : changes) {
-    const size_t k = at >> shift;
-    if (at == uint32_t(k) << shift) continue;  // the change is the bucket's start: `below` has it
-    change[k] = at;
-    codes[k] = (codes[k] & 0xFFu) | uint32_t(codeAt(at)) << 8;
+    const uint32_t start = at >> shift << shift;
+    if (at != start) bucket[at >> shift] = codeAt(start) | (at - start) << 8;  // at the start: its code has it
   }
+  return true;
 }
 
 float fromBits(uint32_t b) {
@@ -145,7 +146,7 @@ void ViewTransform::Impl::findSteps() {
       open = open || lo[c] < hi[c];
     }
   }
-  steps->build(lo);
+  if (!steps->build(lo)) steps.reset();  // OpenColorIO's own path, exact but slower
 }
 
 ViewTransform::ViewTransform(DisplayView view, float exposureStops) : impl_(std::make_unique<Impl>()) {
@@ -175,6 +176,8 @@ void ViewTransform::apply(float* rgb, size_t pixels) const {
   impl_->cpu->apply(desc);
   for (size_t i = 0; i < 3 * pixels; ++i) rgb[i] = displayed(rgb[i]);
 }
+
+bool ViewTransform::codesFromSteps() const { return impl_->steps != nullptr; }
 
 void ViewTransform::applyToBytes(const float* rgb, size_t pixels, std::vector<float>& scratch, unsigned char* out) const {
   const float scale = impl_->scale;

@@ -26,6 +26,9 @@ class ViewTransform {
   // truncated), into `out` (3 per pixel); `rgb` is left as it is. `scratch` is the caller's, one per
   // thread. The bytes are those of apply() then the rounding, for every input (tests check it).
   void applyToBytes(const float* rgb, size_t pixels, std::vector<float>& scratch, unsigned char* out) const;
+  // Whether applyToBytes reads its codes from the table of the curve's steps (the Standard view,
+  // when its steps fit the table) rather than through OpenColorIO: the same bytes, faster.
+  bool codesFromSteps() const;
 
  private:
   struct Impl;

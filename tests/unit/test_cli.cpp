@@ -58,6 +58,9 @@ TEST(Cli, RenderWritesHalfExrWithMetadata) {
   std::string s = slurp(stats);
   for (const char* key : {"\"phases\"", "\"setup+bin\"", "\"embree_device_created\": false", "\"fragments\"", "\"peak_memory_bytes\"", "raster.visibility"})
     EXPECT_NE(s.find(key), std::string::npos) << key;
+  // The output's write and the preview's are phases of their own, in that order, after the render's.
+  const size_t write = s.find("\"name\": \"write\""), preview = s.find("\"name\": \"preview\"");
+  EXPECT_TRUE(write != std::string::npos && preview != std::string::npos && s.find("\"name\": \"release\"") < write && write < preview) << s;
   // No temporary files are left next to the output.
   for (const auto& e : fs::directory_iterator(fs::path(out).parent_path()))
     EXPECT_EQ(e.path().filename().string().find(".glint-tmp-"), std::string::npos) << e.path();

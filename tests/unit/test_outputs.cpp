@@ -15,6 +15,7 @@
 #include <fstream>
 #include <mutex>
 #include <random>
+#include <set>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -25,6 +26,7 @@
 #include "film/exr_chunk_writer.h"
 #include "film/exr_writer.h"
 #include "film/igzip_level1.h"
+#include "film/png_writer.h"
 #include "film/view_transform.h"
 #include "scene/overrides.h"
 #include "scene/scene_parser.h"
@@ -735,6 +737,7 @@ TEST(Outputs, ViewBytesAreOpenColorIosValuesRounded) {
     }
     if (view == DisplayView::Standard) {
       EXPECT_GE(changes, 255u);  // every code is reached (Filmic's reach 255 past 2)
+      EXPECT_TRUE(t.codesFromSteps()) << "the Standard view's steps no longer fit the table: its codes go through OpenColorIO";
     }
     check(t, steps, "around the steps");
   }
@@ -820,6 +823,82 @@ TEST(Outputs, IgzipStreamsDoNotDependOnTheCallsBefore) {
   // No room: 0, not a truncated stream.
   EXPECT_EQ(used.zlibStream(b.data(), b.size(), out.data(), 100), 0u);
   EXPECT_EQ(used.rawStream(b.data(), b.size(), true, out.data(), 100), 0u);
+}
+
+// Each PNG row takes libpng's filter, written out here the plain way: the five filters applied
+// one by one in int (Paeth as the PNG specification writes it), their bytes read as signed and
+// summed in magnitude in 64 bits, the first smallest sum chosen. The sums must be those, and the
+// row's bytes the chosen filter's. Rows of noise, ramps, flat
+// colours, saturated values (filtered bytes of magnitude 128, the largest the 16-bit partial sums
+// hold) and widths of 1 to 7 bytes (rows shorter than a pixel's three). Every filter must be
+// chosen somewhere, or the test would not test the choice.
+TEST(Outputs, PngRowsTakeLibpngsFilterChoice) {
+  std::array<int64_t, 5> sums{};
+  auto reference = [&](const std::vector<uint8_t>& cur, const std::vector<uint8_t>& prev) {
+    const size_t n = cur.size();
+    std::vector<uint8_t> best;
+    int64_t bestSum = INT64_MAX;
+    for (int f = 0; f < 5; ++f) {
+      std::vector<uint8_t> t = {uint8_t(f)};
+      int64_t sum = 0;
+      for (size_t i = 0; i < n; ++i) {
+        const int x = cur[i], a = i >= 3 ? cur[i - 3] : 0, b = prev[i], c = i >= 3 ? prev[i - 3] : 0;
+        const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
+        const int paeth = pa <= pb && pa <= pc ? a : pb <= pc ? b : c;
+        const int predicted[5] = {0, a, b, (a + b) / 2, paeth};
+        t.push_back(uint8_t(x - predicted[f]));
+        sum += std::abs(int(int8_t(t.back())));
+      }
+      sums[size_t(f)] = sum;
+      if (sum < bestSum) bestSum = sum, best = t;
+    }
+    return best;
+  };
+  std::mt19937 rng(11);
+  std::vector<std::vector<uint8_t>> rows;
+  for (size_t n : {1, 2, 3, 4, 5, 6, 7, 300, 3 * 1001}) {
+    for (int kind = 0; kind < 6; ++kind) {
+      std::vector<uint8_t> r(n);
+      for (size_t i = 0; i < n; ++i) {
+        const uint32_t noise = rng();
+        r[i] = kind == 0   ? uint8_t(noise)                                             // noise
+               : kind == 1 ? uint8_t(i / 3 * 7 + rows.size() * 3)                        // ramp across, moving down
+               : kind == 2 ? uint8_t(40 + i % 3 * 50)                                     // a flat colour
+               : kind == 3 ? uint8_t(i % 6 < 3 ? 128 : 0)                                 // ±128 everywhere
+               : kind == 4 ? uint8_t(rows.size() * 37 + (noise % 5))                      // flat rows that change
+                           : uint8_t(std::sin(double(i) / 9.0 + double(rows.size())) * 120 + 128 + noise % 3);  // smooth
+      }
+      rows.push_back(std::move(r));
+    }
+  }
+  // Noise of small amplitude around ramps: rows whose five sums lie closer together.
+  for (int k = 0; k < 200; ++k) {
+    std::vector<uint8_t> r(3 * 1001);
+    for (size_t i = 0; i < r.size(); ++i) r[i] = uint8_t(i / 3 * (k % 7) + k * 5 + rng() % 24);
+    rows.push_back(std::move(r));
+  }
+  std::set<int> chosen;
+  size_t wrong = 0;
+  for (size_t k = 0; k < rows.size(); ++k) {
+    const std::vector<uint8_t>& cur = rows[k];
+    std::vector<uint8_t> prev(cur.size(), 0);
+    for (size_t j = k; j-- > 0;)  // the nearest earlier row of the same width; zeros if none
+      if (rows[j].size() == cur.size()) {
+        prev = rows[j];
+        break;
+      }
+    std::vector<uint8_t> ours(cur.size() + 1);
+    filterPngRow(cur.data(), prev.data(), cur.size(), ours.data());
+    const std::vector<uint8_t> want = reference(cur, prev);
+    chosen.insert(want[0]);
+    uint32_t ourSums[5];
+    pngFilterSums(cur.data(), prev.data(), cur.size(), ourSums);
+    if ((ours != want || !std::equal(sums.begin(), sums.end(), ourSums)) && ++wrong <= 5)
+      ADD_FAILURE() << "row " << k << " (" << cur.size() << " bytes): filter " << int(ours[0]) << ", sums " << fmt::format("{}", ourSums)
+                    << "; libpng's heuristic " << int(want[0]) << ", sums " << fmt::format("{}", sums);
+  }
+  EXPECT_EQ(wrong, 0u);
+  EXPECT_EQ(chosen.size(), 5u) << "not every filter was chosen: " << fmt::format("{}", chosen);
 }
 
 TEST(Outputs, PreviewPngHoldsOpenImageIosBytes) {
