@@ -7,6 +7,7 @@ add_library(glint_core_objects STATIC
   core/output_file.cpp
   core/memory.cpp
   core/interrupt.cpp
+  core/step_code.cpp
   scene/json_source.cpp
   scene/json_reader.cpp
   scene/overrides.cpp

@@ -8,10 +8,12 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <span>
 #include <sstream>
 
 #include "core/diagnostics.h"
 #include "core/lanes.h"
+#include "core/step_code.h"
 
 namespace OCIO = OCIO_NAMESPACE;
 
@@ -41,68 +43,29 @@ unsigned char scaledToByte(float v) {
 // A view's value as it is shown: OpenColorIO's output clipped to [0, 1], non-finite values as 0.
 float displayed(float v) { return std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f; }
 
-// The Standard view's 8-bit code as a step function of the exposed value v (≥ 0, finite, at
-// most kBrightest). Why: OpenColorIO evaluates the sRGB curve with one powf per channel, 25 M of
-// them for a 4K preview, most of its cost. The optimised processor is one curve, the same for R,
-// G and B (the inverse ExponentWithLinear; the group's matrices cancel), and its code is
-// non-decreasing in v. A non-negative float's bits order like its value, so the code of v is the
-// number of steps at or below its bits: the 255 steps are found once by bisection over the bits,
-// through OpenColorIO itself. Buckets of 2^shift bits, as wide as leaves at most one step in each
-// (steps are at least 2^16 bits apart on this curve), cover every bits up to kBrightest's. Each
-// bucket is one 32-bit word, the code at its start and the offset in it of the step where the
-// code goes one up (2^shift: none), so a vector of lanes reads its codes with one gather: two
-// arrays (the step's bits, the codes below and from it) took two, and a 4K preview's codes took
-// 2.6 × as long (docs/PERFORMANCE.md). Every v below the first step (denormals included) is in
-// bucket 0.
-struct CodeSteps {
-  static constexpr uint32_t kNever = 0x7F800000u;  // +Inf's bits: past every finite v
-  int shift = 0;
-  std::vector<uint32_t> bucket;  // code at the bucket's start | the step's offset in it << 8
-
-  // From step[c], the least bits whose code is ≥ c (c = 1…255; kNever if none). False if the
-  // steps do not fit the layout: two codes sharing a step (a jump of two), or buckets so narrow
-  // that the table would pass 2^16 words. The view then takes OpenColorIO's own path.
-  bool build(const std::array<uint32_t, 256>& step);
-};
+// The Standard view's 8-bit codes from a table of its steps (core/step_code). Why: OpenColorIO
+// evaluates the sRGB curve with one powf per channel, 25 M of them for a 4K preview, most of its
+// cost. The optimised processor is one curve, the same for R, G and B (the inverse
+// ExponentWithLinear; the group's matrices cancel), and its code is non-decreasing in the exposed
+// value v. The 255 steps are found once by bisection over the bits, through OpenColorIO itself,
+// and the table covers every v up to kBrightest. (Two words per bucket, the step's bits and the
+// codes below and from it, took two gathers, and a 4K preview's codes took 2.6 × as long:
+// docs/PERFORMANCE.md.)
 
 // The codes of n exposed channel values: apply()'s sanitising (non-finite → 0, then x·scale
-// between +0 (never −0) and kBrightest), then the bucket lookup. A lane loop (AVX2 and AVX-512
-// gathers); the same integer and IEEE operations in every clone.
-GLINT_LANE_CLONES void codeLanes(const float* __restrict rgb, size_t n, float scale, const CodeSteps& steps, unsigned char* __restrict out) {
+// between +0 (never −0) and kBrightest), then the table. A lane loop (AVX2 and AVX-512 gathers);
+// the same integer and IEEE operations in every clone.
+GLINT_LANE_CLONES void codeLanes(const float* __restrict rgb, size_t n, float scale, const StepCode& steps, unsigned char* __restrict out) {
   const uint32_t* __restrict bucket = steps.bucket.data();
-  const uint32_t shift = uint32_t(steps.shift), inBucket = (1u << shift) - 1;
+  const uint32_t shift = steps.shift;
   for (size_t i = 0; i < n; ++i) {
     const bool finite = finiteLane(rgb[i]);
     const float p = rgb[i] * scale;
     const float v = pick(finite & (0.0f < p), pick(kBrightest < p, kBrightest, p), 0.0f);
     uint32_t bits;
     std::memcpy(&bits, &v, 4);
-    const uint32_t b = bucket[bits >> shift];  // v ≤ kBrightest: within the table
-    out[i] = static_cast<unsigned char>((b & 0xFFu) + ((bits & inBucket) >= (b >> 8)));
+    out[i] = static_cast<unsigned char>(stepCode(bucket, shift, bits));
   }
-}
-
-bool CodeSteps::build(const std::array<uint32_t, 256>& step) {
-  std::array<uint32_t, 255> sorted;
-  std::copy(step.begin() + 1, step.end(), sorted.begin());
-  std::sort(sorted.begin(), sorted.end());
-  auto codeAt = [&](uint32_t bits) { return uint32_t(std::upper_bound(sorted.begin(), sorted.end(), bits) - sorted.begin()); };
-  const uint32_t top = std::bit_cast<uint32_t>(kBrightest);
-  // The steps an exposed value can reach, ascending and distinct (a repeated one is a jump of two).
-  const std::vector<uint32_t> changes(sorted.begin(), std::upper_bound(sorted.begin(), sorted.end(), top));
-  if (std::adjacent_find(changes.begin(), changes.end()) != changes.end()) return false;
-  shift = 23;  // the offset 2^shift fits the word's 24 bits above the code
-  for (size_t i = 1; i < changes.size(); ++i)
-    while (shift > 0 && (changes[i - 1] >> shift) == (changes[i] >> shift)) --shift;
-  const size_t buckets = size_t(top >> shift) + 1;
-  if (buckets > (size_t(1) << 16)) return false;
-  bucket.resize(buckets);
-  for (size_t k = 0; k < buckets; ++k) bucket[k] = codeAt(uint32_t(k) << shift) | (1u << shift) << 8;
-  for (uint32_t at : changes) {
-    const uint32_t start = at >> shift << shift;
-    if (at != start) bucket[at >> shift] = codeAt(start) | (at - start) << 8;  // at the start: its code has it
-  }
-  return true;
 }
 
 float fromBits(uint32_t b) {
@@ -115,7 +78,7 @@ float fromBits(uint32_t b) {
 struct ViewTransform::Impl {
   float scale = 1.0f;
   OCIO::ConstCPUProcessorRcPtr cpu;
-  std::unique_ptr<CodeSteps> steps;  // the Standard view only
+  std::unique_ptr<StepCode> steps;  // the Standard view only, when its steps fit the table
 
   // apply()'s codes of grey pixels of exposed values v (no exposure applied).
   void codesOf(std::vector<float>& grey, std::vector<uint8_t>& codes) const {
@@ -129,9 +92,9 @@ struct ViewTransform::Impl {
 
 // Each code's step by bisection, all 255 at once (31 batches through OpenColorIO).
 void ViewTransform::Impl::findSteps() {
-  steps = std::make_unique<CodeSteps>();
+  steps = std::make_unique<StepCode>();
   std::array<uint32_t, 256> lo{}, hi{};
-  hi.fill(CodeSteps::kNever);
+  hi.fill(0x7F800000u);  // +Inf's bits: past every finite value
   std::vector<float> grey(3 * 256);
   std::vector<uint8_t> codes;
   for (bool open = true; open;) {
@@ -146,7 +109,7 @@ void ViewTransform::Impl::findSteps() {
       open = open || lo[c] < hi[c];
     }
   }
-  if (!steps->build(lo)) steps.reset();  // OpenColorIO's own path, exact but slower
+  if (!steps->build(std::span(lo).subspan(1), std::bit_cast<uint32_t>(kBrightest))) steps.reset();  // OpenColorIO's own path, exact but slower
 }
 
 ViewTransform::ViewTransform(DisplayView view, float exposureStops) : impl_(std::make_unique<Impl>()) {
@@ -181,7 +144,7 @@ bool ViewTransform::codesFromSteps() const { return impl_->steps != nullptr; }
 
 void ViewTransform::applyToBytes(const float* rgb, size_t pixels, std::vector<float>& scratch, unsigned char* out) const {
   const float scale = impl_->scale;
-  if (const CodeSteps* steps = impl_->steps.get()) return codeLanes(rgb, 3 * pixels, scale, *steps, out);
+  if (const StepCode* steps = impl_->steps.get()) return codeLanes(rgb, 3 * pixels, scale, *steps, out);
   scratch.assign(rgb, rgb + 3 * pixels);
   apply(scratch.data(), pixels);
   for (size_t i = 0; i < 3 * pixels; ++i) out[i] = scaledToByte(scratch[i]);

@@ -13,6 +13,8 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "core/step_code.h"
+
 namespace glint {
 
 
@@ -231,35 +233,41 @@ void TextureImage::quads(int n, const uint8_t* const* base, const uint32_t (&at)
 
 namespace {
 
-// The 8-bit code of linear value v in sRGB, lround(linearToSrgb(v) · 255), without its pow. The
-// code never falls as v rises (checked offline over every float in [0, 1]; the curve clamps
-// outside), and a non-negative float's bits order like its value, so the code is the number of
-// the curve's 255 steps at or below v. The steps are found once, by bisection over the bits of
-// [0, 1] through the curve itself, so they are its own, whatever libm's pow rounds.
+// The 8-bit code of linear value v in sRGB, lround(linearToSrgb(v) · 255), without its pow: from
+// a table of the curve's steps (core/step_code). The code never falls as v rises (checked offline
+// over every float in [0, 1]; the curve clamps outside). The steps are found once, by bisection
+// over the bits of [0, 1] through the curve itself, so they are its own, whatever libm's pow
+// rounds. (A binary search of the 255 steps per channel was about a quarter of a real asset's
+// render, its mip pyramids': docs/PERFORMANCE.md.)
 class SrgbEncoder {
  public:
   SrgbEncoder() {
-    const uint32_t one = std::bit_cast<uint32_t>(1.0f);
+    std::array<uint32_t, 255> step;
     for (int c = 1; c <= 255; ++c) {
-      uint32_t lo = 0, hi = one;  // code(1) = 255 ≥ c; the least bits whose code reaches c
+      uint32_t lo = 0, hi = kOne;  // code(1) = 255 ≥ c; the least bits whose code reaches c
       while (lo < hi) {
         const uint32_t mid = lo + (hi - lo) / 2;
         if (direct(std::bit_cast<float>(mid)) >= c) hi = mid;
         else lo = mid + 1;
       }
-      step_[size_t(c - 1)] = std::bit_cast<float>(lo);
+      step[size_t(c - 1)] = lo;
     }
+    fits_ = table_.build(step, kOne);  // they do: distinct, and at least 2^16 bits apart below 1
   }
   // As direct(v) for every float: NaN and negatives give 0 (lround of NaN is out of range, and
-  // its cast to 8 bits 0 on this ABI: direct() is what the tests compare with).
+  // its cast to 8 bits 0 on this ABI: direct() is what the tests compare with); past 1, 255.
   uint8_t code(float v) const {
     if (!(v > 0.0f)) return 0;
-    return static_cast<uint8_t>(std::upper_bound(step_.begin(), step_.end(), v) - step_.begin());
+    if (!fits_) return static_cast<uint8_t>(direct(v));
+    return static_cast<uint8_t>(stepCode(table_.bucket.data(), table_.shift, std::min(std::bit_cast<uint32_t>(v), kOne)));
   }
   static int direct(float v) { return static_cast<uint8_t>(std::lround(linearToSrgb(v) * 255.0f)); }
+  bool fromSteps() const { return fits_; }
 
  private:
-  std::array<float, 255> step_;
+  static constexpr uint32_t kOne = std::bit_cast<uint32_t>(1.0f);
+  StepCode table_;
+  bool fits_ = false;
 };
 
 const SrgbEncoder& srgbEncoder() {
@@ -383,6 +391,7 @@ void TextureImage::buildMips() const {
 
 int srgbCodeOfLinear(float v) { return srgbEncoder().code(v); }
 int srgbCodeOfLinearDirect(float v) { return SrgbEncoder::direct(v); }
+bool srgbCodesFromSteps() { return srgbEncoder().fromSteps(); }
 
 size_t TextureImage::bytes() const {
   size_t n = levels_[0].bytes.size();

@@ -99,5 +99,7 @@ float linearToSrgb(float v);
 // curve's steps, equal to srgbCodeOfLinearDirect(v) = lround(linearToSrgb(v) · 255) (0 for NaN).
 int srgbCodeOfLinear(float v);
 int srgbCodeOfLinearDirect(float v);
+// Whether srgbCodeOfLinear reads the table (the curve's steps fit it) rather than the curve.
+bool srgbCodesFromSteps();
 
 }  // namespace glint

@@ -11,8 +11,11 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <set>
 
 #include <tbb/global_control.h>
+
+#include "core/step_code.h"
 #include <tbb/parallel_for.h>
 
 #include <atomic>
@@ -120,6 +123,7 @@ TEST(Texture, MipChainNonPowerOfTwoPreservesMean) {
 // every float in [0, 2]: 0 of 1.07 G differ). Here: a sweep, every float around every step,
 // and the values the curve clamps.
 TEST(Texture, SrgbCodesOfMipLevelsAreTheCurvesRounded) {
+  EXPECT_TRUE(srgbCodesFromSteps()) << "the sRGB curve's steps no longer fit the step table: codes computed with pow";
   int stepsSeen = 0;
   uint32_t previous = 0;
   const uint32_t top = std::bit_cast<uint32_t>(1.5f);
@@ -137,6 +141,47 @@ TEST(Texture, SrgbCodesOfMipLevelsAreTheCurvesRounded) {
   for (float v : {0.0f, -0.0f, -1.0f, 1.0f, 2.0f, 1e30f, std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(),
                   std::numeric_limits<float>::quiet_NaN(), std::numeric_limits<float>::denorm_min()})
     EXPECT_EQ(srgbCodeOfLinear(v), srgbCodeOfLinearDirect(v)) << v;
+}
+
+// core/step_code: the code of bits is the number of steps at or below them, for every bits at
+// and around each step, a bucket's first and last bits, steps at a bucket's start, codes whose
+// step lies past the top and so are never reached, and code 0 below the first step. A table that
+// cannot hold the steps says so: two codes on one step (a jump of two), or steps too close
+// together for 2^16 buckets.
+TEST(StepCode, CountsTheStepsAtOrBelowEachValue) {
+  std::mt19937 rng(5);
+  const uint32_t top = 0x3F800000u;  // 1.0f's bits
+  for (int trial = 0; trial < 20; ++trial) {
+    // Steps 2^17 to 2^23 bits apart from a random start: the last ones often past the top.
+    std::vector<uint32_t> step(255);
+    uint64_t at = rng() % (1u << 20);
+    for (uint32_t& s : step) s = uint32_t(std::min<uint64_t>(at += (1u << 17) + rng() % ((1u << 23) - (1u << 17)), 0x7F800000u));
+    if (trial % 2) step[100] = step[100] >> 17 << 17;  // at a bucket's start (the shift is at most 17)
+    std::shuffle(step.begin(), step.end(), rng);  // build() must not rely on the order
+    StepCode table;
+    ASSERT_TRUE(table.build(step, top)) << trial;
+    auto counted = [&](uint32_t bits) { return uint32_t(std::count_if(step.begin(), step.end(), [&](uint32_t s) { return s <= bits; })); };
+    std::vector<uint32_t> probes = {0, 1, top, top - 1};
+    for (uint32_t s : step)
+      for (uint32_t d : {0u, 1u, 2u})
+        for (uint32_t b : {s - d, s + d})
+          if (b <= top) probes.push_back(b);
+    for (uint32_t k = 0; k <= (top >> table.shift); k += 7) probes.insert(probes.end(), {k << table.shift, (k << table.shift) + (1u << table.shift) - 1});
+    size_t wrong = 0;
+    for (uint32_t b : probes)
+      if (b <= top && stepCode(table.bucket.data(), table.shift, b) != counted(b) && ++wrong <= 5)
+        ADD_FAILURE() << "trial " << trial << ", bits " << b << ": code " << stepCode(table.bucket.data(), table.shift, b) << ", steps at or below " << counted(b);
+    EXPECT_EQ(wrong, 0u) << trial;
+  }
+  std::vector<uint32_t> step(255);
+  for (size_t c = 0; c < step.size(); ++c) step[c] = uint32_t(c + 1) * 200;
+  StepCode table;
+  EXPECT_TRUE(table.build(step, 60000));  // a top small enough for buckets of one bits each
+  step[7] = step[6];  // codes 7 and 8 on one step
+  EXPECT_FALSE(table.build(step, 60000));
+  EXPECT_TRUE(table.bucket.empty());
+  for (size_t c = 0; c < step.size(); ++c) step[c] = 0x30000000u + uint32_t(c) * 3;  // 3 bits apart: 2^2-bit buckets up to 1.0f
+  EXPECT_FALSE(table.build(step, top));
 }
 
 // Every built level is the box filter of the level above it, texel by texel, summed in the
@@ -210,7 +255,7 @@ TEST(Texture, FramesBuildThePyramidsTheirMaterialsRead) {
   Scene scene;
   for (int i = 0; i < 7; ++i) {
     Texture t;
-    t.name = "t" + std::to_string(i);
+    t.name = fmt::format("t{}", i);  // not "t" + std::to_string(i): GCC 12's false -Wrestrict (bug 105329)
     if (i < 6) t.image = randomTexture(16, 8, uint32_t(i));
     else t.kind = TextureKind::Noise;  // no image
     scene.textures.push_back(std::move(t));
