@@ -205,13 +205,19 @@ struct Material {
       if (b.bound()) return true;
     return normalMap.bound() || heightMap.bound() || pbr.enabled;
   }
-  // Whether any bound texture reads TEXCOORD_1.
+  // f(binding) for every binding the shading reads (bound or not): the maps, normal and height
+  // maps and the PBR textures. Not the alpha map: the alpha mask (scene/alpha_mask) reads it by
+  // the mesh's own coordinates, at the finest level.
+  template <class F>
+  void forEachShadingBinding(F&& f) const {
+    for (const TextureBinding& b : maps) f(b);
+    for (const TextureBinding* b : {&normalMap, &heightMap, &pbr.baseColor, &pbr.metallicRoughness, &pbr.occlusion}) f(*b);
+  }
+  // Whether any bound texture the shading reads takes TEXCOORD_1.
   bool readsUv1() const {
-    for (const TextureBinding* b : {&normalMap, &heightMap, &pbr.baseColor, &pbr.metallicRoughness, &pbr.occlusion})
-      if (b->bound() && b->coordinates == TexCoordSource::Uv1) return true;
-    for (const TextureBinding& b : maps)
-      if (b.bound() && b.coordinates == TexCoordSource::Uv1) return true;
-    return false;
+    bool any = false;
+    forEachShadingBinding([&](const TextureBinding& b) { any = any || (b.bound() && b.coordinates == TexCoordSource::Uv1); });
+    return any;
   }
 };
 

@@ -17,10 +17,8 @@ int buildMipPyramids(const Scene& scene) {
     const Texture& t = scene.textures[size_t(b.texture)];
     if (t.image && !t.image->mipsBuilt()) images.push_back(t.image.get());
   };
-  for (const Material& m : scene.materials) {
-    for (const TextureBinding& b : m.maps) want(b);
-    for (const TextureBinding* b : {&m.normalMap, &m.heightMap, &m.alphaMap, &m.pbr.baseColor, &m.pbr.metallicRoughness, &m.pbr.occlusion}) want(*b);
-  }
+  // The alpha map is read at its finest level only (alpha mask), so it needs no pyramid.
+  for (const Material& m : scene.materials) m.forEachShadingBinding(want);
   std::sort(images.begin(), images.end());
   images.erase(std::unique(images.begin(), images.end()), images.end());
   std::atomic<int> built{0};

@@ -10,8 +10,10 @@
 namespace glint {
 
 // Builds the pyramid of every image a material of `scene` reads through a filter that uses mip
-// levels (readsMipLevels), in every binding: the colour maps, normal, height and alpha maps and
-// glTF's PBR textures. Returns how many pyramids this call built (0: none needed, or all built).
+// levels (readsMipLevels), in every binding the shading reads (Material::forEachShadingBinding):
+// the colour maps, normal and height maps and glTF's PBR textures. Not the alpha map, which the
+// alpha mask reads at its finest level. Returns how many pyramids this call built (0: none
+// needed, or all built).
 int buildMipPyramids(const Scene& scene);
 
 }  // namespace glint

@@ -56,6 +56,23 @@ TEST(Alpha, CutOutsShowTheBackgroundOnRasterAndRays) {
   EXPECT_GT(opaqueFence, fence + 300u);
 }
 
+// An alpha mask reads its map at the finest level (no derivatives), so a frame builds no pyramid
+// for it, whatever filter it names, rasterized or ray-traced. The same
+// texture read by the shading through the same filter gets its pyramid.
+TEST(Alpha, MasksBuildNoPyramidForTheirMaps) {
+  for (const char* primary : {"raster", "raytraced"}) {
+    Scene s = sceneFromText(fenceScene(primary), {"materials.fence.alpha.filter=trilinear"});
+    const Film f = renderScene(s).film;
+    EXPECT_FALSE(s.textures[0].image->mipsBuilt()) << primary;
+    size_t holes = 0;
+    for (const Rgb& c : f.color) holes += c == Rgb(0, 0, 1);
+    EXPECT_GT(holes, 1500u) << primary;  // the mask still cuts
+  }
+  Scene shaded = sceneFromText(fenceScene("raster"), {"materials.fence.alpha.filter=trilinear", R"(materials.fence.ambient={"texture": "holes", "filter": "trilinear"})"});
+  (void)renderScene(shaded);
+  EXPECT_TRUE(shaded.textures[0].image->mipsBuilt());
+}
+
 // The fence 2 above a floor, lit from above at 45°: its shadow falls beside it, where the camera
 // looking down sees only the floor. Light passes through the cut-outs: the shadow map's pattern
 // matches the shadow rays' (the reference) up to the map's resolution at the cells' edges; with the

@@ -250,7 +250,8 @@ TEST(Texture, MipLevelsAreTheBoxFilterOfTheLevelAbove) {
 }
 
 // A frame builds the pyramids its materials will read before its tiles run, in every kind of
-// binding, and only those: a bilinear or nearest lookup never needs one.
+// binding the shading reads, and only those: a bilinear or nearest lookup never needs one, nor
+// the alpha mask, which reads its map at level 0.
 TEST(Texture, FramesBuildThePyramidsTheirMaterialsRead) {
   Scene scene;
   for (int i = 0; i < 7; ++i) {
@@ -276,9 +277,9 @@ TEST(Texture, FramesBuildThePyramidsTheirMaterialsRead) {
   b.maps[kMapAmbient] = bind(6, FilterMode::Trilinear);  // noise: no image
   b.maps[kMapEmission] = bind(0, FilterMode::Trilinear);  // shared with a
   scene.materials = {a, b};
-  EXPECT_EQ(buildMipPyramids(scene), 4);
-  for (int i : {0, 2, 3, 4}) EXPECT_TRUE(scene.textures[size_t(i)].image->mipsBuilt()) << i;
-  for (int i : {1, 5}) EXPECT_FALSE(scene.textures[size_t(i)].image->mipsBuilt()) << i;
+  EXPECT_EQ(buildMipPyramids(scene), 3);
+  for (int i : {0, 2, 3}) EXPECT_TRUE(scene.textures[size_t(i)].image->mipsBuilt()) << i;
+  for (int i : {1, 4, 5}) EXPECT_FALSE(scene.textures[size_t(i)].image->mipsBuilt()) << i;  // 4: the alpha map, read at level 0
   EXPECT_EQ(buildMipPyramids(scene), 0);  // built once
 }
 
