@@ -102,13 +102,19 @@ PngPlan planPng(png_structp png, png_infop info) {
 // OpenImageIO's png_associateAlpha for 8 bits: at gamma 1 each colour times alpha / 255 in
 // integers; otherwise times powf(alpha / 255, gamma) in float, truncated (the library calls
 // powf: objdump of libOpenImageIO.so.2.4's PNGInput::read_native_scanline).
+// At gamma 1, with the channel count a constant so that the loop vectorises (the division by 255
+// becomes a multiply and shift): the same integers.
+template <size_t n>
+void associateAlphaInIntegers(std::vector<uint8_t>& texels) {
+  uint8_t* __restrict t = texels.data();
+  const size_t pixels = texels.size() / n;
+  for (size_t i = 0; i < pixels; ++i)
+    for (size_t c = 0; c + 1 < n; ++c) t[n * i + c] = uint8_t((unsigned(t[n * i + c]) * t[n * i + n - 1]) / 255u);
+}
+
 void associateAlpha(std::vector<uint8_t>& texels, int channels, float gamma) {
   const size_t a = size_t(channels) - 1, n = size_t(channels);
-  if (gamma == 1.0f) {
-    for (size_t i = 0; i < texels.size(); i += n)
-      for (size_t c = 0; c < a; ++c) texels[i + c] = uint8_t((unsigned(texels[i + c]) * texels[i + a]) / 255u);
-    return;
-  }
+  if (gamma == 1.0f) return channels == 2 ? associateAlphaInIntegers<2>(texels) : associateAlphaInIntegers<4>(texels);
   const float invMax = float(1.0 / 255.0);
   for (size_t i = 0; i < texels.size(); i += n) {
     // alpha/255 in [0, 1] and gamma > 0 (a rounded 1/gAMA, at least 0.01 unless 0): k in [0, 1].
