@@ -27,6 +27,7 @@ add_library(glint_core_objects STATIC
   texture/hdr_decode.cpp
   texture/jpeg_decode.cpp
   texture/png_decode.cpp
+  texture/png_rows.cpp
   texture/texture_loader.cpp
   texture/image_cache.cpp
   texture/sampler.cpp

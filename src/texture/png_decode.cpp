@@ -1,6 +1,8 @@
 // PNG textures with libpng, as OpenImageIO 2.4's reader decodes them (texture/direct_decode.h).
+#include <emmintrin.h>
 #include <png.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csetjmp>
 #include <cstring>
@@ -10,6 +12,7 @@
 #include "core/checked_math.h"
 #include "texture/direct_decode.h"
 #include "texture/image_checks.h"
+#include "texture/png_rows.h"
 
 namespace glint {
 
@@ -40,7 +43,7 @@ struct PngReader {
 // What the header and its ancillary chunks say, and whether the decode stays on the paths
 // reproduced from OpenImageIO (png_pvt.h read_info).
 struct PngPlan {
-  bool covered = false, linear = false;
+  bool covered = false, linear = false, plainRows = false;
   int width = 0, height = 0, channels = 0;
   float gamma = 1.0f;  // what alpha is associated under (OpenImageIO's oiio:Gamma, 1 without gAMA)
 };
@@ -77,6 +80,12 @@ PngPlan planPng(png_structp png, png_infop info) {
   if (png_get_bit_depth(png, info) > 8) return p;  // 16-bit: OpenImageIO's float conversion, not reproduced
   const PngText text = readText(png, info);
   if (text.changesTheDecode) return p;
+  // 8 bits, no palette or tRNS to expand, not interlaced: libpng's rows are the file's, unfiltered
+  // (texture/png_rows reads them faster).
+  const int type = png_get_color_type(png, info);
+  p.plainRows = png_get_bit_depth(png, info) == 8 && (type == PNG_COLOR_TYPE_GRAY || type == PNG_COLOR_TYPE_GRAY_ALPHA ||
+                                                      type == PNG_COLOR_TYPE_RGB || type == PNG_COLOR_TYPE_RGB_ALPHA) &&
+                png_get_valid(png, info, PNG_INFO_tRNS) == 0 && png_get_interlace_type(png, info) == PNG_INTERLACE_NONE;
   png_set_expand(png);  // palette → RGB, 1/2/4-bit grey → 8-bit, tRNS → alpha: OpenImageIO's one transform
   (void)png_set_interlace_handling(png);
   png_read_update_info(png, info);
@@ -102,14 +111,33 @@ PngPlan planPng(png_structp png, png_infop info) {
 // OpenImageIO's png_associateAlpha for 8 bits: at gamma 1 each colour times alpha / 255 in
 // integers; otherwise times powf(alpha / 255, gamma) in float, truncated (the library calls
 // powf: objdump of libOpenImageIO.so.2.4's PNGInput::read_native_scanline).
-// At gamma 1, with the channel count a constant so that the loop vectorises (the division by 255
-// becomes a multiply and shift): the same integers.
+// At gamma 1 in SSE2, 16 bytes at a time: each byte widened to 16 bits, times its pixel's alpha
+// (the alpha itself times 255), divided by 255 as (v + 1 + (v >> 8)) >> 8, which equals v / 255
+// for every product of two bytes (checked over all 65 536) and stays below 2^16. The same
+// integers as the scalar loop, which takes the tail. Why: the scalar loop's byte stores were
+// about 6 % of a glTF asset's render (docs/PERFORMANCE.md).
 template <size_t n>
 void associateAlphaInIntegers(std::vector<uint8_t>& texels) {
-  uint8_t* __restrict t = texels.data();
-  const size_t pixels = texels.size() / n;
-  for (size_t i = 0; i < pixels; ++i)
-    for (size_t c = 0; c + 1 < n; ++c) t[n * i + c] = uint8_t((unsigned(t[n * i + c]) * t[n * i + n - 1]) / 255u);
+  static_assert(n == 2 || n == 4);
+  uint8_t* t = texels.data();
+  const size_t bytes = texels.size() - texels.size() % 16;
+  const __m128i zero = _mm_setzero_si128(), one = _mm_set1_epi16(1);
+  // Words holding alpha: 3 and 7 (RGBA), or every odd one (grey and alpha).
+  const __m128i alphaWords = n == 4 ? _mm_set_epi16(-1, 0, 0, 0, -1, 0, 0, 0) : _mm_set_epi16(-1, 0, -1, 0, -1, 0, -1, 0);
+  const __m128i by255 = _mm_and_si128(alphaWords, _mm_set1_epi16(255));
+  auto scale = [&](__m128i v) {
+    __m128i a = n == 4 ? _mm_shufflehi_epi16(_mm_shufflelo_epi16(v, 0xFF), 0xFF)
+                       : _mm_shufflehi_epi16(_mm_shufflelo_epi16(v, _MM_SHUFFLE(3, 3, 1, 1)), _MM_SHUFFLE(3, 3, 1, 1));
+    a = _mm_or_si128(_mm_andnot_si128(alphaWords, a), by255);
+    const __m128i p = _mm_mullo_epi16(v, a);
+    return _mm_srli_epi16(_mm_add_epi16(_mm_add_epi16(p, one), _mm_srli_epi16(p, 8)), 8);
+  };
+  for (size_t i = 0; i < bytes; i += 16) {
+    const __m128i px = _mm_loadu_si128(reinterpret_cast<const __m128i*>(t + i));
+    _mm_storeu_si128(reinterpret_cast<__m128i*>(t + i), _mm_packus_epi16(scale(_mm_unpacklo_epi8(px, zero)), scale(_mm_unpackhi_epi8(px, zero))));
+  }
+  for (size_t i = bytes; i < texels.size(); i += n)
+    for (size_t c = 0; c + 1 < n; ++c) t[i + c] = uint8_t((unsigned(t[i + c]) * t[i + n - 1]) / 255u);
 }
 
 void associateAlpha(std::vector<uint8_t>& texels, int channels, float gamma) {
@@ -161,9 +189,13 @@ std::optional<PendingDecode> beginPngDecode(const std::vector<unsigned char>& by
   return PendingDecode{held, [st, label, colorSpace]() -> std::shared_ptr<const TextureImage> {
                          const PngPlan& p = st->p;
                          std::vector<uint8_t> texels(size_t(p.width) * size_t(p.height) * size_t(p.channels));
-                         std::vector<png_bytep> rows(size_t(p.height));
-                         for (size_t y = 0; y < rows.size(); ++y) rows[y] = texels.data() + y * size_t(p.width) * size_t(p.channels);
-                         if (!readImage(st->r.png, rows.data())) return nullptr;
+                         if (!(p.plainRows && readPlainPngRows(st->src.data, st->src.size, p.width, p.height, p.channels, texels.data()))) {
+                           // libpng's rows: any other file, or one that is not clean, from the zeros libpng always started from.
+                           std::fill(texels.begin(), texels.end(), uint8_t(0));
+                           std::vector<png_bytep> rows(size_t(p.height));
+                           for (size_t y = 0; y < rows.size(); ++y) rows[y] = texels.data() + y * size_t(p.width) * size_t(p.channels);
+                           if (!readImage(st->r.png, rows.data())) return nullptr;
+                         }
                          if (p.channels == 2 || p.channels == 4) associateAlpha(texels, p.channels, p.gamma);
                          return std::make_shared<TextureImage>(label, p.width, p.height, p.channels, TexelFormat::U8, colorSpace, std::move(texels));
                        }};

@@ -570,14 +570,17 @@ TEST(Security, MessagesAreEscapedAndPlaced) {
 // Every hostile input found or made for R7 is kept in tests/data/fuzz/ (and seeds the fuzzers,
 // scripts/fuzz): replayed here in-process under a 1 GiB budget, each is refused with an
 // InputError (never a crash, an allocation past the budget or another exception); the benign ones
-// load: a small JPEG seed, and a DAG of 2^60 paths through empty nodes beside one mesh (it once
+// load: a small JPEG seed, a PNG with bytes after its zlib stream, and a DAG of 2^60 paths through empty nodes beside one mesh (it once
 // walked every path: only subtrees that place something are walked now, or this would not end).
 TEST(Security, HostileCorpusIsRefusedCleanly) {
   size_t replayed = 0;
   for (const auto& e : fs::directory_iterator(sourcePath("tests/data/fuzz"))) {
     const std::string name = e.path().filename().string();
     SCOPED_TRACE(name);
-    const bool benign = name == "image-jpeg-small.jpg" || name == "gltf-image-bufferview-overflow.glb" || name == "gltf-node-dag-of-empty-nodes.gltf";
+    // image-png-bytes-after-stream: libpng decodes it (bytes after the zlib stream are a warning); the
+    // plain-PNG fast path (texture/png_rows) must leave it to libpng, and does.
+    const bool benign = name == "image-jpeg-small.jpg" || name == "gltf-image-bufferview-overflow.glb" || name == "gltf-node-dag-of-empty-nodes.gltf" ||
+                        name == "image-png-bytes-after-stream.png";
     std::string error;
     try {
       if (name.rfind("image-", 0) == 0) {
