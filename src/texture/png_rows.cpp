@@ -69,11 +69,12 @@ bool inflateRows(const std::vector<unsigned char>& z, size_t rowBytes, int heigh
   unsigned char extra = 0;
   state.next_out = &extra;
   state.avail_out = 1;
-  for (uint32_t in = UINT32_MAX; state.block_state != ISAL_BLOCK_FINISH && state.avail_in != in;) {
-    in = state.avail_in;
-    if (isal_inflate(&state) != ISAL_DECOMP_OK || state.avail_out == 0) return false;
+  while (state.block_state != ISAL_BLOCK_FINISH) {
+    const uint32_t in = state.avail_in;
+    if (isal_inflate(&state) != ISAL_DECOMP_OK || state.avail_out == 0) return false;  // a byte past the image
+    if (state.block_state != ISAL_BLOCK_FINISH && state.avail_in == in) return false;  // cut off before its end
   }
-  return state.block_state == ISAL_BLOCK_FINISH && state.avail_out == 1 && state.avail_in == 0;
+  return state.avail_in == 0;
 }
 
 // PNG's Paeth predictor of the byte with a to its left, b above and c above-left.
@@ -83,8 +84,9 @@ inline int paeth(int a, int b, int c) {
 }
 
 // Rows y0 … y0 + count − 1 of `filtered` (each a filter byte, then width · bpp bytes) unfiltered
-// into `image`; zeros above the first row and left of each row's first pixel. The left
-// neighbour's chain is serial, so bpp is a constant: the compiler interleaves the channels' chains.
+// into `image`; zeros above the first row and left of each row's first pixel. bpp is a constant,
+// so that the loops of the filters that read the left neighbour (serial along the row) and of Up
+// (which vectorises) are specialised for it.
 template <size_t bpp>
 bool unfilter(const unsigned char* filtered, int width, int y0, int count, const std::vector<uint8_t>& zeros, uint8_t* image) {
   const size_t n = size_t(width) * bpp;
