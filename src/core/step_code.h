@@ -23,10 +23,12 @@ struct StepCode {
   bool build(std::span<const uint32_t> step, uint32_t top);
 };
 
-// The code of `bits` (≤ the table's top): free and inline, so that lane loops vectorise it.
-inline uint32_t stepCode(const uint32_t* __restrict bucket, uint32_t shift, uint32_t bits) {
+// The code of `bits` (≤ the table's top): free and inline, so that lane loops vectorise it. No
+// __restrict on `bucket`: inlined with one, GCC 12 no longer vectorised the preview's lane loop
+// (it ran scalar, 1.6 × as long).
+inline uint32_t stepCode(const uint32_t* bucket, uint32_t shift, uint32_t bits) {
   const uint32_t b = bucket[bits >> shift];
-  return (b & 0xFFu) + ((bits & ((1u << shift) - 1)) >= (b >> 8) ? 1u : 0u);
+  return (b & 0xFFu) + uint32_t((bits & ((1u << shift) - 1)) >= (b >> 8));
 }
 
 }  // namespace glint
