@@ -14,6 +14,7 @@
 #include "core/diagnostics.h"
 #include "core/lanes.h"
 #include "core/output_file.h"
+#include "core/png_paeth.h"
 #include "film/igzip_level1.h"
 
 namespace glint {
@@ -40,16 +41,6 @@ void writeChunk(OutputFile& file, const char type[5], const unsigned char* data,
   file.write(head.data(), head.size());
   if (size) file.write(data, size);
   file.write(tail.data(), tail.size());
-}
-
-// PNG's Paeth predictor of the byte with a to its left, b above and c above-left, with selects
-// instead of branches so that the loops over a row vectorise. In 16 bits: a, b, c ≤ 255, so p
-// lies in [−255, 510] and each distance in [0, 765], and 16-bit lanes are twice as many as int's.
-inline int16_t paeth(int16_t a, int16_t b, int16_t c) {
-  const int16_t p = int16_t(a + b - c);
-  const int16_t pa = p > a ? int16_t(p - a) : int16_t(a - p), pb = p > b ? int16_t(p - b) : int16_t(b - p),
-                pc = p > c ? int16_t(p - c) : int16_t(c - p);
-  return (pa <= pb) & (pa <= pc) ? a : pb <= pc ? b : c;
 }
 
 // Row `cur` (its predecessor `prev`, zeros above the first row) under filter f into t: a, b, c

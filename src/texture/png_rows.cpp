@@ -4,9 +4,10 @@
 #include <zlib.h>
 
 #include <algorithm>
-#include <cstdlib>
 #include <cstring>
 #include <vector>
+
+#include "core/png_paeth.h"
 
 namespace glint {
 
@@ -75,12 +76,6 @@ bool inflateRows(const std::vector<unsigned char>& z, size_t rowBytes, int heigh
     if (state.block_state != ISAL_BLOCK_FINISH && state.avail_in == in) return false;  // cut off before its end
   }
   return state.avail_in == 0;
-}
-
-// PNG's Paeth predictor of the byte with a to its left, b above and c above-left.
-inline int paeth(int a, int b, int c) {
-  const int p = a + b - c, pa = std::abs(p - a), pb = std::abs(p - b), pc = std::abs(p - c);
-  return (pa <= pb) & (pa <= pc) ? a : pb <= pc ? b : c;
 }
 
 // Rows y0 … y0 + count − 1 of `filtered` (each a filter byte, then width · bpp bytes) unfiltered
