@@ -14,8 +14,14 @@ def main():
         sys.exit(__doc__)
     rounds, scene, variants = int(sys.argv[1]), sys.argv[2], sys.argv[3:]
     default = os.path.join(os.path.dirname(os.path.abspath(__file__)), '..', 'build', 'src', 'glint')
-    out = tempfile.mkdtemp(prefix='glint-ab-')
     phases = {v: {} for v in variants}
+    with tempfile.TemporaryDirectory(prefix='glint-ab-') as out:  # made exclusively, removed after
+        run(rounds, scene, variants, default, out, phases)
+    for v in variants:
+        cells = [f"{k} {statistics.median(x):.1f} ({min(x):.0f}-{max(x):.0f})" for k, x in phases[v].items()]
+        print(v.split(':', 1)[0] + ': ' + '  '.join(cells) + ' ms')
+
+def run(rounds, scene, variants, default, out, phases):
     for _ in range(rounds):
         for v in variants:
             args = shlex.split(v.split(':', 1)[1])
@@ -24,8 +30,5 @@ def main():
             subprocess.run([exe, 'render', scene, '-q', '-o', os.path.join(out, 'out.exr'), '--stats', stats] + args, check=True)
             for p in json.load(open(stats))['phases']:
                 phases[v].setdefault(p['name'], []).append(p['seconds'] * 1000)
-    for v in variants:
-        cells = [f"{k} {statistics.median(x):.1f} ({min(x):.0f}-{max(x):.0f})" for k, x in phases[v].items()]
-        print(v.split(':', 1)[0] + ': ' + '  '.join(cells) + ' ms')
 
 main()
