@@ -22,6 +22,7 @@ add_library(glint_core_objects STATIC
   scene/scene_parser.cpp
   scene/scene_from_model.cpp
   texture/texture_image.cpp
+  texture/halve_u8_row.cpp
   texture/image_checks.cpp
   texture/exr_decode.cpp
   texture/hdr_decode.cpp

@@ -14,6 +14,7 @@
 #include <stdexcept>
 
 #include "core/step_code.h"
+#include "texture/halve_u8_row.h"
 
 namespace glint {
 
@@ -263,6 +264,7 @@ class SrgbEncoder {
   }
   static int direct(float v) { return static_cast<uint8_t>(std::lround(linearToSrgb(v) * 255.0f)); }
   bool fromSteps() const { return fits_; }
+  const StepCode* steps() const { return fits_ ? &table_ : nullptr; }
 
  private:
   static constexpr uint32_t kOne = std::bit_cast<uint32_t>(1.0f);
@@ -325,6 +327,11 @@ void halveRows(const MipLevel& src, MipLevel& dst, ColorSpace space, const std::
     if (even) {
       const uint8_t* row0 = src.bytes.data() + size_t(2 * y) * size_t(src.width) * stride;
       const uint8_t* row1 = row0 + size_t(src.width) * stride;
+      if constexpr (Format == TexelFormat::U8)
+        if (space != ColorSpace::Srgb || srgb.steps()) {
+          halveU8Row(row0, row1, dst.width, channels, space == ColorSpace::Srgb, {t.srgb.data(), srgb.steps()}, out);
+          continue;
+        }
       constexpr float w = 0.5f * 0.5f;
       for (int x = 0; x < dst.width; ++x) {
         const size_t at = size_t(2 * x) * stride;

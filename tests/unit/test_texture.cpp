@@ -213,7 +213,7 @@ TEST(Texture, MipLevelsAreTheBoxFilterOfTheLevelAbove) {
   for (TexelFormat f : {TexelFormat::U8, TexelFormat::Half, TexelFormat::Float})
     for (ColorSpace space : {ColorSpace::Srgb, ColorSpace::Linear})
       for (int channels = 1; channels <= 4; ++channels)
-        for (auto [w, h] : {std::pair{13, 5}, {64, 32}, {37, 23}, {1, 8}, {300, 7}}) {
+        for (auto [w, h] : {std::pair{13, 5}, {64, 32}, {37, 23}, {1, 8}, {300, 7}, {100, 60}, {194, 4}}) {
           if (f != TexelFormat::U8 && space == ColorSpace::Srgb) continue;
           std::vector<uint8_t> bytes(size_t(w) * size_t(h) * size_t(channels) * texelBytes(f));
           if (f == TexelFormat::U8) for (uint8_t& b : bytes) b = uint8_t(rng());
