@@ -1,5 +1,6 @@
 #include "texture/png_rows.h"
 
+#include <emmintrin.h>
 #include <isa-l/igzip_lib.h>
 #include <zlib.h>
 
@@ -78,6 +79,46 @@ bool inflateRows(const std::vector<unsigned char>& z, size_t rowBytes, int heigh
   return state.avail_in == 0;
 }
 
+// A Paeth row of 3 or 4 bytes per pixel, one pixel per step in 16-bit SSE2 lanes (libpng's
+// filter_sse2_intrinsics.c does the same). Why: the filter is serial along the row through the
+// left pixel, and the byte loop's chain per pixel was about twice as long as this one's, which
+// does all channels of a pixel at once (a real asset's normal map is all Paeth rows:
+// docs/PERFORMANCE.md). The same bytes as paeth(): with p = a + b − c, p − a = b − c,
+// p − b = a − c and p − c = (b − c) + (a − c); the smallest distance picks a, then b, then c.
+template <size_t bpp>
+void paethRow(const unsigned char* in, const uint8_t* prev, uint8_t* cur, size_t n) {
+  static_assert(bpp == 3 || bpp == 4);
+  const __m128i zero = _mm_setzero_si128();
+  // A pixel's bytes in 16-bit lanes. Whole words (sizes fixed, so the copies are single moves):
+  // but for the last pixel, a 3-byte pixel's word ends inside its row; its fourth lane is never
+  // stored, and no lane reads another.
+  auto load = [&]<size_t bytes>(const uint8_t* p) {
+    uint32_t v = 0;
+    std::memcpy(&v, p, bytes);
+    return _mm_unpacklo_epi8(_mm_cvtsi32_si128(int(v)), zero);
+  };
+  auto abs16 = [](__m128i v) { return _mm_max_epi16(v, _mm_sub_epi16(_mm_setzero_si128(), v)); };
+  __m128i a = zero, c = zero;  // left of the first pixel: zeros, as above-left
+  auto pixel = [&]<size_t bytes>(size_t i) {
+    const __m128i b = load.template operator()<bytes>(prev + i);
+    const __m128i pa = _mm_sub_epi16(b, c), pb = _mm_sub_epi16(a, c);
+    const __m128i pc = abs16(_mm_add_epi16(pa, pb));
+    const __m128i da = abs16(pa), db = abs16(pb);
+    const __m128i least = _mm_min_epi16(_mm_min_epi16(da, db), pc);
+    const __m128i isA = _mm_cmpeq_epi16(da, least), isB = _mm_cmpeq_epi16(db, least);
+    const __m128i bOrC = _mm_or_si128(_mm_and_si128(isB, b), _mm_andnot_si128(isB, c));
+    const __m128i nearest = _mm_or_si128(_mm_and_si128(isA, a), _mm_andnot_si128(isA, bOrC));
+    // The byte sum mod 256 in each 16-bit lane's low byte (both high bytes are 0), and back to 16 bits.
+    a = _mm_and_si128(_mm_add_epi8(nearest, load.template operator()<bytes>(in + i)), _mm_set1_epi16(0xFF));
+    const uint32_t out = uint32_t(_mm_cvtsi128_si32(_mm_packus_epi16(a, a)));
+    std::memcpy(cur + i, &out, bytes);  // a 3-byte pixel's fourth byte: the next one's, written next
+    c = b;
+  };
+  size_t i = 0;
+  for (; i + 4 <= n; i += bpp) pixel.template operator()<4>(i);
+  for (; i < n; i += bpp) pixel.template operator()<bpp>(i);
+}
+
 // Rows y0 … y0 + count − 1 of `filtered` (each a filter byte, then width · bpp bytes) unfiltered
 // into `image`; zeros above the first row and left of each row's first pixel. bpp is a constant,
 // so that the loops of the filters that read the left neighbour (serial along the row) and of Up
@@ -101,6 +142,10 @@ bool unfilter(const unsigned char* filtered, int width, int y0, int count, const
         for (size_t i = bpp; i < n; ++i) cur[i] = uint8_t(in[i] + ((cur[i - bpp] + prev[i]) >> 1));
         break;
       case 4:
+        if constexpr (bpp >= 3) {
+          paethRow<bpp>(in, prev, cur, n);
+          break;
+        }
         for (size_t i = 0; i < bpp; ++i) cur[i] = uint8_t(in[i] + prev[i]);  // Paeth(0, b, 0) = b
         for (size_t i = bpp; i < n; ++i) cur[i] = uint8_t(in[i] + paeth(cur[i - bpp], prev[i], prev[i - bpp]));
         break;
