@@ -53,6 +53,11 @@ add_test(NAME schema.validates_scenes_and_rejects_broken
 # The stages of src/ include one way, and no function is over 100 lines (docs/ARCHITECTURE.md).
 add_test(NAME architecture.layers_and_function_length
          COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/layers_test.py ${PROJECT_SOURCE_DIR}/src)
+# Each lane loop's AVX2 clone is vector code: GCC's vectoriser in an optimised build only.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_BUILD_TYPE MATCHES "Rel")
+  add_test(NAME architecture.lane_loops_are_vectorised
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/lane_clones_test.py $<TARGET_FILE:glint>)
+endif()
 add_test(NAME docs.format_md_is_generated_from_schema
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/gen_format_doc.py --check)
 add_test(NAME docs.format_md_lists_every_schema_key
