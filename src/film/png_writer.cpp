@@ -12,6 +12,7 @@
 #include <memory>
 
 #include "core/diagnostics.h"
+#include "core/large_buffer.h"
 #include "core/lanes.h"
 #include "core/output_file.h"
 #include "core/png_paeth.h"
@@ -118,8 +119,10 @@ void filterPngRow(const unsigned char* cur, const unsigned char* prev, size_t n,
 
 namespace {
 
+// Buffers are FrameVectors (not zero-filled): a strip's deflate room is 1.125 × its rows, of which
+// igzip writes a fraction, and zeroing it first touched 6.6 MB of pages per preview.
 struct Strip {
-  std::vector<unsigned char> deflated;
+  FrameVector<unsigned char> deflated;
   uLong adler = 1;
   size_t rawBytes = 0;
 };
@@ -127,7 +130,8 @@ struct Strip {
 // What one thread reuses from strip to strip: the rows being filtered, the filtered strip and
 // the deflate state.
 struct StripEncoder {
-  std::vector<unsigned char> prev, cur, filtered;
+  std::vector<unsigned char> prev, cur;
+  FrameVector<unsigned char> filtered;  // every byte written by the filters
   IgzipLevel1 igzip;
 };
 
