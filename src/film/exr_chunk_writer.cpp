@@ -16,6 +16,7 @@
 #include <optional>
 
 #include "core/diagnostics.h"
+#include "core/large_buffer.h"
 #include "film/igzip_level1.h"
 
 namespace glint {
@@ -113,11 +114,12 @@ class ZlibEncoder {
 };
 
 // What one thread needs to encode chunks: a row of floats, the packed chunk, the predictor's
-// scratch, and a compressor (none for an uncompressed file).
+// scratch, and a compressor (none for an uncompressed file). FrameVectors, not zero-filled: each
+// is written before it is read.
 struct Encoder {
-  std::vector<float> row, channel;
-  std::vector<uint16_t> halfBits;
-  std::vector<unsigned char> packed, scratch, delta;
+  FrameVector<float> row, channel;
+  FrameVector<uint16_t> halfBits;
+  FrameVector<unsigned char> packed, scratch, delta;
   std::optional<ZlibEncoder> deflate;
 };
 
@@ -182,8 +184,10 @@ void packChunk(const ImageFileSpec& spec, const std::vector<size_t>& order, cons
 }
 
 // A chunk as it is written: its bytes (allocated once, at the compressor's bound) and its length.
+// A FrameVector, not zero-filled: the compressor writes a fraction of the bound, and zeroing the
+// rest first touched 7.9 MB of pages per 4K image (sixteen chunks of 0.5 MB).
 struct EncodedChunk {
-  std::vector<unsigned char> bytes;
+  FrameVector<unsigned char> bytes;
   size_t size = 0;
 };
 
