@@ -15,8 +15,8 @@ struct Hasher {
   }
   template <class T>
   void value(const T& v) { bytes(&v, sizeof v); }
-  template <class T>
-  void vec(const std::vector<T>& v) { value(v.size()); bytes(v.data(), v.size() * sizeof(T)); }
+  template <class T, class Allocator>
+  void vec(const std::vector<T, Allocator>& v) { value(v.size()); bytes(v.data(), v.size() * sizeof(T)); }
 };
 
 // PCG's output permutation as a 32-bit integer hash (Jarzynski and Olano, "Hash Functions for GPU

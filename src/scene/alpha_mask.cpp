@@ -9,7 +9,7 @@ float AlphaMask::alpha(uint32_t primitive, const Vec3& b) const {
   if (map) {
     const TextureBinding& binding = material->alphaMap;
     TexturePoint tp;
-    const std::vector<Vec2>& uvs = binding.coordinates == TexCoordSource::Uv1 ? mesh->lightmapUvs : mesh->uvs;
+    const FrameVector<Vec2>& uvs = binding.coordinates == TexCoordSource::Uv1 ? mesh->lightmapUvs : mesh->uvs;
     if (!uvs.empty()) {
       tp.uv = b.x * uvs[tri[0]] + b.y * uvs[tri[1]] + b.z * uvs[tri[2]];
       tp.uv1 = tp.uv;

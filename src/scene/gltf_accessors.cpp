@@ -84,7 +84,7 @@ std::vector<float> GltfAccessors::floats(int index, int comps, const char* what)
   return out;
 }
 
-std::vector<uint32_t> GltfAccessors::indices(int index) const {
+FrameVector<uint32_t> GltfAccessors::indices(int index) const {
   const auto& acc = accessor(index, "index");
   if (acc.type != TINYGLTF_TYPE_SCALAR) fail(fmt::format("index accessor {} is not SCALAR", index));
   if (acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_BYTE && acc.componentType != TINYGLTF_COMPONENT_TYPE_UNSIGNED_SHORT &&
@@ -92,8 +92,12 @@ std::vector<uint32_t> GltfAccessors::indices(int index) const {
     fail(fmt::format("index accessor {} has component type {}, expected an unsigned integer", index, acc.componentType));
   const View v = view(acc, 1, "index", index);
   context_.charge(saturatingMul(uint64_t(acc.count), sizeof(uint32_t)), fmt::format("{}: index accessor {} ({} indices)", path_, index, acc.count), where_);
-  std::vector<uint32_t> out(acc.count, 0);
-  if (!v.base) return out;
+  FrameVector<uint32_t> out;
+  if (!v.base) {  // no buffer view: zeros (glTF)
+    out.assign(acc.count, 0u);
+    return out;
+  }
+  out.resize(acc.count);  // every index written below
   for (size_t i = 0; i < acc.count; ++i) {
     const unsigned char* e = v.base + i * v.stride;
     switch (acc.componentType) {

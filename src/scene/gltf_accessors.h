@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "core/large_buffer.h"
 #include "core/load_context.h"
 
 namespace glint {
@@ -24,7 +25,7 @@ class GltfAccessors {
   // [−1, 1] as the glTF spec says). `what` names the attribute in messages.
   std::vector<float> floats(int index, int comps, const char* what) const;
   // A SCALAR accessor of unsigned integers (triangle indices).
-  std::vector<uint32_t> indices(int index) const;
+  FrameVector<uint32_t> indices(int index) const;
   // Elements in accessor `index` (0 when it does not exist; the readers say why).
   uint64_t count(int index) const;
   // Components per element (3 for VEC3, …; 0 when the accessor does not exist).

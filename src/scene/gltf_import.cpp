@@ -310,7 +310,7 @@ void importMaterials(const tinygltf::Model& model, const std::string& prefix, Sc
 
 // An attribute copied into `out` when it has one element per vertex (otherwise it is left out).
 template <class V, int N>
-void readAttribute(const GltfAccessors& rd, const tinygltf::Primitive& prim, const char* name, size_t vertices, std::vector<V>& out) {
+void readAttribute(const GltfAccessors& rd, const tinygltf::Primitive& prim, const char* name, size_t vertices, FrameVector<V>& out) {
   auto a = prim.attributes.find(name);
   if (a == prim.attributes.end() || rd.count(a->second) != vertices) return;
   std::vector<float> f = rd.floats(a->second, N, name);
@@ -322,9 +322,9 @@ void readAttribute(const GltfAccessors& rd, const tinygltf::Primitive& prim, con
 // Triangle strips and fans → triangle lists (glTF 2.0 §3.7.2.1: strip triangle k is
 // (k, k+1, k+2) with every other one's first two swapped to keep the winding; fan triangle k is
 // (0, k+1, k+2)).
-std::vector<uint32_t> triangleList(std::vector<uint32_t>&& idx, int mode, const LoadContext& context, const SourceLocation& where) {
+FrameVector<uint32_t> triangleList(FrameVector<uint32_t>&& idx, int mode, const LoadContext& context, const SourceLocation& where) {
   if (mode == TINYGLTF_MODE_TRIANGLES) return std::move(idx);
-  std::vector<uint32_t> out;
+  FrameVector<uint32_t> out;
   if (idx.size() < 3) return out;
   context.charge(saturatingMul(idx.size() - 2, 3 * sizeof(uint32_t)), "triangles of a strip or fan", where);
   out.reserve((idx.size() - 2) * 3);
@@ -364,7 +364,7 @@ std::optional<Mesh> importPrimitive(const GltfAccessors& rd, const tinygltf::Pri
         mesh.colors[v] = Vec4(f[v * size_t(comps)], f[v * size_t(comps) + 1], f[v * size_t(comps) + 2], comps == 4 ? f[v * 4 + 3] : 1.0f);
     }
   }
-  std::vector<uint32_t> idx;
+  FrameVector<uint32_t> idx;
   if (prim.indices >= 0) idx = rd.indices(prim.indices);
   else {
     context.charge(saturatingMul(vertices, sizeof(uint32_t)), name + ": implicit indices", where);

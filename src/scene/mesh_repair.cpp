@@ -100,7 +100,7 @@ RepairReport repairMesh(Mesh& mesh) {
     }
   });
   const bool allKept = mesh.indices.size() % 3 == 0 && std::all_of(verdict.begin(), verdict.end(), [](char v) { return v == Kept; });
-  std::vector<uint32_t> kept;
+  FrameVector<uint32_t> kept;
   kept.reserve(allKept ? 0 : mesh.indices.size());  // nothing to drop: the indices stay as they are
   for (size_t t = 0; t < nt && !allKept; ++t) {
     switch (verdict[t]) {

@@ -9,6 +9,7 @@
 
 #include "core/diagnostics.h"
 #include "core/input_file.h"
+#include "core/large_buffer.h"
 #include "core/math.h"
 #include "texture/environment.h"
 #include "texture/texture.h"
@@ -285,17 +286,20 @@ struct Fog {
 };
 
 // A triangle mesh in its own object space. Shared by every instance that places it.
+// Its arrays are FrameVectors (core/large_buffer): resize() leaves them unwritten, so that a large
+// mesh's pages are first touched by the parallel loops that fill them, not zeroed on one thread
+// before (a 1 M-triangle sphere's arrays are 28 MB).
 struct Mesh {
   std::string name;
-  std::vector<Vec3> positions;
-  std::vector<Vec3> normals;   // one per position (computed at load when absent)
-  std::vector<Vec2> uvs;       // TEXCOORD_0 when present, else empty
-  std::vector<Vec4> tangents;  // glTF TANGENT (xyz, w = bitangent sign) when present, else empty
-  std::vector<Vec2> lightmapUvs;  // glTF TEXCOORD_1 when present (a light-map unwrap), else empty
+  FrameVector<Vec3> positions;
+  FrameVector<Vec3> normals;   // one per position (computed at load when absent)
+  FrameVector<Vec2> uvs;       // TEXCOORD_0 when present, else empty
+  FrameVector<Vec4> tangents;  // glTF TANGENT (xyz, w = bitangent sign) when present, else empty
+  FrameVector<Vec2> lightmapUvs;  // glTF TEXCOORD_1 when present (a light-map unwrap), else empty
   // Vertex colours (glTF COLOR_0, an inline mesh's "colors"), linear RGBA, when present: they
   // multiply the base colour (glTF) or the diffuse and ambient terms (Glint's materials).
-  std::vector<Vec4> colors;
-  std::vector<uint32_t> indices;  // three per triangle
+  FrameVector<Vec4> colors;
+  FrameVector<uint32_t> indices;  // three per triangle
   Bounds3 bounds;
 
   size_t triangleCount() const { return indices.size() / 3; }
