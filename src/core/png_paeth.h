@@ -12,7 +12,7 @@ inline int16_t paeth(int16_t a, int16_t b, int16_t c) {
   const int16_t p = int16_t(a + b - c);
   const int16_t pa = p > a ? int16_t(p - a) : int16_t(a - p), pb = p > b ? int16_t(p - b) : int16_t(b - p),
                 pc = p > c ? int16_t(p - c) : int16_t(c - p);
-  return (pa <= pb) & (pa <= pc) ? a : pb <= pc ? b : c;
+  return ((pa <= pb) & (pa <= pc)) ? a : pb <= pc ? b : c;
 }
 
 }  // namespace glint

@@ -29,9 +29,10 @@ inline uint32_t linearCode(float v) {
 // The linear values of n texels' bytes: sRGB colour through the table, the rest byte / 255
 // (float(i) / 255.0f, the linear table's own value: one correctly rounded division either way).
 // Channels are template constants so that which is which is known per channel (no blend) and
-// GCC vectorises the texel loop over whole groups of channels.
+// GCC vectorises the texel loop over whole groups of channels. Templates inlined into the clones
+// stamped out below: Clang does not take target_clones on a template.
 template <int Channels, bool Srgb>
-GLINT_LANE_CLONES void decodeLanes(const uint8_t* __restrict bytes, size_t texels, const float* __restrict srgbToLinear, float* __restrict out) {
+[[gnu::always_inline]] inline void decodeTexels(const uint8_t* __restrict bytes, size_t texels, const float* __restrict srgbToLinear, float* __restrict out) {
   for (size_t x = 0; x < texels; ++x)
     for (int c = 0; c < Channels; ++c) {
       const uint32_t byte = bytes[x * Channels + c];  // a 32-bit index: GCC gathers with no narrower one
@@ -44,8 +45,8 @@ GLINT_LANE_CLONES void decodeLanes(const uint8_t* __restrict bytes, size_t texel
 // colour by the steps' code (v ≤ 1 here, the table's top; SrgbEncoder's 0 for v ≤ 0 needs no
 // test, as v ≥ +0, a sum of non-negative values, and +0 is below code 1's step), the rest rounded.
 template <int Channels, bool Srgb>
-GLINT_LANE_CLONES void boxLanes(const float* __restrict l0, const float* __restrict l1, size_t texels, const uint32_t* __restrict bucket, uint32_t shift,
-                                uint8_t* __restrict out) {
+[[gnu::always_inline]] inline void boxTexels(const float* __restrict l0, const float* __restrict l1, size_t texels, const uint32_t* __restrict bucket,
+                                             uint32_t shift, uint8_t* __restrict out) {
   constexpr float w = 0.5f * 0.5f;
   for (size_t x = 0; x < texels; ++x)
     for (int c = 0; c < Channels; ++c) {
@@ -56,34 +57,45 @@ GLINT_LANE_CLONES void boxLanes(const float* __restrict l0, const float* __restr
     }
 }
 
-template <int Channels, bool Srgb>
-void halveRow(const uint8_t* row0, const uint8_t* row1, int width, const HalveU8Codes& codes, uint8_t* dst) {
-  std::array<float, 2 * kDestinationBytes> l0, l1;
-  const uint32_t* bucket = Srgb ? codes.srgbSteps->bucket.data() : nullptr;
-  const uint32_t shift = Srgb ? codes.srgbSteps->shift : 0;
-  for (int x0 = 0; x0 < width; x0 += kBlockTexels) {
-    const size_t texels = size_t(std::min(kBlockTexels, width - x0));
-    const size_t at = 2 * size_t(x0) * Channels;
-    decodeLanes<Channels, Srgb>(row0 + at, 2 * texels, codes.srgbToLinear, l0.data());
-    decodeLanes<Channels, Srgb>(row1 + at, 2 * texels, codes.srgbToLinear, l1.data());
-    boxLanes<Channels, Srgb>(l0.data(), l1.data(), texels, bucket, shift, dst + size_t(x0) * Channels);
+// One pair of lane loops per channel count and colour space, each built for every ISA.
+using DecodeLanes = void (*)(const uint8_t*, size_t, const float*, float*);
+using BoxLanes = void (*)(const float*, const float*, size_t, const uint32_t*, uint32_t, uint8_t*);
+#define GLINT_HALVE_LANES(name, channels, srgb)                                                                                              \
+  GLINT_LANE_CLONES void decode##name(const uint8_t* __restrict bytes, size_t texels, const float* __restrict table, float* __restrict out) { \
+    decodeTexels<channels, srgb>(bytes, texels, table, out);                                                                                \
+  }                                                                                                                                          \
+  GLINT_LANE_CLONES void box##name(const float* __restrict l0, const float* __restrict l1, size_t texels, const uint32_t* __restrict bucket,  \
+                                   uint32_t shift, uint8_t* __restrict out) {                                                               \
+    boxTexels<channels, srgb>(l0, l1, texels, bucket, shift, out);                                                                          \
   }
-}
-
-template <int Channels>
-void halveRowOf(const uint8_t* row0, const uint8_t* row1, int width, bool srgb, const HalveU8Codes& codes, uint8_t* dst) {
-  if (srgb) return halveRow<Channels, true>(row0, row1, width, codes, dst);
-  halveRow<Channels, false>(row0, row1, width, codes, dst);
-}
+GLINT_HALVE_LANES(GreyLinear, 1, false)
+GLINT_HALVE_LANES(GreySrgb, 1, true)
+GLINT_HALVE_LANES(GreyAlphaLinear, 2, false)
+GLINT_HALVE_LANES(GreyAlphaSrgb, 2, true)
+GLINT_HALVE_LANES(RgbLinear, 3, false)
+GLINT_HALVE_LANES(RgbSrgb, 3, true)
+GLINT_HALVE_LANES(RgbaLinear, 4, false)
+GLINT_HALVE_LANES(RgbaSrgb, 4, true)
+#undef GLINT_HALVE_LANES
 
 }  // namespace
 
 void halveU8Row(const uint8_t* row0, const uint8_t* row1, int width, int channels, bool srgb, const HalveU8Codes& codes, uint8_t* dst) {
-  switch (channels) {
-    case 1: return halveRowOf<1>(row0, row1, width, srgb, codes, dst);
-    case 2: return halveRowOf<2>(row0, row1, width, srgb, codes, dst);
-    case 3: return halveRowOf<3>(row0, row1, width, srgb, codes, dst);
-    default: return halveRowOf<4>(row0, row1, width, srgb, codes, dst);
+  static const DecodeLanes kDecode[4][2] = {{decodeGreyLinear, decodeGreySrgb}, {decodeGreyAlphaLinear, decodeGreyAlphaSrgb},
+                                                {decodeRgbLinear, decodeRgbSrgb}, {decodeRgbaLinear, decodeRgbaSrgb}};
+  static const BoxLanes kBox[4][2] = {{boxGreyLinear, boxGreySrgb}, {boxGreyAlphaLinear, boxGreyAlphaSrgb}, {boxRgbLinear, boxRgbSrgb}, {boxRgbaLinear, boxRgbaSrgb}};
+  const size_t ch = size_t(std::clamp(channels, 1, 4));
+  const DecodeLanes decode = kDecode[ch - 1][srgb];
+  const BoxLanes box = kBox[ch - 1][srgb];
+  std::array<float, 2 * kDestinationBytes> l0, l1;
+  const uint32_t* bucket = srgb ? codes.srgbSteps->bucket.data() : nullptr;
+  const uint32_t shift = srgb ? codes.srgbSteps->shift : 0;
+  for (int x0 = 0; x0 < width; x0 += kBlockTexels) {
+    const size_t texels = size_t(std::min(kBlockTexels, width - x0));
+    const size_t at = 2 * size_t(x0) * ch;
+    decode(row0 + at, 2 * texels, codes.srgbToLinear, l0.data());
+    decode(row1 + at, 2 * texels, codes.srgbToLinear, l1.data());
+    box(l0.data(), l1.data(), texels, bucket, shift, dst + size_t(x0) * ch);
   }
 }
 

@@ -20,8 +20,8 @@ EXPECTED_SCALAR = {
     # a[c][which[j]]: a scatter, which AVX2 does not have; a few lanes per batch.
     'blendLanes(': 'a scatter',
     # Three channels per texel: GCC vectorises the texel's group in 128-bit lanes (SLP).
-    'boxLanes<3, false>': 'three-channel groups in xmm',
-    'boxLanes<3, true>': 'three-channel groups in xmm',
+    'boxRgbLinear(': 'three-channel groups in xmm',
+    'boxRgbSrgb(': 'three-channel groups in xmm',
 }
 
 
