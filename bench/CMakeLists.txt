@@ -50,6 +50,7 @@ if(OSMESA_INCLUDE_DIR AND OSMESA_LIBRARY)
   target_link_libraries(llvmpipe_render PRIVATE glint_core OpenImageIO::OpenImageIO ${OSMESA_LIBRARY})
   add_executable(process_vs_llvmpipe process_vs_llvmpipe.cpp)
   target_link_libraries(process_vs_llvmpipe PRIVATE nlohmann_json::nlohmann_json)
+  target_include_directories(process_vs_llvmpipe PRIVATE ${PROJECT_SOURCE_DIR}/src)  # core/scratch_directory.h
   target_compile_definitions(process_vs_llvmpipe PRIVATE GLINT_BINARY="$<TARGET_FILE:glint>" LLVMPIPE_RENDER="$<TARGET_FILE:llvmpipe_render>")
   add_dependencies(process_vs_llvmpipe glint llvmpipe_render)
 endif()

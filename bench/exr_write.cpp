@@ -6,11 +6,11 @@
 #include <fmt/format.h>
 
 #include <chrono>
-#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <functional>
 
+#include "core/scratch_directory.h"
 #include "film/exr_writer.h"
 #include "render/renderer.h"
 #include "round_robin.h"
@@ -22,13 +22,8 @@ namespace fs = std::filesystem;
 
 int main(int argc, char** argv) {
   const int rounds = argc > 1 ? std::max(1, std::atoi(argv[1])) : 5;
-  // A directory of our own, made exclusively (mkdtemp: a fixed name could be planted).
-  std::string made = (fs::temp_directory_path() / "glint-bench-exr-write-XXXXXX").string();
-  if (!mkdtemp(made.data())) {
-    std::perror("mkdtemp");
-    return 1;
-  }
-  const fs::path dir = made;
+  const ScratchDirectory scratch("glint-bench-exr-write");
+  const fs::path dir = scratch.path();
   ParseOptions o;
   for (const char* d : {"film.width=3840", "film.height=2160"}) o.overrides.push_back(parseOverride(d));
   const Scene scene = loadScene(std::string(GLINT_SOURCE_DIR) + "/scenes/compare-shadows.json", o);

@@ -24,6 +24,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/scratch_directory.h"
+
 extern char** environ;
 namespace fs = std::filesystem;
 
@@ -97,14 +99,8 @@ int main(int argc, char** argv) {
     if (std::string(argv[i]) == "--cases") cases = argv[i + 1];
   }
   setenv("LP_NUM_THREADS", "2", 1);
-  // The scenes and images go to a directory of our own, made exclusively (mkdtemp: a fixed name
-  // could be planted, e.g. as a symlink) and removed at the end.
-  std::string made = (fs::temp_directory_path() / "glint-process-bench-XXXXXX").string();
-  if (!mkdtemp(made.data())) {
-    std::perror("mkdtemp");
-    return 1;
-  }
-  const std::string glint = GLINT_BINARY, llvmpipe = LLVMPIPE_RENDER, dir = made;
+  const glint::ScratchDirectory scratch("glint-process-bench");  // the scenes and images
+  const std::string glint = GLINT_BINARY, llvmpipe = LLVMPIPE_RENDER, dir = scratch.path();
   struct Case { int h, t; Series glint, llvmpipe, load, frame, write; };
   std::vector<Case> rows;
   for (std::stringstream ss(cases); ss.good();) {
@@ -145,7 +141,5 @@ int main(int argc, char** argv) {
                 c.glint.median() / c.llvmpipe.median(), c.load.text().c_str(), c.frame.text().c_str(), c.write.text().c_str());
   std::printf("\n| 1920×1080 pair | glint diff | idiff | glint compare (reference + 2 variants, 1 timed repeat) |\n|---|---|---|---|\n| | %s | %s | %s |\n",
               diff.text().c_str(), idiff.text().c_str(), compare.text().c_str());
-  std::error_code ignored;
-  fs::remove_all(dir, ignored);
   return 0;
 }

@@ -6,6 +6,7 @@
 #include <cstring>
 
 #include "core/lanes.h"
+#include "texture/texture_image.h"
 
 namespace glint {
 
@@ -15,9 +16,6 @@ namespace {
 constexpr int kBlockTexels = 64;
 constexpr size_t kDestinationBytes = size_t(kBlockTexels) * 4;  // of a block, 4 channels
 constexpr uint32_t kOneBits = std::bit_cast<uint32_t>(1.0f);
-
-// Whether channel c of `channels` is alpha (channel 3 of four, 1 of two): 8-bit alpha is linear.
-constexpr bool isAlpha(int channels, int c) { return c == 3 || (channels == 2 && c == 1); }
 
 // roundedByte(clamp(v, 0, 1) · 255): int(x) is ⌊x⌋ for 0 ≤ x, and x − ⌊x⌋ exact below 256.
 inline uint32_t linearCode(float v) {
@@ -36,7 +34,7 @@ template <int Channels, bool Srgb>
   for (size_t x = 0; x < texels; ++x)
     for (int c = 0; c < Channels; ++c) {
       const uint32_t byte = bytes[x * Channels + c];  // a 32-bit index: GCC gathers with no narrower one
-      out[x * Channels + c] = (Srgb && !isAlpha(Channels, c)) ? srgbToLinear[byte] : float(byte) / 255.0f;
+      out[x * Channels + c] = (Srgb && !isAlphaChannel(Channels, c)) ? srgbToLinear[byte] : float(byte) / 255.0f;
     }
 }
 
@@ -52,7 +50,7 @@ template <int Channels, bool Srgb>
     for (int c = 0; c < Channels; ++c) {
       const size_t i = 2 * x * Channels + size_t(c);
       const float v = ((w * l0[i] + w * l0[i + Channels]) + w * l1[i]) + w * l1[i + Channels];
-      const uint32_t code = (Srgb && !isAlpha(Channels, c)) ? stepCode(bucket, shift, std::min(std::bit_cast<uint32_t>(v), kOneBits)) : linearCode(v);
+      const uint32_t code = (Srgb && !isAlphaChannel(Channels, c)) ? stepCode(bucket, shift, std::min(std::bit_cast<uint32_t>(v), kOneBits)) : linearCode(v);
       out[x * Channels + size_t(c)] = static_cast<uint8_t>(code);
     }
 }

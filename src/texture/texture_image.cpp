@@ -127,7 +127,7 @@ template <TexelFormat Format>
 [[gnu::always_inline]] inline Vec4 decodeTexel(const uint8_t* p, int channels, const U8Tables& t, ColorSpace space) {
   float v[4] = {0.0f, 0.0f, 0.0f, 1.0f};
   const float* colour = space == ColorSpace::Srgb ? t.srgb.data() : t.linear.data();
-  for (int c = 0; c < channels; ++c) v[c] = texelChannel<Format>(p, c, c == 3 || (channels == 2 && c == 1), colour, t.linear.data());
+  for (int c = 0; c < channels; ++c) v[c] = texelChannel<Format>(p, c, isAlphaChannel(channels, c), colour, t.linear.data());
   switch (channels) {
     case 1: return Vec4(v[0], v[0], v[0], 1.0f);
     case 2: return Vec4(v[0], v[0], v[0], v[1]);
@@ -300,7 +300,7 @@ template <TexelFormat Format, int channels>
     v[0] = linear.x; v[1] = linear.y; v[2] = linear.z; v[3] = linear.w;
   }
   for (int c = 0; c < channels; ++c) {
-    const bool alpha = c == 3 || (channels == 2 && c == 1);
+    const bool alpha = isAlphaChannel(channels, c);
     if constexpr (Format == TexelFormat::U8) {
       p[c] = (space == ColorSpace::Srgb && !alpha) ? srgb.code(v[c]) : roundedByte(std::clamp(v[c], 0.0f, 1.0f) * 255.0f);
     } else if constexpr (Format == TexelFormat::Half) {

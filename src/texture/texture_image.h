@@ -21,6 +21,9 @@ enum class TexelFormat : uint8_t { U8, Half, Float };
 // Bytes per texel channel: 1, 2 or 4.
 constexpr size_t texelBytes(TexelFormat f) { return f == TexelFormat::U8 ? 1 : f == TexelFormat::Half ? 2 : 4; }
 enum class ColorSpace : uint8_t { Linear, Srgb };
+// Whether channel c of a texel of `channels` is alpha (channel 3 of four, 1 of grey + alpha):
+// alpha is linear in every colour space, so 8-bit alpha is never sRGB-coded.
+constexpr bool isAlphaChannel(int channels, int c) { return c == 3 || (channels == 2 && c == 1); }
 
 // The most lookups TextureImage::quads and sampleTextureLanes take at once (a shade batch).
 constexpr int kMaxTextureLanes = 64;

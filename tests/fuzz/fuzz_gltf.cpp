@@ -4,43 +4,21 @@
 // input is a scene or a located InputError, never a crash or an allocation past the budget.
 #include <cstddef>
 #include <cstdint>
-#include <cstdlib>
-#include <filesystem>
 #include <fstream>
 #include <string>
 
 #include "core/diagnostics.h"
+#include "core/scratch_directory.h"
 #include "plan/render_plan.h"
 #include "technique/registry.h"
 #include "scene/json_source.h"
 #include "scene/scene_parser.h"
 #include "one_thread.h"
 
-namespace {
-
-// The model's directory: made exclusively (mkdtemp: a fixed or guessable name could be planted,
-// e.g. as a symlink elsewhere) and removed when the fuzzer exits. Empty if it could not be made.
-const std::string& modelDirectory() {
-  static const std::string dir = [] {
-    std::string name = (std::filesystem::temp_directory_path() / "glint-fuzz-gltf-XXXXXX").string();
-    if (!mkdtemp(name.data())) return std::string();
-    return name;
-  }();
-  static const bool removeAtExit = [] {
-    return std::atexit([] {
-      std::error_code ignored;
-      if (!dir.empty()) std::filesystem::remove_all(dir, ignored);
-    }) == 0;
-  }();
-  (void)removeAtExit;
-  return dir;
-}
-
-}  // namespace
-
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  const std::string& dir = modelDirectory();
-  if (dir.empty()) return 0;
+  // The model's directory, removed when the fuzzer exits (a static's destructor).
+  static const glint::ScratchDirectory scratch("glint-fuzz-gltf");
+  const std::string& dir = scratch.path();
   {
     std::ofstream out(dir + "/model.glb", std::ios::binary | std::ios::trunc);
     out.write(reinterpret_cast<const char*>(data), static_cast<std::streamsize>(size));
