@@ -6,6 +6,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <random>
+#include <cmath>
+#include <iostream>
 #include <nlohmann/json.hpp>
 
 #include "render/tracer_cache.h"
@@ -357,11 +360,14 @@ TEST(Compare, ImageCacheKeysByDecodingAndFileState) {
   }
 }
 
-// Timing that survives a noisy machine (R11 item 1): four identical variants and one made
-// deliberately slower (supersampled 4×4: sixteen times the pixels; at 2×2 the frame's fixed
-// costs — the 1024² shadow map — left it within noise of the others on a loaded machine). The
-// identical ones rank within each other's intervals — one on the front, the rest within its
-// noise — and the slow one's interval lies above all of theirs. Every repeat is recorded.
+// Timing that survives a noisy machine (R11 item 1), on this machine: four identical variants and
+// one made deliberately slower (supersampled 4×4: sixteen times the pixels; at 2×2 the frame's
+// fixed costs — the 1024² shadow map — left it within noise of the others on a loaded machine).
+// The slow one's interval lies above all of the identical ones'; one of those is on the front;
+// every repeat is recorded. Whether the identical ones are all on the front or within its noise
+// is a 95 % statement, with a false-failure rate of a few per cent by design (five repeats: a
+// median's bootstrap interval is about [min, max]); it is asserted over many simulated sweeps in
+// WithinNoiseRuleHasItsErrorRatesOverManySweeps instead of on one sweep's real times.
 TEST(Compare, IdenticalVariantsRankWithinTheirIntervals) {
   const SweepOptions o = sweepOf("scenes/compare-shadows.json", "compare-timing", "render.supersample", {"1", "1", "1", "1", "4"}, 5);
   SweepResult r = runSweep(o);
@@ -375,17 +381,86 @@ TEST(Compare, IdenticalVariantsRankWithinTheirIntervals) {
     EXPECT_LE(v.timing.min, v.timing.q1);
     EXPECT_LE(v.timing.q1, v.timing.median);
     EXPECT_LE(v.timing.median, v.timing.q3);
+    EXPECT_EQ(v.errors.flip, r.variants[0].errors.flip) << "identical renders, identical errors";
     front += v.pareto;
     noise += v.withinNoise;
   }
   EXPECT_GE(front, 1);
-  EXPECT_EQ(front + noise, 4) << "every identical variant is on the front or within its noise";
+  std::cout << "identical variants: " << front << " on the front, " << noise << " within its noise, " << 4 - front - noise
+            << " outside it (a 95 % rule; see WithinNoiseRuleHasItsErrorRatesOverManySweeps)\n";
   const VariantResult& slow = r.variants[4];
   for (size_t i = 0; i < 4; ++i) EXPECT_GT(slow.timing.ciLow, r.variants[i].timing.ciHigh) << i;
   const auto j = resultsOf(o);
   EXPECT_EQ(j["variants"][0]["timing"]["each"].size(), 5u);
   EXPECT_FALSE(j["machine"]["cpu"].get<std::string>().empty());
   EXPECT_EQ(j["reference"]["timing"]["each"].size(), 5u);
+}
+
+namespace {
+// A standard normal from the generator's raw bits (Box-Muller): the same numbers from every
+// standard library, unlike std::normal_distribution.
+double standardNormal(std::mt19937_64& rng) {
+  const double u1 = (double(rng() >> 11) + 0.5) * 0x1p-53, u2 = double(rng() >> 11) * 0x1p-53;  // u1 ∈ (0, 1): log finite
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(6.283185307179586 * u2);
+}
+
+struct SimulatedSweeps {
+  int sweeps = 0;
+  int anyIdenticalOutside = 0;          // sweeps with an identical variant neither on the front nor within its noise
+  std::vector<int> outside;             // per identical variant
+  int slowFlagged = 0;                  // sweeps where the slow variant is off the front and not within noise
+};
+
+// `sweeps` sweeps of `identical` variants with the same true time and one `slowdown` times slower,
+// `repeats` rounds each, as markPareto sees them: every variant's times summarized as runSweep
+// does, the same errors. A time is true time × the round's drift (lognormal, σ `drift`: shared by
+// every render of the round) × its own noise (lognormal, σ `noise`).
+SimulatedSweeps simulateSweeps(int sweeps, int identical, double slowdown, int repeats, double drift, double noise, uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  SimulatedSweeps s;
+  s.sweeps = sweeps;
+  s.outside.assign(size_t(identical), 0);
+  for (int t = 0; t < sweeps; ++t) {
+    std::vector<double> roundDrift(static_cast<size_t>(repeats));
+    for (double& d : roundDrift) d = std::exp(drift * standardNormal(rng));
+    std::vector<VariantResult> v(size_t(identical) + 1);
+    for (size_t i = 0; i < v.size(); ++i) {
+      std::vector<double> times;
+      const double truth = i < size_t(identical) ? 0.1 : 0.1 * slowdown;
+      for (int r = 0; r < repeats; ++r) times.push_back(truth * roundDrift[size_t(r)] * std::exp(noise * standardNormal(rng)));
+      v[i].timing = summarizeTimes(times, kSweepOrderSeed + i);
+      v[i].seconds = v[i].timing.median;
+      v[i].errors.flip = 0.25;
+    }
+    markPareto(v);
+    bool any = false;
+    for (int i = 0; i < identical; ++i)
+      if (!v[size_t(i)].pareto && !v[size_t(i)].withinNoise) { ++s.outside[size_t(i)]; any = true; }
+    s.anyIdenticalOutside += any;
+    s.slowFlagged += !v.back().pareto && !v.back().withinNoise;
+  }
+  return s;
+}
+}  // namespace
+
+// The within-noise rule's two error rates, over 1000 simulated sweeps of the real test's shape
+// (four identical variants, one slower, five rounds). False alarms: on a heavily loaded machine
+// (each render's time ±20 %, each round's ±15 %), an identical variant is called slower than the
+// front in at most 2 % of sweeps, and some identical variant in at most 6 % (the rule is a 95 %
+// one per comparison; five repeats make it [min, max] overlap). Power: on a quiet machine (±3 %
+// per render), a variant 25 % slower is called slower in at least 99 % of sweeps; under the
+// heavy load, one 16 × slower (the real test's) always. Seeded: the same counts every run.
+TEST(Compare, WithinNoiseRuleHasItsErrorRatesOverManySweeps) {
+  const SimulatedSweeps loaded = simulateSweeps(1000, 4, 16.0, 5, 0.15, 0.20, 1);
+  for (size_t i = 0; i < loaded.outside.size(); ++i) EXPECT_LE(loaded.outside[i], 20) << "identical variant " << i << " called slower";
+  EXPECT_LE(loaded.anyIdenticalOutside, 60) << "sweeps with an identical variant called slower, of " << loaded.sweeps;
+  EXPECT_EQ(loaded.slowFlagged, loaded.sweeps) << "a 16× slower variant, loaded machine";
+  const SimulatedSweeps quiet = simulateSweeps(1000, 4, 1.25, 5, 0.02, 0.03, 2);
+  EXPECT_GE(quiet.slowFlagged, 990) << "a 25 % slower variant, quiet machine";
+  EXPECT_LE(quiet.anyIdenticalOutside, 60) << "quiet machine";
+  std::cout << "loaded: " << loaded.anyIdenticalOutside << " of " << loaded.sweeps << " sweeps call an identical variant slower; quiet: "
+            << quiet.anyIdenticalOutside << "; a 25 % slower one found in " << quiet.slowFlagged << "\n";
+  for (int i : loaded.outside) std::cout << "  loaded, one identical variant called slower in " << i << "\n";
 }
 
 TEST(Compare, TimingStatisticsAndRoundOrders) {
