@@ -214,6 +214,12 @@ struct Material {
     for (const TextureBinding& b : maps) f(b);
     for (const TextureBinding* b : {&normalMap, &heightMap, &pbr.baseColor, &pbr.metallicRoughness, &pbr.occlusion}) f(*b);
   }
+  // Whether any bound texture the shading reads takes object-space coordinates.
+  bool readsObjectPosition() const {
+    bool any = false;
+    forEachShadingBinding([&](const TextureBinding& b) { any = any || (b.bound() && b.coordinates == TexCoordSource::Object); });
+    return any;
+  }
   // Whether any bound texture the shading reads takes TEXCOORD_1.
   bool readsUv1() const {
     bool any = false;

@@ -31,7 +31,7 @@ void decideMaterialShading(ShadeContext& ctx) {
   // The lane loops evaluate the lecture's spot and attenuation only: a light with glTF's smooth
   // falloff or range sends the frame to the per-pixel kernel.
   const bool smoothLight = std::any_of(ctx.lights.begin(), ctx.lights.end(), [](const ShadingLight& l) { return l.smooth(); });
-  for (const Material& m : ctx.scene->materials) ctx.materialShading.push_back({batchShadable(ctx, m) && !smoothLight, m.textured()});
+  for (const Material& m : ctx.scene->materials) ctx.materialShading.push_back({batchShadable(ctx, m) && !smoothLight, m.textured(), m.readsObjectPosition()});
 }
 
 namespace {
@@ -83,7 +83,7 @@ void textureLanes(const ShadeContext& ctx, const ShadeBatch& b, const Lanes& L, 
     for (int k = 0; k < n; ++k) {
       TexturePoint tp;
       tp.uv = Vec2(b.u[k], b.v[k]);
-      tp.objectPosition = Vec3(b.ox[k], b.oy[k], b.oz[k]);
+      tp.objectPosition = b.objectSpace ? Vec3(b.ox[k], b.oy[k], b.oz[k]) : Vec3(0.0f);  // not interpolated, not read
       tp.normal = normal(k);
       tp.reflection = reflection(k);
       const Vec4 v = evaluateTexture(t, tb, tp);  // tables and noise read no derivatives
@@ -425,10 +425,8 @@ GLINT_LANE_CLONES void interpolateRun(ShadeBatch& batch, const BatchTriangle& t,
     float* __restrict u = batch.u; float* __restrict v = batch.v;
     float* __restrict dudx = batch.dudx; float* __restrict dvdx = batch.dvdx;
     float* __restrict dudy = batch.dudy; float* __restrict dvdy = batch.dvdy;
-    float* __restrict ox = batch.ox; float* __restrict oy = batch.oy; float* __restrict oz = batch.oz;
     const Vec2 t0 = t.uv[0], t1 = t.uv[1], t2 = t.uv[2], uvA = t.uvA, uvB = t.uvB;
     const float sumA = t.sumA, sumB = t.sumB;
-    const Vec3 o0 = t.objectPosition[0], o1 = t.objectPosition[1], o2 = t.objectPosition[2];
     for (int k = 0; k < m; ++k) {
       const float q0 = w0[k], q1 = w1[k], q2 = w2[k], inv = winv[k];
       // uv = Σ q_i uv_i; ∂uv/∂x = (Σ a_i uv_i − uv · Σ a_i) / S (shadeTile explains why).
@@ -440,6 +438,14 @@ GLINT_LANE_CLONES void interpolateRun(ShadeBatch& batch, const BatchTriangle& t,
       dvdx[o + k] = (uvA.y - vv * sumA) * inv;
       dudy[o + k] = (uvB.x - uu * sumB) * inv;
       dvdy[o + k] = (uvB.y - vv * sumB) * inv;
+    }
+  }
+  // Only a solid or object-coordinate texture reads these (most textured materials do not).
+  if (batch.objectSpace) {
+    float* __restrict ox = batch.ox; float* __restrict oy = batch.oy; float* __restrict oz = batch.oz;
+    const Vec3 o0 = t.objectPosition[0], o1 = t.objectPosition[1], o2 = t.objectPosition[2];
+    for (int k = 0; k < m; ++k) {
+      const float q0 = w0[k], q1 = w1[k], q2 = w2[k];
       ox[o + k] = q0 * o0.x + q1 * o1.x + q2 * o2.x;
       oy[o + k] = q0 * o0.y + q1 * o1.y + q2 * o2.y;
       oz[o + k] = q0 * o0.z + q1 * o1.z + q2 * o2.z;
@@ -484,6 +490,8 @@ void ShadeBatch::pushFragment(const BatchTriangle& t, float fx, float fy, size_t
     dvdx[k] = (t.uvA.y - vv * t.sumA) * inv;
     dudy[k] = (t.uvB.x - uu * t.sumB) * inv;
     dvdy[k] = (t.uvB.y - vv * t.sumB) * inv;
+  }
+  if (objectSpace) {
     ox[k] = q0 * t.objectPosition[0].x + q1 * t.objectPosition[1].x + q2 * t.objectPosition[2].x;
     oy[k] = q0 * t.objectPosition[0].y + q1 * t.objectPosition[1].y + q2 * t.objectPosition[2].y;
     oz[k] = q0 * t.objectPosition[0].z + q1 * t.objectPosition[1].z + q2 * t.objectPosition[2].z;

@@ -55,8 +55,9 @@ struct ShadeBatch {
   float gx[kLanes], gy[kLanes], gz[kLanes];
   uint32_t back[kLanes];  // 0 or 1 (32-bit: a bool lane beside float lanes keeps GCC from vectorising)
   float scale[kLanes];
-  // Textured materials: UV, its screen derivatives and the object-space position (solid textures).
-  bool textured = false;
+  // Textured materials: UV, its screen derivatives and, where a texture reads it (objectSpace),
+  // the object-space position (solid textures, object coordinates).
+  bool textured = false, objectSpace = false;
   float u[kLanes], v[kLanes], dudx[kLanes], dvdx[kLanes], dudy[kLanes], dvdy[kLanes];
   float ox[kLanes], oy[kLanes], oz[kLanes];
   size_t pixel[kLanes];       // film index

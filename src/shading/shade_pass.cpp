@@ -127,6 +127,7 @@ struct TriangleShading {
   // Textured materials only (UVs and object positions are in `geo`): per corner tangent;
   // the triangle's UV frame.
   bool textured;
+  bool objectSpace;  // a texture of the material reads the object-space position
   Vec4 tangent[3];
   bool hasTangents;
   SurfaceFrame frame;
@@ -167,6 +168,7 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
   ts.hasColors = !mesh.colors.empty();
   ts.batched = ms.batched && !ts.hasColors;
   ts.textured = ms.textured || ts.hasColors;
+  ts.objectSpace = ms.objectSpace;
   ts.instance = ctx.drawInstance[t.draw];
   ts.primitive = t.primitive;
   ts.geo.backFacing = t.backFacing;
@@ -343,6 +345,7 @@ size_t shadeEdgePixel(const ShadeContext& ctx, const TriangleBins& bins, const T
       if (batch.material != ts.material || batch.full()) flushShadeBatch(ctx, batch, film, counts);
       batch.material = ts.material;
       batch.textured = ts.textured;
+      batch.objectSpace = ts.objectSpace;
       batch.pushFragment(ts.geo, fx, fy, i, fr.firstSample * sampleStride + pixel, uint32_t(f), names);
       continue;
     }
@@ -424,6 +427,7 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
           if (batch.material != ts.material || batch.full()) flushShadeBatch(ctx, batch, film, counts);
           batch.material = ts.material;
           batch.textured = ts.textured;
+          batch.objectSpace = ts.objectSpace;
           const int n = std::min(end - x, batch.room());
           batch.pushRun(ts.geo, x - rect.x0, py - rect.y0, n, film.index(x, py));
           x += n;

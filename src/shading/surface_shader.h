@@ -55,7 +55,9 @@ struct ShadeContext {
   // Per material, decided once the frame's passes are known (decideMaterialShading, shade_batch.h):
   // whether its pixels go through a ShadeBatch, and whether it reads textures. The shade pass
   // needs it.
-  struct MaterialShading { bool batched, textured; };
+  // Per material: shaded through a ShadeBatch; textured; a texture reads the object-space
+  // position (the batch interpolates it only then).
+  struct MaterialShading { bool batched, textured, objectSpace; };
   std::vector<MaterialShading> materialShading;
   // render.msaa: the samples per pixel and their positions (raster/multisample.h). The ray-traced
   // primaries trace the same positions.
