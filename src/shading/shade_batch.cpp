@@ -409,15 +409,20 @@ GLINT_LANE_CLONES void interpolateRun(ShadeBatch& batch, const BatchTriangle& t,
     ny[o + k] = q0 * n0.y + q1 * n1.y + q2 * n2.y;
     nz[o + k] = q0 * n0.z + q1 * n1.z + q2 * n2.z;
   }
-  // What every lane of the run shares, and where the lanes go.
-  std::fill_n(gx + o, n, t.geometricNormal.x);
-  std::fill_n(gy + o, n, t.geometricNormal.y);
-  std::fill_n(gz + o, n, t.geometricNormal.z);
-  std::fill_n(back + o, n, t.backFacing ? 1u : 0u);
-  std::fill_n(scale + o, n, t.scale);
+  // What every lane of the run shares, and where the lanes go: whole vectors too (a run of 1–7
+  // would otherwise store lane by lane in a remainder loop; the lanes past it are scratch).
+  const float gnx = t.geometricNormal.x, gny = t.geometricNormal.y, gnz = t.geometricNormal.z, s = t.scale;
+  const uint32_t backFacing = t.backFacing ? 1u : 0u;
+  for (int k = 0; k < m; ++k) {
+    gx[o + k] = gnx;
+    gy[o + k] = gny;
+    gz[o + k] = gnz;
+    back[o + k] = backFacing;
+    scale[o + k] = s;
+  }
   // A run's lanes are consecutive pixels of the tile (a fragment's offset is set by pushFragment).
   const uint32_t firstTilePixel = uint32_t(fy) * TileGrid::kTileSize + uint32_t(fx);
-  for (int k = 0; k < n; ++k) {
+  for (int k = 0; k < m; ++k) {
     pixel[o + k] = firstPixel + size_t(k);
     litOffset[o + k] = firstTilePixel + uint32_t(k);
   }
