@@ -139,7 +139,20 @@ void textureLanes(const ShadeContext& ctx, const ShadeBatch& b, const Lanes& L, 
 void evaluateMaterialLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& L) {
   const int n = b.count;
   const Material& m = *b.material;
-  const ShadedMaterial plain(m);
+  ShadedMaterial plain(m);
+  constexpr float kMax = std::numeric_limits<float>::max();
+  // A textured batch's term without a map is the same for every lane: its clamp (below) is taken
+  // once, on the constant, with the lanes' operations.
+  auto settled = [&](int slot, Rgb& c) {
+    if (!b.textured || m.maps[size_t(slot)].bound()) return;
+    const float cr = maxLane(c.x, 0.0f), cg = maxLane(c.y, 0.0f), cb = maxLane(c.z, 0.0f);
+    const bool finite = (cr <= kMax) & (cg <= kMax) & (cb <= kMax);
+    c = Rgb(pick(finite, cr, 0.0f), pick(finite, cg, 0.0f), pick(finite, cb, 0.0f));
+  };
+  settled(kMapAmbient, plain.ambient);
+  settled(kMapDiffuse, plain.diffuse);
+  settled(kMapSpecular, plain.specular);
+  settled(kMapEmission, plain.emission);
   for (int k = 0; k < n; ++k) {
     L.ar[k] = plain.ambient.x; L.ag[k] = plain.ambient.y; L.ab[k] = plain.ambient.z;
     L.dr[k] = plain.diffuse.x; L.dg[k] = plain.diffuse.y; L.db[k] = plain.diffuse.z;
@@ -149,11 +162,9 @@ void evaluateMaterialLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& 
   if (!b.textured) return;
   TexelLanes t;
   auto term = [&](int slot, float* r, float* g, float* bl) {
-    if (m.maps[size_t(slot)].bound()) {
-      textureLanes(ctx, b, L, m.maps[size_t(slot)], t);
-      for (int k = 0; k < n; ++k) { r[k] *= t.r[k]; g[k] *= t.g[k]; bl[k] *= t.b[k]; }
-    }
-    constexpr float kMax = std::numeric_limits<float>::max();
+    if (!m.maps[size_t(slot)].bound()) return;  // settled above
+    textureLanes(ctx, b, L, m.maps[size_t(slot)], t);
+    for (int k = 0; k < n; ++k) { r[k] *= t.r[k]; g[k] *= t.g[k]; bl[k] *= t.b[k]; }
     for (int k = 0; k < n; ++k) {
       const float cr = maxLane(r[k], 0.0f), cg = maxLane(g[k], 0.0f), cb = maxLane(bl[k], 0.0f);
       const bool finite = (cr <= kMax) & (cg <= kMax) & (cb <= kMax);  // ≥ 0 or NaN here
