@@ -248,7 +248,9 @@ TEST(Raster, EdgeFunctionSpanMatchesPointTest) {
 }
 
 // The column traversal (narrow triangles) and the span traversal visit the same pixels in the same
-// order with the same depth bits, for wide, narrow, sliver and off-tile triangles alike.
+// order with the same depth bits, for wide, narrow, sliver and off-tile triangles alike, and for
+// triangles with their corners on pixel centres (edges through centres: an off-by-one in a span's
+// bound shows only there).
 TEST(Raster, ColumnAndSpanTraversalsAgreeBitForBit) {
   std::mt19937 rng(11);
   std::uniform_int_distribution<int32_t> coord(-3000, 70 * 256), offset(-12 * 256, 12 * 256);
@@ -263,6 +265,11 @@ TEST(Raster, ColumnAndSpanTraversalsAgreeBitForBit) {
       t.x[k] = iter % 2 ? t.x[0] + offset(rng) / (iter % 7 == 1 ? 16 : 1) : coord(rng);
       t.y[k] = iter % 2 ? t.y[0] + offset(rng) : coord(rng);
     }
+    if (iter % 3 == 2)  // vertices on pixel centres: edges through centres, where the top-left rule decides
+      for (int k = 0; k < 3; ++k) {
+        t.x[k] = (t.x[k] / 256) * 256 + 128;
+        t.y[k] = (t.y[k] / 256) * 256 + 128;
+      }
     for (float& d : t.depth) d = depth(rng);
     int64_t area = int64_t(t.x[1] - t.x[0]) * (t.y[2] - t.y[0]) - int64_t(t.x[2] - t.x[0]) * (t.y[1] - t.y[0]);
     if (area == 0) continue;
