@@ -53,9 +53,9 @@ uint64_t limitOf(const std::string& maxMemory) {
   return m ? m : defaultMemoryLimit();
 }
 
-// The output (-o), then the preview (--preview), each timed as its own phase.
-void writeRenderOutputs(const RenderCommand& c, const Scene& scene, const RenderResult& result, double renderSeconds, const PixelWindow& crop,
-                        std::vector<std::pair<std::string, double>>& phases) {
+// What the EXR records of how it was made: version, scene, overrides, time, techniques, crop, and
+// the names the id AOVs' values index.
+ExrMetadata renderMetadata(const RenderCommand& c, const Scene& scene, const RenderResult& result, double renderSeconds, const PixelWindow& crop) {
   ExrMetadata meta;
   meta.strings.emplace_back("glint:version", GLINT_VERSION);
   meta.strings.emplace_back("glint:scene", c.scene);
@@ -80,13 +80,24 @@ void writeRenderOutputs(const RenderCommand& c, const Scene& scene, const Render
     for (const Material& m : scene.materials) names.push_back(m.name);
     meta.strings.emplace_back("glint:materials", names.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace));
   }
-  auto tw = std::chrono::steady_clock::now();
-  allocating("writing " + c.output, [&] { writeRenderImage(result.film, scene.film, c.output, meta, crop); });
-  phases.emplace_back("write", secondsSince(tw));
+  return meta;
+}
+
+// Writes `path` as the phase `phase` of --stats; running out of memory names the file.
+template <class Write>
+void timedWrite(const char* phase, const std::string& path, std::vector<std::pair<std::string, double>>& phases, Write&& write) {
+  const auto t0 = std::chrono::steady_clock::now();
+  allocating("writing " + path, write);
+  phases.emplace_back(phase, secondsSince(t0));
+}
+
+// The output (-o), then the preview (--preview), each timed as its own phase.
+void writeRenderOutputs(const RenderCommand& c, const Scene& scene, const RenderResult& result, double renderSeconds, const PixelWindow& crop,
+                        std::vector<std::pair<std::string, double>>& phases) {
+  const ExrMetadata meta = renderMetadata(c, scene, result, renderSeconds, crop);
+  timedWrite("write", c.output, phases, [&] { writeRenderImage(result.film, scene.film, c.output, meta, crop); });
   if (c.preview.empty()) return;
-  auto tp = std::chrono::steady_clock::now();
-  allocating("writing " + c.preview, [&] { writePreviewPng(result.film, c.preview, crop, scene.film.view, scene.film.exposure); });
-  phases.emplace_back("preview", secondsSince(tp));
+  timedWrite("preview", c.preview, phases, [&] { writePreviewPng(result.film, c.preview, crop, scene.film.view, scene.film.exposure); });
 }
 
 }  // namespace
