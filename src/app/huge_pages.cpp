@@ -1,5 +1,6 @@
 #include "app/huge_pages.h"
 
+#include <malloc.h>
 #include <stdlib.h>
 #include <unistd.h>
 
@@ -20,6 +21,13 @@ void reexecWithHugePages(char** argv) {
   if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
   execv("/proc/self/exe", argv);
   // The exec failed (no /proc): carry on with the pages glibc gives.
+}
+
+void padHeapGrowth() {
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  if (tunables && std::strstr(tunables, "glibc.malloc.top_pad")) return;  // the user's value stands
+  constexpr int kTopPad = 128 << 20;  // 64 MiB left set-up at 12–14 ms, 128 and 256 MiB at 10.6–11 (stop 39)
+  mallopt(M_TOP_PAD, kTopPad);
 }
 
 }  // namespace glint

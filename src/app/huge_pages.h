@@ -13,4 +13,14 @@ namespace glint {
 // transparent huge pages to give; returns (doing nothing) where the exec is impossible.
 void reexecWithHugePages(char** argv);
 
+// Lets the heap grow 128 MiB beyond each request that extends it and keep that much when memory
+// is freed (glibc's M_TOP_PAD), unless the user's GLIBC_TUNABLES names glibc.malloc.top_pad.
+// Without it, what loading frees (the mesh's scratch, the parse) is trimmed or unmapped and the
+// frame's set-up (a hundred half-MB chunk arrays at 1 M triangles) faults in new pages that the
+// kernel zeroes: a fresh 1080p 1 M-triangle render took 4100 page faults against 1550 with the
+// padding, its set-up 31 ms against 10 (a warm frame's: 8), its release 5 ms against 0.2
+// (docs/PERFORMANCE.md, stop 39). The padding is address space; only pages written are memory
+// (peak resident +18 % on a 4K 1 M render: freed memory stays).
+void padHeapGrowth();
+
 }  // namespace glint
