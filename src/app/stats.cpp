@@ -44,6 +44,7 @@ nlohmann::json statsToJson(const RenderStats& s, const std::vector<std::pair<std
   j["rays"] = {{"shadow", s.shadowRays}, {"reflection", s.reflectionRays}, {"primary", s.primaryRays}, {"lightmap_bake", s.lightmapRays}};
   j["lightmaps"] = {{"texels", s.lightmapTexels}, {"loaded_from_cache", s.lightmapsLoaded}, {"shared_from_earlier_render", s.lightmapsShared}, {"baked", s.lightmapsBaked}};
   j["peak_memory_bytes"] = peakResidentBytes();
+  j["page_faults"] = pageFaults();  // the whole command so far: parse, render and the writes
   j["process_threads"] = processThreads();  // --threads N: at most N (the main thread is one of them)
   j["image_module_loaded"] = imageModuleLoaded();  // OpenImageIO's libraries (core/image_module.h)
   nlohmann::json passes = nlohmann::json::array();

@@ -8,6 +8,10 @@
 namespace glint {
 // Peak resident set size of this process so far, in bytes (getrusage).
 uint64_t peakResidentBytes();
+// Page faults this process has taken so far, minor and major (getrusage): each is a page the
+// kernel mapped, and zeroed if new, on first touch — a fresh render's cost that a warm frame's
+// reused memory does not pay.
+uint64_t pageFaults();
 // Physical memory of the machine, in bytes.
 uint64_t physicalMemoryBytes();
 // The limit when --max-memory is not given: 90 % of the machine's memory.

@@ -18,8 +18,8 @@ using namespace glint::test;
 
 namespace {
 struct RunResult { int code; std::string output; };
-RunResult run(const std::string& args) {
-  std::string cmd = std::string(GLINT_EXE) + " " + args + " 2>&1";
+RunResult run(const std::string& args, const std::string& env = "") {
+  std::string cmd = (env.empty() ? "" : "env " + env + " ") + std::string(GLINT_EXE) + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   std::string out;
   char buf[4096];
@@ -64,6 +64,43 @@ TEST(Cli, RenderWritesHalfExrWithMetadata) {
   // No temporary files are left next to the output.
   for (const auto& e : fs::directory_iterator(fs::path(out).parent_path()))
     EXPECT_EQ(e.path().filename().string().find(".glint-tmp-"), std::string::npos) << e.path();
+}
+
+// A fresh render reuses what loading freed (app/huge_pages: the heap's growth padded) rather than
+// faulting in new pages: a 1 M-triangle sphere takes well under the page faults it takes with
+// the padding turned off (GLIBC_TUNABLES naming top_pad: the user's value stands). Page faults,
+// not times: a count the kernel keeps, the same on a loaded machine. Not under a sanitizer, whose
+// allocator is not glibc's.
+TEST(Cli, FreshRenderReusesFreedMemory) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "ASan's allocator: no glibc heap to pad";
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  GTEST_SKIP() << "ASan's allocator: no glibc heap to pad";
+#endif
+#endif
+  const std::string dir = outputPath("cli-fresh-faults");
+  fs::create_directories(dir);
+  const std::string scene = dir + "/sphere.json";
+  {
+    std::ofstream f(scene);
+    f << R"({"glint": 1, "film": {"width": 320, "height": 180},
+      "camera": {"fov": 45, "look_at": {"eye": [0, 0, 3.3], "target": [0, 0, 0]}},
+      "materials": {"m": {"diffuse": [0.7, 0.6, 0.5]}},
+      "shapes": {"s": {"type": "sphere", "radius": 1, "tessellation": 1000}},
+      "objects": [{"shape": "s", "material": "m"}],
+      "lights": [{"type": "point", "position": [2, 3, 4]}]})";
+  }
+  auto faults = [&](const std::string& env) {
+    const std::string stats = dir + "/stats.json";
+    const RunResult r = run("render " + scene + " -q -o " + dir + "/out.exr --stats " + stats, env);
+    EXPECT_EQ(r.code, 0) << r.output;
+    return nlohmann::json::parse(slurp(stats)).at("page_faults").get<uint64_t>();
+  };
+  const uint64_t padded = faults(""), unpadded = faults("GLIBC_TUNABLES=glibc.malloc.top_pad=0");
+  std::cout << "page faults: " << padded << " padded, " << unpadded << " without\n";
+  EXPECT_GT(padded, 0u);
+  EXPECT_LT(double(padded), 0.75 * double(unpadded)) << padded << " against " << unpadded;
 }
 
 TEST(Cli, AovChannels) {
