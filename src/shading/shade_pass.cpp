@@ -220,9 +220,7 @@ Rgb backgroundPixel(const ShadeContext& ctx, const Film& film, int px, int py) {
   if (!ctx.environment) return ctx.scene->film.background;
   return lookupEnvironment(*ctx.environment, cameraRay(ctx, px, py, film.width, film.height).dir);
 }
-}  // namespace
 
-namespace {
 // std::fill_n of a 12-byte Rgb is a scalar loop that reloads the value every pixel (the film
 // might alias it); eight pixels are 96 bytes, three whole vectors.
 void fillRgb(Rgb* dst, size_t n, const Rgb value) {

@@ -53,10 +53,8 @@ struct ShadeContext {
   bool anyLightmap = false;
   bool batchedShading = true;  // the shade pass may use ShadeBatch (shade_batch.h) where it applies
   // Per material, decided once the frame's passes are known (decideMaterialShading, shade_batch.h):
-  // whether its pixels go through a ShadeBatch, and whether it reads textures. The shade pass
-  // needs it.
-  // Per material: shaded through a ShadeBatch; textured; a texture reads the object-space
-  // position (the batch interpolates it only then).
+  // whether its pixels go through a ShadeBatch, whether it reads textures, and whether a texture
+  // reads the object-space position (a batch interpolates it only then). The shade pass needs it.
   struct MaterialShading { bool batched, textured, objectSpace; };
   std::vector<MaterialShading> materialShading;
   // render.msaa: the samples per pixel and their positions (raster/multisample.h). The ray-traced
