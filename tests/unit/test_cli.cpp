@@ -68,7 +68,8 @@ TEST(Cli, RenderWritesHalfExrWithMetadata) {
 
 // A fresh render reuses what loading freed (app/huge_pages: the heap's growth padded) rather than
 // faulting in new pages: a 1 M-triangle sphere takes well under the page faults it takes with
-// the padding turned off (GLIBC_TUNABLES naming top_pad: the user's value stands). Page faults,
+// the padding turned off (GLIBC_TUNABLES naming top_pad: the user's value stands), both on the
+// huge-page heap glint asks for (with 4 KB pages glibc's trimming costs no extra faults). Page faults,
 // not times: a count the kernel keeps, the same on a loaded machine. Not under a sanitizer, whose
 // allocator is not glibc's.
 TEST(Cli, FreshRenderReusesFreedMemory) {
@@ -97,7 +98,13 @@ TEST(Cli, FreshRenderReusesFreedMemory) {
     EXPECT_EQ(r.code, 0) << r.output;
     return nlohmann::json::parse(slurp(stats)).at("page_faults").get<uint64_t>();
   };
-  const uint64_t padded = faults(""), unpadded = faults("GLIBC_TUNABLES=glibc.malloc.top_pad=0");
+  // The padding saves faults on glibc's huge-page heap, the one `glint` asks for (app/huge_pages);
+  // pinned here so that a GLIBC_TUNABLES of the caller's does not change what is compared.
+  std::string thp;
+  std::getline(std::ifstream("/sys/kernel/mm/transparent_hugepage/enabled"), thp);
+  if (thp.empty() || thp.find("[never]") != std::string::npos) GTEST_SKIP() << "no transparent huge pages: glint does not ask for them";
+  const uint64_t padded = faults("GLIBC_TUNABLES=glibc.malloc.hugetlb=1"),
+                 unpadded = faults("GLIBC_TUNABLES=glibc.malloc.hugetlb=1:glibc.malloc.top_pad=0");
   std::cout << "page faults: " << padded << " padded, " << unpadded << " without\n";
   EXPECT_GT(padded, 0u);
   EXPECT_LT(double(padded), 0.75 * double(unpadded)) << padded << " against " << unpadded;
