@@ -10,9 +10,17 @@
 
 namespace glint {
 
-void reexecWithHugePages(char** argv) {
+namespace {
+// Whether GLIBC_TUNABLES names `tunable`: then the user's (or our re-exec's) value stands.
+bool tunableNamed(const char* tunable) {
   const char* tunables = std::getenv("GLIBC_TUNABLES");
-  if (tunables && std::strstr(tunables, "glibc.malloc.hugetlb")) return;  // set by us or the user: never loop
+  return tunables && std::strstr(tunables, tunable);
+}
+}  // namespace
+
+void reexecWithHugePages(char** argv) {
+  if (tunableNamed("glibc.malloc.hugetlb")) return;  // set by us or the user: never loop
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
   // "[madvise]" or "[always]": huge pages for what asks for them; "[never]": nothing to gain.
   std::string thp;
   std::getline(std::ifstream("/sys/kernel/mm/transparent_hugepage/enabled"), thp);
@@ -24,8 +32,7 @@ void reexecWithHugePages(char** argv) {
 }
 
 void padHeapGrowth() {
-  const char* tunables = std::getenv("GLIBC_TUNABLES");
-  if (tunables && std::strstr(tunables, "glibc.malloc.top_pad")) return;  // the user's value stands
+  if (tunableNamed("glibc.malloc.top_pad")) return;  // the user's value stands
   constexpr int kTopPad = 128 << 20;  // 64 MiB left set-up at 12–14 ms, 128 and 256 MiB at 10.6–11 (stop 39)
   mallopt(M_TOP_PAD, kTopPad);
 }

@@ -8,14 +8,16 @@
 #include "core/checked_math.h"
 
 namespace glint {
-uint64_t peakResidentBytes() {
+namespace {
+rusage selfUsage() {
   rusage u{};
   getrusage(RUSAGE_SELF, &u);
-  return static_cast<uint64_t>(u.ru_maxrss) * 1024u;  // Linux reports kilobytes
+  return u;
 }
+}  // namespace
+uint64_t peakResidentBytes() { return static_cast<uint64_t>(selfUsage().ru_maxrss) * 1024u; }  // Linux reports kilobytes
 uint64_t pageFaults() {
-  rusage u{};
-  getrusage(RUSAGE_SELF, &u);
+  const rusage u = selfUsage();
   return static_cast<uint64_t>(u.ru_minflt) + static_cast<uint64_t>(u.ru_majflt);
 }
 uint64_t physicalMemoryBytes() {

@@ -1,9 +1,18 @@
 #include "film/film.h"
 
 #include <algorithm>
+#include <cstring>
 #include <string>
 
 namespace glint {
+void fillVec3(Vec3* dst, size_t n, const Vec3 value) {
+  float eight[24];
+  for (int k = 0; k < 8; ++k) { eight[3 * k] = value.x; eight[3 * k + 1] = value.y; eight[3 * k + 2] = value.z; }
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) std::memcpy(static_cast<void*>(dst + i), eight, sizeof eight);
+  for (; i < n; ++i) dst[i] = value;
+}
+
 Film::Film(const FilmSettings& s, const std::vector<Light>& lights) : width(s.width), height(s.height) {
   size_t n = static_cast<size_t>(width) * height;
   color.resize(n);
@@ -48,9 +57,9 @@ bool Film::matches(const FilmSettings& s, const std::vector<Light>& lights) cons
 
 void Film::clearSurfaceAovs(size_t first, size_t count) {
   const auto at = [first](auto& v) { return v.begin() + ptrdiff_t(first); };
-  if (!position.empty()) std::fill_n(at(position), count, Vec3(0.0f));
+  if (!position.empty()) fillVec3(position.data() + first, count, Vec3(0.0f));
   if (!uv.empty()) std::fill_n(at(uv), count, Vec2(0.0f));
-  if (!albedo.empty()) std::fill_n(at(albedo), count, Rgb(0.0f));
+  if (!albedo.empty()) fillVec3(albedo.data() + first, count, Rgb(0.0f));
   if (!instanceId.empty()) std::fill_n(at(instanceId), count, 0u);
   if (!materialId.empty()) std::fill_n(at(materialId), count, 0u);
   clearVisibility(first, count);

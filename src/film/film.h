@@ -17,6 +17,11 @@ struct SurfaceAovs {
   uint32_t instanceId = 0, materialId = 0;  // 1 + index; 0: no surface
 };
 
+// dst[0..n) = value. std::fill_n of a 12-byte vector is a scalar loop that reloads the value
+// every element (the destination might alias it); this stores eight at a time, 96 bytes, three
+// whole vectors. For the film's colour and vector planes: a row of background, a cleared AOV.
+void fillVec3(Vec3* dst, size_t n, Vec3 value);
+
 struct Film {
   int width = 0, height = 0;
   // Every pixel is written by the shade pass (background included); storage starts uninitialised.

@@ -132,6 +132,17 @@ void textureLanes(const ShadeContext& ctx, const ShadeBatch& b, const Lanes& L, 
   sampleTextureLanes(*t.image, tb.sampler, n, in, out);
 }
 
+// evaluateMaterial's guard on a colour term, in lane operations: clamped to ≥ 0, and a term with
+// a non-finite channel cleared.
+[[gnu::always_inline]] inline void settleTerm(float& r, float& g, float& b) {
+  constexpr float kMax = std::numeric_limits<float>::max();
+  const float cr = maxLane(r, 0.0f), cg = maxLane(g, 0.0f), cb = maxLane(b, 0.0f);
+  const bool finite = (cr <= kMax) & (cg <= kMax) & (cb <= kMax);  // ≥ 0 or NaN here
+  r = pick(finite, cr, 0.0f);
+  g = pick(finite, cg, 0.0f);
+  b = pick(finite, cb, 0.0f);
+}
+
 // shadeSurface's evaluateMaterial per lane: the material's colour terms times their textures,
 // then clamped to ≥ 0 with a non-finite term cleared (evaluateMaterial's guard), in the same
 // operations. Shininess and reflectivity maps never reach the batch (or do not matter in it:
@@ -140,14 +151,10 @@ void evaluateMaterialLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& 
   const int n = b.count;
   const Material& m = *b.material;
   ShadedMaterial plain(m);
-  constexpr float kMax = std::numeric_limits<float>::max();
-  // A textured batch's term without a map is the same for every lane: its clamp (below) is taken
-  // once, on the constant, with the lanes' operations.
+  // A textured batch's term without a map is the same for every lane: settled once, on the
+  // constant, by the lanes' own rule.
   auto settled = [&](int slot, Rgb& c) {
-    if (!b.textured || m.maps[size_t(slot)].bound()) return;
-    const float cr = maxLane(c.x, 0.0f), cg = maxLane(c.y, 0.0f), cb = maxLane(c.z, 0.0f);
-    const bool finite = (cr <= kMax) & (cg <= kMax) & (cb <= kMax);
-    c = Rgb(pick(finite, cr, 0.0f), pick(finite, cg, 0.0f), pick(finite, cb, 0.0f));
+    if (b.textured && !m.maps[size_t(slot)].bound()) settleTerm(c.x, c.y, c.z);
   };
   settled(kMapAmbient, plain.ambient);
   settled(kMapDiffuse, plain.diffuse);
@@ -165,13 +172,7 @@ void evaluateMaterialLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& 
     if (!m.maps[size_t(slot)].bound()) return;  // settled above
     textureLanes(ctx, b, L, m.maps[size_t(slot)], t);
     for (int k = 0; k < n; ++k) { r[k] *= t.r[k]; g[k] *= t.g[k]; bl[k] *= t.b[k]; }
-    for (int k = 0; k < n; ++k) {
-      const float cr = maxLane(r[k], 0.0f), cg = maxLane(g[k], 0.0f), cb = maxLane(bl[k], 0.0f);
-      const bool finite = (cr <= kMax) & (cg <= kMax) & (cb <= kMax);  // ≥ 0 or NaN here
-      r[k] = pick(finite, cr, 0.0f);
-      g[k] = pick(finite, cg, 0.0f);
-      bl[k] = pick(finite, cb, 0.0f);
-    }
+    for (int k = 0; k < n; ++k) settleTerm(r[k], g[k], bl[k]);
   };
   term(kMapAmbient, L.ar, L.ag, L.ab);
   term(kMapDiffuse, L.dr, L.dg, L.db);

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cstring>
 
 #include "shading/fog.h"
 #include "shading/shade_batch.h"
@@ -220,16 +219,6 @@ Rgb backgroundPixel(const ShadeContext& ctx, const Film& film, int px, int py) {
   if (!ctx.environment) return ctx.scene->film.background;
   return lookupEnvironment(*ctx.environment, cameraRay(ctx, px, py, film.width, film.height).dir);
 }
-
-// std::fill_n of a 12-byte Rgb is a scalar loop that reloads the value every pixel (the film
-// might alias it); eight pixels are 96 bytes, three whole vectors.
-void fillRgb(Rgb* dst, size_t n, const Rgb value) {
-  float eight[24];
-  for (int k = 0; k < 8; ++k) { eight[3 * k] = value.x; eight[3 * k + 1] = value.y; eight[3 * k + 2] = value.z; }
-  size_t i = 0;
-  for (; i + 8 <= n; i += 8) std::memcpy(static_cast<void*>(dst + i), eight, sizeof eight);
-  for (; i < n; ++i) dst[i] = value;
-}
 }  // namespace
 
 void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film) {
@@ -239,10 +228,10 @@ void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film) {
     if (ctx.environment) {
       for (int px = rect.x0; px < rect.x1; ++px) film.color[film.index(px, py)] = backgroundPixel(ctx, film, px, py);
     } else {
-      fillRgb(film.color.data() + row, n, ctx.scene->film.background);  // most of a typical frame's tiles
+      fillVec3(film.color.data() + row, n, ctx.scene->film.background);  // most of a typical frame's tiles
     }
     if (!film.depth.empty()) std::fill_n(film.depth.begin() + ptrdiff_t(row), n, ctx.view->far);  // background: the far plane
-    if (!film.normal.empty()) fillRgb(film.normal.data() + row, n, Vec3(0.0f));
+    if (!film.normal.empty()) fillVec3(film.normal.data() + row, n, Vec3(0.0f));
     if (!film.alpha.empty()) std::fill_n(film.alpha.begin() + ptrdiff_t(row), n, 0.0f);  // nothing covers it
     film.clearSurfaceAovs(row, n);
   }
