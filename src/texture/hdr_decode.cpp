@@ -7,7 +7,8 @@
 // them before the blank line, FORMAT=32-bit_rle_rgbe required — but only a size line written the
 // usual way ("-Y 512 +X 1024", any of the eight axis orders) is taken; any other, and every file
 // the reader would fail on (truncated or bad run-length data), is left to the module, which says
-// what is wrong.
+// what is wrong. Before either, the loader refuses a file whose data are too few bytes for the size
+// its header declares (radianceStructureProblem), which both would otherwise allocate in full.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -17,6 +18,8 @@
 #include <optional>
 #include <string_view>
 #include <vector>
+
+#include <fmt/format.h>
 
 #include "texture/direct_decode.h"
 #include "texture/image_checks.h"
@@ -149,7 +152,30 @@ bool readRow(Cursor& in, float* out, size_t width, std::vector<unsigned char>& r
   return true;
 }
 
+// The fewest bytes the reader takes for a row of `width` texels: 4 a texel where it reads the row
+// flat (widths below 8 or above 0x7fff, or a row not starting 2 2), else the row's 4-byte head and,
+// for each of the 4 channels, 2 bytes for every run of up to 127 texels (a literal of n texels
+// takes n + 1 bytes: never fewer).
+uint64_t leastRowBytes(uint64_t width) {
+  const uint64_t flat = 4 * width;
+  if (width < 8 || width > 0x7fff) return flat;
+  return std::min(flat, 4 + 4 * 2 * ((width + 126) / 127));
+}
+
 }  // namespace
+
+std::string radianceStructureProblem(const std::vector<unsigned char>& bytes) {
+  if (!isRadiance(bytes)) return {};
+  Cursor in{bytes};
+  const auto size = readHeader(in);
+  if (!size) return {};  // an unusual size line or a header the reader fails on: the module says what is wrong
+  const auto [height, width] = *size;
+  // At most 10^9 rows of at most 4 · 10^9 bytes: the product fits 64 bits.
+  const uint64_t least = uint64_t(height) * leastRowBytes(uint64_t(width));
+  if (in.left() >= least) return {};
+  return fmt::format("its header declares {}×{} pixels, but it holds only {} bytes of pixel data (at least {} are needed): a truncated or forged file",
+                     width, height, in.left(), least);
+}
 
 std::shared_ptr<const TextureImage> decodeRadianceDirectly(const std::vector<unsigned char>& bytes, const std::string& label,
                                                            ColorSpaceRequest space, bool asColor, const SourceLocation& where,
@@ -166,11 +192,17 @@ std::shared_ptr<const TextureImage> decodeRadianceDirectly(const std::vector<uns
   const uint64_t held = textureBytesWithMips(width, height, 3, TexelFormat::Float);
   const std::string what = textureChargeLabel(label, width, height, 3);
   context.checkTransient(held + (toLinear ? raw : 0), what, where);  // before the pixels are allocated
-  std::vector<uint8_t> texels(raw);
+  // The texels grow row by row into memory reserved (not touched) for all of them: a file cut
+  // short, or forged (a 1.8 KB file declaring 16000², tests/data/fuzz), touches only the rows it
+  // holds, where zero-filling the whole image first took 3 GB and 5 s before its first row failed.
+  std::vector<uint8_t> texels;
+  texels.reserve(raw);
+  const size_t rowBytes = size_t(width) * 3 * sizeof(float);
   std::vector<unsigned char> row;
-  float* out = reinterpret_cast<float*>(texels.data());
-  for (int y = 0; y < height; ++y)
-    if (!readRow(in, out + size_t(y) * size_t(width) * 3, size_t(width), row)) return nullptr;
+  for (int y = 0; y < height; ++y) {
+    texels.resize(texels.size() + rowBytes);
+    if (!readRow(in, reinterpret_cast<float*>(texels.data() + size_t(y) * rowBytes), size_t(width), row)) return nullptr;
+  }
   context.charge(held, what, where);
   if (toLinear) return linearFloatCopy(label, width, height, 3, TexelFormat::Float, std::move(texels));
   return std::make_shared<TextureImage>(label, width, height, 3, TexelFormat::Float, ColorSpace::Linear, std::move(texels));

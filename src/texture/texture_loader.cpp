@@ -99,6 +99,8 @@ const std::vector<unsigned char>& checkedBytes(const std::vector<unsigned char>&
     throw InputError(where, fmt::format("texture \"{}\": not a valid JPEG: {}", label, problem));
   if (const std::string problem = pngStructureProblem(bytes); !problem.empty())
     throw InputError(where, fmt::format("texture \"{}\": not a valid PNG: {}", label, problem));
+  if (const std::string problem = radianceStructureProblem(bytes); !problem.empty())
+    throw InputError(where, fmt::format("texture \"{}\": not a valid Radiance image: {}", label, problem));
   if (!isJpeg(bytes)) return bytes;
   stripped = jpegWithoutMetadata(bytes);
   return stripped;

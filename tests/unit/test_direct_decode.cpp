@@ -29,6 +29,7 @@
 
 #include "compare/image_files.h"
 #include "core/image_module.h"
+#include "core/memory.h"
 #include "test_helpers.h"
 #include "texture/direct_decode.h"
 #include "texture/image_checks.h"
@@ -58,6 +59,9 @@ std::string difference(const TextureImage& a, const TextureImage& b) {
 }
 
 void check(const std::vector<unsigned char>& bytes, const std::string& what, Tally& tally) {
+  // The loader refuses what fails its structure checks before any decoder sees it (a forged
+  // 30000² PNG among the fuzz inputs would have both decoders zero-fill 2.7 GB to fail on it).
+  if (!pngStructureProblem(bytes).empty() || !jpegStructureProblem(bytes).empty()) return;
   const bool jpeg = bytes.size() >= 2 && bytes[0] == 0xFF && bytes[1] == 0xD8;
   const std::vector<unsigned char> data = jpeg ? jpegWithoutMetadata(bytes) : bytes;
   const SourceLocation where{what, 0, 0, ""};
@@ -244,6 +248,7 @@ void checkHdr(const std::vector<unsigned char>& bytes, const std::string& extens
                                                            LoadContext{});
       EXPECT_EQ(difference(*mine, *theirs), "") << what << (space == ColorSpaceRequest::Srgb ? " (as sRGB)" : "");
       EXPECT_EQ(mine->declaredLayout(), theirs->declaredLayout()) << what;
+      EXPECT_EQ(radianceStructureProblem(bytes), "") << what << ": read by the module, refused by the loader's check";
     } catch (const InputError& e) {
       ADD_FAILURE() << what << ": decoded directly, refused by the module: " << e.what();
     }
@@ -358,7 +363,57 @@ std::vector<unsigned char> makeRadiance(const std::string& header, const std::st
   return f;
 }
 
+// A Radiance file in the fewest bytes the reader takes for its size (radianceStructureProblem's
+// bound): each channel of each row runs of up to 127 equal bytes, or flat texels where the width
+// must be read flat.
+std::vector<unsigned char> leastRadiance(int width, int height) {
+  const std::string head = fmt::format("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {} +X {}\n", height, width);
+  std::vector<unsigned char> f(head.begin(), head.end());
+  for (int y = 0; y < height; ++y) {
+    if (width < 8) {
+      for (int x = 0; x < width; ++x) f.insert(f.end(), {uint8_t(10 + y), uint8_t(20 + x), 30, 128});
+      continue;
+    }
+    f.insert(f.end(), {2, 2, uint8_t(width >> 8), uint8_t(width & 0xFF)});
+    for (int c = 0; c < 4; ++c)
+      for (int x = 0; x < width; x += 127) f.insert(f.end(), {uint8_t(128 + std::min(127, width - x)), uint8_t(c == 3 ? 120 + x % 16 : 40 * c + y)});
+  }
+  return f;
+}
+
 }  // namespace
+
+// A 1.8 KB Radiance file declaring 16000² (tests/data/fuzz) was given 3 GB, zero-filled, before its
+// first row failed: 5.8 s to refuse it. The loader now refuses any file with fewer bytes than the
+// reader takes for its size, and the bound is tight: the module reads a file of exactly that many
+// bytes, and refuses it one byte shorter.
+TEST(Texture, RadianceFilesTooShortForTheirSizeAreRefusedFirst) {
+  const SourceLocation where{"least.hdr", 0, 0, ""};
+  for (const auto& [w, h] : std::vector<std::pair<int, int>>{{5, 9}, {8, 3}, {127, 4}, {128, 4}, {300, 7}, {2000, 2}}) {
+    SCOPED_TRACE(fmt::format("{}×{}", w, h));
+    std::vector<unsigned char> bytes = leastRadiance(w, h);
+    EXPECT_EQ(radianceStructureProblem(bytes), "");
+    const auto mine = decodeRadianceDirectly(bytes, "least", ColorSpaceRequest::Auto, true, where, {});
+    ASSERT_TRUE(mine);
+    const auto theirs = callImageModule<TextureDecodeMemoryFn>("glint_imageio_texture_decode_memory", bytes, ".hdr", "least", ColorSpaceRequest::Auto,
+                                                               true, where, LoadContext{});
+    EXPECT_EQ(difference(*mine, *theirs), "");
+    bytes.pop_back();
+    EXPECT_NE(radianceStructureProblem(bytes).find(fmt::format("declares {}×{} pixels, but it holds only", w, h)), std::string::npos);
+    EXPECT_FALSE(decodeRadianceDirectly(bytes, "least", ColorSpaceRequest::Auto, true, where, {}));
+    EXPECT_THROW(callImageModule<TextureDecodeMemoryFn>("glint_imageio_texture_decode_memory", bytes, ".hdr", "least", ColorSpaceRequest::Auto,
+                                                        true, where, LoadContext{}),
+                 InputError);
+  }
+  const std::vector<unsigned char> forged = fileBytes(sourcePath("tests/data/fuzz/image-hdr-forged-16000x16000.hdr"));
+  EXPECT_NE(radianceStructureProblem(forged).find("declares 16000×16000 pixels, but it holds only 1782 bytes of pixel data (at least 16192000"), std::string::npos)
+      << radianceStructureProblem(forged);
+  // Decoded all the same (the direct decoder does not rely on the check): it touches the memory of
+  // the rows it reads, not the 3 GB reserved for all of them (750 000 pages zero-filled before).
+  const uint64_t faults = pageFaults();
+  EXPECT_FALSE(decodeRadianceDirectly(forged, "forged", ColorSpaceRequest::Auto, true, where, {}));
+  EXPECT_LT(pageFaults() - faults, 200u);
+}
 
 TEST(Texture, DirectHdrDecodesEqualTheImageModule) {
   Tally files, made;

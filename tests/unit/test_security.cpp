@@ -421,7 +421,8 @@ std::string forgedJpeg(const fs::path& dir, uint16_t width, uint16_t height) {
 // Decoded images were not in the memory estimate: a 2.6 MB PNG declaring 30000² rendered with
 // --max-memory 1G at 3.6 GB. Its header's size (with mips) is charged before decoding. A 1.3 KB
 // JPEG declaring 65500² "decoded" to gigabytes of grey with no error: a JPEG or PNG whose data
-// cannot hold what its header declares, or that is cut short, is an error.
+// cannot hold what its header declares, or that is cut short, is an error; so is a Radiance file
+// (a 1.8 KB one declaring 16000² took 3 GB and 5.8 s to be refused).
 TEST(Security, ImagesAreChargedFromTheirHeadersAndForgeriesRefused) {
   const fs::path dir = freshDir("bombs");
   writeFile(dir / "bomb.png", pngWithHeader(30000, 30000, 2700000));  // enough data for 30000² at deflate's best ratio
@@ -432,12 +433,15 @@ TEST(Security, ImagesAreChargedFromTheirHeadersAndForgeriesRefused) {
   std::string truncated = forgedJpeg(dir, 16, 16);
   truncated.resize(truncated.size() - 40);
   writeFile(dir / "truncated.jpg", truncated);
+  fs::copy_file(sourcePath("tests/data/fuzz/image-hdr-forged-16000x16000.hdr"), dir / "forged.hdr", fs::copy_options::overwrite_existing);
   struct Case { std::string file; std::vector<std::string> extra; std::string says; };
   for (const Case& c : std::vector<Case>{{"bomb.png", {"--max-memory", "1G"}, "30000×30000, 3 channels, decoded with its mip levels) needs 3.35 GiB"},
                                         {"forged.png", {}, "more than its 1000 bytes of compressed data can hold"},
                                         {"forged.jpg", {}, "declares 65500×65500 pixels, but it holds only"},
                                         {"forged-behind-empty-app0.jpg", {}, "declares 65500×65500 pixels, but it holds only"},
-                                        {"truncated.jpg", {}, "a truncated file"}}) {
+                                        {"truncated.jpg", {}, "a truncated file"},
+                                        // 1.8 KB declaring 16000²: refused before 3 GB were zero-filled for it
+                                        {"forged.hdr", {}, "not a valid Radiance image: its header declares 16000×16000 pixels, but it holds only 1782 bytes"}}) {
     SCOPED_TRACE(c.file);
     writeFile(dir / (c.file + ".json"), textureScene(c.file));
     std::vector<std::string> args{"validate", (dir / (c.file + ".json")).string()};
