@@ -162,6 +162,10 @@ uint64_t leastRowBytes(uint64_t width) {
   return std::min(flat, 4 + 4 * 2 * ((width + 126) / 127));
 }
 
+// The fewest bytes of pixel data for the size; at most 10^9 rows of at most 4 · 10^9 bytes, so the
+// product fits 64 bits.
+uint64_t leastPixelBytes(int height, int width) { return uint64_t(height) * leastRowBytes(uint64_t(width)); }
+
 }  // namespace
 
 std::string radianceStructureProblem(const std::vector<unsigned char>& bytes) {
@@ -170,8 +174,7 @@ std::string radianceStructureProblem(const std::vector<unsigned char>& bytes) {
   const auto size = readHeader(in);
   if (!size) return {};  // an unusual size line or a header the reader fails on: the module says what is wrong
   const auto [height, width] = *size;
-  // At most 10^9 rows of at most 4 · 10^9 bytes: the product fits 64 bits.
-  const uint64_t least = uint64_t(height) * leastRowBytes(uint64_t(width));
+  const uint64_t least = leastPixelBytes(height, width);
   if (in.left() >= least) return {};
   return fmt::format("its header declares {}×{} pixels, but it holds only {} bytes of pixel data (at least {} are needed): a truncated or forged file",
                      width, height, in.left(), least);
@@ -188,13 +191,14 @@ std::shared_ptr<const TextureImage> decodeRadianceDirectly(const std::vector<uns
   const auto [height, width] = *size;
   const uint64_t raw = uint64_t(width) * uint64_t(height) * 3 * sizeof(float);
   if (width < 1 || height < 1 || width > kMaxTextureSide || height > kMaxTextureSide || raw > kMaxTextureBytes) return nullptr;
+  if (in.left() < leastPixelBytes(height, width)) return nullptr;  // too short for its size: nothing allocated for it
   const bool toLinear = space == ColorSpaceRequest::Srgb;  // encoded float data: decoded once into a float copy
   const uint64_t held = textureBytesWithMips(width, height, 3, TexelFormat::Float);
   const std::string what = textureChargeLabel(label, width, height, 3);
   context.checkTransient(held + (toLinear ? raw : 0), what, where);  // before the pixels are allocated
-  // The texels grow row by row into memory reserved (not touched) for all of them: a file cut
-  // short, or forged (a 1.8 KB file declaring 16000², tests/data/fuzz), touches only the rows it
-  // holds, where zero-filling the whole image first took 3 GB and 5 s before its first row failed.
+  // The texels grow row by row into memory reserved (not touched) for all of them: a file whose
+  // data fail part way touches only the rows before, where zero-filling the whole image first
+  // took 3 GB and 5 s for a 16000² file failing in its first row.
   std::vector<uint8_t> texels;
   texels.reserve(raw);
   const size_t rowBytes = size_t(width) * 3 * sizeof(float);

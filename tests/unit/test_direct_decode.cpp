@@ -408,11 +408,43 @@ TEST(Texture, RadianceFilesTooShortForTheirSizeAreRefusedFirst) {
   const std::vector<unsigned char> forged = fileBytes(sourcePath("tests/data/fuzz/image-hdr-forged-16000x16000.hdr"));
   EXPECT_NE(radianceStructureProblem(forged).find("declares 16000×16000 pixels, but it holds only 1782 bytes of pixel data (at least 16192000"), std::string::npos)
       << radianceStructureProblem(forged);
-  // Decoded all the same (the direct decoder does not rely on the check): it touches the memory of
-  // the rows it reads, not the 3 GB reserved for all of them (750 000 pages zero-filled before).
-  const uint64_t faults = pageFaults();
   EXPECT_FALSE(decodeRadianceDirectly(forged, "forged", ColorSpaceRequest::Auto, true, where, {}));
+}
+
+// A Radiance file long enough for its size whose data fail in the first row (a run of length 0):
+// the decoder touches the memory of the rows it reads, not the 3 GB reserved for all 16000² texels
+// (750 000 pages zero-filled before the first row failed). Page faults, a count the kernel keeps;
+// not under ASan, whose allocator maps shadow memory for the reservation.
+TEST(Texture, RadianceDecodeTouchesOnlyTheRowsItReads) {
+#if defined(__SANITIZE_ADDRESS__)
+  GTEST_SKIP() << "ASan's allocator touches shadow memory for what is reserved";
+#elif defined(__has_feature)
+#if __has_feature(address_sanitizer)
+  GTEST_SKIP() << "ASan's allocator touches shadow memory for what is reserved";
+#endif
+#endif
+  const int side = 16000;
+  const std::string head = fmt::format("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {} +X {}\n", side, side);
+  std::vector<unsigned char> bytes(head.begin(), head.end());
+  bytes.insert(bytes.end(), {2, 2, uint8_t(side >> 8), uint8_t(side & 0xFF), 0, 0});  // a run of 0 texels: refused
+  bytes.resize(bytes.size() + 16192000);  // the least pixel data for 16000², and more
+  EXPECT_EQ(radianceStructureProblem(bytes), "");
+  const SourceLocation where{"cut.hdr", 0, 0, ""};
+  const uint64_t faults = pageFaults();
+  EXPECT_FALSE(decodeRadianceDirectly(bytes, "cut", ColorSpaceRequest::Auto, true, where, {}));
   EXPECT_LT(pageFaults() - faults, 200u);
+  // The same data with a good first row (16000 texels are 126 runs per channel) and the same bad
+  // second: the decoder reads the first row, then fails.
+  std::vector<unsigned char> row{2, 2, uint8_t(side >> 8), uint8_t(side & 0xFF)};
+  for (int c = 0; c < 4; ++c)
+    for (int x = 0; x < side; x += 127) row.insert(row.end(), {uint8_t(128 + std::min(127, side - x)), uint8_t(c == 3 ? 128 : 50)});
+  row.insert(row.end(), {2, 2, uint8_t(side >> 8), uint8_t(side & 0xFF), 0, 0});  // the second row's run of 0
+  std::copy(row.begin(), row.end(), bytes.begin() + std::ptrdiff_t(head.size()));
+  EXPECT_EQ(radianceStructureProblem(bytes), "");
+  const uint64_t before = pageFaults();
+  EXPECT_FALSE(decodeRadianceDirectly(bytes, "cut", ColorSpaceRequest::Auto, true, where, {}));
+  EXPECT_GT(pageFaults() - before, 40u);  // its first row, 16000 texels of 12 bytes: 47 pages of 4 KB
+  EXPECT_LT(pageFaults() - before, 400u);
 }
 
 TEST(Texture, DirectHdrDecodesEqualTheImageModule) {
