@@ -50,9 +50,10 @@ std::shared_ptr<const TextureImage> decodeJpegDirectly(const std::vector<unsigne
 std::shared_ptr<const TextureImage> decodeExrDirectly(const std::vector<unsigned char>& bytes, const std::string& label, ColorSpaceRequest space,
                                                       bool asColor, const SourceLocation& where, const LoadContext& context);
 // `bytes` a Radiance RGBE file (program type checked).
-// For Radiance bytes whose header is read here: "" when the pixel data after it are at least as
-// many bytes as OpenImageIO's reader takes for the size it declares, otherwise what is wrong (the
-// loader's check before any decoder sees the file: image_checks.h). Other bytes give "".
+// For Radiance bytes: "" when the pixel data after the header are at least as many bytes as
+// OpenImageIO's reader takes for the size it reads from the size line (any of its spellings, not
+// only the usual ones decoded here), otherwise what is wrong (the loader's check before any
+// decoder sees the file: image_checks.h). Other bytes, and headers the reader fails on, give "".
 std::string radianceStructureProblem(const std::vector<unsigned char>& bytes);
 std::shared_ptr<const TextureImage> decodeRadianceDirectly(const std::vector<unsigned char>& bytes, const std::string& label,
                                                            ColorSpaceRequest space, bool asColor, const SourceLocation& where,

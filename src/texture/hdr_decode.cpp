@@ -67,9 +67,8 @@ std::optional<std::pair<int, int>> usualSizeLine(std::string_view s) {
   return std::make_pair(*a, *b);
 }
 
-// The header up to the pixels: the size, or nothing where the reader would fail or the size line
-// is unusual.
-std::optional<std::pair<int, int>> readHeader(Cursor& in) {
+// The header up to the pixels: its size line, or nothing where the reader would fail first.
+std::optional<std::string_view> readSizeLine(Cursor& in) {
   if (in.line().empty()) return std::nullopt;  // the program type ("#?RADIANCE"), not checked
   std::string_view line = in.line();
   if (line.empty()) return std::nullopt;
@@ -81,7 +80,26 @@ std::optional<std::pair<int, int>> readHeader(Cursor& in) {
     if (line.empty()) return std::nullopt;
   }
   if (!format || line != "\n") return std::nullopt;
-  return usualSizeLine(in.line());
+  return in.line();
+}
+
+// The header up to the pixels: the size, or nothing where the reader would fail or the size line
+// is unusual.
+std::optional<std::pair<int, int>> readHeader(Cursor& in) {
+  const auto line = readSizeLine(in);
+  return line ? usualSizeLine(*line) : std::nullopt;
+}
+
+// The size the reader itself takes from a size line, usual or not: its sscanf of the eight axis
+// orders (any run of blanks where the pattern has one, anything after the second number), the
+// first number the height. The same glibc sscanf, so the same numbers for any bytes.
+std::optional<std::pair<int, int>> readerSize(std::string_view line) {
+  const std::string text(line);  // NUL-terminated for sscanf
+  for (const char* order : {"-Y %d +X %d", "-Y %d -X %d", "+Y %d -X %d", "+Y %d +X %d", "+X %d -Y %d", "+X %d +Y %d", "-X %d +Y %d", "-X %d -Y %d"}) {
+    int first = 0, second = 0;
+    if (std::sscanf(text.c_str(), order, &first, &second) == 2) return std::make_pair(first, second);
+  }
+  return std::nullopt;
 }
 
 // OpenImageIO's scale for exponent e: its table of 2^(e − 136) is written as 8-digit decimals,
@@ -171,8 +189,9 @@ uint64_t leastPixelBytes(int height, int width) { return uint64_t(height) * leas
 std::string radianceStructureProblem(const std::vector<unsigned char>& bytes) {
   if (!isRadiance(bytes)) return {};
   Cursor in{bytes};
-  const auto size = readHeader(in);
-  if (!size) return {};  // an unusual size line or a header the reader fails on: the module says what is wrong
+  const auto line = readSizeLine(in);
+  const auto size = line ? readerSize(*line) : std::nullopt;
+  if (!size || size->first < 1 || size->second < 1) return {};  // a header or size the reader fails on itself: the module says what is wrong
   const auto [height, width] = *size;
   const uint64_t least = leastPixelBytes(height, width);
   if (in.left() >= least) return {};

@@ -409,6 +409,30 @@ TEST(Texture, RadianceFilesTooShortForTheirSizeAreRefusedFirst) {
   EXPECT_NE(radianceStructureProblem(forged).find("declares 16000×16000 pixels, but it holds only 1782 bytes of pixel data (at least 16192000"), std::string::npos)
       << radianceStructureProblem(forged);
   EXPECT_FALSE(decodeRadianceDirectly(forged, "forged", ColorSpaceRequest::Auto, true, where, {}));
+  // The size as the reader's sscanf reads it, spelled in ways only the module decodes (blanks
+  // doubled, after the second number, before a number): the module allocated 3 GB for the first.
+  const std::string usual = "-Y 16000 +X 16000\n";
+  const auto at = std::search(forged.begin(), forged.end(), usual.begin(), usual.end()) - forged.begin();
+  for (const std::string unusual : {"-Y 16000  +X 16000\n", "-Y 16000 +X 16000 \n", "-Y  16000 +X\t16000\n", "+X 16000 +Y 16000\n"}) {
+    std::vector<unsigned char> spelled(forged.begin(), forged.begin() + at);
+    spelled.insert(spelled.end(), unusual.begin(), unusual.end());
+    spelled.insert(spelled.end(), forged.begin() + at + std::ptrdiff_t(usual.size()), forged.end());
+    EXPECT_NE(radianceStructureProblem(spelled).find("declares 16000×16000 pixels, but it holds only 1782 bytes"), std::string::npos) << unusual;
+  }
+  // A whole file with such a line passes the check, and the module reads it.
+  std::vector<unsigned char> least = leastRadiance(300, 7);
+  const std::string line = "-Y 7 +X 300\n", doubled = "-Y 7  +X 300\n";
+  const auto where300 = std::search(least.begin(), least.end(), line.begin(), line.end());
+  least.insert(least.erase(where300, where300 + std::ptrdiff_t(line.size())), doubled.begin(), doubled.end());
+  EXPECT_EQ(radianceStructureProblem(least), "");
+  EXPECT_FALSE(decodeRadianceDirectly(least, "doubled", ColorSpaceRequest::Auto, true, where, {}));  // an unusual line: the module's
+  EXPECT_NO_THROW(callImageModule<TextureDecodeMemoryFn>("glint_imageio_texture_decode_memory", least, ".hdr", "doubled", ColorSpaceRequest::Auto, true,
+                                                         where, LoadContext{}));
+  least.pop_back();
+  EXPECT_NE(radianceStructureProblem(least), "");
+  EXPECT_THROW(callImageModule<TextureDecodeMemoryFn>("glint_imageio_texture_decode_memory", least, ".hdr", "doubled", ColorSpaceRequest::Auto, true,
+                                                      where, LoadContext{}),
+               InputError);
 }
 
 // A Radiance file long enough for its size whose data fail in the first row (a run of length 0):
