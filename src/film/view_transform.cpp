@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <mutex>
 #include <span>
 #include <sstream>
 
@@ -73,48 +74,11 @@ float fromBits(uint32_t b) {
   std::memcpy(&v, &b, 4);
   return v;
 }
-}  // namespace
 
-struct ViewTransform::Impl {
-  float scale = 1.0f;
-  OCIO::ConstCPUProcessorRcPtr cpu;
-  std::unique_ptr<StepCode> steps;  // the Standard view only, when its steps fit the table
-
-  // apply()'s codes of grey pixels of exposed values v (no exposure applied).
-  void codesOf(std::vector<float>& grey, std::vector<uint8_t>& codes) const {
-    OCIO::PackedImageDesc desc(grey.data(), long(grey.size() / 3), 1, 3);
-    cpu->apply(desc);
-    codes.resize(grey.size() / 3);
-    for (size_t i = 0; i < codes.size(); ++i) codes[i] = scaledToByte(displayed(grey[3 * i]));
-  }
-  void findSteps();
-};
-
-// Each code's step by bisection, all 255 at once (31 batches through OpenColorIO).
-void ViewTransform::Impl::findSteps() {
-  steps = std::make_unique<StepCode>();
-  std::array<uint32_t, 256> lo{}, hi{};
-  hi.fill(0x7F800000u);  // +Inf's bits: past every finite value
-  std::vector<float> grey(3 * 256);
-  std::vector<uint8_t> codes;
-  for (bool open = true; open;) {
-    open = false;
-    for (int c = 1; c < 256; ++c) grey[3 * c] = grey[3 * c + 1] = grey[3 * c + 2] = fromBits(lo[c] + (hi[c] - lo[c]) / 2);
-    codesOf(grey, codes);
-    for (int c = 1; c < 256; ++c) {
-      if (lo[c] >= hi[c]) continue;
-      const uint32_t mid = lo[c] + (hi[c] - lo[c]) / 2;
-      if (codes[size_t(c)] >= c) hi[c] = mid;
-      else lo[c] = mid + 1;
-      open = open || lo[c] < hi[c];
-    }
-  }
-  if (!steps->build(std::span(lo).subspan(1), std::bit_cast<uint32_t>(kBrightest))) steps.reset();  // OpenColorIO's own path, exact but slower
-}
-
-ViewTransform::ViewTransform(DisplayView view, float exposureStops) : impl_(std::make_unique<Impl>()) {
-  // 2^stops; the parser bounds stops to ±30, so the scale is finite and non-zero.
-  impl_->scale = std::exp2(exposureStops);
+// The processor of a view of Glint's config. Parsing the config is most of a preview's fixed
+// cost (2 of its 3.5 ms), so only what needs OpenColorIO's values builds one: the Filmic view, the
+// float outputs, and the bisection that bakes the Standard view's steps.
+OCIO::ConstCPUProcessorRcPtr makeProcessor(DisplayView view) {
   try {
     std::istringstream text(kConfig);
     const OCIO::ConstConfigRcPtr config = OCIO::Config::CreateFromStream(text);
@@ -122,11 +86,66 @@ ViewTransform::ViewTransform(DisplayView view, float exposureStops) : impl_(std:
     dv->setSrc("Linear Rec.709");
     dv->setDisplay("sRGB");
     dv->setView(view == DisplayView::Filmic ? "Filmic" : "Standard");
-    impl_->cpu = config->getProcessor(dv)->getDefaultCPUProcessor();
-    if (view == DisplayView::Standard) impl_->findSteps();
+    return config->getProcessor(dv)->getDefaultCPUProcessor();
   } catch (const OCIO::Exception& e) {
     throw RenderError(std::string("OpenColorIO: the preview's view transform failed: ") + e.what());
   }
+}
+
+// The Standard view's steps as baked by scripts/bake-view-steps from standardViewStepsFromOpenColorIO.
+constexpr std::array<uint32_t, 255> kBakedStandardSteps = {
+#include "film/standard_view_steps.inc"
+};
+}  // namespace
+
+std::span<const uint32_t, 255> bakedStandardViewSteps() { return kBakedStandardSteps; }
+const char* openColorIoVersion() { return OCIO::GetVersion(); }
+
+// Each code's step by bisection over the bits of grey exposed values, all 255 at once (31 batches
+// through OpenColorIO): the least bits whose code (apply()'s value, rounded) is ≥ c.
+std::array<uint32_t, 255> standardViewStepsFromOpenColorIO() {
+  const OCIO::ConstCPUProcessorRcPtr cpu = makeProcessor(DisplayView::Standard);
+  std::array<uint32_t, 256> lo{}, hi{};
+  hi.fill(0x7F800000u);  // +Inf's bits: past every finite value
+  std::vector<float> grey(3 * 256);
+  for (bool open = true; open;) {
+    open = false;
+    for (int c = 1; c < 256; ++c) grey[3 * c] = grey[3 * c + 1] = grey[3 * c + 2] = fromBits(lo[c] + (hi[c] - lo[c]) / 2);
+    OCIO::PackedImageDesc desc(grey.data(), long(grey.size() / 3), 1, 3);
+    cpu->apply(desc);
+    for (int c = 1; c < 256; ++c) {
+      if (lo[c] >= hi[c]) continue;
+      const uint32_t mid = lo[c] + (hi[c] - lo[c]) / 2;
+      if (scaledToByte(displayed(grey[3 * c])) >= c) hi[c] = mid;
+      else lo[c] = mid + 1;
+      open = open || lo[c] < hi[c];
+    }
+  }
+  std::array<uint32_t, 255> steps{};
+  std::copy(lo.begin() + 1, lo.end(), steps.begin());
+  return steps;
+}
+
+struct ViewTransform::Impl {
+  DisplayView view = DisplayView::Standard;
+  float scale = 1.0f;
+  std::unique_ptr<StepCode> steps;  // the Standard view only, when its steps fit the table
+  // Built by the first call that needs OpenColorIO's values, from whichever thread.
+  mutable std::once_flag once;
+  mutable OCIO::ConstCPUProcessorRcPtr cpu;
+  const OCIO::CPUProcessor& processor() const {
+    std::call_once(once, [this] { cpu = makeProcessor(view); });
+    return *cpu;
+  }
+};
+
+ViewTransform::ViewTransform(DisplayView view, float exposureStops) : impl_(std::make_unique<Impl>()) {
+  impl_->view = view;
+  // 2^stops; the parser bounds stops to ±30, so the scale is finite and non-zero.
+  impl_->scale = std::exp2(exposureStops);
+  if (view != DisplayView::Standard) return;
+  impl_->steps = std::make_unique<StepCode>();
+  if (!impl_->steps->build(kBakedStandardSteps, std::bit_cast<uint32_t>(kBrightest))) impl_->steps.reset();  // OpenColorIO's own path, exact but slower
 }
 
 ViewTransform::~ViewTransform() = default;
@@ -136,7 +155,7 @@ void ViewTransform::apply(float* rgb, size_t pixels) const {
   // max then min, not std::clamp, which would keep −0.
   for (size_t i = 0; i < 3 * pixels; ++i) rgb[i] = std::isfinite(rgb[i]) ? std::min(std::max(0.0f, rgb[i] * scale), kBrightest) : 0.0f;
   OCIO::PackedImageDesc desc(rgb, long(pixels), 1, 3);
-  impl_->cpu->apply(desc);
+  impl_->processor().apply(desc);
   for (size_t i = 0; i < 3 * pixels; ++i) rgb[i] = displayed(rgb[i]);
 }
 

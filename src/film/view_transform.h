@@ -2,10 +2,14 @@
 // display view of Glint's own config (film/glint.ocio, embedded at build time): Standard (the sRGB
 // curve, clipped) or Filmic (ACES 1.0 SDR-video, OpenColorIO's built-in output transform). No
 // curve is written here; OpenColorIO applies them. The Standard view's 8-bit codes are read from
-// a table of that curve's steps, which OpenColorIO's own values define (applyToBytes).
+// a table of that curve's steps, which OpenColorIO's own values define (applyToBytes), baked into
+// the build (film/standard_view_steps.inc) so that a preview need not parse the config.
 #pragma once
+#include <array>
 #include <cstddef>
+#include <cstdint>
 #include <memory>
+#include <span>
 #include <vector>
 
 #include "scene/scene.h"
@@ -34,5 +38,14 @@ class ViewTransform {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+// The Standard view's 255 steps, found through OpenColorIO: for c = 1…255, the least bits of an
+// exposed grey value whose code (apply()'s value, rounded as applyToBytes rounds) is ≥ c. A preview
+// reads them from the table baked from this function (scripts/bake-view-steps), which spares it
+// the config's parse, the processor and 31 bisection batches (3.5 ms of a 20 ms 4K preview); a
+// test checks that the table is this function's result.
+std::array<uint32_t, 255> standardViewStepsFromOpenColorIO();
+std::span<const uint32_t, 255> bakedStandardViewSteps();
+const char* openColorIoVersion();  // the library's, as it reports it
 
 }  // namespace glint

@@ -697,6 +697,29 @@ TEST(Outputs, SamplesAreStoredFiniteAndIdsAsTheirBits) {
 }
 
 // applyToBytes reads the Standard view's codes from a table of its steps. Its bytes must be
+// The Standard view's steps are baked into the build (film/standard_view_steps.inc) instead of
+// found through OpenColorIO at every preview: the table must be what OpenColorIO's values give now
+// (a changed film/glint.ocio or another OpenColorIO fails here). scripts/bake-view-steps sets
+// GLINT_BAKE_VIEW_STEPS to the table's path to write it instead.
+TEST(Outputs, BakedStandardViewStepsAreOpenColorIos) {
+  const std::array<uint32_t, 255> steps = standardViewStepsFromOpenColorIO();
+  if (const char* path = std::getenv("GLINT_BAKE_VIEW_STEPS")) {
+    std::ofstream out(path);
+    out << "// The Standard view's steps (film/view_transform.h), from OpenColorIO " << openColorIoVersion()
+        << " and film/glint.ocio:\n// written by scripts/bake-view-steps, not by hand.\n";
+    for (size_t c = 0; c < steps.size(); ++c) out << fmt::format("{:#010x}u,", steps[c]) << (c % 8 == 7 || c + 1 == steps.size() ? "\n" : " ");
+    ASSERT_TRUE(out.good()) << path;
+    GTEST_SKIP() << "wrote " << path;
+  }
+  const std::span<const uint32_t, 255> baked = bakedStandardViewSteps();
+  size_t wrong = 0;
+  for (size_t c = 0; c < steps.size(); ++c)
+    if (baked[c] != steps[c] && ++wrong <= 5)
+      ADD_FAILURE() << "code " << c + 1 << ": baked step " << fmt::format("{:#x}", baked[c]) << ", OpenColorIO's " << fmt::format("{:#x}", steps[c]);
+  EXPECT_EQ(wrong, 0u) << "run scripts/bake-view-steps";
+  EXPECT_TRUE(ViewTransform(DisplayView::Standard, 0.0f).codesFromSteps());
+}
+
 // OpenColorIO's values (apply()) rounded by OpenImageIO's own float → uint8 conversion, for every
 // input: a sweep of every 613th float from 0 to 2, every float between two of the sweep's
 // neighbours whose codes differ (so every value around every step of the curve), bit patterns at
