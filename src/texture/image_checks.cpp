@@ -1,5 +1,7 @@
 #include "texture/image_checks.h"
 
+#include <cctype>
+
 #include <zlib.h>
 
 #include "core/checked_math.h"
@@ -110,6 +112,84 @@ std::vector<unsigned char> jpegWithoutMetadata(const std::vector<unsigned char>&
   }
   out.insert(out.end(), b.begin() + std::ptrdiff_t(std::min(i, n)), b.end());
   return out;
+}
+
+namespace {
+
+uint32_t le16(const std::vector<unsigned char>& b, size_t i) { return uint32_t(b[i]) | uint32_t(b[i + 1]) << 8; }
+uint32_t le32(const std::vector<unsigned char>& b, size_t i) { return le16(b, i) | le16(b, i + 2) << 16; }
+
+std::string shortOf(const char* format, uint64_t width, uint64_t height, uint64_t have, uint64_t need) {
+  if (have >= need) return {};
+  return fmt::format("not a valid {} image: its header declares {}×{} pixels, but it holds only {} bytes of pixel data (at least {} are needed): a truncated or forged file",
+                     format, width, height, have, need);
+}
+
+// Binary PNM: the magic, width, height and (not P4) maxval as decimals between blanks and
+// '#' comments, one blank, then the raster. Anything unusual: "" (the reader decides).
+std::string pnmProblem(const std::vector<unsigned char>& b) {
+  if (b.size() < 3 || b[0] != 'P' || (b[1] != '4' && b[1] != '5' && b[1] != '6')) return {};
+  const int type = b[1] - '0';
+  size_t i = 2;
+  uint64_t v[3] = {0, 0, 0};
+  for (int k = 0; k < (type == 4 ? 2 : 3); ++k) {
+    for (;;) {  // blanks and comments before a number
+      while (i < b.size() && std::isspace(b[i])) ++i;
+      if (i >= b.size() || b[i] != '#') break;
+      while (i < b.size() && b[i] != '\n' && b[i] != '\r') ++i;
+    }
+    const size_t from = i;
+    while (i < b.size() && i - from < 9 && std::isdigit(b[i])) v[k] = v[k] * 10 + uint64_t(b[i++] - '0');
+    if (i == from || i >= b.size() || !std::isspace(b[i])) return {};
+  }
+  ++i;  // the one blank before the raster
+  const uint64_t width = v[0], height = v[1], maxval = type == 4 ? 1 : v[2];
+  if (width == 0 || height == 0 || maxval == 0 || maxval > 65535) return {};
+  const uint64_t sampleBits = type == 4 ? 1 : maxval < 256 ? 8 : 16;
+  const uint64_t rowBytes = (width * (type == 6 ? 3 : 1) * sampleBits + 7) / 8;
+  return shortOf("PNM", width, height, b.size() - std::min(i, b.size()), height * rowBytes);
+}
+
+// BMP with uncompressed rows, under the Windows (≥ 40-byte) or OS/2 (12-byte) header: rows of
+// width · bits padded to 4 bytes, the last row's padding not counted (a lower bound whichever way
+// the reader takes it), counted against the whole file (wherever its pixel data start).
+std::string bmpProblem(const std::vector<unsigned char>& b) {
+  if (b.size() < 26 || b[0] != 'B' || b[1] != 'M') return {};
+  const uint32_t header = le32(b, 14);
+  int64_t width, height;
+  uint32_t bits, compression = 0;
+  if (header == 12) {
+    width = le16(b, 18), height = le16(b, 20), bits = le16(b, 24);
+  } else if (header >= 40 && b.size() >= 34) {
+    width = int32_t(le32(b, 18)), height = int32_t(le32(b, 22)), bits = le16(b, 28), compression = le32(b, 30);
+  } else {
+    return {};
+  }
+  if (compression != 0 && compression != 3 && compression != 6) return {};  // BI_RGB, BI_BITFIELDS, BI_ALPHABITFIELDS
+  height = height < 0 ? -height : height;  // negative: rows top-down
+  if (width <= 0 || height <= 0 || (bits != 1 && bits != 2 && bits != 4 && bits != 8 && bits != 16 && bits != 24 && bits != 32)) return {};
+  const uint64_t row = (uint64_t(width) * bits + 7) / 8, padded = (uint64_t(width) * bits + 31) / 32 * 4;
+  return shortOf("BMP", uint64_t(width), uint64_t(height), b.size(), (uint64_t(height) - 1) * padded + row);
+}
+
+// TGA (no signature: by name): colour-mapped, true-colour or grey, raw or run-length.
+std::string tgaProblem(const std::vector<unsigned char>& b) {
+  if (b.size() < 18) return {};
+  const uint32_t mapType = b[1], type = b[2], width = le16(b, 12), height = le16(b, 14), depth = b[16];
+  const bool rle = type >= 9;
+  if (mapType > 1 || (type != 1 && type != 2 && type != 3 && type != 9 && type != 10 && type != 11)) return {};
+  if (width == 0 || height == 0 || (depth != 8 && depth != 15 && depth != 16 && depth != 24 && depth != 32)) return {};
+  const uint64_t texel = (depth + 7) / 8, texels = uint64_t(width) * height;
+  const uint64_t need = rle ? (texels + 127) / 128 * (1 + texel) : texels * texel;
+  return shortOf("TGA", width, height, b.size() - std::min<size_t>(b.size(), 18 + size_t(b[0])), need);
+}
+
+}  // namespace
+
+std::string uncompressedImageProblem(const std::vector<unsigned char>& bytes, const std::string& extension) {
+  if (std::string p = pnmProblem(bytes); !p.empty()) return p;
+  if (std::string p = bmpProblem(bytes); !p.empty()) return p;
+  return extension == ".tga" ? tgaProblem(bytes) : std::string();
 }
 
 std::string pngStructureProblem(const std::vector<unsigned char>& b) {

@@ -36,6 +36,16 @@ std::vector<unsigned char> jpegWithoutMetadata(const std::vector<unsigned char>&
 // wrong. Bytes that are not a PNG give "" (the decoder decides what they are).
 std::string pngStructureProblem(const std::vector<unsigned char>& bytes);
 
+// For bytes the image module decodes (no direct decoder): "" unless they are a binary PNM (P4,
+// P5, P6), a BMP whose rows are not compressed (BI_RGB, bit fields; either header), or — for a
+// name ending .tga — a TGA, and hold fewer bytes of pixel data than the size their header declares
+// needs; then what is wrong ("not a valid BMP image: …"). OpenImageIO's readers allocate the whole image before they find the
+// data short: a 154-byte BMP declaring 16000² took 0.9 GB and 1.7 s to be refused. The bounds are
+// what the readers read: PNM rows of ⌈w·bits/8⌉ bytes; BMP rows padded to 4 bytes, the last one
+// whole or not; TGA texels of ⌈depth/8⌉ bytes, or for run-length data one packet (its byte and one
+// texel) per 128 texels.
+std::string uncompressedImageProblem(const std::vector<unsigned char>& bytes, const std::string& extension);
+
 // OpenImageIO's error text condensed to one line: repeated lines (libpng's and the reader's own
 // wording of one failure) and the generic "PNG library error" are dropped, the rest joined by "; ".
 std::string condenseImageError(const std::string& text);

@@ -80,6 +80,8 @@ std::shared_ptr<const TextureImage> loadTextureImage(const InputFile& file, Colo
   // reader's metadata parsers whole.
   if (isJpeg(bytes) || isPng(bytes) || isExr(bytes) || isRadiance(bytes))
     return decodeTextureImage(bytes, isJpeg(bytes) ? ".jpg" : isPng(bytes) ? ".png" : ext, file.path(), space, asColor, where, context);
+  if (const std::string problem = uncompressedImageProblem(bytes, ext); !problem.empty())  // the module's formats: checkedBytes is not on their path
+    throw InputError(where, fmt::format("texture \"{}\": {}", file.path(), problem));
   // Most OpenImageIO readers read from memory; the few that cannot read the opened file itself
   // through /proc/self/fd (the same descriptor, so still no second lookup by name). No format the
   // structure checks or the direct decoders know is left here: the module decodes the bytes.
@@ -93,7 +95,8 @@ namespace {
 // The checks every encoded image passes before a decoder sees it (image_checks.h), and the bytes
 // the decoders are then given: a JPEG without its metadata (dropped before OpenImageIO parses it),
 // kept in `stripped`; anything else itself.
-const std::vector<unsigned char>& checkedBytes(const std::vector<unsigned char>& bytes, const std::string& label, const SourceLocation& where,
+const std::vector<unsigned char>& checkedBytes(const std::vector<unsigned char>& bytes, const std::string& extension, const std::string& label,
+                                               const SourceLocation& where,
                                                std::vector<unsigned char>& stripped) {
   if (const std::string problem = jpegStructureProblem(bytes); !problem.empty())
     throw InputError(where, fmt::format("texture \"{}\": not a valid JPEG: {}", label, problem));
@@ -101,6 +104,8 @@ const std::vector<unsigned char>& checkedBytes(const std::vector<unsigned char>&
     throw InputError(where, fmt::format("texture \"{}\": not a valid PNG: {}", label, problem));
   if (const std::string problem = radianceStructureProblem(bytes); !problem.empty())
     throw InputError(where, fmt::format("texture \"{}\": not a valid Radiance image: {}", label, problem));
+  if (const std::string problem = uncompressedImageProblem(bytes, extension); !problem.empty())
+    throw InputError(where, fmt::format("texture \"{}\": {}", label, problem));
   if (!isJpeg(bytes)) return bytes;
   stripped = jpegWithoutMetadata(bytes);
   return stripped;
@@ -128,7 +133,7 @@ std::shared_ptr<const TextureImage> decodeTextureImage(const std::vector<unsigne
                                                        const std::string& label, ColorSpaceRequest space, bool asColor,
                                                        const SourceLocation& where, const LoadContext& context) {
   std::vector<unsigned char> stripped;
-  return decodeChecked(checkedBytes(bytes, label, where, stripped), extension, label, space, asColor, where, context);
+  return decodeChecked(checkedBytes(bytes, extension, label, where, stripped), extension, label, space, asColor, where, context);
 }
 
 std::vector<TextureDecodeResult> decodeTextureImages(const std::vector<TextureDecodeRequest>& requests, ColorSpaceRequest space,
@@ -152,7 +157,7 @@ std::vector<TextureDecodeResult> decodeTextureImages(const std::vector<TextureDe
   for (size_t i = 0; i < requests.size(); ++i)
     attempt(i, [&] {
       const TextureDecodeRequest& r = requests[i];
-      slots[i].data = &checkedBytes(*r.bytes, r.label, where, slots[i].stripped);
+      slots[i].data = &checkedBytes(*r.bytes, r.extension, r.label, where, slots[i].stripped);
       const std::vector<unsigned char>& data = *slots[i].data;
       slots[i].pending = isJpeg(data) ? beginJpegDecode(data, r.label, space, r.asColor, where, context)
                                       : beginPngDecode(data, r.label, space, r.asColor, where, context);

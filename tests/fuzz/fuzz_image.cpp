@@ -1,4 +1,4 @@
-// Fuzzes image decoding as a texture sees it (the JPEG and PNG structure checks, then the direct
+// Fuzzes image decoding as a texture sees it (the JPEG, PNG, Radiance, BMP and PNM structure checks, then the direct
 // PNG, JPEG, OpenEXR and Radiance decoders, and OpenImageIO from memory for what they leave; the
 // header's size charged to a 1 GiB budget before any pixel is allocated): any input is an image
 // or an InputError, never a crash or a decompression bomb. A decoded image is then read as an

@@ -471,6 +471,89 @@ TEST(Texture, RadianceDecodeTouchesOnlyTheRowsItReads) {
   EXPECT_LT(pageFaults() - before, 400u);
 }
 
+namespace {
+// A file written by OpenImageIO's own writer: w × h varied 8-bit pixels of `channels`, with
+// `attribute` ("name=value") set, read back as bytes.
+std::vector<unsigned char> writtenByOiio(const fs::path& path, int w, int h, int channels, const std::string& attribute) {
+  std::vector<unsigned char> px(size_t(w) * h * channels);
+  for (size_t i = 0; i < px.size(); ++i) px[i] = uint8_t((i * 7919u) ^ (i >> 2));
+  for (size_t i = 0; i < px.size() / 2; ++i) px[i] = 77;  // runs, for the run-length writers
+  OIIO::ImageSpec spec(w, h, channels, OIIO::TypeDesc::UINT8);
+  if (const size_t eq = attribute.find('='); eq != std::string::npos) spec.attribute(attribute.substr(0, eq), attribute.substr(eq + 1));
+  auto out = OIIO::ImageOutput::create(path.string());
+  EXPECT_TRUE(out && out->open(path.string(), spec) && out->write_image(OIIO::TypeDesc::UINT8, px.data()) && out->close()) << OIIO::geterror();
+  return fileBytes(path);
+}
+
+bool moduleDecodes(const std::vector<unsigned char>& bytes, const std::string& extension) {
+  try {
+    callImageModule<TextureDecodeMemoryFn>("glint_imageio_texture_decode_memory", bytes, extension, "made", ColorSpaceRequest::Auto, true,
+                                           SourceLocation{"made", 0, 0, ""}, LoadContext{});
+    return true;
+  } catch (const InputError&) {
+    return false;
+  }
+}
+}  // namespace
+
+// A 154-byte BMP declaring 16000² took 0.9 GB and 1.7 s to be refused (OpenImageIO's readers
+// allocate the image first); likewise TGA and binary PNM. The loader refuses such files when
+// their data are fewer bytes than the size needs. Where the bound is exact (PNM, TGA), a file of
+// exactly that many bytes is read by the module and one byte shorter refused by both; and no file
+// OpenImageIO's writers made, cut anywhere, is refused by the check that the module would read.
+TEST(Texture, UncompressedImagesTooShortForTheirSizeAreRefusedFirst) {
+  auto bytesOf = [](const std::string& head, size_t raster) {
+    std::vector<unsigned char> b(head.begin(), head.end());
+    for (size_t i = 0; i < raster; ++i) b.push_back(uint8_t(i * 37 + 5));
+    return b;
+  };
+  const std::vector<unsigned char> tgaHead = {0, 0, 2, 0, 0, 0, 0, 0, 0, 0, 0, 0, 5, 0, 3, 0, 24, 0};
+  std::vector<unsigned char> tgaRle = tgaHead;
+  tgaRle[2] = 10;
+  tgaRle.insert(tgaRle.end(), {0x80 | 14, 9, 99, 200});  // one run of 15 texels: the whole image
+  const std::vector<std::tuple<std::string, std::vector<unsigned char>, std::string>> exact = {
+      {"P6 8-bit", bytesOf("P6\n5 3\n255\n", 45), ".ppm"},
+      {"P5 16-bit with a comment", bytesOf("P5\n# made here\n4 2\n1000\n", 16), ".pgm"},
+      {"P4", bytesOf("P4 10 3\n", 6), ".pbm"},
+      {"TGA true colour", [&] { auto b = tgaHead; for (int i = 0; i < 45; ++i) b.push_back(uint8_t(i * 5)); return b; }(), ".tga"},
+      {"TGA run-length", tgaRle, ".tga"}};
+  for (const auto& [what, least, ext] : exact) {
+    SCOPED_TRACE(what);
+    EXPECT_EQ(uncompressedImageProblem(least, ext), "");
+    EXPECT_TRUE(moduleDecodes(least, ext));
+    const std::vector<unsigned char> cut(least.begin(), least.end() - 1);
+    EXPECT_NE(uncompressedImageProblem(cut, ext).find("pixels, but it holds only"), std::string::npos) << uncompressedImageProblem(cut, ext);
+    EXPECT_FALSE(moduleDecodes(cut, ext));
+  }
+  const fs::path dir = outputPath("uncompressed-checks");
+  fs::create_directories(dir);
+  for (const auto& [name, channels, attribute] : std::vector<std::tuple<std::string, int, std::string>>{
+           {"a.bmp", 3, ""}, {"b.bmp", 4, ""}, {"c.bmp", 1, ""}, {"d.tga", 3, ""}, {"e.tga", 4, "compression=rle"}, {"f.tga", 1, ""},
+           {"g.ppm", 3, "pnm:binary=1"}, {"h.pgm", 1, "pnm:binary=1"}}) {
+    SCOPED_TRACE(name);
+    const std::vector<unsigned char> whole = writtenByOiio(dir / name, 37, 13, channels, attribute);
+    const std::string ext = fs::path(name).extension().string();
+    EXPECT_EQ(uncompressedImageProblem(whole, ext), "");
+    ASSERT_TRUE(moduleDecodes(whole, ext));
+    size_t refused = 0;
+    for (size_t keep = whole.size() - 1; keep > 20; keep -= 1 + keep / 16) {
+      const std::vector<unsigned char> cut(whole.begin(), whole.begin() + std::ptrdiff_t(keep));
+      if (uncompressedImageProblem(cut, ext).empty()) continue;
+      ++refused;
+      EXPECT_FALSE(moduleDecodes(cut, ext)) << "cut to " << keep << " of " << whole.size() << " bytes: refused by the check, read by the module";
+    }
+    EXPECT_GT(refused, 0u);
+  }
+  // The forgeries: refused in a few bytes' reading.
+  const std::vector<unsigned char> bmp = [] {
+    std::vector<unsigned char> b = {'B', 'M', 154, 0, 0, 0, 0, 0, 0, 0, 54, 0, 0, 0, 40, 0, 0, 0, 0x80, 0x3E, 0, 0, 0x80, 0x3E, 0, 0, 1, 0, 24, 0};
+    b.resize(154);
+    return b;
+  }();
+  EXPECT_NE(uncompressedImageProblem(bmp, ".bmp").find("not a valid BMP image: its header declares 16000×16000 pixels"), std::string::npos);
+  EXPECT_NE(uncompressedImageProblem(bytesOf("P6\n16000 16000\n255\n", 100), ".ppm").find("not a valid PNM image"), std::string::npos);
+}
+
 TEST(Texture, DirectHdrDecodesEqualTheImageModule) {
   Tally files, made;
   for (const fs::path& root : {fs::path(sourcePath("scenes")), fs::path(sourcePath("tests/data")), fs::path(sourcePath("reference_renders")),
