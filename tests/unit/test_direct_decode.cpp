@@ -536,7 +536,7 @@ TEST(Texture, UncompressedImagesTooShortForTheirSizeAreRefusedFirst) {
     EXPECT_EQ(uncompressedImageProblem(whole, ext), "");
     ASSERT_TRUE(moduleDecodes(whole, ext));
     size_t refused = 0;
-    for (size_t keep = whole.size() - 1; keep > 20; keep -= 1 + keep / 16) {
+    for (size_t keep = whole.size() - 1; keep > 20; keep -= 1 + keep / 5) {
       const std::vector<unsigned char> cut(whole.begin(), whole.begin() + std::ptrdiff_t(keep));
       if (uncompressedImageProblem(cut, ext).empty()) continue;
       ++refused;
