@@ -143,7 +143,10 @@ ViewTransform::ViewTransform(DisplayView view, float exposureStops) : impl_(std:
   impl_->view = view;
   // 2^stops; the parser bounds stops to ±30, so the scale is finite and non-zero.
   impl_->scale = std::exp2(exposureStops);
-  if (view != DisplayView::Standard) return;
+  if (view != DisplayView::Standard) {
+    impl_->processor();  // now, so that a failing config is reported before any output is written
+    return;
+  }
   impl_->steps = std::make_unique<StepCode>();
   if (!impl_->steps->build(kBakedStandardSteps, std::bit_cast<uint32_t>(kBrightest))) impl_->steps.reset();  // OpenColorIO's own path, exact but slower
 }

@@ -180,8 +180,8 @@ uint64_t leastRowBytes(uint64_t width) {
   return std::min(flat, 4 + 4 * 2 * ((width + 126) / 127));
 }
 
-// The fewest bytes of pixel data for the size; at most 10^9 rows of at most 4 · 10^9 bytes, so the
-// product fits 64 bits.
+// The fewest bytes of pixel data for the size: at most 2^31 − 1 rows (sscanf's int) of at most
+// 4 · (2^31 − 1) bytes, a product under 2^64.
 uint64_t leastPixelBytes(int height, int width) { return uint64_t(height) * leastRowBytes(uint64_t(width)); }
 
 }  // namespace

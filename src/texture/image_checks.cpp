@@ -168,6 +168,7 @@ std::string bmpProblem(const std::vector<unsigned char>& b) {
   if (compression != 0 && compression != 3 && compression != 6) return {};  // BI_RGB, BI_BITFIELDS, BI_ALPHABITFIELDS
   height = height < 0 ? -height : height;  // negative: rows top-down
   if (width <= 0 || height <= 0 || (bits != 1 && bits != 2 && bits != 4 && bits != 8 && bits != 16 && bits != 24 && bits != 32)) return {};
+  // |height| ≤ 2^31 rows of at most 4 · (2^31 − 1) bytes: the bound stays under 2^64.
   const uint64_t row = (uint64_t(width) * bits + 7) / 8, padded = (uint64_t(width) * bits + 31) / 32 * 4;
   return shortOf("BMP", uint64_t(width), uint64_t(height), b.size(), (uint64_t(height) - 1) * padded + row);
 }
