@@ -52,7 +52,7 @@ std::shared_ptr<const TextureImage> decodeExrDirectly(const std::vector<unsigned
 // `bytes` a Radiance RGBE file (program type checked).
 // For Radiance bytes: "" when the pixel data after the header are at least as many bytes as
 // OpenImageIO's reader takes for the size it reads from the size line (any of its spellings, not
-// only the usual ones decoded here), otherwise what is wrong (the loader's check before any
+// only the usual ones decoded here), otherwise what is wrong ("not a valid Radiance image: …"; the loader's check before any
 // decoder sees the file: image_checks.h). Other bytes, and headers the reader fails on, give "".
 std::string radianceStructureProblem(const std::vector<unsigned char>& bytes);
 std::shared_ptr<const TextureImage> decodeRadianceDirectly(const std::vector<unsigned char>& bytes, const std::string& label,

@@ -19,8 +19,6 @@
 #include <string_view>
 #include <vector>
 
-#include <fmt/format.h>
-
 #include "texture/direct_decode.h"
 #include "texture/image_checks.h"
 
@@ -193,10 +191,8 @@ std::string radianceStructureProblem(const std::vector<unsigned char>& bytes) {
   const auto size = line ? readerSize(*line) : std::nullopt;
   if (!size || size->first < 1 || size->second < 1) return {};  // a header or size the reader fails on itself: the module says what is wrong
   const auto [height, width] = *size;
-  const uint64_t least = leastPixelBytes(height, width);
-  if (in.left() >= least) return {};
-  return fmt::format("its header declares {}×{} pixels, but it holds only {} bytes of pixel data (at least {} are needed): a truncated or forged file",
-                     width, height, in.left(), least);
+  const std::string problem = tooFewBytes(uint64_t(width), uint64_t(height), "pixel data", in.left(), leastPixelBytes(height, width));
+  return problem.empty() ? problem : "not a valid Radiance image: " + problem;
 }
 
 std::shared_ptr<const TextureImage> decodeRadianceDirectly(const std::vector<unsigned char>& bytes, const std::string& label,

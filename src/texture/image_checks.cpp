@@ -76,9 +76,7 @@ std::string jpegStructureProblem(const std::vector<unsigned char>& b) {
   // W×H pixels needs at least ⌈W/8⌉·⌈H/8⌉ / 8 bytes of scan data. Far less (a quarter of that
   // bound) is a forged or cut header: libjpeg would "decode" it as gigabytes of grey.
   const uint64_t blocks = ((width + 7) / 8) * ((height + 7) / 8);
-  if (huffman && blocks > 0 && scanBytes * 32 < blocks)
-    return fmt::format("its header declares {}×{} pixels, but it holds only {} bytes of image data (at least {} are needed): a truncated or "
-                       "forged file", width, height, scanBytes, blocks / 8);
+  if (huffman && blocks > 0 && scanBytes * 32 < blocks) return tooFewBytes(width, height, "image data", scanBytes, blocks / 8);
   return {};
 }
 
@@ -114,15 +112,20 @@ std::vector<unsigned char> jpegWithoutMetadata(const std::vector<unsigned char>&
   return out;
 }
 
+std::string tooFewBytes(uint64_t width, uint64_t height, const char* data, uint64_t have, uint64_t need) {
+  if (have >= need) return {};
+  return fmt::format("its header declares {}×{} pixels, but it holds only {} bytes of {} (at least {} are needed): a truncated or forged file", width,
+                     height, have, data, need);
+}
+
 namespace {
 
 uint32_t le16(const std::vector<unsigned char>& b, size_t i) { return uint32_t(b[i]) | uint32_t(b[i + 1]) << 8; }
 uint32_t le32(const std::vector<unsigned char>& b, size_t i) { return le16(b, i) | le16(b, i + 2) << 16; }
 
 std::string shortOf(const char* format, uint64_t width, uint64_t height, uint64_t have, uint64_t need) {
-  if (have >= need) return {};
-  return fmt::format("not a valid {} image: its header declares {}×{} pixels, but it holds only {} bytes of pixel data (at least {} are needed): a truncated or forged file",
-                     format, width, height, have, need);
+  const std::string problem = tooFewBytes(width, height, "pixel data", have, need);
+  return problem.empty() ? problem : fmt::format("not a valid {} image: {}", format, problem);
 }
 
 // Binary PNM: the magic, width, height and (not P4) maxval as decimals between blanks and

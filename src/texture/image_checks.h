@@ -4,6 +4,7 @@
 // line to stderr before OpenImageIO reports the same failure. The checks walk the container
 // (JPEG markers and segment lengths; PNG chunks with their CRCs) and say what is wrong.
 #pragma once
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -35,6 +36,11 @@ std::vector<unsigned char> jpegWithoutMetadata(const std::vector<unsigned char>&
 // For PNG bytes: "" when every chunk is whole, its CRC right and IEND present; otherwise what is
 // wrong. Bytes that are not a PNG give "" (the decoder decides what they are).
 std::string pngStructureProblem(const std::vector<unsigned char>& bytes);
+
+// "" if `have` bytes hold the `need` a header declaring width × height asks for, otherwise the
+// sentence every "too short for its size" check gives: what the header declares, the bytes of
+// `data` ("pixel data", "image data") there are and the least needed.
+std::string tooFewBytes(uint64_t width, uint64_t height, const char* data, uint64_t have, uint64_t need);
 
 // For bytes the image module decodes (no direct decoder): "" unless they are a binary PNM (P4,
 // P5, P6), a BMP whose rows are not compressed (BI_RGB, bit fields; either header), or — for a

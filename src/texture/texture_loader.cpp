@@ -67,6 +67,11 @@ std::shared_ptr<const TextureImage> loadTextureImage(const std::string& path, Co
   return loadTextureImage(file, space, asColor, where, context);
 }
 
+namespace {
+const std::vector<unsigned char>& checkedBytes(const std::vector<unsigned char>& bytes, const std::string& extension, const std::string& label,
+                                               const SourceLocation& where, std::vector<unsigned char>& stripped);
+}  // namespace
+
 std::shared_ptr<const TextureImage> loadTextureImage(const InputFile& file, ColorSpaceRequest space, bool asColor,
                                                      const SourceLocation& where, const LoadContext& context) {
   context.checkTransient(file.size(), fmt::format("texture \"{}\" (the file itself, {} bytes)", file.path(), file.size()), where);
@@ -80,8 +85,8 @@ std::shared_ptr<const TextureImage> loadTextureImage(const InputFile& file, Colo
   // reader's metadata parsers whole.
   if (isJpeg(bytes) || isPng(bytes) || isExr(bytes) || isRadiance(bytes))
     return decodeTextureImage(bytes, isJpeg(bytes) ? ".jpg" : isPng(bytes) ? ".png" : ext, file.path(), space, asColor, where, context);
-  if (const std::string problem = uncompressedImageProblem(bytes, ext); !problem.empty())  // the module's formats: checkedBytes is not on their path
-    throw InputError(where, fmt::format("texture \"{}\": {}", file.path(), problem));
+  std::vector<unsigned char> unused;
+  (void)checkedBytes(bytes, ext, file.path(), where, unused);  // the same checks (a BMP's, a TGA's, a PNM's size): nothing to strip here
   // Most OpenImageIO readers read from memory; the few that cannot read the opened file itself
   // through /proc/self/fd (the same descriptor, so still no second lookup by name). No format the
   // structure checks or the direct decoders know is left here: the module decodes the bytes.
@@ -102,10 +107,8 @@ const std::vector<unsigned char>& checkedBytes(const std::vector<unsigned char>&
     throw InputError(where, fmt::format("texture \"{}\": not a valid JPEG: {}", label, problem));
   if (const std::string problem = pngStructureProblem(bytes); !problem.empty())
     throw InputError(where, fmt::format("texture \"{}\": not a valid PNG: {}", label, problem));
-  if (const std::string problem = radianceStructureProblem(bytes); !problem.empty())
-    throw InputError(where, fmt::format("texture \"{}\": not a valid Radiance image: {}", label, problem));
-  if (const std::string problem = uncompressedImageProblem(bytes, extension); !problem.empty())
-    throw InputError(where, fmt::format("texture \"{}\": {}", label, problem));
+  for (const std::string& problem : {radianceStructureProblem(bytes), uncompressedImageProblem(bytes, extension)})
+    if (!problem.empty()) throw InputError(where, fmt::format("texture \"{}\": {}", label, problem));
   if (!isJpeg(bytes)) return bytes;
   stripped = jpegWithoutMetadata(bytes);
   return stripped;
