@@ -33,6 +33,7 @@ add_executable(glint_tests
   unit/test_outputs.cpp
   unit/test_scale_out.cpp
   unit/test_png_rows.cpp
+  unit/test_libm_lanes.cpp
 )
 # Debian's libchealpix: the reference for HEALPix pixel indices (tests only).
 find_library(CHEALPIX_LIBRARY chealpix REQUIRED)

@@ -9,6 +9,8 @@
 #pragma once
 #include <cmath>
 
+#include "core/lanes.h"
+#include "core/libm_lanes.h"
 #include "scene/scene.h"
 
 namespace glint {
@@ -25,6 +27,39 @@ inline T fogFactor(const Fog& fog, T z) {
   }
   f = std::clamp(f, T(0), T(1));
   return f < T(1e-30) ? T(0) : f;
+}
+
+// fogFactor of n float depths (f[k] of z[k]), the same bits: the exponential's argument in one loop,
+// exp for all lanes at once (expLanes: libm's bits), then fogFactor's clamp and flush as picks
+// (exp is never negative or −0, so the clamp's lower side only passes NaN through, as std::clamp).
+inline void fogFactorLanes(const Fog& fog, int n, const float* z, float* f) {
+  if (fog.mode != FogMode::Exp && fog.mode != FogMode::Exp2) {
+    for (int k = 0; k < n; ++k) f[k] = fogFactor(fog, z[k]);
+    return;
+  }
+  const float density = fog.density;
+  if (fog.mode == FogMode::Exp) {
+    for (int k = 0; k < n; ++k) f[k] = -density * std::abs(z[k]);
+  } else {
+    for (int k = 0; k < n; ++k) {
+      const float a = density * std::abs(z[k]);
+      f[k] = -a * a;
+    }
+  }
+// f[k] is written above for every k < n, which GCC's flow analysis cannot follow into the call.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+  expLanes(n, f, f);
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic pop
+#endif
+  for (int k = 0; k < n; ++k) {
+    float v = pick(f[k] < 0.0f, 0.0f, f[k]);
+    v = pick(1.0f < v, 1.0f, v);
+    f[k] = pick(v < 1e-30f, 0.0f, v);
+  }
 }
 
 // c' = f·c + (1 − f)·fog_color, per channel (V a colour, or one channel of it).

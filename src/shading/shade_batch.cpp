@@ -531,7 +531,7 @@ GLINT_LANE_CLONES int fogLanes(const ShadeContext& ctx, const ShadeBatch& b, Lan
   for (int k = 0; k < n; ++k) z[k] = (b.px[k] * fw.x + b.py[k] * fw.y) + b.pz[k] * fw.z;  // glm::dot's order
   if (fog.mode != FogMode::None) {
     float f[N];
-    for (int k = 0; k < n; ++k) f[k] = fogFactor(fog, z[k]);
+    fogFactorLanes(fog, n, z, f);
     const Rgb fc = fog.color;
     for (int k = 0; k < n; ++k) {
       L.cr[k] = fogBlend(L.cr[k], fc.x, f[k]);

@@ -2,6 +2,7 @@
 #include "texture/texture.h"
 
 #include "core/lanes.h"
+#include "core/libm_lanes.h"
 
 #include <algorithm>
 #include <cmath>
@@ -318,7 +319,7 @@ GLINT_LANE_CLONES void blendLanes(int m, const int* which, const float* f, const
 }
 
 // textureLod + bias lane by lane: ρ in a vector loop (finiteOrZero, texelLengthSquared's
-// doubles, the one square root), then log2f per lane (libm's, for the same bits).
+// doubles, the one square root), then log2 of all lanes at once (core/libm_lanes: libm's bits).
 GLINT_LANE_CLONES void lodLanes(const TextureImage& img, const SamplerSettings& s, int n,
                                 const TextureLanes& in, float* lambda) {
   float rho[K];
@@ -328,7 +329,10 @@ GLINT_LANE_CLONES void lodLanes(const TextureImage& img, const SamplerSettings& 
     rho[k] = footprintRho(img, Vec2(pick(finite, in.dudx[k], 0.0f), pick(finite, in.dvdx[k], 0.0f)),
                           Vec2(pick(finite, in.dudy[k], 0.0f), pick(finite, in.dvdy[k], 0.0f)));
   }
-  for (int k = 0; k < n; ++k) lambda[k] = lodOfRho(rho[k]) + s.lodBias;
+  // lodOfRho: log2 of the positive ρ (log2Lanes: libm's bits), −∞ for ρ = 0 or NaN.
+  float lg[K];
+  log2Lanes(n, rho, lg);
+  for (int k = 0; k < n; ++k) lambda[k] = pick(rho[k] > 0.0f, lg[k], -std::numeric_limits<float>::infinity()) + s.lodBias;
 }
 
 }  // namespace

@@ -9,7 +9,8 @@ parameter left the preview's codes scalar and 1.6 x as long (stop 37), and in tr
 written with ?: and a helper written as a member function did the same (2.3 x), the bytes right
 throughout, so no other test saw it (docs/PERFORMANCE.md). Here each function's "[clone .avx2]"
 in the built binary must use ymm registers, but for the few listed below with the reason they
-cannot.
+cannot. (core/libm_lanes' clones are for x86-64-v3 rather than AVX2, as they need FMA: their
+"[clone .arch_x86_64_v3]" is checked the same way.)
 """
 import re
 import subprocess
@@ -34,7 +35,8 @@ def main():
     for line in listing.splitlines():
         head = re.match(r'^[0-9a-f]+ <(.*)>:$', line)
         if head:
-            current = head.group(1) if head.group(1).endswith('[clone .avx2]') else None
+            name = head.group(1)
+            current = name if name.endswith('[clone .avx2]') or name.endswith('[clone .arch_x86_64_v3]') else None
             if current is not None:
                 clones[current] = 0
         elif current is not None and '%ymm' in line:
@@ -45,12 +47,12 @@ def main():
     for name, ymm in sorted(clones.items(), key=lambda kv: kv[1]):
         print(f'{ymm:6d} ymm  {name}')
     if scalar:
-        print('\nAVX2 clones without a single ymm instruction (the lane loop is no longer vectorised; '
+        print('\nAVX2 or x86-64-v3 clones without a single ymm instruction (the lane loop is no longer vectorised; '
               'check with -fopt-info-vec-missed):', file=sys.stderr)
         for name in scalar:
             print('  ' + name, file=sys.stderr)
         sys.exit(1)
-    print(f'\n{len(clones)} AVX2 clones, {len(clones) - len(scalar)} vector code or expected scalar')
+    print(f'\n{len(clones)} AVX2 and x86-64-v3 clones, {len(clones) - len(scalar)} vector code or expected scalar')
 
 
 main()
