@@ -99,12 +99,6 @@ set_source_files_properties(shading/shade_batch.cpp PROPERTIES COMPILE_OPTIONS -
 # The lane-wise texture lookups' floor vectorizes (AVX2 vroundps) only if floating-point
 # exceptions need not be preserved: Glint never reads the exception flags, and no value changes.
 set_source_files_properties(texture/sampler.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
-# expf's and log2f's table lookups per lane as gather instructions: GCC's generic tuning emits
-# none (a load and an insert per lane instead). A textured 1080p frame 1 % faster (docs/PERFORMANCE.md,
-# stop 41); the same bits either way. (Clang, CI's sanitiser build, has no such switch.)
-if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
-  set_source_files_properties(core/libm_lanes.cpp PROPERTIES COMPILE_OPTIONS "-mtune-ctrl=use_gather_2parts,use_gather_4parts,use_gather")
-endif()
 target_include_directories(glint_core_objects PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 # Debian's libdeflate (zip chunks of the EXR outputs, film/exr_chunk_writer.h).
 find_library(LIBDEFLATE_LIBRARY deflate REQUIRED)

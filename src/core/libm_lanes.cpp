@@ -65,7 +65,7 @@ constexpr double asDouble(uint64_t bits) { return std::bit_cast<double>(bits); }
 // Zero, negatives, subnormals, ∞, NaN and 1 (+0 in every rounding mode there) are marked for libm.
 [[gnu::always_inline]] inline float log2Main(float x, uint32_t& special) {
   const uint32_t ix = std::bit_cast<uint32_t>(x);
-  special = (ix - 0x00800000u >= 0x7f800000u - 0x00800000u) | (ix == 0x3f800000u) ? 1u : 0u;
+  special = ((ix - 0x00800000u >= 0x7f800000u - 0x00800000u) | (ix == 0x3f800000u)) ? 1u : 0u;
   const uint32_t tmp = ix - 0x3f330000u;
   const uint64_t i = uint64_t(tmp >> 19) & 15;  // 64-bit: GCC gathers the tables only with a 64-bit index
   const uint32_t iz = ix - (tmp & 0xff800000u);
