@@ -91,8 +91,8 @@ template <float (*Main)(float, uint32_t&), float (*Libm)(float)>
 [[gnu::always_inline]] inline void mainThenLibm(int n, const float* x, float* out) {
   for (int start = 0; start < n; start += kBlock) {
     const int m = std::min(kBlock, n - start);
-    float in[kBlock], res[kBlock];
-    uint32_t special[kBlock];  // 0 or 1 (32-bit: GCC vectorises neither the marks nor their OR as bool)
+    alignas(64) float in[kBlock], res[kBlock];
+    alignas(64) uint32_t special[kBlock];  // 0 or 1 (32-bit: GCC vectorises neither the marks nor their OR as bool)
     std::memcpy(in, x + start, sizeof(float) * size_t(m));
     for (int k = 0; k < m; ++k) res[k] = Main(in[k], special[k]);
     // Special lanes are rare: one vector OR over the marks, and the lane-by-lane scan only if any

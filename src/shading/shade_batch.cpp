@@ -58,7 +58,9 @@ inline void powLanes(int n, float* base, float exponent, float* out) {
   for (int k = 0; k < n; ++k) out[k] = std::pow(base[k], exponent);
 }
 
-struct Lanes {
+// Every array a whole number of 64-byte lines from a 64-byte boundary, as are ShadeBatch's: where
+// they fell on the stack otherwise moved a frame by 4 % (the path length of the executable was enough).
+struct alignas(64) Lanes {
   float nx[N], ny[N], nz[N];   // unit shading normal, facing the viewer's side
   float tiny[N];               // below this distance a light is at the point (relative to |p|)
   float cr[N], cg[N], cb[N];   // accumulated colour
@@ -254,7 +256,7 @@ void evaluateMaterialLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& 
       if (light.spotExponent == 0.0f) {
         for (int k = 0; k < n; ++k) L.spec[k] = 1.0f;
       } else {
-        float base[N];
+        alignas(64) float base[N];
         for (int k = 0; k < n; ++k) base[k] = L.tmp[k];  // (std::copy here drew a false -Wstringop-overflow from GCC 12 under ASan)
         powLanes(n, base, light.spotExponent, L.spec);
       }
@@ -322,7 +324,7 @@ void evaluateMaterialLanes(const ShadeContext& ctx, const ShadeBatch& b, Lanes& 
       L.tmp[k] = L.nx[k] * ux + L.ny[k] * uy + L.nz[k] * uz;
       L.spec[k] = pick(ok, 1.0f, 0.0f);  // mask: h undefined gives 0
     }
-    float powered[N];
+    alignas(64) float powered[N];
     powLanes(n, L.tmp, m.shininess, powered);
     for (int k = 0; k < n; ++k) L.spec[k] = pick(L.spec[k] != 0.0f, powered[k], 0.0f);
   } else {
@@ -394,7 +396,7 @@ GLINT_LANE_CLONES void interpolateRun(ShadeBatch& batch, const BatchTriangle& t,
   const Vec3 n0 = t.normal[0], n1 = t.normal[1], n2 = t.normal[2];
   // Whole vectors of 8 lanes (ShadeBatch::kLanes): o + m ≤ kMax + 7.
   const int m = (n + 7) & ~7;
-  float w0[ShadeBatch::kLanes], w1[ShadeBatch::kLanes], w2[ShadeBatch::kLanes], winv[ShadeBatch::kLanes];  // for the UVs below
+  alignas(64) float w0[ShadeBatch::kLanes], w1[ShadeBatch::kLanes], w2[ShadeBatch::kLanes], winv[ShadeBatch::kLanes];  // for the UVs below
   for (int k = 0; k < m; ++k) {
     const float x = fx + float(k);  // = float(x0 + k) for an integer start: both exact
     float q0 = maxLane(0.0f, a0 * x + b0 * y + c0);
@@ -530,7 +532,7 @@ GLINT_LANE_CLONES int fogLanes(const ShadeContext& ctx, const ShadeBatch& b, Lan
   const Fog& fog = ctx.scene->fog;
   for (int k = 0; k < n; ++k) z[k] = (b.px[k] * fw.x + b.py[k] * fw.y) + b.pz[k] * fw.z;  // glm::dot's order
   if (fog.mode != FogMode::None) {
-    float f[N];
+    alignas(64) float f[N];
     fogFactorLanes(fog, n, z, f);
     const Rgb fc = fog.color;
     for (int k = 0; k < n; ++k) {
@@ -557,7 +559,7 @@ void flushShadeBatch(const ShadeContext& ctx, ShadeBatch& batch, Film& film, Sha
   if (batch.count == 0) return;
   Lanes lanes;
   shadeLanes(ctx, batch, lanes, counts.rays);
-  float z[N];
+  alignas(64) float z[N];
   counts.nonFinite += fogLanes(ctx, batch, lanes, z);
   if (batch.fragments) {  // multisample fragments: their colours for the resolve; the named one's depth and normal
     for (int k = 0; k < batch.count; ++k) {

@@ -39,40 +39,42 @@ struct BatchTriangle {
   float sumA, sumB;
 };
 
-struct ShadeBatch {
+struct alignas(64) ShadeBatch {
   static constexpr int kMax = 64;  // one tile row
-  // Lane arrays hold kLanes = kMax + 8 entries: pushRun interpolates whole vectors of 8 lanes
+  // Lane arrays hold kLanes ≥ kMax + 8 entries: pushRun interpolates whole vectors of 8 lanes
   // (runs are 1–5 pixels on fine meshes, which would leave the loop in its scalar remainder);
   // lanes past the run are scratch that the next run overwrites, and only `count` are shaded.
-  static constexpr int kLanes = kMax + 8;
+  // kMax + 16: each array a whole number of 64-byte lines, each on a line of its own (alignas):
+  // where the batch fell on the stack otherwise moved a frame by 4 % (docs/PERFORMANCE.md, stop 41).
+  static constexpr int kLanes = kMax + 16;
   const Material* material = nullptr;
   int count = 0;
   // Render-space position; the interpolated (not yet unit) shading normal, the unit geometric
   // normal it falls back to when it vanishes, and whether the surface is seen from behind (both
   // then flip) — normalised in the batch as shadeTile does per pixel.
-  float px[kLanes], py[kLanes], pz[kLanes];
-  float nx[kLanes], ny[kLanes], nz[kLanes];
-  float gx[kLanes], gy[kLanes], gz[kLanes];
-  uint32_t back[kLanes];  // 0 or 1 (32-bit: a bool lane beside float lanes keeps GCC from vectorising)
-  float scale[kLanes];
+  alignas(64) float px[kLanes], py[kLanes], pz[kLanes];
+  alignas(64) float nx[kLanes], ny[kLanes], nz[kLanes];
+  alignas(64) float gx[kLanes], gy[kLanes], gz[kLanes];
+  alignas(64) uint32_t back[kLanes];  // 0 or 1 (32-bit: a bool lane beside float lanes keeps GCC from vectorising)
+  alignas(64) float scale[kLanes];
   // Textured materials: UV, its screen derivatives and, where a texture reads it (objectSpace),
   // the object-space position (solid textures, object coordinates).
   bool textured = false, objectSpace = false;
-  float u[kLanes], v[kLanes], dudx[kLanes], dvdx[kLanes], dudy[kLanes], dvdy[kLanes];
-  float ox[kLanes], oy[kLanes], oz[kLanes];
-  size_t pixel[kLanes];       // film index
+  alignas(64) float u[kLanes], v[kLanes], dudx[kLanes], dvdx[kLanes], dudy[kLanes], dvdy[kLanes];
+  alignas(64) float ox[kLanes], oy[kLanes], oz[kLanes];
+  alignas(64) size_t pixel[kLanes];       // film index
   // Where each lane's screen-space shadow masks are: screenLit + litOffset[k], one slot every
   // TileTarget::kPixels. A pixel's index in the tile (TileTarget layout), or for a multisample
   // fragment its sample's masks (MultisampleTile::lit).
-  uint32_t litOffset[kLanes];
+  alignas(64) uint32_t litOffset[kLanes];
   const uint8_t* screenLit = nullptr;  // the tile's masks (shadeTile's screenLit), null without
   // Multisample fragments (pushFragment): each lane's colour goes to fragmentColor[fragment[k]]
   // (the resolve sums a pixel's fragments in their order, whichever path shaded them); depth and
   // normal are written to the film only where names[k] (the pixel's named surface).
   bool fragments = false;
   Rgb* fragmentColor = nullptr;
-  uint32_t fragment[kLanes];
-  uint8_t names[kLanes];
+  alignas(64) uint32_t fragment[kLanes];
+  alignas(64) uint8_t names[kLanes];
 
   bool full() const { return count == kMax; }
   int room() const { return kMax - count; }

@@ -251,10 +251,10 @@ GLINT_LANE_CLONES void bilinearLanes(const TextureImage& img, const SamplerSetti
                                      float* const (&res)[4]) {
   // Only lanes k < n are written and read. (Not zeroed: a 256-byte clear is a `rep stos`, which
   // costs more than the loops of a short batch.)
-  int x0[K], x1[K], y0[K], y1[K];
-  int ws[K], hs[K];
-  const uint8_t* base[K];
-  float fx[K], fy[K];
+  alignas(64) int x0[K], x1[K], y0[K], y1[K];
+  alignas(64) int ws[K], hs[K];
+  alignas(64) const uint8_t* base[K];
+  alignas(64) float fx[K], fy[K];
   for (int k = 0; k < n; ++k) {
     ws[k] = levels[k]->width;
     hs[k] = levels[k]->height;
@@ -289,7 +289,7 @@ GLINT_LANE_CLONES void bilinearLanes(const TextureImage& img, const SamplerSetti
     y1[k] = wrapTexel(iy + 1, h, s.wrapV);
   }
   // The quad's texel numbers y·w + x, in 32 bits as a vector loop (a level has ≤ 2^32 texels).
-  uint32_t at[4][K];
+  alignas(64) uint32_t at[4][K];
   for (int k = 0; k < n; ++k) {
     const uint32_t row0 = uint32_t(y0[k]) * uint32_t(ws[k]), row1 = uint32_t(y1[k]) * uint32_t(ws[k]);
     at[0][k] = row0 + uint32_t(x0[k]);
@@ -297,7 +297,7 @@ GLINT_LANE_CLONES void bilinearLanes(const TextureImage& img, const SamplerSetti
     at[2][k] = row1 + uint32_t(x0[k]);
     at[3][k] = row1 + uint32_t(x1[k]);
   }
-  float q[4][4][K];
+  alignas(64) float q[4][4][K];
   img.quads(n, base, at, q);
   for (int c = 0; c < 4; ++c) {
     float* __restrict out = res[c];
@@ -322,7 +322,7 @@ GLINT_LANE_CLONES void blendLanes(int m, const int* which, const float* f, const
 // doubles, the one square root), then log2 of all lanes at once (core/libm_lanes: libm's bits).
 GLINT_LANE_CLONES void lodLanes(const TextureImage& img, const SamplerSettings& s, int n,
                                 const TextureLanes& in, float* lambda) {
-  float rho[K];
+  alignas(64) float rho[K];
   for (int k = 0; k < n; ++k) {
     const bool fa = finiteLane(in.dudx[k]), fb = finiteLane(in.dvdx[k]), fc = finiteLane(in.dudy[k]), fd = finiteLane(in.dvdy[k]);
     const bool finite = fa & fb & fc & fd;  // finiteOrZero
@@ -330,9 +330,56 @@ GLINT_LANE_CLONES void lodLanes(const TextureImage& img, const SamplerSettings& 
                           Vec2(pick(finite, in.dudy[k], 0.0f), pick(finite, in.dvdy[k], 0.0f)));
   }
   // lodOfRho: log2 of the positive ρ (log2Lanes: libm's bits), −∞ for ρ = 0 or NaN.
-  float lg[K];
+  alignas(64) float lg[K];
   log2Lanes(n, rho, lg);
   for (int k = 0; k < n; ++k) lambda[k] = pick(rho[k] > 0.0f, lg[k], -std::numeric_limits<float>::infinity()) + s.lodBias;
+}
+
+// sampleTexture's sanitising of the lanes' UVs, then each lane's level(s) as trilinearAt and
+// nearestMip choose them (trilinearLevels, nearestMipLevel): as picks, in one vector loop. lo[k]
+// is read by every lane; f[k] > 0 where lane k also reads lo[k] + 1 (trilinear only). Returns the
+// deepest level any lane reads. (λ is clamped before its floor or ceil is taken as an int: a NaN
+// or huge λ takes the magnification or last-level side there, as in the scalar functions.)
+GLINT_LANE_CLONES int levelLanes(const TextureImage& image, const SamplerSettings& s, int n, const TextureLanes& in, float* u, float* v,
+                                 int* lo, float* f) {
+  for (int k = 0; k < n; ++k) {
+    const bool fu = finiteLane(in.u[k]), fv = finiteLane(in.v[k]);
+    const bool finite = fu & fv;
+    u[k] = pick(finite, in.u[k], 0.0f);
+    v[k] = pick(finite, in.v[k], 0.0f);
+  }
+  if (s.filter == FilterMode::Bilinear) {
+    for (int k = 0; k < n; ++k) { lo[k] = 0; f[k] = 0.0f; }
+    return 0;
+  }
+  alignas(64) float lambdas[K];
+  lodLanes(image, s, n, in, lambdas);
+  const int last = image.levelCount() - 1;
+  const float lastF = float(last);
+  int deepest = 0;
+  if (s.filter == FilterMode::NearestMip) {
+    for (int k = 0; k < n; ++k) {
+      const float lambda = lambdas[k];
+      const bool base = !(lambda > 0.5f), top = lambda >= lastF;  // nearestMipLevel's two ends
+      const float inside = pick(base | top, 1.0f, lambda);
+      const int d = std::min(last, int(std::ceil(inside + 0.5f)) - 1);
+      lo[k] = base ? 0 : (top ? last : d);
+      f[k] = 0.0f;
+      deepest = std::max(deepest, lo[k]);
+    }
+    return deepest;
+  }
+  for (int k = 0; k < n; ++k) {
+    const float lambda = lambdas[k];
+    const bool magnify = !(lambda > 0.0f) | (last == 0), top = lambda >= lastF;  // trilinearLevels' two ends
+    const bool end = magnify | top;
+    const float inside = pick(end, 0.0f, lambda);
+    const int d1 = int(std::floor(inside));
+    lo[k] = magnify ? 0 : (top ? last : d1);
+    f[k] = pick(end, 0.0f, inside - float(d1));
+    deepest = std::max(deepest, lo[k] + (f[k] != 0.0f ? 1 : 0));
+  }
+  return deepest;
 }
 
 }  // namespace
@@ -347,47 +394,26 @@ void sampleTextureLanes(const TextureImage& image, const SamplerSettings& s, int
     }
     return;
   }
-  // sampleTexture's sanitising, then each lane's level(s) as trilinearAt / nearestMip choose them:
-  // `lo` is read by every lane; the lanes between two levels also read lo + 1, weighted by f.
-  float u[K], v[K];
-  int lo[K];
-  int two[K], twoCount = 0;  // the lanes that blend two levels
-  float f[K];
-  const int last = image.levelCount() - 1;
-  int deepest = 0;
+  alignas(64) float u[K], v[K], fl[K];
+  alignas(64) int lo[K];
+  const int deepest = levelLanes(image, s, n, in, u, v, lo, fl);
+  // The lanes that blend two levels, packed (branch-free: each lane is written, kept if f > 0).
+  alignas(64) int two[K], twoCount = 0;
+  alignas(64) float f[K];
   for (int k = 0; k < n; ++k) {
-    const bool fu = finiteLane(in.u[k]), fv = finiteLane(in.v[k]);
-    const bool finite = fu & fv;
-    u[k] = pick(finite, in.u[k], 0.0f);
-    v[k] = pick(finite, in.v[k], 0.0f);
-  }
-  float lambdas[K];
-  if (s.filter != FilterMode::Bilinear) lodLanes(image, s, n, in, lambdas);
-  for (int k = 0; k < n; ++k) {
-    lo[k] = 0;
-    if (s.filter == FilterMode::Bilinear) continue;
-    if (s.filter == FilterMode::NearestMip) {
-      lo[k] = nearestMipLevel(lambdas[k], last);
-    } else {
-      const TrilinearLevels t = trilinearLevels(lambdas[k], last);
-      lo[k] = t.level;
-      if (t.f != 0.0f) {
-        f[twoCount] = t.f;
-        two[twoCount++] = k;
-        deepest = std::max(deepest, lo[k] + 1);
-      }
-    }
-    deepest = std::max(deepest, lo[k]);
+    two[twoCount] = k;
+    f[twoCount] = fl[k];
+    twoCount += fl[k] != 0.0f ? 1 : 0;
   }
   // Level pointers; asking for a level above 0 builds the pyramid, as sampleTexture would.
   const MipLevel* byLevel[32];
   for (int j = 0; j <= deepest; ++j) byLevel[j] = &image.level(j);
-  const MipLevel* levels[K];  // lanes k < n (not zeroed: see bilinearLanes)
+  alignas(64) const MipLevel* levels[K];  // lanes k < n (not zeroed: see bilinearLanes)
   for (int k = 0; k < n; ++k) levels[k] = byLevel[lo[k]];
   float* const a[4] = {out.r, out.g, out.b, out.a};
   bilinearLanes(image, s, n, levels, u, v, a);
   if (twoCount > 0) {
-    float u2[K], v2[K], b[4][K];  // lanes j < twoCount
+    alignas(64) float u2[K], v2[K], b[4][K];  // lanes j < twoCount
     float* const bs[4] = {b[0], b[1], b[2], b[3]};
     for (int j = 0; j < twoCount; ++j) {
       const int k = two[j];

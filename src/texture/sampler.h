@@ -39,11 +39,11 @@ struct UvDerivatives {
 Vec4 sampleTexture(const TextureImage& image, const SamplerSettings& s, Vec2 uv, const UvDerivatives& d = {});
 
 // Up to kMaxTextureLanes lookups at once, structure of arrays: the shade batch's lanes.
-struct TextureLanes {
+struct alignas(64) TextureLanes {
   float u[kMaxTextureLanes], v[kMaxTextureLanes];
   float dudx[kMaxTextureLanes], dvdx[kMaxTextureLanes], dudy[kMaxTextureLanes], dvdy[kMaxTextureLanes];
 };
-struct TexelLanes {
+struct alignas(64) TexelLanes {
   float r[kMaxTextureLanes], g[kMaxTextureLanes], b[kMaxTextureLanes], a[kMaxTextureLanes];
 };
 
