@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <bit>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstring>
 
@@ -86,7 +87,7 @@ constexpr int kBlock = 64;
 // The lanes in blocks (x may be out): the main path as one vector loop, then libm for the marked
 // lanes. AVX-512 and x86-64-v3 (AVX2 with FMA) clones: std::fma is one instruction in both. The
 // baseline clone runs it only on a CPU with FMA and AVX2 but not all of x86-64-v3 (vectorAllowed),
-// through libm's fma: slower, the same bits.
+// or from Clang 14 (which builds no v3 clone), through libm's fma: slower, the same bits.
 template <float (*Main)(float, uint32_t&), float (*Libm)(float)>
 [[gnu::always_inline]] inline void mainThenLibm(int n, const float* x, float* out) {
   for (int start = 0; start < n; start += kBlock) {
@@ -129,16 +130,12 @@ float opaque(uint32_t bits) {
   return std::bit_cast<float>(uint32_t(v));
 }
 
-bool probesAgree() {
-  for (uint32_t bits : kExpProbes) {
+template <float (*Main)(float, uint32_t&), float (*Libm)(float), size_t N>
+bool agrees(const uint32_t (&probes)[N]) {
+  for (uint32_t bits : probes) {
     const float x = opaque(bits);
     uint32_t special = 0;
-    if (std::bit_cast<uint32_t>(expMain(x, special)) != std::bit_cast<uint32_t>(std::exp(x)) || special) return false;
-  }
-  for (uint32_t bits : kLog2Probes) {
-    const float x = opaque(bits);
-    uint32_t special = 0;
-    if (std::bit_cast<uint32_t>(log2Main(x, special)) != std::bit_cast<uint32_t>(std::log2(x)) || special) return false;
+    if (std::bit_cast<uint32_t>(Main(x, special)) != std::bit_cast<uint32_t>(Libm(x)) || special) return false;
   }
   return true;
 }
@@ -147,7 +144,8 @@ bool probesAgree() {
 // software call per operation here, slower than libm. The probes then confirm it is that libm.
 bool vectorAllowed() {
 #if defined(__x86_64__) && defined(__GNUC__)
-  static const bool allowed = __builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2") && probesAgree();
+  static const bool allowed = __builtin_cpu_supports("fma") && __builtin_cpu_supports("avx2") && agrees<expMain, libmExp>(kExpProbes) &&
+                              agrees<log2Main, libmLog2>(kLog2Probes);
   return allowed;
 #else
   return false;

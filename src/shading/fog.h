@@ -15,6 +15,15 @@
 
 namespace glint {
 
+// The factor clamped to [0, 1] (a NaN passes through, as std::clamp lets it) and flushed to 0 below
+// 1e−30; as picks, for fogFactorLanes' vector loop too.
+template <class T>
+inline T fogClampAndFlush(T f) {
+  f = pick(f < T(0), T(0), f);
+  f = pick(T(1) < f, T(1), f);
+  return pick(f < T(1e-30), T(0), f);
+}
+
 template <class T>
 inline T fogFactor(const Fog& fog, T z) {
   z = std::abs(z);
@@ -25,13 +34,11 @@ inline T fogFactor(const Fog& fog, T z) {
     case FogMode::Exp: f = std::exp(-T(fog.density) * z); break;
     case FogMode::Exp2: { T a = T(fog.density) * z; f = std::exp(-a * a); break; }
   }
-  f = std::clamp(f, T(0), T(1));
-  return f < T(1e-30) ? T(0) : f;
+  return fogClampAndFlush(f);
 }
 
 // fogFactor of n float depths (f[k] of z[k]), the same bits: the exponential's argument in one loop,
-// exp for all lanes at once (expLanes: libm's bits), then fogFactor's clamp and flush as picks
-// (exp is never negative or −0, so the clamp's lower side only passes NaN through, as std::clamp).
+// exp for all lanes at once (expLanes: libm's bits), then fogFactor's clamp and flush.
 inline void fogFactorLanes(const Fog& fog, int n, const float* z, float* f) {
   if (fog.mode != FogMode::Exp && fog.mode != FogMode::Exp2) {
     for (int k = 0; k < n; ++k) f[k] = fogFactor(fog, z[k]);
@@ -55,11 +62,7 @@ inline void fogFactorLanes(const Fog& fog, int n, const float* z, float* f) {
 #if defined(__GNUC__) && !defined(__clang__)
 #pragma GCC diagnostic pop
 #endif
-  for (int k = 0; k < n; ++k) {
-    float v = pick(f[k] < 0.0f, 0.0f, f[k]);
-    v = pick(1.0f < v, 1.0f, v);
-    f[k] = pick(v < 1e-30f, 0.0f, v);
-  }
+  for (int k = 0; k < n; ++k) f[k] = fogClampAndFlush(f[k]);
 }
 
 // c' = f·c + (1 − f)·fog_color, per channel (V a colour, or one channel of it).

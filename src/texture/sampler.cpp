@@ -80,8 +80,9 @@ float texelLength(const TextureImage& img, Vec2 d) { return float(std::sqrt(texe
 inline float footprintRho(const TextureImage& img, Vec2 dx, Vec2 dy) {
   return float(std::sqrt(std::max(texelLengthSquared(img, dx), texelLengthSquared(img, dy))));
 }
-// λ = log2 ρ. ρ = 0 (no derivatives) is pure magnification: −∞, handled as λ ≤ 0 by every filter.
-inline float lodOfRho(float rho) { return rho > 0.0f ? std::log2(rho) : -std::numeric_limits<float>::infinity(); }
+// λ = log2 ρ, given ρ and its log2 (std::log2, or log2Lanes' lane: the same bits). ρ = 0 (no
+// derivatives) is pure magnification: −∞, handled as λ ≤ 0 by every filter; so is a NaN ρ.
+inline float lodOfRho(float rho, float log2Rho) { return pick(rho > 0.0f, log2Rho, -std::numeric_limits<float>::infinity()); }
 
 UvDerivatives finiteOrZero(UvDerivatives d) {
   if (!isFinite(d.dx) || !isFinite(d.dy)) return {};
@@ -94,18 +95,23 @@ struct TrilinearLevels {
   int level = 0;
   float f = 0.0f;
 };
-TrilinearLevels trilinearLevels(float lambda, int last) {
+// Written with picks, branch-free, so that levelLanes' loop of it vectorises; λ is clamped before
+// its floor or ceil is taken as an int (a NaN or huge λ takes an end instead).
+[[gnu::always_inline]] inline TrilinearLevels trilinearLevels(float lambda, int last) {
   // λ ≤ 0 magnifies: OpenGL switches to the magnification filter, bilinear on level 0.
-  if (!(lambda > 0.0f) || last == 0) return {0, 0.0f};
-  if (lambda >= float(last)) return {last, 0.0f};
-  const int d1 = int(std::floor(lambda));
-  return {d1, lambda - float(d1)};
+  const bool magnify = !(lambda > 0.0f) | (last == 0), top = lambda >= float(last);
+  const bool end = magnify | top;
+  const float inside = pick(end, 0.0f, lambda);
+  const int d1 = int(std::floor(inside));
+  return {magnify ? 0 : (top ? last : d1), pick(end, 0.0f, inside - float(d1))};
 }
 
 // The level nearest_mip reads. OpenGL: d = 0 for λ ≤ ½, else ⌈λ + ½⌉ − 1, clamped to the last level.
-int nearestMipLevel(float lambda, int last) {
-  if (!(lambda > 0.5f)) return 0;
-  return lambda >= float(last) ? last : std::min(last, int(std::ceil(lambda + 0.5f)) - 1);
+[[gnu::always_inline]] inline int nearestMipLevel(float lambda, int last) {
+  const bool base = !(lambda > 0.5f), top = lambda >= float(last);
+  const float inside = pick(base | top, 1.0f, lambda);
+  const int d = std::min(last, int(std::ceil(inside + 0.5f)) - 1);
+  return base ? 0 : (top ? last : d);
 }
 
 Vec4 trilinearAt(const TextureImage& img, const SamplerSettings& s, Vec2 uv, float lambda) {
@@ -215,7 +221,8 @@ Vec4 ewa(const TextureImage& img, const SamplerSettings& s, Vec2 uv, const UvDer
 }  // namespace
 
 float textureLod(const TextureImage& image, const UvDerivatives& d) {
-  return lodOfRho(footprintRho(image, d.dx, d.dy));
+  const float rho = footprintRho(image, d.dx, d.dy);
+  return lodOfRho(rho, std::log2(rho));
 }
 
 Vec4 sampleTexture(const TextureImage& image, const SamplerSettings& s, Vec2 uv, const UvDerivatives& derivatives) {
@@ -329,17 +336,15 @@ GLINT_LANE_CLONES void lodLanes(const TextureImage& img, const SamplerSettings& 
     rho[k] = footprintRho(img, Vec2(pick(finite, in.dudx[k], 0.0f), pick(finite, in.dvdx[k], 0.0f)),
                           Vec2(pick(finite, in.dudy[k], 0.0f), pick(finite, in.dvdy[k], 0.0f)));
   }
-  // lodOfRho: log2 of the positive ρ (log2Lanes: libm's bits), −∞ for ρ = 0 or NaN.
   alignas(64) float lg[K];
   log2Lanes(n, rho, lg);
-  for (int k = 0; k < n; ++k) lambda[k] = pick(rho[k] > 0.0f, lg[k], -std::numeric_limits<float>::infinity()) + s.lodBias;
+  for (int k = 0; k < n; ++k) lambda[k] = lodOfRho(rho[k], lg[k]) + s.lodBias;
 }
 
 // sampleTexture's sanitising of the lanes' UVs, then each lane's level(s) as trilinearAt and
-// nearestMip choose them (trilinearLevels, nearestMipLevel): as picks, in one vector loop. lo[k]
+// nearestMip choose them (trilinearLevels, nearestMipLevel, inlined), in one vector loop. lo[k]
 // is read by every lane; f[k] > 0 where lane k also reads lo[k] + 1 (trilinear only). Returns the
-// deepest level any lane reads. (λ is clamped before its floor or ceil is taken as an int: a NaN
-// or huge λ takes the magnification or last-level side there, as in the scalar functions.)
+// deepest level any lane reads.
 GLINT_LANE_CLONES int levelLanes(const TextureImage& image, const SamplerSettings& s, int n, const TextureLanes& in, float* u, float* v,
                                  int* lo, float* f) {
   for (int k = 0; k < n; ++k) {
@@ -355,29 +360,20 @@ GLINT_LANE_CLONES int levelLanes(const TextureImage& image, const SamplerSetting
   alignas(64) float lambdas[K];
   lodLanes(image, s, n, in, lambdas);
   const int last = image.levelCount() - 1;
-  const float lastF = float(last);
   int deepest = 0;
   if (s.filter == FilterMode::NearestMip) {
     for (int k = 0; k < n; ++k) {
-      const float lambda = lambdas[k];
-      const bool base = !(lambda > 0.5f), top = lambda >= lastF;  // nearestMipLevel's two ends
-      const float inside = pick(base | top, 1.0f, lambda);
-      const int d = std::min(last, int(std::ceil(inside + 0.5f)) - 1);
-      lo[k] = base ? 0 : (top ? last : d);
+      lo[k] = nearestMipLevel(lambdas[k], last);
       f[k] = 0.0f;
       deepest = std::max(deepest, lo[k]);
     }
     return deepest;
   }
   for (int k = 0; k < n; ++k) {
-    const float lambda = lambdas[k];
-    const bool magnify = !(lambda > 0.0f) | (last == 0), top = lambda >= lastF;  // trilinearLevels' two ends
-    const bool end = magnify | top;
-    const float inside = pick(end, 0.0f, lambda);
-    const int d1 = int(std::floor(inside));
-    lo[k] = magnify ? 0 : (top ? last : d1);
-    f[k] = pick(end, 0.0f, inside - float(d1));
-    deepest = std::max(deepest, lo[k] + (f[k] != 0.0f ? 1 : 0));
+    const TrilinearLevels t = trilinearLevels(lambdas[k], last);
+    lo[k] = t.level;
+    f[k] = t.f;
+    deepest = std::max(deepest, t.level + (t.f != 0.0f ? 1 : 0));
   }
   return deepest;
 }
@@ -398,7 +394,8 @@ void sampleTextureLanes(const TextureImage& image, const SamplerSettings& s, int
   alignas(64) int lo[K];
   const int deepest = levelLanes(image, s, n, in, u, v, lo, fl);
   // The lanes that blend two levels, packed (branch-free: each lane is written, kept if f > 0).
-  alignas(64) int two[K], twoCount = 0;
+  alignas(64) int two[K];
+  int twoCount = 0;
   alignas(64) float f[K];
   for (int k = 0; k < n; ++k) {
     two[twoCount] = k;

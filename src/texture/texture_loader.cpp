@@ -68,8 +68,16 @@ std::shared_ptr<const TextureImage> loadTextureImage(const std::string& path, Co
 }
 
 namespace {
-const std::vector<unsigned char>& checkedBytes(const std::vector<unsigned char>& bytes, const std::string& extension, const std::string& label,
-                                               const SourceLocation& where, std::vector<unsigned char>& stripped);
+// The checks every encoded image passes before a decoder sees it (image_checks.h): each returns ""
+// for bytes that are not its format, so all run on every file.
+void checkStructure(const std::vector<unsigned char>& bytes, const std::string& extension, const std::string& label, const SourceLocation& where) {
+  if (const std::string problem = jpegStructureProblem(bytes); !problem.empty())
+    throw InputError(where, fmt::format("texture \"{}\": not a valid JPEG: {}", label, problem));
+  if (const std::string problem = pngStructureProblem(bytes); !problem.empty())
+    throw InputError(where, fmt::format("texture \"{}\": not a valid PNG: {}", label, problem));
+  for (const std::string& problem : {radianceStructureProblem(bytes), uncompressedImageProblem(bytes, extension)})
+    if (!problem.empty()) throw InputError(where, fmt::format("texture \"{}\": {}", label, problem));
+}
 }  // namespace
 
 std::shared_ptr<const TextureImage> loadTextureImage(const InputFile& file, ColorSpaceRequest space, bool asColor,
@@ -85,8 +93,7 @@ std::shared_ptr<const TextureImage> loadTextureImage(const InputFile& file, Colo
   // reader's metadata parsers whole.
   if (isJpeg(bytes) || isPng(bytes) || isExr(bytes) || isRadiance(bytes))
     return decodeTextureImage(bytes, isJpeg(bytes) ? ".jpg" : isPng(bytes) ? ".png" : ext, file.path(), space, asColor, where, context);
-  std::vector<unsigned char> unused;
-  (void)checkedBytes(bytes, ext, file.path(), where, unused);  // the same checks (a BMP's, a TGA's, a PNM's size): nothing to strip here
+  checkStructure(bytes, ext, file.path(), where);  // the same checks: here a BMP's, a TGA's or a PNM's size
   // Most OpenImageIO readers read from memory; the few that cannot read the opened file itself
   // through /proc/self/fd (the same descriptor, so still no second lookup by name). No format the
   // structure checks or the direct decoders know is left here: the module decodes the bytes.
@@ -97,18 +104,11 @@ std::shared_ptr<const TextureImage> loadTextureImage(const InputFile& file, Colo
 
 namespace {
 
-// The checks every encoded image passes before a decoder sees it (image_checks.h), and the bytes
-// the decoders are then given: a JPEG without its metadata (dropped before OpenImageIO parses it),
-// kept in `stripped`; anything else itself.
+// checkStructure, and the bytes the decoders are then given: a JPEG without its metadata (dropped
+// before OpenImageIO parses it), kept in `stripped`; anything else itself.
 const std::vector<unsigned char>& checkedBytes(const std::vector<unsigned char>& bytes, const std::string& extension, const std::string& label,
-                                               const SourceLocation& where,
-                                               std::vector<unsigned char>& stripped) {
-  if (const std::string problem = jpegStructureProblem(bytes); !problem.empty())
-    throw InputError(where, fmt::format("texture \"{}\": not a valid JPEG: {}", label, problem));
-  if (const std::string problem = pngStructureProblem(bytes); !problem.empty())
-    throw InputError(where, fmt::format("texture \"{}\": not a valid PNG: {}", label, problem));
-  for (const std::string& problem : {radianceStructureProblem(bytes), uncompressedImageProblem(bytes, extension)})
-    if (!problem.empty()) throw InputError(where, fmt::format("texture \"{}\": {}", label, problem));
+                                               const SourceLocation& where, std::vector<unsigned char>& stripped) {
+  checkStructure(bytes, extension, label, where);
   if (!isJpeg(bytes)) return bytes;
   stripped = jpegWithoutMetadata(bytes);
   return stripped;
