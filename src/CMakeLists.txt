@@ -53,6 +53,7 @@ add_library(glint_core_objects STATIC
   shading/material_eval.cpp
   shading/mip_pyramids.cpp
   shading/surface_shader.cpp
+  shading/interpolation_planes.cpp
   shading/shade_pass.cpp
   shading/surface_aovs.cpp
   shading/shade_batch.cpp

@@ -37,7 +37,7 @@ nlohmann::json statsToJson(const RenderStats& s, const std::vector<std::pair<std
   j["total_seconds"] = total;
   j["triangles"] = {{"in", s.trianglesIn},          {"instances_culled", s.instancesCulled}, {"frustum_culled", s.frustumCulled},
                     {"backface_culled", s.backfaceCulled}, {"degenerate_or_no_samples", s.degenerate}, {"clipped", s.clipped},
-                    {"setup", s.trianglesSetup}};
+                    {"setup", s.trianglesSetup}, {"shading_setups", s.shadingSetups}, {"shading_setups_in_lanes", s.shadingSetupsInLanes}};
   j["fragments"] = {{"rasterized", s.fragmentsRasterized}, {"shaded", s.fragmentsShaded}, {"shaded_in_batches", s.fragmentsBatched}, {"non_finite_repaired", s.nonFinitePixels},
                     {"shadow_map", s.shadowMapFragments}, {"stencil", s.stencilFragments}};
   j["msaa"] = {{"samples", s.msaaSamples}, {"edge_pixels", s.edgePixels}};

@@ -42,6 +42,9 @@ struct RenderStats {
   uint64_t trianglesIn = 0, instancesCulled = 0, frustumCulled = 0, backfaceCulled = 0, degenerate = 0, clipped = 0,
            trianglesSetup = 0, fragmentsRasterized = 0, fragmentsShaded = 0, nonFinitePixels = 0;
   uint64_t fragmentsBatched = 0;  // of fragmentsShaded: through SIMD batches (shade_batch.h)
+  // The shade pass's triangle set-ups (a tile sets up each triangle it meets, at least once), and
+  // of those the ones whose interpolation planes were set up in lanes (a single-sample tile's all).
+  uint64_t shadingSetups = 0, shadingSetupsInLanes = 0;
   int msaaSamples = 1;            // render.msaa
   uint64_t edgePixels = 0;        // multisampled: pixels whose samples differ, shaded by fragment
   uint64_t shadowRays = 0, reflectionRays = 0, primaryRays = 0, shadowMapFragments = 0, stencilFragments = 0;

@@ -11,6 +11,8 @@
 // for triangles crossing the near plane (no clip records needed: the visible part of the
 // original triangle is interpolated directly).
 #pragma once
+#include <cstdint>
+
 #include "core/math.h"
 
 namespace glint {
@@ -28,5 +30,17 @@ struct BarycentricPlanes {
 // homogeneous points are linearly dependent (the triangle's plane passes through the eye, or
 // non-finite input): the caller falls back to the snapped triangle's planes.
 bool barycentricPlanes(const DVec3 hom[3], int width, int height, int originX, int originY, BarycentricPlanes& out);
+
+// The same for up to kLanes triangles at once (the shade pass sets up a tile's triangles so), lane
+// j of each array being triangle j: the same operations in the same order, so the same bits
+// (barycentricPlanes is this with one lane). hom[k][c] is corner k's clip coordinate c (x, y, w).
+struct BarycentricPlanesLanes {
+  static constexpr int kLanes = 16;
+  alignas(64) double hom[3][3][kLanes];
+  alignas(64) double a[3][kLanes], b[3][kLanes], c[3][kLanes];
+  alignas(64) uint32_t ok[kLanes];  // 1 where barycentricPlanes would return true, else 0 (and a, b, c unset)
+};
+// 1 ≤ n ≤ kLanes.
+void barycentricPlanesLanes(int n, int width, int height, int originX, int originY, BarycentricPlanesLanes& lanes);
 
 }  // namespace glint

@@ -187,7 +187,7 @@ void setupVisibility(const Scene& scene, const RenderPlan& plan, const RenderOpt
 }
 
 struct TileCounters {
-  std::atomic<uint64_t> rasterized{0}, shaded{0}, batched{0}, edgePixels{0}, nonFinite{0}, shadowRays{0}, reflectionRays{0}, primaryRays{0}, tileStepFragments{0};
+  std::atomic<uint64_t> rasterized{0}, shaded{0}, batched{0}, setups{0}, setupsInLanes{0}, edgePixels{0}, nonFinite{0}, shadowRays{0}, reflectionRays{0}, primaryRays{0}, tileStepFragments{0};
   std::atomic<int> tilesDone{0};
 };
 
@@ -253,6 +253,8 @@ void renderTiles(const RenderPlan& plan, const RenderOptions& options, const Sha
       }
       n.shaded += c.shaded;
       n.batched += c.batched;
+      n.setups += c.setups;
+      n.setupsInLanes += c.setupsInLanes;
       n.edgePixels += c.edgePixels;
       n.nonFinite += c.nonFinite;
       n.shadowRays += c.rays.shadowRays;
@@ -338,6 +340,8 @@ void renderFrame(const Scene& scene, const RenderOptions& options, Film& film, R
   stats.stencilFragments = n.tileStepFragments;
   stats.fragmentsShaded = n.shaded;
   stats.fragmentsBatched = n.batched;
+  stats.shadingSetups = n.setups;
+  stats.shadingSetupsInLanes = n.setupsInLanes;
   stats.msaaSamples = plan.samplePattern.count;
   stats.edgePixels = n.edgePixels;
   stats.nonFinitePixels = n.nonFinite;

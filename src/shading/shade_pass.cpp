@@ -2,62 +2,16 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
+#include <cstring>
+
+#include "core/lanes.h"
 
 #include "shading/fog.h"
 #include "shading/shade_batch.h"
 #include "shading/surface_aovs.h"
 
 namespace glint {
-
-namespace {
-// The snapped setup triangle's planes (the integer edge functions over twice the area, times
-// 1/w_i), carried over to the original corners: the fallback for a triangle whose unsnapped
-// homogeneous vertices are degenerate. A clipped triangle's setup vertex i is Σ_k bary_i[k]·corner
-// k, so corner k's plane is Σ_i bary_i[k]·plane_i.
-BarycentricPlanes snappedPlanes(const TriangleBins& bins, uint32_t id, int originX, int originY) {
-  const SetupTriangle& t = bins.triangle(id);
-  const double area2 = double(int64_t(t.x[1]) - t.x[0]) * double(int64_t(t.y[2]) - t.y[0]) - double(int64_t(t.x[2]) - t.x[0]) * double(int64_t(t.y[1]) - t.y[0]);
-  const double ox = double(sampleCoord(originX)), oy = double(sampleCoord(originY));
-  BarycentricPlanes p{};
-  for (int i = 0; i < 3; ++i) {
-    const int j = (i + 1) % 3, k = (i + 2) % 3;
-    const double dx = double(t.x[k]) - t.x[j], dy = double(t.y[k]) - t.y[j];
-    // E(sx, sy) = dx·(sy − y_j) − dy·(sx − x_j), one pixel = kSubpixelOne sample units; area2 > 0 after setup.
-    const double scale = t.invW[i] / area2;
-    const double a = -dy * kSubpixelOne * scale, b = dx * kSubpixelOne * scale, c = (dx * (oy - t.y[j]) - dy * (ox - t.x[j])) * scale;
-    DVec3 bary(0.0);
-    if (t.clip == kNotClipped) bary[t.corner[i]] = 1.0;
-    else bary = DVec3(bins.clipRecord(id, t.clip).bary[i]);
-    for (int corner = 0; corner < 3; ++corner) {
-      p.a[corner] += bary[corner] * a;
-      p.b[corner] += bary[corner] * b;
-      p.c[corner] += bary[corner] * c;
-    }
-  }
-  return p;
-}
-}  // namespace
-
-BarycentricPlanes interpolationPlanes(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, int originX, int originY) {
-  const SetupTriangle& t = bins.triangle(id);
-  const InstanceShading& d = ctx.instances[ctx.drawInstance[t.draw]];
-  const uint32_t* tri = &d.mesh->indices[3 * size_t(t.primitive)];
-  // The corners' clip-space x, y and w (z is not needed), in double.
-  const DMat4& m = d.clipFromObject;
-  DVec3 hom[3];
-  for (int k = 0; k < 3; ++k) {
-    const DVec3 p(d.mesh->positions[tri[k]]);
-    hom[k] = DVec3(m[0][0] * p.x + m[1][0] * p.y + m[2][0] * p.z + m[3][0], m[0][1] * p.x + m[1][1] * p.y + m[2][1] * p.z + m[3][1],
-                   m[0][3] * p.x + m[1][3] * p.y + m[2][3] * p.z + m[3][3]);
-  }
-  BarycentricPlanes planes;
-  if (barycentricPlanes(hom, bins.grid.width, bins.grid.height, originX, originY, planes)) return planes;
-  return snappedPlanes(bins, id, originX, originY);
-}
-
-DVec3 originalBarycentricsDouble(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, int px, int py) {
-  return interpolationPlanes(ctx, bins, id, px, py).at(px, py, px, py);
-}
 
 ShadeCounts shadeTileInDouble(const ShadeContext& ctx, const TriangleBins& bins, const TileTarget& vis, Film& film) {
   const TileRect& rect = vis.rect;
@@ -156,7 +110,9 @@ void buildUnbatchedAttributes(const Mesh& mesh, const uint32_t* tri, bool mirror
   }
 }
 
-void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, const TileRect& rect, TriangleShading& ts) {
+// `planes`: interpolationPlanes(ctx, bins, id, rect.x0, rect.y0), which the caller may have set up
+// in lanes with the tile's other triangles.
+void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, const BarycentricPlanes& planes, TriangleShading& ts) {
   const SetupTriangle& t = bins.triangle(id);
   const InstanceShading& d = ctx.instances[ctx.drawInstance[t.draw]];
   const Mesh& mesh = *d.mesh;
@@ -173,7 +129,6 @@ void buildTriangle(const ShadeContext& ctx, const TriangleBins& bins, uint32_t i
   ts.primitive = t.primitive;
   ts.geo.backFacing = t.backFacing;
   // Planes and attributes are the original triangle's, corner by corner (clipped or not).
-  const BarycentricPlanes planes = interpolationPlanes(ctx, bins, id, rect.x0, rect.y0);
   for (int k = 0; k < 3; ++k) {
     ts.geo.a[k] = static_cast<float>(planes.a[k]);
     ts.geo.b[k] = static_cast<float>(planes.b[k]);
@@ -301,18 +256,88 @@ namespace {
 // A tile's rows meet the same triangles again (a triangle of 25 pixels spans about 5 rows), so
 // each one's shading set-up is kept in a small direct-mapped cache for the tile instead of being
 // rebuilt for each run. Consecutive ids map to consecutive slots.
+//
+// The interpolation planes, a third of a frame of small triangles when set up one by one, are set
+// up in lanes, kLanes triangles at a time, where the tile's builds are known beforehand
+// (planBuilds): lookups then take them in order. A lookup that is not the next planned build (if
+// the plan and the loop ever disagree) sets its planes up alone: the same bits either way.
 struct TriangleCache {
   static constexpr uint32_t kSlots = 32;
   std::array<TriangleShading, kSlots> recent;
+  const uint32_t* planned = nullptr;  // the ids this tile's lookups will build, in order
+  uint32_t plannedCount = 0, next = 0, chunkBegin = 0, chunkEnd = 0;
+  uint64_t builds = 0, buildsInLanes = 0;
+  BarycentricPlanesLanes chunk;  // planned[chunkBegin … chunkEnd)'s planes
   TriangleCache() {
     for (TriangleShading& slot : recent) slot.id = kNoTriangle;
   }
   const TriangleShading& get(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, const TileRect& rect) {
     TriangleShading& slot = recent[id % kSlots];
-    if (slot.id != id) buildTriangle(ctx, bins, id, rect, slot);
+    if (slot.id != id) {
+      buildTriangle(ctx, bins, id, planes(ctx, bins, id, rect), slot);
+      ++builds;
+    }
     return slot;
   }
+  BarycentricPlanes planes(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, const TileRect& rect) {
+    if (next >= plannedCount || planned[next] != id) return interpolationPlanes(ctx, bins, id, rect.x0, rect.y0);
+    if (next == chunkEnd) {
+      const int n = int(std::min<uint32_t>(BarycentricPlanesLanes::kLanes, plannedCount - next));
+      interpolationPlanesLanes(ctx, bins, planned + next, n, rect.x0, rect.y0, chunk);
+      chunkBegin = next;
+      chunkEnd = next + uint32_t(n);
+    }
+    const uint32_t j = next++ - chunkBegin;
+    ++buildsInLanes;
+    BarycentricPlanes p;
+    for (int k = 0; k < 3; ++k) {
+      p.a[k] = chunk.a[k][j];
+      p.b[k] = chunk.b[k][j];
+      p.c[k] = chunk.c[k][j];
+    }
+    return p;
+  }
 };
+
+// Bit x of the result: row[x] differs from row[x − 1] (bit 0 always set), for a row of n ≤ 64
+// pixels. The comparisons as a lane loop, one byte each; eight such bytes (0 or 1) packed into
+// eight bits by one multiplication (byte i lands on bit 56 + i, and no two products carry).
+// (File-local: see shade_batch.cpp on target_clones.)
+GLINT_LANE_CLONES uint64_t runStarts(const uint32_t* row, int n) {
+  alignas(64) uint8_t differs[TileGrid::kTileSize] = {};
+  differs[0] = 1;
+  for (int x = 1; x < n; ++x) differs[x] = uint8_t(row[x] != row[x - 1]);
+  uint64_t bits = 0;
+  for (int w = 0; w < TileGrid::kTileSize / 8; ++w) {
+    uint64_t bytes;
+    std::memcpy(&bytes, differs + 8 * w, 8);
+    bits |= ((bytes * 0x0102040810204080ull) >> 56) << (8 * w);
+  }
+  return bits;
+}
+
+// The ids a TriangleCache will build for shadeTile's single-sample loop, in order, into `out`
+// (room for a tile's pixels); returns their count. The loop looks a triangle up at each surface
+// pixel whose id differs from the previous surface pixel's (scan order, background skipped), and a
+// lookup builds when the id's slot holds another triangle: that, replayed on the ids alone. Only
+// a row's run starts can be such pixels (the others repeat the pixel before them).
+uint32_t planBuilds(const TileTarget& vis, uint32_t* out) {
+  std::array<uint32_t, TriangleCache::kSlots> held;
+  held.fill(kNoTriangle);
+  uint32_t last = kNoTriangle, count = 0;
+  const int width = vis.rect.x1 - vis.rect.x0;
+  for (int py = vis.rect.y0; py < vis.rect.y1; ++py) {
+    const uint32_t* row = &vis.id[vis.index(vis.rect.x0, py)];
+    for (uint64_t starts = runStarts(row, width); starts != 0; starts &= starts - 1) {
+      const uint32_t id = row[std::countr_zero(starts)];
+      if (id == kNoTriangle || id == last) continue;
+      last = id;
+      uint32_t& slot = held[id % TriangleCache::kSlots];
+      if (slot != id) out[count++] = slot = id;
+    }
+  }
+  return count;
+}
 
 // An edge pixel of a multisampled tile, its fragments from fragments[f] on: each shaded once at
 // the centroid of its samples with its first sample's screen-space shadow masks (through the
@@ -400,6 +425,11 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
     msaa->resolved.color.resize(msaa->resolved.fragments.size());
     fragments.fragmentColor = msaa->resolved.color.data();
   }
+  std::array<uint32_t, TileTarget::kPixels> planned;
+  if (!msaa) {  // a multisampled tile's fragments look triangles up too: set up one by one
+    cache.planned = planned.data();
+    cache.plannedCount = planBuilds(vis, planned.data());
+  }
   size_t nextFragment = 0;
   for (int py = rect.y0; py < rect.y1; ++py) {
     for (int px = rect.x0; px < rect.x1; ++px) {
@@ -441,6 +471,8 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
   }
   flushShadeBatch(ctx, batch, film, counts);
   flushShadeBatch(ctx, fragments, film, counts);
+  counts.setups = cache.builds;
+  counts.setupsInLanes = cache.buildsInLanes;
   if (msaa) resolveEdgePixels(*msaa, rect, film);
   return counts;
 }
@@ -480,7 +512,7 @@ TraceCounts writeVisibilityTile(const ShadeContext& ctx, const TriangleBins& bin
         film.clearVisibility(i, 1);
         continue;
       }
-      if (ts.id != id) buildTriangle(ctx, bins, id, rect, ts);
+      if (ts.id != id) buildTriangle(ctx, bins, id, interpolationPlanes(ctx, bins, id, rect.x0, rect.y0), ts);
       const SurfaceSample s = pixelSample(ctx, bins, id, ts, float(px - rect.x0), float(py - rect.y0), screenLit, vis.index(px, py));
       writeVisibilityAovs(ctx, s, film, i, rays);
     }

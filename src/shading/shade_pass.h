@@ -8,6 +8,7 @@
 #include "raster/barycentric_planes.h"
 #include "raster/multisample.h"
 #include "raster/rasterizer.h"
+#include "shading/interpolation_planes.h"
 #include "shading/surface_shader.h"
 
 namespace glint {
@@ -17,6 +18,8 @@ struct ShadeCounts {
   uint64_t batched = 0;    // of shaded: through a ShadeBatch
   uint64_t nonFinite = 0;  // pixels whose shading gave NaN/Inf, written as 0 (tests keep it 0)
   uint64_t edgePixels = 0;  // multisampled: pixels shaded by fragment (their samples differ)
+  uint64_t setups = 0;         // triangles' shading set-ups (a tile sets up each triangle it meets, at least once)
+  uint64_t setupsInLanes = 0;  // of setups: their interpolation planes set up in lanes with the tile's others
   TraceCounts rays;
 };
 
@@ -55,13 +58,5 @@ TraceCounts traceSampleShadows(const ShadeContext& ctx, const TriangleBins& bins
 
 // Writes the background into a tile no triangle touches.
 void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film);
-
-// The interpolation planes of visible triangle `id` relative to pixel (originX, originY): the
-// original triangle's perspective-correct barycentrics from its unsnapped clip-space vertices in
-// double (raster/barycentric_planes.h), or from the snapped setup triangle where those are degenerate.
-BarycentricPlanes interpolationPlanes(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, int originX, int originY);
-// Those barycentrics at pixel (px, py), evaluated in double (the shading loop's float planes are
-// tested against them; the precision reference shades with them).
-DVec3 originalBarycentricsDouble(const ShadeContext& ctx, const TriangleBins& bins, uint32_t id, int px, int py);
 
 }  // namespace glint

@@ -406,6 +406,87 @@ TEST(Raster, ShadingBarycentricsMatchExactReference) {
   std::cout << "worst interior reprojection " << worst << " px over " << checked << " pixels\n";
 }
 
+namespace {
+// barycentricPlanes as it was written before it became a lane loop (glm's cross and dot,
+// std::max over an initializer list, early returns): the formula the lanes must repeat bit for bit.
+bool planesAsWritten(const DVec3 h[3], int width, int height, int originX, int originY, BarycentricPlanes& out) {
+  DVec3 r[3];
+  for (int k = 0; k < 3; ++k) r[k] = glm::cross(h[(k + 1) % 3], h[(k + 2) % 3]);
+  const double det = glm::dot(h[0], r[0]);
+  if (!(std::abs(det) > 0.0) || !std::isfinite(det)) return false;
+  const double sx = 2.0 / width, sy = 2.0 / height;
+  const double nx0 = sx * (originX + 0.5) - 1.0, ny0 = 1.0 - sy * (originY + 0.5);
+  double largest = 0.0;
+  for (int k = 0; k < 3; ++k) {
+    out.a[k] = r[k].x * sx;
+    out.b[k] = -r[k].y * sy;
+    out.c[k] = r[k].x * nx0 + r[k].y * ny0 + r[k].z;
+    largest = std::max({largest, std::abs(out.a[k]), std::abs(out.b[k]), std::abs(out.c[k])});
+  }
+  if (!(largest > 0.0) || !std::isfinite(largest)) return false;
+  const double scale = (det > 0.0 ? 1.0 : -1.0) / largest;
+  for (int k = 0; k < 3; ++k) {
+    out.a[k] *= scale;
+    out.b[k] *= scale;
+    out.c[k] *= scale;
+  }
+  return true;
+}
+}  // namespace
+
+// The planes in lanes (every lane count, every lane position) and one at a time give the bits of
+// the formula as written, and refuse the same triangles: ordinary clip coordinates, dependent
+// corners (det = 0), a corner at the eye, ±∞, NaN, 1e±300 and subnormal coordinates, −0.
+TEST(Raster, BarycentricPlanesInLanesAreTheFormulasBits) {
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(-3.0, 3.0);
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  const std::vector<double> odd = {0.0, -0.0, inf, -inf, nan, 1e300, -1e300, 1e-300, 4.9e-324, 1.0, -1.0};
+  auto corners = [&](int i, DVec3 h[3]) {
+    for (int k = 0; k < 3; ++k) h[k] = DVec3(u(rng), u(rng), 0.5 + std::abs(u(rng)));
+    switch (i % 7) {
+      case 1: h[2] = 0.5 * h[0] + 0.5 * h[1]; break;                           // dependent: det = 0
+      case 2: h[1] = DVec3(0.0); break;                                        // a corner at the eye
+      case 3: h[i % 3][(i / 3) % 3] = odd[size_t(i) % odd.size()]; break;      // one odd coordinate
+      case 4: for (int k = 0; k < 3; ++k) h[k] *= (i % 2 ? 1e-160 : 1e160); break;  // over- and underflowing products
+      case 5: h[0] = h[1]; break;                                              // two corners equal
+      default: break;
+    }
+  };
+  int refused = 0, lanesChecked = 0;
+  for (int round = 0; round < 400; ++round) {
+    const int n = 1 + round % BarycentricPlanesLanes::kLanes;
+    const int width = 1 + round * 37 % 4000, height = 1 + round * 53 % 3000, ox = round * 64 % 4096, oy = round * 192 % 2048;
+    BarycentricPlanesLanes lanes;
+    DVec3 h[BarycentricPlanesLanes::kLanes][3];
+    for (int j = 0; j < n; ++j) {
+      corners(round * 16 + j, h[j]);
+      for (int k = 0; k < 3; ++k)
+        for (int c = 0; c < 3; ++c) lanes.hom[k][c][j] = h[j][k][c];
+    }
+    barycentricPlanesLanes(n, width, height, ox, oy, lanes);
+    for (int j = 0; j < n; ++j) {
+      BarycentricPlanes want{}, one{};
+      const bool ok = planesAsWritten(h[j], width, height, ox, oy, want);
+      ASSERT_EQ(bool(lanes.ok[j]), ok) << "round " << round << " lane " << j;
+      ASSERT_EQ(barycentricPlanes(h[j], width, height, ox, oy, one), ok) << "round " << round << " lane " << j;
+      refused += !ok;
+      ++lanesChecked;
+      if (!ok) continue;
+      for (int k = 0; k < 3; ++k) {
+        const double got[3] = {lanes.a[k][j], lanes.b[k][j], lanes.c[k][j]}, single[3] = {one.a[k], one.b[k], one.c[k]};
+        const double expect[3] = {want.a[k], want.b[k], want.c[k]};
+        for (int e = 0; e < 3; ++e) {
+          ASSERT_EQ(std::bit_cast<uint64_t>(got[e]), std::bit_cast<uint64_t>(expect[e])) << "round " << round << " lane " << j << " corner " << k << " plane term " << e;
+          ASSERT_EQ(std::bit_cast<uint64_t>(single[e]), std::bit_cast<uint64_t>(expect[e])) << "round " << round << " lane " << j;
+        }
+      }
+    }
+  }
+  EXPECT_GT(refused, 300) << "of " << lanesChecked << " lanes: the degenerate cases must be reached";
+  EXPECT_LT(refused, lanesChecked / 2);
+}
+
 // The vertex stage's rounding equals std::llround: halfway cases away from zero, both signs,
 // the values next to them, and a sweep of ordinary coordinates.
 TEST(Raster, RoundHalfAwayIsLlround) {

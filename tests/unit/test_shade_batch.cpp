@@ -21,6 +21,13 @@ uint64_t expectSameBitsBatchedOrNot(const Scene& s, const std::string& what) {
   EXPECT_EQ(a.stats.fragmentsShaded, b.stats.fragmentsShaded) << what;
   EXPECT_EQ(a.stats.nonFinitePixels, b.stats.nonFinitePixels) << what;
   EXPECT_EQ(a.stats.shadowRays, b.stats.shadowRays) << what << ": the batch traces the rays the per-pixel kernel traces";
+  // A single-sample tile plans its triangle set-ups (shade_pass.cpp, planBuilds) and sets their
+  // planes up in lanes: a plan that disagreed with the loop would fall back to one at a time.
+  for (const RenderResult* r : {&a, &b})
+    if (r->stats.msaaSamples == 1) {
+      EXPECT_EQ(r->stats.shadingSetupsInLanes, r->stats.shadingSetups) << what << ": set-ups whose planes were not in the tile's plan";
+    }
+  EXPECT_EQ(a.stats.shadingSetups, b.stats.shadingSetups) << what;
   size_t differ = 0;
   for (size_t i = 0; i < a.film.color.size(); ++i) differ += std::memcmp(&a.film.color[i], &b.film.color[i], sizeof(Rgb)) != 0;
   EXPECT_EQ(differ, 0u) << what << ": pixels whose colour bits differ";
