@@ -478,7 +478,7 @@ void ShadeBatch::pushRun(const BatchTriangle& t, int fx, int fy, int n, size_t f
 
 // One lane of interpolateRun, the same operations in the same order (a run of one would pay for
 // a whole vector of lanes and its set-up).
-void ShadeBatch::pushFragment(const BatchTriangle& t, float fx, float fy, size_t film, uint32_t lit, uint32_t f, bool named) {
+void ShadeBatch::pushPoint(const BatchTriangle& t, float fx, float fy, size_t film, uint32_t lit) {
   const int k = count;
   float q0 = std::max(0.0f, t.a[0] * fx + t.b[0] * fy + t.c[0]);
   float q1 = std::max(0.0f, t.a[1] * fx + t.b[1] * fy + t.c[1]);
@@ -517,9 +517,13 @@ void ShadeBatch::pushFragment(const BatchTriangle& t, float fx, float fy, size_t
   }
   pixel[k] = film;
   litOffset[k] = lit;
-  fragment[k] = f;
-  names[k] = named ? 1 : 0;
   ++count;
+}
+
+void ShadeBatch::pushFragment(const BatchTriangle& t, float fx, float fy, size_t film, uint32_t lit, uint32_t f, bool named) {
+  fragment[count] = f;
+  names[count] = named ? 1 : 0;
+  pushPoint(t, fx, fy, film, lit);
 }
 
 namespace {
