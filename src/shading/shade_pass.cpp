@@ -317,19 +317,21 @@ GLINT_LANE_CLONES uint64_t runStarts(const uint32_t* row, int n) {
 }
 
 // The ids a TriangleCache will build for shadeTile's single-sample loop, in order, into `out`
-// (room for a tile's pixels); returns their count. The loop looks a triangle up at each surface
+// (room for a tile's pixels), and each row's run starts (runStarts) into starts[row]; returns
+// the count of builds. The loop looks a triangle up at each surface
 // pixel whose id differs from the previous surface pixel's (scan order, background skipped), and a
 // lookup builds when the id's slot holds another triangle: that, replayed on the ids alone. Only
 // a row's run starts can be such pixels (the others repeat the pixel before them).
-uint32_t planBuilds(const TileTarget& vis, uint32_t* out) {
+uint32_t planBuilds(const TileTarget& vis, uint32_t* out, uint64_t* starts) {
   std::array<uint32_t, TriangleCache::kSlots> held;
   held.fill(kNoTriangle);
   uint32_t last = kNoTriangle, count = 0;
   const int width = vis.rect.x1 - vis.rect.x0;
   for (int py = vis.rect.y0; py < vis.rect.y1; ++py) {
     const uint32_t* row = &vis.id[vis.index(vis.rect.x0, py)];
-    for (uint64_t starts = runStarts(row, width); starts != 0; starts &= starts - 1) {
-      const uint32_t id = row[std::countr_zero(starts)];
+    starts[py - vis.rect.y0] = runStarts(row, width);
+    for (uint64_t s = starts[py - vis.rect.y0]; s != 0; s &= s - 1) {
+      const uint32_t id = row[std::countr_zero(s)];
       if (id == kNoTriangle || id == last) continue;
       last = id;
       uint32_t& slot = held[id % TriangleCache::kSlots];
@@ -426,10 +428,23 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
     fragments.fragmentColor = msaa->resolved.color.data();
   }
   std::array<uint32_t, TileTarget::kPixels> planned;
+  std::array<uint64_t, TileGrid::kTileSize> starts;  // single-sample: each row's run starts
   if (!msaa) {  // a multisampled tile's fragments look triangles up too: set up one by one
     cache.planned = planned.data();
-    cache.plannedCount = planBuilds(vis, planned.data());
+    cache.plannedCount = planBuilds(vis, planned.data(), starts.data());
   }
+  // The end of the run of `id` from (px, py) on: the next run start, or (multisampled, where an
+  // edge pixel ends a run too) by scanning.
+  auto runEnd = [&](int px, int py, uint32_t id) {
+    if (!msaa) {
+      const int at = px - rect.x0 + 1;  // ≤ 64: the bits from `at` on
+      const uint64_t later = at < 64 ? starts[size_t(py - rect.y0)] >> at : 0;
+      return later ? px + 1 + std::countr_zero(later) : rect.x1;
+    }
+    int end = px + 1;
+    while (end < rect.x1 && vis.id[vis.index(end, py)] == id && centreShaded(end, py)) ++end;
+    return end;
+  };
   size_t nextFragment = 0;
   for (int py = rect.y0; py < rect.y1; ++py) {
     for (int px = rect.x0; px < rect.x1; ++px) {
@@ -440,19 +455,23 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
         ++counts.edgePixels;
         continue;
       }
-      if (id == kNoTriangle) {
-        film.color[i] = backgroundPixel(ctx, film, px, py);
-        if (!film.depth.empty()) film.depth[i] = view.far;
-        if (!film.normal.empty()) film.normal[i] = Vec3(0.0f);
-        if (!film.alpha.empty()) film.alpha[i] = 0.0f;
+      if (id == kNoTriangle) {  // the run of background pixels
+        const int end = runEnd(px, py, id);
+        for (int x = px; x < end; ++x) {
+          const size_t j = film.index(x, py);
+          film.color[j] = backgroundPixel(ctx, film, x, py);
+          if (!film.depth.empty()) film.depth[j] = view.far;
+          if (!film.normal.empty()) film.normal[j] = Vec3(0.0f);
+          if (!film.alpha.empty()) film.alpha[j] = 0.0f;
+        }
+        px = end - 1;
         continue;
       }
       if (!current || current->id != id) current = &cache.get(ctx, bins, id, rect);
       const TriangleShading& ts = *current;
       if (ts.batched) {
         // The run of pixels of this triangle on this row, interpolated and shaded in batches.
-        int end = px + 1;
-        while (end < rect.x1 && vis.id[vis.index(end, py)] == id && centreShaded(end, py)) ++end;
+        const int end = runEnd(px, py, id);
         for (int x = px; x < end;) {
           if (batch.material != ts.material || batch.full()) flushShadeBatch(ctx, batch, film, counts);
           batch.material = ts.material;
