@@ -6,7 +6,6 @@
 #include <cstring>
 
 #include "core/lanes.h"
-
 #include "shading/fog.h"
 #include "shading/shade_batch.h"
 #include "shading/surface_aovs.h"
@@ -257,7 +256,7 @@ namespace {
 // each one's shading set-up is kept in a small direct-mapped cache for the tile instead of being
 // rebuilt for each run. Consecutive ids map to consecutive slots.
 //
-// The interpolation planes, a third of a frame of small triangles when set up one by one, are set
+// The interpolation planes, a fifth of a frame of small triangles when set up one by one, are set
 // up in lanes, kLanes triangles at a time, where the tile's builds are known beforehand
 // (planBuilds): lookups then take them in order. A lookup that is not the next planned build (if
 // the plan and the loop ever disagree) sets its planes up alone: the same bits either way.
@@ -318,10 +317,10 @@ GLINT_LANE_CLONES uint64_t runStarts(const uint32_t* row, int n) {
 
 // The ids a TriangleCache will build for shadeTile's single-sample loop, in order, into `out`
 // (room for a tile's pixels), and each row's run starts (runStarts) into starts[row]; returns
-// the count of builds. The loop looks a triangle up at each surface
-// pixel whose id differs from the previous surface pixel's (scan order, background skipped), and a
-// lookup builds when the id's slot holds another triangle: that, replayed on the ids alone. Only
-// a row's run starts can be such pixels (the others repeat the pixel before them).
+// the count of builds. The loop looks a triangle up at each surface pixel whose id differs from
+// the previous surface pixel's (scan order, background skipped), and a lookup builds when the
+// id's slot holds another triangle: that, replayed on the ids alone. Only a row's run starts can
+// be such pixels (the others repeat the pixel before them).
 uint32_t planBuilds(const TileTarget& vis, uint32_t* out, uint64_t* starts) {
   std::array<uint32_t, TriangleCache::kSlots> held;
   held.fill(kNoTriangle);
