@@ -49,8 +49,8 @@ GLINT_LANE_CLONES void planesLoop(int n, double sx, double sy, double nx0, doubl
     // det = C_0 · r_0 (glm::dot's order): zero when the points are dependent — the triangle's
     // plane contains the eye (seen edge-on) — where no pixel has a defined point; the sign
     // orients the planes. |det| ≤ DBL_MAX is std::isfinite.
-    const double det = x[0] * rx[0] + y[0] * ry[0] + w[0] * rz[0];
-    const bool detOk = (std::abs(det) > 0.0) & (std::abs(det) <= kMax);
+    const double det = x[0] * rx[0] + y[0] * ry[0] + w[0] * rz[0], absDet = std::abs(det);
+    const bool detOk = (absDet > 0.0) & (absDet <= kMax);
     double largest = 0.0;
     for (int k = 0; k < 3; ++k) {
       const double ak = rx[k] * sx, bk = -ry[k] * sy, ck = rx[k] * nx0 + ry[k] * ny0 + rz[k];
