@@ -20,8 +20,8 @@ DVec3 BarycentricPlanes::at(int x, int y, int originX, int originY) const {
 namespace {
 // barycentricPlanes' arithmetic lane-wise, written for the vectoriser: picks for the conditions
 // (core/lanes.h) and every lane computed, ok[j] saying which results stand. Whole vectors of 8
-// lanes: lanes n … m−1 repeat lane n − 1 (barycentricPlanesLanes) and are not read. (File-local: see
-// shade_batch.cpp on target_clones.)
+// lanes: lanes n … m−1 hold what the caller put there (barycentricPlanesLanes) and are not read.
+// (File-local: see shade_batch.cpp on target_clones.)
 GLINT_LANE_CLONES void planesLoop(int n, double sx, double sy, double nx0, double ny0, BarycentricPlanesLanes& lanes) {
   const double* __restrict h = &lanes.hom[0][0][0];
   double* __restrict a = &lanes.a[0][0];
@@ -81,16 +81,14 @@ void barycentricPlanesLanes(int n, int width, int height, int originX, int origi
   // Pixel (x, y)'s centre in NDC: x_ndc = 2(x + ½)/W − 1, y_ndc = 1 − 2(y + ½)/H (y down).
   const double sx = 2.0 / width, sy = 2.0 / height;
   const double nx0 = sx * (originX + 0.5) - 1.0, ny0 = 1.0 - sy * (originY + 0.5);
-  for (int j = n; j < ((n + 7) & ~7); ++j)
-    for (int k = 0; k < 3; ++k)
-      for (int c = 0; c < 3; ++c) lanes.hom[k][c][j] = lanes.hom[k][c][n - 1];
   planesLoop(n, sx, sy, nx0, ny0, lanes);
 }
 
 bool barycentricPlanes(const DVec3 h[3], int width, int height, int originX, int originY, BarycentricPlanes& out) {
   BarycentricPlanesLanes lanes;
-  for (int k = 0; k < 3; ++k)
-    for (int c = 0; c < 3; ++c) lanes.hom[k][c][0] = h[k][c];
+  for (int j = 0; j < 8; ++j)  // a whole vector of lanes, all this triangle
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 3; ++c) lanes.hom[k][c][j] = h[k][c];
   barycentricPlanesLanes(1, width, height, originX, originY, lanes);
   if (!lanes.ok[0]) return false;
   for (int k = 0; k < 3; ++k) {

@@ -40,7 +40,8 @@ struct BarycentricPlanesLanes {
   alignas(64) double a[3][kLanes], b[3][kLanes], c[3][kLanes];
   alignas(64) uint32_t ok[kLanes];  // 1 where barycentricPlanes would return true, else 0 (and a, b, c unset)
 };
-// 1 ≤ n ≤ kLanes.
+// 1 ≤ n ≤ kLanes. The lanes are computed in whole vectors of 8: hom's lanes n … ((n + 7) & ~7) − 1
+// must hold a triangle too (callers repeat the last one); their results are not read.
 void barycentricPlanesLanes(int n, int width, int height, int originX, int originY, BarycentricPlanesLanes& lanes);
 
 }  // namespace glint

@@ -60,9 +60,8 @@ GLINT_LANE_CLONES void clipCornersLoop(int m, const CornerLanes& in, Barycentric
 void interpolationPlanesLanes(const ShadeContext& ctx, const TriangleBins& bins, const uint32_t* ids, int n, int originX, int originY,
                               BarycentricPlanesLanes& lanes) {
   CornerLanes in;
-  const int m = (n + 7) & ~7;
-  for (int j = 0; j < m; ++j) {  // lanes n … m − 1 repeat the last triangle (computed, not read)
-    const SetupTriangle& t = bins.triangle(ids[std::min(j, n - 1)]);
+  for (int j = 0; j < n; ++j) {
+    const SetupTriangle& t = bins.triangle(ids[j]);
     const InstanceShading& d = ctx.instances[ctx.drawInstance[t.draw]];
     const uint32_t* tri = &d.mesh->indices[3 * size_t(t.primitive)];
     for (int k = 0; k < 3; ++k)
@@ -73,6 +72,14 @@ void interpolationPlanesLanes(const ShadeContext& ctx, const TriangleBins& bins,
       in.m[col][2][j] = d.clipFromObject[col][3];
     }
   }
+  // Whole vectors: lanes n … m − 1 repeat the last triangle (computed, not read), copied rather
+  // than gathered again (one triangle on its own is most of the calls outside the shade pass).
+  const int m = (n + 7) & ~7;
+  for (int j = n; j < m; ++j)
+    for (int k = 0; k < 3; ++k) {
+      for (int c = 0; c < 3; ++c) in.p[k][c][j] = in.p[k][c][n - 1];
+      for (int col = 0; col < 4; ++col) in.m[col][k][j] = in.m[col][k][n - 1];
+    }
   clipCornersLoop(m, in, lanes);
   barycentricPlanesLanes(n, bins.grid.width, bins.grid.height, originX, originY, lanes);
   for (int j = 0; j < n; ++j) {

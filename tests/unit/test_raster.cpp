@@ -464,6 +464,9 @@ TEST(Raster, BarycentricPlanesInLanesAreTheFormulasBits) {
       for (int k = 0; k < 3; ++k)
         for (int c = 0; c < 3; ++c) lanes.hom[k][c][j] = h[j][k][c];
     }
+    for (int j = n; j < ((n + 7) & ~7); ++j)  // whole vectors: the contract's padding
+      for (int k = 0; k < 3; ++k)
+        for (int c = 0; c < 3; ++c) lanes.hom[k][c][j] = lanes.hom[k][c][n - 1];
     barycentricPlanesLanes(n, width, height, ox, oy, lanes);
     for (int j = 0; j < n; ++j) {
       BarycentricPlanes want{}, one{};
