@@ -474,10 +474,14 @@ GLINT_LANE_CLONES void interpolateRun(ShadeBatch& batch, const BatchTriangle& t,
 }
 }  // namespace
 
-void ShadeBatch::pushRun(const BatchTriangle& t, int fx, int fy, int n, size_t firstPixel) { interpolateRun(*this, t, float(fx), float(fy), n, firstPixel); }
+// A run of one pixel, most runs on a fine mesh, as one lane: interpolateRun would pay for a whole
+// vector of lanes and its set-up.
+void ShadeBatch::pushRun(const BatchTriangle& t, int fx, int fy, int n, size_t firstPixel) {
+  if (n == 1) pushPoint(t, float(fx), float(fy), firstPixel, uint32_t(fy) * TileGrid::kTileSize + uint32_t(fx));
+  else interpolateRun(*this, t, float(fx), float(fy), n, firstPixel);
+}
 
-// One lane of interpolateRun, the same operations in the same order (a run of one would pay for
-// a whole vector of lanes and its set-up).
+// One lane of interpolateRun, the same operations in the same order.
 void ShadeBatch::pushPoint(const BatchTriangle& t, float fx, float fy, size_t film, uint32_t lit) {
   const int k = count;
   float q0 = std::max(0.0f, t.a[0] * fx + t.b[0] * fy + t.c[0]);

@@ -83,8 +83,8 @@ struct alignas(64) ShadeBatch {
   // The batch's `textured` says whether the texture coordinates are interpolated too.
   void pushRun(const BatchTriangle& t, int fx, int fy, int n, size_t firstPixel);
   // Appends one point at tile-relative (fx, fy), interpolated exactly as shadeTile's per-pixel
-  // path does it, for film index `pixel` and screen-space mask offset `litOffset`: a run of one
-  // pixel (cheaper so than a whole vector of lanes: on a fine mesh most runs are one pixel).
+  // path does it, for film index `pixel` and screen-space mask offset `litOffset` (pushRun's
+  // run of one pixel).
   void pushPoint(const BatchTriangle& t, float fx, float fy, size_t pixel, uint32_t litOffset);
   // pushPoint for a multisample fragment at the centroid of its samples; a `fragments` batch only.
   void pushFragment(const BatchTriangle& t, float fx, float fy, size_t pixel, uint32_t litOffset, uint32_t fragment, bool names);

@@ -477,8 +477,7 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
           batch.textured = ts.textured;
           batch.objectSpace = ts.objectSpace;
           const int n = std::min(end - x, batch.room());
-          if (n == 1) batch.pushPoint(ts.geo, float(x - rect.x0), float(py - rect.y0), film.index(x, py), uint32_t(vis.index(x, py)));
-          else batch.pushRun(ts.geo, x - rect.x0, py - rect.y0, n, film.index(x, py));
+          batch.pushRun(ts.geo, x - rect.x0, py - rect.y0, n, film.index(x, py));
           x += n;
         }
         px = end - 1;
