@@ -1,6 +1,7 @@
 #include "texture/texture_image.h"
 
 #include <Imath/half.h>
+#include <xmmintrin.h>
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
@@ -181,6 +182,38 @@ void TextureImage::quad(const MipLevel& level, int x0, int x1, int y0, int y1, V
 }
 
 namespace {
+// A float RGB or RGBA texel as one SSE register, (r, g, b, a) or (r, g, b, 0): an RGB texel is 12
+// bytes, loaded as 8 + 4 so that the load never reads past the level's last texel.
+template <int channels>
+[[gnu::always_inline]] inline __m128 loadFloatTexel(const uint8_t* p) {
+  if constexpr (channels == 4) return _mm_loadu_ps(reinterpret_cast<const float*>(p));
+  const __m128 rg = _mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(p)));
+  return _mm_movelh_ps(rg, _mm_load_ss(reinterpret_cast<const float*>(p + 8)));
+}
+
+// Float RGB(A) texels of four lanes at a time into the channel lanes: four loads and a 4 × 4
+// transpose (six shuffles) instead of three or four loads and four stores per lane. The scalar
+// loop stores each channel of each lane alone, and those stores were the fetch's cost (a 3-channel
+// texture: 3.5 → 2.2 ns per lane's quad in isolation). Returns the lanes done (a multiple of 4).
+template <int channels>
+int floatQuadsByFour(int n, const uint8_t* const* base, const uint32_t* at, float* r, float* g, float* b, float* a) {
+  constexpr size_t stride = size_t(channels) * 4;
+  int k = 0;
+  for (; k + 4 <= n; k += 4) {
+    const __m128 t0 = loadFloatTexel<channels>(base[k] + size_t(at[k]) * stride);
+    const __m128 t1 = loadFloatTexel<channels>(base[k + 1] + size_t(at[k + 1]) * stride);
+    const __m128 t2 = loadFloatTexel<channels>(base[k + 2] + size_t(at[k + 2]) * stride);
+    const __m128 t3 = loadFloatTexel<channels>(base[k + 3] + size_t(at[k + 3]) * stride);
+    const __m128 rg01 = _mm_unpacklo_ps(t0, t1), rg23 = _mm_unpacklo_ps(t2, t3);  // r0 r1 g0 g1, r2 r3 g2 g3
+    const __m128 ba01 = _mm_unpackhi_ps(t0, t1), ba23 = _mm_unpackhi_ps(t2, t3);  // b0 b1 a0 a1, b2 b3 a2 a3
+    _mm_storeu_ps(r + k, _mm_movelh_ps(rg01, rg23));
+    _mm_storeu_ps(g + k, _mm_movehl_ps(rg23, rg01));
+    _mm_storeu_ps(b + k, _mm_movelh_ps(ba01, ba23));
+    _mm_storeu_ps(a + k, channels == 4 ? _mm_movehl_ps(ba23, ba01) : _mm_set1_ps(1.0f));
+  }
+  return k;
+}
+
 // The lanes' texels straight into the output lanes (decodeTexel's expansion of 1–3 channels),
 // one texel of the quad at a time: no per-texel Vec4 on the stack to store and reload.
 template <TexelFormat Format, int channels>
@@ -194,7 +227,9 @@ void decodeQuads(int n, const uint8_t* const* base, ColorSpace space, const uint
     float* g = out[q][1];
     float* b = out[q][2];
     float* a = out[q][3];
-    for (int k = 0; k < n; ++k) {
+    int k = 0;
+    if constexpr (Format == TexelFormat::Float && channels >= 3) k = floatQuadsByFour<channels>(n, base, at[q], r, g, b, a);
+    for (; k < n; ++k) {
       const uint8_t* p = base[k] + size_t(at[q][k]) * stride;
       const float v0 = texelChannel<Format>(p, 0, false, colour, t.linear.data());
       if constexpr (channels == 1) {
