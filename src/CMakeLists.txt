@@ -40,6 +40,7 @@ add_library(glint_core_objects STATIC
   raster/clipper.cpp
   raster/triangle_setup.cpp
   raster/rasterizer.cpp
+  raster/depth_span.cpp
   raster/sample_pattern.cpp
   raster/multisample.cpp
   raster/barycentric_planes.cpp

@@ -29,12 +29,22 @@ uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& stat
   uint64_t passed = 0;
   float* depth = target.depth;
   uint32_t* ids = target.id;
+  // The visibility pass's usual state writes a row's fragments at once (raster/depth_span).
+  const bool spans = state.depthTest == DepthTest::Greater && state.depthWrite;
   for (uint32_t c = 0; c < bins.chunks.size(); ++c) {
     const TriangleChunk& chunk = bins.chunks[c];
     for (uint32_t local : chunk.bin(tile)) {
       const uint32_t id = (c << kChunkShift) | local;
       const SetupTriangle& t = chunk.triangles[local];
       const AlphaMask* mask = draws ? (*draws)[t.draw].alphaMask : nullptr;
+      if (spans && !mask) {
+        const TriangleCoverage cov = TriangleCoverage::make(t, rect, sample);
+        coverageRows(cov, [&](int64_t py, int64_t lo, int64_t hi, float rowDepth) {
+          const size_t i = target.index(int(lo), int(py));
+          passed += writeDepthSpan(depth + i, ids + i, int(hi - lo + 1), rowDepth, cov.depth.ddx, id);
+        });
+        continue;
+      }
       auto write = [&](int px, int py, float d) {
         size_t i = target.index(px, py);
         // Strictly greater: of two equal depths the earlier triangle stays (deterministic).

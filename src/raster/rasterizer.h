@@ -12,7 +12,9 @@
 // the pixels on it: no gaps, no double writes.
 #pragma once
 #include <algorithm>
+#include <iterator>
 
+#include "raster/depth_span.h"
 #include "raster/fixed_point.h"
 #include "raster/triangle_setup.h"
 
@@ -110,9 +112,10 @@ struct TriangleCoverage {
 };
 
 // Span traversal: each row's covered columns from the three edges' bounds (clampSpan), at three
-// divisions per row whatever the row's width.
-template <class Visit>
-inline void rasterizeSpans(const TriangleCoverage& c, Visit&& visit) {
+// divisions per row whatever the row's width. row(py, lo, hi, depth) per row with covered
+// columns lo…hi (inclusive), `depth` the depth at lo (a row's others step from it by ddx).
+template <class Row>
+inline void spanRows(const TriangleCoverage& c, Row&& row) {
   for (int64_t py = c.py0; py <= c.py1; ++py) {
     int64_t sy = sampleCoord(static_cast<int>(py), c.sample.y);
     int64_t lo = c.px0, hi = c.px1;
@@ -120,31 +123,30 @@ inline void rasterizeSpans(const TriangleCoverage& c, Visit&& visit) {
     c.e1.clampSpan(sy, lo, hi, c.sample.x);
     c.e2.clampSpan(sy, lo, hi, c.sample.x);
     if (lo > hi) continue;
-    const float rowDepth = c.rowDepth(py, lo);
-    for (int64_t px = lo; px <= hi; ++px) visit(static_cast<int>(px), static_cast<int>(py), rowDepth + c.depth.ddx * static_cast<float>(px - lo));
+    row(py, lo, hi, c.rowDepth(py, lo));
   }
 }
 
 // Column traversal: every pixel of the bounds tested, the edge functions stepped by −dy per
-// column. E ≥ 0 on all three edges is exactly clampSpan's bound, so the pixels and their depths
-// are rasterizeSpans' (tested); cheaper for the narrow triangles of a dense mesh.
-template <class Visit>
-inline void rasterizeColumns(const TriangleCoverage& c, Visit&& visit) {
+// column. E ≥ 0 on all three edges is exactly clampSpan's bound, so the rows are spanRows'
+// (tested); cheaper for the narrow triangles of a dense mesh. Each edge function is linear in
+// the column, so each edge covers a ray of the row and the three cover an interval: its ends
+// are found without a branch per pixel (one mispredicted exit per row edge cost more than the
+// test).
+template <class Row>
+inline void columnRows(const TriangleCoverage& c, Row&& row) {
   const int64_t step0 = c.e0.dy * kSubpixelOne, step1 = c.e1.dy * kSubpixelOne, step2 = c.e2.dy * kSubpixelOne;
   const int64_t sx0 = sampleCoord(static_cast<int>(c.px0), c.sample.x);
   for (int64_t py = c.py0; py <= c.py1; ++py) {
     const int64_t sy = sampleCoord(static_cast<int>(py), c.sample.y);
     int64_t f0 = c.e0.at(sx0, sy), f1 = c.e1.at(sx0, sy), f2 = c.e2.at(sx0, sy);
-    int64_t lo = -1;
-    float rowDepth = 0.0f;
+    int64_t lo = c.px1 + 1, hi = c.px0 - 1;  // empty unless a column is covered
     for (int64_t px = c.px0; px <= c.px1; ++px, f0 -= step0, f1 -= step1, f2 -= step2) {
-      if ((f0 | f1 | f2) < 0) continue;  // some edge function negative: outside
-      if (lo < 0) {
-        lo = px;
-        rowDepth = c.rowDepth(py, lo);
-      }
-      visit(static_cast<int>(px), static_cast<int>(py), rowDepth + c.depth.ddx * static_cast<float>(px - lo));
+      const bool covered = (f0 | f1 | f2) >= 0;  // no edge function negative
+      lo = covered && px < lo ? px : lo;
+      hi = covered ? px : hi;
     }
+    if (lo <= hi) row(py, lo, hi, c.rowDepth(py, lo));
   }
 }
 
@@ -152,14 +154,22 @@ inline void rasterizeColumns(const TriangleCoverage& c, Visit&& visit) {
 // (interleaved A/B at 1 M triangles: 4 and 8 columns both 7 % faster than spans only).
 constexpr int64_t kNarrowSpan = 8;
 
-// Visits the pixels of `rect` whose sample `sample` (the centre by default) triangle `t` covers:
-// visit(px, py, depth) per pixel, the depth at that sample.
+// The covered rows of a coverage: row(py, lo, hi, depth) as spanRows and columnRows give them.
+template <class Row>
+inline void coverageRows(const TriangleCoverage& c, Row&& row) {
+  if (c.empty()) return;
+  if (c.px1 - c.px0 < kNarrowSpan) columnRows(c, row);
+  else spanRows(c, row);
+}
+// Visits the pixels whose sample the coverage covers: visit(px, py, depth) per pixel, row by
+// row, the depth at that sample (a row's first depth stepped by ddx).
 template <class Visit>
 inline void rasterizeCoverage(const TriangleCoverage& c, Visit&& visit) {
-  if (c.empty()) return;
-  if (c.px1 - c.px0 < kNarrowSpan) rasterizeColumns(c, visit);
-  else rasterizeSpans(c, visit);
+  coverageRows(c, [&](int64_t py, int64_t lo, int64_t hi, float rowDepth) {
+    for (int64_t px = lo; px <= hi; ++px) visit(static_cast<int>(px), static_cast<int>(py), rowDepth + c.depth.ddx * static_cast<float>(px - lo));
+  });
 }
+// Visits the pixels of `rect` whose sample `sample` (the centre by default) triangle `t` covers.
 template <class Visit>
 inline void rasterizeTriangle(const SetupTriangle& t, const TileRect& rect, Visit&& visit, SampleOffset sample = {}) {
   rasterizeCoverage(TriangleCoverage::make(t, rect, sample), visit);
@@ -172,12 +182,13 @@ struct TileTarget {
   static constexpr int kPixels = TileGrid::kTileSize * TileGrid::kTileSize;
   static constexpr float kClearDepth = -1.0f;  // below any depth in [0, 1]
   TileRect rect;
-  float depth[kPixels];
-  uint32_t id[kPixels];
+  // Padded by a span's lanes (raster/depth_span.h): a row's vector may reach past the last pixel.
+  float depth[kPixels + kDepthSpanLanes];
+  uint32_t id[kPixels + kDepthSpanLanes];
   void clear(const TileRect& r) {
     rect = r;
-    std::fill(depth, depth + kPixels, kClearDepth);
-    std::fill(id, id + kPixels, kNoTriangle);
+    std::fill(std::begin(depth), std::end(depth), kClearDepth);
+    std::fill(std::begin(id), std::end(id), kNoTriangle);
   }
   size_t index(int x, int y) const { return size_t(y - rect.y0) * TileGrid::kTileSize + size_t(x - rect.x0); }
 };

@@ -4,7 +4,9 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <bit>
+#include <memory>
 #include <cmath>
 #include <iomanip>
 
@@ -247,15 +249,15 @@ TEST(Raster, EdgeFunctionSpanMatchesPointTest) {
   }
 }
 
-// The column traversal (narrow triangles) and the span traversal visit the same pixels in the same
-// order with the same depth bits, for wide, narrow, sliver and off-tile triangles alike, and for
+// The column traversal (narrow triangles) and the span traversal give the same rows (covered
+// columns lo…hi) in the same order with the same depth bits, for wide, narrow, sliver and off-tile triangles alike, and for
 // triangles with their corners on pixel centres (edges through centres: an off-by-one in a span's
 // bound shows only there).
 TEST(Raster, ColumnAndSpanTraversalsAgreeBitForBit) {
   std::mt19937 rng(11);
   std::uniform_int_distribution<int32_t> coord(-3000, 70 * 256), offset(-12 * 256, 12 * 256);
   std::uniform_real_distribution<float> depth(0.0f, 1.0f);
-  struct Visit { int x, y; uint32_t depthBits; bool operator==(const Visit&) const = default; };
+  struct Row { int64_t y, lo, hi; uint32_t depthBits; bool operator==(const Row&) const = default; };
   size_t narrow = 0;
   for (int iter = 0; iter < 20000; ++iter) {
     SetupTriangle t{};
@@ -278,12 +280,69 @@ TEST(Raster, ColumnAndSpanTraversalsAgreeBitForBit) {
     const TriangleCoverage c = TriangleCoverage::make(t, rect);
     if (c.empty()) continue;
     narrow += c.px1 - c.px0 < kNarrowSpan;
-    std::vector<Visit> spans, columns;
-    rasterizeSpans(c, [&](int x, int y, float d) { spans.push_back({x, y, std::bit_cast<uint32_t>(d)}); });
-    rasterizeColumns(c, [&](int x, int y, float d) { columns.push_back({x, y, std::bit_cast<uint32_t>(d)}); });
+    std::vector<Row> spans, columns;
+    spanRows(c, [&](int64_t y, int64_t lo, int64_t hi, float d) { spans.push_back({y, lo, hi, std::bit_cast<uint32_t>(d)}); });
+    columnRows(c, [&](int64_t y, int64_t lo, int64_t hi, float d) { columns.push_back({y, lo, hi, std::bit_cast<uint32_t>(d)}); });
     ASSERT_EQ(columns, spans) << "iteration " << iter;
   }
   EXPECT_GT(narrow, 3000u) << "the narrow case is exercised";
+}
+
+// rasterizeTile writes a row's fragments at once (writeDepthSpan) under the visibility pass's
+// state; it must leave each tile as the per-pixel rule does: strictly greater depth wins, of
+// equal depths the earlier triangle stays. Random overlapping triangles of all sizes, half of
+// them coplanar copies (ties), over a viewport that is not a multiple of the tile size (spans at
+// the tiles' last pixels use TileTarget's padding).
+TEST(Raster, DepthSpansWriteWhatThePerPixelTestWrites) {
+  const int w = 211, h = 149;
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<float> ndc(-1.2f, 1.2f), size(0.002f, 0.6f), depthOf(0.1f, 0.9f);
+  Mesh m;
+  for (int i = 0; i < 3000; ++i) {
+    const Vec3 c(ndc(rng), ndc(rng), depthOf(rng));
+    const float r = i % 4 == 0 ? size(rng) : size(rng) * 0.05f;  // mostly small: the column traversal
+    const int copies = i % 2 ? 2 : 1;                            // a coplanar copy drawn after it
+    std::uniform_real_distribution<float> off(-r, r);
+    Vec3 p[3];
+    for (Vec3& q : p) q = Vec3(c.x + off(rng), c.y + off(rng), std::clamp(c.z + 0.3f * off(rng), 0.05f, 0.95f));
+    for (int k = 0; k < copies; ++k)
+      for (const Vec3& q : p) {
+        m.indices.push_back(uint32_t(m.positions.size()));
+        m.positions.push_back(q);
+        m.normals.push_back(Vec3(0, 0, 1));
+      }
+  }
+  for (auto& q : m.positions) m.bounds.extend(q);
+  DrawItem d{&m, Mat4(1.0f), 0, true};
+  PassState state;
+  state.cullBackFaces = false;
+  SetupCounters counters;
+  const TriangleBins bins = setupAndBin({d}, state, Viewport{w, h}, counters);
+  auto target = std::make_unique<TileTarget>();
+  uint64_t spanPassed = 0, pixelPassed = 0, differing = 0, written = 0;
+  for (int tile = 0; tile < bins.grid.count(); ++tile) {
+    spanPassed += rasterizeTile(bins, tile, state, *target);
+    const TileRect rect = tileRect(bins.grid, tile);
+    std::vector<float> depth(TileTarget::kPixels, TileTarget::kClearDepth);
+    std::vector<uint32_t> ids(TileTarget::kPixels, kNoTriangle);
+    for (uint32_t c = 0; c < bins.chunks.size(); ++c)
+      for (uint32_t local : bins.chunks[c].bin(tile))
+        rasterizeTriangle(bins.chunks[c].triangles[local], rect, [&](int x, int y, float z) {
+          const size_t i = size_t(y - rect.y0) * TileGrid::kTileSize + size_t(x - rect.x0);
+          if (!(z > depth[i])) return;
+          depth[i] = z;
+          ids[i] = (c << kChunkShift) | local;
+          ++pixelPassed;
+        });
+    for (int i = 0; i < TileTarget::kPixels; ++i) {
+      differing += std::bit_cast<uint32_t>(depth[size_t(i)]) != std::bit_cast<uint32_t>(target->depth[i]) || ids[size_t(i)] != target->id[i];
+      written += ids[size_t(i)] != kNoTriangle;
+    }
+  }
+  EXPECT_EQ(differing, 0u);
+  EXPECT_EQ(spanPassed, pixelPassed);
+  EXPECT_GT(written, uint64_t(w) * h / 2) << "most pixels covered";
+  EXPECT_GT(pixelPassed, written + 10000) << "triangles overlap: many fragments overwrite others";
 }
 
 // The vertex stage's lane loops give each vertex the bits of the one-vertex formulas: glm's
