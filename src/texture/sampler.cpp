@@ -327,18 +327,26 @@ GLINT_LANE_CLONES void blendLanes(int m, const int* which, const float* f, const
 
 // textureLod + bias lane by lane: ρ in a vector loop (finiteOrZero, texelLengthSquared's
 // doubles, the one square root), then log2 of all lanes at once (core/libm_lanes: libm's bits).
-GLINT_LANE_CLONES void lodLanes(const TextureImage& img, const SamplerSettings& s, int n,
+// Returns false, λ not computed, where every lane magnifies: with ρ ≤ 1 (or NaN) and a bias ≤ 0,
+// λ = log2 ρ + bias ≤ 0 (log2 rises and log2 1 = 0 exactly; ρ = 0 or NaN gives −∞), which both
+// trilinearLevels and nearestMipLevel take as level 0 alone. (A texture seen no smaller than its
+// texels, the usual close-up, then skips the logarithms.)
+GLINT_LANE_CLONES bool lodLanes(const TextureImage& img, const SamplerSettings& s, int n,
                                 const TextureLanes& in, float* lambda) {
   alignas(64) float rho[K];
+  uint32_t minified = 0;  // lanes with ρ > 1, an integer sum: a bool `|=` leaves the loop scalar
   for (int k = 0; k < n; ++k) {
     const bool fa = finiteLane(in.dudx[k]), fb = finiteLane(in.dvdx[k]), fc = finiteLane(in.dudy[k]), fd = finiteLane(in.dvdy[k]);
     const bool finite = fa & fb & fc & fd;  // finiteOrZero
     rho[k] = footprintRho(img, Vec2(pick(finite, in.dudx[k], 0.0f), pick(finite, in.dvdx[k], 0.0f)),
                           Vec2(pick(finite, in.dudy[k], 0.0f), pick(finite, in.dvdy[k], 0.0f)));
+    minified += uint32_t(rho[k] > 1.0f);
   }
+  if (minified == 0 && s.lodBias <= 0.0f) return false;
   alignas(64) float lg[K];
   log2Lanes(n, rho, lg);
   for (int k = 0; k < n; ++k) lambda[k] = lodOfRho(rho[k], lg[k]) + s.lodBias;
+  return true;
 }
 
 // sampleTexture's sanitising of the lanes' UVs, then each lane's level(s) as trilinearAt and
@@ -353,12 +361,11 @@ GLINT_LANE_CLONES int levelLanes(const TextureImage& image, const SamplerSetting
     u[k] = pick(finite, in.u[k], 0.0f);
     v[k] = pick(finite, in.v[k], 0.0f);
   }
-  if (s.filter == FilterMode::Bilinear) {
+  alignas(64) float lambdas[K];
+  if (s.filter == FilterMode::Bilinear || !lodLanes(image, s, n, in, lambdas)) {  // level 0 alone
     for (int k = 0; k < n; ++k) { lo[k] = 0; f[k] = 0.0f; }
     return 0;
   }
-  alignas(64) float lambdas[K];
-  lodLanes(image, s, n, in, lambdas);
   const int last = image.levelCount() - 1;
   int deepest = 0;
   if (s.filter == FilterMode::NearestMip) {
