@@ -252,21 +252,33 @@ constexpr int K = kMaxTextureLanes;
 
 // bilinear() for lanes k < n, lane k reading level *levels[k] at the finite (u[k], v[k]): the
 // same operations, the texel decode dispatched once for all lanes and the weighting as vector
-// loops. res[c][k] is channel c (RGBA), written for lanes k < n only. (File-local: see shade_batch.cpp on target_clones.)
+// loops. res[c][k] is channel c (RGBA), written for lanes k < n only. `uniform`, where not null,
+// is the level every lane reads (levels is then not read): its size is broadcast rather than
+// read through each lane's pointer, a third of this function's time in a magnified frame.
+// (File-local: see shade_batch.cpp on target_clones.)
 GLINT_LANE_CLONES void bilinearLanes(const TextureImage& img, const SamplerSettings& s, int n,
-                                     const MipLevel* const* levels, const float* __restrict u, const float* __restrict v,
-                                     float* const (&res)[4]) {
+                                     const MipLevel* const* levels, const MipLevel* uniform, const float* __restrict u,
+                                     const float* __restrict v, float* const (&res)[4]) {
   // Only lanes k < n are written and read. (Not zeroed: a 256-byte clear is a `rep stos`, which
   // costs more than the loops of a short batch.)
   alignas(64) int x0[K], x1[K], y0[K], y1[K];
   alignas(64) int ws[K], hs[K];
   alignas(64) const uint8_t* base[K];
   alignas(64) float fx[K], fy[K];
-  for (int k = 0; k < n; ++k) {
-    ws[k] = levels[k]->width;
-    hs[k] = levels[k]->height;
-    base[k] = levels[k]->bytes.data();
-  }
+  if (uniform) {
+    const int w = uniform->width, h = uniform->height;
+    const uint8_t* p = uniform->bytes.data();
+    for (int k = 0; k < n; ++k) {
+      ws[k] = w;
+      hs[k] = h;
+      base[k] = p;
+    }
+  } else
+    for (int k = 0; k < n; ++k) {
+      ws[k] = levels[k]->width;
+      hs[k] = levels[k]->height;
+      base[k] = levels[k]->bytes.data();
+    }
   // Repeat on a power-of-two texture (every level a power of two): the same operations as below
   // (reduce: u − ⌊u⌋ of a finite u; wrapTexel: the mask), as a loop GCC vectorises.
   const bool pow2 = (img.width() & (img.width() - 1)) == 0 && (img.height() & (img.height() - 1)) == 0;
@@ -413,9 +425,11 @@ void sampleTextureLanes(const TextureImage& image, const SamplerSettings& s, int
   const MipLevel* byLevel[32];
   for (int j = 0; j <= deepest; ++j) byLevel[j] = &image.level(j);
   alignas(64) const MipLevel* levels[K];  // lanes k < n (not zeroed: see bilinearLanes)
-  for (int k = 0; k < n; ++k) levels[k] = byLevel[lo[k]];
+  const MipLevel* uniform = deepest == 0 ? byLevel[0] : nullptr;  // every lane on level 0
+  if (!uniform)
+    for (int k = 0; k < n; ++k) levels[k] = byLevel[lo[k]];
   float* const a[4] = {out.r, out.g, out.b, out.a};
-  bilinearLanes(image, s, n, levels, u, v, a);
+  bilinearLanes(image, s, n, levels, uniform, u, v, a);
   if (twoCount > 0) {
     alignas(64) float u2[K], v2[K], b[4][K];  // lanes j < twoCount
     float* const bs[4] = {b[0], b[1], b[2], b[3]};
@@ -425,7 +439,7 @@ void sampleTextureLanes(const TextureImage& image, const SamplerSettings& s, int
       u2[j] = u[k];
       v2[j] = v[k];
     }
-    bilinearLanes(image, s, twoCount, levels, u2, v2, bs);
+    bilinearLanes(image, s, twoCount, levels, nullptr, u2, v2, bs);
     blendLanes(twoCount, two, f, b, a);
   }
 }
