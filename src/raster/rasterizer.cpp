@@ -41,7 +41,12 @@ uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& stat
         const TriangleCoverage cov = TriangleCoverage::make(t, rect, sample);
         coverageRows(cov, [&](int64_t py, int64_t lo, int64_t hi, float rowDepth) {
           const size_t i = target.index(int(lo), int(py));
-          passed += writeDepthSpan(depth + i, ids + i, int(hi - lo + 1), rowDepth, cov.depth.ddx, id);
+          if (lo < hi) passed += writeDepthSpan(depth + i, ids + i, int(hi - lo + 1), rowDepth, cov.depth.ddx, id);
+          else if (rowDepth > depth[i]) {  // one pixel, most rows of a fine mesh: not worth a vector
+            depth[i] = rowDepth;
+            ids[i] = id;
+            ++passed;
+          }
         });
         continue;
       }
