@@ -130,9 +130,9 @@ inline void spanRows(const TriangleCoverage& c, Row&& row) {
 // Column traversal: every pixel of the bounds tested, the edge functions stepped by −dy per
 // column. E ≥ 0 on all three edges is exactly clampSpan's bound, so the rows are spanRows'
 // (tested); cheaper for the narrow triangles of a dense mesh. Each edge function is linear in
-// the column, so each edge covers a ray of the row and the three cover an interval: its ends
-// are found without a branch per pixel (one mispredicted exit per row edge cost more than the
-// test).
+// the column, so each edge covers a ray of the row and the three cover an interval: the row is
+// its first and last covered column. (Found with min and max instead of ?: the 40 k frame was
+// 1.2 % faster and the 1 M frame 1.3 % slower: docs/PERFORMANCE.md, stop 43.)
 template <class Row>
 inline void columnRows(const TriangleCoverage& c, Row&& row) {
   const int64_t step0 = c.e0.dy * kSubpixelOne, step1 = c.e1.dy * kSubpixelOne, step2 = c.e2.dy * kSubpixelOne;
