@@ -18,9 +18,9 @@ namespace glint {
 // `c ? a : b` for lane loops, as a bitwise blend: GCC if-converts and vectorises a loop of these,
 // where several float `?:` (or any operation under a condition, which it may not speculate as it
 // could trap) leave the loop scalar. Both sides are computed; the chosen one's bits are returned.
-// (float or double: the same bits, as an integer of their width.)
+// (float, double or uint32_t: the same bits, as an integer of their width.)
 template <class T>
-  requires std::is_same_v<T, float> || std::is_same_v<T, double>
+  requires std::is_same_v<T, float> || std::is_same_v<T, double> || std::is_same_v<T, uint32_t>
 inline T pick(bool c, T a, T b) {
   using Bits = std::conditional_t<sizeof(T) == 8, uint64_t, uint32_t>;
   const Bits m = Bits(0) - Bits(c);

@@ -13,9 +13,8 @@ GLINT_LANE_CLONES uint32_t writeDepthSpan(float* __restrict depth, uint32_t* __r
   for (int k = 0; k < m; ++k) {
     const float d = rowDepth + ddx * float(k);
     const bool pass = (k < n) & (d > depth[k]);
-    const uint32_t keep = 0u - uint32_t(pass);  // all ones where the fragment passes
     depth[k] = pick(pass, d, depth[k]);
-    ids[k] = (id & keep) | (ids[k] & ~keep);
+    ids[k] = pick(pass, id, ids[k]);
     passed += uint32_t(pass);
   }
   return passed;

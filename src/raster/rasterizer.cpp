@@ -37,19 +37,6 @@ uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& stat
       const uint32_t id = (c << kChunkShift) | local;
       const SetupTriangle& t = chunk.triangles[local];
       const AlphaMask* mask = draws ? (*draws)[t.draw].alphaMask : nullptr;
-      if (spans && !mask) {
-        const TriangleCoverage cov = TriangleCoverage::make(t, rect, sample);
-        coverageRows(cov, [&](int64_t py, int64_t lo, int64_t hi, float rowDepth) {
-          const size_t i = target.index(int(lo), int(py));
-          if (lo < hi) passed += writeDepthSpan(depth + i, ids + i, int(hi - lo + 1), rowDepth, cov.depth.ddx, id);
-          else if (rowDepth > depth[i]) {  // one pixel, most rows of a fine mesh: not worth a vector
-            depth[i] = rowDepth;
-            ids[i] = id;
-            ++passed;
-          }
-        });
-        continue;
-      }
       auto write = [&](int px, int py, float d) {
         size_t i = target.index(px, py);
         // Strictly greater: of two equal depths the earlier triangle stays (deterministic).
@@ -58,6 +45,15 @@ uint64_t rasterizeTile(const TriangleBins& bins, int tile, const PassState& stat
         ids[i] = id;
         ++passed;
       };
+      if (spans && !mask) {
+        const TriangleCoverage cov = TriangleCoverage::make(t, rect, sample);
+        coverageRows(cov, [&](int64_t py, int64_t lo, int64_t hi, float rowDepth) {
+          const size_t i = target.index(int(lo), int(py));
+          if (lo < hi) passed += writeDepthSpan(depth + i, ids + i, int(hi - lo + 1), rowDepth, cov.depth.ddx, id);
+          else write(int(lo), int(py), rowDepth);  // one pixel, most rows of a fine mesh: not worth a vector
+        });
+        continue;
+      }
       if (!mask) rasterizeTriangle(t, rect, write, sample);
       else  // the alpha test before the depth test: a cut-out fragment leaves what is behind it
         rasterizeTriangle(
