@@ -2,6 +2,7 @@
 add_library(glint_core_objects STATIC
   core/diagnostics.cpp
   core/image_module.cpp
+  core/trusted_path.cpp
   core/input_file.cpp
   core/json_nesting.cpp
   core/output_file.cpp
@@ -149,7 +150,18 @@ target_link_libraries(glint_core INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,glint_c
 target_link_options(glint_core INTERFACE "-Wl,--dynamic-list=${CMAKE_CURRENT_SOURCE_DIR}/glint_exports.list")
 add_dependencies(glint_core glint_imageio)
 
-add_executable(glint app/main.cpp app/commands.cpp app/cluster_commands.cpp app/huge_pages.cpp)
-target_link_libraries(glint PRIVATE glint_core CLI11::CLI11)
+# The program: every command (app/main.cpp).
+add_executable(glint-bin app/main.cpp app/commands.cpp app/cluster_commands.cpp app/huge_pages.cpp)
+target_link_libraries(glint-bin PRIVATE glint_core CLI11::CLI11)
 # scene-from writes "$schema" as a path to this schema, relative to the scene it writes.
-target_compile_definitions(glint PRIVATE GLINT_SCHEMA_FILE="${PROJECT_SOURCE_DIR}/schema/scene.schema.json")
+target_compile_definitions(glint-bin PRIVATE GLINT_SCHEMA_FILE="${PROJECT_SOURCE_DIR}/schema/scene.schema.json")
+
+# What a user runs: a launcher that starts glint-bin, beside it, with huge pages (app/launcher.cpp).
+# It links none of the program's libraries; libstdc++ statically too (one library fewer to load)
+# except under the sanitizers, whose runtime replaces the C++ allocation functions.
+add_executable(glint app/launcher.cpp app/huge_pages.cpp core/trusted_path.cpp core/diagnostics.cpp)
+target_include_directories(glint PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+if(NOT GLINT_SANITIZE AND NOT GLINT_FUZZ)
+  target_link_options(glint PRIVATE -static-libstdc++ -static-libgcc)
+endif()
+add_dependencies(glint glint-bin)

@@ -44,6 +44,7 @@ target_compile_definitions(glint_tests PRIVATE
   GLINT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   GLINT_TEST_OUTPUT_DIR="${PROJECT_BINARY_DIR}/test-output"
   GLINT_EXE="$<TARGET_FILE:glint>"
+  GLINT_BIN="$<TARGET_FILE:glint-bin>"
   GLINT_IMAGEIO_MODULE="$<TARGET_FILE:glint_imageio>")
 add_dependencies(glint_tests glint)
 gtest_discover_tests(glint_tests WORKING_DIRECTORY ${PROJECT_BINARY_DIR} DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 600)
@@ -57,7 +58,7 @@ add_test(NAME architecture.layers_and_function_length
 # Each lane loop's AVX2 clone is vector code: GCC's vectoriser in an optimised build only.
 if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_BUILD_TYPE MATCHES "Rel")
   add_test(NAME architecture.lane_loops_are_vectorised
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/lane_clones_test.py $<TARGET_FILE:glint>)
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/architecture/lane_clones_test.py $<TARGET_FILE:glint-bin>)
 endif()
 add_test(NAME docs.format_md_is_generated_from_schema
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/gen_format_doc.py --check)

@@ -2,7 +2,6 @@
 
 #include <malloc.h>
 #include <stdlib.h>
-#include <unistd.h>
 
 #include <cstring>
 #include <fstream>
@@ -11,24 +10,22 @@
 namespace glint {
 
 namespace {
-// Whether GLIBC_TUNABLES names `tunable`: then the user's (or our re-exec's) value stands.
+// Whether GLIBC_TUNABLES names `tunable`: then the user's value stands.
 bool tunableNamed(const char* tunable) {
   const char* tunables = std::getenv("GLIBC_TUNABLES");
   return tunables && std::strstr(tunables, tunable);
 }
 }  // namespace
 
-void reexecWithHugePages(char** argv) {
-  if (tunableNamed("glibc.malloc.hugetlb")) return;  // set by us or the user: never loop
-  const char* tunables = std::getenv("GLIBC_TUNABLES");
+void requestHugePages() {
+  if (tunableNamed("glibc.malloc.hugetlb")) return;  // the user's value stands
   // "[madvise]" or "[always]": huge pages for what asks for them; "[never]": nothing to gain.
   std::string thp;
   std::getline(std::ifstream("/sys/kernel/mm/transparent_hugepage/enabled"), thp);
   if (thp.find("[never]") != std::string::npos || thp.empty()) return;
-  std::string value = tunables && *tunables ? std::string(tunables) + ":glibc.malloc.hugetlb=1" : "glibc.malloc.hugetlb=1";
-  if (setenv("GLIBC_TUNABLES", value.c_str(), 1) != 0) return;
-  execv("/proc/self/exe", argv);
-  // The exec failed (no /proc): carry on with the pages glibc gives.
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  const std::string value = tunables && *tunables ? std::string(tunables) + ":glibc.malloc.hugetlb=1" : "glibc.malloc.hugetlb=1";
+  setenv("GLIBC_TUNABLES", value.c_str(), 1);  // on failure (no memory) the program runs with 4 KB pages
 }
 
 void padHeapGrowth() {

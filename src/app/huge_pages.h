@@ -2,16 +2,16 @@
 // faults (0.37 GB/s for memset on new memory, against 11.6 GB/s with transparent huge pages and
 // 30 GB/s once touched), and a 1 M-triangle mesh, its repair and the bins are tens of MB of such
 // pages. glibc's malloc asks for huge pages (MADV_HUGEPAGE on what it maps) only when the tunable
-// glibc.malloc.hugetlb=1 is set before the process starts, so `glint` sets it and executes itself
-// again, once, before doing anything else (docs/PERFORMANCE.md, "The render a user runs").
+// glibc.malloc.hugetlb=1 is set before the process starts, so the `glint` launcher sets it for the
+// program it starts (app/launcher.cpp; docs/PERFORMANCE.md, "The render a user runs").
 #pragma once
 
 namespace glint {
 
-// Re-executes /proc/self/exe with GLIBC_TUNABLES extended by glibc.malloc.hugetlb=1, unless the
-// variable already names that tunable (then the user's value stands) or the kernel has no
-// transparent huge pages to give; returns (doing nothing) where the exec is impossible.
-void reexecWithHugePages(char** argv);
+// Adds glibc.malloc.hugetlb=1 to this process's GLIBC_TUNABLES, for a program it executes next,
+// unless the variable already names that tunable (then the user's value stands) or the kernel has
+// no transparent huge pages to give.
+void requestHugePages();
 
 // Lets the heap grow 128 MiB beyond each request that extends it and keep that much when memory
 // is freed (glibc's M_TOP_PAD), unless the user's GLIBC_TUNABLES names glibc.malloc.top_pad.

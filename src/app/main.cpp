@@ -148,8 +148,7 @@ int dispatch(const Commands& c) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  glint::reexecWithHugePages(argv);
-  glint::padHeapGrowth();
+  glint::padHeapGrowth();  // huge pages: the `glint` launcher started us with them (app/launcher.cpp)
   CLI::App app{"Glint: an offline rasterizer that measures its approximations against Embree ray tracing"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("glint ") + GLINT_VERSION);

@@ -1,5 +1,6 @@
 #include "app/stats.h"
 
+#include <cstdlib>
 #include <fstream>
 #include <string>
 
@@ -16,6 +17,19 @@ int processThreads() {
   for (std::string line; std::getline(status, line);)
     if (line.rfind("Threads:", 0) == 0) return std::atoi(line.c_str() + 8);
   return 0;
+}
+
+// `text` with every byte outside printable ASCII as \xNN: an environment variable is any bytes,
+// and the JSON writer refuses what is not UTF-8.
+std::string asciiOnly(const char* text) {
+  static const char* hex = "0123456789ABCDEF";
+  std::string out;
+  for (const char* p = text; *p; ++p) {
+    const auto c = static_cast<unsigned char>(*p);
+    if (c >= 0x20 && c < 0x7F) out += char(c);
+    else out += std::string("\\x") + hex[c >> 4] + hex[c & 15];
+  }
+  return out;
 }
 }  // namespace
 
@@ -47,6 +61,10 @@ nlohmann::json statsToJson(const RenderStats& s, const std::vector<std::pair<std
   j["page_faults"] = pageFaults();  // the whole command so far: parse, render and the writes
   j["process_threads"] = processThreads();  // --threads N: at most N (the main thread is one of them)
   j["image_module_loaded"] = imageModuleLoaded();  // OpenImageIO's libraries (core/image_module.h)
+  // The malloc settings this process started with: the launcher's huge pages (app/launcher.cpp)
+  // or the caller's own, which change every memory figure above. null when none were set.
+  const char* tunables = std::getenv("GLIBC_TUNABLES");
+  j["glibc_tunables"] = tunables ? nlohmann::json(asciiOnly(tunables)) : nlohmann::json(nullptr);
   nlohmann::json passes = nlohmann::json::array();
   for (const auto& p : s.passes) passes.push_back({{"name", p.name}, {"reason", p.reason}});
   j["plan"] = {{"passes", passes}, {"embree_device_created", s.embreeDeviceCreated}, {"bvh_reused", s.bvhReused}, {"ray_tracing", s.rayTracing}, {"techniques", s.techniques}};

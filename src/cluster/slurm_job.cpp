@@ -39,7 +39,9 @@ std::string glintExecutable() {
   std::error_code ec;
   const fs::path self = fs::read_symlink("/proc/self/exe", ec);
   if (ec) throw RenderError("cannot find the running glint's path (/proc/self/exe): " + ec.message());
-  return self.string();
+  // The launcher (app/launcher.cpp) gives the nodes' processes huge pages, as it gave this one.
+  const fs::path launcher = self.parent_path() / "glint";
+  return fs::exists(launcher, ec) ? launcher.string() : self.string();
 }
 
 std::string arraySpec(const std::vector<int>& tasks) {

@@ -49,7 +49,9 @@ std::string arraySpec(const std::vector<int>& tasks);
 std::string shellQuote(const std::string& text);
 // Words quoted and joined by spaces.
 std::string shellCommand(const std::vector<std::string>& words);
-// The absolute path of the running glint (/proc/self/exe): what the scripts run on every node.
+// The absolute path of the `glint` command that started this program: the launcher beside the
+// running program (/proc/self/exe), or the program itself when it was run directly (no launcher
+// there). What the scripts run on every node.
 std::string glintExecutable();
 
 // Runs `argv` (no shell), waits, and returns its exit status (128 + signal when killed);

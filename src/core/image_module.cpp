@@ -1,13 +1,13 @@
 #include "core/image_module.h"
 
 #include <dlfcn.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
 #include <filesystem>
 #include <vector>
 
 #include "core/diagnostics.h"
+#include "core/trusted_path.h"
 
 namespace glint {
 namespace {
@@ -29,39 +29,6 @@ std::vector<std::string> candidatePaths() {
   return paths;
 }
 
-// Why the file at `path` may have been put there by another user (empty if it cannot have been):
-// the file and every folder above it must be owned by this user or root and writable by nobody
-// else. A folder writable by others is allowed only if it is sticky (like /tmp: others cannot
-// rename or remove what is ours), and group write only for this user's own group. Checked for the
-// path as given and as resolved, so neither a planted symlink nor a planted folder passes. Why:
-// the build-tree path is compiled in; if that tree is deleted, anyone who can create its folders
-// (a build in /tmp) could plant a module that every later `glint` would load and run.
-std::string untrustedBecause(const std::filesystem::path& path) {
-  const uid_t me = geteuid();
-  const gid_t myGroup = getegid();
-  auto judge = [&](const std::filesystem::path& p, bool isFile) -> std::string {
-    struct stat st {};
-    if (lstat(p.c_str(), &st) != 0) return p.string() + " cannot be examined";
-    if (st.st_uid != me && st.st_uid != 0) return p.string() + " belongs to another user (uid " + std::to_string(st.st_uid) + ")";
-    if (S_ISLNK(st.st_mode)) return {};  // a link's own mode means nothing; its folder and target are judged
-    const bool sticky = !isFile && (st.st_mode & S_ISVTX);
-    if ((st.st_mode & S_IWOTH) && !sticky) return p.string() + " is writable by every user";
-    if ((st.st_mode & S_IWGRP) && st.st_gid != myGroup && !sticky) return p.string() + " is writable by group " + std::to_string(st.st_gid);
-    return {};
-  };
-  std::error_code ec;
-  const std::filesystem::path resolved = std::filesystem::canonical(path, ec);
-  if (ec) return path.string() + " cannot be resolved: " + ec.message();
-  for (const std::filesystem::path& p : {std::filesystem::absolute(path, ec), resolved}) {
-    if (std::string why = judge(p, true); !why.empty()) return why;
-    for (std::filesystem::path dir = p.parent_path();; dir = dir.parent_path()) {
-      if (std::string why = judge(dir, false); !why.empty()) return why;
-      if (dir == dir.root_path()) break;
-    }
-  }
-  return {};
-}
-
 struct Module {
   void* handle = nullptr;
   std::string failure;
@@ -74,7 +41,10 @@ const Module& module() {
     for (const std::string& path : candidatePaths()) {
       if (access(path.c_str(), F_OK) != 0) continue;
       // The first module found is the only one tried: falling back to another would let whoever
-      // can block the first choose which one runs.
+      // can block the first choose which one runs. It must be this user's or root's
+      // (core/trusted_path.h): the build tree's path is compiled in, so if that tree is deleted,
+      // anyone who can create its folders (a build in /tmp) could plant a module that every later
+      // `glint` would load and run.
       if (std::string why = untrustedBecause(path); !why.empty()) {
         r.failure = "refused " + path + ": " + why + " (another user could have put it there)";
         return r;

@@ -110,6 +110,29 @@ TEST(Cli, FreshRenderReusesFreedMemory) {
   EXPECT_LT(double(padded), 0.75 * double(unpadded)) << padded << " against " << unpadded;
 }
 
+// The `glint` launcher starts the program with glibc's huge pages for malloc (app/launcher.cpp):
+// it adds glibc.malloc.hugetlb=1 to the caller's GLIBC_TUNABLES, keeps a hugetlb value the caller
+// chose, and the program run directly (no launcher) has none. The program reports what it started
+// with in --stats.
+TEST(Cli, LauncherStartsTheProgramWithHugePages) {
+  std::string thp;
+  std::getline(std::ifstream("/sys/kernel/mm/transparent_hugepage/enabled"), thp);
+  if (thp.empty() || thp.find("[never]") != std::string::npos) GTEST_SKIP() << "no transparent huge pages: the launcher does not ask for them";
+  const std::string dir = outputPath("cli-launcher");
+  fs::create_directories(dir);
+  const std::string scene = sourcePath("scenes/minimal.json"), stats = dir + "/stats.json";
+  auto tunables = [&](const std::string& exe, const std::string& env) {
+    fs::remove(stats);
+    const std::string cmd = "env " + env + " " + exe + " render " + scene + " -q -o " + dir + "/out.exr --stats " + stats + " 2>&1";
+    EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    return nlohmann::json::parse(slurp(stats)).at("glibc_tunables");
+  };
+  EXPECT_EQ(tunables(GLINT_EXE, "-u GLIBC_TUNABLES"), "glibc.malloc.hugetlb=1");
+  EXPECT_EQ(tunables(GLINT_EXE, "GLIBC_TUNABLES=glibc.malloc.top_pad=0"), "glibc.malloc.top_pad=0:glibc.malloc.hugetlb=1");
+  EXPECT_EQ(tunables(GLINT_EXE, "GLIBC_TUNABLES=glibc.malloc.hugetlb=0"), "glibc.malloc.hugetlb=0");
+  EXPECT_TRUE(tunables(GLINT_BIN, "-u GLIBC_TUNABLES").is_null());
+}
+
 TEST(Cli, AovChannels) {
   std::string out = outputPath("cli-aovs.exr");
   ASSERT_EQ(run("render " + sourcePath("scenes/film-aovs.json") + " -o " + out + " -q").code, 0);

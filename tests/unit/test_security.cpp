@@ -712,32 +712,62 @@ TEST(Security, HostileJpegUnderAnyNameNeverReachesTheMetadataParsers) {
   EXPECT_NE(merge.output.find("magic number"), std::string::npos) << merge.output;
 }
 
+namespace {
+// Runs `command` through the shell; its output (both streams) into `output`, its exit code back.
+int runShell(const std::string& command, std::string* output) {
+  FILE* p = popen((command + " 2>&1").c_str(), "r");
+  char buf[4096];
+  size_t n;
+  while (p && (n = fread(buf, 1, sizeof buf, p)) > 0) output->append(buf, n);
+  const int status = p ? pclose(p) : -1;
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+}  // namespace
+
 // The image module is the code OpenImageIO's reads and writes run; a module planted by another
-// user would run as whoever starts glint (docs/SECURITY.md, "The image module"). A copy of glint
-// and its module in a folder every user can write refuses to load it, names the folder, writes
-// nothing and does not fall back to the build tree's module; the same folder closed again works.
+// user would run as whoever starts glint (docs/SECURITY.md, "The image module"). A copy of the
+// program and its module in a folder every user can write refuses to load it, names the folder,
+// writes nothing and does not fall back to the build tree's module; the same folder closed again
+// works. (The program is run directly: the launcher would refuse the folder first, below.)
 TEST(Security, ImageModuleInAFolderOthersCanWriteIsRefused) {
   const fs::path d = freshDir("module-folder");
-  fs::copy_file(GLINT_EXE, d / "glint");
+  fs::copy_file(GLINT_BIN, d / "glint-bin");
   fs::copy_file(GLINT_IMAGEIO_MODULE, d / "libglint_imageio.so");
   writeFile(d / "s.json", R"({"glint": 1, "film": {"width": 32, "height": 24}, "objects": [{"shape": {"type": "sphere"}}]})");
-  auto render = [&](std::string* output) {
-    const std::string cmd = (d / "glint").string() + " render " + (d / "s.json").string() + " -q -o " + (d / "s.jpg").string() + " 2>&1";
-    FILE* p = popen(cmd.c_str(), "r");
-    char buf[4096];
-    size_t n;
-    while (p && (n = fread(buf, 1, sizeof buf, p)) > 0) output->append(buf, n);
-    const int status = p ? pclose(p) : -1;
-    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  };
+  const std::string render = (d / "glint-bin").string() + " render " + (d / "s.json").string() + " -q -o " + (d / "s.jpg").string();
   fs::permissions(d, fs::perms::others_write, fs::perm_options::add);
   std::string refused;
-  EXPECT_EQ(render(&refused), 1) << refused;  // a broken installation, not a bad input (exit 2)
+  EXPECT_EQ(runShell(render, &refused), 1) << refused;  // a broken installation, not a bad input (exit 2)
   EXPECT_NE(refused.find("refused " + (d / "libglint_imageio.so").string()), std::string::npos) << refused;
   EXPECT_NE(refused.find(d.string() + " is writable by every user"), std::string::npos) << refused;
   EXPECT_FALSE(fs::exists(d / "s.jpg"));
   fs::permissions(d, fs::perms::others_write, fs::perm_options::remove);
   std::string fine;
-  EXPECT_EQ(render(&fine), 0) << fine;
+  EXPECT_EQ(runShell(render, &fine), 0) << fine;
   EXPECT_TRUE(fs::exists(d / "s.jpg"));
+}
+
+// The `glint` launcher runs the program beside it (app/launcher.cpp), so a program planted there
+// by another user would run as whoever types `glint` (docs/SECURITY.md, "The launcher"). In a
+// folder every user can write it refuses, names the program and the folder, exits 1 and writes
+// nothing; with no program beside it, it says so; the folder closed again, the same copy renders.
+TEST(Security, LauncherRefusesAProgramOthersCouldHavePlanted) {
+  const fs::path d = freshDir("launcher-folder");
+  fs::copy_file(GLINT_EXE, d / "glint");
+  writeFile(d / "s.json", R"({"glint": 1, "film": {"width": 32, "height": 24}, "objects": [{"shape": {"type": "sphere"}}]})");
+  const std::string render = (d / "glint").string() + " render " + (d / "s.json").string() + " -q -o " + (d / "s.exr").string();
+  std::string missing;
+  EXPECT_EQ(runShell(render, &missing), 1) << missing;
+  EXPECT_NE(missing.find("cannot run " + (d / "glint-bin").string()), std::string::npos) << missing;
+  fs::copy_file(GLINT_BIN, d / "glint-bin");
+  fs::permissions(d, fs::perms::others_write, fs::perm_options::add);
+  std::string refused;
+  EXPECT_EQ(runShell(render, &refused), 1) << refused;
+  EXPECT_NE(refused.find("refused " + (d / "glint-bin").string()), std::string::npos) << refused;
+  EXPECT_NE(refused.find(d.string() + " is writable by every user"), std::string::npos) << refused;
+  EXPECT_FALSE(fs::exists(d / "s.exr"));
+  fs::permissions(d, fs::perms::others_write, fs::perm_options::remove);
+  std::string fine;
+  EXPECT_EQ(runShell(render, &fine), 0) << fine;
+  EXPECT_TRUE(fs::exists(d / "s.exr"));
 }
