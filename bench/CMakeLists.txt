@@ -15,7 +15,7 @@ else()
 endif()
 
 add_executable(reference_vs_embree reference_vs_embree.cpp)
-target_link_libraries(reference_vs_embree PRIVATE glint_core OpenImageIO::OpenImageIO)
+target_link_libraries(reference_vs_embree PRIVATE glint_core OpenImageIO::OpenImageIO embree)
 
 find_package(benchmark CONFIG REQUIRED)
 add_executable(micro micro.cpp)

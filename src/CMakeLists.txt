@@ -59,6 +59,7 @@ add_library(glint_core_objects STATIC
   shading/shade_pass.cpp
   shading/surface_aovs.cpp
   shading/shade_batch.cpp
+  trace/embree_library.cpp
   trace/ray_tracer.cpp
   technique/registry.cpp
   technique/primary_pass.cpp
@@ -124,10 +125,12 @@ target_include_directories(glint_core_objects PRIVATE ${CMAKE_CURRENT_BINARY_DIR
 target_compile_definitions(glint_core_objects PUBLIC GLINT_VERSION="${PROJECT_VERSION}"
   GLINT_BUILD_TYPE="${CMAKE_BUILD_TYPE}" GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
 target_compile_definitions(glint_core_objects PRIVATE GLINT_IMAGEIO_BUILD_PATH="$<TARGET_FILE:glint_imageio>")
-# No OpenImageIO here: it is the image module's (core/image_module.h says why).
+# No OpenImageIO here: it is the image module's (core/image_module.h says why). No Embree either:
+# its headers only, the library is loaded when a render first traces rays (trace/embree_library.h).
+target_include_directories(glint_core_objects PUBLIC $<TARGET_PROPERTY:embree,INTERFACE_INCLUDE_DIRECTORIES>)
 target_link_libraries(glint_core_objects PUBLIC
   OpenEXR::OpenEXR OpenEXR::OpenEXRCore nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
-  TBB::tbb glm::glm fmt::fmt embree ZLIB::ZLIB PNG::PNG JPEG::JPEG PkgConfig::OpenColorIO ${LIBDEFLATE_LIBRARY} ${ISAL_LIBRARY} ${CMAKE_DL_LIBS})
+  TBB::tbb glm::glm fmt::fmt ZLIB::ZLIB PNG::PNG JPEG::JPEG PkgConfig::OpenColorIO ${LIBDEFLATE_LIBRARY} ${ISAL_LIBRARY} ${CMAKE_DL_LIBS})
 
 # The image module, libglint_imageio.so, next to the executable: everything that needs
 # OpenImageIO, loaded on first use (core/image_module.h). It is built from these headers and calls

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "core/diagnostics.h"
+#include "trace/embree_library.h"
 
 namespace glint {
 
@@ -51,9 +52,11 @@ void alphaFilter(const RTCFilterFunctionNArguments* args) {
 
 RayTracer::RayTracer(const Scene& scene, const View& view) {
   auto start = std::chrono::steady_clock::now();
-  device_ = rtcNewDevice("verbose=0");
-  if (!device_) throw RenderError("cannot create an Embree device (error " + std::to_string(static_cast<int>(rtcGetDeviceError(nullptr))) + ")");
-  rtcSetDeviceErrorFunction(device_, errorCallback, &error_);
+  rtc_ = &embreeLibrary();  // loaded now, by the first render that traces rays
+  const EmbreeLibrary& rtc = *rtc_;
+  device_ = rtc.rtcNewDevice("verbose=0");
+  if (!device_) throw RenderError("cannot create an Embree device (error " + std::to_string(static_cast<int>(rtc.rtcGetDeviceError(nullptr))) + ")");
+  rtc.rtcSetDeviceErrorFunction(device_, errorCallback, &error_);
 
   // One Embree scene per mesh; geometry is copied into Embree's padded buffers.
   meshScenes_.assign(scene.meshes.size(), nullptr);
@@ -68,50 +71,50 @@ RayTracer::RayTracer(const Scene& scene, const View& view) {
   for (size_t m = 0; m < scene.meshes.size(); ++m) {
     const Mesh& mesh = *scene.meshes[m];
     if (!used[m] || mesh.triangleCount() == 0) continue;
-    RTCScene s = rtcNewScene(device_);
-    rtcSetSceneFlags(s, RTC_SCENE_FLAG_ROBUST);
-    RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.positions.size()));
-    auto* ix = static_cast<uint32_t*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), mesh.triangleCount()));
+    RTCScene s = rtc.rtcNewScene(device_);
+    rtc.rtcSetSceneFlags(s, RTC_SCENE_FLAG_ROBUST);
+    RTCGeometry g = rtc.rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_TRIANGLE);
+    auto* v = static_cast<float*>(rtc.rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), mesh.positions.size()));
+    auto* ix = static_cast<uint32_t*>(rtc.rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(uint32_t), mesh.triangleCount()));
     if (!v || !ix) throw RenderError("Embree could not allocate geometry buffers: " + error_);
     std::memcpy(v, mesh.positions.data(), mesh.positions.size() * sizeof(Vec3));
     std::memcpy(ix, mesh.indices.data(), mesh.indices.size() * sizeof(uint32_t));
     if (masked[m]) {
-      rtcSetGeometryUserData(g, &masks_);
-      rtcSetGeometryIntersectFilterFunction(g, alphaFilter);
-      rtcSetGeometryOccludedFilterFunction(g, alphaFilter);
+      rtc.rtcSetGeometryUserData(g, &masks_);
+      rtc.rtcSetGeometryIntersectFilterFunction(g, alphaFilter);
+      rtc.rtcSetGeometryOccludedFilterFunction(g, alphaFilter);
     }
-    rtcCommitGeometry(g);
-    rtcAttachGeometryByID(s, g, 0);
-    rtcReleaseGeometry(g);
-    rtcCommitScene(s);
+    rtc.rtcCommitGeometry(g);
+    rtc.rtcAttachGeometryByID(s, g, 0);
+    rtc.rtcReleaseGeometry(g);
+    rtc.rtcCommitScene(s);
     meshScenes_[m] = s;
   }
   // The top level: one instance per scene instance, geometry id = instance index.
-  top_ = rtcNewScene(device_);
-  rtcSetSceneFlags(top_, RTC_SCENE_FLAG_ROBUST);
+  top_ = rtc.rtcNewScene(device_);
+  rtc.rtcSetSceneFlags(top_, RTC_SCENE_FLAG_ROBUST);
   for (uint32_t i = 0; i < scene.instances.size(); ++i) {
     const Instance& inst = scene.instances[i];
     if (!meshScenes_[inst.mesh]) continue;
     Mat4 renderFromObject = view.renderFrom(inst.worldFromObject);
     if (!isFinite(renderFromObject) || std::abs(glm::determinant(Mat3(renderFromObject))) < 1e-30f) continue;  // not invertible: not traceable
-    RTCGeometry g = rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
-    rtcSetGeometryInstancedScene(g, meshScenes_[inst.mesh]);
-    rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &renderFromObject[0][0]);
-    rtcCommitGeometry(g);
-    rtcAttachGeometryByID(top_, g, i);
-    rtcReleaseGeometry(g);
+    RTCGeometry g = rtc.rtcNewGeometry(device_, RTC_GEOMETRY_TYPE_INSTANCE);
+    rtc.rtcSetGeometryInstancedScene(g, meshScenes_[inst.mesh]);
+    rtc.rtcSetGeometryTransform(g, 0, RTC_FORMAT_FLOAT4X4_COLUMN_MAJOR, &renderFromObject[0][0]);
+    rtc.rtcCommitGeometry(g);
+    rtc.rtcAttachGeometryByID(top_, g, i);
+    rtc.rtcReleaseGeometry(g);
   }
-  rtcCommitScene(top_);
+  rtc.rtcCommitScene(top_);
   if (!error_.empty()) throw RenderError(error_);
   buildSeconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 }
 
 RayTracer::~RayTracer() {
-  if (top_) rtcReleaseScene(top_);
+  if (top_) rtc_->rtcReleaseScene(top_);
   for (RTCScene s : meshScenes_)
-    if (s) rtcReleaseScene(s);
-  if (device_) rtcReleaseDevice(device_);
+    if (s) rtc_->rtcReleaseScene(s);
+  if (device_) rtc_->rtcReleaseDevice(device_);
 }
 
 bool RayTracer::occluded(const Vec3& origin, const Vec3& dir, float tFar) const {
@@ -125,7 +128,7 @@ bool RayTracer::occluded(const Vec3& origin, const Vec3& dir, float tFar) const 
   ray.tfar = tFar;
   ray.mask = 0xffffffffu;
   ray.flags = 0;
-  rtcOccluded1(top_, &ctx, &ray);
+  rtc_->rtcOccluded1(top_, &ctx, &ray);
   return ray.tfar < 0.0f;  // Embree sets tfar to −inf on a hit
 }
 
@@ -148,7 +151,7 @@ void RayTracer::occluded8(int count, const Vec3* origins, const Vec3* dirs, cons
   RTCIntersectContext ctx;
   rtcInitIntersectContext(&ctx);
   ctx.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-  rtcOccluded8(valid, top_, &ctx, &rays);
+  rtc_->rtcOccluded8(valid, top_, &ctx, &rays);
   for (int k = 0; k < count; ++k) blocked[k] = valid[k] && rays.tfar[k] < 0.0f;
 }
 
@@ -164,7 +167,7 @@ bool RayTracer::intersect(const Vec3& origin, const Vec3& dir, RayHit& hit) cons
   rh.ray.mask = 0xffffffffu;
   rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
   rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-  rtcIntersect1(top_, &ctx, &rh);
+  rtc_->rtcIntersect1(top_, &ctx, &rh);
   if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
   hit.instance = rh.hit.instID[0];
   hit.primitive = rh.hit.primID;

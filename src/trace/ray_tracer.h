@@ -15,6 +15,7 @@
 #include "scene/view.h"
 #include "scene/alpha_mask.h"
 #include "scene/scene.h"
+#include "trace/embree_library.h"
 
 namespace glint {
 
@@ -44,6 +45,7 @@ class RayTracer {
   double buildSeconds() const { return buildSeconds_; }
 
  private:
+  const EmbreeLibrary* rtc_ = nullptr;  // Embree's functions (trace/embree_library.h)
   RTCDevice device_ = nullptr;
   RTCScene top_ = nullptr;
   // Per scene instance, its alpha mask (opaque: none): Embree's filter functions on the meshes of

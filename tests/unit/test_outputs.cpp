@@ -583,6 +583,26 @@ TEST(Outputs, ImageModuleLoadsOnlyWhenNeeded) {
   EXPECT_TRUE(loaded(skyScene, "module-sky.exr"));
 }
 
+// Embree is loaded by the first render that builds a BVH (trace/embree_library.h), not at every
+// start: a rasterized scene, shadow maps included, never loads it; the shadow-mapped scene's
+// reference (--reference: ray-traced shadows) and a scene's own ray-traced shadows do.
+TEST(Outputs, EmbreeLoadsOnlyWhenRaysAreTraced) {
+  const std::string scenePath = outputPath("embree-sphere.json"), stats = outputPath("embree-stats.json");
+  { std::ofstream(scenePath) << kSphere; }
+  auto loaded = [&](const std::string& args) {
+    EXPECT_EQ(runGlint("render " + args + " -q -o " + outputPath("embree.exr") + " --stats " + stats + " -D film.width=64 -D film.height=48"), 0) << args;
+    std::ifstream in(stats);
+    const nlohmann::json j = nlohmann::json::parse(in);
+    EXPECT_EQ(j.at("embree_loaded").get<bool>(), j.at("plan").at("embree_device_created").get<bool>()) << args;
+    return j.at("embree_loaded").get<bool>();
+  };
+  const std::string shadowMapped = std::string(GLINT_SOURCE_DIR) + "/scenes/shadows-shadowmap.json";
+  EXPECT_FALSE(loaded(scenePath));
+  EXPECT_FALSE(loaded(shadowMapped));
+  EXPECT_TRUE(loaded(shadowMapped + " --reference"));
+  EXPECT_TRUE(loaded(std::string(GLINT_SOURCE_DIR) + "/scenes/shadows-raytraced.json"));
+}
+
 // --threads N is the whole command's: loading, the render and the writers (EXR zip chunks and the
 // preview's strips are compressed in parallel) together never run more than N threads.
 TEST(Outputs, ThreadsHoldForTheWholeCommand) {
