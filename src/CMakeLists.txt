@@ -1,6 +1,7 @@
 # The stages, in the order data flows through them (docs/ARCHITECTURE.md).
 add_library(glint_core_objects STATIC
   core/diagnostics.cpp
+  core/code_module.cpp
   core/image_module.cpp
   core/trusted_path.cpp
   core/input_file.cpp
@@ -124,13 +125,14 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS film/glint.ocio)
 target_include_directories(glint_core_objects PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_compile_definitions(glint_core_objects PUBLIC GLINT_VERSION="${PROJECT_VERSION}"
   GLINT_BUILD_TYPE="${CMAKE_BUILD_TYPE}" GLM_FORCE_XYZW_ONLY GLM_ENABLE_EXPERIMENTAL)
-target_compile_definitions(glint_core_objects PRIVATE GLINT_IMAGEIO_BUILD_PATH="$<TARGET_FILE:glint_imageio>")
+target_compile_definitions(glint_core_objects PRIVATE GLINT_IMAGEIO_BUILD_PATH="$<TARGET_FILE:glint_imageio>"
+  GLINT_COLORIO_BUILD_PATH="$<TARGET_FILE:glint_colorio>")
 # No OpenImageIO here: it is the image module's (core/image_module.h says why). No Embree either:
 # its headers only, the library is loaded when a render first traces rays (trace/embree_library.h).
 target_include_directories(glint_core_objects PUBLIC $<TARGET_PROPERTY:embree,INTERFACE_INCLUDE_DIRECTORIES>)
 target_link_libraries(glint_core_objects PUBLIC
   OpenEXR::OpenEXR OpenEXR::OpenEXRCore nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
-  TBB::tbb glm::glm fmt::fmt ZLIB::ZLIB PNG::PNG JPEG::JPEG PkgConfig::OpenColorIO ${LIBDEFLATE_LIBRARY} ${ISAL_LIBRARY} ${CMAKE_DL_LIBS})
+  TBB::tbb glm::glm fmt::fmt ZLIB::ZLIB PNG::PNG JPEG::JPEG ${LIBDEFLATE_LIBRARY} ${ISAL_LIBRARY} ${CMAKE_DL_LIBS})
 
 # The image module, libglint_imageio.so, next to the executable: everything that needs
 # OpenImageIO, loaded on first use (core/image_module.h). It is built from these headers and calls
@@ -147,11 +149,18 @@ target_compile_definitions(glint_imageio PRIVATE $<TARGET_PROPERTY:glint_core_ob
 target_link_libraries(glint_imageio PRIVATE OpenImageIO::OpenImageIO nlohmann_json::nlohmann_json TinyGLTF::TinyGLTF
   TBB::tbb glm::glm fmt::fmt)
 
+# The colour module, libglint_colorio.so, next to the executable: OpenColorIO's view transforms,
+# loaded when a preview first needs OpenColorIO's values (colorio/view_processor.h). It calls
+# nothing of Glint's; the config it applies is embedded in it.
+add_library(glint_colorio MODULE colorio/view_processor.cpp)
+target_include_directories(glint_colorio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/generated)
+target_link_libraries(glint_colorio PRIVATE PkgConfig::OpenColorIO)
+
 # What every program built on Glint links: the whole core, its symbols exported for the module.
 add_library(glint_core INTERFACE)
 target_link_libraries(glint_core INTERFACE "$<LINK_LIBRARY:WHOLE_ARCHIVE,glint_core_objects>")
 target_link_options(glint_core INTERFACE "-Wl,--dynamic-list=${CMAKE_CURRENT_SOURCE_DIR}/glint_exports.list")
-add_dependencies(glint_core glint_imageio)
+add_dependencies(glint_core glint_imageio glint_colorio)
 
 # The program: every command (app/main.cpp).
 add_executable(glint-bin app/main.cpp app/commands.cpp app/cluster_commands.cpp app/huge_pages.cpp)

@@ -6,6 +6,7 @@
 
 #include "core/image_module.h"
 #include "core/memory.h"
+#include "film/view_transform.h"
 #include "trace/embree_library.h"
 
 namespace glint {
@@ -62,6 +63,7 @@ nlohmann::json statsToJson(const RenderStats& s, const std::vector<std::pair<std
   j["page_faults"] = pageFaults();  // the whole command so far: parse, render and the writes
   j["process_threads"] = processThreads();  // --threads N: at most N (the main thread is one of them)
   j["image_module_loaded"] = imageModuleLoaded();  // OpenImageIO's libraries (core/image_module.h)
+  j["color_module_loaded"] = colorModuleLoaded();  // OpenColorIO (film/view_transform.h)
   j["embree_loaded"] = embreeLoaded();  // only once a render traces rays (trace/embree_library.h)
   // The malloc settings this process started with: the launcher's huge pages (app/launcher.cpp)
   // or the caller's own, which change every memory figure above. null when none were set.

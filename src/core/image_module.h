@@ -5,11 +5,9 @@
 // render that reads no image file and writes EXR (OpenEXR itself, film/exr_writer) never loads it
 // (docs/PERFORMANCE.md, "The render a user runs").
 //
-// The module is found next to the executable, then at its place in the build tree; the first one
-// found is loaded only if no other user could have put it there (owner and folder permissions,
-// docs/SECURITY.md "The image module"), else refused with the reason. Its functions
-// are looked up by their extern "C" names (src/imageio/, one file per stage it serves) and called
-// with Glint's own C++ types: the module is built from this source tree with the same compiler.
+// It is one of Glint's modules (core/code_module.h): found next to the executable, then in the
+// build tree, and loaded only if no other user could have put it there. Its functions are looked
+// up by their extern "C" names (src/imageio/, one file per stage it serves).
 #pragma once
 #include <string>
 #include <utility>

@@ -1,7 +1,5 @@
 #include "film/view_transform.h"
 
-#include <OpenColorIO/OpenColorIO.h>
-
 #include <algorithm>
 #include <array>
 #include <bit>
@@ -10,20 +8,23 @@
 #include <cstring>
 #include <mutex>
 #include <span>
-#include <sstream>
 
+#include "colorio/view_processor.h"
+#include "core/code_module.h"
 #include "core/diagnostics.h"
 #include "core/lanes.h"
 #include "core/step_code.h"
 
-namespace OCIO = OCIO_NAMESPACE;
-
 namespace glint {
 
 namespace {
-constexpr const char* kConfig =
-#include "glint_ocio.inc"
-    ;
+constexpr CodeModule kColorModule{"colour module", "libglint_colorio.so",
+#ifdef GLINT_COLORIO_BUILD_PATH
+                                  GLINT_COLORIO_BUILD_PATH,
+#else
+                                  nullptr,
+#endif
+                                  "it applies OpenColorIO's view transforms"};
 
 // The brightest exposed value a view is given, 2^60: both views are saturated long before it
 // (Standard clips at 1; ACES 1.0 SDR-video reaches 255 from about 2^12). Why a bound: past it
@@ -75,21 +76,27 @@ float fromBits(uint32_t b) {
   return v;
 }
 
-// The processor of a view of Glint's config. Parsing the config is most of a preview's fixed
-// cost (2 of its 3.5 ms), so only what needs OpenColorIO's values builds one: the Filmic view, the
-// float outputs, and the bisection that bakes the Standard view's steps.
-OCIO::ConstCPUProcessorRcPtr makeProcessor(DisplayView view) {
-  try {
-    std::istringstream text(kConfig);
-    const OCIO::ConstConfigRcPtr config = OCIO::Config::CreateFromStream(text);
-    const OCIO::DisplayViewTransformRcPtr dv = OCIO::DisplayViewTransform::Create();
-    dv->setSrc("Linear Rec.709");
-    dv->setDisplay("sRGB");
-    dv->setView(view == DisplayView::Filmic ? "Filmic" : "Standard");
-    return config->getProcessor(dv)->getDefaultCPUProcessor();
-  } catch (const OCIO::Exception& e) {
-    throw RenderError(std::string("OpenColorIO: the preview's view transform failed: ") + e.what());
-  }
+template <typename F>
+F* colorModule(const char* name) {
+  return reinterpret_cast<F*>(codeModuleFunction(kColorModule, name));
+}
+
+// A view's OpenColorIO processor (colorio/view_processor.h), released with it, and the module's
+// function that applies it (looked up once, not per call).
+struct Processor {
+  std::shared_ptr<const colorio::Processor> cpu;
+  colorio::ApplyFn* apply = nullptr;
+  void operator()(float* rgb, size_t pixels) const { apply(cpu.get(), rgb, pixels); }
+};
+
+// The processor of a view of Glint's config, built in the colour module. Parsing the config is
+// most of a preview's fixed cost (2 of its 3.5 ms), so only what needs OpenColorIO's values builds
+// one: the Filmic view, the float outputs, and the bisection that bakes the Standard view's steps.
+Processor makeProcessor(DisplayView view) {
+  std::string error;
+  colorio::Processor* p = colorModule<colorio::MakeProcessorFn>(colorio::kMakeProcessor)(view == DisplayView::Filmic ? "Filmic" : "Standard", &error);
+  if (!p) throw RenderError("OpenColorIO: the preview's view transform failed: " + error);
+  return {std::shared_ptr<const colorio::Processor>(p, colorModule<colorio::ReleaseFn>(colorio::kRelease)), colorModule<colorio::ApplyFn>(colorio::kApply)};
 }
 
 // The Standard view's steps as baked by scripts/bake-view-steps from standardViewStepsFromOpenColorIO.
@@ -99,20 +106,20 @@ constexpr std::array<uint32_t, 255> kBakedStandardSteps = {
 }  // namespace
 
 std::span<const uint32_t, 255> bakedStandardViewSteps() { return kBakedStandardSteps; }
-const char* openColorIoVersion() { return OCIO::GetVersion(); }
+const char* openColorIoVersion() { return colorModule<colorio::VersionFn>(colorio::kVersion)(); }
+bool colorModuleLoaded() { return codeModuleLoaded(kColorModule); }
 
 // Each code's step by bisection over the bits of grey exposed values, all 255 at once (31 batches
 // through OpenColorIO): the least bits whose code (apply()'s value, rounded) is ≥ c.
 std::array<uint32_t, 255> standardViewStepsFromOpenColorIO() {
-  const OCIO::ConstCPUProcessorRcPtr cpu = makeProcessor(DisplayView::Standard);
+  const Processor cpu = makeProcessor(DisplayView::Standard);
   std::array<uint32_t, 256> lo{}, hi{};
   hi.fill(0x7F800000u);  // +Inf's bits: past every finite value
   std::vector<float> grey(3 * 256);
   for (bool open = true; open;) {
     open = false;
     for (int c = 1; c < 256; ++c) grey[3 * c] = grey[3 * c + 1] = grey[3 * c + 2] = fromBits(lo[c] + (hi[c] - lo[c]) / 2);
-    OCIO::PackedImageDesc desc(grey.data(), long(grey.size() / 3), 1, 3);
-    cpu->apply(desc);
+    cpu(grey.data(), grey.size() / 3);
     for (int c = 1; c < 256; ++c) {
       if (lo[c] >= hi[c]) continue;
       const uint32_t mid = lo[c] + (hi[c] - lo[c]) / 2;
@@ -132,10 +139,10 @@ struct ViewTransform::Impl {
   std::unique_ptr<StepCode> steps;  // the Standard view only, when its steps fit the table
   // Built by the first call that needs OpenColorIO's values, from whichever thread.
   mutable std::once_flag once;
-  mutable OCIO::ConstCPUProcessorRcPtr cpu;
-  const OCIO::CPUProcessor& processor() const {
+  mutable Processor cpu;
+  const Processor& processor() const {
     std::call_once(once, [this] { cpu = makeProcessor(view); });
-    return *cpu;
+    return cpu;
   }
 };
 
@@ -157,8 +164,7 @@ void ViewTransform::apply(float* rgb, size_t pixels) const {
   const float scale = impl_->scale;
   // max then min, not std::clamp, which would keep −0.
   for (size_t i = 0; i < 3 * pixels; ++i) rgb[i] = std::isfinite(rgb[i]) ? std::min(std::max(0.0f, rgb[i] * scale), kBrightest) : 0.0f;
-  OCIO::PackedImageDesc desc(rgb, long(pixels), 1, 3);
-  impl_->processor().apply(desc);
+  impl_->processor()(rgb, pixels);
   for (size_t i = 0; i < 3 * pixels; ++i) rgb[i] = displayed(rgb[i]);
 }
 

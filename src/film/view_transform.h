@@ -46,6 +46,8 @@ class ViewTransform {
 // test checks that the table is this function's result.
 std::array<uint32_t, 255> standardViewStepsFromOpenColorIO();
 std::span<const uint32_t, 255> bakedStandardViewSteps();
-const char* openColorIoVersion();  // the library's, as it reports it
+const char* openColorIoVersion();  // the library's, as it reports it (loads the colour module)
+// Whether the colour module (OpenColorIO, colorio/view_processor.h) has been loaded in this process.
+bool colorModuleLoaded();
 
 }  // namespace glint

@@ -7,7 +7,7 @@ import pathlib
 import re
 import sys
 
-LAYERS = ["core", "texture", "scene", "film", "raster", "plan", "trace", "shading", "technique", "render", "compare", "imageio", "cluster", "app"]
+LAYERS = ["core", "colorio", "texture", "scene", "film", "raster", "plan", "trace", "shading", "technique", "render", "compare", "imageio", "cluster", "app"]
 MAX_FUNCTION_LINES = 100
 
 src = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else pathlib.Path(__file__).resolve().parents[2] / "src")

@@ -583,6 +583,22 @@ TEST(Outputs, ImageModuleLoadsOnlyWhenNeeded) {
   EXPECT_TRUE(loaded(skyScene, "module-sky.exr"));
 }
 
+// OpenColorIO is in the colour module (colorio/view_processor.h), loaded only when a preview needs
+// its values: not by an EXR render, nor by a Standard preview or PNG output (codes from the baked
+// steps); the Filmic view loads it.
+TEST(Outputs, ColorModuleLoadsOnlyForOpenColorIosValues) {
+  const std::string scenePath = outputPath("colorio-sphere.json"), stats = outputPath("colorio-stats.json");
+  { std::ofstream(scenePath) << kSphere; }
+  auto loaded = [&](const std::string& args) {
+    EXPECT_EQ(runGlint("render " + scenePath + " -q -o " + outputPath("colorio.exr") + " --stats " + stats + " " + args), 0) << args;
+    std::ifstream in(stats);
+    return nlohmann::json::parse(in).at("color_module_loaded").get<bool>();
+  };
+  EXPECT_FALSE(loaded(""));
+  EXPECT_FALSE(loaded("--preview " + outputPath("colorio.png")));
+  EXPECT_TRUE(loaded("--preview " + outputPath("colorio-filmic.png") + " -D film.view=filmic"));
+}
+
 // Embree is loaded by the first render that builds a BVH (trace/embree_library.h), not at every
 // start: a rasterized scene, shadow maps included, never loads it; the shadow-mapped scene's
 // reference (--reference: ray-traced shadows) and a scene's own ray-traced shadows do.
