@@ -117,8 +117,8 @@ class ZlibEncoder {
 // scratch, and a compressor (none for an uncompressed file). FrameVectors, not zero-filled: each
 // is written before it is read.
 struct Encoder {
-  FrameVector<float> row, channel;
-  FrameVector<uint16_t> halfBits;
+  FrameVector<float> row, channels;  // an interleaved line; a line's channels, one after the other
+  std::vector<float*> channelRows;   // where each channel's samples start in `channels`
   FrameVector<unsigned char> packed, scratch, delta;
   std::optional<ZlibEncoder> deflate;
 };
@@ -159,24 +159,28 @@ void floatsToHalf(const float* in, uint16_t* out, size_t n, bool allowF16c) {
 namespace {
 
 // Rows y0..y1 of the window packed as OpenEXR stores a chunk: line by line, each channel's samples
-// in name order, little-endian, in the channel's type. Each channel's samples come from
-// `channelRow` if given, else out of `convert`'s interleaved row.
+// in name order, little-endian, in the channel's type. Each line's channels come from
+// `lineChannels` if given, else out of `convert`'s interleaved row.
 void packChunk(const ImageFileSpec& spec, const std::vector<size_t>& order, const std::function<void(int y, float* row)>& convert,
-               const ChannelRowFn& channelRow, int y0, int y1, Encoder& e) {
+               const LineChannelsFn& lineChannels, int y0, int y1, Encoder& e) {
   const size_t nch = spec.channels.size(), w = size_t(spec.width);
   unsigned char* out = e.packed.data();
+  for (size_t c = 0; c < nch; ++c) e.channelRows[c] = e.channels.data() + c * w;
   for (int y = y0; y < y1; ++y) {
-    if (!channelRow) convert(y, e.row.data());
+    if (lineChannels) {
+      lineChannels(y, e.channelRows.data());
+    } else {
+      convert(y, e.row.data());
+      for (size_t c = 0; c < nch; ++c)
+        for (size_t x = 0; x < w; ++x) e.channelRows[c][x] = e.row[x * nch + c];
+    }
     for (size_t c : order) {
-      if (channelRow) channelRow(y, c, e.channel.data());
-      else
-        for (size_t x = 0; x < w; ++x) e.channel[x] = e.row[x * nch + c];
       if (spec.types[c] == SampleType::Half) {
-        floatsToHalf(e.channel.data(), e.halfBits.data(), w);
-        std::memcpy(out, e.halfBits.data(), 2 * w);  // little-endian, as the file stores it
+        // Little-endian, as the file stores it; `out` stays 2-byte aligned (every line's size is even).
+        floatsToHalf(e.channelRows[c], reinterpret_cast<uint16_t*>(out), w);
         out += 2 * w;
       } else {  // float, or uint32 whose bits the float carries
-        std::memcpy(out, e.channel.data(), 4 * w);
+        std::memcpy(out, e.channelRows[c], 4 * w);
         out += 4 * w;
       }
     }
@@ -217,7 +221,7 @@ void zipChunk(size_t bytes, Encoder& e, EncodedChunk& out) {
 
 }  // namespace
 
-void writeExrChunks(OutputFile& file, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert, const ChannelRowFn& channelRow) {
+void writeExrChunks(OutputFile& file, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert, const LineChannelsFn& lineChannels) {
   std::vector<size_t> order(spec.channels.size());
   std::iota(order.begin(), order.end(), size_t(0));
   std::sort(order.begin(), order.end(), [&](size_t a, size_t b) { return spec.channels[a] < spec.channels[b]; });  // strcmp order
@@ -235,9 +239,9 @@ void writeExrChunks(OutputFile& file, const ImageFileSpec& spec, const std::func
   tbb::enumerable_thread_specific<Encoder> encoders([&] {
     Encoder e;
     if (zip) e.deflate.emplace(spec.zipLevel);
-    if (!channelRow) e.row.resize(size_t(spec.width) * spec.channels.size());
-    e.channel.resize(size_t(spec.width));
-    e.halfBits.resize(size_t(spec.width));
+    if (!lineChannels) e.row.resize(size_t(spec.width) * spec.channels.size());
+    e.channels.resize(size_t(spec.width) * spec.channels.size());
+    e.channelRows.resize(spec.channels.size());  // pointed into `channels` by each packChunk
     e.packed.resize(lineBytes * size_t(lines));
     e.scratch.resize(lineBytes * size_t(lines));
     e.delta.resize(lineBytes * size_t(lines));
@@ -253,7 +257,7 @@ void writeExrChunks(OutputFile& file, const ImageFileSpec& spec, const std::func
     tbb::parallel_for(k0, k1, [&](int k) {
       Encoder& e = encoders.local();
       const int y0 = k * lines, y1 = std::min(spec.height, y0 + lines);
-      packChunk(spec, order, convert, channelRow, y0, y1, e);
+      packChunk(spec, order, convert, lineChannels, y0, y1, e);
       const size_t bytes = lineBytes * size_t(y1 - y0);
       EncodedChunk& out = encoded[size_t(k - k0)];
       if (zip) {

@@ -14,10 +14,10 @@
 
 namespace glint {
 
-// Writes spec's image into `file` (compression Zip or None), from `channelRow` if it is given,
+// Writes spec's image into `file` (compression Zip or None), from `lineChannels` if it is given,
 // else from `convert`'s interleaved rows. Throws RenderError.
 void writeExrChunks(OutputFile& file, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert,
-                    const ChannelRowFn& channelRow = {});
+                    const LineChannelsFn& lineChannels = {});
 
 // Now as OpenImageIO's DateTime ("YYYY:MM:DD HH:MM:SS", local time), which it reads from capDate.
 std::string exrCaptureDate();

@@ -25,6 +25,7 @@
 #include <limits>
 
 #include "core/diagnostics.h"
+#include "core/lanes.h"
 #include "core/image_module.h"
 #include "core/output_file.h"
 #include "film/exr_chunk_writer.h"
@@ -138,9 +139,9 @@ void writeExrPixels(Imf::OutputFile& out, const ImageFileSpec& spec, const std::
 }  // namespace
 
 void writeExrFile(const std::string& path, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert,
-                  const ChannelRowFn& channelRow) {
+                  const LineChannelsFn& lineChannels) {
   if (spec.compression == ExrCompression::Zip || spec.compression == ExrCompression::None)
-    return writeFileAtomically(path, [&](OutputFile& file) { writeExrChunks(file, spec, convert, channelRow); });
+    return writeFileAtomically(path, [&](OutputFile& file) { writeExrChunks(file, spec, convert, lineChannels); });
   // PIZ and DWAA: OpenEXR's own compressors, on its threads.
   writeFileAtomically(path, [&](OutputFile& file) {
     try {
@@ -262,6 +263,30 @@ void fillChannel(const PlaneSource& p, int k, size_t first, size_t width, float*
   for (size_t x = 0; x < width; ++x) out[x * stride] = storable(in[x * n], p.limit);
 }
 
+// The three components of an interleaved plane (RGB, normals, albedo) for `width` pixels from
+// pixel `first`, each into its own row, in one pass over the plane: per component, stride-3 loads
+// were the largest cost of a 4K write (14 % of a fresh 4K render's samples, stop 44). A lane loop:
+// GCC de-interleaves with vector permutes.
+GLINT_LANE_CLONES void storableComponents3(const float* __restrict in, size_t width, float limit, float* __restrict c0, float* __restrict c1,
+                                           float* __restrict c2) {
+  for (size_t x = 0; x < width; ++x) {
+    c0[x] = storable(in[3 * x], limit);
+    c1[x] = storable(in[3 * x + 1], limit);
+    c2[x] = storable(in[3 * x + 2], limit);
+  }
+}
+
+// Row y of the window, every plane's samples, channel c into out[c] (LineChannelsFn).
+void fillLineChannels(const std::vector<PlaneSource>& planes, size_t first, size_t width, float* const* out) {
+  for (const PlaneSource& p : planes) {
+    if (p.floats && p.components == 3) {
+      storableComponents3(p.floats + 3 * first, width, p.limit, out[p.first], out[p.first + 1], out[p.first + 2]);
+      continue;
+    }
+    for (int k = 0; k < p.components; ++k) fillChannel(p, k, first, width, out[p.first + k]);
+  }
+}
+
 // Row y of the window, pixel by pixel, every plane's samples in channel order.
 void fillRow(const std::vector<PlaneSource>& planes, size_t nch, size_t first, size_t width, float* row) {
   for (const PlaneSource& p : planes)
@@ -311,13 +336,8 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
   spec.meta = meta;
   const size_t nch = spec.channels.size();
   auto convert = [&](int y, float* row) { fillRow(planes, nch, film.index(w.x0, w.y0 + y), size_t(w.width()), row); };
-  std::vector<std::pair<const PlaneSource*, int>> channelPlane;  // each channel's plane and component
-  for (const PlaneSource& p : planes)
-    for (int k = 0; k < p.components; ++k) channelPlane.emplace_back(&p, k);
-  auto channelRow = [&](int y, size_t c, float* out) {
-    fillChannel(*channelPlane[c].first, channelPlane[c].second, film.index(w.x0, w.y0 + y), size_t(w.width()), out);
-  };
-  writeExrFile(path, spec, convert, channelRow);
+  auto lineChannels = [&](int y, float* const* out) { fillLineChannels(planes, film.index(w.x0, w.y0 + y), size_t(w.width()), out); };
+  writeExrFile(path, spec, convert, lineChannels);
 }
 
 const std::vector<std::string>& renderOutputExtensions() {

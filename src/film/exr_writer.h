@@ -42,12 +42,13 @@ struct ImageFileSpec {
 // one float per channel, interleaved; a uint32 channel's float carries its bits (std::bit_cast).
 // Rows are converted and packed in parallel strip by strip (a frame-sized copy is never made) and
 // OpenEXR compresses each strip's blocks on all threads. Throws RenderError naming `path`.
-// `channelRow(y, c, out)`, when given, fills channel c (spec order) of row y with the window's
-// `width` samples, a uint32 channel's as their bits: zip and uncompressed files store each line
-// channel by channel, so they read this instead of de-interleaving `convert`'s rows.
-using ChannelRowFn = std::function<void(int y, size_t channel, float* out)>;
+// `lineChannels(y, out)`, when given, fills each channel c (spec order) of row y into out[c], the
+// window's `width` samples, a uint32 channel's as their bits: zip and uncompressed files store
+// each line channel by channel, so they read this instead of de-interleaving `convert`'s rows.
+// One call per line, so that an interleaved plane (RGB) is read once for all its channels.
+using LineChannelsFn = std::function<void(int y, float* const* out)>;
 void writeExrFile(const std::string& path, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert,
-                  const ChannelRowFn& channelRow = {});
+                  const LineChannelsFn& lineChannels = {});
 
 // Any other image file (PNG, JPEG, TIFF, HDR) through OpenImageIO, the format chosen by `path`'s
 // extension, in the same way (every channel of spec.types[0]). Throws RenderError naming `path`.

@@ -62,6 +62,7 @@ RECORDED = {
     'pngFilterSums': 170,
     'runStarts': 50,
     'shadeLanes': 868,
+    'storableComponents3': 64,
     'vertexStage': 583,
     'writeDepthSpan': 23,
 }
