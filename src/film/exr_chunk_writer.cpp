@@ -16,6 +16,7 @@
 #include <optional>
 
 #include "core/diagnostics.h"
+#include "core/lanes.h"
 #include "core/large_buffer.h"
 #include "film/igzip_level1.h"
 
@@ -195,13 +196,9 @@ struct EncodedChunk {
   size_t size = 0;
 };
 
-// OpenEXR's zip: the bytes split into even and odd halves, then each byte stored as the
-// difference from the one before (+128), then a zlib stream. A chunk that does not shrink is
-// stored as it is (the reader tells them apart by size). Both loops vectorize.
-void zipChunk(size_t bytes, Encoder& e, EncodedChunk& out) {
-  const unsigned char* raw = e.packed.data();
-  unsigned char* split = e.scratch.data();
-  unsigned char* delta = e.delta.data();
+// OpenEXR's zip predictor: the bytes split into even and odd halves, then each byte stored as the
+// difference from the one before (+128). Lane loops (AVX2 and AVX-512 clones: byte shuffles).
+GLINT_LANE_CLONES void zipPredictor(const unsigned char* __restrict raw, size_t bytes, unsigned char* __restrict split, unsigned char* __restrict delta) {
   const size_t half = (bytes + 1) / 2;
   for (size_t i = 0; i < bytes / 2; ++i) {
     split[i] = raw[2 * i];
@@ -210,6 +207,14 @@ void zipChunk(size_t bytes, Encoder& e, EncodedChunk& out) {
   if (bytes & 1) split[half - 1] = raw[bytes - 1];
   delta[0] = split[0];
   for (size_t i = 1; i < bytes; ++i) delta[i] = static_cast<unsigned char>(int(split[i]) - int(split[i - 1]) + 128);
+}
+
+// OpenEXR's zip: the predictor above, then a zlib stream. A chunk that does not shrink is stored
+// as it is (the reader tells them apart by size).
+void zipChunk(size_t bytes, Encoder& e, EncodedChunk& out) {
+  const unsigned char* raw = e.packed.data();
+  unsigned char* delta = e.delta.data();
+  zipPredictor(raw, bytes, e.scratch.data(), delta);
   const size_t n = e.deflate->compress(delta, bytes, out.bytes.data(), out.bytes.size());
   if (n == 0 || n >= bytes) {
     std::memcpy(out.bytes.data(), raw, bytes);

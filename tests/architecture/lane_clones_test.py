@@ -65,6 +65,7 @@ RECORDED = {
     'storableComponents3': 64,
     'vertexStage': 583,
     'writeDepthSpan': 23,
+    'zipPredictor': 17,
 }
 
 
