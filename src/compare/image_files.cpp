@@ -11,6 +11,7 @@
 #include "core/input_file.h"
 #include "film/exr_writer.h"
 #include "texture/direct_decode.h"
+#include "texture/image_checks.h"
 
 namespace glint {
 
@@ -20,6 +21,8 @@ RgbImage readRgbImage(const std::string& path, MemoryBudget* budget, ImageEncodi
   // that reader leaves, and every other format, goes to the module, which opens the file again.
   const SourceLocation where{path, 0, 0, ""};
   const std::vector<unsigned char> bytes = InputFile::open(path, nullptr, where).readAll(budget ? budget->remaining() : UINT64_MAX, where);
+  // Before OpenEXR's reader (ours or the module's) allocates what a header attribute declares.
+  if (const std::string problem = exrStructureProblem(bytes); !problem.empty()) throw InputError(where, "not a valid OpenEXR file: " + problem);
   const auto charge = [&](int width, int height) {
     if (budget)
       budget->charge(saturatingMul(uint64_t(width) * uint64_t(height), kCompareBytesPerPixel / 2),

@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cstring>
 #include <memory>
+#include <vector>
 
 #include <unistd.h>
 
@@ -16,6 +17,7 @@
 #include "film/exr_writer.h"
 #include "imageio/image_writer.h"
 #include "scene/scene_parser.h"
+#include "texture/image_checks.h"
 
 namespace glint {
 
@@ -42,9 +44,14 @@ OpenTile openTile(const std::string& path) {
   OpenTile t{InputFile::open(path, nullptr, where), nullptr, {}};
   // OpenEXR's magic number first: OpenImageIO tries every reader on a file the OpenEXR reader
   // refuses, and some (JPEG's Exif and IPTC parsers) trust what a hostile file says.
-  unsigned char magic[4] = {};
-  if (::pread(t.file.fd(), magic, sizeof magic, 0) != ssize_t(sizeof magic) || magic[0] != 0x76 || magic[1] != 0x2F || magic[2] != 0x31 || magic[3] != 0x01)
+  // Then its headers against the file's size, before OpenEXR's reader allocates what an attribute
+  // declares (texture/image_checks.h): a tile's headers are its first KBs, read up to 1 MiB.
+  std::vector<unsigned char> head(size_t(std::min<uint64_t>(t.file.size(), uint64_t(1) << 20)));
+  const ssize_t got = head.empty() ? 0 : ::pread(t.file.fd(), head.data(), head.size(), 0);
+  if (got < 4 || head[0] != 0x76 || head[1] != 0x2F || head[2] != 0x31 || head[3] != 0x01)
     throw InputError(where, "expected an OpenEXR tile, found a file that does not begin with OpenEXR's magic number (76 2f 31 01)");
+  if (const std::string problem = exrStructureProblem(head.data(), size_t(got), t.file.size()); !problem.empty())
+    throw InputError(where, "expected an OpenEXR tile, found a file whose header does not fit it: " + problem);
   t.in = OIIO::ImageInput::open(t.file.procPath());
   if (!t.in) {
     (void)OIIO::geterror();  // its message names the /proc path it was opened by, not the file

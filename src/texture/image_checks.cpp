@@ -196,6 +196,52 @@ std::string uncompressedImageProblem(const std::vector<unsigned char>& bytes, co
   return extension == ".tga" ? tgaProblem(bytes) : std::string();
 }
 
+std::string exrStructureProblem(const unsigned char* b, size_t n, uint64_t fileSize) {
+  if (n < 4 || b[0] != 0x76 || b[1] != 0x2F || b[2] != 0x31 || b[3] != 0x01) return {};
+  const std::string past = n < fileSize ? fmt::format("the headers run past their first {} bytes", n) : std::string();
+  if (n < 8) return past.empty() ? "the file ends inside its version field (a truncated file)" : past;
+  const uint32_t version = uint32_t(b[4]) | uint32_t(b[5]) << 8 | uint32_t(b[6]) << 16 | uint32_t(b[7]) << 24;
+  const bool multipart = version & 0x1000;
+  const size_t longest = (version & 0x400) ? 255 : 31;  // the "long names" flag
+  // The length of the zero-terminated name at `at` (at most `longest` characters), or npos.
+  const auto name = [&](size_t at) {
+    for (size_t k = 0; k <= longest && at + k < n; ++k)
+      if (b[at + k] == 0) return k;
+    return std::string::npos;
+  };
+  size_t i = 8;
+  for (int part = 0;; ++part) {
+    for (int attribute = 0;; ++attribute) {
+      if (i >= n) return past.empty() ? fmt::format("the file ends inside header {} (a truncated file)", part) : past;
+      if (b[i] == 0) {  // the header's end
+        ++i;
+        break;
+      }
+      const size_t nameLength = name(i);
+      if (nameLength == std::string::npos)
+        return past.empty() || i + longest < n ? fmt::format("attribute {} of header {} has no name of at most {} characters", attribute, part, longest) : past;
+      const std::string attributeName(reinterpret_cast<const char*>(b + i), nameLength);
+      i += nameLength + 1;
+      const size_t typeLength = name(i);
+      if (typeLength == std::string::npos || typeLength == 0)
+        return past.empty() || i + longest < n ? fmt::format("attribute \"{}\" has no type name of at most {} characters", attributeName, longest) : past;
+      i += typeLength + 1;
+      if (i + 4 > n) return past.empty() ? fmt::format("the file ends inside attribute \"{}\"'s size", attributeName) : past;
+      const int32_t size = int32_t(uint32_t(b[i]) | uint32_t(b[i + 1]) << 8 | uint32_t(b[i + 2]) << 16 | uint32_t(b[i + 3]) << 24);
+      i += 4;
+      if (size < 0 || uint64_t(size) > fileSize - i)
+        return fmt::format("attribute \"{}\" declares {} bytes, but {} remain in the file", attributeName, size, fileSize - i);
+      if (uint64_t(size) > n - i) return past;
+      i += size_t(size);
+    }
+    if (!multipart) return {};
+    if (i >= n) return past.empty() ? fmt::format("the file ends after header {} (a truncated file)", part) : past;
+    if (b[i] == 0) return {};  // the empty header that ends a multi-part file's headers
+  }
+}
+
+std::string exrStructureProblem(const std::vector<unsigned char>& bytes) { return exrStructureProblem(bytes.data(), bytes.size(), bytes.size()); }
+
 std::string pngStructureProblem(const std::vector<unsigned char>& b) {
   if (!isPng(b)) return {};
   size_t i = 8;

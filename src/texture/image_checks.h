@@ -37,6 +37,16 @@ std::vector<unsigned char> jpegWithoutMetadata(const std::vector<unsigned char>&
 // wrong. Bytes that are not a PNG give "" (the decoder decides what they are).
 std::string pngStructureProblem(const std::vector<unsigned char>& bytes);
 
+// For OpenEXR bytes: "" when every attribute of every header (name, type name, size, value) lies
+// within the file, `fileSize` bytes long, of which `head` is the start; otherwise what does not
+// ("attribute \"x\" declares 1.9e9 bytes, 803 remain"), or that the headers run past `head`
+// when the file is longer. Bytes that are not an EXR give "". Why: OpenEXR 3.1's C++ reader
+// (Glint's direct decoder, and OpenImageIO's in the image module) resizes a string attribute to
+// the size the file declares before reading it, so an 852-byte file declaring a 1.9 GB attribute
+// took that much memory whatever --max-memory said (found by fuzz_image, stop 44).
+std::string exrStructureProblem(const unsigned char* head, size_t headSize, uint64_t fileSize);
+std::string exrStructureProblem(const std::vector<unsigned char>& bytes);
+
 // "" if `have` bytes hold the `need` a header declaring width × height asks for, otherwise the
 // sentence every "too short for its size" check gives: what the header declares, the bytes of
 // `data` ("pixel data", "image data") there are and the least needed.

@@ -75,6 +75,8 @@ void checkStructure(const std::vector<unsigned char>& bytes, const std::string& 
     throw InputError(where, fmt::format("texture \"{}\": not a valid JPEG: {}", label, problem));
   if (const std::string problem = pngStructureProblem(bytes); !problem.empty())
     throw InputError(where, fmt::format("texture \"{}\": not a valid PNG: {}", label, problem));
+  if (const std::string problem = exrStructureProblem(bytes); !problem.empty())
+    throw InputError(where, fmt::format("texture \"{}\": not a valid OpenEXR file: {}", label, problem));
   for (const std::string& problem : {radianceStructureProblem(bytes), uncompressedImageProblem(bytes, extension)})
     if (!problem.empty()) throw InputError(where, fmt::format("texture \"{}\": {}", label, problem));
 }

@@ -712,6 +712,37 @@ TEST(Security, HostileJpegUnderAnyNameNeverReachesTheMetadataParsers) {
   EXPECT_NE(merge.output.find("magic number"), std::string::npos) << merge.output;
 }
 
+// OpenEXR 3.1's C++ reader resizes a string attribute to the size the file declares before reading
+// it: an 852-byte EXR declaring 1.6 GB for "Software" (found by fuzz_image) took 1.9 GB whatever
+// --max-memory said. Every header attribute is now checked against the file's size first
+// (texture/image_checks.h), for a texture, diff and merge: each refuses with exit 2 and names the
+// attribute, under the hostile inputs' 1.5 GB address space (where the allocation failed, exit 1).
+TEST(Security, ExrAttributesLargerThanTheFileAreRefused) {
+  const fs::path d = freshDir("exr-attribute");
+  writeFile(d / "s.json", R"({"glint": 1, "film": {"width": 8, "height": 4}, "objects": [{"shape": {"type": "sphere"}}]})");
+  ASSERT_EQ(runGlint({"render", (d / "s.json").string(), "-q", "-o", (d / "good.exr").string()}).code, 0);
+  std::ifstream in(d / "good.exr", std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const std::string key("capDate\0string\0", 15);
+  const size_t at = bytes.find(key);
+  ASSERT_NE(at, std::string::npos);
+  const uint32_t huge = 0x60000000u;  // 1.6 GB, little-endian as the file stores sizes
+  std::memcpy(&bytes[at + key.size()], &huge, 4);
+  writeFile(d / "bad.exr", bytes);
+  writeFile(d / "t.json", R"({"glint": 1, "film": {"width": 8, "height": 4}, "textures": {"t": {"type": "image", "file": "bad.exr"}},
+    "materials": {"m": {"diffuse": {"texture": "t"}}}, "objects": [{"shape": {"type": "plane"}, "material": "m"}], "lights": [{"type": "ambient"}]})");
+  const std::vector<std::vector<std::string>> commands = {{"validate", (d / "t.json").string()},
+                                                          {"diff", (d / "bad.exr").string(), (d / "good.exr").string()},
+                                                          {"merge", (d / "bad.exr").string(), "-o", (d / "merged.exr").string()}};
+  for (const auto& args : commands) {
+    SCOPED_TRACE(args[0]);
+    const GlintRun r = runGlint(args, kHostile);
+    EXPECT_EQ(r.code, 2) << r.output;
+    EXPECT_TRUE(contains(r.output, "attribute \"capDate\" declares 1610612736 bytes")) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(d / "merged.exr"));
+}
+
 namespace {
 // Runs `command` through the shell; its output (both streams) into `output`, its exit code back.
 int runShell(const std::string& command, std::string* output) {
