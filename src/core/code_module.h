@@ -25,6 +25,12 @@ struct CodeModule {
 // no such function.
 void* codeModuleFunction(const CodeModule& module, const char* name);
 
+// codeModuleFunction's address as the function type F its header declares.
+template <typename F>
+F* codeModuleFunctionAs(const CodeModule& module, const char* name) {
+  return reinterpret_cast<F*>(codeModuleFunction(module, name));
+}
+
 // Whether the module has been loaded in this process (--stats; tests: what a render must not load).
 bool codeModuleLoaded(const CodeModule& module);
 

@@ -78,7 +78,7 @@ float fromBits(uint32_t b) {
 
 template <typename F>
 F* colorModule(const char* name) {
-  return reinterpret_cast<F*>(codeModuleFunction(kColorModule, name));
+  return codeModuleFunctionAs<F>(kColorModule, name);
 }
 
 // A view's OpenColorIO processor (colorio/view_processor.h), released with it, and the module's

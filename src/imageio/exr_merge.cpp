@@ -48,9 +48,10 @@ OpenTile openTile(const std::string& path) {
   // declares (texture/image_checks.h): a tile's headers are its first KBs, read up to 1 MiB.
   std::vector<unsigned char> head(size_t(std::min<uint64_t>(t.file.size(), uint64_t(1) << 20)));
   const ssize_t got = head.empty() ? 0 : ::pread(t.file.fd(), head.data(), head.size(), 0);
-  if (got < 4 || head[0] != 0x76 || head[1] != 0x2F || head[2] != 0x31 || head[3] != 0x01)
+  head.resize(got > 0 ? size_t(got) : 0);
+  if (!isExr(head))
     throw InputError(where, "expected an OpenEXR tile, found a file that does not begin with OpenEXR's magic number (76 2f 31 01)");
-  if (const std::string problem = exrStructureProblem(head.data(), size_t(got), t.file.size()); !problem.empty())
+  if (const std::string problem = exrStructureProblem(head.data(), head.size(), t.file.size()); !problem.empty())
     throw InputError(where, "expected an OpenEXR tile, found a file whose header does not fit it: " + problem);
   t.in = OIIO::ImageInput::open(t.file.procPath());
   if (!t.in) {
