@@ -31,7 +31,7 @@ void addRender(CLI::App& app, Commands& c) {
   RenderCommand& r = c.render;
   r.lightmapCache = defaultLightmapCache();
   auto* s = c.renderApp = app.add_subcommand("render", "render a scene to OpenEXR (or TIFF, HDR, PNG, JPEG)");
-  s->add_option("scene", r.scene, "scene file (.json)")->required();
+  s->add_option("scene", r.scene, "scene file (.json), or a glTF model (.gltf, .glb): the scene scene-from writes around it")->required();
   s->add_option("-o,--output", r.output, "output image: .exr (every channel), .tif/.tiff or .hdr (linear float), .png or .jpg (8-bit sRGB)")->required();
   s->add_option("-D,--define", r.defines, "override a scene value: -D key.path=value (repeatable)");
   s->add_option("--threads", r.threads, "worker threads (0: all cores)")->check(CLI::Range(0, 1024));
@@ -59,7 +59,7 @@ void addMerge(CLI::App& app, Commands& c) {
 
 void addValidate(CLI::App& app, Commands& c) {
   auto* s = c.validateApp = app.add_subcommand("validate", "check a scene file without rendering it");
-  s->add_option("scene", c.validate.scene, "scene file (.json)")->required();
+  s->add_option("scene", c.validate.scene, "scene file (.json), or a glTF model (.gltf, .glb): the scene scene-from writes around it")->required();
   s->add_option("-D,--define", c.validate.defines, "override a scene value: -D key.path=value (repeatable)");
   s->add_flag("-q,--quiet", c.validate.quiet, "print nothing but errors");
   s->add_flag("--sandbox", c.validate.sandbox, "refuse file references that leave the scene's folder");
@@ -69,7 +69,7 @@ void addValidate(CLI::App& app, Commands& c) {
 void addCompare(CLI::App& app, Commands& c) {
   SweepOptions& sw = c.compare.sweep;
   auto* s = c.compareApp = app.add_subcommand("compare", "render the reference and a sweep of variants; report error against time");
-  s->add_option("scene", sw.scenePath, "scene file (.json); not with --task, --collect or --resume");
+  s->add_option("scene", sw.scenePath, "scene file (.json) or glTF model; not with --task, --collect or --resume");
   s->add_option("--vary", c.compare.varies,
                 "KEY=V1,V2,… (repeatable; the sweep is the cartesian product; values may be JSON: {\"technique\": …}; replaces the scene's compare block)");
   s->add_option("--variants", c.compare.variantsFile,

@@ -3,8 +3,11 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <filesystem>
+#include <memory>
 #include <numbers>
 
+#include "scene/gltf_cache.h"
 #include "scene/gltf_import.h"
 #include "texture/environment_layout.h"
 #include "texture/texture_loader.h"
@@ -100,8 +103,17 @@ std::vector<std::string> summarize(const std::string& modelPath, const Scene& sc
 SceneFromResult sceneFromModel(const std::string& modelPath, const SceneFromOptions& o) {
   Scene scratch;
   MemoryBudget budget(o.maxMemoryBytes ? o.maxMemoryBytes : defaultMemoryLimit());
-  const LoadContext context{nullptr, &budget, nullptr};
-  LoadedModel model = loadGltf(modelPath, "model", scratch, SourceLocation{modelPath, 0, 0, ""}, context);
+  // The sandbox is the scene's: the folder the scene (here the model) is in.
+  std::unique_ptr<Sandbox> sandbox;
+  if (o.sandbox) {
+    const std::string dir = std::filesystem::path(modelPath).parent_path().string();
+    sandbox = std::make_unique<Sandbox>(dir.empty() ? "." : dir);
+  }
+  const LoadContext context{sandbox.get(), &budget, nullptr};
+  // Prefix "model": the shape the scene names it by, so that a later load of the scene finds it in `models`.
+  // Named "model", not by its path: the loader's messages name the file themselves.
+  const SourceLocation where{"model", 0, 0, ""};
+  LoadedModel model = o.models ? o.models->load(modelPath, "model", scratch, where, context) : loadGltf(modelPath, "model", scratch, where, context);
   Bounds3 b = model.bounds;
   if (b.empty()) b.extend(Vec3(-1.0f)), b.extend(Vec3(1.0f));
   const Vec3 c = b.center();

@@ -10,6 +10,8 @@
 
 namespace glint {
 
+class GltfCache;
+
 struct SceneFromOptions {
   std::string modelPathFromScene;  // how the scene file names the model (relative to the scene)
   int camera = 0;                  // which of the model's cameras (in node order); −1: frame the bounds
@@ -18,6 +20,10 @@ struct SceneFromOptions {
   std::string environmentPathFromScene;  // … and how the scene names it
   std::string schemaPathFromScene;  // "$schema" (empty: left out)
   uint64_t maxMemoryBytes = 0;      // the model's memory budget; 0: 90 % of the machine's memory
+  bool sandbox = false;             // --sandbox: the files the model names may not leave its folder
+  // Keeps the loaded model for a later load of the scene (loadScene of a .gltf/.glb reads it once);
+  // null: not kept.
+  GltfCache* models = nullptr;
 };
 
 struct SceneFromResult {

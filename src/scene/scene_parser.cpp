@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cctype>
 #include <filesystem>
 #include <map>
 
@@ -11,6 +13,7 @@
 #include "scene/gltf_import.h"
 #include "scene/json_reader.h"
 #include "scene/mesh_repair.h"
+#include "scene/scene_from_model.h"
 #include "scene/transform_parser.h"
 #include "texture/environment_layout.h"
 #include "texture/image_cache.h"
@@ -965,7 +968,35 @@ Scene parseScene(JsonSource& doc, const std::string& baseDir, const ParseOptions
   return parseWithBudget(doc, baseDir, options, budget);
 }
 
+bool isModelFile(const std::string& path) {
+  std::string e = fs::path(path).extension().string();
+  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  return e == ".gltf" || e == ".glb";
+}
+
+namespace {
+// A model where a scene is expected: the starting scene `glint scene-from` writes around it by default (the model's camera, a key light with a shadow map, a fill light, a ground),
+// parsed in memory with the same overrides, so -D film.width=… and every check apply. The model is
+// read once: the scene's load finds it in the cache the starting scene's load filled.
+Scene loadModelAsScene(const std::string& path, const ParseOptions& options) {
+  GltfCache ownCache;
+  ParseOptions parse = options;
+  if (!parse.models) parse.models = &ownCache;
+  SceneFromOptions from;
+  from.modelPathFromScene = fs::path(path).filename().string();
+  from.maxMemoryBytes = options.maxMemoryBytes;
+  from.sandbox = options.sandbox;
+  from.models = parse.models;
+  const SceneFromResult start = sceneFromModel(path, from);
+  // Messages about the generated text name it so: `glint scene-from` writes the same scene to read.
+  JsonSource doc = JsonSource::parse(start.scene.dump(2), path + " (as the scene glint scene-from writes for it)");
+  const std::string dir = fs::path(path).parent_path().string();
+  return parseScene(doc, dir.empty() ? "." : dir, parse);
+}
+}  // namespace
+
 Scene loadScene(const std::string& path, const ParseOptions& options) {
+  if (isModelFile(path)) return loadModelAsScene(path, options);
   MemoryBudget budget(options.maxMemoryBytes ? options.maxMemoryBytes : defaultMemoryLimit());
   FileIdentity identity;
   JsonSource doc = JsonSource::load(path, &budget, &identity);

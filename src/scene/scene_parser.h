@@ -30,8 +30,11 @@ struct ParseOptions {
 };
 
 // Reads, overrides, validates and loads everything the scene names (glTF files). Throws
-// InputError naming file:line:column and the JSON path on the first problem.
+// InputError naming file:line:column and the JSON path on the first problem. A glTF model
+// (isModelFile) stands for the starting scene `glint scene-from` writes around it.
 Scene loadScene(const std::string& path, const ParseOptions& options = {});
+// Whether `path` names a glTF model (.gltf or .glb, any case) rather than a scene file.
+bool isModelFile(const std::string& path);
 
 // A compare block's sweep ("vary", "variants", "groups"), read from an object; and a sweep file
 // for `glint compare --variants FILE` (the same keys at its top). Throw InputError like loadScene.

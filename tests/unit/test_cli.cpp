@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "scene/gltf_cache.h"
 #include "test_helpers.h"
 
 namespace fs = std::filesystem;
@@ -186,6 +187,57 @@ TEST(Cli, SceneFromModelRenders) {
   RunResult render = run("render " + scene + " -o " + outputPath("scene-from.exr") + " -q -D film.width=80 -D film.height=60");
   EXPECT_EQ(render.code, 0) << render.output;
   // The schema test also validates this file when present (tests/schema_test.py).
+}
+
+// A model where a scene is expected (`glint render model.gltf`, `glint validate model.glb`): the
+// scene `glint scene-from` writes around it, with -D overrides applied; the same pixels as that
+// scene file rendered; the model read once; --sandbox still holds for the files the model names.
+TEST(Cli, ModelRendersWithoutASceneFile) {
+  const fs::path dir = outputPath("model-as-scene");
+  fs::create_directories(dir);
+  const std::string model = sourcePath("scenes/assets/suzanne/Suzanne.gltf");
+  const std::string scene = (dir / "suzanne.json").string();
+  ASSERT_EQ(run("scene-from " + model + " -o " + scene).code, 0);
+  const std::string size = " -q -D film.width=80 -D film.height=60";
+  RunResult viaScene = run("render " + scene + " -o " + (dir / "via-scene.exr").string() + size);
+  ASSERT_EQ(viaScene.code, 0) << viaScene.output;
+  RunResult direct = run("render " + model + " -o " + (dir / "direct.exr").string() + size);
+  ASSERT_EQ(direct.code, 0) << direct.output;
+  const Image a = readExrRgb((dir / "direct.exr").string()), b = readExrRgb((dir / "via-scene.exr").string());
+  ASSERT_EQ(a.width, 80);
+  ASSERT_EQ(a.height, 60);
+  EXPECT_EQ(a.rgb, b.rgb) << "the model rendered directly differs from its scene-from scene";
+  if (a.rgb != b.rgb) writeFailureImages((dir / "direct").string(), a, b);
+  RunResult v = run("validate " + model);
+  EXPECT_EQ(v.code, 0) << v.output;
+  EXPECT_NE(v.output.find("valid"), std::string::npos) << v.output;
+  RunResult bad = run("render " + model + " -o " + (dir / "bad.exr").string() + " -D film.widht=8");
+  EXPECT_EQ(bad.code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("did you mean \"width\""), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir / "bad.exr"));
+
+  glint::GltfCache models;
+  glint::ParseOptions options;
+  options.models = &models;
+  const glint::Scene loaded = glint::loadScene(model, options);
+  EXPECT_GT(loaded.triangleCount(), 0u);
+  EXPECT_EQ(models.read(), 1u) << "the model should be read once";
+  EXPECT_EQ(models.reused(), 1u);
+
+  // A model whose buffer is outside its folder: rendered, but refused under --sandbox.
+  fs::create_directories(dir / "inner");
+  fs::copy_file(sourcePath("scenes/assets/suzanne/Suzanne.bin"), dir / "Suzanne.bin", fs::copy_options::overwrite_existing);
+  std::string text = slurp(model);
+  const size_t at = text.find("\"Suzanne.bin\"");
+  ASSERT_NE(at, std::string::npos);
+  text.replace(at, 13, "\"../Suzanne.bin\"");
+  { std::ofstream(dir / "inner" / "m.gltf") << text; }
+  const std::string inner = (dir / "inner" / "m.gltf").string();
+  EXPECT_EQ(run("render " + inner + " -o " + (dir / "inner.exr").string() + size).code, 0);
+  RunResult sandboxed = run("render " + inner + " -o " + (dir / "sandboxed.exr").string() + size + " --sandbox");
+  EXPECT_EQ(sandboxed.code, 2) << sandboxed.output;
+  EXPECT_NE(sandboxed.output.find("--sandbox"), std::string::npos) << sandboxed.output;
+  EXPECT_FALSE(fs::exists(dir / "sandboxed.exr"));
 }
 
 // scene-from for real use: the ground a little below the lowest point (a flat model lying on the
