@@ -81,6 +81,7 @@ add_library(glint_core_objects STATIC
   film/film.cpp
   film/exr_writer.cpp
   film/exr_chunk_writer.cpp
+  film/half_samples.cpp
   film/igzip_level1.cpp
   film/png_writer.cpp
   film/exr_merge.cpp

@@ -175,6 +175,11 @@ int runRender(const RenderCommand& c) {
   ro.lightmapCache = c.noLightmapCache ? "" : c.lightmapCache;
   ro.progress = [&](const std::string& phase, double f) { progress.update(phase, f); };
   ro.crop = c.crop.empty() ? PixelWindow{} : parseCrop(c.crop, scene.film.width, scene.film.height);
+  // The film's one reader a half EXR: the film keeps its colour and coverage as that file's half
+  // samples (film/film_precision.h), the same file from half the memory. A preview, or any other
+  // format, reads the film as floats.
+  const bool exrOnly = c.preview.empty() && fs::path(c.output).extension() == ".exr";
+  if (exrOnly && scene.film.pixelType == PixelType::Half) ro.filmPrecision = FilmPrecision::Half;
   auto tr = std::chrono::steady_clock::now();
   RenderResult result = allocating("rendering " + c.scene, [&] { return renderScene(scene, ro); });
   double renderSeconds = secondsSince(tr);

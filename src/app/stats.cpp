@@ -57,6 +57,7 @@ nlohmann::json statsToJson(const RenderStats& s, const std::vector<std::pair<std
   j["fragments"] = {{"rasterized", s.fragmentsRasterized}, {"shaded", s.fragmentsShaded}, {"shaded_in_batches", s.fragmentsBatched}, {"non_finite_repaired", s.nonFinitePixels},
                     {"shadow_map", s.shadowMapFragments}, {"stencil", s.stencilFragments}};
   j["msaa"] = {{"samples", s.msaaSamples}, {"edge_pixels", s.edgePixels}};
+  j["film_precision"] = s.filmPrecision == FilmPrecision::Half ? "half" : "float";  // film/film_precision.h
   j["rays"] = {{"shadow", s.shadowRays}, {"reflection", s.reflectionRays}, {"primary", s.primaryRays}, {"lightmap_bake", s.lightmapRays}};
   j["lightmaps"] = {{"texels", s.lightmapTexels}, {"loaded_from_cache", s.lightmapsLoaded}, {"shared_from_earlier_render", s.lightmapsShared}, {"baked", s.lightmapsBaked}};
   j["peak_memory_bytes"] = peakResidentBytes();

@@ -2,8 +2,6 @@
 
 #include <Imath/half.h>
 #include <OpenEXR/openexr.h>
-#include <cpuid.h>
-#include <immintrin.h>
 #include <libdeflate.h>
 #include <tbb/enumerable_thread_specific.h>
 #include <tbb/parallel_for.h>
@@ -18,6 +16,7 @@
 #include "core/diagnostics.h"
 #include "core/lanes.h"
 #include "core/large_buffer.h"
+#include "film/half_samples.h"
 #include "film/igzip_level1.h"
 
 namespace glint {
@@ -124,22 +123,6 @@ struct Encoder {
   std::optional<ZlibEncoder> deflate;
 };
 
-// Floats to half bits, rounding to nearest even: F16C's vcvtps2ph where the CPU has it (8 at a
-// time), Imath's conversion otherwise. Both are IEEE 754's conversion, and the tests check that
-// they give the same bits (Outputs.HalfConversionMatchesImath).
-__attribute__((target("avx,f16c"))) void toHalfF16c(const float* in, uint16_t* out, size_t n) {
-  size_t i = 0;
-  for (; i + 8 <= n; i += 8)
-    _mm_storeu_si128(reinterpret_cast<__m128i*>(out + i), _mm256_cvtps_ph(_mm256_loadu_ps(in + i), _MM_FROUND_TO_NEAREST_INT));
-  for (; i < n; ++i) out[i] = Imath::half(in[i]).bits();
-}
-
-// CPUID leaf 1, ECX bit 29 (F16C); AVX's check includes the OS's saving of the YMM registers.
-bool cpuHasF16c() {
-  unsigned a = 0, b = 0, c = 0, d = 0;
-  return __builtin_cpu_supports("avx") && __get_cpuid(1, &a, &b, &c, &d) && (c & bit_F16C);
-}
-
 }  // namespace
 
 std::string exrCaptureDate() {
@@ -151,17 +134,11 @@ std::string exrCaptureDate() {
   return text;
 }
 
-void floatsToHalf(const float* in, uint16_t* out, size_t n, bool allowF16c) {
-  static const bool f16c = cpuHasF16c();
-  if (f16c && allowF16c) return toHalfF16c(in, out, n);
-  for (size_t i = 0; i < n; ++i) out[i] = Imath::half(in[i]).bits();
-}
-
 namespace {
 
 // Rows y0..y1 of the window packed as OpenEXR stores a chunk: line by line, each channel's samples
 // in name order, little-endian, in the channel's type. Each line's channels come from
-// `lineChannels` if given, else out of `convert`'s interleaved row.
+// `lineChannels` if given (already in the file's types), else out of `convert`'s interleaved row.
 void packChunk(const ImageFileSpec& spec, const std::vector<size_t>& order, const std::function<void(int y, float* row)>& convert,
                const LineChannelsFn& lineChannels, int y0, int y1, Encoder& e) {
   const size_t nch = spec.channels.size(), w = size_t(spec.width);
@@ -169,12 +146,17 @@ void packChunk(const ImageFileSpec& spec, const std::vector<size_t>& order, cons
   for (size_t c = 0; c < nch; ++c) e.channelRows[c] = e.channels.data() + c * w;
   for (int y = y0; y < y1; ++y) {
     if (lineChannels) {
-      lineChannels(y, e.channelRows.data());
-    } else {
-      convert(y, e.row.data());
-      for (size_t c = 0; c < nch; ++c)
-        for (size_t x = 0; x < w; ++x) e.channelRows[c][x] = e.row[x * nch + c];
+      lineChannels(y, e.channelRows.data(), e.row.data());
+      for (size_t c : order) {
+        const size_t bytes = sampleBytes(spec.types[c]) * w;
+        std::memcpy(out, e.channelRows[c], bytes);
+        out += bytes;
+      }
+      continue;
     }
+    convert(y, e.row.data());
+    for (size_t c = 0; c < nch; ++c)
+      for (size_t x = 0; x < w; ++x) e.channelRows[c][x] = e.row[x * nch + c];
     for (size_t c : order) {
       if (spec.types[c] == SampleType::Half) {
         // Little-endian, as the file stores it; `out` stays 2-byte aligned (every line's size is even).
@@ -244,7 +226,7 @@ void writeExrChunks(OutputFile& file, const ImageFileSpec& spec, const std::func
   tbb::enumerable_thread_specific<Encoder> encoders([&] {
     Encoder e;
     if (zip) e.deflate.emplace(spec.zipLevel);
-    if (!lineChannels) e.row.resize(size_t(spec.width) * spec.channels.size());
+    e.row.resize(size_t(spec.width) * (lineChannels ? 1 : spec.channels.size()));  // lineChannels' scratch, or convert's row
     e.channels.resize(size_t(spec.width) * spec.channels.size());
     e.channelRows.resize(spec.channels.size());  // pointed into `channels` by each packChunk
     e.packed.resize(lineBytes * size_t(lines));

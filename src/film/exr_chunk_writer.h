@@ -22,7 +22,4 @@ void writeExrChunks(OutputFile& file, const ImageFileSpec& spec, const std::func
 // Now as OpenImageIO's DateTime ("YYYY:MM:DD HH:MM:SS", local time), which it reads from capDate.
 std::string exrCaptureDate();
 
-// Floats to half bits (round to nearest even), with F16C where the CPU has it and allowF16c.
-void floatsToHalf(const float* in, uint16_t* out, size_t n, bool allowF16c = true);
-
 }  // namespace glint

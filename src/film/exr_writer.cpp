@@ -29,6 +29,7 @@
 #include "core/image_module.h"
 #include "core/output_file.h"
 #include "film/exr_chunk_writer.h"
+#include "film/half_samples.h"
 #include "film/png_writer.h"
 #include "film/view_transform.h"
 
@@ -231,36 +232,36 @@ ImageFileSpec windowSpec(const Film& film, const PixelWindow& w, bool dataWindow
 // The film's vectors are read as plain floats: glm's vectors are their components, unpadded.
 static_assert(sizeof(Rgb) == 3 * sizeof(float) && sizeof(Vec3) == 3 * sizeof(float) && sizeof(Vec2) == 2 * sizeof(float));
 
-// One of the film's planes as the EXR rows read it: `components` samples per pixel from `floats`
-// (or the uint32 `ids`), placed from channel `first` of each pixel's samples in the row.
+// One of the film's planes as the EXR rows read it: `components` samples per pixel from `floats`,
+// the half bits `halves` (a half film's colour and coverage) or the uint32 `ids`, placed from
+// channel `first` of each pixel's samples in the row, stored as `type`.
 struct PlaneSource {
   const float* floats = nullptr;
+  const uint16_t* halves = nullptr;
   const uint32_t* ids = nullptr;
   int components = 1, first = 0;
+  SampleType type = SampleType::Float;
   float limit = 0;  // the largest magnitude the channel's type holds
 };
 
-// A sample as the file stores it: finite values clamped to the type's range (half's largest is
-// 65504), NaN and ±Inf as 0 (no input asks for them in an image). std::clamp's comparisons, so
-// -0 stays -0; no branches, so the row loops vectorise.
-inline float storable(float v, float limit) {
-  const float clamped = v < -limit ? -limit : (limit < v ? limit : v);
-  return std::fabs(v) <= std::numeric_limits<float>::max() ? clamped : 0.0f;
-}
-
-// Component `k` of plane `p` for `width` pixels from pixel `first`, stored at out[0], out[stride],
-// …: stride 1 for the zip and uncompressed chunks, which read a line channel by channel; the
-// channel count for the interleaved rows OpenEXR's own writer (PIZ, DWAA) reads. Pointers
-// hoisted, no branch per sample: per pixel through the film's vectors, this was the largest cost
-// of a 4K write.
+// Component `k` of plane `p` for `width` pixels from pixel `first`, as floats stored at out[0],
+// out[stride], …: stride 1 for the zip and uncompressed chunks, which read a line channel by
+// channel; the channel count for the interleaved rows OpenEXR's own writer (PIZ, DWAA) reads.
+// Pointers hoisted, no branch per sample: per pixel through the film's vectors, this was the
+// largest cost of a 4K write.
 void fillChannel(const PlaneSource& p, int k, size_t first, size_t width, float* out, size_t stride = 1) {
+  const size_t n = size_t(p.components);
   if (p.ids) {
     for (size_t x = 0; x < width; ++x) std::memcpy(out + x * stride, p.ids + first + x, 4);  // bits, not values
     return;
   }
-  const size_t n = size_t(p.components);
+  if (p.halves) {  // already storable: decoded exactly
+    const uint16_t* in = p.halves + first * n + size_t(k);
+    for (size_t x = 0; x < width; ++x) out[x * stride] = halfToFloat(in[x * n]);
+    return;
+  }
   const float* in = p.floats + first * n + size_t(k);
-  for (size_t x = 0; x < width; ++x) out[x * stride] = storable(in[x * n], p.limit);
+  for (size_t x = 0; x < width; ++x) out[x * stride] = storableSample(in[x * n], p.limit);
 }
 
 // The three components of an interleaved plane (RGB, normals, albedo) for `width` pixels from
@@ -270,20 +271,40 @@ void fillChannel(const PlaneSource& p, int k, size_t first, size_t width, float*
 GLINT_LANE_CLONES void storableComponents3(const float* __restrict in, size_t width, float limit, float* __restrict c0, float* __restrict c1,
                                            float* __restrict c2) {
   for (size_t x = 0; x < width; ++x) {
-    c0[x] = storable(in[3 * x], limit);
-    c1[x] = storable(in[3 * x + 1], limit);
-    c2[x] = storable(in[3 * x + 2], limit);
+    c0[x] = storableSample(in[3 * x], limit);
+    c1[x] = storableSample(in[3 * x + 1], limit);
+    c2[x] = storableSample(in[3 * x + 2], limit);
   }
 }
 
-// Row y of the window, every plane's samples, channel c into out[c] (LineChannelsFn).
-void fillLineChannels(const std::vector<PlaneSource>& planes, size_t first, size_t width, float* const* out) {
+// The same for a half film's colour: its bits, de-interleaved.
+GLINT_LANE_CLONES void halfComponents3(const uint16_t* __restrict in, size_t width, uint16_t* __restrict c0, uint16_t* __restrict c1,
+                                       uint16_t* __restrict c2) {
+  for (size_t x = 0; x < width; ++x) {
+    c0[x] = in[3 * x];
+    c1[x] = in[3 * x + 1];
+    c2[x] = in[3 * x + 2];
+  }
+}
+
+// Row y of the window, every plane's samples, channel c into out[c] as the file stores it
+// (LineChannelsFn): a half channel's as half bits. `scratch` holds `width` floats.
+void fillLineChannels(const std::vector<PlaneSource>& planes, size_t first, size_t width, float* const* out, float* scratch) {
+  auto bits = [](float* row) { return reinterpret_cast<uint16_t*>(row); };
   for (const PlaneSource& p : planes) {
-    if (p.floats && p.components == 3) {
-      storableComponents3(p.floats + 3 * first, width, p.limit, out[p.first], out[p.first + 1], out[p.first + 2]);
+    if (p.halves && p.type == SampleType::Half) {  // a half film's colour or coverage: copied
+      if (p.components == 3) halfComponents3(p.halves + 3 * first, width, bits(out[p.first]), bits(out[p.first + 1]), bits(out[p.first + 2]));
+      else std::memcpy(out[p.first], p.halves + first, 2 * width);
       continue;
     }
-    for (int k = 0; k < p.components; ++k) fillChannel(p, k, first, width, out[p.first + k]);
+    if (p.floats && p.components == 3) storableComponents3(p.floats + 3 * first, width, p.limit, out[p.first], out[p.first + 1], out[p.first + 2]);
+    else
+      for (int k = 0; k < p.components; ++k) fillChannel(p, k, first, width, out[p.first + k]);
+    if (p.type != SampleType::Half) continue;
+    for (int k = 0; k < p.components; ++k) {  // storable floats → half bits, through the scratch row
+      floatsToHalf(out[p.first + k], bits(scratch), width);
+      std::memcpy(out[p.first + k], scratch, 2 * width);
+    }
   }
 }
 
@@ -304,21 +325,26 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
   const PixelWindow w = crop.within(film.width, film.height);
   ImageFileSpec spec = windowSpec(film, w, true);
   std::vector<PlaneSource> planes;
-  auto add = [&](std::initializer_list<std::string> channels, SampleType t, const void* data) {
+  auto add = [&](std::initializer_list<std::string> channels, SampleType t, const void* data, bool halves = false) {
     PlaneSource p;
     if (t == SampleType::Uint32) p.ids = static_cast<const uint32_t*>(data);
+    else if (halves) p.halves = static_cast<const uint16_t*>(data);
     else p.floats = static_cast<const float*>(data);
     p.components = int(channels.size());
     p.first = int(spec.channels.size());
-    p.limit = t == SampleType::Half ? 65504.0f : std::numeric_limits<float>::max();
+    p.type = t;
+    p.limit = t == SampleType::Half ? kHalfMax : std::numeric_limits<float>::max();
     planes.push_back(p);
     for (const std::string& c : channels) {
       spec.channels.push_back(c);
       spec.types.push_back(t);
     }
   };
-  add({"R", "G", "B"}, pixel, film.color.data());
-  if (!film.alpha.empty()) add({"A"}, pixel, film.alpha.data());
+  const bool halfFilm = film.precision == FilmPrecision::Half;
+  if (halfFilm) add({"R", "G", "B"}, pixel, film.colorHalf.data(), true);
+  else add({"R", "G", "B"}, pixel, film.color.data());
+  if (!film.alphaHalf.empty()) add({"A"}, pixel, film.alphaHalf.data(), true);
+  else if (!film.alpha.empty()) add({"A"}, pixel, film.alpha.data());
   const int zChannel = static_cast<int>(spec.channels.size());
   if (!film.depth.empty()) add({"Z"}, pixel, film.depth.data());
   if (!film.normal.empty()) add({"N.X", "N.Y", "N.Z"}, pixel, film.normal.data());
@@ -329,14 +355,14 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
     if (!film.visibility[l].empty()) add({"V." + film.visibilityNames[l]}, pixel, film.visibility[l].data());
   if (!film.instanceId.empty()) add({"id.instance"}, SampleType::Uint32, film.instanceId.data());
   if (!film.materialId.empty()) add({"id.material"}, SampleType::Uint32, film.materialId.data());
-  spec.alphaChannel = film.alpha.empty() ? -1 : 3;
+  spec.alphaChannel = film.hasAlpha() ? 3 : -1;
   spec.zChannel = film.depth.empty() ? -1 : zChannel;
   spec.compression = compression;
   spec.zipLevel = zipLevel;
   spec.meta = meta;
   const size_t nch = spec.channels.size();
   auto convert = [&](int y, float* row) { fillRow(planes, nch, film.index(w.x0, w.y0 + y), size_t(w.width()), row); };
-  auto lineChannels = [&](int y, float* const* out) { fillLineChannels(planes, film.index(w.x0, w.y0 + y), size_t(w.width()), out); };
+  auto lineChannels = [&](int y, float* const* out, float* scratch) { fillLineChannels(planes, film.index(w.x0, w.y0 + y), size_t(w.width()), out, scratch); };
   writeExrFile(path, spec, convert, lineChannels);
 }
 
@@ -351,7 +377,7 @@ void writeRenderImage(const Film& film, const FilmSettings& settings, const std:
   if (ext == ".exr") return writeExr(film, settings.pixelType, path, meta, settings.compression, crop, settings.zipLevel);
   if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") return writePreviewPng(film, path, crop, settings.view, settings.exposure);
   // Linear float formats: TIFF keeps alpha, Radiance HDR has only RGB.
-  const bool alpha = ext != ".hdr" && !film.alpha.empty();
+  const bool alpha = ext != ".hdr" && film.hasAlpha();
   const int nch = alpha ? 4 : 3;
   const PixelWindow w = crop.within(film.width, film.height);
   ImageFileSpec spec = windowSpec(film, w, false);
@@ -363,8 +389,9 @@ void writeRenderImage(const Film& film, const FilmSettings& settings, const std:
   auto convert = [&](int y, float* row) {
     for (int x = 0; x < w.width(); ++x) {
       const size_t i = film.index(w.x0 + x, w.y0 + y);
-      for (int c = 0; c < 3; ++c) row[x * nch + c] = std::isfinite(film.color[i][c]) ? film.color[i][c] : 0.0f;
-      if (alpha) row[x * nch + 3] = film.alpha[i];
+      const Rgb rgb = film.colorAt(i);
+      for (int c = 0; c < 3; ++c) row[x * nch + c] = std::isfinite(rgb[c]) ? rgb[c] : 0.0f;
+      if (alpha) row[x * nch + 3] = film.alphaAt(i);
     }
   };
   writeImageFile(path, spec, convert);
@@ -381,7 +408,7 @@ void writePreviewPng(const Film& film, const std::string& path, const PixelWindo
   spec.meta.floats = {{"glint:exposure", exposureStops}};
   const ViewTransform transform(view, exposureStops);
   auto convert = [&](int y, float* row) {
-    std::memcpy(row, &film.color[film.index(w.x0, w.y0 + y)], sizeof(Rgb) * size_t(w.width()));  // a row's pixels are contiguous
+    film.colorFloats(film.index(w.x0, w.y0 + y), size_t(w.width()), row);
     transform.apply(row, size_t(w.width()));
   };
   std::string ext = std::filesystem::path(path).extension().string();
@@ -389,9 +416,17 @@ void writePreviewPng(const Film& film, const std::string& path, const PixelWindo
   if (ext != ".png") return writeImageFile(path, spec, convert);  // JPEG: OpenImageIO's, in the image module
   // The 8-bit codes are OpenImageIO's rounding of the view's values, so the PNG holds the bytes
   // OpenImageIO's writer wrote.
-  tbb::enumerable_thread_specific<std::vector<float>> scratch;  // one per thread, not one per row
+  tbb::enumerable_thread_specific<std::vector<float>> scratch, decoded;  // one per thread, not one per row
   writePngRgb8(path, w.width(), w.height(), text, [&](int y, unsigned char* rgb) {
-    transform.applyToBytes(&film.color[film.index(w.x0, w.y0 + y)][0], size_t(w.width()), scratch.local(), rgb);
+    const size_t first = film.index(w.x0, w.y0 + y), n = size_t(w.width());
+    const float* row = film.precision == FilmPrecision::Float ? &film.color[first][0] : nullptr;
+    if (!row) {  // a half film's row, decoded
+      std::vector<float>& d = decoded.local();
+      d.resize(3 * n);
+      film.colorFloats(first, n, d.data());
+      row = d.data();
+    }
+    transform.applyToBytes(row, n, scratch.local(), rgb);
   });
 }
 

@@ -42,11 +42,13 @@ struct ImageFileSpec {
 // one float per channel, interleaved; a uint32 channel's float carries its bits (std::bit_cast).
 // Rows are converted and packed in parallel strip by strip (a frame-sized copy is never made) and
 // OpenEXR compresses each strip's blocks on all threads. Throws RenderError naming `path`.
-// `lineChannels(y, out)`, when given, fills each channel c (spec order) of row y into out[c], the
-// window's `width` samples, a uint32 channel's as their bits: zip and uncompressed files store
-// each line channel by channel, so they read this instead of de-interleaving `convert`'s rows.
-// One call per line, so that an interleaved plane (RGB) is read once for all its channels.
-using LineChannelsFn = std::function<void(int y, float* const* out)>;
+// `lineChannels(y, out, scratch)`, when given, fills each channel c (spec order) of row y into
+// out[c]: the window's `width` samples as the file stores them — a half channel's as half bits in
+// the first 2·width bytes (film/half_samples.h), a float's as floats, a uint32's as its bits;
+// `scratch` holds `width` floats for the filler's own use. Zip and uncompressed files store each
+// line channel by channel, so they read this instead of de-interleaving `convert`'s rows. One
+// call per line, so that an interleaved plane (RGB) is read once for all its channels.
+using LineChannelsFn = std::function<void(int y, float* const* out, float* scratch)>;
 void writeExrFile(const std::string& path, const ImageFileSpec& spec, const std::function<void(int y, float* row)>& convert,
                   const LineChannelsFn& lineChannels = {});
 

@@ -13,12 +13,15 @@ void fillVec3(Vec3* dst, size_t n, const Vec3 value) {
   for (; i < n; ++i) dst[i] = value;
 }
 
-Film::Film(const FilmSettings& s, const std::vector<Light>& lights) : width(s.width), height(s.height) {
+Film::Film(const FilmSettings& s, const std::vector<Light>& lights, FilmPrecision p) : width(s.width), height(s.height), precision(p) {
   size_t n = static_cast<size_t>(width) * height;
-  color.resize(n);
+  const bool half = p == FilmPrecision::Half;
+  if (half) colorHalf.resize(3 * n);
+  else color.resize(n);
   if (s.depthAov) depth.resize(n);
   if (s.normalAov) normal.resize(n);
-  if (s.alpha) alpha.resize(n);
+  if (s.alpha && half) alphaHalf.resize(n);
+  else if (s.alpha) alpha.resize(n);
   if (s.positionAov) position.resize(n);
   if (s.uvAov) uv.resize(n);
   if (s.albedoAov) albedo.resize(n);
@@ -45,14 +48,68 @@ std::vector<std::string> visibilityChannelNames(const std::vector<Light>& lights
   return names;
 }
 
-bool Film::matches(const FilmSettings& s, const std::vector<Light>& lights) const {
+bool Film::matches(const FilmSettings& s, const std::vector<Light>& lights, FilmPrecision p) const {
   const size_t n = static_cast<size_t>(s.width) * s.height;
   auto sized = [n](size_t have, bool on) { return have == (on ? n : 0); };
-  return width == s.width && height == s.height && sized(depth.size(), s.depthAov) && sized(normal.size(), s.normalAov) &&
-         sized(alpha.size(), s.alpha) && sized(position.size(), s.positionAov) && sized(uv.size(), s.uvAov) && sized(albedo.size(), s.albedoAov) &&
+  const bool half = p == FilmPrecision::Half;
+  return width == s.width && height == s.height && precision == p && color.size() == (half ? 0 : n) && colorHalf.size() == (half ? 3 * n : 0) &&
+         sized(depth.size(), s.depthAov) && sized(normal.size(), s.normalAov) && sized(alpha.size(), s.alpha && !half) &&
+         sized(alphaHalf.size(), s.alpha && half) && sized(position.size(), s.positionAov) && sized(uv.size(), s.uvAov) && sized(albedo.size(), s.albedoAov) &&
          sized(instanceId.size(), s.instanceIdAov) && sized(materialId.size(), s.materialIdAov) &&
          visibility.size() == (s.visibilityAov ? lights.size() : 0) && (visibility.empty() || visibilityNames == visibilityChannelNames(lights)) &&
          std::all_of(visibility.begin(), visibility.end(), [&](const auto& v) { return v.empty() || v.size() == n; });
+}
+
+void Film::fillColor(size_t first, size_t n, const Rgb& c) {
+  if (precision == FilmPrecision::Float) return fillVec3(color.data() + first, n, c);
+  // Eight pixels' 48 bytes at a time, as fillVec3.
+  const uint16_t h[3] = {halfSample(c.x), halfSample(c.y), halfSample(c.z)};
+  uint16_t eight[24];
+  for (int k = 0; k < 24; ++k) eight[k] = h[k % 3];
+  uint16_t* dst = colorHalf.data() + 3 * first;
+  size_t i = 0;
+  for (; i + 8 <= n; i += 8) std::memcpy(dst + 3 * i, eight, sizeof eight);
+  for (; i < n; ++i) std::memcpy(dst + 3 * i, h, sizeof h);
+}
+
+void Film::fillAlpha(size_t first, size_t n, float a) {
+  if (!alpha.empty()) std::fill_n(alpha.begin() + ptrdiff_t(first), n, a);
+  else if (!alphaHalf.empty()) std::fill_n(alphaHalf.begin() + ptrdiff_t(first), n, halfSample(a));
+}
+
+void Film::setColors(const size_t* pixel, int count, const float* r, const float* g, const float* b) {
+  if (precision == FilmPrecision::Float) {
+    for (int k = 0; k < count; ++k) color[pixel[k]] = Rgb(r[k], g[k], b[k]);
+    return;
+  }
+  // The lanes converted together (F16C where the CPU has it), then scattered.
+  constexpr int kMax = 64;
+  uint16_t h[3][kMax];
+  for (int k0 = 0; k0 < count; k0 += kMax) {
+    const int n = std::min(kMax, count - k0);
+    halfSamples(r + k0, h[0], size_t(n));
+    halfSamples(g + k0, h[1], size_t(n));
+    halfSamples(b + k0, h[2], size_t(n));
+    for (int k = 0; k < n; ++k) {
+      uint16_t* d = &colorHalf[3 * pixel[k0 + k]];
+      d[0] = h[0][k], d[1] = h[1][k], d[2] = h[2][k];
+    }
+  }
+}
+
+void Film::colorFloats(size_t first, size_t n, float* out) const {
+  if (precision == FilmPrecision::Float) {
+    std::memcpy(out, &color[first], sizeof(Rgb) * n);  // a run of pixels is contiguous
+    return;
+  }
+  const uint16_t* h = colorHalf.data() + 3 * first;
+  for (size_t k = 0; k < 3 * n; ++k) out[k] = halfToFloat(h[k]);
+}
+
+Rgb Film::colorAt(size_t i) const {
+  if (precision == FilmPrecision::Float) return color[i];
+  const uint16_t* h = &colorHalf[3 * i];
+  return Rgb(halfToFloat(h[0]), halfToFloat(h[1]), halfToFloat(h[2]));
 }
 
 void Film::clearSurfaceAovs(size_t first, size_t count) {

@@ -5,6 +5,8 @@
 
 #include "core/large_buffer.h"
 #include "core/math.h"
+#include "film/film_precision.h"
+#include "film/half_samples.h"
 #include "scene/scene.h"
 
 namespace glint {
@@ -22,13 +24,20 @@ struct SurfaceAovs {
 // whole vectors. For the film's colour and vector planes: a row of background, a cleared AOV.
 void fillVec3(Vec3* dst, size_t n, Vec3 value);
 
+
 struct Film {
   int width = 0, height = 0;
+  FilmPrecision precision = FilmPrecision::Float;
   // Every pixel is written by the shade pass (background included); storage starts uninitialised.
+  // Colour and coverage are written through setColor/setAlpha (and the fills), which store them in
+  // the film's precision: `color` and `alpha` for Float, `colorHalf` (R, G, B) and `alphaHalf`
+  // for Half; the other pair is empty.
   FrameVector<Rgb> color;
+  FrameVector<uint16_t> colorHalf;
   FrameVector<float> depth;    // empty unless the depth AOV is on
   FrameVector<Vec3> normal;    // empty unless the normal AOV is on
   FrameVector<float> alpha;    // coverage; empty when film.alpha is off
+  FrameVector<uint16_t> alphaHalf;
   // The surface AOVs, each empty unless asked for.
   FrameVector<Vec3> position;
   FrameVector<Vec2> uv;
@@ -42,10 +51,33 @@ struct Film {
 
   Film() = default;
   // `lights` sizes the visibility AOV (when s.visibilityAov).
-  explicit Film(const FilmSettings& s, const std::vector<Light>& lights = {});
+  explicit Film(const FilmSettings& s, const std::vector<Light>& lights = {}, FilmPrecision precision = FilmPrecision::Float);
   size_t index(int x, int y) const { return static_cast<size_t>(y) * width + x; }
-  // Whether this film has the size and channels `s` asks for (a reused film is reallocated if not).
-  bool matches(const FilmSettings& s, const std::vector<Light>& lights = {}) const;
+  // Whether this film has the size, channels and precision asked for (a reused film is reallocated if not).
+  bool matches(const FilmSettings& s, const std::vector<Light>& lights = {}, FilmPrecision precision = FilmPrecision::Float) const;
+
+  bool hasAlpha() const { return !alpha.empty() || !alphaHalf.empty(); }
+  void setColor(size_t i, const Rgb& c) {
+    if (precision == FilmPrecision::Float) {
+      color[i] = c;
+      return;
+    }
+    uint16_t* h = &colorHalf[3 * i];
+    h[0] = halfSample(c.x), h[1] = halfSample(c.y), h[2] = halfSample(c.z);
+  }
+  void setAlpha(size_t i, float a) {
+    if (!alpha.empty()) alpha[i] = a;
+    else if (!alphaHalf.empty()) alphaHalf[i] = halfSample(a);
+  }
+  // Pixels [first, first + n) all `c` (all `a`; nothing without coverage).
+  void fillColor(size_t first, size_t n, const Rgb& c);
+  void fillAlpha(size_t first, size_t n, float a);
+  // `count` pixels' colours, pixel[k]'s from r[k], g[k], b[k] (a shading batch's lanes).
+  void setColors(const size_t* pixel, int count, const float* r, const float* g, const float* b);
+  // The colour of pixels [first, first + n) as floats, RGB interleaved (a half film's decoded exactly).
+  void colorFloats(size_t first, size_t n, float* out) const;
+  Rgb colorAt(size_t i) const;
+  float alphaAt(size_t i) const { return !alpha.empty() ? alpha[i] : halfToFloat(alphaHalf[i]); }
   bool hasVisibility() const { return !visibility.empty(); }
   bool hasSurfaceAovs() const { return !position.empty() || !uv.empty() || !albedo.empty() || !instanceId.empty() || !materialId.empty(); }
   void writeSurfaceAovs(size_t i, const SurfaceAovs& a) {

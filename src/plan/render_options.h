@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "core/pixel_window.h"
+#include "film/film_precision.h"
 #include "plan/planned_pass.h"
 
 namespace glint {
@@ -35,6 +36,9 @@ struct RenderOptions {
   // other pixels are left unwritten. Whole (the default): every tile. Techniques' own renders
   // (maps, probes, bakes) are never cropped, so the window's pixels equal the full frame's.
   PixelWindow crop;
+  // How the film keeps colour and coverage (film/film.h). Half only where the film's one reader is
+  // the half EXR writer (glint render -o X.exr without --preview): the same file, half the memory.
+  FilmPrecision filmPrecision = FilmPrecision::Float;
 };
 
 struct RenderStats {
@@ -54,6 +58,7 @@ struct RenderStats {
   int threads = 0;
   bool embreeDeviceCreated = false;
   bool bvhReused = false;  // the BVH came from RenderOptions::tracers, built by an earlier render
+  FilmPrecision filmPrecision = FilmPrecision::Float;  // how the film kept colour and coverage
   std::vector<PlannedPass> passes;
   std::string rayTracing;
   std::string techniques;  // RenderPlan::techniqueSummary

@@ -47,6 +47,7 @@ struct Stopwatch {
 RenderResult renderScene(const Scene& scene, const RenderOptions& options) {
   RenderResult result;
   result.stats = renderInto(scene, options, result.film);
+  result.stats.filmPrecision = result.film.precision;
   return result;
 }
 
@@ -103,8 +104,8 @@ float downsampledVisibility(const Film& big, int factor, int x, int y, size_t l)
 // Box filter of factor×factor blocks: the supersampled reference's pixel is the mean of its
 // samples (every channel: depth, normal and alpha, the pixel's covered fraction, included; the
 // surface AOVs as downsampledSurfaceAovs says).
-void downsampleInto(const Film& big, int factor, const Scene& scene, const PixelWindow& crop, Film& film) {
-  film = Film(scene.film, scene.lights);
+void downsampleInto(const Film& big, int factor, const Scene& scene, const PixelWindow& crop, FilmPrecision precision, Film& film) {
+  film = Film(scene.film, scene.lights, precision);
   const float inv = 1.0f / float(factor * factor);
   const PixelWindow w = crop.within(film.width, film.height);  // only the pixels rendered
   tbb::parallel_for(w.y0, w.y1, [&](int y) {
@@ -122,10 +123,10 @@ void downsampleInto(const Film& big, int factor, const Scene& scene, const Pixel
           if (!big.alpha.empty()) a += big.alpha[k];
         }
       const size_t o = film.index(x, y);
-      film.color[o] = c * inv;
+      film.setColor(o, c * inv);
       if (!film.depth.empty()) film.depth[o] = z * inv;
       if (!film.normal.empty()) film.normal[o] = n * inv;
-      if (!film.alpha.empty()) film.alpha[o] = a * inv;
+      film.setAlpha(o, a * inv);
       if (film.hasSurfaceAovs()) film.writeSurfaceAovs(o, downsampledSurfaceAovs(big, factor, x, y));
       for (size_t l = 0; l < film.visibility.size(); ++l)
         if (!film.visibility[l].empty()) film.visibility[l][o] = downsampledVisibility(big, factor, x, y, l);
@@ -145,11 +146,12 @@ RenderStats renderSupersampled(const Scene& scene, const RenderOptions& options,
   big.film.height *= n;
   Film bigFilm;
   RenderOptions bigOptions = options;
+  bigOptions.filmPrecision = FilmPrecision::Float;  // the samples are averaged: only the result is stored as the file will be
   bigOptions.crop = options.crop.whole() ? PixelWindow{} : options.crop.scaled(n);
   RenderStats stats = renderInto(big, bigOptions, bigFilm);
   Stopwatch sw;
   int threads = options.threads > 0 ? options.threads : tbb::this_task_arena::max_concurrency();
-  tbb::task_arena(threads).execute([&] { downsampleInto(bigFilm, n, scene, options.crop, film); });
+  tbb::task_arena(threads).execute([&] { downsampleInto(bigFilm, n, scene, options.crop, options.filmPrecision, film); });
   film.nonFiniteRepaired = bigFilm.nonFiniteRepaired;
   stats.addPhase("downsample", sw.lap());
   return stats;
@@ -310,7 +312,7 @@ void renderFrame(const Scene& scene, const RenderOptions& options, Film& film, R
   setupVisibility(scene, plan, options, bins, stats);
   if (!plan.rayTracedPrimary) stats.addPhase("setup+bin", sw.lap());
 
-  if (!film.matches(scene.film, scene.lights)) film = Film(scene.film, scene.lights);
+  if (!film.matches(scene.film, scene.lights, options.filmPrecision)) film = Film(scene.film, scene.lights, options.filmPrecision);
   ShadeContext shading = prepareShading(scene, plan, tracer.get());
   shading.batchedShading = options.batchedShading;
   stats.addPhase("allocate", sw.lap());
@@ -321,6 +323,7 @@ void renderFrame(const Scene& scene, const RenderOptions& options, Film& film, R
   nested.progress = nullptr;
   nested.reuseBins = nullptr;  // a probe's views must not overwrite this frame's bins
   nested.crop = {};            // nor be cropped
+  nested.filmPrecision = FilmPrecision::Float;  // techniques read their renders' films as floats
   Frame frame{scene, plan, options, shading,
               [&] { return tracer ? tracer : makeTracer(); },
               [&](const Scene& s) { return renderScene(s, nested).film; },

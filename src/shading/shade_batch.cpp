@@ -581,13 +581,13 @@ void flushShadeBatch(const ShadeContext& ctx, ShadeBatch& batch, Film& film, Sha
     batch.count = 0;
     return;
   }
-  for (int k = 0; k < batch.count; ++k) film.color[batch.pixel[k]] = Rgb(lanes.cr[k], lanes.cg[k], lanes.cb[k]);
+  film.setColors(batch.pixel, batch.count, lanes.cr, lanes.cg, lanes.cb);
   if (!film.depth.empty())
     for (int k = 0; k < batch.count; ++k) film.depth[batch.pixel[k]] = z[k];
   if (!film.normal.empty())
     for (int k = 0; k < batch.count; ++k) film.normal[batch.pixel[k]] = Vec3(lanes.nx[k], lanes.ny[k], lanes.nz[k]);
-  if (!film.alpha.empty())
-    for (int k = 0; k < batch.count; ++k) film.alpha[batch.pixel[k]] = 1.0f;
+  if (film.hasAlpha())
+    for (int k = 0; k < batch.count; ++k) film.setAlpha(batch.pixel[k], 1.0f);
   counts.shaded += batch.count;
   counts.batched += batch.count;
   batch.count = 0;

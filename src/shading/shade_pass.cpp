@@ -22,8 +22,8 @@ ShadeCounts shadeTileInDouble(const ShadeContext& ctx, const TriangleBins& bins,
       const size_t i = film.index(px, py);
       const uint32_t id = vis.id[vis.index(px, py)];
       if (id == kNoTriangle) {
-        film.color[i] = scene.film.background;
-        if (!film.alpha.empty()) film.alpha[i] = 0.0f;
+        film.setColor(i, scene.film.background);
+        film.setAlpha(i, 0.0f);
         continue;
       }
       const SetupTriangle& t = bins.triangle(id);
@@ -56,8 +56,8 @@ ShadeCounts shadeTileInDouble(const ShadeContext& ctx, const TriangleBins& bins,
       c = applyFog(scene.fog, glm::dot(p, DVec3(view.forward)), c);
       Rgb out(c);
       if (!isFinite(out)) { out = Rgb(0.0f); ++counts.nonFinite; }
-      film.color[i] = out;
-      if (!film.alpha.empty()) film.alpha[i] = 1.0f;
+      film.setColor(i, out);
+      film.setAlpha(i, 1.0f);
       ++counts.shaded;
     }
   return counts;
@@ -180,13 +180,13 @@ void fillBackground(const ShadeContext& ctx, const TileRect& rect, Film& film) {
   for (int py = rect.y0; py < rect.y1; ++py) {
     const size_t row = film.index(rect.x0, py);
     if (ctx.environment) {
-      for (int px = rect.x0; px < rect.x1; ++px) film.color[film.index(px, py)] = backgroundPixel(ctx, film, px, py);
+      for (int px = rect.x0; px < rect.x1; ++px) film.setColor(film.index(px, py), backgroundPixel(ctx, film, px, py));
     } else {
-      fillVec3(film.color.data() + row, n, ctx.scene->film.background);  // most of a typical frame's tiles
+      film.fillColor(row, n, ctx.scene->film.background);  // most of a typical frame's tiles
     }
     if (!film.depth.empty()) std::fill_n(film.depth.begin() + ptrdiff_t(row), n, ctx.view->far);  // background: the far plane
     if (!film.normal.empty()) fillVec3(film.normal.data() + row, n, Vec3(0.0f));
-    if (!film.alpha.empty()) std::fill_n(film.alpha.begin() + ptrdiff_t(row), n, 0.0f);  // nothing covers it
+    film.fillAlpha(row, n, 0.0f);  // nothing covers it
     film.clearSurfaceAovs(row, n);
   }
 }
@@ -402,8 +402,8 @@ void resolveEdgePixels(const MultisampleTile& ms, const TileRect& rect, Film& fi
       sum += float(fragments[f].samples) * perSample * ms.resolved.color[f];
       covered += fragments[f].id != kNoTriangle ? fragments[f].samples : 0;
     }
-    film.color[i] = sum;
-    if (!film.alpha.empty()) film.alpha[i] = float(covered) * perSample;
+    film.setColor(i, sum);
+    film.setAlpha(i, float(covered) * perSample);
   }
 }
 }  // namespace
@@ -458,10 +458,10 @@ ShadeCounts shadeTile(const ShadeContext& ctx, const TriangleBins& bins, const T
         const int end = runEnd(px, py, id);
         for (int x = px; x < end; ++x) {
           const size_t j = film.index(x, py);
-          film.color[j] = backgroundPixel(ctx, film, x, py);
+          film.setColor(j, backgroundPixel(ctx, film, x, py));
           if (!film.depth.empty()) film.depth[j] = view.far;
           if (!film.normal.empty()) film.normal[j] = Vec3(0.0f);
-          if (!film.alpha.empty()) film.alpha[j] = 0.0f;
+          film.setAlpha(j, 0.0f);
         }
         px = end - 1;
         continue;
@@ -555,10 +555,10 @@ Rgb shadedColor(const ShadeContext& ctx, const SurfaceSample& s, ShadeCounts& co
 
 void writeShadedPixel(const ShadeContext& ctx, const SurfaceSample& s, size_t i, Film& film, ShadeCounts& counts) {
   float z = 0.0f;
-  film.color[i] = shadedColor(ctx, s, counts, z);
+  film.setColor(i, shadedColor(ctx, s, counts, z));
   if (!film.depth.empty()) film.depth[i] = z;
   if (!film.normal.empty()) film.normal[i] = s.normal;
-  if (!film.alpha.empty()) film.alpha[i] = 1.0f;
+  film.setAlpha(i, 1.0f);
   ++counts.shaded;
 }
 

@@ -70,10 +70,10 @@ void writePrimaryPixel(const ShadeContext& ctx, SurfaceSample& s, int px, int py
 }
 
 void writeBackgroundPixel(const ShadeContext& ctx, const Vec3& dir, size_t i, Film& film) {
-  film.color[i] = ctx.environment ? lookupEnvironment(*ctx.environment, dir) : ctx.scene->film.background;
+  film.setColor(i, ctx.environment ? lookupEnvironment(*ctx.environment, dir) : ctx.scene->film.background);
   if (!film.depth.empty()) film.depth[i] = ctx.view->far;
   if (!film.normal.empty()) film.normal[i] = Vec3(0.0f);
-  if (!film.alpha.empty()) film.alpha[i] = 0.0f;
+  film.setAlpha(i, 0.0f);
   film.clearSurfaceAovs(i, 1);
 }
 
@@ -167,8 +167,8 @@ void tracePrimaryPixelSamples(const ShadeContext& ctx, int px, int py, int slots
     if (film.hasVisibility()) writeVisibilityAovs(ctx, s, film, i, counts.rays);
   }
   if (!named) return writeBackgroundPixel(ctx, cameraRay(ctx, px, py, film.width, film.height).dir, i, film);
-  film.color[i] = sum;
-  if (!film.alpha.empty()) film.alpha[i] = float(covered) * perSample;
+  film.setColor(i, sum);
+  film.setAlpha(i, float(covered) * perSample);
 }
 
 }  // namespace

@@ -63,6 +63,7 @@ RECORDED = {
     'runStarts': 50,
     'shadeLanes': 868,
     'storableComponents3': 64,
+    'halfComponents3': 52,
     'vertexStage': 583,
     'writeDepthSpan': 23,
     'zipPredictor': 17,

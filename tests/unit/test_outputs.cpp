@@ -24,6 +24,7 @@
 
 #include "compare/image_files.h"
 #include "film/exr_chunk_writer.h"
+#include "film/half_samples.h"
 #include "film/exr_writer.h"
 #include "film/igzip_level1.h"
 #include "film/png_writer.h"
@@ -656,6 +657,78 @@ TEST(Outputs, HalfConversionMatchesImath) {
     if (!std::isnan(in[i])) {
       ASSERT_EQ(fast[i], exact[i]) << std::hexfloat << in[i];
     }
+  // The stored samples (film/half_samples.h), as a half film keeps them: halfSamples eight at a
+  // time (F16C) gives halfSample's bits, NaN and ±Inf as +0, beyond ±65504 clamped to it.
+  for (float x : {std::numeric_limits<float>::infinity(), -std::numeric_limits<float>::infinity(), std::numeric_limits<float>::quiet_NaN(),
+                  -std::numeric_limits<float>::quiet_NaN(), 65504.0f, 65519.0f, 65520.0f, 1e30f, -1e30f, -0.0f, FLT_MAX, -FLT_MAX, FLT_TRUE_MIN})
+    in.push_back(x);
+  std::vector<uint16_t> stored(in.size());
+  halfSamples(in.data(), stored.data(), in.size());
+  for (size_t i = 0; i < in.size(); ++i) ASSERT_EQ(stored[i], halfSample(in[i])) << std::hexfloat << in[i];
+  EXPECT_EQ(halfSample(std::numeric_limits<float>::quiet_NaN()), 0u);
+  EXPECT_EQ(halfSample(std::numeric_limits<float>::infinity()), 0u);
+  EXPECT_EQ(halfSample(1e30f), 0x7BFFu);    // 65504, half's largest finite value
+  EXPECT_EQ(halfSample(-1e30f), 0xFBFFu);
+  EXPECT_EQ(halfSample(-0.0f), 0x8000u);
+}
+
+// A half film (film/film_precision.h: what `glint render -o X.exr` uses without a preview) writes
+// the EXR a float film writes, every channel, for every shipped scene (small, so the loop is
+// quick): its colour and coverage are the writer's own half samples, stored earlier. Also a
+// crop and an uncompressed file; and --stats says which film a command used.
+TEST(Outputs, HalfFilmWritesTheExrAFloatFilmWrites) {
+  auto readAll = [](const std::string& path, std::vector<std::string>& names) {
+    auto in = OIIO::ImageInput::open(path);
+    EXPECT_TRUE(in) << path;
+    if (!in) return std::vector<float>{};
+    const OIIO::ImageSpec& spec = in->spec();
+    names = spec.channelnames;
+    std::vector<float> px(size_t(spec.width) * spec.height * spec.nchannels);
+    EXPECT_TRUE(in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data())) << path;
+    return px;
+  };
+  const std::string dir = outputPath("half-film");
+  std::filesystem::create_directories(dir);
+  int scenes = 0;
+  for (const std::string& path : sceneFiles()) {
+    ParseOptions o;
+    o.overrides = {parseOverride("film.width=40"), parseOverride("film.height=30")};
+    const Scene scene = loadScene(path, o);
+    if (scene.film.pixelType != PixelType::Half) continue;  // a float EXR is written from a float film
+    RenderOptions ro;
+    ro.lightmapCache.clear();
+    const Film a = renderScene(scene, ro).film;
+    ro.filmPrecision = FilmPrecision::Half;
+    const Film b = renderScene(scene, ro).film;
+    ASSERT_EQ(b.precision, FilmPrecision::Half);
+    EXPECT_TRUE(b.color.empty() && b.alpha.empty());
+    EXPECT_EQ(b.colorHalf.size(), 3 * a.color.size());
+    const std::string stem = dir + "/" + std::filesystem::path(path).stem().string();
+    for (const auto& [compression, crop] : {std::pair{scene.film.compression, PixelWindow{}}, std::pair{ExrCompression::None, PixelWindow{3, 37, 2, 29}}}) {
+      writeExr(a, scene.film.pixelType, stem + ".float.exr", {}, compression, crop, scene.film.zipLevel);
+      writeExr(b, scene.film.pixelType, stem + ".half.exr", {}, compression, crop, scene.film.zipLevel);
+      std::vector<std::string> na, nb;
+      const std::vector<float> pa = readAll(stem + ".float.exr", na), pb = readAll(stem + ".half.exr", nb);
+      EXPECT_EQ(na, nb) << path;
+      ASSERT_EQ(pa.size(), pb.size()) << path;
+      size_t differ = 0;
+      for (size_t i = 0; i < pa.size(); ++i) differ += std::bit_cast<uint32_t>(pa[i]) != std::bit_cast<uint32_t>(pb[i]);
+      EXPECT_EQ(differ, 0u) << path << ": samples that differ between the half film's EXR and the float film's";
+    }
+    ++scenes;
+  }
+  EXPECT_GE(scenes, 40);
+
+  const std::string stats = dir + "/stats.json", scenePath = std::string(GLINT_SOURCE_DIR) + "/scenes/minimal.json";
+  auto precision = [&](const std::string& args) {
+    EXPECT_EQ(runGlint("render " + scenePath + " -q --stats " + stats + " -D film.width=16 -D film.height=12 " + args), 0) << args;
+    std::ifstream in(stats);
+    return nlohmann::json::parse(in).at("film_precision").get<std::string>();
+  };
+  EXPECT_EQ(precision("-o " + dir + "/m.exr"), "half");
+  EXPECT_EQ(precision("-o " + dir + "/m.exr --preview " + dir + "/m.png"), "float");
+  EXPECT_EQ(precision("-o " + dir + "/m.tif"), "float");
+  EXPECT_EQ(precision("-o " + dir + "/m.exr -D film.pixel_type=float"), "float");
 }
 
 // Zip chunks packed and compressed by Glint (film/exr_chunk_writer) hold the same channels, types,
