@@ -32,6 +32,12 @@ void padHeapGrowth() {
   if (tunableNamed("glibc.malloc.top_pad")) return;  // the user's value stands
   constexpr int kTopPad = 128 << 20;  // 64 MiB left set-up at 12–14 ms, 128 and 256 MiB at 10.6–11 (stop 39)
   mallopt(M_TOP_PAD, kTopPad);
+  if (tunableNamed("glibc.malloc.mmap_threshold")) return;
+  // 32 MiB, glibc's largest: smaller blocks come from the heap (huge pages, reused) instead of a
+  // mapping of their own (4 KB pages, zeroed on every first touch, unmapped when freed). Setting
+  // it also fixes the trim threshold at twice that.
+  constexpr int kMmapThreshold = 32 << 20;
+  mallopt(M_MMAP_THRESHOLD, kMmapThreshold);
 }
 
 }  // namespace glint

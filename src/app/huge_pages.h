@@ -21,6 +21,11 @@ void requestHugePages();
 // padding, its set-up 31 ms against 10 (a warm frame's: 8), its release 5 ms against 0.2
 // (docs/PERFORMANCE.md, stop 39). The padding is address space; only pages written are memory
 // (peak resident +18 % on a 4K 1 M render: freed memory stays).
+// Also raises glibc's M_MMAP_THRESHOLD to 32 MiB (unless GLIBC_TUNABLES names
+// glibc.malloc.mmap_threshold): glibc maps each block above 128 KiB on its own, so the set-up's
+// 1.25 MiB chunk arrays, the sphere's vertex arrays and the EXR writer's chunk buffers were
+// mappings of 4 KB pages, each page a fault (~13 µs on these VMs): 570 of a fresh 1080p render's
+// 1100 faults. From the heap they share its huge pages, and freeing them keeps them for the next.
 void padHeapGrowth();
 
 }  // namespace glint
