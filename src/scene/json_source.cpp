@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <iterator>
 
 #include "core/checked_math.h"
@@ -38,6 +39,21 @@ struct CountingIterator {
   bool operator==(const CountingIterator& o) const { return p == o.p; }
   bool operator!=(const CountingIterator& o) const { return p != o.p; }
 };
+
+// What a syntax error at text[at] most likely is, for habits JSON does not allow: a comment, a
+// comma before a closing bracket, a string in single quotes. Empty when it is none of them.
+std::string syntaxHint(const std::string& text, size_t at) {
+  if (at >= text.size()) return "";
+  if (text.compare(at, 2, "//") == 0 || text.compare(at, 2, "/*") == 0 || (text[at] == '/' && at > 0 && text[at - 1] == '/'))
+    return " (JSON has no comments: remove the // … or /* … */)";
+  if (text[at] == '\'') return " (JSON strings are in double quotes)";
+  if (text[at] == '}' || text[at] == ']') {
+    size_t k = at;
+    while (k > 0 && std::isspace(static_cast<unsigned char>(text[k - 1]))) --k;
+    if (k > 0 && text[k - 1] == ',') return " (a comma before a closing bracket: JSON allows no trailing comma)";
+  }
+  return "";
+}
 
 }  // namespace
 
@@ -165,6 +181,7 @@ struct LocatingSax {
     error = what;
     // A number that overflows is reported at its start; syntax errors where the lexer stopped.
     errorOffset = ex.id == 406 ? tokenStart() : (position > 0 ? position - 1 : 0);
+    if (ex.id == 101) error += syntaxHint(src.text_, errorOffset);
     return false;
   }
 };
