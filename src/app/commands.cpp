@@ -4,6 +4,8 @@
 #include <nlohmann/json.hpp>
 #include <tbb/global_control.h>
 
+#include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
@@ -178,7 +180,9 @@ int runRender(const RenderCommand& c) {
   // The film's one reader a half EXR: the film keeps its colour and coverage as that file's half
   // samples (film/film_precision.h), the same file from half the memory. A preview, or any other
   // format, reads the film as floats.
-  const bool exrOnly = c.preview.empty() && fs::path(c.output).extension() == ".exr";
+  std::string ext = fs::path(c.output).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
+  const bool exrOnly = c.preview.empty() && ext == ".exr";
   if (exrOnly && scene.film.pixelType == PixelType::Half) ro.filmPrecision = FilmPrecision::Half;
   auto tr = std::chrono::steady_clock::now();
   RenderResult result = allocating("rendering " + c.scene, [&] { return renderScene(scene, ro); });

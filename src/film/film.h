@@ -24,7 +24,6 @@ struct SurfaceAovs {
 // whole vectors. For the film's colour and vector planes: a row of background, a cleared AOV.
 void fillVec3(Vec3* dst, size_t n, Vec3 value);
 
-
 struct Film {
   int width = 0, height = 0;
   FilmPrecision precision = FilmPrecision::Float;

@@ -110,8 +110,8 @@ SceneFromResult sceneFromModel(const std::string& modelPath, const SceneFromOpti
     sandbox = std::make_unique<Sandbox>(dir.empty() ? "." : dir);
   }
   const LoadContext context{sandbox.get(), &budget, nullptr};
-  // Prefix "model": the shape the scene names it by, so that a later load of the scene finds it in `models`.
-  // Named "model", not by its path: the loader's messages name the file themselves.
+  // Prefix "model" is the shape the scene names it by, so that a later load of the scene finds it
+  // in `models`. The location is "model", not the path: the loader's messages name the file.
   const SourceLocation where{"model", 0, 0, ""};
   LoadedModel model = o.models ? o.models->load(modelPath, "model", scratch, where, context) : loadGltf(modelPath, "model", scratch, where, context);
   Bounds3 b = model.bounds;

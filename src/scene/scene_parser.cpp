@@ -975,9 +975,10 @@ bool isModelFile(const std::string& path) {
 }
 
 namespace {
-// A model where a scene is expected: the starting scene `glint scene-from` writes around it by default (the model's camera, a key light with a shadow map, a fill light, a ground),
-// parsed in memory with the same overrides, so -D film.width=… and every check apply. The model is
-// read once: the scene's load finds it in the cache the starting scene's load filled.
+// A model where a scene is expected: the starting scene `glint scene-from` writes around it by
+// default (the model's camera, a key light with a shadow map, a fill light, a ground), parsed in
+// memory with the same overrides, so -D film.width=… and every check apply. The model is read
+// once: the scene's load finds it in the cache the starting scene's load filled.
 Scene loadModelAsScene(const std::string& path, const ParseOptions& options) {
   GltfCache ownCache;
   ParseOptions parse = options;
