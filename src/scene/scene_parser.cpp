@@ -126,7 +126,14 @@ class SceneParser {
     if (auto schema = top.get("$schema")) (void)schema->string();
     if (auto description = top.get("description")) (void)description->string();
     auto version = top.get("glint");
-    if (!version) root.fail("missing required key \"glint\": the scene format version (write \"glint\": 1)");
+    if (!version) {
+      // A glTF model's JSON under another name (a .json, or no extension): say what to do with it.
+      const Json& r = doc_.root();
+      if (r.is_object() && r.contains("asset") && r["asset"].is_object() && r["asset"].contains("version"))
+        root.fail("this is a glTF model, not a Glint scene (it has \"asset\" and no \"glint\"): give it a .gltf name to render it as it is, "
+                  "or write a scene around it with glint scene-from MODEL.gltf -o SCENE.json");
+      root.fail("missing required key \"glint\": the scene format version (write \"glint\": 1)");
+    }
     int64_t v = version->integer(0, 1 << 30);
     if (v != kSceneFormatVersion)
       version->fail(fmt::format("unsupported scene format version {}; this Glint reads version {}", v, kSceneFormatVersion));
