@@ -1,5 +1,7 @@
 #include "core/input_file.h"
 
+#include <algorithm>
+
 #include <fcntl.h>
 #include <linux/openat2.h>
 #include <sys/stat.h>
@@ -86,6 +88,21 @@ Sandbox::~Sandbox() {
   if (fd_ >= 0) close(fd_);
 }
 
+namespace {
+// A path written with Windows' separators (textures\wood.png) names one file whose name has a
+// backslash in it: say so, and whether the path with / exists (not under --sandbox, where
+// looking outside the folder is what is refused).
+std::string backslashHint(const std::string& path, const Sandbox* sandbox) {
+  if (path.find('\\') == std::string::npos) return "";
+  std::string slashed = path;
+  std::replace(slashed.begin(), slashed.end(), '\\', '/');
+  struct stat st {};
+  if (!sandbox && ::stat(slashed.c_str(), &st) == 0)
+    return fmt::format(" (paths are separated by /, not \\: \"{}\" exists)", slashed);
+  return " (paths are separated by /, not \\)";
+}
+}  // namespace
+
 InputFile InputFile::tryOpen(const std::string& path, const Sandbox* sandbox, OpenFailure& failure, std::string& message) {
   InputFile f;
   f.id_.path = path;
@@ -110,7 +127,7 @@ InputFile InputFile::tryOpen(const std::string& path, const Sandbox* sandbox, Op
       return refuse(OpenFailure::OutsideSandbox,
                     fmt::format("--sandbox: \"{}\" leaves the scene's folder {} (through \"..\", an absolute path or a symbolic link)", path,
                                 sandbox ? sandbox->dir() : std::string()));
-    if (e == ENOENT || e == ENOTDIR) return refuse(OpenFailure::NotFound, fmt::format("file not found: {}", path));
+    if (e == ENOENT || e == ENOTDIR) return refuse(OpenFailure::NotFound, fmt::format("file not found: {}{}", path, backslashHint(path, sandbox)));
     return refuse(OpenFailure::Other, fmt::format("cannot open {}: {}", path, errnoText(e)));
   }
   struct stat st {};
