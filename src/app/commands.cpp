@@ -19,6 +19,7 @@
 #include "compare/diff_gate.h"
 #include "compare/image_files.h"
 #include "compare/sweep_tasks.h"
+#include "core/file_extension.h"
 #include "core/checked_math.h"
 #include "core/memory.h"
 #include "core/output_file.h"
@@ -106,8 +107,7 @@ void writeRenderOutputs(const RenderCommand& c, const Scene& scene, const Render
 
 void checkOutputPath(const std::string& path, const std::vector<std::string>& extensions, const std::string& what) {
   fs::path p(path);
-  std::string e = p.extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), ::tolower);
+  const std::string e = lowerExtension(path);
   if (std::find(extensions.begin(), extensions.end(), e) == extensions.end())
     throw InputError(fmt::format("{} must end in {}: {}", what, fmt::join(extensions, ", "), path));
   fs::path dir = p.parent_path().empty() ? fs::path(".") : p.parent_path();
@@ -177,13 +177,8 @@ int runRender(const RenderCommand& c) {
   ro.lightmapCache = c.noLightmapCache ? "" : c.lightmapCache;
   ro.progress = [&](const std::string& phase, double f) { progress.update(phase, f); };
   ro.crop = c.crop.empty() ? PixelWindow{} : parseCrop(c.crop, scene.film.width, scene.film.height);
-  // The film's one reader a half EXR: the film keeps its colour and coverage as that file's half
-  // samples (film/film_precision.h), the same file from half the memory. A preview, or any other
-  // format, reads the film as floats.
-  std::string ext = fs::path(c.output).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char ch) { return char(std::tolower(ch)); });
-  const bool exrOnly = c.preview.empty() && ext == ".exr";
-  if (exrOnly && scene.film.pixelType == PixelType::Half) ro.filmPrecision = FilmPrecision::Half;
+  // The output alone decides the film's precision (a half EXR: half); a preview reads it as floats.
+  if (c.preview.empty()) ro.filmPrecision = filmPrecisionFor(c.output, scene.film);
   auto tr = std::chrono::steady_clock::now();
   RenderResult result = allocating("rendering " + c.scene, [&] { return renderScene(scene, ro); });
   double renderSeconds = secondsSince(tr);

@@ -1,6 +1,5 @@
 #include "film/exr_chunk_writer.h"
 
-#include <Imath/half.h>
 #include <OpenEXR/openexr.h>
 #include <libdeflate.h>
 #include <tbb/enumerable_thread_specific.h>

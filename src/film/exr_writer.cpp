@@ -24,6 +24,7 @@
 #include <functional>
 #include <limits>
 
+#include "core/file_extension.h"
 #include "core/diagnostics.h"
 #include "core/lanes.h"
 #include "core/image_module.h"
@@ -340,7 +341,7 @@ void writeExr(const Film& film, PixelType type, const std::string& path, const E
       spec.types.push_back(t);
     }
   };
-  const bool halfFilm = film.precision == FilmPrecision::Half;
+  const bool halfFilm = film.precision() == FilmPrecision::Half;
   if (halfFilm) add({"R", "G", "B"}, pixel, film.colorHalf.data(), true);
   else add({"R", "G", "B"}, pixel, film.color.data());
   if (!film.alphaHalf.empty()) add({"A"}, pixel, film.alphaHalf.data(), true);
@@ -371,9 +372,12 @@ const std::vector<std::string>& renderOutputExtensions() {
   return kExtensions;
 }
 
+FilmPrecision filmPrecisionFor(const std::string& path, const FilmSettings& settings) {
+  return lowerExtension(path) == ".exr" && settings.pixelType == PixelType::Half ? FilmPrecision::Half : FilmPrecision::Float;
+}
+
 void writeRenderImage(const Film& film, const FilmSettings& settings, const std::string& path, const ExrMetadata& meta, const PixelWindow& crop) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  const std::string ext = lowerExtension(path);
   if (ext == ".exr") return writeExr(film, settings.pixelType, path, meta, settings.compression, crop, settings.zipLevel);
   if (ext == ".png" || ext == ".jpg" || ext == ".jpeg") return writePreviewPng(film, path, crop, settings.view, settings.exposure);
   // Linear float formats: TIFF keeps alpha, Radiance HDR has only RGB.
@@ -411,15 +415,13 @@ void writePreviewPng(const Film& film, const std::string& path, const PixelWindo
     film.colorFloats(film.index(w.x0, w.y0 + y), size_t(w.width()), row);
     transform.apply(row, size_t(w.width()));
   };
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return char(std::tolower(c)); });
-  if (ext != ".png") return writeImageFile(path, spec, convert);  // JPEG: OpenImageIO's, in the image module
+  if (lowerExtension(path) != ".png") return writeImageFile(path, spec, convert);  // JPEG: OpenImageIO's, in the image module
   // The 8-bit codes are OpenImageIO's rounding of the view's values, so the PNG holds the bytes
   // OpenImageIO's writer wrote.
   tbb::enumerable_thread_specific<std::vector<float>> scratch, decoded;  // one per thread, not one per row
   writePngRgb8(path, w.width(), w.height(), text, [&](int y, unsigned char* rgb) {
     const size_t first = film.index(w.x0, w.y0 + y), n = size_t(w.width());
-    const float* row = film.precision == FilmPrecision::Float ? &film.color[first][0] : nullptr;
+    const float* row = film.precision() == FilmPrecision::Float ? &film.color[first][0] : nullptr;
     if (!row) {  // a half film's row, decoded
       std::vector<float>& d = decoded.local();
       d.resize(3 * n);

@@ -85,5 +85,8 @@ const std::vector<std::string>& renderOutputExtensions();
 // Writes the film to `path` in the format its extension names (one of renderOutputExtensions()).
 // A crop window's pixels only (the non-EXR formats have no data window: the crop is the image).
 void writeRenderImage(const Film& film, const FilmSettings& settings, const std::string& path, const ExrMetadata& meta, const PixelWindow& crop = {});
+// The film writeRenderImage needs for `path`: Half for a half EXR (the film keeps the file's own
+// half samples, film/film_precision.h: the same file from half the memory), Float for the rest.
+FilmPrecision filmPrecisionFor(const std::string& path, const FilmSettings& settings);
 
 }  // namespace glint

@@ -13,7 +13,7 @@ void fillVec3(Vec3* dst, size_t n, const Vec3 value) {
   for (; i < n; ++i) dst[i] = value;
 }
 
-Film::Film(const FilmSettings& s, const std::vector<Light>& lights, FilmPrecision p) : width(s.width), height(s.height), precision(p) {
+Film::Film(const FilmSettings& s, const std::vector<Light>& lights, FilmPrecision p) : width(s.width), height(s.height) {
   size_t n = static_cast<size_t>(width) * height;
   const bool half = p == FilmPrecision::Half;
   if (half) colorHalf.resize(3 * n);
@@ -52,7 +52,7 @@ bool Film::matches(const FilmSettings& s, const std::vector<Light>& lights, Film
   const size_t n = static_cast<size_t>(s.width) * s.height;
   auto sized = [n](size_t have, bool on) { return have == (on ? n : 0); };
   const bool half = p == FilmPrecision::Half;
-  return width == s.width && height == s.height && precision == p && color.size() == (half ? 0 : n) && colorHalf.size() == (half ? 3 * n : 0) &&
+  return width == s.width && height == s.height && color.size() == (half ? 0 : n) && colorHalf.size() == (half ? 3 * n : 0) &&
          sized(depth.size(), s.depthAov) && sized(normal.size(), s.normalAov) && sized(alpha.size(), s.alpha && !half) &&
          sized(alphaHalf.size(), s.alpha && half) && sized(position.size(), s.positionAov) && sized(uv.size(), s.uvAov) && sized(albedo.size(), s.albedoAov) &&
          sized(instanceId.size(), s.instanceIdAov) && sized(materialId.size(), s.materialIdAov) &&
@@ -61,7 +61,7 @@ bool Film::matches(const FilmSettings& s, const std::vector<Light>& lights, Film
 }
 
 void Film::fillColor(size_t first, size_t n, const Rgb& c) {
-  if (precision == FilmPrecision::Float) return fillVec3(color.data() + first, n, c);
+  if (colorHalf.empty()) return fillVec3(color.data() + first, n, c);
   // Eight pixels' 48 bytes at a time, as fillVec3.
   const uint16_t h[3] = {halfSample(c.x), halfSample(c.y), halfSample(c.z)};
   uint16_t eight[24];
@@ -78,7 +78,7 @@ void Film::fillAlpha(size_t first, size_t n, float a) {
 }
 
 void Film::setColors(const size_t* pixel, int count, const float* r, const float* g, const float* b) {
-  if (precision == FilmPrecision::Float) {
+  if (colorHalf.empty()) {
     for (int k = 0; k < count; ++k) color[pixel[k]] = Rgb(r[k], g[k], b[k]);
     return;
   }
@@ -98,7 +98,7 @@ void Film::setColors(const size_t* pixel, int count, const float* r, const float
 }
 
 void Film::colorFloats(size_t first, size_t n, float* out) const {
-  if (precision == FilmPrecision::Float) {
+  if (colorHalf.empty()) {
     std::memcpy(out, &color[first], sizeof(Rgb) * n);  // a run of pixels is contiguous
     return;
   }
@@ -107,7 +107,7 @@ void Film::colorFloats(size_t first, size_t n, float* out) const {
 }
 
 Rgb Film::colorAt(size_t i) const {
-  if (precision == FilmPrecision::Float) return color[i];
+  if (colorHalf.empty()) return color[i];
   const uint16_t* h = &colorHalf[3 * i];
   return Rgb(halfToFloat(h[0]), halfToFloat(h[1]), halfToFloat(h[2]));
 }

@@ -26,7 +26,6 @@ void fillVec3(Vec3* dst, size_t n, Vec3 value);
 
 struct Film {
   int width = 0, height = 0;
-  FilmPrecision precision = FilmPrecision::Float;
   // Every pixel is written by the shade pass (background included); storage starts uninitialised.
   // Colour and coverage are written through setColor/setAlpha (and the fills), which store them in
   // the film's precision: `color` and `alpha` for Float, `colorHalf` (R, G, B) and `alphaHalf`
@@ -50,14 +49,16 @@ struct Film {
 
   Film() = default;
   // `lights` sizes the visibility AOV (when s.visibilityAov).
-  explicit Film(const FilmSettings& s, const std::vector<Light>& lights = {}, FilmPrecision precision = FilmPrecision::Float);
+  explicit Film(const FilmSettings& s, const std::vector<Light>& lights = {}, FilmPrecision p = FilmPrecision::Float);
   size_t index(int x, int y) const { return static_cast<size_t>(y) * width + x; }
   // Whether this film has the size, channels and precision asked for (a reused film is reallocated if not).
-  bool matches(const FilmSettings& s, const std::vector<Light>& lights = {}, FilmPrecision precision = FilmPrecision::Float) const;
+  bool matches(const FilmSettings& s, const std::vector<Light>& lights = {}, FilmPrecision p = FilmPrecision::Float) const;
 
+  // Which pair of planes the film has (a film has at least one pixel).
+  FilmPrecision precision() const { return colorHalf.empty() ? FilmPrecision::Float : FilmPrecision::Half; }
   bool hasAlpha() const { return !alpha.empty() || !alphaHalf.empty(); }
   void setColor(size_t i, const Rgb& c) {
-    if (precision == FilmPrecision::Float) {
+    if (colorHalf.empty()) {
       color[i] = c;
       return;
     }

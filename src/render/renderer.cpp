@@ -47,7 +47,7 @@ struct Stopwatch {
 RenderResult renderScene(const Scene& scene, const RenderOptions& options) {
   RenderResult result;
   result.stats = renderInto(scene, options, result.film);
-  result.stats.filmPrecision = result.film.precision;
+  result.stats.filmPrecision = result.film.precision();
   return result;
 }
 

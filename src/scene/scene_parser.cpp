@@ -3,10 +3,10 @@
 #include <fmt/format.h>
 
 #include <algorithm>
-#include <cctype>
 #include <filesystem>
 #include <map>
 
+#include "core/file_extension.h"
 #include "core/checked_math.h"
 #include "scene/builtin_shapes.h"
 #include "scene/gltf_cache.h"
@@ -976,8 +976,7 @@ Scene parseScene(JsonSource& doc, const std::string& baseDir, const ParseOptions
 }
 
 bool isModelFile(const std::string& path) {
-  std::string e = fs::path(path).extension().string();
-  std::transform(e.begin(), e.end(), e.begin(), [](unsigned char c) { return char(std::tolower(c)); });
+  const std::string e = lowerExtension(path);
   return e == ".gltf" || e == ".glb";
 }
 

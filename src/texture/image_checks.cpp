@@ -21,7 +21,8 @@ bool isPng(const std::vector<unsigned char>& b) {
   return b.size() >= 8 && std::equal(signature, signature + 8, b.begin());
 }
 
-bool isExr(const std::vector<unsigned char>& b) { return b.size() >= 4 && b[0] == 0x76 && b[1] == 0x2F && b[2] == 0x31 && b[3] == 0x01; }
+bool isExr(const unsigned char* b, size_t n) { return n >= 4 && b[0] == 0x76 && b[1] == 0x2F && b[2] == 0x31 && b[3] == 0x01; }
+bool isExr(const std::vector<unsigned char>& b) { return isExr(b.data(), b.size()); }
 
 bool isRadiance(const std::vector<unsigned char>& b) {
   const auto starts = [&](const char* s) { return b.size() >= std::strlen(s) && std::equal(s, s + std::strlen(s), b.begin()); };
@@ -197,7 +198,7 @@ std::string uncompressedImageProblem(const std::vector<unsigned char>& bytes, co
 }
 
 std::string exrStructureProblem(const unsigned char* b, size_t n, uint64_t fileSize) {
-  if (n < 4 || b[0] != 0x76 || b[1] != 0x2F || b[2] != 0x31 || b[3] != 0x01) return {};
+  if (!isExr(b, n)) return {};
   const std::string past = n < fileSize ? fmt::format("the headers run past their first {} bytes", n) : std::string();
   if (n < 8) return past.empty() ? "the file ends inside its version field (a truncated file)" : past;
   const uint32_t version = uint32_t(b[4]) | uint32_t(b[5]) << 8 | uint32_t(b[6]) << 16 | uint32_t(b[7]) << 24;

@@ -17,6 +17,7 @@ bool isPng(const std::vector<unsigned char>& bytes);
 // OpenEXR's magic number (76 2F 31 01), and a Radiance file's program type ("#?RADIANCE" or
 // "#?RGBE", the two that Radiance and the RGBE code write).
 bool isExr(const std::vector<unsigned char>& bytes);
+bool isExr(const unsigned char* bytes, size_t size);
 bool isRadiance(const std::vector<unsigned char>& bytes);
 
 // For JPEG bytes: "" when the markers and segments run whole to the end-of-image marker after the

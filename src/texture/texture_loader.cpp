@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <functional>
 
+#include "core/file_extension.h"
 #include "core/checked_math.h"
 #include "core/image_module.h"
 #include "texture/direct_decode.h"
@@ -17,12 +18,6 @@
 namespace glint {
 
 namespace {
-
-std::string lowerExtension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), ::tolower);
-  return ext;
-}
 
 }  // namespace
 

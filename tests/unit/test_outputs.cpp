@@ -700,7 +700,7 @@ TEST(Outputs, HalfFilmWritesTheExrAFloatFilmWrites) {
     const Film a = renderScene(scene, ro).film;
     ro.filmPrecision = FilmPrecision::Half;
     const Film b = renderScene(scene, ro).film;
-    ASSERT_EQ(b.precision, FilmPrecision::Half);
+    ASSERT_EQ(b.precision(), FilmPrecision::Half);
     EXPECT_TRUE(b.color.empty() && b.alpha.empty());
     EXPECT_EQ(b.colorHalf.size(), 3 * a.color.size());
     const std::string stem = dir + "/" + std::filesystem::path(path).stem().string();
